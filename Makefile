@@ -1,0 +1,80 @@
+# landd: spec/ -> generator/ -> gen/ (committed) + runtime/ -> node, tests, cross build.
+# `make` regenerates gen/ from the spec and builds; `make test` checks gen/ is fresh and runs
+# every test; `make demo` runs the node on vcan with a scripted flight.
+
+PYTHON ?= python3
+CC ?= gcc
+BUILD ?= build
+OPT ?= -O2 -g
+STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
+CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) -Iruntime/core -Igen
+LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
+
+CORE_SRC := runtime/core/landd.c
+GEN_SRC := $(sort $(wildcard gen/*.c))
+LIB_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(CORE_SRC) $(GEN_SRC))
+HEADERS := $(wildcard runtime/core/*.h gen/*.h)
+
+UNIT_SRC := $(sort $(wildcard tests/unit/test_*.c))
+UNIT_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
+UNIT_HELPERS := tests/unit/scenario.c
+
+.PHONY: all gen check-gen lib unit test test-unit test-generator deps cross demo clean
+
+all: gen
+	$(MAKE) lib
+
+gen:
+	$(PYTHON) -m generator
+
+check-gen:
+	$(PYTHON) -m generator --check
+
+deps:
+	@tools/install-deps
+
+lib: $(BUILD)/liblandd.a
+
+$(BUILD)/%.o: %.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(BUILD)/liblandd.a: $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/tests/%: tests/unit/%.c $(UNIT_HELPERS) tests/unit/scenario.h $(BUILD)/liblandd.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Itests/unit $< $(UNIT_HELPERS) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+unit: $(UNIT_BIN)
+
+test-unit: unit
+	@tests/run-binaries $(UNIT_BIN)
+
+test-generator:
+	$(PYTHON) -m pytest -q tests/generator
+
+test: deps
+	$(MAKE) check-gen
+	$(MAKE) test-generator
+	$(MAKE) test-unit
+
+# Cortex-M4 build of the portable core and tables: proves it needs no OS and reports its size.
+CROSS_CC ?= arm-none-eabi-gcc
+CROSS_FLAGS := $(STRICT) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -fno-math-errno \
+               -ffunction-sections -fdata-sections -Iruntime/core -Igen
+CROSS_OBJ := $(patsubst %.c,$(BUILD)/cross/%.o,$(CORE_SRC) $(GEN_SRC))
+
+$(BUILD)/cross/%.o: %.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CROSS_CC) $(CROSS_FLAGS) -c $< -o $@
+
+cross: deps $(CROSS_OBJ)
+	arm-none-eabi-size -t $(CROSS_OBJ)
+
+demo: deps lib
+	$(BUILD)/tools/landd-demo 2>/dev/null || $(MAKE) -s $(BUILD)/tools/landd-demo && $(BUILD)/tools/landd-demo
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,192 @@
+"""The spec's expression language: parsing into a small AST.
+
+    expr    := ternary
+    ternary := coalesce ['?' ternary ':' ternary]
+    coalesce:= or ['??' coalesce]            a ?? b: a, or b when a needs a lost signal
+    or      := and {'or' and}
+    and     := not {'and' not}
+    not     := 'not' not | cmp
+    cmp     := sum [('<'|'<='|'>'|'>='|'=='|'!=') sum]
+    sum     := prod {('+'|'-') prod}
+    prod    := unary {('*'|'/') unary}
+    unary   := '-' unary | atom
+    atom    := number | name | name '(' args ')' | '(' expr ')'
+Names may contain dots (enum members: takeoff_state.flight).
+"""
+import re
+from dataclasses import dataclass, field
+
+FUNCTIONS = {"abs": 1, "min": 2, "max": 2, "norm": (2, 3), "radians": 1, "ok": 1, "prev": 1}
+
+
+class ExprError(Exception):
+    def __init__(self, offset, message):
+        super().__init__(message)
+        self.offset = offset
+
+
+@dataclass
+class Node:
+    op: str                 # num, name, call, neg, not, bin, ternary
+    offset: int
+    value: object = None    # number, name, function name or operator
+    args: list = field(default_factory=list)
+
+
+_TOKEN = re.compile(r"""
+    (?P<ws>\s+)
+  | (?P<num>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)
+  | (?P<name>[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)?)
+  | (?P<op>\?\?|<=|>=|==|!=|[-+*/<>?:(),])
+""", re.VERBOSE)
+
+_KEYWORDS = {"and", "or", "not"}
+
+
+def tokenize(text):
+    pos, out = 0, []
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if not m:
+            raise ExprError(pos, f"unexpected character {text[pos]!r}")
+        kind = m.lastgroup
+        if kind != "ws":
+            tok = m.group(kind)
+            if kind == "name" and tok in _KEYWORDS:
+                kind = "op"
+            out.append((kind, tok, pos))
+        pos = m.end()
+    out.append(("end", "", len(text)))
+    return out
+
+
+class _Parser:
+    def __init__(self, text):
+        self.toks = tokenize(text)
+        self.i = 0
+
+    def peek(self):
+        return self.toks[self.i]
+
+    def take(self, value=None):
+        kind, tok, pos = self.toks[self.i]
+        if value is not None and tok != value:
+            what = "end of expression" if kind == "end" else repr(tok)
+            raise ExprError(pos, f"expected {value!r}, found {what}")
+        self.i += 1
+        return kind, tok, pos
+
+    def at(self, *values):
+        kind, tok, _ = self.peek()
+        return kind == "op" and tok in values
+
+    def parse(self):
+        node = self.ternary()
+        kind, tok, pos = self.peek()
+        if kind != "end":
+            raise ExprError(pos, f"unexpected {tok!r} after a complete expression")
+        return node
+
+    def ternary(self):
+        cond = self.coalesce()
+        if self.at("?"):
+            _, _, pos = self.take("?")
+            a = self.ternary()
+            self.take(":")
+            b = self.ternary()
+            return Node("ternary", pos, None, [cond, a, b])
+        return cond
+
+    def coalesce(self):
+        left = self.or_()
+        if self.at("??"):
+            _, _, pos = self.take()
+            return Node("bin", pos, "??", [left, self.coalesce()])
+        return left
+
+    def _left_assoc(self, sub, ops):
+        left = sub()
+        while self.at(*ops):
+            _, op, pos = self.take()
+            left = Node("bin", pos, op, [left, sub()])
+        return left
+
+    def or_(self):
+        return self._left_assoc(self.and_, ("or",))
+
+    def and_(self):
+        return self._left_assoc(self.not_, ("and",))
+
+    def not_(self):
+        if self.at("not"):
+            _, _, pos = self.take()
+            return Node("not", pos, None, [self.not_()])
+        return self.cmp()
+
+    def cmp(self):
+        left = self.sum()
+        if self.at("<", "<=", ">", ">=", "==", "!="):
+            _, op, pos = self.take()
+            right = self.sum()
+            if self.at("<", "<=", ">", ">=", "==", "!="):
+                raise ExprError(self.peek()[2], "comparisons do not chain; use 'and'")
+            return Node("bin", pos, op, [left, right])
+        return left
+
+    def sum(self):
+        return self._left_assoc(self.prod, ("+", "-"))
+
+    def prod(self):
+        return self._left_assoc(self.unary, ("*", "/"))
+
+    def unary(self):
+        if self.at("-"):
+            _, _, pos = self.take()
+            return Node("neg", pos, None, [self.unary()])
+        return self.atom()
+
+    def atom(self):
+        kind, tok, pos = self.take()
+        if kind == "num":
+            return Node("num", pos, float(tok))
+        if kind == "name":
+            if self.at("("):
+                self.take("(")
+                args = [] if self.at(")") else [self.ternary()]
+                while self.at(","):
+                    self.take(",")
+                    args.append(self.ternary())
+                self.take(")")
+                if tok not in FUNCTIONS:
+                    raise ExprError(pos, f"unknown function {tok!r} (known: {', '.join(sorted(FUNCTIONS))})")
+                arity = FUNCTIONS[tok]
+                allowed = arity if isinstance(arity, tuple) else (arity,)
+                if len(args) not in allowed:
+                    raise ExprError(pos, f"{tok}() takes {' or '.join(map(str, allowed))} argument(s), got {len(args)}")
+                return Node("call", pos, tok, args)
+            return Node("name", pos, tok)
+        if kind == "op" and tok == "(":
+            node = self.ternary()
+            self.take(")")
+            return node
+        what = "end of expression" if kind == "end" else repr(tok)
+        raise ExprError(pos, f"expected a number, a name or '(', found {what}")
+
+
+def parse(text):
+    if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+        raise ExprError(0, f"expected an expression, got {type(text).__name__}")
+    return _Parser(str(text)).parse()
+
+
+def names(node):
+    """Every name the expression reads, with prev() marked: yields (name, offset, via_prev)."""
+    if node.op == "name":
+        yield node.value, node.offset, False
+    elif node.op == "call" and node.value == "prev":
+        arg = node.args[0]
+        if arg.op != "name":
+            raise ExprError(arg.offset, "prev() takes the name of a flag element")
+        yield arg.value, arg.offset, True
+    for a in node.args if not (node.op == "call" and node.value == "prev") else ():
+        yield from names(a)

@@ -1,0 +1,690 @@
+"""Loads spec/ and checks it, producing the model the templates render.
+
+Every problem is collected with its file:line:column and key; nothing is rendered
+unless the whole spec is clean.
+"""
+import os
+from dataclasses import dataclass, field
+
+from . import expr as ex
+from .compile import BOOL, NUM, Compiler, evaluate
+from .errors import Collector, SpecError
+from .yamlpos import Map, Seq, load
+
+MAX_FLAGS = 64          # flag bits per vehicle (uint64_t)
+MAX_SIGNALS = 64        # signal bits (uint64_t)
+MAX_OUTPUT_BITS = 32    # states and reported conditions (uint32_t)
+ELEMENT_KINDS = ("let", "condition", "timer", "state", "hold")
+
+
+@dataclass
+class Param:
+    name: str
+    index: int
+    type: str
+    unit: str
+    default: float
+    min: float
+    max: float
+    description: str
+    where: tuple
+
+
+@dataclass
+class Rule:
+    name: str
+    index: int
+    check: object
+    reason: str
+    where: tuple
+    c: str = ""
+
+
+@dataclass
+class Signal:
+    name: str
+    index: int
+    group: object
+    type: str
+    unit: str
+    min: float
+    max: float
+    valid_by: object
+    values: dict
+    description: str
+    where: tuple
+
+
+@dataclass
+class Group:
+    name: str
+    index: int
+    timeout: float
+    description: str
+    signals: list
+    where: tuple
+
+
+@dataclass
+class Constant:
+    name: str
+    value: float
+    unit: str
+    description: str
+    where: tuple
+
+
+@dataclass
+class Element:
+    kind: str
+    name: str
+    spec_index: int
+    where: tuple
+    fields: dict                  # key -> parsed expression (or literal for on_lost/initial flags)
+    field_at: dict                # key -> position of the value
+    raw: dict                     # key -> source text
+    type: str = BOOL
+    flag: int = -1
+    slot: int = -1
+    state_bit: int = -1
+    report_bit: int = -1
+    c: dict = field(default_factory=dict)
+    needs: dict = field(default_factory=dict)
+
+
+@dataclass
+class Vehicle:
+    name: str
+    description: str
+    file: str
+    constants: dict
+    elements: list                 # evaluation order, lets removed
+    lets: list
+    n_flags: int = 0
+    n_timers: int = 0
+    n_holds: int = 0
+    params_used: list = field(default_factory=list)
+
+
+@dataclass
+class Spec:
+    version: int
+    default_vehicle: str
+    states: list
+    conditions: list
+    params: list
+    rules: list
+    groups: list
+    signals: list
+    vehicles: list
+    sources: list
+
+
+# ---------------------------------------------------------------------------
+class _Checker:
+    def __init__(self, errs):
+        self.errs = errs
+
+    def keys(self, m, path, required, optional=()):
+        if not isinstance(m, Map):
+            self.errs.add(getattr(m, "where", None), path, f"expected a mapping with keys {', '.join(required)}")
+            return False
+        ok = True
+        for k in m:
+            if k not in required and k not in optional:
+                allowed = ", ".join(list(required) + list(optional))
+                self.errs.add(m.key_at[k], f"{path}.{k}", f"unknown key (expected one of: {allowed})")
+                ok = False
+        for k in required:
+            if k not in m:
+                self.errs.add(m.where, f"{path}.{k}", "missing required key")
+                ok = False
+        return ok
+
+    def number(self, m, key, path, default=None):
+        if key not in m:
+            return default
+        v = m[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected a number, got {v!r}")
+            return default
+        if v != v or v in (float("inf"), float("-inf")):
+            self.errs.add(m.value_at[key], f"{path}.{key}", "expected a finite number")
+            return default
+        return float(v)
+
+    def text(self, m, key, path, default=""):
+        if key not in m:
+            return default
+        v = m[key]
+        if not isinstance(v, str):
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected text, got {v!r}")
+            return default
+        return v
+
+    def boolean(self, m, key, path, default):
+        if key not in m:
+            return default
+        v = m[key]
+        if not isinstance(v, bool):
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected true or false, got {v!r}")
+            return default
+        return v
+
+
+def _is_c_name(s):
+    return isinstance(s, str) and s.replace("_", "a").isalnum() and not s[0].isdigit()
+
+
+class _Sources:
+    """Raw file text, to place an error inside a quoted expression."""
+
+    def __init__(self):
+        self.lines = {}
+
+    def add(self, display, path):
+        with open(path, encoding="utf-8") as f:
+            self.lines[display] = f.read().split("\n")
+
+    def at(self, where, offset):
+        f, line, col = where
+        text = self.lines.get(f, [])
+        quoted = 0 < line <= len(text) and text[line - 1][col - 1:col] in ("'", '"')
+        return (f, line, col + offset + (1 if quoted else 0))
+
+
+def _load_all(spec_dir, errs, sources):
+    files = {}
+    main = ["landd.yaml", "params.yaml", "inputs.yaml"]
+    vdir = os.path.join(spec_dir, "vehicles")
+    vehicle_files = sorted(f for f in os.listdir(vdir) if f.endswith(".yaml")) if os.path.isdir(vdir) else []
+    for name in main + [os.path.join("vehicles", f) for f in vehicle_files]:
+        path = os.path.join(spec_dir, name)
+        display = os.path.join(os.path.basename(os.path.normpath(spec_dir)), name)
+        if not os.path.exists(path):
+            errs.add((display, 0, 0), "<file>", "missing spec file")
+            continue
+        try:
+            sources.add(display, path)
+            data = load(path, display)
+        except SpecError as e:
+            errs.errors.append(e)
+            continue
+        if not isinstance(data, Map):
+            errs.add((display, 1, 1), "<file>", "expected a mapping at the top level")
+            continue
+        files[name] = data
+    return files, [os.path.join("spec", n) for n in main] + [os.path.join("spec", "vehicles", f) for f in vehicle_files]
+
+
+# ---------------------------------------------------------------------------
+def _params(doc, ck, errs, names):
+    params = []
+    if not ck.keys(doc, "params.yaml", ("parameters",), ("rules",)):
+        if "parameters" not in doc:
+            return params
+    pm = doc.get("parameters")
+    if not isinstance(pm, Map):
+        errs.add(doc.where, "parameters", "expected a mapping of parameter names")
+        return params
+    for name, p in pm.items():
+        path = f"parameters.{name}"
+        if not (_is_c_name(name) and name.upper() == name):
+            errs.add(pm.key_at[name], path, "parameter names are upper-case C names (PX4 style)")
+            continue
+        if not ck.keys(p, path, ("type", "default", "min", "max", "description"), ("unit",)):
+            continue
+        t = p["type"]
+        if t not in ("float", "int", "bool"):
+            errs.add(p.value_at["type"], f"{path}.type", f"expected float, int or bool, got {t!r}")
+            continue
+        d, lo, hi = (ck.number(p, k, path) for k in ("default", "min", "max"))
+        if None in (d, lo, hi):
+            continue
+        if lo > hi:
+            errs.add(p.value_at["min"], f"{path}.min", f"min {lo:g} is above max {hi:g}")
+            continue
+        if not lo <= d <= hi:
+            errs.add(p.value_at["default"], f"{path}.default", f"expected a value in [{lo:g}, {hi:g}], got {d:g}")
+        if t != "float" and (d != int(d) or lo != int(lo) or hi != int(hi)):
+            errs.add(p.value_at["default"], f"{path}.default", f"a {t} parameter needs whole numbers")
+        if t == "bool" and (lo, hi) != (0, 1):
+            errs.add(p.value_at["min"], f"{path}.min", "a bool parameter has min 0 and max 1")
+        if name in names:
+            errs.add(pm.key_at[name], path, f"duplicate name (already a {names[name]})")
+            continue
+        names[name] = "parameter"
+        params.append(Param(name, len(params), t, ck.text(p, "unit", path), d, lo, hi,
+                            ck.text(p, "description", path), pm.key_at[name]))
+    return params
+
+
+def _rules(doc, params, ck, errs, sources):
+    rules = []
+    rl = doc.get("rules", Seq())
+    if not isinstance(rl, Seq):
+        errs.add(doc.value_at.get("rules"), "rules", "expected a list of rules")
+        return rules
+    scope = {p.name: ("param", p) for p in params}
+    comp = Compiler(scope, "LANDD")
+    defaults = {p.name: p.default for p in params}
+    seen = set()
+    for i, r in enumerate(rl):
+        path = f"rules[{i}]"
+        if not ck.keys(r, path, ("name", "check", "reason")):
+            continue
+        name = r["name"]
+        if not _is_c_name(name):
+            errs.add(r.value_at["name"], f"{path}.name", f"expected a C name, got {name!r}")
+            continue
+        if name in seen:
+            errs.add(r.value_at["name"], f"{path}.name", f"duplicate rule name {name!r}")
+            continue
+        seen.add(name)
+        try:
+            node = ex.parse(r["check"])
+            comp.want(node, BOOL, "a rule")
+            code = comp.c(node)
+        except ex.ExprError as e:
+            errs.add(sources.at(r.value_at["check"], e.offset), f"{path}.check", str(e))
+            continue
+        rule = Rule(name, len(rules), node, ck.text(r, "reason", path), r.value_at["check"], code)
+        rule.text = str(r["check"])
+        if not evaluate(node, defaults):
+            errs.add(r.value_at["check"], f"{path}.check",
+                     f"the defaults violate rule {name!r} ({r['check']}): {rule.reason}")
+        rules.append(rule)
+    return rules
+
+
+def _inputs(doc, ck, errs, names):
+    groups, signals = [], []
+    if not ck.keys(doc, "inputs.yaml", ("groups",)):
+        return groups, signals
+    gm = doc["groups"]
+    if not isinstance(gm, Map):
+        errs.add(doc.value_at["groups"], "groups", "expected a mapping of group names")
+        return groups, signals
+    pending_valid = []
+    for gname, g in gm.items():
+        path = f"groups.{gname}"
+        if not (_is_c_name(gname) and gname.lower() == gname):
+            errs.add(gm.key_at[gname], path, "group names are lower-case C names")
+            continue
+        if not ck.keys(g, path, ("timeout", "signals"), ("description",)):
+            continue
+        timeout = ck.number(g, "timeout", path)
+        if timeout is not None and not 0 < timeout <= 3600:
+            errs.add(g.value_at["timeout"], f"{path}.timeout", f"expected seconds in (0, 3600], got {timeout:g}")
+        if gname in names:
+            errs.add(gm.key_at[gname], path, f"duplicate name (already a {names[gname]})")
+            continue
+        names[gname] = "group"
+        group = Group(gname, len(groups), timeout or 1.0, ck.text(g, "description", path), [], gm.key_at[gname])
+        groups.append(group)
+        sm = g["signals"]
+        if not isinstance(sm, Map) or not sm:
+            errs.add(g.value_at["signals"], f"{path}.signals", "expected a mapping of signal names")
+            continue
+        for sname, s in sm.items():
+            spath = f"{path}.signals.{sname}"
+            if not (_is_c_name(sname) and sname.lower() == sname):
+                errs.add(sm.key_at[sname], spath, "signal names are lower-case C names")
+                continue
+            if not isinstance(s, Map) or "type" not in s:
+                errs.add(sm.value_at[sname], spath, "expected a mapping with a type")
+                continue
+            t = s["type"]
+            opt = {"float": ("unit", "valid_by", "description"), "bool": ("description",),
+                   "enum": ("description",)}.get(t)
+            req = {"float": ("type", "min", "max"), "bool": ("type",), "enum": ("type", "values")}.get(t)
+            if req is None:
+                errs.add(s.value_at["type"], f"{spath}.type", f"expected float, bool or enum, got {t!r}")
+                continue
+            if not ck.keys(s, spath, req, opt):
+                continue
+            values = {}
+            if t == "float":
+                lo, hi = ck.number(s, "min", spath), ck.number(s, "max", spath)
+                if lo is not None and hi is not None and lo > hi:
+                    errs.add(s.value_at["min"], f"{spath}.min", f"min {lo:g} is above max {hi:g}")
+            elif t == "bool":
+                lo, hi = 0.0, 1.0
+            else:
+                vm = s["values"]
+                if not isinstance(vm, Map) or not vm:
+                    errs.add(s.value_at["values"], f"{spath}.values", "expected a mapping of member names to integers")
+                    continue
+                for k, v in vm.items():
+                    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 255:
+                        errs.add(vm.value_at[k], f"{spath}.values.{k}", f"expected an integer 0..255, got {v!r}")
+                    elif v in values.values():
+                        errs.add(vm.value_at[k], f"{spath}.values.{k}", f"value {v} is used twice")
+                    else:
+                        values[k] = v
+                lo, hi = 0.0, float(max(values.values(), default=0))
+            if sname in names:
+                errs.add(sm.key_at[sname], spath, f"duplicate name (already a {names[sname]})")
+                continue
+            names[sname] = "signal"
+            sig = Signal(sname, len(signals), group, t, s.get("unit", ""), lo, hi, None, values,
+                         s.get("description", ""), sm.key_at[sname])
+            signals.append(sig)
+            group.signals.append(sig)
+            if "valid_by" in s:
+                pending_valid.append((sig, s, spath))
+    by_name = {s.name: s for s in signals}
+    for sig, s, spath in pending_valid:
+        flag = by_name.get(s["valid_by"])
+        if flag is None:
+            errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {s['valid_by']!r}")
+        elif flag.type != "bool" or flag.group is not sig.group:
+            errs.add(s.value_at["valid_by"], f"{spath}.valid_by", "expected a bool signal of the same group")
+        else:
+            sig.valid_by = flag
+    if len(signals) > MAX_SIGNALS:
+        errs.add(doc.where, "groups", f"{len(signals)} signals; at most {MAX_SIGNALS}")
+    return groups, signals
+
+
+def _outputs(doc, ck, errs):
+    if not ck.keys(doc, "landd.yaml", ("spec_version", "default_vehicle", "outputs")):
+        return 0, "", [], []
+    out = doc["outputs"]
+    lists = []
+    if ck.keys(out, "outputs", ("states", "conditions")):
+        for key in ("states", "conditions"):
+            lst = out[key]
+            if not isinstance(lst, Seq) or not all(_is_c_name(x) for x in lst):
+                errs.add(out.value_at[key], f"outputs.{key}", "expected a list of names")
+                lists.append([])
+                continue
+            if len(lst) > MAX_OUTPUT_BITS:
+                errs.add(out.value_at[key], f"outputs.{key}", f"at most {MAX_OUTPUT_BITS} entries")
+            for i, x in enumerate(lst):
+                if lst.index(x) != i:
+                    errs.add(lst.item_at[i], f"outputs.{key}[{i}]", f"duplicate entry {x!r}")
+            lists.append(list(lst))
+    else:
+        lists = [[], []]
+    version = doc["spec_version"]
+    if isinstance(version, bool) or not isinstance(version, int) or version < 1:
+        errs.add(doc.value_at["spec_version"], "spec_version", f"expected a positive integer, got {version!r}")
+        version = 1
+    return version, doc["default_vehicle"], lists[0], lists[1]
+
+
+# ---------------------------------------------------------------------------
+_ELEMENT_FIELDS = {
+    "let": ((("expr", NUM),), ()),
+    "condition": ((("expr", BOOL),), (("only_if", BOOL), ("on_lost", "literal"))),
+    "timer": ((("set", BOOL),), (("rise", NUM), ("fall", NUM), ("on_lost", "literal"), ("initial", "literal"))),
+    "hold": ((("value", NUM), ("when", BOOL)), (("initial", NUM),)),
+}
+_ELEMENT_FIELDS["state"] = _ELEMENT_FIELDS["timer"]
+
+
+def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
+    states_out, conds_out = outputs
+    path0 = file
+    if not ck.keys(doc, path0, ("vehicle", "elements"), ("description", "constants")):
+        return None
+    vname = doc["vehicle"]
+    if not (_is_c_name(vname) and vname.lower() == vname):
+        errs.add(doc.value_at["vehicle"], "vehicle", f"expected a lower-case C name, got {vname!r}")
+        return None
+    scope = dict(global_scope)
+    constants = {}
+    cm = doc.get("constants", Map())
+    if not isinstance(cm, Map):
+        errs.add(doc.value_at["constants"], "constants", "expected a mapping of constant names")
+        cm = Map()
+    for cname, c in cm.items():
+        path = f"constants.{cname}"
+        if not (_is_c_name(cname) and cname.upper() == cname):
+            errs.add(cm.key_at[cname], path, "constant names are upper-case C names")
+            continue
+        if not ck.keys(c, path, ("value",), ("unit", "description")):
+            continue
+        v = ck.number(c, "value", path)
+        if v is None:
+            continue
+        if cname in scope:
+            errs.add(cm.key_at[cname], path, f"duplicate name (already a {scope[cname][0]})")
+            continue
+        constants[cname] = Constant(cname, v, c.get("unit", ""), c.get("description", ""), cm.key_at[cname])
+        scope[cname] = ("const", constants[cname])
+
+    el_list = doc["elements"]
+    if not isinstance(el_list, Seq):
+        errs.add(doc.value_at["elements"], "elements", "expected a list of elements")
+        return None
+    elements = []
+    for i, e in enumerate(el_list):
+        path = f"elements[{i}]"
+        if not isinstance(e, Map):
+            errs.add(el_list.item_at[i], path, "expected a mapping such as {condition: name, expr: ...}")
+            continue
+        kinds = [k for k in e if k in ELEMENT_KINDS]
+        if len(kinds) != 1:
+            errs.add(e.where, path, f"expected exactly one of {', '.join(ELEMENT_KINDS)}")
+            continue
+        kind = kinds[0]
+        name = e[kind]
+        path = f"elements.{name}" if isinstance(name, str) else path
+        req, opt = _ELEMENT_FIELDS[kind]
+        if not ck.keys(e, path, (kind,) + tuple(k for k, _ in req), tuple(k for k, _ in opt)):
+            continue
+        if not (_is_c_name(name) and name.lower() == name):
+            errs.add(e.value_at[kind], f"{path}", f"element names are lower-case C names, got {name!r}")
+            continue
+        if name in scope:
+            errs.add(e.value_at[kind], path, f"duplicate name (already a {scope[name][0]})")
+            continue
+        el = Element(kind, name, i, e.value_at[kind], {}, {}, {})
+        bad = False
+        for key, want in req + opt:
+            if key not in e:
+                continue
+            el.field_at[key] = e.value_at[key]
+            el.raw[key] = e[key]
+            if want == "literal":
+                if not isinstance(e[key], bool):
+                    errs.add(e.value_at[key], f"{path}.{key}", f"expected true or false, got {e[key]!r}")
+                    bad = True
+                el.fields[key] = e[key]
+                continue
+            try:
+                el.fields[key] = ex.parse(e[key])
+            except ex.ExprError as err:
+                errs.add(sources.at(e.value_at[key], err.offset), f"{path}.{key}", str(err))
+                bad = True
+        if bad:
+            continue
+        defaults = {"condition": {"on_lost": True}, "timer": {"on_lost": False, "initial": False},
+                    "state": {"on_lost": False, "initial": False}, "hold": {}}.get(kind, {})
+        for k, v in defaults.items():
+            el.fields.setdefault(k, v)
+        for k in ("rise", "fall"):
+            if kind in ("timer", "state"):
+                el.fields.setdefault(k, ex.Node("num", 0, 0.0))
+        if kind == "hold":
+            el.fields.setdefault("initial", ex.Node("num", 0, 0.0))
+        scope[name] = ({"let": "let", "hold": "hold"}.get(kind, "flag"), el)
+        elements.append(el)
+
+    # Output states must be declared as `state`, and every `state` must be an output.
+    defined = {el.name: el for el in elements}
+    for s in states_out:
+        el = defined.get(s)
+        if el is None:
+            errs.add(doc.where, f"elements.{s}", "spec/landd.yaml lists this output state; the vehicle must define it as a state")
+        elif el.kind != "state":
+            errs.add(el.where, f"elements.{s}", f"an output state must be a 'state', not a '{el.kind}'")
+    for el in elements:
+        if el.kind == "state" and el.name not in states_out:
+            errs.add(el.where, f"elements.{el.name}", "a 'state' must be listed in spec/landd.yaml outputs.states (or be a 'timer')")
+        if el.name in conds_out and el.kind != "condition":
+            errs.add(el.where, f"elements.{el.name}", "a reported condition must be a 'condition'")
+
+    order = _order(elements, scope, errs, sources)
+    if order is None:
+        return None
+    comp = Compiler(scope, f"LANDD_{vname.upper()}")
+    # Types: lets first in evaluation order so that a let's type is known where it is used.
+    for el in order:
+        for key, want in (_ELEMENT_FIELDS[el.kind][0] + _ELEMENT_FIELDS[el.kind][1]):
+            if want == "literal" or key not in el.fields:
+                continue
+            node = el.fields[key]
+            try:
+                t = comp.type_of(node)
+                if el.kind == "let":
+                    el.type = t
+                elif t != want:
+                    raise ex.ExprError(node.offset, f"expected a {want}, got a {t}")
+            except ex.ExprError as err:
+                at = sources.at(el.field_at[key], err.offset) if key in el.field_at else el.where
+                errs.add(at, f"elements.{el.name}.{key}", str(err))
+    if errs.errors:
+        return None
+
+    runtime = [el for el in order if el.kind != "let"]
+    flags = timers = holds = 0
+    for el in runtime:
+        if el.kind in ("condition", "timer", "state"):
+            el.flag, flags = flags, flags + 1
+        if el.kind in ("timer", "state"):
+            el.slot, timers = timers, timers + 1
+        if el.kind == "hold":
+            el.slot, holds = holds, holds + 1
+        if el.kind == "state":
+            el.state_bit = states_out.index(el.name)
+        if el.kind == "condition" and el.name in conds_out:
+            el.report_bit = conds_out.index(el.name)
+    if flags > MAX_FLAGS:
+        errs.add(doc.where, "elements", f"{flags} flag elements; at most {MAX_FLAGS}")
+        return None
+
+    for el in runtime:
+        for key in el.fields:
+            node = el.fields[key]
+            if not isinstance(node, ex.Node):
+                continue
+            needs = comp.needs(node)
+            if key in ("rise", "fall") and needs:
+                errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}",
+                         f"a dwell time must not depend on signals that can be lost ({', '.join(sorted(needs))})")
+            if el.kind == "hold" and key == "initial" and needs:
+                errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.initial",
+                         "a hold's initial value must not read signals")
+            el.needs[key] = comp.mask(needs)
+            el.c[key] = comp.c(node)
+    used = set()
+    for el in order:
+        for node in el.fields.values():
+            if isinstance(node, ex.Node):
+                used |= {n for n, _, _ in ex.names(node) if scope.get(n, ("",))[0] == "param"}
+    params_used = sorted(used)
+    return Vehicle(vname, doc.get("description", ""), file, constants, runtime,
+                   [el for el in order if el.kind == "let"], flags, timers, holds, params_used)
+
+
+def _order(elements, scope, errs, sources):
+    """Evaluation order: after what an element reads; before what it reads through prev()."""
+    index = {el.name: i for i, el in enumerate(elements)}
+    after = {i: set() for i in range(len(elements))}          # i must come after these
+    for i, el in enumerate(elements):
+        for key, node in el.fields.items():
+            if not isinstance(node, ex.Node):
+                continue
+            try:
+                refs = list(ex.names(node))
+            except ex.ExprError as err:
+                errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}", str(err))
+                continue
+            for name, off, via_prev in refs:
+                hit = scope.get(name)
+                at = sources.at(el.field_at[key], off) if key in el.field_at else el.where
+                if hit is None:
+                    if name.count(".") == 1 and scope.get(name.split(".")[0], ("",))[0] == "signal":
+                        errs.add(at, f"elements.{el.name}.{key}",
+                                 f"{name!r}: {name.split('.')[0]} has no member {name.split('.')[1]!r}")
+                    else:
+                        errs.add(at, f"elements.{el.name}.{key}", f"undefined name {name!r}")
+                    continue
+                if name not in index:
+                    continue
+                j = index[name]
+                if via_prev:
+                    if elements[j].kind not in ("condition", "timer", "state"):
+                        errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}",
+                                 f"prev() needs a condition, timer or state; {name!r} is a {elements[j].kind}")
+                    elif j != i:
+                        after[j].add(i)
+                elif j == i:
+                    errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}",
+                             f"{name!r} reads itself; use prev({name}) for the previous step's value")
+                else:
+                    after[i].add(j)
+    if errs.errors:
+        return None
+    done, order = set(), []
+    while len(order) < len(elements):
+        ready = [i for i in range(len(elements)) if i not in done and after[i] <= done]
+        if not ready:
+            left = [i for i in range(len(elements)) if i not in done]
+            cycle = _find_cycle(left, after)
+            el = elements[cycle[0]]
+            chain = " -> ".join(elements[k].name for k in cycle + [cycle[0]])
+            errs.add(el.where, f"elements.{el.name}", f"dependency cycle: {chain} (break it with prev())")
+            return None
+        done.add(ready[0])
+        order.append(elements[ready[0]])
+    return order
+
+
+def _find_cycle(left, after):
+    start = left[0]
+    path, seen = [start], {start}
+    while True:
+        nxt = min(j for j in after[path[-1]] if j in left)
+        if nxt in seen:
+            return path[path.index(nxt):]
+        path.append(nxt)
+        seen.add(nxt)
+
+
+# ---------------------------------------------------------------------------
+def load_spec(spec_dir):
+    """Returns the checked Spec, or raises SpecErrors listing every problem."""
+    errs, sources = Collector(), _Sources()
+    ck = _Checker(errs)
+    files, source_list = _load_all(spec_dir, errs, sources)
+    errs.raise_if_any()
+    names = {}
+    version, default_vehicle, states_out, conds_out = _outputs(files["landd.yaml"], ck, errs)
+    params = _params(files["params.yaml"], ck, errs, names)
+    rules = _rules(files["params.yaml"], params, ck, errs, sources)
+    groups, signals = _inputs(files["inputs.yaml"], ck, errs, names)
+    scope = {p.name: ("param", p) for p in params}
+    for s in signals:
+        scope[s.name] = ("signal", s)
+        for member, v in s.values.items():
+            scope[f"{s.name}.{member}"] = ("enum", float(v))
+    vehicles = []
+    for key in sorted(files):
+        if key.startswith("vehicles"):
+            v = _vehicle(key, files[key], scope, (states_out, conds_out), ck, errs, sources)
+            if v is not None:
+                if any(o.name == v.name for o in vehicles):
+                    errs.add(files[key].value_at["vehicle"], "vehicle", f"duplicate vehicle {v.name!r}")
+                vehicles.append(v)
+    if not vehicles and not errs.errors:
+        errs.add(("spec/vehicles", 0, 0), "vehicles", "no vehicle defined")
+    if vehicles and default_vehicle not in [v.name for v in vehicles]:
+        errs.add(files["landd.yaml"].value_at["default_vehicle"], "default_vehicle",
+                 f"unknown vehicle {default_vehicle!r} (defined: {', '.join(v.name for v in vehicles)})")
+    errs.raise_if_any()
+    return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,
+                vehicles, source_list)

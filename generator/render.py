@@ -1,0 +1,128 @@
+"""Renders the checked model into file texts (pure), and writes them all-or-nothing."""
+import os
+import shutil
+import tempfile
+
+import jinja2
+
+from . import CORE_ABI, VERSION
+from .compile import c_float
+
+TEMPLATES = os.path.join(os.path.dirname(__file__), "templates")
+
+
+def _at(where):
+    return f"{where[0]}:{where[1]}" if where else "?"
+
+
+def _cstr(text):
+    return str(text).replace("\\", "\\\\").replace('"', '\\"')
+
+
+def environment():
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), trim_blocks=True,
+                             lstrip_blocks=True, keep_trailing_newline=True,
+                             undefined=jinja2.StrictUndefined, autoescape=False)
+    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, at=_at, cstr=_cstr)
+    return env
+
+
+_RT_KIND = {"condition": "CONDITION", "timer": "TIMER", "state": "TIMER", "hold": "HOLD"}
+
+
+class _Fn:
+    def __init__(self, flag):
+        self.flag = flag
+
+
+def _vehicle_view(v):
+    """Adds what the element table needs: which functions exist and which slot each fills."""
+    initial = 0
+    for el in v.elements:
+        el.rt_kind = _RT_KIND[el.kind]
+        fns = []
+        if el.kind == "condition":
+            fns = [("expr", _Fn(True))] + ([("only_if", _Fn(True))] if "only_if" in el.fields else [])
+            el.rt_test, el.rt_only_if = f"{el.name}_expr", (f"{el.name}_only_if" if "only_if" in el.fields else "NULL")
+            el.rt_value = el.rt_fall = "NULL"
+            el.rt_needs, el.rt_needs_aux = el.needs["expr"], el.needs.get("only_if", "0u")
+        elif el.kind in ("timer", "state"):
+            fns = [("set", _Fn(True)), ("rise", _Fn(False)), ("fall", _Fn(False))]
+            el.rt_test, el.rt_only_if, el.rt_value, el.rt_fall = (f"{el.name}_set", "NULL", f"{el.name}_rise",
+                                                                  f"{el.name}_fall")
+            el.rt_needs, el.rt_needs_aux = el.needs["set"], "0u"
+            if el.fields.get("initial"):
+                initial |= 1 << el.flag
+        else:
+            fns = [("when", _Fn(True)), ("value", _Fn(False))]
+            el.rt_test, el.rt_only_if, el.rt_value, el.rt_fall = f"{el.name}_when", "NULL", f"{el.name}_value", "NULL"
+            el.rt_needs, el.rt_needs_aux = el.needs["when"], el.needs["value"]
+        el.fns = fns
+    v.initial_flags = f"0x{initial:016x}ULL"
+    return v
+
+
+def render(spec):
+    """Returns {relative file name: text}; no file is touched."""
+    env = environment()
+    common = dict(version=VERSION, abi=CORE_ABI, spec=spec)
+    for r in spec.rules:
+        r.check_text = _source_text(r)
+    files = {}
+    files["landd_gen.h"] = env.get_template("landd_gen.h.j2").render(
+        sources=["spec/landd.yaml", "spec/params.yaml", "spec/inputs.yaml"], **common)
+    files["landd_spec.c"] = env.get_template("landd_spec.c.j2").render(
+        sources=["spec/landd.yaml", "spec/params.yaml", "spec/inputs.yaml"], **common)
+    for v in spec.vehicles:
+        files[f"landd_vehicle_{v.name}.c"] = env.get_template("vehicle.c.j2").render(
+            sources=[os.path.join("spec", v.file)], v=_vehicle_view(v), P=f"LANDD_{v.name.upper()}", **common)
+    return files
+
+
+def _source_text(rule):
+    return rule.text.replace("*/", "* /")
+
+
+def differences(files, out_dir):
+    """Names of files that would change (added, changed or removed) if files were written."""
+    present = set(os.listdir(out_dir)) if os.path.isdir(out_dir) else set()
+    changed = sorted(n for n in files if n not in present or _read(os.path.join(out_dir, n)) != files[n])
+    removed = sorted(present - set(files))
+    return changed + removed
+
+
+def _read(path):
+    try:
+        with open(path, encoding="utf-8", newline="") as f:
+            return f.read()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def write_all(files, out_dir):
+    """Replaces out_dir by exactly `files`, or leaves it untouched on any failure."""
+    if not differences(files, out_dir):
+        return False
+    parent = os.path.dirname(os.path.abspath(out_dir))
+    base = os.path.basename(os.path.abspath(out_dir))
+    old = os.path.join(parent, f".{base}.old")
+    if os.path.isdir(old):
+        shutil.rmtree(old)
+    tmp = tempfile.mkdtemp(prefix=f".{base}.new-", dir=parent)
+    try:
+        for name, text in files.items():
+            with open(os.path.join(tmp, name), "w", encoding="utf-8", newline="") as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+        os.chmod(tmp, 0o755)
+        if os.path.isdir(out_dir):
+            os.rename(out_dir, old)
+        os.rename(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if os.path.isdir(old) and not os.path.isdir(out_dir):
+            os.rename(old, out_dir)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+    return True

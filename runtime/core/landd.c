@@ -1,0 +1,262 @@
+/* landd core interpreter: see the design notes in landd.h. */
+#include "landd.h"
+
+#include <math.h>
+#include <string.h>
+
+static bool is_finite(float x) { return (x == x) && (x - x == 0.0f); }
+
+static bool name_equal(const char *a, const char *b)
+{
+    return (a != NULL) && (b != NULL) && (strcmp(a, b) == 0);
+}
+
+float landd_norm2(float a, float b) { return sqrtf((a * a) + (b * b)); }
+float landd_norm3(float a, float b, float c) { return sqrtf((a * a) + (b * b) + (c * c)); }
+
+static bool tables_fit(const landd_spec_t *s, const landd_vehicle_t *v)
+{
+    return (s->abi == LANDD_CORE_ABI) && (s->n_params <= LANDD_MAX_PARAMS) &&
+           (s->n_signals <= LANDD_MAX_SIGNALS) && (s->n_groups <= LANDD_MAX_GROUPS) &&
+           (v->n_flags <= LANDD_MAX_FLAGS) && (v->n_timers <= LANDD_MAX_TIMERS) &&
+           (v->n_holds <= LANDD_MAX_HOLDS);
+}
+
+landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehicle_t *vehicle)
+{
+    if ((d == NULL) || (spec == NULL) || (vehicle == NULL) || !tables_fit(spec, vehicle)) {
+        return LANDD_ERR_ARG;
+    }
+    memset(d, 0, sizeof(*d));
+    d->spec = spec;
+    d->vehicle = vehicle;
+    for (unsigned i = 0; i < spec->n_params; i++) {
+        d->param[i] = spec->params[i].def;
+    }
+    d->flags = vehicle->initial_flags;
+    d->requested = vehicle->initial_flags;
+    return LANDD_OK;
+}
+
+float landd_get_param(const landd_t *d, unsigned id)
+{
+    return ((d != NULL) && (d->spec != NULL) && (id < d->spec->n_params)) ? d->param[id] : NAN;
+}
+
+landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule)
+{
+    if ((d == NULL) || (d->spec == NULL) || (id >= d->spec->n_params)) {
+        return LANDD_ERR_ARG;
+    }
+    const landd_param_info_t *p = &d->spec->params[id];
+    if (!is_finite(value)) {
+        return LANDD_ERR_NOT_FINITE;
+    }
+    if ((value < p->min) || (value > p->max)) {
+        return LANDD_ERR_RANGE;
+    }
+    if ((p->type != (uint8_t)LANDD_PTYPE_FLOAT) && (floorf(value) != value)) {
+        return LANDD_ERR_NOT_INTEGER;
+    }
+    /* Rules see the candidate set; the live set changes only if every rule holds. */
+    float candidate[LANDD_MAX_PARAMS];
+    memcpy(candidate, d->param, sizeof(candidate));
+    candidate[id] = value;
+    for (unsigned r = 0; r < d->spec->n_rules; r++) {
+        if (!d->spec->rules[r].holds(candidate)) {
+            if (failed_rule != NULL) {
+                *failed_rule = r;
+            }
+            return LANDD_ERR_RULE;
+        }
+    }
+    d->param[id] = value;
+    return LANDD_OK;
+}
+
+void landd_inputs_clear(landd_inputs_t *in)
+{
+    if (in != NULL) {
+        memset(in, 0, sizeof(*in));
+    }
+}
+
+static bool value_acceptable(const landd_signal_info_t *s, float v)
+{
+    if (!is_finite(v) || (v < s->min) || (v > s->max)) {
+        return false;
+    }
+    return (s->type == (uint8_t)LANDD_STYPE_FLOAT) || (floorf(v) == v);
+}
+
+landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                  uint64_t now_us, const float *values, unsigned n, uint64_t *rejected)
+{
+    if ((in == NULL) || (spec == NULL) || (values == NULL) || (group >= spec->n_groups) ||
+        (n != spec->groups[group].count)) {
+        return LANDD_ERR_ARG;
+    }
+    const landd_group_info_t *g = &spec->groups[group];
+    uint64_t bad = 0;
+    for (unsigned k = 0; k < n; k++) {
+        const unsigned i = (unsigned)g->first + k;
+        const uint64_t bit = LANDD_BIT(i);
+        if (value_acceptable(&spec->signals[i], values[k])) {
+            in->value[i] = values[k];
+            in->good |= bit;
+        } else {
+            in->good &= ~bit;
+            bad |= bit;
+        }
+    }
+    /* A signal whose validity flag is false (or rejected) is not good either;
+     * the generator only allows flags of the same group, so they were just written. */
+    for (unsigned k = 0; k < n; k++) {
+        const unsigned i = (unsigned)g->first + k;
+        const int vb = spec->signals[i].valid_by;
+        if ((vb >= 0) && (((in->good & LANDD_BIT((unsigned)vb)) == 0u) || (in->value[vb] == 0.0f))) {
+            in->good &= ~LANDD_BIT(i);
+        }
+    }
+    in->stamp_us[group] = now_us;
+    in->received |= (uint32_t)1u << group;
+    if (rejected != NULL) {
+        *rejected = bad;
+    }
+    return (bad != 0u) ? LANDD_ERR_REJECTED : LANDD_OK;
+}
+
+static uint64_t seconds_to_us(float s)
+{
+    if (!(s == s)) {
+        return LANDD_MAX_DWELL_US; /* NaN dwell: wait as long as possible, never fire early */
+    }
+    if (s <= 0.0f) {
+        return 0u;
+    }
+    if (s >= (float)(LANDD_MAX_DWELL_US / 1000000ULL)) {
+        return LANDD_MAX_DWELL_US;
+    }
+    return (uint64_t)((double)s * 1e6);
+}
+
+static uint64_t fresh_signals(const landd_t *d, uint64_t now_us, const landd_inputs_t *in)
+{
+    uint64_t mask = 0;
+    for (unsigned g = 0; g < d->spec->n_groups; g++) {
+        const landd_group_info_t *gi = &d->spec->groups[g];
+        const bool seen = (in->received & ((uint32_t)1u << g)) != 0u;
+        if (seen && (in->stamp_us[g] <= now_us) && ((now_us - in->stamp_us[g]) < gi->timeout_us)) {
+            mask |= ((LANDD_BIT(gi->count) - 1u) << gi->first);
+        }
+    }
+    return mask;
+}
+
+static bool have(uint64_t ok, uint64_t needs) { return (ok & needs) == needs; }
+
+/* PX4's Hysteresis: the flag follows the request once it has been held for the dwell. */
+static bool run_timer(landd_t *d, const landd_element_t *e, bool request, uint64_t now_us,
+                      const landd_inputs_t *in)
+{
+    const uint64_t bit = LANDD_BIT(e->flag);
+    const bool state = (d->flags & bit) != 0u;
+    if (request == state) {
+        d->requested = (d->requested & ~bit) | (state ? bit : 0u);
+        return state;
+    }
+    if (((d->requested & bit) != 0u) != request) {
+        d->requested = (d->requested & ~bit) | (request ? bit : 0u);
+        d->since_us[e->slot] = now_us;
+    }
+    const uint64_t dwell = seconds_to_us(request ? e->value(d, in) : e->fall(d, in));
+    return ((now_us - d->since_us[e->slot]) >= dwell) ? request : state;
+}
+
+landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in, landd_output_t *out)
+{
+    if ((d == NULL) || (d->vehicle == NULL) || (in == NULL) || (out == NULL)) {
+        return LANDD_ERR_ARG;
+    }
+    landd_status_t status = LANDD_OK;
+    if (d->stepped && (now_us < d->last_now_us)) {
+        /* Distrust this step: nothing is fresh, and pending waits start again from now. */
+        d->time_faults++;
+        for (unsigned t = 0; t < d->vehicle->n_timers; t++) {
+            d->since_us[t] = now_us;
+        }
+        d->ok = 0u;
+        status = LANDD_ERR_TIME;
+    } else {
+        d->ok = in->good & fresh_signals(d, now_us, in);
+    }
+    d->last_now_us = now_us;
+    d->stepped = true;
+
+    out->states = 0u;
+    out->conditions = 0u;
+    for (unsigned k = 0; k < d->vehicle->n_elements; k++) {
+        const landd_element_t *e = &d->vehicle->elements[k];
+        bool v = false;
+        switch (e->kind) {
+        case LANDD_EL_CONDITION: {
+            const bool applies = (e->only_if == NULL) || !have(d->ok, e->needs_aux) || e->only_if(d, in);
+            v = !applies || (have(d->ok, e->needs) ? e->test(d, in) : e->on_lost);
+            break;
+        }
+        case LANDD_EL_TIMER: {
+            const bool request = have(d->ok, e->needs) ? e->test(d, in) : e->on_lost;
+            v = run_timer(d, e, request, now_us, in);
+            break;
+        }
+        case LANDD_EL_HOLD:
+            if (have(d->ok, e->needs) && have(d->ok, e->needs_aux) && e->test(d, in)) {
+                d->hold[e->slot] = e->value(d, in);
+                d->sampled |= (uint32_t)1u << e->slot;
+            }
+            continue;
+        default:
+            continue;
+        }
+        const uint64_t bit = LANDD_BIT(e->flag);
+        d->flags = v ? (d->flags | bit) : (d->flags & ~bit);
+        if (v && (e->state_bit >= 0)) {
+            out->states |= (uint32_t)1u << (unsigned)e->state_bit;
+        }
+        if (v && (e->report_bit >= 0)) {
+            out->conditions |= (uint32_t)1u << (unsigned)e->report_bit;
+        }
+    }
+    out->lost = ~d->ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
+    return status;
+}
+
+int landd_find_param(const landd_spec_t *spec, const char *name)
+{
+    for (unsigned i = 0; (spec != NULL) && (i < spec->n_params); i++) {
+        if (name_equal(spec->params[i].name, name)) {
+            return (int)i;
+        }
+    }
+    return -1;
+}
+
+int landd_find_signal(const landd_spec_t *spec, const char *name)
+{
+    for (unsigned i = 0; (spec != NULL) && (i < spec->n_signals); i++) {
+        if (name_equal(spec->signals[i].name, name)) {
+            return (int)i;
+        }
+    }
+    return -1;
+}
+
+const landd_vehicle_t *landd_find_vehicle(const landd_spec_t *spec, const char *name)
+{
+    for (unsigned i = 0; (spec != NULL) && (i < spec->n_vehicles); i++) {
+        if (name_equal(spec->vehicles[i]->name, name)) {
+            return spec->vehicles[i];
+        }
+    }
+    return NULL;
+}

@@ -1,0 +1,217 @@
+/*
+ * landd core: a table-driven land detector (PX4 semantics), portable C11.
+ *
+ * Design notes
+ * ------------
+ * - The detector is data: gen/ holds, per vehicle, a table of elements generated from
+ *   spec/. This file and landd.c are the whole interpreter; they know nothing of
+ *   multicopters, only of four element kinds:
+ *     condition  a flag computed from an expression; `only_if` false makes it hold;
+ *                when a signal it needs is lost it takes its `on_lost` value;
+ *     timer      a flag that follows a requested flag after the request held for
+ *                `rise` seconds (becoming true) or `fall` seconds (becoming false),
+ *                restarting the wait whenever the request changes (PX4's Hysteresis);
+ *                states (ground contact, landed, ...) are timers marked as outputs;
+ *     hold       a number sampled whenever `when` holds, else kept (hover thrust, latches);
+ *     (lets are inlined by the generator and cost nothing here).
+ *   Elements run in the order the generator derived from what each reads, once per step.
+ * - No malloc, no OS calls, no global mutable state: everything lives in landd_t and
+ *   landd_inputs_t, both owned by the caller. Tables are const. Time is injected.
+ * - Loss: every signal has a "good" bit (finite, in range, its validity flag set) kept by
+ *   landd_inputs_write(), and its group has a timeout. An expression whose needed signals
+ *   are not all good and fresh is not evaluated: the element takes its lost value instead.
+ * - A parameter change is checked for range, integrality and every cross-parameter rule;
+ *   a rejected change leaves the detector exactly as it was.
+ * - Time going backwards is not trusted: that step sees every input as lost and restarts
+ *   pending waits, so no timer can fire early because of a clock jump.
+ */
+#ifndef LANDD_H
+#define LANDD_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Interface version between generated tables and this core; gen/landd_gen.h checks it. */
+#define LANDD_CORE_ABI 1
+
+/* Capacity limits; the generated header refuses tables that exceed them. */
+#ifndef LANDD_MAX_PARAMS
+#define LANDD_MAX_PARAMS 32
+#endif
+#ifndef LANDD_MAX_GROUPS
+#define LANDD_MAX_GROUPS 16
+#endif
+#ifndef LANDD_MAX_TIMERS
+#define LANDD_MAX_TIMERS 16
+#endif
+#ifndef LANDD_MAX_HOLDS
+#define LANDD_MAX_HOLDS 16
+#endif
+#define LANDD_MAX_SIGNALS 64 /* one bit each in a uint64_t */
+#define LANDD_MAX_FLAGS 64   /* one bit each in a uint64_t */
+
+#if LANDD_MAX_PARAMS > 255 || LANDD_MAX_GROUPS > 32 || LANDD_MAX_TIMERS > 255 || LANDD_MAX_HOLDS > 32
+#error "landd: capacity limits exceed the widths of the index fields"
+#endif
+
+/* The longest dwell time a timer accepts; longer (or NaN) expressions are clamped to it. */
+#define LANDD_MAX_DWELL_US (3600ULL * 1000000ULL)
+
+#define LANDD_BIT(i) (1ULL << (i))
+#define LANDD_DEG_TO_RAD 0.017453292519943295f
+
+typedef enum {
+    LANDD_OK = 0,
+    LANDD_ERR_ARG,         /* null pointer, unknown index, wrong ABI, too many values */
+    LANDD_ERR_NOT_FINITE,  /* NaN or infinity */
+    LANDD_ERR_RANGE,       /* outside the parameter's [min, max] */
+    LANDD_ERR_NOT_INTEGER, /* an int or bool parameter given a fraction */
+    LANDD_ERR_RULE,        /* a cross-parameter rule would be violated */
+    LANDD_ERR_TIME,        /* time went backwards: inputs treated as lost for this step */
+    LANDD_ERR_REJECTED     /* some input values were rejected (they count as lost) */
+} landd_status_t;
+
+typedef struct landd landd_t;
+typedef struct landd_inputs landd_inputs_t;
+
+typedef bool (*landd_flag_fn)(const landd_t *d, const landd_inputs_t *in);
+typedef float (*landd_num_fn)(const landd_t *d, const landd_inputs_t *in);
+typedef bool (*landd_rule_fn)(const float *param);
+
+typedef enum { LANDD_PTYPE_FLOAT = 0, LANDD_PTYPE_INT, LANDD_PTYPE_BOOL } landd_param_type_t;
+typedef enum { LANDD_STYPE_FLOAT = 0, LANDD_STYPE_BOOL, LANDD_STYPE_ENUM } landd_sig_type_t;
+typedef enum { LANDD_EL_CONDITION = 0, LANDD_EL_TIMER, LANDD_EL_HOLD } landd_kind_t;
+
+typedef struct {
+    const char *name;
+    const char *unit;
+    float def, min, max;
+    uint8_t type; /* landd_param_type_t */
+} landd_param_info_t;
+
+typedef struct {
+    const char *name;
+    const char *reason;
+    landd_rule_fn holds;
+} landd_rule_t;
+
+typedef struct {
+    const char *name;
+    float min, max;
+    uint8_t group;
+    uint8_t type;     /* landd_sig_type_t */
+    int8_t valid_by;  /* index of the bool signal that must be true, or -1 */
+} landd_signal_info_t;
+
+typedef struct {
+    const char *name;
+    uint64_t timeout_us;
+    uint8_t first, count; /* the group's signals are [first, first + count) */
+} landd_group_info_t;
+
+typedef struct {
+    uint8_t kind;      /* landd_kind_t */
+    uint8_t flag;      /* condition/timer: bit in landd_t.flags */
+    uint8_t slot;      /* timer: landd_t.since_us index; hold: landd_t.hold index */
+    int8_t state_bit;  /* bit in landd_output_t.states, or -1 */
+    int8_t report_bit; /* bit in landd_output_t.conditions, or -1 */
+    bool on_lost;      /* condition/timer: value when a needed signal is lost */
+    uint64_t needs;     /* signals needed by test (condition expr, timer set, hold when) */
+    uint64_t needs_aux; /* signals needed by only_if (condition) or value (hold) */
+    landd_flag_fn test;
+    landd_flag_fn only_if; /* condition: NULL when it always applies */
+    landd_num_fn value;    /* hold: sampled value; timer: rise time in s */
+    landd_num_fn fall;     /* timer: fall time in s */
+    const char *name;
+} landd_element_t;
+
+typedef struct {
+    const char *name;
+    const landd_element_t *elements;
+    uint8_t n_elements, n_flags, n_timers, n_holds;
+    uint64_t initial_flags;
+} landd_vehicle_t;
+
+typedef struct {
+    uint32_t abi; /* LANDD_CORE_ABI the tables were generated for */
+    const char *version;
+    const landd_param_info_t *params;
+    const landd_rule_t *rules;
+    const landd_signal_info_t *signals;
+    const landd_group_info_t *groups;
+    const landd_vehicle_t *const *vehicles;
+    uint8_t n_params, n_rules, n_signals, n_groups, n_vehicles;
+    uint8_t n_states, n_conditions;
+    const char *const *state_names;
+    const char *const *condition_names;
+} landd_spec_t;
+
+/* The latest sample of every signal, owned by the caller and written per group. */
+struct landd_inputs {
+    float value[LANDD_MAX_SIGNALS];
+    uint64_t good;                        /* per signal: last sample acceptable */
+    uint64_t stamp_us[LANDD_MAX_GROUPS];  /* per group: time of the last write */
+    uint32_t received;                    /* per group: written at least once */
+};
+
+/* One detector. All fields are private to landd.c; the caller only provides the storage. */
+struct landd {
+    const landd_spec_t *spec;
+    const landd_vehicle_t *vehicle;
+    float param[LANDD_MAX_PARAMS];
+    float hold[LANDD_MAX_HOLDS];
+    uint64_t since_us[LANDD_MAX_TIMERS]; /* when the pending request of each timer began */
+    uint64_t flags;     /* current value of every condition and timer */
+    uint64_t requested; /* timers: the request being waited on */
+    uint64_t ok;        /* during a step: signals good and fresh */
+    uint32_t sampled;   /* holds: sampled at least once */
+    uint64_t last_now_us;
+    uint32_t time_faults;
+    bool stepped;
+};
+
+typedef struct {
+    uint32_t states;     /* bit per spec/landd.yaml outputs.states */
+    uint32_t conditions; /* bit per spec/landd.yaml outputs.conditions */
+    uint64_t lost;       /* signals lost in this step */
+} landd_output_t;
+
+/* Binds a detector to a vehicle's tables with every parameter at its default. */
+landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehicle_t *vehicle);
+
+/* Checks value (finite, range, integer, rules) and applies it only if all pass.
+ * On LANDD_ERR_RULE, *failed_rule (if non-NULL) names the first violated rule. */
+landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule);
+float landd_get_param(const landd_t *d, unsigned id);
+
+/* Runs every element once at time now_us (microseconds, any epoch, non-decreasing). */
+landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in, landd_output_t *out);
+
+/* Clears all inputs (nothing received yet). */
+void landd_inputs_clear(landd_inputs_t *in);
+
+/* Stores a new sample of one group: values[i] is signal first+i. Each value is checked
+ * (finite, range, bool 0/1, enum member); a rejected value makes its signal lost until the
+ * next good sample. Returns LANDD_ERR_REJECTED and sets *rejected (if non-NULL) to the
+ * mask of rejected signals when any was rejected. */
+landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                  uint64_t now_us, const float *values, unsigned n, uint64_t *rejected);
+
+/* Look-ups by name; -1 when unknown. */
+int landd_find_param(const landd_spec_t *spec, const char *name);
+int landd_find_signal(const landd_spec_t *spec, const char *name);
+const landd_vehicle_t *landd_find_vehicle(const landd_spec_t *spec, const char *name);
+
+/* Helpers used by generated expressions. */
+float landd_norm2(float a, float b);
+float landd_norm3(float a, float b, float c);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* LANDD_H */
