@@ -7,17 +7,17 @@
 #define P(i) (param[(i)])
 
 static const landd_param_info_t params[LANDD_N_PARAMS] = {
-    {"LNDMC_TRIG_TIME", "s", 1.0f, 0.1f, 10.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:5 */
-    {"LNDMC_Z_VEL_MAX", "m/s", 0.25f, 0.0f, 5.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:12 */
-    {"LNDMC_XY_VEL_MAX", "m/s", 1.5f, 0.0f, 20.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:19 */
-    {"LNDMC_ROT_MAX", "deg/s", 20.0f, 0.0f, 360.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:26 */
-    {"LNDMC_ALT_GND", "m", 2.0f, -1.0f, 10.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:33 */
-    {"MPC_THR_HOVER", "norm", 0.5f, 0.1f, 0.8f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:40 */
-    {"MPC_THR_MIN", "norm", 0.12f, 0.05f, 1.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:47 */
-    {"MPC_MANTHR_MIN", "norm", 0.08f, 0.0f, 1.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:54 */
-    {"MPC_USE_HTE", "", 1.0f, 0.0f, 1.0f, LANDD_PARAM_BOOL}, /* spec/params.yaml:61 */
-    {"MPC_LAND_CRWL", "m/s", 0.3f, 0.1f, 10.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:68 */
-    {"COM_DISARM_LAND", "s", 2.0f, -1.0f, 20.0f, LANDD_PARAM_FLOAT}, /* spec/params.yaml:75 */
+    {"LNDMC_TRIG_TIME", "s", 1.0f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:5 */
+    {"LNDMC_Z_VEL_MAX", "m/s", 0.25f, 0.0f, 5.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:12 */
+    {"LNDMC_XY_VEL_MAX", "m/s", 1.5f, 0.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:19 */
+    {"LNDMC_ROT_MAX", "deg/s", 20.0f, 0.0f, 360.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:26 */
+    {"LNDMC_ALT_GND", "m", 2.0f, -1.0f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:33 */
+    {"MPC_THR_HOVER", "norm", 0.5f, 0.1f, 0.8f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:40 */
+    {"MPC_THR_MIN", "norm", 0.12f, 0.05f, 1.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:47 */
+    {"MPC_MANTHR_MIN", "norm", 0.08f, 0.0f, 1.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:54 */
+    {"MPC_USE_HTE", "", 1.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:61 */
+    {"MPC_LAND_CRWL", "m/s", 0.3f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:68 */
+    {"COM_DISARM_LAND", "s", 2.0f, -1.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:75 */
 };
 
 /* spec/params.yaml:85: MPC_LAND_CRWL > LNDMC_Z_VEL_MAX */
@@ -36,34 +36,34 @@ static const landd_rule_t rules[3] = {
 };
 
 static const landd_signal_info_t signals[LANDD_N_SIGNALS] = {
-    {"vx", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:10 */
-    {"vy", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:11 */
-    {"vz", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_FLOAT, LANDD_SIG_V_Z_VALID}, /* spec/inputs.yaml:12 */
-    {"z_deriv", -40.0f, 40.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_FLOAT, LANDD_SIG_Z_VALID}, /* spec/inputs.yaml:13 */
-    {"v_xy_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:14 */
-    {"v_z_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:15 */
-    {"z_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:16 */
-    {"dist_bottom", 0.0f, 600.0f, LANDD_GROUP_DISTANCE, LANDD_SIG_FLOAT, LANDD_SIG_DIST_BOTTOM_VALID}, /* spec/inputs.yaml:21 */
-    {"dist_bottom_valid", 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:22 */
-    {"dist_sensor_fitted", 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:23 */
-    {"wx", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:28 */
-    {"wy", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:29 */
-    {"wz", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:30 */
-    {"ax", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:35 */
-    {"ay", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:36 */
-    {"az", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:37 */
-    {"thrust", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_SIG_FLOAT, -1}, /* spec/inputs.yaml:42 */
-    {"hover_thrust", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_SIG_FLOAT, LANDD_SIG_HTE_VALID}, /* spec/inputs.yaml:43 */
-    {"hte_valid", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:44 */
-    {"armed", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:49 */
-    {"climb_rate_control", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:50 */
-    {"vz_setpoint", -20.0f, 20.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_FLOAT, LANDD_SIG_VZ_SETPOINT_VALID}, /* spec/inputs.yaml:51 */
-    {"vz_setpoint_valid", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:52 */
-    {"takeoff_state", 0.0f, 4.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_ENUM, -1}, /* spec/inputs.yaml:53 */
-    {"vehicle_type", 0.0f, 3.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_ENUM, -1}, /* spec/inputs.yaml:54 */
-    {"in_transition", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:55 */
-    {"airspeed", 0.0f, 150.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_FLOAT, LANDD_SIG_AIRSPEED_VALID}, /* spec/inputs.yaml:56 */
-    {"airspeed_valid", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_SIG_BOOL, -1}, /* spec/inputs.yaml:57 */
+    {"vx", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:10 */
+    {"vy", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:11 */
+    {"vz", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_Z_VALID}, /* spec/inputs.yaml:12 */
+    {"z_deriv", -40.0f, 40.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_Z_VALID}, /* spec/inputs.yaml:13 */
+    {"v_xy_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:14 */
+    {"v_z_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:15 */
+    {"z_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:16 */
+    {"dist_bottom", 0.0f, 600.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_FLOAT, LANDD_SIG_DIST_BOTTOM_VALID}, /* spec/inputs.yaml:21 */
+    {"dist_bottom_valid", 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:22 */
+    {"dist_sensor_fitted", 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:23 */
+    {"wx", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:28 */
+    {"wy", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:29 */
+    {"wz", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:30 */
+    {"ax", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:35 */
+    {"ay", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:36 */
+    {"az", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:37 */
+    {"thrust", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:42 */
+    {"hover_thrust", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_HTE_VALID}, /* spec/inputs.yaml:43 */
+    {"hte_valid", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:44 */
+    {"armed", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:49 */
+    {"climb_rate_control", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:50 */
+    {"vz_setpoint", -20.0f, 20.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_VZ_SETPOINT_VALID}, /* spec/inputs.yaml:51 */
+    {"vz_setpoint_valid", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:52 */
+    {"takeoff_state", 0.0f, 4.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_ENUM, -1}, /* spec/inputs.yaml:53 */
+    {"vehicle_type", 0.0f, 3.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_ENUM, -1}, /* spec/inputs.yaml:54 */
+    {"in_transition", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:55 */
+    {"airspeed", 0.0f, 150.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_AIRSPEED_VALID}, /* spec/inputs.yaml:56 */
+    {"airspeed_valid", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:57 */
 };
 
 static const landd_group_info_t groups[LANDD_N_GROUPS] = {
