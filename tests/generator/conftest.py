@@ -1,0 +1,31 @@
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+def run_generator(spec, out, *extra):
+    return subprocess.run([sys.executable, "-m", "generator", "--spec", spec, "--out", out, *extra],
+                          cwd=ROOT, capture_output=True, text=True)
+
+
+def snapshot(folder):
+    """Every file's bytes and mode: what 'unchanged' means."""
+    result = {}
+    for name in sorted(os.listdir(folder)):
+        path = os.path.join(folder, name)
+        with open(path, "rb") as f:
+            result[name] = (f.read(), os.stat(path).st_mode)
+    return result
+
+
+@pytest.fixture
+def workspace(tmp_path):
+    """A copy of spec/ and of the committed gen/, to break and regenerate freely."""
+    shutil.copytree(os.path.join(ROOT, "spec"), tmp_path / "spec")
+    shutil.copytree(os.path.join(ROOT, "gen"), tmp_path / "gen")
+    return tmp_path
