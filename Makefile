@@ -7,11 +7,16 @@ CC ?= gcc
 BUILD ?= build
 OPT ?= -O2 -g
 STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
-CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) -Iruntime/core -Igen
+CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Igen
 LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
 
-CORE_SRC := runtime/core/landd.c
-GEN_SRC := $(sort $(wildcard gen/*.c))
+CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c
+# Which vehicles' tables the build holds (all by default); the others are left out.
+ALL_VEHICLES := $(patsubst gen/landd_vehicle_%.c,%,$(sort $(wildcard gen/landd_vehicle_*.c)))
+VEHICLES ?= $(ALL_VEHICLES)
+OMITTED := $(filter-out $(VEHICLES),$(ALL_VEHICLES))
+VEHICLE_DEFS := $(foreach v,$(OMITTED),-DLANDD_OMIT_VEHICLE_$(shell echo $(v) | tr a-z A-Z))
+GEN_SRC := $(filter-out $(foreach v,$(OMITTED),gen/landd_vehicle_$(v).c),$(sort $(wildcard gen/*.c)))
 LIB_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(CORE_SRC) $(GEN_SRC))
 HEADERS := $(wildcard runtime/core/*.h gen/*.h)
 
@@ -52,7 +57,13 @@ unit: $(UNIT_BIN)
 test-unit: unit
 	@tests/run-binaries $(UNIT_BIN)
 
-test-generator:
+# Packs/unpacks frames with the generated codecs for tests/generator/test_frames.py (cantools interop).
+CODEC_TOOL := $(BUILD)/tests/codec_tool
+$(CODEC_TOOL): tests/tools/codec_tool.c $(BUILD)/liblandd.a $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) $< $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+test-generator: $(CODEC_TOOL)
 	$(PYTHON) -m pytest -q tests/generator
 
 test: deps
@@ -62,7 +73,7 @@ test: deps
 
 # Cortex-M4 build of the portable core and tables: proves it needs no OS and reports its size.
 CROSS_CC ?= arm-none-eabi-gcc
-CROSS_FLAGS := $(STRICT) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -fno-math-errno \
+CROSS_FLAGS = $(STRICT) $(VEHICLE_DEFS) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -fno-math-errno \
                -ffunction-sections -fdata-sections -Iruntime/core -Igen
 CROSS_OBJ := $(patsubst %.c,$(BUILD)/cross/%.o,$(CORE_SRC) $(GEN_SRC))
 

@@ -16,7 +16,7 @@
 #define LANDD_DEFAULT_VEHICLE "mc"
 
 /* Parameters (spec/params.yaml) */
-#define LANDD_N_PARAMS 11
+#define LANDD_N_PARAMS 20
 #define LANDD_PARAM_LNDMC_TRIG_TIME 0 /* s, default 1 */
 #define LANDD_PARAM_LNDMC_Z_VEL_MAX 1 /* m/s, default 0.25 */
 #define LANDD_PARAM_LNDMC_XY_VEL_MAX 2 /* m/s, default 1.5 */
@@ -28,6 +28,15 @@
 #define LANDD_PARAM_MPC_USE_HTE 8 /* -, default 1 */
 #define LANDD_PARAM_MPC_LAND_CRWL 9 /* m/s, default 0.3 */
 #define LANDD_PARAM_COM_DISARM_LAND 10 /* s, default 2 */
+#define LANDD_PARAM_LNDFW_AIRSPD_MAX 11 /* m/s, default 6 */
+#define LANDD_PARAM_LNDFW_VEL_XY_MAX 12 /* m/s, default 5 */
+#define LANDD_PARAM_LNDFW_VEL_Z_MAX 13 /* m/s, default 1 */
+#define LANDD_PARAM_LNDFW_XYACC_MAX 14 /* m/s^2, default 8 */
+#define LANDD_PARAM_LNDFW_TRIG_TIME 15 /* s, default 2 */
+#define LANDD_PARAM_LNDFW_ROT_MAX 16 /* deg/s, default 0.5 */
+#define LANDD_PARAM_FW_LAUN_DETCN_ON 17 /* -, default 0 */
+#define LANDD_PARAM_FW_LAUN_AC_THLD 18 /* m/s^2, default 30 */
+#define LANDD_PARAM_FW_LAUN_AC_T 19 /* s, default 0.05 */
 
 /* Rules (spec/params.yaml) */
 #define LANDD_N_RULES 3
@@ -108,8 +117,14 @@
 #if LANDD_N_PARAMS > LANDD_MAX_PARAMS || LANDD_N_GROUPS > LANDD_MAX_GROUPS || LANDD_N_SIGNALS > LANDD_MAX_SIGNALS
 #error "spec exceeds the core's capacity limits (runtime/core/landd.h)"
 #endif
+#if 7 > LANDD_MAX_TIMERS || 7 > LANDD_MAX_HOLDS
+#error "vehicle fw exceeds the core's timer or hold capacity"
+#endif
 #if 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
 #error "vehicle mc exceeds the core's timer or hold capacity"
+#endif
+#if 8 > LANDD_MAX_TIMERS || 5 > LANDD_MAX_HOLDS
+#error "vehicle vtol exceeds the core's timer or hold capacity"
 #endif
 
 #ifdef __cplusplus
@@ -117,7 +132,9 @@ extern "C" {
 #endif
 
 extern const landd_spec_t landd_spec;
+extern const landd_vehicle_t landd_vehicle_fw;
 extern const landd_vehicle_t landd_vehicle_mc;
+extern const landd_vehicle_t landd_vehicle_vtol;
 
 #ifdef __cplusplus
 }

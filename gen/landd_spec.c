@@ -18,15 +18,24 @@ static const landd_param_info_t params[LANDD_N_PARAMS] = {
     {"MPC_USE_HTE", "", 1.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:61 */
     {"MPC_LAND_CRWL", "m/s", 0.3f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:68 */
     {"COM_DISARM_LAND", "s", 2.0f, -1.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:75 */
+    {"LNDFW_AIRSPD_MAX", "m/s", 6.0f, 2.0f, 30.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:82 */
+    {"LNDFW_VEL_XY_MAX", "m/s", 5.0f, 0.5f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:89 */
+    {"LNDFW_VEL_Z_MAX", "m/s", 1.0f, 0.1f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:96 */
+    {"LNDFW_XYACC_MAX", "m/s^2", 8.0f, 2.0f, 15.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:103 */
+    {"LNDFW_TRIG_TIME", "s", 2.0f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:110 */
+    {"LNDFW_ROT_MAX", "deg/s", 0.5f, 0.1f, 100.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:117 */
+    {"FW_LAUN_DETCN_ON", "", 0.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:124 */
+    {"FW_LAUN_AC_THLD", "m/s^2", 30.0f, 0.0f, 100.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:131 */
+    {"FW_LAUN_AC_T", "s", 0.05f, 0.0f, 5.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:138 */
 };
 
-/* spec/params.yaml:85: MPC_LAND_CRWL > LNDMC_Z_VEL_MAX */
+/* spec/params.yaml:148: MPC_LAND_CRWL > LNDMC_Z_VEL_MAX */
 static bool rule_crawl_faster_than_zvel(const float *param) { return (P(LANDD_PARAM_MPC_LAND_CRWL) > P(LANDD_PARAM_LNDMC_Z_VEL_MAX)); }
 
-/* spec/params.yaml:88: MPC_THR_MIN < MPC_THR_HOVER */
+/* spec/params.yaml:151: MPC_THR_MIN < MPC_THR_HOVER */
 static bool rule_thr_min_below_hover(const float *param) { return (P(LANDD_PARAM_MPC_THR_MIN) < P(LANDD_PARAM_MPC_THR_HOVER)); }
 
-/* spec/params.yaml:91: MPC_MANTHR_MIN < MPC_THR_HOVER */
+/* spec/params.yaml:154: MPC_MANTHR_MIN < MPC_THR_HOVER */
 static bool rule_manthr_min_below_hover(const float *param) { return (P(LANDD_PARAM_MPC_MANTHR_MIN) < P(LANDD_PARAM_MPC_THR_HOVER)); }
 
 static const landd_rule_t rules[3] = {
@@ -75,8 +84,20 @@ static const landd_group_info_t groups[LANDD_N_GROUPS] = {
     {"vehicle_status", 1000000u, 19, 9}, /* spec/inputs.yaml:45 */
 };
 
-static const landd_vehicle_t *const vehicles[1] = {
+/* A build leaves a vehicle's tables out with -DLANDD_OMIT_VEHICLE_<NAME> (make VEHICLES=...). */
+#if defined(LANDD_OMIT_VEHICLE_FW) && defined(LANDD_OMIT_VEHICLE_MC) && defined(LANDD_OMIT_VEHICLE_VTOL)
+#error "every vehicle omitted: keep at least one"
+#endif
+static const landd_vehicle_t *const vehicles[] = {
+#ifndef LANDD_OMIT_VEHICLE_FW
+    &landd_vehicle_fw,
+#endif
+#ifndef LANDD_OMIT_VEHICLE_MC
     &landd_vehicle_mc,
+#endif
+#ifndef LANDD_OMIT_VEHICLE_VTOL
+    &landd_vehicle_vtol,
+#endif
 };
 
 static const char *const state_names[LANDD_N_STATES] = {
@@ -100,6 +121,6 @@ static const char *const condition_names[LANDD_N_CONDITIONS] = {
 
 const landd_spec_t landd_spec = {
     LANDD_CORE_ABI, LANDD_GEN_VERSION, params, rules, signals, groups, vehicles,
-    LANDD_N_PARAMS, LANDD_N_RULES, LANDD_N_SIGNALS, LANDD_N_GROUPS, 1,
+    LANDD_N_PARAMS, LANDD_N_RULES, LANDD_N_SIGNALS, LANDD_N_GROUPS, (uint8_t)(sizeof(vehicles) / sizeof(vehicles[0])),
     LANDD_N_STATES, LANDD_N_CONDITIONS, state_names, condition_names,
 };

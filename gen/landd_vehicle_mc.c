@@ -22,14 +22,14 @@
 #define LANDD_MC_K_HTE_RECENT_TIME 1.0f /* s: A hover-thrust estimate counts as available this long after its last valid sample */
 
 /* Flags and holds, in evaluation order */
-#define LANDD_MC_F_HTE_RECENT 0u
-#define LANDD_MC_F_LOW_THRUST 1u
-#define LANDD_MC_F_NO_VERTICAL_MOVEMENT 2u
-#define LANDD_MC_F_NO_HORIZONTAL_MOVEMENT 3u
-#define LANDD_MC_F_IN_DESCEND 4u
-#define LANDD_MC_F_DESCEND_INTENT 5u
-#define LANDD_MC_F_CLOSE_TO_GROUND_OR_SKIPPED 6u
-#define LANDD_MC_F_DISARMED 7u
+#define LANDD_MC_F_DISARMED 0u
+#define LANDD_MC_F_HTE_RECENT 1u
+#define LANDD_MC_F_LOW_THRUST 2u
+#define LANDD_MC_F_NO_VERTICAL_MOVEMENT 3u
+#define LANDD_MC_F_NO_HORIZONTAL_MOVEMENT 4u
+#define LANDD_MC_F_IN_DESCEND 5u
+#define LANDD_MC_F_DESCEND_INTENT 6u
+#define LANDD_MC_F_CLOSE_TO_GROUND_OR_SKIPPED 7u
 #define LANDD_MC_F_GROUND_CONTACT 8u
 #define LANDD_MC_F_FREEFALL 9u
 #define LANDD_MC_F_MINIMUM_THRUST 10u
@@ -37,9 +37,9 @@
 #define LANDD_MC_F_NO_ROTATION 12u
 #define LANDD_MC_F_MAYBE_LANDED 13u
 #define LANDD_MC_F_LANDED 14u
-#define LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT 15u
-#define LANDD_MC_F_IN_GROUND_EFFECT 16u
-#define LANDD_MC_F_DISARM_REQUEST 17u
+#define LANDD_MC_F_DISARM_REQUEST 15u
+#define LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT 16u
+#define LANDD_MC_F_IN_GROUND_EFFECT 17u
 #define LANDD_MC_H_HOVER_ESTIMATE 0u
 #define LANDD_MC_H_HTE_IN_USE 1u
 #define LANDD_MC_H_DIST_OBSERVABLE 2u
@@ -51,7 +51,15 @@
 #define F(i) ((d->flags & LANDD_BIT(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
 
-/* spec/vehicles/mc.yaml:36 hold hover_estimate */
+/* spec/vehicles/common.yaml:8 condition disarmed */
+static bool disarmed_expr(const landd_t *d, const landd_inputs_t *in)
+{
+    (void)d;
+    (void)in;
+    return (!(S(LANDD_SIG_ARMED) != 0.0f));
+}
+
+/* spec/vehicles/mc.yaml:45 hold hover_estimate */
 static bool hover_estimate_when(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -65,7 +73,7 @@ static float hover_estimate_value(const landd_t *d, const landd_inputs_t *in)
     return S(LANDD_SIG_HOVER_THRUST);
 }
 
-/* spec/vehicles/mc.yaml:42 timer hte_recent */
+/* spec/vehicles/mc.yaml:51 timer hte_recent */
 static bool hte_recent_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -85,7 +93,7 @@ static float hte_recent_fall(const landd_t *d, const landd_inputs_t *in)
     return LANDD_MC_K_HTE_RECENT_TIME;
 }
 
-/* spec/vehicles/mc.yaml:46 hold hte_in_use */
+/* spec/vehicles/mc.yaml:55 hold hte_in_use */
 static bool hte_in_use_when(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -99,7 +107,7 @@ static float hte_in_use_value(const landd_t *d, const landd_inputs_t *in)
     return (F(LANDD_MC_F_HTE_RECENT) ? 1.0f : 0.0f);
 }
 
-/* spec/vehicles/mc.yaml:52 condition low_thrust */
+/* spec/vehicles/mc.yaml:61 condition low_thrust */
 static bool low_thrust_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -107,7 +115,7 @@ static bool low_thrust_expr(const landd_t *d, const landd_inputs_t *in)
     return (S(LANDD_SIG_THRUST) <= (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_MC_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * ((H(LANDD_MC_H_HTE_IN_USE, 0.0f) == 1.0f) ? LANDD_MC_K_LOW_THRUST_FRAC_HTE : LANDD_MC_K_LOW_THRUST_FRAC))));
 }
 
-/* spec/vehicles/mc.yaml:57 condition no_vertical_movement */
+/* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
 static bool no_vertical_movement_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -115,7 +123,7 @@ static bool no_vertical_movement_expr(const landd_t *d, const landd_inputs_t *in
     return ((OK((LANDD_BIT(LANDD_SIG_VZ))) && (fabsf(S(LANDD_SIG_VZ)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f))))) || (OK((LANDD_BIT(LANDD_SIG_Z_DERIV))) && (fabsf(S(LANDD_SIG_Z_DERIV)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f))))));
 }
 
-/* spec/vehicles/mc.yaml:59 condition no_horizontal_movement */
+/* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
 static bool no_horizontal_movement_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -123,7 +131,7 @@ static bool no_horizontal_movement_expr(const landd_t *d, const landd_inputs_t *
     return (landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)) <= P(LANDD_PARAM_LNDMC_XY_VEL_MAX));
 }
 
-/* spec/vehicles/mc.yaml:61 condition in_descend */
+/* spec/vehicles/mc.yaml:70 condition in_descend */
 static bool in_descend_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -131,7 +139,7 @@ static bool in_descend_expr(const landd_t *d, const landd_inputs_t *in)
     return ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (S(LANDD_SIG_VZ_SETPOINT) >= (LANDD_MC_K_DESCEND_FACTOR * P(LANDD_PARAM_LNDMC_Z_VEL_MAX))));
 }
 
-/* spec/vehicles/mc.yaml:64 condition descend_intent */
+/* spec/vehicles/mc.yaml:73 condition descend_intent */
 static bool descend_intent_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -145,7 +153,7 @@ static bool descend_intent_only_if(const landd_t *d, const landd_inputs_t *in)
     return (((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (!F(LANDD_MC_F_MAYBE_LANDED))) && (!F(LANDD_MC_F_LANDED)));
 }
 
-/* spec/vehicles/mc.yaml:67 hold dist_observable */
+/* spec/vehicles/mc.yaml:76 hold dist_observable */
 static bool dist_observable_when(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -159,7 +167,7 @@ static float dist_observable_value(const landd_t *d, const landd_inputs_t *in)
     return 1.0f;
 }
 
-/* spec/vehicles/mc.yaml:71 condition close_to_ground_or_skipped */
+/* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
 static bool close_to_ground_or_skipped_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -173,15 +181,7 @@ static bool close_to_ground_or_skipped_only_if(const landd_t *d, const landd_inp
     return ((H(LANDD_MC_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))));
 }
 
-/* spec/vehicles/mc.yaml:76 condition disarmed */
-static bool disarmed_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (!(S(LANDD_SIG_ARMED) != 0.0f));
-}
-
-/* spec/vehicles/mc.yaml:79 state ground_contact */
+/* spec/vehicles/mc.yaml:85 state ground_contact */
 static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -201,12 +201,12 @@ static float ground_contact_fall(const landd_t *d, const landd_inputs_t *in)
     return 0.0f;
 }
 
-/* spec/vehicles/mc.yaml:85 state freefall */
+/* spec/vehicles/mc.yaml:93 state freefall */
 static bool freefall_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
     (void)in;
-    return (landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < LANDD_MC_K_FREEFALL_ACC);
+    return ((landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < LANDD_MC_K_FREEFALL_ACC));
 }
 static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
 {
@@ -221,7 +221,7 @@ static float freefall_fall(const landd_t *d, const landd_inputs_t *in)
     return 0.0f;
 }
 
-/* spec/vehicles/mc.yaml:90 condition minimum_thrust */
+/* spec/vehicles/mc.yaml:98 condition minimum_thrust */
 static bool minimum_thrust_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -229,7 +229,7 @@ static bool minimum_thrust_expr(const landd_t *d, const landd_inputs_t *in)
     return (S(LANDD_SIG_THRUST) <= ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) ? (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_MC_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * LANDD_MC_K_MIN_THRUST_FRAC)) : (P(LANDD_PARAM_MPC_MANTHR_MIN) + LANDD_MC_K_MANUAL_THRUST_MARGIN)));
 }
 
-/* spec/vehicles/mc.yaml:93 timer minimum_thrust_long */
+/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
 static bool minimum_thrust_long_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -249,7 +249,7 @@ static float minimum_thrust_long_fall(const landd_t *d, const landd_inputs_t *in
     return 0.0f;
 }
 
-/* spec/vehicles/mc.yaml:96 condition no_rotation */
+/* spec/vehicles/mc.yaml:104 condition no_rotation */
 static bool no_rotation_expr(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -257,12 +257,12 @@ static bool no_rotation_expr(const landd_t *d, const landd_inputs_t *in)
     return (landd_norm2(S(LANDD_SIG_WX), S(LANDD_SIG_WY)) <= ((P(LANDD_PARAM_LNDMC_ROT_MAX) * LANDD_DEG_TO_RAD) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f)));
 }
 
-/* spec/vehicles/mc.yaml:98 state maybe_landed */
+/* spec/vehicles/mc.yaml:108 state maybe_landed */
 static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
     (void)in;
-    return (F(LANDD_MC_F_DISARMED) || (((F(LANDD_MC_F_MINIMUM_THRUST) && (!F(LANDD_MC_F_FREEFALL))) && F(LANDD_MC_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_MC_F_GROUND_CONTACT) : F(LANDD_MC_F_MINIMUM_THRUST_LONG))));
+    return ((F(LANDD_MC_F_DISARMED) || (((F(LANDD_MC_F_MINIMUM_THRUST) && (!F(LANDD_MC_F_FREEFALL))) && F(LANDD_MC_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_MC_F_GROUND_CONTACT) : F(LANDD_MC_F_MINIMUM_THRUST_LONG)))));
 }
 static float maybe_landed_rise(const landd_t *d, const landd_inputs_t *in)
 {
@@ -277,12 +277,12 @@ static float maybe_landed_fall(const landd_t *d, const landd_inputs_t *in)
     return 0.0f;
 }
 
-/* spec/vehicles/mc.yaml:104 state landed */
+/* spec/vehicles/mc.yaml:116 state landed */
 static bool landed_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
     (void)in;
-    return (F(LANDD_MC_F_DISARMED) || F(LANDD_MC_F_MAYBE_LANDED));
+    return ((F(LANDD_MC_F_DISARMED) || F(LANDD_MC_F_MAYBE_LANDED)));
 }
 static float landed_rise(const landd_t *d, const landd_inputs_t *in)
 {
@@ -297,35 +297,7 @@ static float landed_fall(const landd_t *d, const landd_inputs_t *in)
     return 0.0f;
 }
 
-/* spec/vehicles/mc.yaml:110 condition below_ground_effect_height */
-static bool below_ground_effect_height_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((P(LANDD_PARAM_LNDMC_ALT_GND) > 0.0f) && (S(LANDD_SIG_DIST_BOTTOM) < P(LANDD_PARAM_LNDMC_ALT_GND)));
-}
-
-/* spec/vehicles/mc.yaml:113 state in_ground_effect */
-static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((F(LANDD_MC_F_IN_DESCEND) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f));
-}
-static float in_ground_effect_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float in_ground_effect_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-
-/* spec/vehicles/mc.yaml:119 hold flown_since_arming */
+/* spec/vehicles/common.yaml:14 hold flown_since_arming */
 static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -339,7 +311,7 @@ static float flown_since_arming_value(const landd_t *d, const landd_inputs_t *in
     return ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
 }
 
-/* spec/vehicles/mc.yaml:123 state disarm_request */
+/* spec/vehicles/common.yaml:18 state disarm_request */
 static bool disarm_request_set(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -359,95 +331,123 @@ static float disarm_request_fall(const landd_t *d, const landd_inputs_t *in)
     return 0.0f;
 }
 
+/* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
+static bool below_ground_effect_height_expr(const landd_t *d, const landd_inputs_t *in)
+{
+    (void)d;
+    (void)in;
+    return ((P(LANDD_PARAM_LNDMC_ALT_GND) > 0.0f) && (S(LANDD_SIG_DIST_BOTTOM) < P(LANDD_PARAM_LNDMC_ALT_GND)));
+}
+
+/* spec/vehicles/mc.yaml:125 state in_ground_effect */
+static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
+{
+    (void)d;
+    (void)in;
+    return (((F(LANDD_MC_F_IN_DESCEND) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f));
+}
+static float in_ground_effect_rise(const landd_t *d, const landd_inputs_t *in)
+{
+    (void)d;
+    (void)in;
+    return 0.0f;
+}
+static float in_ground_effect_fall(const landd_t *d, const landd_inputs_t *in)
+{
+    (void)d;
+    (void)in;
+    return 0.0f;
+}
+
 static const landd_element_t elements[22] = {
-    /* spec/vehicles/mc.yaml:36 hold hover_estimate */
+    /* spec/vehicles/common.yaml:8 condition disarmed */
+    {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
+     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
+     disarmed_expr, NULL, NULL, NULL, "disarmed"},
+    /* spec/vehicles/mc.yaml:45 hold hover_estimate */
     {LANDD_EL_HOLD, 0, 0, -1, -1, false,
      0u, (LANDD_BIT(LANDD_SIG_HOVER_THRUST)),
      hover_estimate_when, NULL, hover_estimate_value, NULL, "hover_estimate"},
-    /* spec/vehicles/mc.yaml:42 timer hte_recent */
-    {LANDD_EL_TIMER, 0, 0, -1, -1, false,
+    /* spec/vehicles/mc.yaml:51 timer hte_recent */
+    {LANDD_EL_TIMER, 1, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_HTE_VALID)), 0u,
      hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, "hte_recent"},
-    /* spec/vehicles/mc.yaml:46 hold hte_in_use */
+    /* spec/vehicles/mc.yaml:55 hold hte_in_use */
     {LANDD_EL_HOLD, 0, 1, -1, -1, false,
      0u, 0u,
      hte_in_use_when, NULL, hte_in_use_value, NULL, "hte_in_use"},
-    /* spec/vehicles/mc.yaml:52 condition low_thrust */
-    {LANDD_EL_CONDITION, 1, 0, -1, 0, false,
+    /* spec/vehicles/mc.yaml:61 condition low_thrust */
+    {LANDD_EL_CONDITION, 2, 0, -1, 0, false,
      (LANDD_BIT(LANDD_SIG_THRUST)), 0u,
      low_thrust_expr, NULL, NULL, NULL, "low_thrust"},
-    /* spec/vehicles/mc.yaml:57 condition no_vertical_movement */
-    {LANDD_EL_CONDITION, 2, 0, -1, 1, true,
+    /* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
+    {LANDD_EL_CONDITION, 3, 0, -1, 1, true,
      0u, 0u,
      no_vertical_movement_expr, NULL, NULL, NULL, "no_vertical_movement"},
-    /* spec/vehicles/mc.yaml:59 condition no_horizontal_movement */
-    {LANDD_EL_CONDITION, 3, 0, -1, 2, true,
+    /* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
+    {LANDD_EL_CONDITION, 4, 0, -1, 2, true,
      (LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY)), 0u,
      no_horizontal_movement_expr, NULL, NULL, NULL, "no_horizontal_movement"},
-    /* spec/vehicles/mc.yaml:61 condition in_descend */
-    {LANDD_EL_CONDITION, 4, 0, -1, 5, false,
+    /* spec/vehicles/mc.yaml:70 condition in_descend */
+    {LANDD_EL_CONDITION, 5, 0, -1, 5, false,
      (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT)), 0u,
      in_descend_expr, NULL, NULL, NULL, "in_descend"},
-    /* spec/vehicles/mc.yaml:64 condition descend_intent */
-    {LANDD_EL_CONDITION, 5, 0, -1, -1, true,
+    /* spec/vehicles/mc.yaml:73 condition descend_intent */
+    {LANDD_EL_CONDITION, 6, 0, -1, -1, true,
      0u, (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)),
      descend_intent_expr, descend_intent_only_if, NULL, NULL, "descend_intent"},
-    /* spec/vehicles/mc.yaml:67 hold dist_observable */
+    /* spec/vehicles/mc.yaml:76 hold dist_observable */
     {LANDD_EL_HOLD, 0, 2, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED)), 0u,
      dist_observable_when, NULL, dist_observable_value, NULL, "dist_observable"},
-    /* spec/vehicles/mc.yaml:71 condition close_to_ground_or_skipped */
-    {LANDD_EL_CONDITION, 6, 0, -1, 4, true,
+    /* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
+    {LANDD_EL_CONDITION, 7, 0, -1, 4, true,
      (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
      close_to_ground_or_skipped_expr, close_to_ground_or_skipped_only_if, NULL, NULL, "close_to_ground_or_skipped"},
-    /* spec/vehicles/mc.yaml:76 condition disarmed */
-    {LANDD_EL_CONDITION, 7, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, "disarmed"},
-    /* spec/vehicles/mc.yaml:79 state ground_contact */
+    /* spec/vehicles/mc.yaml:85 state ground_contact */
     {LANDD_EL_TIMER, 8, 1, 0, -1, false,
      0u, 0u,
      ground_contact_set, NULL, ground_contact_rise, ground_contact_fall, "ground_contact"},
-    /* spec/vehicles/mc.yaml:85 state freefall */
+    /* spec/vehicles/mc.yaml:93 state freefall */
     {LANDD_EL_TIMER, 9, 2, 3, -1, false,
      (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ)), 0u,
      freefall_set, NULL, freefall_rise, freefall_fall, "freefall"},
-    /* spec/vehicles/mc.yaml:90 condition minimum_thrust */
+    /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
     {LANDD_EL_CONDITION, 10, 0, -1, 6, false,
      (LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)), 0u,
      minimum_thrust_expr, NULL, NULL, NULL, "minimum_thrust"},
-    /* spec/vehicles/mc.yaml:93 timer minimum_thrust_long */
+    /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
     {LANDD_EL_TIMER, 11, 3, -1, -1, false,
      0u, 0u,
      minimum_thrust_long_set, NULL, minimum_thrust_long_rise, minimum_thrust_long_fall, "minimum_thrust_long"},
-    /* spec/vehicles/mc.yaml:96 condition no_rotation */
+    /* spec/vehicles/mc.yaml:104 condition no_rotation */
     {LANDD_EL_CONDITION, 12, 0, -1, 3, true,
      (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY)), 0u,
      no_rotation_expr, NULL, NULL, NULL, "no_rotation"},
-    /* spec/vehicles/mc.yaml:98 state maybe_landed */
+    /* spec/vehicles/mc.yaml:108 state maybe_landed */
     {LANDD_EL_TIMER, 13, 4, 1, -1, false,
      0u, 0u,
      maybe_landed_set, NULL, maybe_landed_rise, maybe_landed_fall, "maybe_landed"},
-    /* spec/vehicles/mc.yaml:104 state landed */
+    /* spec/vehicles/mc.yaml:116 state landed */
     {LANDD_EL_TIMER, 14, 5, 2, -1, false,
      0u, 0u,
      landed_set, NULL, landed_rise, landed_fall, "landed"},
-    /* spec/vehicles/mc.yaml:110 condition below_ground_effect_height */
-    {LANDD_EL_CONDITION, 15, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     below_ground_effect_height_expr, NULL, NULL, NULL, "below_ground_effect_height"},
-    /* spec/vehicles/mc.yaml:113 state in_ground_effect */
-    {LANDD_EL_TIMER, 16, 6, 4, -1, false,
-     (LANDD_BIT(LANDD_SIG_TAKEOFF_STATE)), 0u,
-     in_ground_effect_set, NULL, in_ground_effect_rise, in_ground_effect_fall, "in_ground_effect"},
-    /* spec/vehicles/mc.yaml:119 hold flown_since_arming */
+    /* spec/vehicles/common.yaml:14 hold flown_since_arming */
     {LANDD_EL_HOLD, 0, 3, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
      flown_since_arming_when, NULL, flown_since_arming_value, NULL, "flown_since_arming"},
-    /* spec/vehicles/mc.yaml:123 state disarm_request */
-    {LANDD_EL_TIMER, 17, 7, 5, -1, false,
+    /* spec/vehicles/common.yaml:18 state disarm_request */
+    {LANDD_EL_TIMER, 15, 6, 5, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
      disarm_request_set, NULL, disarm_request_rise, disarm_request_fall, "disarm_request"},
+    /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
+    {LANDD_EL_CONDITION, 16, 0, -1, -1, false,
+     (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
+     below_ground_effect_height_expr, NULL, NULL, NULL, "below_ground_effect_height"},
+    /* spec/vehicles/mc.yaml:125 state in_ground_effect */
+    {LANDD_EL_TIMER, 17, 7, 4, -1, false,
+     (LANDD_BIT(LANDD_SIG_TAKEOFF_STATE)), 0u,
+     in_ground_effect_set, NULL, in_ground_effect_rise, in_ground_effect_fall, "in_ground_effect"},
 };
 
 const landd_vehicle_t landd_vehicle_mc = {

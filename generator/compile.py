@@ -36,6 +36,8 @@ class Compiler:
         op = n.op
         if op == "num":
             return NUM
+        if op == "bool":
+            return BOOL
         if op == "name":
             kind, ent = self.lookup(n)
             if kind == "signal":
@@ -104,15 +106,24 @@ class Compiler:
 
     # -- lost-signal analysis -----------------------------------------------
     def guards(self, n):
+        """Signals known to be available where n is true."""
         if n.op == "call" and n.value == "ok":
             return self.needs(n.args[0])
         if n.op == "bin" and n.value == "and":
             return self.guards(n.args[0]) | self.guards(n.args[1])
         return set()
 
+    def guards_if_false(self, n):
+        """Signals known to be available where n is false (`not ok(x) ? a : b` guards b)."""
+        if n.op == "not":
+            return self.guards(n.args[0])
+        if n.op == "bin" and n.value == "or":
+            return self.guards_if_false(n.args[0]) | self.guards_if_false(n.args[1])
+        return set()
+
     def needs(self, n):
         op = n.op
-        if op == "num":
+        if op in ("num", "bool"):
             return set()
         if op == "name":
             kind, ent = self.lookup(n)
@@ -130,7 +141,7 @@ class Compiler:
             return self.needs(n.args[1])
         if op == "ternary":
             c, a, b = n.args
-            return self.needs(c) | (self.needs(a) - self.guards(c)) | self.needs(b)
+            return self.needs(c) | (self.needs(a) - self.guards(c)) | (self.needs(b) - self.guards_if_false(c))
         out = set()
         for a in n.args:
             out |= self.needs(a)
@@ -147,6 +158,8 @@ class Compiler:
         op = n.op
         if op == "num":
             return c_float(n.value)
+        if op == "bool":
+            return "true" if n.value else "false"
         if op == "name":
             kind, ent = self.lookup(n)
             if kind == "param":
@@ -197,7 +210,7 @@ class Compiler:
 def evaluate(n, values):
     """Evaluates a parameter-only expression in Python (rules on the defaults)."""
     op = n.op
-    if op == "num":
+    if op in ("num", "bool"):
         return n.value
     if op == "name":
         return values[n.value]

@@ -10,7 +10,7 @@
     sum     := prod {('+'|'-') prod}
     prod    := unary {('*'|'/') unary}
     unary   := '-' unary | atom
-    atom    := number | name | name '(' args ')' | '(' expr ')'
+    atom    := number | true | false | name | name '(' args ')' | '(' expr ')'
 Names may contain dots (enum members: takeoff_state.flight).
 """
 import re
@@ -149,6 +149,8 @@ class _Parser:
         kind, tok, pos = self.take()
         if kind == "num":
             return Node("num", pos, float(tok))
+        if kind == "name" and tok in ("true", "false"):
+            return Node("bool", pos, tok == "true")
         if kind == "name":
             if self.at("("):
                 self.take("(")
@@ -174,7 +176,9 @@ class _Parser:
 
 
 def parse(text):
-    if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+    if isinstance(text, bool):          # YAML's own true/false
+        return Node("bool", 0, text)
+    if not isinstance(text, (str, int, float)):
         raise ExprError(0, f"expected an expression, got {type(text).__name__}")
     return _Parser(str(text)).parse()
 

@@ -9,12 +9,13 @@ from dataclasses import dataclass, field
 from . import expr as ex
 from .compile import BOOL, NUM, Compiler, evaluate
 from .errors import Collector, SpecError
+from .frames import load_frames
 from .yamlpos import Map, Seq, load
 
 MAX_FLAGS = 64          # flag bits per vehicle (uint64_t)
 MAX_SIGNALS = 64        # signal bits (uint64_t)
 MAX_OUTPUT_BITS = 32    # states and reported conditions (uint32_t)
-ELEMENT_KINDS = ("let", "condition", "timer", "state", "hold")
+ELEMENT_KINDS = ("let", "condition", "timer", "state", "hold", "filter")
 
 
 @dataclass
@@ -90,6 +91,10 @@ class Element:
     report_bit: int = -1
     c: dict = field(default_factory=dict)
     needs: dict = field(default_factory=dict)
+    source_kind: str = ""          # as written in the spec (a filter is run as a hold)
+
+    def __post_init__(self):
+        self.source_kind = self.source_kind or self.kind
 
 
 @dataclass
@@ -104,6 +109,7 @@ class Vehicle:
     n_timers: int = 0
     n_holds: int = 0
     params_used: list = field(default_factory=list)
+    chain: list = field(default_factory=list)      # states, each entered only within the one before
 
 
 @dataclass
@@ -118,6 +124,8 @@ class Spec:
     signals: list
     vehicles: list
     sources: list
+    frames: list = field(default_factory=list)   # spec/frames.yaml (generator/frames.py)
+    node: object = None
 
 
 # ---------------------------------------------------------------------------
@@ -195,7 +203,7 @@ class _Sources:
 
 def _load_all(spec_dir, errs, sources):
     files = {}
-    main = ["landd.yaml", "params.yaml", "inputs.yaml"]
+    main = ["landd.yaml", "params.yaml", "inputs.yaml", "frames.yaml"]
     vdir = os.path.join(spec_dir, "vehicles")
     vehicle_files = sorted(f for f in os.listdir(vdir) if f.endswith(".yaml")) if os.path.isdir(vdir) else []
     for name in main + [os.path.join("vehicles", f) for f in vehicle_files]:
@@ -420,6 +428,9 @@ _ELEMENT_FIELDS = {
     "condition": ((("expr", BOOL),), (("only_if", BOOL), ("on_lost", "literal"))),
     "timer": ((("set", BOOL),), (("rise", NUM), ("fall", NUM), ("on_lost", "literal"), ("initial", "literal"))),
     "hold": ((("value", NUM), ("when", BOOL)), (("initial", NUM),)),
+    # y = decay * y + gain * input each step `when` holds; reset_to while reset_when holds
+    "filter": ((("input", NUM), ("decay", NUM), ("gain", NUM)),
+               (("when", BOOL), ("reset_when", BOOL), ("reset_to", NUM), ("initial", NUM))),
 }
 _ELEMENT_FIELDS["state"] = _ELEMENT_FIELDS["timer"]
 
@@ -427,7 +438,7 @@ _ELEMENT_FIELDS["state"] = _ELEMENT_FIELDS["timer"]
 def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
     states_out, conds_out = outputs
     path0 = file
-    if not ck.keys(doc, path0, ("vehicle", "elements"), ("description", "constants")):
+    if not ck.keys(doc, path0, ("vehicle", "elements"), ("description", "constants", "extends", "abstract", "chain")):
         return None
     vname = doc["vehicle"]
     if not (_is_c_name(vname) and vname.lower() == vname):
@@ -508,9 +519,11 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         for k in ("rise", "fall"):
             if kind in ("timer", "state"):
                 el.fields.setdefault(k, ex.Node("num", 0, 0.0))
-        if kind == "hold":
+        if kind == "filter":
+            _filter_as_hold(el)
+        if el.kind == "hold":
             el.fields.setdefault("initial", ex.Node("num", 0, 0.0))
-        scope[name] = ({"let": "let", "hold": "hold"}.get(kind, "flag"), el)
+        scope[name] = ({"let": "let", "hold": "hold"}.get(el.kind, "flag"), el)
         elements.append(el)
 
     # Output states must be declared as `state`, and every `state` must be an output.
@@ -586,8 +599,29 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             if isinstance(node, ex.Node):
                 used |= {n for n, _, _ in ex.names(node) if scope.get(n, ("",))[0] == "param"}
     params_used = sorted(used)
+    chain = doc.get("chain", Seq())
+    if not isinstance(chain, Seq) or any(defined.get(s) is None or defined[s].kind != "state" for s in chain):
+        errs.add(doc.value_at.get("chain", doc.where), "chain", "expected a list of this vehicle's states")
+        return None
     return Vehicle(vname, doc.get("description", ""), file, constants, runtime,
-                   [el for el in order if el.kind == "let"], flags, timers, holds, params_used)
+                   [el for el in order if el.kind == "let"], flags, timers, holds, params_used, list(chain))
+
+
+def _filter_as_hold(el):
+    """A first-order filter is a hold that reads its own previous value."""
+    f = el.fields
+    pos = f["input"].offset
+    me = ex.Node("name", pos, el.name)
+    step = ex.Node("bin", pos, "+", [ex.Node("bin", pos, "*", [f["decay"], me]),
+                                      ex.Node("bin", pos, "*", [f["gain"], f["input"]])])
+    if "reset_when" in f:
+        step = ex.Node("ternary", pos, None, [f["reset_when"], f.get("reset_to", ex.Node("num", pos, 0.0)), step])
+    el.fields = {"value": step, "when": f.get("when", ex.Node("bool", pos, True)),
+                 "initial": f.get("initial", ex.Node("num", pos, 0.0))}
+    el.field_at = {"value": el.field_at["input"], "when": el.field_at.get("when", el.field_at["input"]),
+                   "initial": el.field_at.get("initial", el.where)}
+    el.source_kind = "filter"
+    el.kind = "hold"
 
 
 def _order(elements, scope, errs, sources):
@@ -622,10 +656,10 @@ def _order(elements, scope, errs, sources):
                                  f"prev() needs a condition, timer or state; {name!r} is a {elements[j].kind}")
                     elif j != i:
                         after[j].add(i)
-                elif j == i:
+                elif j == i and el.kind != "hold":
                     errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}",
                              f"{name!r} reads itself; use prev({name}) for the previous step's value")
-                else:
+                elif j != i:        # a hold reading itself sees its value before this step
                     after[i].add(j)
     if errs.errors:
         return None
@@ -655,6 +689,88 @@ def _find_cycle(left, after):
         seen.add(nxt)
 
 
+def _element_name(e):
+    if isinstance(e, Map):
+        kinds = [k for k in e if k in ELEMENT_KINDS]
+        if len(kinds) == 1 and isinstance(e[kinds[0]], str):
+            return kinds[0], e[kinds[0]]
+    return None, None
+
+
+def _resolve_extends(docs, errs):
+    """`extends: base` starts from base's constants and elements; an element of the same
+    name replaces the base's (same kind), others are added. `abstract: true` vehicles are
+    only bases. Returns the merged documents by file."""
+    by_name = {d.get("vehicle"): k for k, d in docs.items() if isinstance(d, Map)}
+    merged = {}
+
+    def resolve(key, chain):
+        if key in merged:
+            return merged[key]
+        doc = docs[key]
+        base_name = doc.get("extends")
+        if base_name is None:
+            merged[key] = doc
+            return doc
+        if base_name not in by_name:
+            errs.add(doc.value_at["extends"], "extends", f"unknown vehicle {base_name!r}")
+            merged[key] = doc
+            return doc
+        if by_name[base_name] in chain:
+            errs.add(doc.value_at["extends"], "extends", f"extends cycle: {' -> '.join(chain + [base_name])}")
+            merged[key] = doc
+            return doc
+        base = resolve(by_name[base_name], chain + [doc.get("vehicle")])
+        out = Map(doc)
+        out.file, out.where, out.key_at, out.value_at = doc.file, doc.where, dict(doc.key_at), dict(doc.value_at)
+        consts = Map(base.get("constants", Map()))
+        consts.key_at = dict(getattr(base.get("constants"), "key_at", None) or {})
+        consts.value_at = dict(getattr(base.get("constants"), "value_at", None) or {})
+        consts.where = getattr(base.get("constants"), "where", doc.where)
+        mine = doc.get("constants", Map())
+        for k, v in (mine.items() if isinstance(mine, Map) else ()):
+            consts[k] = v
+            consts.key_at[k], consts.value_at[k] = mine.key_at[k], mine.value_at[k]
+        out["constants"] = consts
+        elements = Seq(base.get("elements", Seq()))
+        elements.item_at = dict(getattr(base.get("elements"), "item_at", None) or {})
+        elements.where = getattr(base.get("elements"), "where", doc.where)
+        index = {_element_name(e)[1]: i for i, e in enumerate(elements) if _element_name(e)[1]}
+        own = doc.get("elements", Seq())
+        replaceable = set(index)        # the base's names; a name repeated in this file is a duplicate
+        for i, e in enumerate(own if isinstance(own, Seq) else ()):
+            kind, name = _element_name(e)
+            if name in replaceable:
+                replaceable.discard(name)
+                base_kind = _element_name(elements[index[name]])[0]
+                if base_kind != kind:
+                    errs.add(own.item_at[i], f"elements.{name}", f"replaces {base_vehicle_label(base)}'s {base_kind} "
+                             f"{name!r} with a {kind}; keep the kind")
+                elements[index[name]] = e
+                elements.item_at[index[name]] = own.item_at[i]
+            else:
+                index[name] = len(elements)
+                elements.item_at[len(elements)] = own.item_at[i]
+                elements.append(e)
+        out["elements"] = elements
+        for inherited in ("chain",):
+            if inherited not in out and inherited in base:
+                out[inherited] = base[inherited]
+                out.value_at[inherited] = base.value_at[inherited]
+        out.key_at.setdefault("elements", doc.where)
+        out.value_at.setdefault("elements", doc.where)
+        merged[key] = out
+        return out
+
+    def base_vehicle_label(base):
+        return str(base.get("vehicle"))
+
+    for key in sorted(docs):
+        if isinstance(docs[key], Map):
+            resolve(key, [docs[key].get("vehicle")])
+    return merged
+
+
 # ---------------------------------------------------------------------------
 def load_spec(spec_dir):
     """Returns the checked Spec, or raises SpecErrors listing every problem."""
@@ -673,18 +789,29 @@ def load_spec(spec_dir):
         for member, v in s.values.items():
             scope[f"{s.name}.{member}"] = ("enum", float(v))
     vehicles = []
-    for key in sorted(files):
-        if key.startswith("vehicles"):
-            v = _vehicle(key, files[key], scope, (states_out, conds_out), ck, errs, sources)
-            if v is not None:
-                if any(o.name == v.name for o in vehicles):
-                    errs.add(files[key].value_at["vehicle"], "vehicle", f"duplicate vehicle {v.name!r}")
-                vehicles.append(v)
+    # Inputs with errors would make every vehicle and frame that reads them fail too:
+    # report the cause only.
+    inputs_ok = not errs.errors
+    docs = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs)
+    failed = set()
+    for key in sorted(docs):
+        if docs[key].get("abstract") is True:
+            continue
+        v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources)
+        if v is None:
+            failed.add(docs[key].get("vehicle"))
+            continue
+        if any(o.name == v.name for o in vehicles):
+            errs.add(files[key].value_at["vehicle"], "vehicle", f"duplicate vehicle {v.name!r}")
+        vehicles.append(v)
     if not vehicles and not errs.errors:
         errs.add(("spec/vehicles", 0, 0), "vehicles", "no vehicle defined")
-    if vehicles and default_vehicle not in [v.name for v in vehicles]:
+    if vehicles and default_vehicle not in [v.name for v in vehicles] + list(failed):
         errs.add(files["landd.yaml"].value_at["default_vehicle"], "default_vehicle",
                  f"unknown vehicle {default_vehicle!r} (defined: {', '.join(v.name for v in vehicles)})")
+    frames, node = [], None
+    if inputs_ok:
+        frames, node = load_frames(files["frames.yaml"], groups, states_out, conds_out, ck, errs)
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,
-                vehicles, source_list)
+                vehicles, source_list, frames=frames, node=node)

@@ -5,8 +5,9 @@ import tempfile
 
 import jinja2
 
-from . import CORE_ABI, VERSION
+from . import CORE_ABI, VERSION, promela
 from .compile import c_float
+from .frames import SOURCES as FRAME_SOURCES, template_context as frames_context
 
 TEMPLATES = os.path.join(os.path.dirname(__file__), "templates")
 
@@ -23,7 +24,8 @@ def environment():
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
                              undefined=jinja2.StrictUndefined, autoescape=False)
-    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, at=_at, cstr=_cstr)
+    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, at=_at, cstr=_cstr,
+                       regex_omit=lambda name: f"defined(LANDD_OMIT_VEHICLE_{name})")
     return env
 
 
@@ -76,6 +78,15 @@ def render(spec):
     for v in spec.vehicles:
         files[f"landd_vehicle_{v.name}.c"] = env.get_template("vehicle.c.j2").render(
             sources=[os.path.join("spec", v.file)], v=_vehicle_view(v), P=f"LANDD_{v.name.upper()}", **common)
+    for v in spec.vehicles:
+        model = promela.build(spec, v)
+        files[f"landd_{v.name}.pml"] = env.get_template("model.pml.j2").render(
+            sources=[os.path.join("spec", v.file)], v=v, m=model,
+            has_disarm={"disarm_request", "landed"} <= model["has"], **common)
+    # CAN frames (spec/frames.yaml, generator/frames.py)
+    for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
+                           ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2")):
+        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_context(spec), **common)
     return files
 
 

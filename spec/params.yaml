@@ -79,6 +79,69 @@ parameters:
     min: -1.0
     max: 20.0
     description: Time landed before an automatic disarm; -1 (or 0, as in PX4) never disarms.
+  LNDFW_AIRSPD_MAX:
+    type: float
+    unit: m/s
+    default: 6.0
+    min: 2.0
+    max: 30.0
+    description: Fixed wing, and VTOL after flight - filtered airspeed below which the vehicle can be landed.
+  LNDFW_VEL_XY_MAX:
+    type: float
+    unit: m/s
+    default: 5.0
+    min: 0.5
+    max: 10.0
+    description: Fixed wing - filtered ground speed below which the vehicle can be landed (0.7x without airspeed).
+  LNDFW_VEL_Z_MAX:
+    type: float
+    unit: m/s
+    default: 1.0
+    min: 0.1
+    max: 20.0
+    description: Fixed wing - filtered vertical speed below which the vehicle can be landed.
+  LNDFW_XYACC_MAX:
+    type: float
+    unit: m/s^2
+    default: 8.0
+    min: 2.0
+    max: 15.0
+    description: Fixed wing - filtered horizontal acceleration below which the vehicle can be landed.
+  LNDFW_TRIG_TIME:
+    type: float
+    unit: s
+    default: 2.0
+    min: 0.1
+    max: 10.0
+    description: Fixed wing - time all landed conditions must hold.
+  LNDFW_ROT_MAX:
+    type: float
+    unit: deg/s
+    default: 0.5
+    min: 0.1
+    max: 100.0
+    description: Fixed wing - filtered rotation limit, used only when neither airspeed nor ground speed is usable.
+  FW_LAUN_DETCN_ON:
+    type: bool
+    unit: ""
+    default: 0
+    min: 0
+    max: 1
+    description: Fixed wing launch detection - landed holds until a launch is detected.
+  FW_LAUN_AC_THLD:
+    type: float
+    unit: m/s^2
+    default: 30.0
+    min: 0.0
+    max: 100.0
+    description: Launch detection - forward specific force above which a launch is under way.
+  FW_LAUN_AC_T:
+    type: float
+    unit: s
+    default: 0.05
+    min: 0.0
+    max: 5.0
+    description: Launch detection - time the forward specific force must stay above FW_LAUN_AC_THLD.
 
 rules:
   - name: crawl_faster_than_zvel

@@ -8,10 +8,19 @@
 #   timer:     a flag that follows `set` after it held for `rise` s (or stopped for `fall` s)
 #   state:     a timer that is also an output (see spec/landd.yaml outputs.states)
 #   hold:      a number sampled from `value` whenever `when` holds; `initial` until the first sample
+#              (a hold may read itself: the value before this step)
+#   filter:    a first-order filter, y = decay * y + gain * input each step `when` holds,
+#              `reset_to` (default 0) while `reset_when` holds
+#   States and timers take `on_lost` (default false) when their `set` needs a lost signal.
 # Elements may be listed in any order: each is evaluated after what it reads.
 # prev(x) reads x as it was after the previous step (and orders x after the reader).
+# `extends: v` starts from vehicle v's constants and elements; an element of the same
+# name replaces v's.
 vehicle: mc
+extends: common
 description: Multicopter (and a VTOL in hover)
+chain: [maybe_landed, landed]   # each entered only within the one before (make verify); the 8-second
+                                # rule reaches maybe landed without ground contact, so it is not in the chain
 
 constants:
   WIDEN_FACTOR:          {value: 2.5, description: Vertical-speed and rotation limits are widened by this while `widened` holds}
@@ -73,17 +82,16 @@ elements:
     only_if: dist_observable == 1 and ok(dist_bottom)
   - let: stage_dwell
     expr: "LNDMC_TRIG_TIME / 3 * (dist_observable == 1 and not ok(dist_bottom) ? NO_RANGE_DWELL_FACTOR : 1)"
-  - condition: disarmed
-    expr: not armed
-    on_lost: false             # arming unknown counts as armed
   - state: ground_contact
     set: disarmed or (close_to_ground_or_skipped and low_thrust and descend_intent and no_horizontal_movement and no_vertical_movement)
     rise: stage_dwell
     initial: true
 
   # --- maybe landed
+  - let: freefall_request
+    expr: norm(ax, ay, az) < FREEFALL_ACC
   - state: freefall
-    set: norm(ax, ay, az) < FREEFALL_ACC
+    set: freefall_request
     on_lost: false
     rise: FREEFALL_TIME
     initial: false
@@ -95,14 +103,18 @@ elements:
     rise: MIN_THRUST_ONLY_TIME
   - condition: no_rotation
     expr: "norm(wx, wy) <= radians(LNDMC_ROT_MAX) * (widened ? WIDEN_FACTOR : 1)"
+  - let: maybe_landed_request
+    expr: "disarmed or (minimum_thrust and not freefall and no_rotation and (ok(vz) ? ground_contact : minimum_thrust_long))"
   - state: maybe_landed
-    set: "disarmed or (minimum_thrust and not freefall and no_rotation and (ok(vz) ? ground_contact : minimum_thrust_long))"
+    set: maybe_landed_request
     rise: stage_dwell
     initial: true
 
   # --- landed: maybe landed held for one more stage
+  - let: landed_request
+    expr: disarmed or maybe_landed
   - state: landed
-    set: disarmed or maybe_landed
+    set: landed_request
     rise: stage_dwell
     initial: true
 
@@ -113,15 +125,4 @@ elements:
   - state: in_ground_effect
     set: (in_descend and no_horizontal_movement) or (below_ground_effect_height and takeoff_state == takeoff_state.flight) or takeoff_state == takeoff_state.rampup
     on_lost: false
-    initial: false
-
-  # --- auto-disarm (COM_DISARM_LAND): only after a take-off seen since arming
-  - hold: flown_since_arming
-    value: "armed ? 1 : 0"
-    when: not armed or not landed
-    initial: 0
-  - state: disarm_request
-    set: COM_DISARM_LAND > 0 and armed and landed and flown_since_arming == 1
-    on_lost: false
-    rise: COM_DISARM_LAND
     initial: false

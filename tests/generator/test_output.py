@@ -66,7 +66,7 @@ def test_every_table_row_names_its_spec_entry():
     text = open(os.path.join(ROOT, "gen", "landd_vehicle_mc.c"), encoding="utf-8").read()
     table = text[text.index("static const landd_element_t elements"):]
     rows = [l for l in table.split("\n") if l.strip().startswith("{LANDD_EL_")]
-    comments = [l for l in table.split("\n") if re.match(r"\s+/\* spec/vehicles/mc\.yaml:\d+ \w+ \w+ \*/", l)]
+    comments = [l for l in table.split("\n") if re.match(r"\s+/\* spec/vehicles/\w+\.yaml:\d+ \w+ \w+ \*/", l)]
     assert rows and len(rows) == len(comments)
     spec = open(os.path.join(ROOT, "gen", "landd_spec.c"), encoding="utf-8").read()
     for l in spec.split("\n"):

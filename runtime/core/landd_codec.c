@@ -1,0 +1,268 @@
+/* landd codec: see the design notes in landd_codec.h. */
+#include "landd_codec.h"
+
+#include <math.h>
+#include <string.h>
+
+#define BITS_PER_BYTE 8u
+
+static bool is_nan(float x) { return x != x; }
+static bool is_finite(float x) { return (x == x) && (x - x == 0.0f); }
+
+uint64_t landd_raw_mask(unsigned length)
+{
+    if (length == 0u) {
+        return 0u;
+    }
+    return (length >= LANDD_CODEC_MAX_BITS) ? UINT64_MAX : ((1ULL << length) - 1u);
+}
+
+int64_t landd_sign_extend(uint64_t raw, unsigned length)
+{
+    if ((length == 0u) || (length > LANDD_CODEC_MAX_BITS)) {
+        return 0;
+    }
+    const uint64_t mask = landd_raw_mask(length);
+    raw &= mask;
+    if ((raw & (1ULL << (length - 1u))) == 0u) {
+        return (int64_t)raw;
+    }
+    /* Negative: -(complement + 1), computed without converting an out-of-range unsigned
+     * value to int64_t (which C leaves implementation-defined). */
+    return -(int64_t)(~raw & mask) - 1;
+}
+
+uint64_t landd_saturate(uint64_t value, unsigned length)
+{
+    const uint64_t largest = landd_raw_mask(length);
+    return (value > largest) ? largest : value;
+}
+
+/* Finds the field's least significant bit and the direction of the next byte: the more
+ * significant bits of a little-endian field are in later bytes, of a big-endian one in
+ * earlier bytes. False when the field is malformed or leaves the payload. */
+static bool locate_lsb(const landd_bits_t *b, size_t len, unsigned *byte, unsigned *bit, bool *upward)
+{
+    if ((b == NULL) || (b->length == 0u) || (b->length > LANDD_CODEC_MAX_BITS) || (len > LANDD_CODEC_MAX_LEN)) {
+        return false;
+    }
+    const unsigned total = (unsigned)len * BITS_PER_BYTE;
+    const unsigned start = b->start;
+    if (start >= total) {
+        return false;
+    }
+    if (b->order == (uint8_t)LANDD_LITTLE_ENDIAN) {
+        if (start + b->length > total) {
+            return false;
+        }
+        *byte = start / BITS_PER_BYTE;
+        *bit = start % BITS_PER_BYTE;
+        *upward = true;
+        return true;
+    }
+    if (b->order != (uint8_t)LANDD_BIG_ENDIAN) {
+        return false;
+    }
+    const unsigned msb_byte = start / BITS_PER_BYTE;
+    const unsigned in_first = (start % BITS_PER_BYTE) + 1u; /* bits from the MSB down to bit 0 */
+    if (b->length <= in_first) {
+        *byte = msb_byte;
+        *bit = in_first - b->length;
+    } else {
+        const unsigned rest = b->length - in_first; /* in the following bytes, from bit 7 down */
+        *byte = msb_byte + ((rest + BITS_PER_BYTE - 1u) / BITS_PER_BYTE);
+        *bit = (BITS_PER_BYTE - (rest % BITS_PER_BYTE)) % BITS_PER_BYTE;
+    }
+    *upward = false;
+    return *byte < len;
+}
+
+bool landd_bits_fit(const landd_bits_t *b, size_t len)
+{
+    unsigned byte = 0u, bit = 0u;
+    bool upward = true;
+    return locate_lsb(b, len, &byte, &bit, &upward);
+}
+
+/* Both byte orders walk from the LSB: a chunk per byte, from `bit` up to bit 7 at most. */
+bool landd_bits_get(const uint8_t *data, size_t len, const landd_bits_t *b, uint64_t *raw)
+{
+    unsigned byte = 0u, bit = 0u;
+    bool upward = true;
+    if ((data == NULL) || (raw == NULL) || !locate_lsb(b, len, &byte, &bit, &upward)) {
+        return false;
+    }
+    uint64_t value = 0u;
+    unsigned done = 0u;
+    while (done < b->length) {
+        const unsigned room = BITS_PER_BYTE - bit;
+        const unsigned take = (b->length - done < room) ? (b->length - done) : room;
+        const uint64_t chunk = ((uint64_t)data[byte] >> bit) & landd_raw_mask(take);
+        value |= chunk << done;
+        done += take;
+        bit = 0u;
+        byte = upward ? byte + 1u : byte - 1u; /* unused after the last chunk */
+    }
+    *raw = value;
+    return true;
+}
+
+bool landd_bits_put(uint8_t *data, size_t len, const landd_bits_t *b, uint64_t raw)
+{
+    unsigned byte = 0u, bit = 0u;
+    bool upward = true;
+    if ((data == NULL) || !locate_lsb(b, len, &byte, &bit, &upward)) {
+        return false;
+    }
+    raw &= landd_raw_mask(b->length);
+    unsigned done = 0u;
+    while (done < b->length) {
+        const unsigned room = BITS_PER_BYTE - bit;
+        const unsigned take = (b->length - done < room) ? (b->length - done) : room;
+        const unsigned mask = (unsigned)landd_raw_mask(take) << bit;
+        const unsigned chunk = (unsigned)((raw >> done) & landd_raw_mask(take)) << bit;
+        data[byte] = (uint8_t)((data[byte] & ~mask) | chunk);
+        done += take;
+        bit = 0u;
+        byte = upward ? byte + 1u : byte - 1u;
+    }
+    return true;
+}
+
+bool landd_put_saturated(uint8_t *data, size_t len, const landd_bits_t *b, uint64_t value)
+{
+    return (b != NULL) && landd_bits_put(data, len, b, landd_saturate(value, b->length));
+}
+
+/* A physical field must fit the payload, decode to a float, and have a usable scale. */
+static bool field_usable(const landd_field_t *f, size_t len)
+{
+    return (f != NULL) && (f->bits.length <= LANDD_CODEC_MAX_VALUE_BITS) && landd_bits_fit(&f->bits, len) &&
+           is_finite(f->scale) && (f->scale != 0.0f) && is_finite(f->offset) && (f->raw_min <= f->raw_max);
+}
+
+static int64_t raw_value(const landd_field_t *f, uint64_t raw)
+{
+    /* Unsigned fields hold at most LANDD_CODEC_MAX_VALUE_BITS bits: the conversion is exact. */
+    return f->is_signed ? landd_sign_extend(raw, f->bits.length) : (int64_t)raw;
+}
+
+landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *data, size_t len, float *value)
+{
+    uint64_t raw = 0u;
+    if ((value == NULL) || !field_usable(f, len) || !landd_bits_get(data, len, &f->bits, &raw)) {
+        return LANDD_CODEC_ERR_ARG;
+    }
+    const int64_t r = raw_value(f, raw);
+    if ((f->has_invalid && (r == f->invalid_raw)) || (r < f->raw_min) || (r > f->raw_max)) {
+        *value = NAN;
+        return LANDD_CODEC_SOME_BAD;
+    }
+    float v = ((float)r * f->scale) + f->offset;
+    /* raw_min..raw_max decode inside [min, max] exactly; float rounding must not push a
+     * legal extreme out, or the core would reject it. */
+    if (v < f->min) {
+        v = f->min;
+    }
+    if (v > f->max) {
+        v = f->max;
+    }
+    *value = v;
+    return LANDD_CODEC_OK;
+}
+
+/* Nearest raw value of an in-range physical value, kept within raw_min..raw_max. */
+static int64_t to_raw(const landd_field_t *f, float value)
+{
+    float x = (value - f->offset) / f->scale;
+    const float lo = (float)f->raw_min;
+    const float hi = (float)f->raw_max;
+    if (x < lo) {
+        x = lo;
+    }
+    if (x > hi) {
+        x = hi;
+    }
+    int64_t r = (int64_t)roundf(x);
+    if (r < f->raw_min) {
+        r = f->raw_min;
+    }
+    if (r > f->raw_max) {
+        r = f->raw_max; /* (float)raw_max may round up past it */
+    }
+    return r;
+}
+
+landd_codec_status_t landd_field_encode(const landd_field_t *f, float value, uint8_t *data, size_t len)
+{
+    if ((data == NULL) || !field_usable(f, len)) {
+        return LANDD_CODEC_ERR_ARG;
+    }
+    int64_t raw = 0;
+    if (is_nan(value)) {
+        if (!f->has_invalid) {
+            return LANDD_CODEC_ERR_NOT_FINITE;
+        }
+        raw = f->invalid_raw;
+    } else if (!is_finite(value)) {
+        return LANDD_CODEC_ERR_NOT_FINITE;
+    } else if ((value < f->min) || (value > f->max) || (f->integral && (floorf(value) != value))) {
+        return LANDD_CODEC_ERR_RANGE;
+    } else {
+        raw = to_raw(f, value);
+    }
+    /* Two's complement for negative raws: the conversion to uint64_t is modulo 2^64. */
+    return landd_bits_put(data, len, &f->bits, (uint64_t)raw) ? LANDD_CODEC_OK : LANDD_CODEC_ERR_ARG;
+}
+
+static bool fields_usable(const landd_field_t *fields, unsigned n, size_t len)
+{
+    if ((fields == NULL) || (n > LANDD_CODEC_MAX_FIELDS) || (len > LANDD_CODEC_MAX_LEN)) {
+        return false;
+    }
+    for (unsigned k = 0; k < n; k++) {
+        if (!field_usable(&fields[k], len)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+landd_codec_status_t landd_fields_decode(const landd_field_t *fields, unsigned n, const uint8_t *data, size_t len,
+                                         float *values, uint64_t *bad_mask)
+{
+    if (bad_mask != NULL) {
+        *bad_mask = 0u;
+    }
+    if ((data == NULL) || (values == NULL) || !fields_usable(fields, n, len)) {
+        return LANDD_CODEC_ERR_ARG;
+    }
+    uint64_t bad = 0u;
+    for (unsigned k = 0; k < n; k++) {
+        if (landd_field_decode(&fields[k], data, len, &values[k]) != LANDD_CODEC_OK) {
+            bad |= 1ULL << k;
+        }
+    }
+    if (bad_mask != NULL) {
+        *bad_mask = bad;
+    }
+    return (bad != 0u) ? LANDD_CODEC_SOME_BAD : LANDD_CODEC_OK;
+}
+
+landd_codec_status_t landd_fields_encode(const landd_field_t *fields, unsigned n, const float *values, uint8_t *data,
+                                         size_t len)
+{
+    if ((data == NULL) || (values == NULL) || !fields_usable(fields, n, len)) {
+        return LANDD_CODEC_ERR_ARG;
+    }
+    uint8_t payload[LANDD_CODEC_MAX_LEN];
+    memset(payload, 0, sizeof(payload));
+    for (unsigned k = 0; k < n; k++) {
+        const landd_codec_status_t st = landd_field_encode(&fields[k], values[k], payload, len);
+        if (st != LANDD_CODEC_OK) {
+            return st;
+        }
+    }
+    memcpy(data, payload, len);
+    return LANDD_CODEC_OK;
+}

@@ -1,0 +1,138 @@
+# CAN frames the node reads and writes. Input frames carry one input group each
+# (spec/inputs.yaml gives the signals' units, ranges and the group's timeout);
+# here is only how they are laid out on the bus.
+#
+# Signal layout: start bit and length as in DBC (little_endian: start is the LSB,
+# bit numbering 8*byte + bit; big_endian: start is the MSB in DBC's sawtooth numbering),
+# physical = raw * scale + offset. `invalid_raw` marks a raw value meaning "not available"
+# (decoded as lost). Booleans are 1-bit unsigned fields with scale 1.
+node:
+  step_on: local_velocity   # the core steps on each arrival of this frame (PX4 1.11+: each local position)
+  backup_step: 0.05         # s; a timer steps the core when that frame stops (PX4: 50 ms)
+
+frames:
+  local_velocity:
+    direction: in
+    id: 0x100
+    dlc: 8
+    period: 0.01
+    group: local_velocity
+    signals:
+      vx:         {start: 0,  length: 16, signed: true, scale: 0.01, invalid_raw: -32768}
+      vy:         {start: 16, length: 16, signed: true, scale: 0.01, invalid_raw: -32768}
+      vz:         {start: 32, length: 16, signed: true, scale: 0.01, invalid_raw: -32768}
+      z_deriv:    {start: 48, length: 13, signed: true, scale: 0.01, invalid_raw: -4096}
+      v_xy_valid: {start: 61, length: 1}
+      v_z_valid:  {start: 62, length: 1}
+      z_valid:    {start: 63, length: 1}
+  distance:
+    direction: in
+    id: 0x101
+    dlc: 3
+    period: 0.02
+    group: distance
+    signals:
+      dist_bottom:        {start: 0,  length: 16, scale: 0.01, invalid_raw: 65535}
+      dist_bottom_valid:  {start: 16, length: 1}
+      dist_sensor_fitted: {start: 17, length: 1}
+  angular_rate:
+    direction: in
+    id: 0x102
+    dlc: 6
+    period: 0.01
+    group: angular_rate
+    signals:
+      # scale 0.002: 16 bits at 0.001 reach only +-32.767 rad/s, short of inputs.yaml's +-35
+      wx: {start: 0,  length: 16, signed: true, scale: 0.002, invalid_raw: -32768}
+      wy: {start: 16, length: 16, signed: true, scale: 0.002, invalid_raw: -32768}
+      wz: {start: 32, length: 16, signed: true, scale: 0.002, invalid_raw: -32768}
+  acceleration:
+    direction: in
+    id: 0x103
+    dlc: 6
+    period: 0.01
+    group: acceleration
+    signals:
+      ax: {start: 0,  length: 16, signed: true, scale: 0.005, invalid_raw: -32768}
+      ay: {start: 16, length: 16, signed: true, scale: 0.005, invalid_raw: -32768}
+      az: {start: 32, length: 16, signed: true, scale: 0.005, invalid_raw: -32768}
+  thrust_status:
+    direction: in
+    id: 0x104
+    dlc: 5
+    period: 0.01
+    group: thrust_status
+    signals:
+      thrust:       {start: 0,  length: 16, scale: 0.0001, invalid_raw: 65535}
+      hover_thrust: {start: 16, length: 16, scale: 0.0001, invalid_raw: 65535}
+      hte_valid:    {start: 32, length: 1}
+  vehicle_status:
+    direction: in
+    id: 0x105
+    dlc: 8
+    period: 0.1
+    group: vehicle_status
+    signals:
+      armed:              {start: 0,  length: 1}
+      climb_rate_control: {start: 1,  length: 1}
+      vz_setpoint_valid:  {start: 2,  length: 1}
+      in_transition:      {start: 3,  length: 1}
+      airspeed_valid:     {start: 4,  length: 1}
+      takeoff_state:      {start: 8,  length: 4}
+      vehicle_type:       {start: 12, length: 4}
+      vz_setpoint:        {start: 16, length: 16, signed: true, scale: 0.001, invalid_raw: -32768}
+      airspeed:           {start: 32, length: 16, scale: 0.01, invalid_raw: 65535}
+
+  land_state:
+    direction: out
+    description: Detector states, the conditions behind them and which input groups are lost.
+    id: 0x180
+    dlc: 8
+    period: 1.0             # sent on every change of a state, and at this period otherwise
+    send: on_change
+    signals:
+      ground_contact:   {start: 0,  length: 1,  source: state.ground_contact}
+      maybe_landed:     {start: 1,  length: 1,  source: state.maybe_landed}
+      landed:           {start: 2,  length: 1,  source: state.landed}
+      freefall:         {start: 3,  length: 1,  source: state.freefall}
+      in_ground_effect: {start: 4,  length: 1,  source: state.in_ground_effect}
+      disarm_request:   {start: 5,  length: 1,  source: state.disarm_request}
+      conditions:       {start: 8,  length: 16, source: conditions}
+      lost_groups:      {start: 24, length: 16, source: node.lost_groups}
+      counter:          {start: 56, length: 8,  source: counter}
+  disarm:
+    direction: out
+    description: Disarm request, sent once when disarm_request rises.
+    id: 0x181
+    dlc: 2
+    send: on_rising(state.disarm_request)
+    signals:
+      reason:  {start: 0, length: 8, source: const.1, values: {landed: 1}}
+      counter: {start: 8, length: 8, source: counter}
+  node_status:
+    direction: out
+    description: Frame counters of the node's CAN reception.
+    id: 0x182
+    dlc: 8
+    period: 1.0
+    send: periodic
+    signals:                 # counters wrap around; a reader takes differences
+      rx_frames:         {start: 0,  length: 16, source: node.rx_frames}
+      rejected_dlc:      {start: 16, length: 8,  source: node.rejected_dlc}
+      rejected_unknown:  {start: 24, length: 8,  source: node.rejected_unknown}
+      rejected_rtr:      {start: 32, length: 8,  source: node.rejected_rtr}
+      rejected_error:    {start: 40, length: 8,  source: node.rejected_error}
+      rejected_range:    {start: 48, length: 8,  source: node.rejected_range}
+      rejected_invalid:  {start: 56, length: 8,  source: node.rejected_invalid}
+  node_health:
+    direction: out
+    description: Uptime and fault counters of the node.
+    id: 0x183
+    dlc: 8
+    period: 1.0
+    send: periodic
+    signals:
+      uptime:            {start: 0,  length: 32, source: node.uptime_s, unit: s}
+      lost_groups:       {start: 32, length: 16, source: node.lost_groups}
+      bus_errors:        {start: 48, length: 8,  source: node.bus_errors}
+      time_faults:       {start: 56, length: 8,  source: node.time_faults}
