@@ -71,6 +71,44 @@ test: deps
 	$(MAKE) test-generator
 	$(MAKE) test-unit
 
+# ---- node section: the Linux node build/landd (runtime/linux/) -------------------------
+# Same strict flags as the library; -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers)
+# only for runtime/linux, so the portable core and tables never see Linux APIs.
+NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux
+NODE_SRC := $(sort $(wildcard runtime/linux/*.c))
+NODE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(NODE_SRC))
+NODE_HEADERS := $(wildcard runtime/linux/*.h)
+# The OS-free part of the node, linked into tests/unit/test_node (no main.c, no socketcan.c).
+NODE_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,node cli params_file)
+VCAN_C_SRC := $(sort $(wildcard tests/vcan/test_*.c))
+VCAN_C_BIN := $(patsubst tests/vcan/%.c,$(BUILD)/tests/vcan/%,$(VCAN_C_SRC))
+
+.PHONY: node test-vcan-c
+
+node: $(BUILD)/landd
+
+$(BUILD)/runtime/linux/%.o: runtime/linux/%.c $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) -c $< -o $@
+
+$(BUILD)/landd: $(NODE_OBJ) $(BUILD)/liblandd.a
+	$(CC) $(NODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+# Overrides the generic unit-test rule for this one binary: it needs the node objects.
+$(BUILD)/tests/test_node: tests/unit/test_node.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+# SocketCAN tests: built on the host, run where vcan0 exists (natively or in a VM).
+VCAN_C_OBJ := $(BUILD)/runtime/linux/socketcan.o $(NODE_TEST_OBJ)
+$(BUILD)/tests/vcan/%: tests/vcan/%.c $(VCAN_C_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) $< $(VCAN_C_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+test-vcan-c: $(VCAN_C_BIN)
+	tools/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
+# ---- end of node section ----------------------------------------------------------------
+
 # Cortex-M4 build of the portable core and tables: proves it needs no OS and reports its size.
 CROSS_CC ?= arm-none-eabi-gcc
 CROSS_FLAGS = $(STRICT) $(VEHICLE_DEFS) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -fno-math-errno \

@@ -1,0 +1,61 @@
+/*
+ * Command line of the landd node:
+ *
+ *   landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [--verbose]
+ *   landd --help | --version
+ *
+ * Parsing (cli_parse) only checks the shape of the arguments; cli_configure then binds a
+ * detector to the vehicle and applies the parameters, so every error a user can make
+ * comes back as one line naming the argument and the reason, and the caller exits 2.
+ * Nothing here touches the bus: it is linked into the unit tests.
+ */
+#ifndef LANDD_CLI_H
+#define LANDD_CLI_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "landd.h"
+
+#define CLI_MAX_ASSIGN 64
+#define CLI_EXIT_USAGE 2 /* exit status for any command-line or parameter error */
+
+typedef struct {
+    const char *text; /* "NAME=VALUE" as given */
+} cli_assign_t;
+
+typedef struct {
+    const char *iface;
+    const char *vehicle;     /* NULL: LANDD_DEFAULT_VEHICLE */
+    const char *params_file; /* NULL: none */
+    bool verbose;
+    bool help;
+    bool version;
+    cli_assign_t assign[CLI_MAX_ASSIGN];
+    unsigned n_assign;
+} cli_options_t;
+
+typedef enum {
+    CLI_RUN = 0,   /* options complete: run the node */
+    CLI_EXIT,      /* --help or --version: print it and exit 0 */
+    CLI_ERROR      /* err holds the reason: print it and exit CLI_EXIT_USAGE */
+} cli_result_t;
+
+cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err, size_t errlen);
+
+/* The texts for --help and --version. */
+void cli_print_help(FILE *f);
+void cli_print_version(FILE *f);
+
+/* Initialises d for the chosen vehicle and applies the parameter file, then every
+ * --param (the command line wins over the file). Parameters are applied as a set: one
+ * that a cross-parameter rule rejects is retried after the others, so the order of the
+ * arguments does not matter, only whether the final set is valid. Unknown names in the
+ * file are reported on warn (one summary line; one line each with verbose) and ignored;
+ * everything else that is wrong returns -1 with err set, and d must not be used.
+ * *vehicle_out (if non-NULL) receives the vehicle. */
+int cli_configure(const cli_options_t *o, const landd_spec_t *spec, landd_t *d,
+                  const landd_vehicle_t **vehicle_out, FILE *warn, char *err, size_t errlen);
+
+#endif /* LANDD_CLI_H */

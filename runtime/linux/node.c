@@ -1,0 +1,390 @@
+/* landd node logic: see node.h. No OS calls, no allocation; time is given by the caller. */
+#include "node.h"
+
+#include <string.h>
+
+/* The same conversion the core uses for a dwell (landd.c seconds_to_us), so that the
+ * node's landed timer and the core's disarm_request timer agree to the microsecond. */
+static uint64_t dwell_us(float s)
+{
+    if (!(s == s)) {
+        return LANDD_MAX_DWELL_US;
+    }
+    if (s <= 0.0f) {
+        return 0u;
+    }
+    if (s >= (float)(LANDD_MAX_DWELL_US / 1000000ULL)) {
+        return LANDD_MAX_DWELL_US;
+    }
+    return (uint64_t)((double)s * 1e6);
+}
+
+static unsigned popcount32(uint32_t v)
+{
+    unsigned c = 0;
+    while (v != 0u) {
+        v &= v - 1u;
+        c++;
+    }
+    return c;
+}
+
+void node_init(node_t *n, const landd_t *configured, uint64_t now_us)
+{
+    memset(n, 0, sizeof(*n));
+    n->det = *configured;
+    landd_inputs_clear(&n->in);
+    n->start_us = now_us;
+    n->last_frame = -1;
+}
+
+const char *node_rx_name(node_rx_t r)
+{
+    switch (r) {
+    case NODE_RX_GOOD:
+        return "good";
+    case NODE_RX_ERROR:
+        return "error-frame";
+    case NODE_RX_RTR:
+        return "rtr";
+    case NODE_RX_UNKNOWN:
+        return "unknown-id";
+    case NODE_RX_DLC:
+        return "wrong-dlc";
+    case NODE_RX_RANGE:
+        return "out-of-range";
+    case NODE_RX_INVALID:
+        return "not-available";
+    default:
+        return "?";
+    }
+}
+
+static node_rx_t reject(node_t *n, node_rx_t why)
+{
+    switch (why) {
+    case NODE_RX_ERROR:
+        n->counters.rejected_error++;
+        break;
+    case NODE_RX_RTR:
+        n->counters.rejected_rtr++;
+        break;
+    case NODE_RX_UNKNOWN:
+        n->counters.rejected_unknown++;
+        break;
+    case NODE_RX_DLC:
+        n->counters.rejected_dlc++;
+        break;
+    case NODE_RX_RANGE:
+        n->counters.rejected_range++;
+        break;
+    case NODE_RX_INVALID:
+        n->counters.rejected_invalid++;
+        break;
+    default:
+        break;
+    }
+    return why;
+}
+
+/* Decides what an input frame's bad fields mean (see node.h): returns NODE_RX_GOOD when
+ * each one is "not available" on a signal its own frame marks invalid (*benign gets
+ * those, as signal bits), else the cause that rejects the frame. */
+static node_rx_t judge_bad_fields(const landd_frame_info_t *fi, const uint8_t *data, uint8_t len,
+                                  const float *values, uint64_t bad, uint64_t *benign)
+{
+    const landd_group_info_t *g = &landd_spec.groups[fi->group];
+    bool range = false;
+    bool invalid = false;
+    *benign = 0u;
+    for (unsigned k = 0; k < fi->n_fields; k++) {
+        if ((bad & LANDD_BIT(k)) == 0u) {
+            continue;
+        }
+        const landd_field_t *f = &fi->fields[k];
+        uint64_t raw = 0;
+        (void)landd_bits_get(data, len, &f->bits, &raw);
+        const int64_t r = f->is_signed ? landd_sign_extend(raw, f->bits.length) : (int64_t)raw;
+        if (!f->has_invalid || (r != f->invalid_raw)) {
+            range = true;
+            continue;
+        }
+        /* "Not available": fine if the signal's validity flag, in this very frame, is a
+         * good 0 (the sender says so itself); otherwise the frame contradicts itself. */
+        const unsigned sig = (unsigned)g->first + k;
+        const int vb = landd_spec.signals[sig].valid_by;
+        const bool flag_in_frame = (vb >= (int)g->first) && (vb < (int)(g->first + g->count));
+        const unsigned vk = flag_in_frame ? (unsigned)vb - g->first : 0u;
+        if (flag_in_frame && ((bad & LANDD_BIT(vk)) == 0u) && (values[vk] == 0.0f)) {
+            *benign |= LANDD_BIT(sig);
+        } else {
+            invalid = true;
+        }
+    }
+    if (range) {
+        return NODE_RX_RANGE;
+    }
+    return invalid ? NODE_RX_INVALID : NODE_RX_GOOD;
+}
+
+static node_rx_t classify_and_store(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len,
+                                    uint64_t now_us)
+{
+    n->last_frame = -1;
+    n->last_bad_mask = 0u;
+    if ((flags & NODE_FRAME_ERR) != 0u) {
+        return reject(n, NODE_RX_ERROR);
+    }
+    const int frame = landd_frame_lookup(id, (flags & NODE_FRAME_EXT) != 0u);
+    n->last_frame = frame;
+    if ((flags & NODE_FRAME_RTR) != 0u) {
+        return reject(n, NODE_RX_RTR); /* a request, never data, whatever its ID */
+    }
+    if ((frame < 0) || (landd_frames[frame].direction != (uint8_t)LANDD_DIR_IN) ||
+        (landd_frames[frame].group < 0)) {
+        /* An output frame's ID coming in (another node, a loop) is not an input either. */
+        return reject(n, NODE_RX_UNKNOWN);
+    }
+    const landd_frame_info_t *fi = &landd_frames[frame];
+    if ((data == NULL) && (len > 0u)) {
+        return reject(n, NODE_RX_DLC);
+    }
+    float values[LANDD_FRAMES_MAX_VALUES];
+    uint64_t bad = 0u;
+    const landd_codec_status_t cs = landd_frame_unpack((unsigned)frame, data, len, values, &bad);
+    n->last_bad_mask = bad;
+    if (cs == LANDD_CODEC_ERR_DLC) {
+        return reject(n, NODE_RX_DLC);
+    }
+    if ((cs != LANDD_CODEC_OK) && (cs != LANDD_CODEC_SOME_BAD)) {
+        return reject(n, NODE_RX_UNKNOWN);
+    }
+    uint64_t benign = 0u;
+    if (cs == LANDD_CODEC_SOME_BAD) {
+        const node_rx_t v = judge_bad_fields(fi, data, len, values, bad, &benign);
+        if (v != NODE_RX_GOOD) {
+            return reject(n, v);
+        }
+    }
+    /* Try the write on a copy: landd_inputs_write applies its own checks (range, bool,
+     * enum membership) and marks what it refuses, but it writes as it goes. Only a frame
+     * that it takes whole (apart from the benign "not available" fields) is kept. */
+    landd_inputs_t trial = n->in;
+    uint64_t refused = 0u;
+    const landd_status_t st = landd_inputs_write(&trial, &landd_spec, (unsigned)fi->group, now_us, values,
+                                                 fi->n_fields, &refused);
+    if ((st != LANDD_OK) && (st != LANDD_ERR_REJECTED)) {
+        return reject(n, NODE_RX_UNKNOWN);
+    }
+    if ((refused & ~benign) != 0u) {
+        n->last_bad_mask |= (refused & ~benign) >> landd_spec.groups[fi->group].first;
+        return reject(n, NODE_RX_RANGE);
+    }
+    n->in = trial;
+    return NODE_RX_GOOD;
+}
+
+bool node_handle_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t now_us)
+{
+    n->counters.rx_frames++;
+    n->last_rx = classify_and_store(n, id, flags, data, len, now_us);
+    return (n->last_rx == NODE_RX_GOOD) && (n->last_frame == (int)LANDD_NODE_STEP_FRAME);
+}
+
+/* Groups written within their timeout, as the core judges freshness. */
+static uint32_t fresh_groups(const node_t *n, uint64_t now_us)
+{
+    uint32_t mask = 0u;
+    for (unsigned g = 0; g < landd_spec.n_groups; g++) {
+        const bool seen = (n->in.received & (1u << g)) != 0u;
+        if (seen && (n->in.stamp_us[g] <= now_us) &&
+            ((now_us - n->in.stamp_us[g]) < landd_spec.groups[g].timeout_us)) {
+            mask |= 1u << g;
+        }
+    }
+    return mask;
+}
+
+static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
+{
+    const landd_frame_info_t *fi = &landd_frames[frame];
+    node_tx_t *t = &tx[*n_tx];
+    memset(t, 0, sizeof(*t));
+    if (landd_frame_pack(frame, &n->out, &n->counters, n->counter[frame], t->data) != LANDD_CODEC_OK) {
+        return false; /* cannot happen with generated tables; never send a half-built frame */
+    }
+    t->id = fi->id;
+    t->extended = fi->extended;
+    t->len = fi->dlc;
+    t->frame = frame;
+    n->counter[frame]++;
+    (*n_tx)++;
+    return true;
+}
+
+/* The node's own disarm checks (node.h, 1-4); NULL when all pass, else the first failing. */
+static const char *disarm_blocker(const node_t *n, uint64_t now_us, bool time_fault)
+{
+    const float delay_s = landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND);
+    if (!n->armed) {
+        return "vehicle not known to be armed";
+    }
+    if (!(delay_s > 0.0f)) {
+        return "COM_DISARM_LAND <= 0";
+    }
+    if (time_fault || !n->landed_valid || (now_us < n->landed_since_us) ||
+        ((now_us - n->landed_since_us) < dwell_us(delay_s))) {
+        return "not landed for COM_DISARM_LAND";
+    }
+    if (!n->takeoff_seen) {
+        return "no take-off seen";
+    }
+    return NULL;
+}
+
+static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_fault)
+{
+    const unsigned vs = LANDD_GROUP_VEHICLE_STATUS;
+    const bool status_ok = ((fresh & (1u << vs)) != 0u) && ((n->in.good & LANDD_BIT(LANDD_SIG_ARMED)) != 0u);
+    n->armed = status_ok && (n->in.value[LANDD_SIG_ARMED] == 1.0f);
+    if (status_ok && !n->armed) {
+        n->takeoff_seen = false; /* disarmed: the next arming needs a take-off of its own */
+    }
+    const bool landed = (n->out.states & LANDD_STATE_LANDED) != 0u;
+    const uint32_t all_groups = (uint32_t)((1ULL << landd_spec.n_groups) - 1u);
+    if ((fresh != all_groups) || time_fault) {
+        n->fresh_valid = false;
+    } else if (!n->fresh_valid) {
+        n->fresh_valid = true;
+        n->fresh_since_us = now_us;
+    }
+    const bool settled = n->fresh_valid && ((now_us - n->fresh_since_us) >= NODE_SETTLE_US);
+    if (!landed) {
+        n->landed_valid = false;
+        if (n->armed && settled) {
+            n->takeoff_seen = true;
+        }
+    } else if (!n->landed_valid || time_fault) {
+        /* A landing starts now; after a clock fault the wait restarts, as in the core. */
+        n->landed_valid = true;
+        n->landed_since_us = now_us;
+    }
+}
+
+landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_tx)
+{
+    *n_tx = 0;
+    const uint32_t before = n->out.states;
+    const bool first = !n->stepped;
+    const bool time_fault = n->stepped && (now_us < n->last_step_us);
+    const landd_status_t st = landd_step(&n->det, now_us, &n->in, &n->out);
+    if (st == LANDD_ERR_TIME) {
+        n->counters.time_faults++;
+    }
+    n->stepped = true;
+    n->last_step_us = now_us;
+    n->changed = first ? 0u : (before ^ n->out.states);
+    n->transitions += popcount32(n->changed);
+
+    const uint32_t fresh = fresh_groups(n, now_us);
+    const uint32_t all_groups = (uint32_t)((1ULL << landd_spec.n_groups) - 1u);
+    n->counters.lost_groups = all_groups & ~fresh;
+    n->counters.uptime_s = (uint32_t)((now_us >= n->start_us) ? ((now_us - n->start_us) / 1000000u) : 0u);
+    track_safety(n, now_us, fresh, time_fault || (st == LANDD_ERR_TIME));
+
+    for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+        const landd_frame_info_t *fi = &landd_frames[f];
+        if (fi->direction != (uint8_t)LANDD_DIR_OUT) {
+            continue;
+        }
+        bool send = false;
+        bool restart_period = first;
+        switch (fi->send) {
+        case LANDD_SEND_PERIODIC:
+            send = first || (now_us >= n->next_due_us[f]);
+            break;
+        case LANDD_SEND_ON_CHANGE:
+            /* A change goes out at once and restarts the heartbeat: a period of quiet. */
+            restart_period = first || (n->changed != 0u);
+            send = restart_period || (now_us >= n->next_due_us[f]);
+            break;
+        case LANDD_SEND_ON_RISING: {
+            const uint32_t m = fi->trigger_mask;
+            const bool held = (n->out.states & m) != 0u;
+            if (!held) {
+                n->disarm_pending = false; /* the request ended: nothing left to send */
+            } else if ((n->changed & n->out.states & m) != 0u) {
+                n->disarm_pending = true; /* the rising edge */
+            }
+            n->blocked_by = NULL;
+            if (n->disarm_pending) {
+                /* Every frame sent on a rising state is treated as a disarm: it is the
+                 * only kind the spec has, and the checks cost nothing for others. */
+                n->blocked_by = disarm_blocker(n, now_us, time_fault || (st == LANDD_ERR_TIME));
+                if (n->blocked_by == NULL) {
+                    send = true;
+                    n->disarm_pending = false;
+                    n->disarms_sent++;
+                } else if ((n->changed & n->out.states & m) != 0u) {
+                    n->disarms_blocked++;
+                }
+            }
+            break;
+        }
+        default:
+            break;
+        }
+        if (send && !emit(n, f, tx, n_tx) && (fi->send == (uint8_t)LANDD_SEND_ON_RISING)) {
+            n->disarms_sent--; /* not built, so not sent */
+            n->disarm_pending = true;
+        }
+        if (send) {
+            if ((fi->period_us > 0u) && (fi->send != (uint8_t)LANDD_SEND_ON_RISING)) {
+                /* A steady rate: a period after the last due time, so late steps do not
+                 * stretch it; after a gap without steps, a period from now rather than a
+                 * burst of catch-ups. */
+                uint64_t next = (restart_period ? now_us : n->next_due_us[f]) + fi->period_us;
+                n->next_due_us[f] = (next <= now_us) ? (now_us + fi->period_us) : next;
+            }
+        }
+    }
+    return st;
+}
+
+void node_tx_failed(node_t *n, const node_tx_t *tx)
+{
+    n->counters.bus_errors++;
+    if ((tx->frame < LANDD_N_FRAMES) && (landd_frames[tx->frame].send == (uint8_t)LANDD_SEND_ON_RISING)) {
+        if (n->disarms_sent > 0u) {
+            n->disarms_sent--;
+        }
+        n->disarm_pending = true; /* retried next step, if the request and the checks still hold */
+    }
+}
+
+void node_bus_error(node_t *n) { n->counters.bus_errors++; }
+
+void node_condition_names(uint32_t conds, char *buf, size_t len)
+{
+    if (len == 0u) {
+        return;
+    }
+    buf[0] = '\0';
+    size_t used = 0;
+    for (unsigned i = 0; i < landd_spec.n_conditions; i++) {
+        if ((conds & (1u << i)) == 0u) {
+            continue;
+        }
+        const char *name = landd_spec.condition_names[i];
+        const size_t l = strlen(name);
+        const size_t sep = (used > 0u) ? 1u : 0u;
+        if ((used + sep + l + 1u) > len) {
+            break;
+        }
+        if (sep != 0u) {
+            buf[used++] = ' ';
+        }
+        memcpy(buf + used, name, l + 1u);
+        used += l;
+    }
+}

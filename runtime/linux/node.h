@@ -1,0 +1,134 @@
+/*
+ * landd node logic, free of any OS call: frames in, detector steps, frames out.
+ * main.c feeds it from SocketCAN; tests/unit/test_node.c feeds it scripted frames.
+ *
+ * Receiving (node_handle_frame)
+ *   Every frame is classified once and counted under one cause: error frame, RTR,
+ *   unknown ID (or an output frame's ID), wrong DLC, a value out of range, a value
+ *   "not available" (invalid_raw) where the frame does not itself mark the signal
+ *   invalid. A bad frame is dropped whole: nothing of it reaches the detector's inputs,
+ *   so no state can change because of it (its group simply ages, and the core's loss
+ *   handling takes over if the bad frames persist). "Not available" on a signal whose
+ *   validity flag in the same frame is false is normal (no airspeed sensor, no range
+ *   reading) and the frame is good: the core sees that signal as lost, as it would anyway.
+ *
+ * Stepping and sending (node_step)
+ *   land_state: the first step, every step in which any state bit changes, and
+ *   otherwise at its period. node_status, node_health: at their period. disarm: when
+ *   disarm_request rises -- and only if the node's own checks pass in that step:
+ *     1. the vehicle is armed: the latest vehicle_status was good, is fresh, and says armed;
+ *     2. COM_DISARM_LAND > 0;
+ *     3. landed has been true without a break for COM_DISARM_LAND seconds, timed here;
+ *     4. a take-off has been seen since the node started or last saw the vehicle
+ *        disarmed: a step with landed false while armed, once every input group has
+ *        been fresh without a gap for NODE_SETTLE_US. Landed is false while inputs are
+ *        missing (at start-up, after an outage) and for the whole landing sequence
+ *        after they come back; none of that is a flight. NODE_SETTLE_US is longer than
+ *        that sequence takes with the default parameters (the multicopter's 8-second
+ *        rule included), so a vehicle restarted armed on the ground is never taken for
+ *        one that flew; the price is that a flight shorter than that after a node
+ *        restart ends without an auto-disarm (the pilot disarms, as with -1).
+ *   These repeat what the core's disarm_request already means, on purpose: the disarm
+ *   is the one output that acts on the vehicle, so it must not rest on one mechanism.
+ *   A rising edge that fails a check stays pending while disarm_request holds and is
+ *   sent in the first step in which every check passes.
+ */
+#ifndef LANDD_NODE_H
+#define LANDD_NODE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "landd_frames.h"
+#include "landd_gen.h"
+
+/* Frame flags given to node_handle_frame (the same values as socketcan.h's). */
+#define NODE_FRAME_EXT 0x1u
+#define NODE_FRAME_RTR 0x2u
+#define NODE_FRAME_ERR 0x4u
+
+/* How long every input must have been fresh before landed false counts as a take-off. */
+#define NODE_SETTLE_US 10000000u
+
+/* At most one of each output frame per step. */
+#define NODE_MAX_TX LANDD_N_FRAMES
+
+typedef enum {
+    NODE_RX_GOOD = 0,
+    NODE_RX_ERROR,   /* error frame */
+    NODE_RX_RTR,     /* remote request */
+    NODE_RX_UNKNOWN, /* no input frame has this ID */
+    NODE_RX_DLC,     /* length differs from the spec's DLC */
+    NODE_RX_RANGE,   /* a value outside its spec range */
+    NODE_RX_INVALID  /* a value "not available" that the frame does not mark invalid */
+} node_rx_t;
+
+typedef struct {
+    uint32_t id;
+    bool extended;
+    uint8_t len;
+    uint8_t data[8];
+    unsigned frame; /* LANDD_FRAME_* index */
+} node_tx_t;
+
+typedef struct {
+    /* Detector state and inputs, owned here (main configures det before node_init). */
+    landd_t det;
+    landd_inputs_t in;
+    landd_output_t out;      /* of the latest step */
+    landd_node_counters_t counters;
+
+    uint64_t start_us;
+    uint64_t last_step_us;
+    bool stepped;
+    uint32_t changed;        /* state bits that changed in the latest step */
+    uint32_t transitions;    /* state bit changes since start */
+    uint32_t disarms_sent;
+    uint32_t disarms_blocked; /* rising edges of disarm_request the checks held back */
+
+    /* Last received frame, for --verbose logging. */
+    node_rx_t last_rx;
+    int last_frame;          /* LANDD_FRAME_* or -1 */
+    uint64_t last_bad_mask;  /* fields of the latest frame that were bad */
+
+    /* Output scheduling. */
+    uint64_t next_due_us[LANDD_N_FRAMES];
+    uint8_t counter[LANDD_N_FRAMES];
+
+    /* Safety (see the header comment). */
+    bool landed_valid;       /* landed_since_us is meaningful */
+    uint64_t landed_since_us;
+    bool takeoff_seen;
+    bool fresh_valid;        /* every group fresh since fresh_since_us */
+    uint64_t fresh_since_us;
+    bool disarm_pending;
+    bool armed;              /* check 1, as of the latest step */
+    const char *blocked_by;  /* why the pending disarm was held in the latest step, or NULL */
+} node_t;
+
+/* Takes the configured detector (vehicle and parameters set), clears the inputs. */
+void node_init(node_t *n, const landd_t *configured, uint64_t now_us);
+
+/* Classifies, counts and (if good) stores one received frame. Returns true when it is a
+ * good frame of the step trigger (LANDD_NODE_STEP_FRAME): the caller then steps. */
+bool node_handle_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t now_us);
+
+/* Steps the detector at now_us and fills tx[0, *n_tx) with the frames to send now
+ * (tx must hold NODE_MAX_TX). Returns the core's status (LANDD_ERR_TIME counts a fault). */
+landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_tx);
+
+/* The caller could not send tx (bus error): counted; a disarm becomes pending again so
+ * that the next step retries it, after the same checks. */
+void node_tx_failed(node_t *n, const node_tx_t *tx);
+
+/* An error of the bus layer (receive error, interface down): counted in bus_errors. */
+void node_bus_error(node_t *n);
+
+/* Writes the names of the condition bits in conds, space separated, into buf. */
+void node_condition_names(uint32_t conds, char *buf, size_t len);
+
+/* The name of a cause, for logs ("good", "dlc", ...). */
+const char *node_rx_name(node_rx_t r);
+
+#endif /* LANDD_NODE_H */

@@ -1,0 +1,1001 @@
+/*
+ * The node without a bus: scripted CAN frames (packed with the generated codecs) go into
+ * node_handle_frame(), steps come from the trigger frame as on the real node, and what
+ * node_step() would send is tallied. Covers the frame classification, the output
+ * schedule, the node's own disarm checks (restarts while armed, COM_DISARM_LAND -1,
+ * landing interrupted), the parameter file reader and the command line.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "node.h"
+#include "params_file.h"
+
+#define TICK_US 10000u /* every input frame at 100 Hz, local velocity last (the trigger) */
+#define SEC(s) ((uint64_t)((s) * 1e6))
+
+typedef struct {
+    node_t n;
+    uint64_t now;
+    float v[LANDD_N_SIGNALS];
+    uint32_t silent; /* frames (bit = frame index) not sent */
+    node_tx_t tx[NODE_MAX_TX];
+    unsigned n_tx;
+    /* tallies over the run */
+    unsigned sent[LANDD_N_FRAMES];
+    unsigned disarms;
+    uint64_t disarm_at;
+    uint64_t landed_at; /* latest rising edge of landed */
+    unsigned fail_next_disarm; /* make the "bus" refuse this many disarm frames */
+} rig_t;
+
+static rig_t rig; /* node_t is large: keep it off the stack */
+
+static void set(rig_t *r, const char *name, float v)
+{
+    const int i = landd_find_signal(&landd_spec, name);
+    assert_true(i >= 0);
+    r->v[i] = v;
+}
+
+static void hover(rig_t *r)
+{
+    static const struct {
+        const char *name;
+        float v;
+    } h[] = {
+        {"vx", 0.0f}, {"vy", 0.0f}, {"vz", 0.0f}, {"z_deriv", 0.0f},
+        {"v_xy_valid", 1.0f}, {"v_z_valid", 1.0f}, {"z_valid", 1.0f},
+        {"dist_bottom", 0.0f}, {"dist_bottom_valid", 0.0f}, {"dist_sensor_fitted", 0.0f},
+        {"wx", 0.0f}, {"wy", 0.0f}, {"wz", 0.0f},
+        {"ax", 0.0f}, {"ay", 0.0f}, {"az", -9.81f},
+        {"thrust", 0.5f}, {"hover_thrust", 0.5f}, {"hte_valid", 0.0f},
+        {"armed", 1.0f}, {"climb_rate_control", 1.0f}, {"vz_setpoint", 0.0f}, {"vz_setpoint_valid", 1.0f},
+        {"takeoff_state", (float)LANDD_TAKEOFF_STATE_FLIGHT}, {"vehicle_type", (float)LANDD_VEHICLE_TYPE_ROTARY_WING},
+        {"in_transition", 0.0f}, {"airspeed", 0.0f}, {"airspeed_valid", 0.0f},
+    };
+    for (size_t i = 0; i < sizeof(h) / sizeof(h[0]); i++) {
+        set(r, h[i].name, h[i].v);
+    }
+}
+
+static void touchdown(rig_t *r)
+{
+    hover(r);
+    set(r, "thrust", 0.05f);
+    set(r, "vz_setpoint", 0.5f);
+}
+
+static void rig_init_params(rig_t *r, const char *param, float value)
+{
+    memset(r, 0, sizeof(*r));
+    landd_t det;
+    assert_int_equal(landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
+    if (param != NULL) {
+        const int id = landd_find_param(&landd_spec, param);
+        assert_true(id >= 0);
+        assert_int_equal(landd_set_param(&det, (unsigned)id, value, NULL), LANDD_OK);
+    }
+    r->now = SEC(100.0);
+    node_init(&r->n, &det, r->now);
+    hover(r);
+}
+
+static void rig_init(rig_t *r) { rig_init_params(r, NULL, 0.0f); }
+
+static void tally(rig_t *r, uint32_t before)
+{
+    for (unsigned i = 0; i < r->n_tx; i++) {
+        const unsigned f = r->tx[i].frame;
+        if ((f == LANDD_FRAME_DISARM) && (r->fail_next_disarm > 0u)) {
+            r->fail_next_disarm--;
+            node_tx_failed(&r->n, &r->tx[i]);
+            continue;
+        }
+        r->sent[f]++;
+        assert_int_equal(r->tx[i].id, landd_frames[f].id);
+        assert_int_equal(r->tx[i].len, landd_frames[f].dlc);
+        if (f == LANDD_FRAME_DISARM) {
+            r->disarms++;
+            r->disarm_at = r->now;
+        }
+    }
+    if (((r->n.out.states & ~before) & LANDD_STATE_LANDED) != 0u) {
+        r->landed_at = r->now;
+    }
+}
+
+static void rig_step(rig_t *r)
+{
+    const uint32_t before = r->n.out.states;
+    node_step(&r->n, r->now, r->tx, &r->n_tx);
+    tally(r, before);
+}
+
+/* Packs the current values of one input frame's group and hands the frame to the node. */
+static bool feed(rig_t *r, unsigned f)
+{
+    const landd_frame_info_t *fi = &landd_frames[f];
+    uint8_t data[8] = {0};
+    const unsigned first = landd_spec.groups[fi->group].first;
+    assert_int_equal(landd_frame_pack_input(f, &r->v[first], data), LANDD_CODEC_OK);
+    return node_handle_frame(&r->n, fi->id, fi->extended ? NODE_FRAME_EXT : 0u, data, fi->dlc, r->now);
+}
+
+/* One 10 ms tick: every input frame, the trigger last; no trigger -> the backup step. */
+static void tick(rig_t *r)
+{
+    r->now += TICK_US;
+    bool stepped = false;
+    for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+        if ((landd_frames[f].direction == LANDD_DIR_IN) && (f != LANDD_NODE_STEP_FRAME) &&
+            ((r->silent & (1u << f)) == 0u)) {
+            assert_false(feed(r, f));
+        }
+    }
+    if ((r->silent & (1u << LANDD_NODE_STEP_FRAME)) == 0u) {
+        assert_true(feed(r, LANDD_NODE_STEP_FRAME));
+        rig_step(r);
+        stepped = true;
+    }
+    if (!stepped && (!r->n.stepped || ((r->now - r->n.last_step_us) >= LANDD_NODE_BACKUP_STEP_US))) {
+        rig_step(r);
+    }
+}
+
+static void run(rig_t *r, double s)
+{
+    const uint64_t end = r->now + SEC(s);
+    while (r->now < end) {
+        tick(r);
+    }
+}
+
+static bool has(const rig_t *r, uint32_t state) { return (r->n.out.states & state) != 0u; }
+
+/* Ticks until the state equals want; returns the seconds taken or -1 after max_s. */
+static double until(rig_t *r, uint32_t state, bool want, double max_s)
+{
+    const uint64_t start = r->now;
+    while ((r->now - start) <= SEC(max_s)) {
+        tick(r);
+        if (has(r, state) == want) {
+            return (double)(r->now - start) / 1e6;
+        }
+    }
+    return -1.0;
+}
+
+/* A flight long enough for the node to count it as one (NODE_SETTLE_US), then a landing. */
+static void fly_and_land(rig_t *r)
+{
+    run(r, (double)NODE_SETTLE_US / 1e6 + 2.0);
+    assert_false(has(r, LANDD_STATE_LANDED));
+    touchdown(r);
+    assert_true(until(r, LANDD_STATE_LANDED, true, 3.0) > 0.0);
+}
+
+/* ---- disarm and its checks -------------------------------------------------------- */
+
+static void test_flight_then_landing_sends_one_disarm_after_com_disarm_land(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    set(r, "armed", 0.0f); /* on the ground, disarmed */
+    touchdown(r);
+    set(r, "armed", 0.0f);
+    run(r, 1.0);
+    assert_true(has(r, LANDD_STATE_LANDED));
+    set(r, "armed", 1.0f); /* armed, then take-off */
+    run(r, 0.5);
+    hover(r);
+    fly_and_land(r);
+    assert_true(until(r, LANDD_STATE_DISARM_REQUEST, true, 5.0) > 0.0);
+    assert_int_equal(r->disarms, 1);
+    assert_true((r->disarm_at - r->landed_at) >= SEC(2.0));
+    assert_true((r->disarm_at - r->landed_at) < SEC(2.0) + 2 * TICK_US);
+    assert_int_equal(r->n.disarms_sent, 1);
+    assert_int_equal(r->n.disarms_blocked, 0);
+    run(r, 10.0); /* the request holds: no second frame */
+    assert_int_equal(r->disarms, 1);
+}
+
+static void test_disarm_frame_payload(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    node_tx_t disarm;
+    bool found = false;
+    for (int i = 0; (i < 400) && !found; i++) {
+        r->now += TICK_US;
+        for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+            if (landd_frames[f].direction == LANDD_DIR_IN) {
+                (void)feed(r, f);
+            }
+        }
+        node_step(&r->n, r->now, r->tx, &r->n_tx);
+        for (unsigned k = 0; k < r->n_tx; k++) {
+            if (r->tx[k].frame == LANDD_FRAME_DISARM) {
+                disarm = r->tx[k];
+                found = true;
+            }
+        }
+    }
+    assert_true(found);
+    assert_int_equal(disarm.id, LANDD_FRAME_DISARM_ID);
+    assert_int_equal(disarm.len, LANDD_FRAME_DISARM_DLC);
+    assert_int_equal(disarm.data[0], 1); /* reason: landed */
+    assert_int_equal(disarm.data[1], 0); /* the first disarm frame's counter */
+}
+
+static void test_restart_while_armed_in_air_waits_for_a_full_landing(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r); /* the node starts with the vehicle armed and hovering */
+    run(r, (double)NODE_SETTLE_US / 1e6 + 2.0);
+    assert_int_equal(r->disarms, 0);
+    touchdown(r);
+    assert_true(until(r, LANDD_STATE_LANDED, true, 3.0) > 0.0);
+    run(r, 1.9);
+    assert_int_equal(r->disarms, 0);
+    run(r, 0.2);
+    assert_int_equal(r->disarms, 1);
+    assert_true((r->disarm_at - r->landed_at) >= SEC(2.0));
+}
+
+/* Restarted in the air shortly before landing: too little seen to call it a flight. The
+ * core asks for the disarm; the node holds it back (the safe side: the pilot disarms). */
+static void test_restart_in_air_just_before_landing_holds_the_disarm(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    run(r, 3.0);
+    touchdown(r);
+    assert_true(until(r, LANDD_STATE_LANDED, true, 3.0) > 0.0);
+    run(r, 10.0);
+    assert_true(has(r, LANDD_STATE_DISARM_REQUEST));
+    assert_int_equal(r->disarms, 0);
+    assert_int_equal(r->n.disarms_blocked, 1);
+    assert_string_equal(r->n.blocked_by, "no take-off seen");
+}
+
+static void test_restart_while_armed_on_ground_never_disarms(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    touchdown(r); /* armed, idle thrust, on the ground */
+    run(r, 30.0);
+    assert_true(has(r, LANDD_STATE_LANDED));
+    assert_int_equal(r->disarms, 0);
+    assert_false(r->n.takeoff_seen);
+}
+
+/* On a real bus the groups arrive one after the other: here thrust is missing for the
+ * first 0.3 s, so the detector's landed drops while armed -- which the core takes for a
+ * take-off (its disarm_request rises later). The node does not: landed went false only
+ * because an input was missing, so its own check holds the disarm back. */
+static void test_restart_on_ground_with_inputs_arriving_late_never_disarms(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    touchdown(r);
+    r->silent = 1u << LANDD_FRAME_THRUST_STATUS;
+    run(r, 0.3);
+    assert_false(has(r, LANDD_STATE_LANDED));
+    r->silent = 0u;
+    run(r, 30.0);
+    assert_true(has(r, LANDD_STATE_LANDED));
+    assert_true(has(r, LANDD_STATE_DISARM_REQUEST)); /* the core alone would have disarmed */
+    assert_int_equal(r->disarms, 0);
+    assert_int_equal(r->n.disarms_blocked, 1);
+    assert_false(r->n.takeoff_seen);
+}
+
+static void test_com_disarm_land_minus_one_never_disarms(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init_params(r, "COM_DISARM_LAND", -1.0f);
+    fly_and_land(r);
+    run(r, 60.0);
+    assert_true(has(r, LANDD_STATE_LANDED));
+    assert_false(has(r, LANDD_STATE_DISARM_REQUEST));
+    assert_int_equal(r->disarms, 0);
+}
+
+static void test_com_disarm_land_zero_never_disarms(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init_params(r, "COM_DISARM_LAND", 0.0f);
+    fly_and_land(r);
+    run(r, 30.0);
+    assert_int_equal(r->disarms, 0);
+}
+
+static void test_landed_lost_before_disarm_restarts_the_wait(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    run(r, 1.5);
+    set(r, "thrust", 0.6f); /* a bounce */
+    tick(r);
+    assert_false(has(r, LANDD_STATE_LANDED));
+    run(r, 0.5);
+    assert_int_equal(r->disarms, 0);
+    touchdown(r);
+    assert_true(until(r, LANDD_STATE_LANDED, true, 3.0) > 0.0);
+    const uint64_t second_landing = r->landed_at;
+    run(r, 1.9);
+    assert_int_equal(r->disarms, 0);
+    run(r, 0.2);
+    assert_int_equal(r->disarms, 1);
+    assert_true((r->disarm_at - second_landing) >= SEC(2.0));
+}
+
+static void test_vehicle_status_lost_blocks_disarm(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    run(r, 1.0);
+    r->silent = 1u << LANDD_FRAME_VEHICLE_STATUS;
+    run(r, 10.0);
+    assert_int_equal(r->disarms, 0);
+}
+
+static void test_disarmed_vehicle_gets_no_disarm_and_rearming_needs_a_takeoff(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    set(r, "armed", 0.0f); /* the pilot disarms before COM_DISARM_LAND */
+    run(r, 5.0);
+    assert_int_equal(r->disarms, 0);
+    set(r, "armed", 1.0f);
+    run(r, 20.0);
+    assert_int_equal(r->disarms, 0);
+}
+
+static void test_failed_disarm_send_is_retried(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    r->fail_next_disarm = 2;
+    run(r, 3.0);
+    assert_int_equal(r->disarms, 1);
+    assert_int_equal(r->n.disarms_sent, 1);
+    assert_int_equal(r->n.counters.bus_errors, 2);
+}
+
+static void test_clock_going_back_never_fires_a_disarm_early(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    run(r, 1.0);
+    r->now -= SEC(0.5); /* the clock jumps back half a second */
+    tick(r);
+    assert_int_equal(r->n.counters.time_faults, 1);
+    const uint64_t fault = r->now;
+    run(r, 10.0);
+    /* Whatever the fault did to the states, no disarm came sooner than a full
+     * COM_DISARM_LAND after it, and one did come after a full landed period. */
+    assert_int_equal(r->disarms, 1);
+    assert_true(r->disarm_at >= fault + SEC(2.0));
+    assert_true((r->disarm_at - r->landed_at) >= SEC(2.0));
+}
+
+/* ---- frame classification --------------------------------------------------------- */
+
+typedef struct {
+    landd_inputs_t in;
+    landd_node_counters_t c;
+    uint32_t states;
+} snap_t;
+
+static void snap(const rig_t *r, snap_t *s)
+{
+    s->in = r->n.in;
+    s->c = r->n.counters;
+    s->states = r->n.out.states;
+}
+
+/* The frame changed nothing but the count of its own cause (and rx_frames). */
+static void assert_only_counted(const rig_t *r, const snap_t *s, size_t counter_offset)
+{
+    assert_memory_equal(&r->n.in, &s->in, sizeof(s->in));
+    landd_node_counters_t want = s->c;
+    want.rx_frames++;
+    if (counter_offset != (size_t)-1) {
+        uint32_t *field = (uint32_t *)(void *)((char *)&want + counter_offset);
+        (*field)++;
+    }
+    assert_memory_equal(&r->n.counters, &want, sizeof(want));
+}
+
+static void pack(rig_t *r, unsigned f, uint8_t *data)
+{
+    memset(data, 0, 8);
+    const unsigned first = landd_spec.groups[landd_frames[f].group].first;
+    assert_int_equal(landd_frame_pack_input(f, &r->v[first], data), LANDD_CODEC_OK);
+}
+
+static void put_raw(uint8_t *data, unsigned frame, unsigned field, uint64_t raw)
+{
+    assert_true(landd_bits_put(data, 8, &landd_frames[frame].fields[field].bits, raw));
+}
+
+#define CNT(f) offsetof(landd_node_counters_t, f)
+
+static void test_every_bad_frame_cause_is_counted_and_changes_nothing(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    snap_t s;
+    uint8_t d[8];
+    const unsigned lv = LANDD_FRAME_LOCAL_VELOCITY;
+
+    pack(r, lv, d); /* wrong DLC: the trigger frame one byte short */
+    snap(r, &s);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 7, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_DLC);
+    assert_only_counted(r, &s, CNT(rejected_dlc));
+
+    snap(r, &s); /* an ID not in the spec */
+    assert_false(node_handle_frame(&r->n, 0x123, 0, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_UNKNOWN);
+    assert_only_counted(r, &s, CNT(rejected_unknown));
+
+    snap(r, &s); /* the right ID as an extended frame is another frame */
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, NODE_FRAME_EXT, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_UNKNOWN);
+    assert_only_counted(r, &s, CNT(rejected_unknown));
+
+    snap(r, &s); /* one of our own output IDs coming in */
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LAND_STATE_ID, 0, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_UNKNOWN);
+    assert_only_counted(r, &s, CNT(rejected_unknown));
+
+    snap(r, &s); /* a remote request for the trigger frame */
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, NODE_FRAME_RTR, NULL, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_RTR);
+    assert_only_counted(r, &s, CNT(rejected_rtr));
+
+    snap(r, &s); /* an error frame (bus-off class) */
+    assert_false(node_handle_frame(&r->n, 0x40, NODE_FRAME_ERR, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_ERROR);
+    assert_only_counted(r, &s, CNT(rejected_error));
+
+    pack(r, lv, d); /* vz = 200 m/s: outside [-100, 100] */
+    put_raw(d, lv, LANDD_FIELD_LOCAL_VELOCITY_VZ, 20000u);
+    snap(r, &s);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_RANGE);
+    assert_only_counted(r, &s, CNT(rejected_range));
+
+    const unsigned vs = LANDD_FRAME_VEHICLE_STATUS; /* take-off state 9: not a member */
+    pack(r, vs, d);
+    put_raw(d, vs, LANDD_FIELD_VEHICLE_STATUS_TAKEOFF_STATE, 9u);
+    snap(r, &s);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_VEHICLE_STATUS_ID, 0, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_RANGE);
+    assert_only_counted(r, &s, CNT(rejected_range));
+
+    pack(r, lv, d); /* vx "not available" while the frame says v_xy_valid */
+    put_raw(d, lv, LANDD_FIELD_LOCAL_VELOCITY_VX, 0x8000u);
+    snap(r, &s);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_INVALID);
+    assert_only_counted(r, &s, CNT(rejected_invalid));
+
+    const unsigned ar = LANDD_FRAME_ANGULAR_RATE; /* a rate "not available": no flag covers it */
+    pack(r, ar, d);
+    put_raw(d, ar, LANDD_FIELD_ANGULAR_RATE_WY, 0x8000u);
+    snap(r, &s);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_ANGULAR_RATE_ID, 0, d, 6, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_INVALID);
+    assert_only_counted(r, &s, CNT(rejected_invalid));
+
+    /* None of them stepped the detector or moved a state. */
+    assert_int_equal(r->n.out.states, s.states);
+}
+
+static void test_not_available_with_its_flag_false_is_a_good_frame(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    run(r, 0.5);
+    uint8_t d[8];
+    const unsigned di = LANDD_FRAME_DISTANCE; /* no range reading: dist_bottom n/a, valid 0 */
+    set(r, "dist_bottom", NAN);
+    set(r, "dist_bottom_valid", 0.0f);
+    pack(r, di, d);
+    const landd_node_counters_t before = r->n.counters;
+    r->now += TICK_US;
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_DISTANCE_ID, 0, d, LANDD_FRAME_DISTANCE_DLC, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_GOOD);
+    assert_int_equal(r->n.in.stamp_us[LANDD_GROUP_DISTANCE], r->now); /* written */
+    assert_int_equal(r->n.counters.rx_frames, before.rx_frames + 1u);
+    assert_int_equal(r->n.counters.rejected_invalid, before.rejected_invalid);
+    assert_false((r->n.in.good & LANDD_BIT(LANDD_SIG_DIST_BOTTOM)) != 0u);
+    /* and the vehicle status without airspeed sensor, the everyday case */
+    set(r, "airspeed", NAN);
+    set(r, "airspeed_valid", 0.0f);
+    pack(r, LANDD_FRAME_VEHICLE_STATUS, d);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_VEHICLE_STATUS_ID, 0, d, 8, r->now));
+    assert_int_equal(r->n.last_rx, NODE_RX_GOOD);
+}
+
+static void test_bad_frames_instead_of_good_ones_change_no_state(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    run(r, 0.5);
+    const uint32_t states = r->n.out.states;
+    const uint32_t transitions = r->n.transitions;
+    /* For 0.3 s (under the 0.5 s thrust timeout) every thrust frame says 2.0: had it
+     * been written, thrust would be lost and landed would drop at once. */
+    r->silent = 1u << LANDD_FRAME_THRUST_STATUS;
+    for (int i = 0; i < 30; i++) {
+        uint8_t d[8];
+        pack(r, LANDD_FRAME_THRUST_STATUS, d);
+        put_raw(d, LANDD_FRAME_THRUST_STATUS, LANDD_FIELD_THRUST_STATUS_THRUST, 20000u);
+        assert_false(node_handle_frame(&r->n, LANDD_FRAME_THRUST_STATUS_ID, 0, d, 5, r->now));
+        tick(r);
+    }
+    assert_int_equal(r->n.counters.rejected_range, 30);
+    assert_int_equal(r->n.out.states, states);
+    assert_int_equal(r->n.transitions, transitions);
+}
+
+static void test_only_a_good_trigger_frame_steps(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    uint8_t d[8];
+    pack(r, LANDD_FRAME_LOCAL_VELOCITY, d);
+    assert_true(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
+    pack(r, LANDD_FRAME_THRUST_STATUS, d);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_THRUST_STATUS_ID, 0, d, 5, r->now));
+    pack(r, LANDD_FRAME_LOCAL_VELOCITY, d);
+    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 3, r->now));
+}
+
+/* ---- output schedule ---------------------------------------------------------------- */
+
+static void test_first_step_sends_land_state_and_status(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    tick(r);
+    assert_int_equal(r->sent[LANDD_FRAME_LAND_STATE], 1);
+    assert_int_equal(r->sent[LANDD_FRAME_NODE_STATUS], 1);
+    assert_int_equal(r->sent[LANDD_FRAME_NODE_HEALTH], 1);
+    assert_int_equal(r->sent[LANDD_FRAME_DISARM], 0);
+}
+
+static void test_land_state_on_change_and_at_its_period(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    run(r, 5.0); /* hovering: no change after the first steps */
+    const unsigned steady = r->sent[LANDD_FRAME_LAND_STATE];
+    run(r, 3.0);
+    assert_int_equal(r->sent[LANDD_FRAME_LAND_STATE] - steady, 3); /* 1 Hz heartbeat */
+    assert_int_equal(r->sent[LANDD_FRAME_NODE_STATUS], 8); /* 1 Hz from the first step */
+    assert_int_equal(r->sent[LANDD_FRAME_NODE_HEALTH], 8);
+    touchdown(r);
+    const unsigned before = r->sent[LANDD_FRAME_LAND_STATE];
+    const uint32_t tr = r->n.transitions;
+    assert_true(until(r, LANDD_STATE_LANDED, true, 3.0) > 0.0);
+    /* ground contact, maybe landed, landed (and in ground effect from the descent):
+     * each change sent in its own step, none waited for the period */
+    assert_true((r->n.transitions - tr) >= 3u);
+    assert_true((r->sent[LANDD_FRAME_LAND_STATE] - before) >= 3u);
+}
+
+/* Steps 30 ms apart (late against the 1 s grid): the heartbeat keeps its rate. */
+static void test_periods_do_not_drift_with_late_steps(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    run(r, 1.0);
+    const unsigned ls = r->sent[LANDD_FRAME_LAND_STATE];
+    const unsigned ns = r->sent[LANDD_FRAME_NODE_STATUS];
+    for (int i = 0; i < 300; i++) { /* 9 s */
+        r->now += 30000u;
+        for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+            if (landd_frames[f].direction == LANDD_DIR_IN) {
+                (void)feed(r, f);
+            }
+        }
+        rig_step(r);
+    }
+    assert_int_equal(r->sent[LANDD_FRAME_LAND_STATE] - ls, 9);
+    assert_int_equal(r->sent[LANDD_FRAME_NODE_STATUS] - ns, 9);
+}
+
+static void test_land_state_payload_and_counter(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    fly_and_land(r);
+    r->now += TICK_US;
+    for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+        if (landd_frames[f].direction == LANDD_DIR_IN) {
+            (void)feed(r, f);
+        }
+    }
+    r->n.next_due_us[LANDD_FRAME_LAND_STATE] = 0; /* force the heartbeat now */
+    const uint8_t counter = r->n.counter[LANDD_FRAME_LAND_STATE];
+    node_step(&r->n, r->now, r->tx, &r->n_tx);
+    const node_tx_t *ls = NULL;
+    for (unsigned k = 0; k < r->n_tx; k++) {
+        if (r->tx[k].frame == LANDD_FRAME_LAND_STATE) {
+            ls = &r->tx[k];
+        }
+    }
+    assert_non_null(ls);
+    assert_int_equal(ls->data[0] & 0x07u, 0x07u); /* ground contact, maybe landed, landed */
+    assert_int_equal(ls->data[7], counter);
+    assert_int_equal(ls->data[1], r->n.out.conditions & 0xffu);
+}
+
+static void test_lost_groups_reported(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    run(r, 1.0);
+    assert_int_equal(r->n.counters.lost_groups, 0);
+    r->silent = 1u << LANDD_FRAME_DISTANCE;
+    run(r, 1.5);
+    assert_int_equal(r->n.counters.lost_groups, 1u << LANDD_GROUP_DISTANCE);
+    assert_int_equal(r->n.counters.uptime_s, 2);
+}
+
+static void test_condition_names(void **st)
+{
+    (void)st;
+    char buf[256];
+    node_condition_names(LANDD_COND_LOW_THRUST | LANDD_COND_NO_ROTATION, buf, sizeof(buf));
+    assert_string_equal(buf, "low_thrust no_rotation");
+    node_condition_names(0, buf, sizeof(buf));
+    assert_string_equal(buf, "");
+    node_condition_names(LANDD_COND_LOW_THRUST | LANDD_COND_NO_ROTATION, buf, 12);
+    assert_string_equal(buf, "low_thrust"); /* cut at a whole name */
+}
+
+/* ---- parameter file ----------------------------------------------------------------- */
+
+typedef struct {
+    unsigned n;
+    params_file_entry_t e[8];
+} collect_t;
+
+static bool collect(void *ctx, const params_file_entry_t *e, char *err, size_t errlen)
+{
+    (void)err;
+    (void)errlen;
+    collect_t *c = ctx;
+    if (c->n < 8u) {
+        c->e[c->n] = *e;
+    }
+    c->n++;
+    return true;
+}
+
+static int parse(const char *text, collect_t *c, char *err)
+{
+    memset(c, 0, sizeof(*c));
+    err[0] = '\0';
+    return params_file_parse(text, strlen(text), collect, c, err, 256);
+}
+
+static void test_params_file_reads_a_qgc_file(void **st)
+{
+    (void)st;
+    collect_t c;
+    char err[256];
+    const char *text = "# Onboard parameters for Vehicle 1\n"
+                       "#\n"
+                       "# Vehicle-Id Component-Id Name Value Type\n"
+                       "1\t1\tCOM_DISARM_LAND\t2.000000000000000000\t9\n"
+                       "\n"
+                       "1\t1\tMPC_USE_HTE\t0\t6\r\n"
+                       "1\t1\tLNDMC_ALT_GND\t-1\t9\n";
+    assert_int_equal(parse(text, &c, err), 0);
+    assert_int_equal(c.n, 3);
+    assert_string_equal(c.e[0].name, "COM_DISARM_LAND");
+    assert_true(c.e[0].value == 2.0);
+    assert_int_equal(c.e[0].line, 4);
+    assert_int_equal(c.e[0].type, 9);
+    assert_string_equal(c.e[1].name, "MPC_USE_HTE");
+    assert_int_equal(c.e[1].line, 6);
+    assert_true(c.e[2].value == -1.0);
+    assert_int_equal(parse("", &c, err), 0);
+    assert_int_equal(c.n, 0);
+}
+
+static void expect_parse_error(const char *text, const char *want)
+{
+    collect_t c;
+    char err[256];
+    assert_int_equal(parse(text, &c, err), -1);
+    if (strstr(err, want) == NULL) {
+        fail_msg("error '%s' does not contain '%s'", err, want);
+    }
+}
+
+static void test_params_file_rejects_truncated_and_garbled_lines(void **st)
+{
+    (void)st;
+    /* cut off in the middle of a line: no end of line */
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\t9\n1\t1\tMPC_THR_MIN\t0.1", "line 2: no end of line");
+    /* cut off and rejoined: four fields */
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\n", "line 1: expected 5 tab-separated fields");
+    /* spaces instead of tabs */
+    expect_parse_error("# x\n1 1 COM_DISARM_LAND 2 9\n", "line 2: expected 5 tab-separated fields");
+    /* six fields */
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\t9\t9\n", "found 6");
+    /* binary junk */
+    expect_parse_error("1\t1\tCOM_DIS\x01RM_LAND\t2\t9\n", "line 1: unexpected byte 0x01");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\t9\n\xff\xfe\n", "line 2: unexpected byte 0xff");
+    /* values */
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2.0.1\t9\n", "not a finite decimal number");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\tnan\t9\n", "not a finite decimal number");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t1e999\t9\n", "not a finite decimal number");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t\t9\n", "not a finite decimal number");
+    expect_parse_error("1\t1\tMPC_USE_HTE\t0.5\t6\n", "integer type");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\t11\n", "not a MAVLink parameter type");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\tREAL32\n", "not a MAVLink parameter type");
+    expect_parse_error("x\t1\tCOM_DISARM_LAND\t2\t9\n", "vehicle-id");
+    expect_parse_error("1\t300\tCOM_DISARM_LAND\t2\t9\n", "component-id");
+    expect_parse_error("1\t1\tCOM-DISARM\t2\t9\n", "not a parameter name");
+    expect_parse_error("1\t1\tA_NAME_LONGER_THAN_16\t2\t9\n", "not a parameter name");
+    char longline[400];
+    memset(longline, 'x', sizeof(longline));
+    longline[398] = '\n';
+    longline[399] = '\0';
+    expect_parse_error(longline, "longer than any parameter line");
+}
+
+static void test_parse_number_is_strict(void **st)
+{
+    (void)st;
+    double v = 0.0;
+    assert_true(params_parse_number("2", 1, &v) && (v == 2.0));
+    assert_true(params_parse_number("-0.5", 4, &v) && (v == -0.5));
+    assert_true(params_parse_number(".5", 2, &v) && (v == 0.5));
+    assert_true(params_parse_number("1e-3", 4, &v) && (v == 1e-3));
+    assert_false(params_parse_number("", 0, &v));
+    assert_false(params_parse_number(" 2", 2, &v));
+    assert_false(params_parse_number("2 ", 2, &v));
+    assert_false(params_parse_number("0x10", 4, &v));
+    assert_false(params_parse_number("inf", 3, &v));
+    assert_false(params_parse_number("1e", 2, &v));
+    assert_false(params_parse_number("-", 1, &v));
+}
+
+/* ---- command line ------------------------------------------------------------------- */
+
+static cli_result_t parse_args(const char *line, cli_options_t *o, char *err)
+{
+    static char buf[512];
+    static char *argv[32];
+    int argc = 0;
+    snprintf(buf, sizeof(buf), "landd %s", line);
+    for (char *t = strtok(buf, " "); (t != NULL) && (argc < 31); t = strtok(NULL, " ")) {
+        argv[argc++] = t;
+    }
+    argv[argc] = NULL;
+    err[0] = '\0';
+    return cli_parse(argc, argv, o, err, 512);
+}
+
+static void expect_cli_error(const char *line, const char *want)
+{
+    cli_options_t o;
+    char err[512];
+    assert_int_equal(parse_args(line, &o, err), CLI_ERROR);
+    if (strstr(err, want) == NULL) {
+        fail_msg("'%s': error '%s' does not contain '%s'", line, err, want);
+    }
+}
+
+static void test_cli_parses_options(void **st)
+{
+    (void)st;
+    cli_options_t o;
+    char err[512];
+    assert_int_equal(parse_args("--iface vcan0 --vehicle mc --param A=1 --param=B=2 --verbose", &o, err), CLI_RUN);
+    assert_string_equal(o.iface, "vcan0");
+    assert_string_equal(o.vehicle, "mc");
+    assert_int_equal(o.n_assign, 2);
+    assert_string_equal(o.assign[1].text, "B=2");
+    assert_true(o.verbose);
+    assert_int_equal(parse_args("--iface=can1", &o, err), CLI_RUN);
+    assert_string_equal(o.iface, "can1");
+    assert_null(o.vehicle);
+    assert_int_equal(parse_args("--help", &o, err), CLI_EXIT);
+    assert_int_equal(parse_args("--version", &o, err), CLI_EXIT);
+    expect_cli_error("", "missing --iface");
+    expect_cli_error("--iface", "--iface needs a value");
+    expect_cli_error("--iface vcan0 --bogus", "unknown option '--bogus'");
+    expect_cli_error("--iface vcan0 --ifacex", "unknown option");
+    expect_cli_error("--iface vcan0 stray", "unexpected argument 'stray'");
+    expect_cli_error("--iface vcan0 --iface can0", "given twice");
+}
+
+static int configure(const char *line, char *err, FILE *warn)
+{
+    cli_options_t o;
+    static landd_t d;
+    assert_int_equal(parse_args(line, &o, err), CLI_RUN);
+    return cli_configure(&o, &landd_spec, &d, NULL, warn, err, 512);
+}
+
+static void expect_config_error(const char *line, const char *want)
+{
+    char err[512];
+    assert_int_equal(configure(line, err, NULL), -1);
+    if (strstr(err, want) == NULL) {
+        fail_msg("'%s': error '%s' does not contain '%s'", line, err, want);
+    }
+}
+
+static void test_cli_parameter_errors_name_the_reason(void **st)
+{
+    (void)st;
+    char err[512];
+    assert_int_equal(configure("--iface vcan0", err, NULL), 0);
+    expect_config_error("--iface x --vehicle boat", "unknown vehicle (known: ");
+    expect_config_error("--iface x --vehicle boat", "mc");
+    expect_config_error("--iface x --param NOPE=1", "unknown parameter NOPE");
+    expect_config_error("--iface x --param COM_DISARM_LAND", "expected NAME=VALUE");
+    expect_config_error("--iface x --param COM_DISARM_LAND=soon", "'soon' is not a number");
+    expect_config_error("--iface x --param LNDMC_Z_VEL_MAX=9", "out of range: LNDMC_Z_VEL_MAX is 0 to 5 m/s");
+    expect_config_error("--iface x --param MPC_USE_HTE=0.5", "MPC_USE_HTE takes 0 or 1");
+    expect_config_error("--iface x --param MPC_THR_MIN=0.6", "rejected by rule thr_min_below_hover: MPC_THR_MIN must");
+}
+
+static void test_cli_parameters_apply_as_a_set(void **st)
+{
+    (void)st;
+    cli_options_t o;
+    char err[512];
+    static landd_t d;
+    /* Each order is valid as a whole; applied one by one in the given order the first
+     * would break a rule against the defaults. */
+    assert_int_equal(parse_args("--iface x --param MPC_THR_MIN=0.6 --param MPC_THR_HOVER=0.7", &o, err), CLI_RUN);
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), 0);
+    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_THR_MIN) == 0.6f);
+    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_THR_HOVER) == 0.7f);
+    assert_int_equal(parse_args("--iface x --param LNDMC_Z_VEL_MAX=1 --param MPC_LAND_CRWL=2", &o, err), CLI_RUN);
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), 0);
+    /* the last of two values wins */
+    assert_int_equal(parse_args("--iface x --param COM_DISARM_LAND=5 --param COM_DISARM_LAND=-1", &o, err), CLI_RUN);
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), 0);
+    assert_true(landd_get_param(&d, LANDD_PARAM_COM_DISARM_LAND) == -1.0f);
+}
+
+#define PFILE "/tmp/landd-test-node-params.txt"
+
+static void write_file(const char *text)
+{
+    FILE *f = fopen(PFILE, "wb");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+static void test_cli_params_file_with_unknown_names_and_overrides(void **st)
+{
+    (void)st;
+    write_file("# Vehicle-Id Component-Id Name Value Type\n"
+               "1\t1\tACC_TO_GYR\t0.1\t9\n"
+               "1\t1\tCOM_DISARM_LAND\t5\t9\n"
+               "1\t1\tMPC_THR_HOVER\t0.4\t9\n"
+               "1\t1\tBAT_N_CELLS\t4\t6\n");
+    cli_options_t o;
+    char err[512];
+    static landd_t d;
+    assert_int_equal(parse_args("--iface x --params " PFILE " --param MPC_THR_HOVER=0.45", &o, err), CLI_RUN);
+    FILE *warn = tmpfile();
+    assert_non_null(warn);
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, warn, err, sizeof(err)), 0);
+    assert_true(landd_get_param(&d, LANDD_PARAM_COM_DISARM_LAND) == 5.0f);
+    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_THR_HOVER) == 0.45f); /* command line wins */
+    char line[256] = {0};
+    rewind(warn);
+    assert_non_null(fgets(line, sizeof(line), warn));
+    fclose(warn);
+    assert_non_null(strstr(line, "ignored 2 parameters unknown to landd (ACC_TO_GYR, BAT_N_CELLS)"));
+
+    write_file("1\t1\tCOM_DISARM_LAND\t50\t9\n"); /* bad value: exit, with the line */
+    assert_int_equal(parse_args("--iface x --params " PFILE, &o, err), CLI_RUN);
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), -1);
+    assert_non_null(strstr(err, PFILE ":1: COM_DISARM_LAND=50: out of range"));
+
+    write_file("1\t1\tCOM_DISARM_LAND\t5\t9\n1\t1\tMPC_THR"); /* truncated */
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), -1);
+    assert_non_null(strstr(err, PFILE ":2: no end of line"));
+
+    write_file("1\t1\tCOM_DISARM_LAND\t5\t9\n1\t1\tCOM_DISARM_LAND\t3\t9\n"); /* twice */
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), -1);
+    assert_non_null(strstr(err, PFILE ":2: COM_DISARM_LAND given twice (first on line 1)"));
+    remove(PFILE);
+
+    assert_int_equal(parse_args("--iface x --params /nonexistent/landd.params", &o, err), CLI_RUN);
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), -1);
+    assert_non_null(strstr(err, "/nonexistent/landd.params: "));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_flight_then_landing_sends_one_disarm_after_com_disarm_land),
+        cmocka_unit_test(test_disarm_frame_payload),
+        cmocka_unit_test(test_restart_while_armed_in_air_waits_for_a_full_landing),
+        cmocka_unit_test(test_restart_in_air_just_before_landing_holds_the_disarm),
+        cmocka_unit_test(test_restart_while_armed_on_ground_never_disarms),
+        cmocka_unit_test(test_restart_on_ground_with_inputs_arriving_late_never_disarms),
+        cmocka_unit_test(test_com_disarm_land_minus_one_never_disarms),
+        cmocka_unit_test(test_com_disarm_land_zero_never_disarms),
+        cmocka_unit_test(test_landed_lost_before_disarm_restarts_the_wait),
+        cmocka_unit_test(test_vehicle_status_lost_blocks_disarm),
+        cmocka_unit_test(test_disarmed_vehicle_gets_no_disarm_and_rearming_needs_a_takeoff),
+        cmocka_unit_test(test_failed_disarm_send_is_retried),
+        cmocka_unit_test(test_clock_going_back_never_fires_a_disarm_early),
+        cmocka_unit_test(test_every_bad_frame_cause_is_counted_and_changes_nothing),
+        cmocka_unit_test(test_not_available_with_its_flag_false_is_a_good_frame),
+        cmocka_unit_test(test_bad_frames_instead_of_good_ones_change_no_state),
+        cmocka_unit_test(test_only_a_good_trigger_frame_steps),
+        cmocka_unit_test(test_first_step_sends_land_state_and_status),
+        cmocka_unit_test(test_land_state_on_change_and_at_its_period),
+        cmocka_unit_test(test_periods_do_not_drift_with_late_steps),
+        cmocka_unit_test(test_land_state_payload_and_counter),
+        cmocka_unit_test(test_lost_groups_reported),
+        cmocka_unit_test(test_condition_names),
+        cmocka_unit_test(test_params_file_reads_a_qgc_file),
+        cmocka_unit_test(test_params_file_rejects_truncated_and_garbled_lines),
+        cmocka_unit_test(test_parse_number_is_strict),
+        cmocka_unit_test(test_cli_parses_options),
+        cmocka_unit_test(test_cli_parameter_errors_name_the_reason),
+        cmocka_unit_test(test_cli_parameters_apply_as_a_set),
+        cmocka_unit_test(test_cli_params_file_with_unknown_names_and_overrides),
+    };
+    return cmocka_run_group_tests_name("node", tests, NULL, NULL);
+}
