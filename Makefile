@@ -109,6 +109,12 @@ test-vcan-c: $(VCAN_C_BIN)
 	tools/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
 # ---- end of node section ----------------------------------------------------------------
 
+# Model check of every vehicle's state machine (gen/landd_*.pml, spin): the disarm and
+# state-chain properties hold for every behaviour of the abstracted detector.
+.PHONY: verify
+verify:
+	tools/verify
+
 # Cortex-M4 build of the portable core and tables: proves it needs no OS and reports its size.
 CROSS_CC ?= arm-none-eabi-gcc
 CROSS_FLAGS = $(STRICT) $(VEHICLE_DEFS) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -fno-math-errno \

@@ -10,7 +10,6 @@
 int P_COM_DISARM_LAND;
 int P_LNDFW_TRIG_TIME;
 bool f_disarmed;
-bool f_slow_enough;
 bool f_landed;
 bool f_disarm_request;
 bool r_landed;
@@ -18,10 +17,10 @@ byte t_landed;
 bool r_disarm_request;
 byte t_disarm_request;
 bool s_armed;
-bool a0;
 bool a2;
 bool a3;
 bool a4;
+bool a5;
 byte armed_and_landed;   /* consecutive steps with armed and landed */
 bool was_landed;
 bool req;
@@ -69,25 +68,23 @@ active proctype detector() {
         :: else -> skip
         fi;
         choose(s_armed);
-        choose(a0);
         choose(a2);
         choose(a3);
         choose(a4);
+        choose(a5);
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
         :: f_disarmed = false
         fi;
-        /* spec/vehicles/fw.yaml:57 condition slow_enough */
-        f_slow_enough = a0;
         /* spec/vehicles/fw.yaml:78 timer landed */
-        req = ((f_disarmed || (a2 && f_landed)) || (a3 -> f_slow_enough : f_landed));
+        req = (f_disarmed || (a2 && f_landed) || (a3 -> a4 : f_landed));
         rise = (P_LNDFW_TRIG_TIME > 0 -> P_LNDFW_TRIG_TIME : 0);
         fall = 0;
         timer(f_landed, r_landed, t_landed, req, rise, fall);
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
-        :: req = ((((P_COM_DISARM_LAND > 0) && s_armed) && f_landed) && a4)
+        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a5)
         :: req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
@@ -102,12 +99,11 @@ active proctype detector() {
         /* No disarm request ever when COM_DISARM_LAND < 0. */
         assert(!(f_disarm_request && P_COM_DISARM_LAND < 0));
         was_landed = f_landed;
-        a0 = false;
         a2 = false;
         a3 = false;
         a4 = false;
+        a5 = false;
         f_disarmed = false;
-        f_slow_enough = false;
         s_armed = false;
         req = false;
         rise = 0;

@@ -9,17 +9,12 @@
  */
 int P_COM_DISARM_LAND;
 bool f_disarmed;
-bool f_low_thrust;
-bool f_no_vertical_movement;
-bool f_no_horizontal_movement;
 bool f_in_descend;
 bool f_descend_intent;
-bool f_close_to_ground_or_skipped;
 bool f_ground_contact;
 bool f_freefall;
 bool f_minimum_thrust;
 bool f_minimum_thrust_long;
-bool f_no_rotation;
 bool f_maybe_landed;
 bool f_landed;
 bool f_disarm_request;
@@ -37,17 +32,13 @@ bool r_disarm_request;
 byte t_disarm_request;
 bool s_armed;
 bool s_climb_rate_control;
-bool a0;
-bool a1;
-bool a2;
 bool a3;
-bool a4;
-bool a5;
-bool a6;
-bool a7;
-bool a8;
-bool a9;
-bool a10;
+bool a11;
+bool a12;
+bool a13;
+bool a15;
+bool a16;
+bool a17;
 byte d1;
 byte d2;
 byte d3;
@@ -123,17 +114,13 @@ active proctype detector() {
         fi;
         choose(s_armed);
         choose(s_climb_rate_control);
-        choose(a0);
-        choose(a1);
-        choose(a2);
         choose(a3);
-        choose(a4);
-        choose(a5);
-        choose(a6);
-        choose(a7);
-        choose(a8);
-        choose(a9);
-        choose(a10);
+        choose(a11);
+        choose(a12);
+        choose(a13);
+        choose(a15);
+        choose(a16);
+        choose(a17);
         select(d1 : 0 .. 1);
         select(d2 : 0 .. 1);
         select(d3 : 0 .. 1);
@@ -142,45 +129,32 @@ active proctype detector() {
         :: f_disarmed = (!s_armed)
         :: f_disarmed = false
         fi;
-        /* spec/vehicles/mc.yaml:61 condition low_thrust */
-        f_low_thrust = a0;
-        /* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
-        f_no_vertical_movement = a1;
-        /* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
-        f_no_horizontal_movement = a2;
         /* spec/vehicles/mc.yaml:70 condition in_descend */
         if
         :: f_in_descend = (s_climb_rate_control && a3)
         :: f_in_descend = false
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
-        f_descend_intent = (!((s_climb_rate_control && (!f_maybe_landed)) && (!f_landed)) || f_in_descend);
-        /* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
-        if
-        :: f_close_to_ground_or_skipped = (!a5 || a4)
-        :: f_close_to_ground_or_skipped = true
-        fi;
+        f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
         /* spec/vehicles/mc.yaml:85 timer ground_contact */
-        req = (f_disarmed || ((((f_close_to_ground_or_skipped && f_low_thrust) && f_descend_intent) && f_no_horizontal_movement) && f_no_vertical_movement));
+        req = (f_disarmed || (f_descend_intent && a11));
         rise = d1;
         fall = 0;
         timer(f_ground_contact, r_ground_contact, t_ground_contact, req, rise, fall);
         /* spec/vehicles/mc.yaml:93 timer freefall */
-        req = a6;
+        req = a12;
         rise = d2;
         fall = 0;
         timer(f_freefall, r_freefall, t_freefall, req, rise, fall);
         /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-        f_minimum_thrust = a7;
+        f_minimum_thrust = a13;
         /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
         req = f_minimum_thrust;
         rise = d3;
         fall = 0;
         timer(f_minimum_thrust_long, r_minimum_thrust_long, t_minimum_thrust_long, req, rise, fall);
-        /* spec/vehicles/mc.yaml:104 condition no_rotation */
-        f_no_rotation = a8;
         /* spec/vehicles/mc.yaml:108 timer maybe_landed */
-        req = ((f_disarmed || (((f_minimum_thrust && (!f_freefall)) && f_no_rotation) && (a9 -> f_ground_contact : f_minimum_thrust_long))));
+        req = ((f_disarmed || (f_minimum_thrust && (!f_freefall) && a15 && (a16 -> f_ground_contact : f_minimum_thrust_long))));
         rise = d1;
         fall = 0;
         timer(f_maybe_landed, r_maybe_landed, t_maybe_landed, req, rise, fall);
@@ -191,7 +165,7 @@ active proctype detector() {
         timer(f_landed, r_landed, t_landed, req, rise, fall);
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
-        :: req = ((((P_COM_DISARM_LAND > 0) && s_armed) && f_landed) && a10)
+        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a17)
         :: req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
@@ -210,26 +184,17 @@ active proctype detector() {
         assert(f_maybe_landed || !f_landed);
         was_maybe_landed = f_maybe_landed;
         was_landed = f_landed;
-        a0 = false;
-        a1 = false;
-        a2 = false;
         a3 = false;
-        a4 = false;
-        a5 = false;
-        a6 = false;
-        a7 = false;
-        a8 = false;
-        a9 = false;
-        a10 = false;
+        a11 = false;
+        a12 = false;
+        a13 = false;
+        a15 = false;
+        a16 = false;
+        a17 = false;
         f_disarmed = false;
-        f_low_thrust = false;
-        f_no_vertical_movement = false;
-        f_no_horizontal_movement = false;
         f_in_descend = false;
         f_descend_intent = false;
-        f_close_to_ground_or_skipped = false;
         f_minimum_thrust = false;
-        f_no_rotation = false;
         d1 = 0;
         d2 = 0;
         d3 = 0;

@@ -9,16 +9,11 @@
  */
 int P_COM_DISARM_LAND;
 bool f_disarmed;
-bool f_low_thrust;
-bool f_no_vertical_movement;
-bool f_no_horizontal_movement;
 bool f_in_descend;
 bool f_descend_intent;
-bool f_close_to_ground_or_skipped;
 bool f_ground_contact;
 bool f_minimum_thrust;
 bool f_minimum_thrust_long;
-bool f_no_rotation;
 bool f_fixed_wing_mode;
 bool f_freefall;
 bool f_maybe_landed;
@@ -40,19 +35,15 @@ bool r_disarm_request;
 byte t_disarm_request;
 bool s_armed;
 bool s_climb_rate_control;
-bool a0;
-bool a1;
-bool a2;
 bool a3;
-bool a4;
-bool a5;
-bool a6;
-bool a7;
 bool a11;
 bool a12;
-bool a13;
-bool a14;
-bool a15;
+bool a17;
+bool a18;
+bool a19;
+bool a20;
+bool a21;
+bool a22;
 byte d1;
 byte d2;
 byte d3;
@@ -128,19 +119,15 @@ active proctype detector() {
         fi;
         choose(s_armed);
         choose(s_climb_rate_control);
-        choose(a0);
-        choose(a1);
-        choose(a2);
         choose(a3);
-        choose(a4);
-        choose(a5);
-        choose(a6);
-        choose(a7);
         choose(a11);
         choose(a12);
-        choose(a13);
-        choose(a14);
-        choose(a15);
+        choose(a17);
+        choose(a18);
+        choose(a19);
+        choose(a20);
+        choose(a21);
+        choose(a22);
         select(d1 : 0 .. 1);
         select(d2 : 0 .. 1);
         select(d3 : 0 .. 1);
@@ -149,57 +136,44 @@ active proctype detector() {
         :: f_disarmed = (!s_armed)
         :: f_disarmed = false
         fi;
-        /* spec/vehicles/mc.yaml:61 condition low_thrust */
-        f_low_thrust = a0;
-        /* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
-        f_no_vertical_movement = a1;
-        /* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
-        f_no_horizontal_movement = a2;
         /* spec/vehicles/mc.yaml:70 condition in_descend */
         if
         :: f_in_descend = (s_climb_rate_control && a3)
         :: f_in_descend = false
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
-        f_descend_intent = (!((s_climb_rate_control && (!f_maybe_landed)) && (!f_landed)) || f_in_descend);
-        /* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
-        if
-        :: f_close_to_ground_or_skipped = (!a5 || a4)
-        :: f_close_to_ground_or_skipped = true
-        fi;
+        f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
         /* spec/vehicles/mc.yaml:85 timer ground_contact */
-        req = (f_disarmed || ((((f_close_to_ground_or_skipped && f_low_thrust) && f_descend_intent) && f_no_horizontal_movement) && f_no_vertical_movement));
+        req = (f_disarmed || (f_descend_intent && a11));
         rise = d1;
         fall = 0;
         timer(f_ground_contact, r_ground_contact, t_ground_contact, req, rise, fall);
         /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-        f_minimum_thrust = a6;
+        f_minimum_thrust = a12;
         /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
         req = f_minimum_thrust;
         rise = d2;
         fall = 0;
         timer(f_minimum_thrust_long, r_minimum_thrust_long, t_minimum_thrust_long, req, rise, fall);
-        /* spec/vehicles/mc.yaml:104 condition no_rotation */
-        f_no_rotation = a7;
         /* spec/vehicles/vtol.yaml:14 condition fixed_wing_mode */
-        f_fixed_wing_mode = a11;
+        f_fixed_wing_mode = a17;
         /* spec/vehicles/mc.yaml:93 timer freefall */
         if
-        :: req = (((!f_fixed_wing_mode) && a12))
+        :: req = (((!f_fixed_wing_mode) && a18))
         :: req = false
         fi;
         rise = d3;
         fall = 0;
         timer(f_freefall, r_freefall, t_freefall, req, rise, fall);
         /* spec/vehicles/mc.yaml:108 timer maybe_landed */
-        req = ((f_fixed_wing_mode -> f_disarmed : (f_disarmed || (((f_minimum_thrust && (!f_freefall)) && f_no_rotation) && (a13 -> f_ground_contact : f_minimum_thrust_long)))));
+        req = ((f_fixed_wing_mode -> f_disarmed : (f_disarmed || (f_minimum_thrust && (!f_freefall) && a19 && (a20 -> f_ground_contact : f_minimum_thrust_long)))));
         rise = d1;
         fall = 0;
         timer(f_maybe_landed, r_maybe_landed, t_maybe_landed, req, rise, fall);
         /* spec/vehicles/vtol.yaml:23 condition landed_request_mc */
         f_landed_request_mc = (f_disarmed || f_maybe_landed);
         /* spec/vehicles/vtol.yaml:25 condition landed_request_vtol */
-        f_landed_request_vtol = (f_fixed_wing_mode -> f_disarmed : (f_landed_request_mc && (!((!f_landed_request_vtol) && a14))));
+        f_landed_request_vtol = (f_fixed_wing_mode -> f_disarmed : (f_landed_request_mc && (!((!f_landed_request_vtol) && a21))));
         /* spec/vehicles/mc.yaml:116 timer landed */
         req = (f_landed_request_vtol);
         rise = d1;
@@ -207,7 +181,7 @@ active proctype detector() {
         timer(f_landed, r_landed, t_landed, req, rise, fall);
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
-        :: req = ((((P_COM_DISARM_LAND > 0) && s_armed) && f_landed) && a15)
+        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a22)
         :: req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
@@ -226,28 +200,19 @@ active proctype detector() {
         assert(f_maybe_landed || !f_landed);
         was_maybe_landed = f_maybe_landed;
         was_landed = f_landed;
-        a0 = false;
-        a1 = false;
-        a2 = false;
         a3 = false;
-        a4 = false;
-        a5 = false;
-        a6 = false;
-        a7 = false;
         a11 = false;
         a12 = false;
-        a13 = false;
-        a14 = false;
-        a15 = false;
+        a17 = false;
+        a18 = false;
+        a19 = false;
+        a20 = false;
+        a21 = false;
+        a22 = false;
         f_disarmed = false;
-        f_low_thrust = false;
-        f_no_vertical_movement = false;
-        f_no_horizontal_movement = false;
         f_in_descend = false;
         f_descend_intent = false;
-        f_close_to_ground_or_skipped = false;
         f_minimum_thrust = false;
-        f_no_rotation = false;
         f_fixed_wing_mode = false;
         f_landed_request_mc = false;
         d1 = 0;

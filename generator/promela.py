@@ -14,6 +14,7 @@ import re
 
 from .compile import BOOL
 
+PASSES = 4           # model-building passes (each merges more single-use free booleans)
 MAX_DWELL = 1        # ticks a non-parameter dwell may take
 PARAM_RANGE = (-1, 2)
 
@@ -29,6 +30,9 @@ class _Model:
         self.dwells = {}         # dwell expression text -> free dwell name
         self.used_params = set()
         self.bool_signals = set()
+        self.uses = {}           # atom key -> times used (from a first pass)
+        self.counted = {}        # atom key -> times used in this pass
+        self.once = set()        # conditions that are a lone free boolean read exactly once
 
     # -- classification ---------------------------------------------------
     def param_only(self, n):
@@ -47,7 +51,44 @@ class _Model:
         key = text
         if key not in self.atoms:
             self.atoms[key] = f"a{len(self.atoms)}"
+        self.counted[key] = self.counted.get(key, 0) + 1
         return self.atoms[key]
+
+    def single_use(self, name):
+        key = next((k for k, v in self.atoms.items() if v == name), None)
+        return key is not None and self.uses.get(key, 0) == 1
+
+    def is_free(self, text):
+        """An expression of free booleans used nowhere else: it may take either value, so it
+        is one free boolean (branching over its parts would only repeat the same outcomes)."""
+        if re.search(r"\b[fsP]_\w+|\btrue\b|\bfalse\b", text):
+            return False
+        atoms = re.findall(r"\ba\d+\b", text)
+        return bool(atoms) and len(set(atoms)) == len(atoms) and all(self.single_use(a) for a in atoms)
+
+    def free_or(self, text):
+        if text in self.atoms.values() or not self.is_free(text):
+            return text
+        return self.atom(None, f"free({text})")
+
+    def chain(self, n, op, text_of):
+        """An and/or chain; free booleans used nowhere else merge into one (fewer branches)."""
+        items = []
+
+        def flatten(x):
+            if x.op == "bin" and x.value == op:
+                flatten(x.args[0])
+                flatten(x.args[1])
+            else:
+                items.append(x)
+        flatten(n)
+        parts = [self.free_or(self.pb(x, text_of)) for x in items]
+        lone = [p for p in parts if p in self.atoms.values() and self.single_use(p)]
+        if len(lone) >= 2:
+            merged = self.atom(None, f"{op}(" + ",".join(sorted(lone)) + ")")
+            parts = [p for p in parts if p not in lone] + [merged]
+        o = "&&" if op == "and" else "||"
+        return parts[0] if len(parts) == 1 else "(" + f" {o} ".join(parts) + ")"
 
     # -- parameter-only integers ------------------------------------------
     def pint(self, n):
@@ -101,6 +142,8 @@ class _Model:
             return "true" if n.value else "false"
         if op == "name":
             name = n.value
+            if name in self.once:
+                return self.atom(n, f"cond:{name}")
             if name in self.elements and self.elements[name].kind != "hold":
                 return f"f_{name}"
             if name in self.lets and self.lets[name].type == BOOL:
@@ -118,8 +161,7 @@ class _Model:
             c, a, b = n.args
             return f"({self.pb(c, text_of)} -> {self.pb(a, text_of)} : {self.pb(b, text_of)})"
         if op == "bin" and n.value in ("and", "or"):
-            o = "&&" if n.value == "and" else "||"
-            return f"({self.pb(n.args[0], text_of)} {o} {self.pb(n.args[1], text_of)})"
+            return self.chain(n, n.value, text_of)
         if op == "bin" and n.value in ("<", "<=", ">", ">=", "==", "!="):
             a, b = n.args
             if self.param_only(a) and self.param_only(b):
@@ -168,8 +210,37 @@ def _text(n):
 
 
 def build(spec, vehicle):
-    """The view the template renders: one step as Promela statements, in C's order."""
+    """The view the template renders: one step as Promela statements, in C's order.
+
+    Built a few times: each pass learns which free booleans are used only once, so the
+    next can merge them (a model with fewer free choices per step checks much faster)."""
+    uses, once = {}, set()
+    protected = set(vehicle.chain) | {"disarm_request", "landed"}
+    for _ in range(PASSES):
+        result = _build(spec, vehicle, uses, once)
+        uses = dict(result["_model"].counted)
+        refs = {}
+        for s in result["steps"]:
+            for r in re.findall(r"\bf_(\w+)", s["expr"]):
+                refs[r] = refs.get(r, 0) + 1
+        atoms = set(result["_model"].atoms.values())
+        # Conditions that are one free boolean, read once by a later element, never by prev().
+        once |= {s["name"] for s in result["steps"] if s["kind"] == "condition" and s["expr"] in atoms
+                 and not s["may_be_lost"] and refs.get(s["name"], 0) == 1 and s["name"] not in result["prev_read"]
+                 and s["name"] not in protected}
+        for name in once:
+            uses[f"cond:{name}"] = 1
+    result["steps"] = [s for s in result["steps"] if s["name"] not in once]
+    result["transient"] = [c for c in result["transient"] if c not in once]
+    result["flags"] = [f for f in result["flags"] if f not in once]
+    result.pop("_model")
+    result.pop("prev_read")
+    return result
+
+
+def _build(spec, vehicle, uses, once):
     m = _Model(spec, vehicle)
+    m.uses, m.once = uses, once
     steps = []
     for el in vehicle.elements:
         if el.kind == "hold":
@@ -178,7 +249,8 @@ def build(spec, vehicle):
         if el.kind == "condition":
             expr = m.pb(f["expr"], _text)
             if "only_if" in f:
-                expr = f"(!{m.pb(f['only_if'], _text)} || {expr})"
+                expr = m.free_or(f"(!{m.pb(f['only_if'], _text)} || {expr})")
+            expr = m.free_or(expr)
             steps.append(dict(kind="condition", name=el.name, expr=expr,
                               may_be_lost=el.needs["expr"] != "0u" and expr not in m.atoms.values(),
                               on_lost="true" if f["on_lost"] else "false", where=el.where))
@@ -224,4 +296,4 @@ def build(spec, vehicle):
                 bool_signals=sorted(set(signals_used) | ({"armed"} & m.bool_signals)), max_dwell=MAX_DWELL,
                 tick_cap=max([MAX_DWELL] + [p["hi"] for p in params]) + 1,
                 flags=[s["name"] for s in steps], timers=[s["name"] for s in steps if s["kind"] == "timer"],
-                chain=[s for s in vehicle.chain if s in names], has=names)
+                chain=[s for s in vehicle.chain if s in names], has=names, _model=m, prev_read=prev_read)
