@@ -133,3 +133,37 @@ demo: deps lib
 
 clean:
 	rm -rf $(BUILD)
+
+# --- replay --- PX4 flight logs replayed through landd (tools/replay.c, tools/replay-all; docs/replay.md)
+# `make replay LOGS=dir` converts every .ulg in dir, runs the offline harness and (BUS=1, the
+# default) the node on vcan0 through tools/with-vcan, compares with PX4's own detector and
+# prints one table; PNG timelines and JSON land in REPLAY_OUT.
+REPLAY_BIN := $(BUILD)/replay
+LOGS ?= ../shared/logs
+BUS ?= 1
+REPLAY_OUT ?= $(BUILD)/replay-results
+.PHONY: replay test-tools
+
+$(REPLAY_BIN): tools/replay.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd)
+	$(PYTHON) tools/replay-all --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json $(if $(filter 1,$(BUS)),--bus) $(LOGS)
+
+test-tools: $(REPLAY_BIN)
+	$(PYTHON) -m pytest -q tests/tools
+# --- end of replay ---
+
+# --- vcan tests and demo --- (tests/vcan/run, tools/landd-demo, tools/flight.py)
+# Both run where vcan0 exists, natively or in the one VM that tools/with-vcan boots.
+# test-vcan: the shell smoke test, the cmocka binaries of build/tests/vcan and the pytest
+# scenarios (tests/vcan/test_scenarios.py); last line "vcan: N passed, M failed".
+# demo-run: build/landd through the scripted flight of tools/flight.py (under 2 min).
+.PHONY: test-vcan demo-run
+test-vcan: $(BUILD)/landd $(VCAN_C_BIN)
+	tools/with-vcan tests/vcan/run
+
+demo-run: $(BUILD)/landd
+	tools/with-vcan tools/landd-demo
+# --- end of vcan tests and demo ---

@@ -123,6 +123,9 @@
 #if 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
 #error "vehicle mc exceeds the core's timer or hold capacity"
 #endif
+#if 12 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
+#error "vehicle mc_px4v1_9 exceeds the core's timer or hold capacity"
+#endif
 #if 8 > LANDD_MAX_TIMERS || 5 > LANDD_MAX_HOLDS
 #error "vehicle vtol exceeds the core's timer or hold capacity"
 #endif
@@ -134,6 +137,7 @@ extern "C" {
 extern const landd_spec_t landd_spec;
 extern const landd_vehicle_t landd_vehicle_fw;
 extern const landd_vehicle_t landd_vehicle_mc;
+extern const landd_vehicle_t landd_vehicle_mc_px4v1_9;
 extern const landd_vehicle_t landd_vehicle_vtol;
 
 #ifdef __cplusplus

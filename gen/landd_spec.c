@@ -85,7 +85,7 @@ static const landd_group_info_t groups[LANDD_N_GROUPS] = {
 };
 
 /* A build leaves a vehicle's tables out with -DLANDD_OMIT_VEHICLE_<NAME> (make VEHICLES=...). */
-#if defined(LANDD_OMIT_VEHICLE_FW) && defined(LANDD_OMIT_VEHICLE_MC) && defined(LANDD_OMIT_VEHICLE_VTOL)
+#if defined(LANDD_OMIT_VEHICLE_FW) && defined(LANDD_OMIT_VEHICLE_MC) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_9) && defined(LANDD_OMIT_VEHICLE_VTOL)
 #error "every vehicle omitted: keep at least one"
 #endif
 static const landd_vehicle_t *const vehicles[] = {
@@ -94,6 +94,9 @@ static const landd_vehicle_t *const vehicles[] = {
 #endif
 #ifndef LANDD_OMIT_VEHICLE_MC
     &landd_vehicle_mc,
+#endif
+#ifndef LANDD_OMIT_VEHICLE_MC_PX4V1_9
+    &landd_vehicle_mc_px4v1_9,
 #endif
 #ifndef LANDD_OMIT_VEHICLE_VTOL
     &landd_vehicle_vtol,

@@ -1,0 +1,178 @@
+"""compare.py, boot chaining, and the offline harness end to end (tools/replay.c) on
+synthetic logs. The benchmark on ../shared/logs runs only when those logs and the built
+harness exist (an extra check: nothing here depends on them)."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+from px4log import compare, convert, frames, params, synth  # noqa: E402
+from px4log.ulog import Log, boots  # noqa: E402
+
+REPLAY = os.path.join(ROOT, "build", "replay")
+SHARED_LOGS = os.path.join(os.path.dirname(ROOT), "shared", "logs")
+DBC = os.path.join(ROOT, "gen", "landd.dbc")
+
+
+def have_replay():
+    if not os.path.exists(REPLAY):
+        r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
+        if r.returncode != 0:
+            return False
+    return os.path.exists(REPLAY)
+
+
+# --- compare ---------------------------------------------------------------------------------
+def T(pairs):
+    return compare.Track(np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs]))
+
+
+def test_agreement_holds_values_between_samples():
+    px4 = T([(0, 1), (1000, 0), (3000, 1)])
+    ours = T([(0, 1), (1100, 0), (3000, 1)])
+    assert compare.agreement(px4, ours, 0, 4000) == pytest.approx(1 - 100 / 4000)
+    assert compare.agreement(px4, px4, 0, 4000) == 1.0
+
+
+def test_matching_is_one_to_one_same_direction_closest_first():
+    px4 = [(1000, 0), (5000, 1)]
+    ours = [(990, 0), (1200, 0), (5030, 1), (9000, 0)]
+    pairs, missed, extra = compare.match(px4, ours, window_us=500)
+    assert pairs == [(1000, 990, 0), (5000, 5030, 1)]
+    assert missed == [] and extra == [(1200, 0), (9000, 0)]
+    pairs, missed, extra = compare.match([(1000, 1)], [(1010, 0)], window_us=500)
+    assert pairs == [] and missed == [(1000, 1)] and extra == [(1010, 0)]
+
+
+def test_our_tracks_from_land_state_frames():
+    codec = frames.Codec(DBC)
+    ls = codec.frames["land_state"]
+    def frame(t, landed):
+        data = ls.m.encode({"ground_contact": landed, "maybe_landed": landed, "landed": landed, "freefall": 0,
+                            "in_ground_effect": 0, "disarm_request": 0, "conditions": 0, "lost_groups": 0,
+                            "counter": 0})
+        return frames.CanFrame(t, ls.id, bytes(data))
+    tr = compare.our_tracks([frame(0, 1), frame(500, 0), frames.CanFrame(600, 0x100, bytes(8))], codec)
+    assert tr["landed"].changes(0, 10_000) == [(500, 0)]
+
+
+# --- boots -----------------------------------------------------------------------------------
+def test_logs_of_one_boot_are_chained_others_not(tmp_path):
+    tl = synth.Timeline()
+    a = synth.flight(str(tmp_path / "log_1_2023-6-14-11-00-00.ulg"), "1.14", t0_us=10_000_000, uuid="AB")
+    # 60 s later in boot time, and 60 s later by the file name's clock: the same boot
+    synth.flight(str(tmp_path / "log_2_2023-6-14-11-01-00.ulg"), "1.14", t0_us=70_000_000, uuid="AB")
+    # a later boot time but the clock says it booted anew
+    synth.flight(str(tmp_path / "log_3_2023-6-14-12-00-00.ulg"), "1.14", t0_us=90_000_000, uuid="AB")
+    # another autopilot
+    synth.flight(str(tmp_path / "log_4_2023-6-14-11-02-00.ulg"), "1.14", t0_us=130_000_000, uuid="CD")
+    assert a is not None and tl is not None
+    logs = [Log(str(p)) for p in sorted(tmp_path.glob("*.ulg"))]
+    chains = [[L.name.split("_")[1] for L in c] for c in boots(logs)]
+    assert ["1", "2"] in chains and ["3"] in chains and ["4"] in chains
+
+
+# --- end to end ------------------------------------------------------------------------------
+def run_offline(tmp_path, style, **kw):
+    path = tmp_path / f"s{style}.ulg"
+    tl = synth.flight(str(path), style, **kw)
+    conv = convert.convert(str(path))
+    d = tmp_path / style
+    d.mkdir()
+    frames.write_candump(str(d / "in.log"), conv.frames)
+    params.write_qgc(str(d / "in.params"), conv.params)
+    r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "--params", str(d / "in.params"), "-o",
+                        str(d / "out.log"), "--csv", str(d / "out.csv"), str(d / "in.log")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    tracks = compare.read_our_tracks(str(d / "out.log"))
+    t0 = conv.grid.start_us
+    return tl, conv, tracks, t0, d
+
+
+@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
+def test_offline_replay_of_a_synthetic_1_14_flight(tmp_path):
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    tl, conv, tracks, t0, d = run_offline(tmp_path, "1.14")
+    ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
+    assert [v for _, v in ch] == [0, 1]
+    takeoff, landing = [(t - t0) / 1e6 for t, _ in ch]
+    # take-off: thrust passes the minimum-thrust limit (0.12 + 0.1 * 0.38) during the spool-up
+    assert tl.spool < takeoff < tl.liftoff
+    # landing: with the hover-thrust estimate (0.5) in use, low thrust is 0.12 + 0.6 * 0.38 =
+    # 0.348, which the thrust ramp (0.5 -> 0.05 in 0.5 s) passes 0.169 s after touchdown;
+    # then three stages of LNDMC_TRIG_TIME / 3, each ending on the first 9 ms step after it
+    late = landing - (tl.touchdown + 0.5 * (0.5 - 0.348) / 0.45 + 1.0)
+    assert 0.0 <= late <= 4 * 0.009
+    # the harness stepped on every trigger and wrote the first step and every change
+    lines = (d / "out.csv").read_text().splitlines()
+    assert lines[0] == "t_us,states,conditions,lost_groups" and len(lines) > 3
+
+
+@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
+def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    tl, conv, tracks, t0, d = run_offline(tmp_path, "1.9", period_us=4000)
+    assert conv.profile.vehicle == "mc_px4v1_9"
+    grid = np.arange(t0, t0 + int(tl.end * 1e6), 10_000)
+    on = sum(tracks[s].at(grid) for s in ("landed", "maybe_landed", "ground_contact", "freefall"))
+    assert on.max() <= 1  # PX4 <= 1.10: one state at a time
+    ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
+    assert [v for _, v in ch] == [0, 1]
+    landing = (ch[1][0] - t0) / 1e6
+    # descend intent (0.7 >= 0.9 * 0.7) and no vertical movement at touchdown: ground contact
+    # after 0.35 s, maybe landed 0.25 s and landed 0.3 s later, each read a 50 Hz step after
+    # the stage before it rose (PX4 <= 1.10 updated the stages last to first)
+    late = landing - (tl.touchdown + 0.35 + 0.25 + 0.3 + 2 * 0.02)
+    assert 0.0 <= late <= 3 * 0.02
+
+
+# --- the benchmark (extra check, only where the shared logs are) -----------------------------------
+@pytest.mark.skipif(not os.path.isdir(SHARED_LOGS), reason="../shared/logs not present")
+def test_benchmark_on_shared_logs(tmp_path):
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    out = tmp_path / "results.json"
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "replay-all"), "--no-png", "--out",
+                        str(tmp_path), "--json", str(out), SHARED_LOGS], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    res = json.loads(out.read_text())
+    offs = []
+    for name, x in res.items():
+        st = x["offline"]["states"]
+        assert st["landed"]["agree"] >= 0.998, name
+        assert st["maybe_landed"]["agree"] >= 0.998, name
+        assert st["ground_contact"]["agree"] >= 0.993, name
+        assert not st["landed"]["missed"] and not st["landed"]["extra"], name
+        offs += [m["offset_ms"] for m in st["landed"]["matched"]]
+    assert abs(np.median(offs)) <= 20 and np.mean(np.abs(offs) <= 40) >= 0.9
+
+
+# --- the bus path's bookkeeping (no bus needed) ----------------------------------------------
+def test_bus_recording_is_mapped_back_to_log_time(tmp_path):
+    from px4log import bus
+    sent = [frames.CanFrame(1_000_000 + 10_000 * k, 0x100, bytes(8)) for k in range(5)]
+    frames.write_candump(str(tmp_path / "in.log"), sent)
+    wall = 50_000_000
+    rec = []
+    for k, f in enumerate(sent):
+        late = 3000 if k == 3 else 0   # the fourth trigger played 3 ms late
+        rec.append(frames.CanFrame(wall + 10_000 * k + late, 0x100, bytes(8)))
+        if k == 2:                     # the node answers 400 µs after the third trigger
+            rec.append(frames.CanFrame(wall + 10_000 * k + 400, 0x180, bytes(8)))
+    mapped, seen, expected = bus.to_log_time(rec, [str(tmp_path / "in.log")])
+    assert (seen, expected) == (5, 5)
+    assert [(f.t_us, f.id) for f in mapped] == [(1_020_400, 0x180)]
+    late, early = bus.pace(rec, [str(tmp_path / "in.log")])
+    assert (late, early) == (3000, 0)
+    w = bus.critical_windows([str(tmp_path / "in.log")], [1_040_000], before_us=15_000, after_us=0)
+    assert w == [(3, 4)] and bus.pace(rec, [str(tmp_path / "in.log")], w)[0] == 3000
+    assert bus.pace(rec[:-1], [str(tmp_path / "in.log")]) == (None, None)  # a trigger lost

@@ -1,0 +1,11 @@
+"""px4log: replay PX4 flight logs (ULog) through landd and compare with PX4's own detector.
+
+    ulog      reading a ULog: version, topics and fields across PX4's renames
+    profiles  which spec vehicle (profile) and mapping a PX4 version needs
+    inputs    the log's topics as landd input groups, on PX4's step grid
+    frames    CAN frames of those groups (gen/landd.dbc), candump -l logs, python-can replay
+    params    the detector's parameters taken from the log
+    compare   our states against the log's vehicle_land_detected
+
+Command-line tools: tools/ulog2can.py, tools/compare.py, tools/replay-all.
+"""

@@ -1,0 +1,98 @@
+"""ULog -> landd input frames (the whole conversion, used by ulog2can.py and replay-all)."""
+import json
+from dataclasses import dataclass, field
+
+from . import inputs, params, profiles
+from .frames import CanFrame, Codec
+from .ulog import Log
+
+
+@dataclass
+class Conversion:
+    log: Log
+    profile: profiles.Profile
+    grid: inputs.Grid
+    frames: list                      # CanFrame, time order
+    params: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+    sources: dict = field(default_factory=dict)
+    skipped: int = 0
+    interp: str = ""
+
+    def meta(self):
+        v = self.log.version
+        return {
+            "log": self.log.path,
+            "px4_version": str(v) if v else None,
+            "hardware": self.log.info.get("ver_hw"),
+            "sys_uuid": self.log.info.get("sys_uuid"),
+            "profile": self.profile.name,
+            "vehicle": self.profile.vehicle,
+            "exclusive_states": self.profile.exclusive_states,
+            "cadence": self.grid.kind,
+            "interpolated": self.interp,
+            "period_us": round(self.grid.period_us, 3),
+            "steps": int(len(self.grid.t)),
+            "first_step_us": int(self.grid.start_us),
+            "preroll_start_us": int(self.grid.t[0]),
+            "last_step_us": int(self.grid.t[-1]),
+            "log_start_us": self.log.start_us,
+            "log_last_us": self.log.last_us,
+            "frames": len(self.frames),
+            "frames_skipped": self.skipped,
+            "params": self.params,
+            "sources": self.sources,
+            "notes": self.notes,
+        }
+
+    def write_meta(self, path):
+        with open(path, "w") as f:
+            json.dump(self.meta(), f, indent=1, sort_keys=True)
+
+
+def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_log=True, codec=None,
+            iface="vcan0", refresh_us=100_000, preroll_s=2.0, interp=None):
+    log = path_or_log if isinstance(path_or_log, Log) else Log(path_or_log)
+    notes = []
+    if profile is None:
+        profile, warn = profiles.choose(log.version)
+        if warn:
+            notes.append(warn)
+    elif isinstance(profile, str):
+        profile = profiles.lookup(profile)
+    codec = codec or Codec()
+    mapping = inputs.map_signals(log, profile, interp)
+    notes.extend(mapping.notes)
+    grid = inputs.build_grid(log, profile, cadence, fixed_hz, preroll_s)
+    groups = codec.group_signals()
+    missing = set(groups) - set(inputs.GROUP_ORDER)
+    if missing:
+        notes.append(f"frames the converter does not know (sent as not available): {', '.join(sorted(missing))}")
+    raw = inputs.group_frames(mapping, grid, groups)
+    frames, skipped, value_notes = [], 0, {}
+    last = {}  # group -> (data, t_us) last sent
+    for fr in raw:
+        fc = codec.frames[fr.group]
+        data, n = fc.encode(fr.values)
+        for x in n:
+            value_notes[x] = value_notes.get(x, 0) + 1
+        if data is None:
+            skipped += 1
+            continue
+        prev = last.get(fr.group)
+        # A group is sent when its frame changes, and at least every refresh_us (well
+        # inside every group's timeout); the trigger group on every step.
+        if fr.group != inputs.TRIGGER_GROUP and prev is not None and prev[0] == data and \
+                fr.t_us - prev[1] < refresh_us:
+            continue
+        last[fr.group] = (data, fr.t_us)
+        frames.append(CanFrame(fr.t_us, fc.id, data, iface))
+    for k, c in sorted(value_notes.items()):
+        if "not known yet" not in k:
+            notes.append(f"{k} x{c}")
+    pv = {}
+    if params_from_log:
+        pv, pn = params.from_log(log, profile)
+        notes.extend(pn)
+    return Conversion(log, profile, grid, frames, pv, notes, mapping.describe(), skipped,
+                      interp if interp is not None else inputs.DEFAULT_INTERP)

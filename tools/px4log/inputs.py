@@ -1,0 +1,413 @@
+"""A log's topics as landd input groups, sampled on the grid of steps PX4's detector ran.
+
+PX4's land detector reads the latest message of each topic when it runs; the log holds a
+subset of those messages (the logger keeps about 10 Hz of vehicle_local_position and
+50 Hz of the thrust setpoint, ...). Here every input signal is a step function of time
+(the latest logged message at or before t, held) and the detector's steps are rebuilt:
+
+  lpos   PX4 1.11+ runs its detector on every vehicle_local_position publication. The
+         logged samples are a subset of those, so every gap between two logged samples is
+         a whole number of estimator periods: the period is estimated from all gaps and
+         each gap is cut into that many equal steps (inputs held).
+  fixed  PX4 1.10 and older ran the detector on its own timer (LAND_DETECTOR_UPDATE_RATE_HZ).
+  logged only the logged local-position samples (for comparison: it loses up to 35 points).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# PX4 takeoff_status.takeoff_state (1.13+): 0 uninitialized, 1 disarmed, 2 spoolup,
+# 3 ready_for_takeoff, 4 rampup, 5 flight. The spec's enum starts at disarmed = 0.
+PX4_TAKEOFF_TO_SPEC = {0: 0, 1: 0, 2: 1, 3: 2, 4: 3, 5: 4}
+
+# vehicle_status.nav_state values whose control mode has flag_control_climb_rate_enabled
+# (PX4 Commander's set_control_mode, 1.8..1.10), for logs without vehicle_control_mode:
+# ALTCTL 1, POSCTL 2, AUTO_MISSION 3, AUTO_LOITER 4, AUTO_RTL 5, AUTO_RCRECOVER 6,
+# AUTO_RTGS 7, AUTO_LANDENGFAIL 8, AUTO_LANDGPSFAIL 9, DESCEND 12, OFFBOARD 14 (velocity or
+# position offboard, the common case), AUTO_TAKEOFF 17, AUTO_LAND 18, AUTO_FOLLOW_TARGET 19,
+# AUTO_PRECLAND 20, ORBIT 21. Not: MANUAL 0, ACRO 10, TERMINATION 13, STAB 15, RATTITUDE 16.
+CLIMB_RATE_NAV_STATES = {1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 14, 17, 18, 19, 20, 21}
+ARMING_STATE_ARMED = 2
+
+GROUP_ORDER = ("local_velocity", "distance", "angular_rate", "acceleration", "thrust_status", "vehicle_status")
+TRIGGER_GROUP = "local_velocity"
+
+
+@dataclass
+class Series:
+    """A step function: value v[i] from time t[i] (µs) on; NaN before the first sample, and
+    (max_age_us > 0) once the latest sample is older than max_age_us."""
+    t: np.ndarray
+    v: np.ndarray
+    max_age_us: int = 0
+    source: str = ""
+    initial: float = np.nan   # the value before the first sample
+    # Linear between logged samples (a continuous quantity the log holds only a subset of):
+    # interp_max_gap_us > 0 interpolates across gaps up to that long; interp_max_jump
+    # (> 0) holds instead where two samples differ by more (a step, not a ramp).
+    interp_max_gap_us: int = 0
+    interp_max_jump: float = 0.0
+
+    @staticmethod
+    def of(t, v, source="", max_age_us=0, initial=None):
+        """initial None: the first sample's value (the log starts in the middle of a stream
+        PX4 had been publishing: what the detector held then is best guessed by it)."""
+        t = np.asarray(t, dtype=np.int64)
+        v = np.asarray(v, dtype=np.float64)
+        order = np.argsort(t, kind="stable")
+        t, v = t[order], v[order]
+        if initial is None:
+            initial = v[0] if len(v) else np.nan
+        return Series(t, v, int(max_age_us), source, float(initial))
+
+    @staticmethod
+    def constant(value, source="constant"):
+        return Series(np.array([np.iinfo(np.int64).min // 2], dtype=np.int64), np.array([float(value)]), 0, source)
+
+    def at(self, grid):
+        grid = np.asarray(grid, dtype=np.int64)
+        idx = np.searchsorted(self.t, grid, side="right") - 1
+        out = np.full(len(grid), self.initial)
+        ok = idx >= 0
+        out[ok] = self.v[idx[ok]]
+        if self.interp_max_gap_us > 0 and len(self.t) > 1:
+            j = np.where(ok & (idx < len(self.t) - 1), idx, -1)
+            m = j >= 0
+            a, b = self.t[j[m]], self.t[j[m] + 1]
+            va, vb = self.v[j[m]], self.v[j[m] + 1]
+            use = ((b - a) <= self.interp_max_gap_us) & np.isfinite(va) & np.isfinite(vb)
+            if self.interp_max_jump > 0:
+                use &= np.abs(vb - va) <= self.interp_max_jump
+            frac = (grid[m] - a) / np.maximum(b - a, 1)
+            lin = va + (vb - va) * frac
+            sel = np.nonzero(m)[0][use]
+            out[sel] = lin[use]
+        if self.max_age_us > 0:
+            age = np.zeros(len(grid), dtype=np.int64)
+            age[ok] = grid[ok] - self.t[idx[ok]]
+            out[ok & (age > self.max_age_us)] = np.nan
+        return out
+
+    def first_time(self):
+        return int(self.t[0]) if len(self.t) else None
+
+
+def merge(*series, source=""):
+    """One series from several that carry the same quantity (the latest of any)."""
+    parts = [s for s in series if s is not None and len(s.t)]
+    if not parts:
+        return None
+    t = np.concatenate([s.t for s in parts])
+    v = np.concatenate([s.v for s in parts])
+    rank = np.concatenate([np.full(len(s.t), i) for i, s in enumerate(parts)])
+    order = np.lexsort((-rank, t))  # equal times: the first series listed wins (comes last)
+    return Series.of(t[order], v[order], source or "+".join(s.source for s in parts))
+
+
+@dataclass
+class Mapping:
+    """Every spec input signal's series, and where it came from."""
+    signals: dict
+    notes: list = field(default_factory=list)
+
+    def describe(self):
+        return {k: s.source for k, s in self.signals.items() if s is not None}
+
+
+def _valid_or_nan(value, valid):
+    v = np.array(value, dtype=np.float64)
+    v[~(np.asarray(valid) > 0.5)] = np.nan
+    return v
+
+
+# The continuous quantities: PX4 publishes them far faster than the logger keeps them, and
+# the detector read the latest at each of its steps; between two logged samples that value is
+# best estimated on the line between them (a step of the setpoint is then seen a little
+# early, a ramp on time). Flags, modes, states and the hover-thrust estimate are held.
+CONTINUOUS = ("vx", "vy", "vz", "z_deriv", "wx", "wy", "wz", "ax", "ay", "az", "thrust", "vz_setpoint")
+DEFAULT_INTERP = "continuous"
+
+
+def parse_interp(spec):
+    """'continuous' (the default), 'none' (hold everything), or 'name[:max_gap_s[:max_jump]],...'
+    ('continuous' may be one of the items). Returns {signal: (max gap s, max jump)}."""
+    out = {}
+    for item in [x for x in (spec if spec is not None else DEFAULT_INTERP).split(",") if x and x != "none"]:
+        parts = item.split(":")
+        names = CONTINUOUS if parts[0] in ("continuous", "all") else (parts[0],)
+        gap = float(parts[1]) if len(parts) > 1 else 0.5
+        jump = float(parts[2]) if len(parts) > 2 else 0.0
+        for n in names:
+            out[n] = (gap, jump)
+    return out
+
+
+def map_signals(log, profile, interp=None):
+    """The log's topics as the spec's input signals (names of spec/inputs.yaml); interp as
+    parse_interp() takes it. Interpolation never spans more than its max gap (0.5 s: a
+    dropout is held, not bridged)."""
+    m = _map_signals(log, profile)
+    for n, (gap, jump) in parse_interp(interp).items():
+        s = m.signals.get(n)
+        if s is not None and gap > 0:
+            s.interp_max_gap_us = int(gap * 1e6)
+            s.interp_max_jump = jump
+            s.source += " (linear between logged samples)"
+    return m
+
+
+def _map_signals(log, profile):
+    sig, notes = {}, []
+    lp = log.topic("vehicle_local_position")
+    if lp is None:
+        raise ValueError(f"{log.path}: no vehicle_local_position: nothing to step the detector on")
+    src = "vehicle_local_position"
+    for name in ("vx", "vy", "vz", "z_deriv"):
+        sig[name] = Series.of(lp.t, lp.field(name, default=np.nan), f"{src}.{name}")
+    for name in ("v_xy_valid", "v_z_valid", "z_valid"):
+        sig[name] = Series.of(lp.t, lp.field(name, default=0), f"{src}.{name}")
+    sig["dist_bottom"] = Series.of(lp.t, lp.field("dist_bottom", default=np.nan), f"{src}.dist_bottom")
+    sig["dist_bottom_valid"] = Series.of(lp.t, lp.field("dist_bottom_valid", default=0), f"{src}.dist_bottom_valid")
+    bits = lp.field("dist_bottom_sensor_bitfield")
+    if bits is None:
+        sig["dist_sensor_fitted"] = Series.of(lp.t, np.zeros(len(lp.t)), "0 (no dist_bottom_sensor_bitfield)")
+    else:
+        sig["dist_sensor_fitted"] = Series.of(lp.t, (bits.astype(np.int64) & 1).astype(float),
+                                              f"{src}.dist_bottom_sensor_bitfield & RANGE")
+
+    # Angular rate: what the detector read. 1.10+: vehicle_angular_velocity; before:
+    # vehicle_attitude's rates (the estimator's bias-corrected gyro).
+    av = log.topic("vehicle_angular_velocity")
+    att = log.topic("vehicle_attitude")
+    sc = log.topic("sensor_combined")
+    if av is not None and av.has("xyz[0]"):
+        for i, n in enumerate(("wx", "wy", "wz")):
+            sig[n] = Series.of(av.t, av.field(f"xyz[{i}]"), f"vehicle_angular_velocity.xyz[{i}]")
+    elif att is not None and att.has("rollspeed"):
+        for n, f in zip(("wx", "wy", "wz"), ("rollspeed", "pitchspeed", "yawspeed")):
+            sig[n] = Series.of(att.t, att.field(f), f"vehicle_attitude.{f}")
+    elif sc is not None:
+        for i, n in enumerate(("wx", "wy", "wz")):
+            sig[n] = Series.of(sc.t, sc.field(f"gyro_rad[{i}]"), f"sensor_combined.gyro_rad[{i}]")
+        notes.append("angular rate from sensor_combined (raw gyro): neither vehicle_angular_velocity nor vehicle_attitude logged")
+    else:
+        notes.append("no angular rate in the log")
+
+    # Specific force: vehicle_acceleration (1.10+), else sensor_combined (PX4 <= 1.9 read
+    # sensor_bias, the same accelerometer less its bias: not logged).
+    va = log.topic("vehicle_acceleration")
+    if va is not None and va.has("xyz[0]"):
+        for i, n in enumerate(("ax", "ay", "az")):
+            sig[n] = Series.of(va.t, va.field(f"xyz[{i}]"), f"vehicle_acceleration.xyz[{i}]")
+    elif sc is not None:
+        for i, n in enumerate(("ax", "ay", "az")):
+            sig[n] = Series.of(sc.t, sc.field(f"accelerometer_m_s2[{i}]"), f"sensor_combined.accelerometer_m_s2[{i}]")
+    else:
+        notes.append("no acceleration in the log")
+
+    # Thrust: 1.13+ vehicle_thrust_setpoint (-z); before, actuator_controls_0[3], which the
+    # rate controller copies from vehicle_rates_setpoint's thrust in its next cycle: that
+    # topic is usually logged 3x faster, so both are merged (the latest of either).
+    ts = log.topic("vehicle_thrust_setpoint")
+    ac = log.topic("actuator_controls_0")
+    if ts is not None and ts.has("xyz[2]"):
+        sig["thrust"] = Series.of(ts.t, -ts.field("xyz[2]"), "-vehicle_thrust_setpoint.xyz[2]")
+    elif ac is not None and ac.has("control[3]"):
+        thr = Series.of(ac.t, ac.field("control[3]"), "actuator_controls_0.control[3]")
+        rs = log.topic("vehicle_rates_setpoint")
+        extra = None
+        if rs is not None and rs.has("thrust"):
+            extra = Series.of(rs.t, rs.field("thrust"), "vehicle_rates_setpoint.thrust")
+        elif rs is not None and rs.has("thrust_body[2]"):
+            extra = Series.of(rs.t, -rs.field("thrust_body[2]"), "-vehicle_rates_setpoint.thrust_body[2]")
+        sig["thrust"] = merge(thr, extra) if extra is not None else thr
+    else:
+        notes.append("no thrust setpoint in the log")
+
+    # Hover-thrust estimate (1.11+). A valid estimate counts while messages keep coming.
+    hte = log.topic("hover_thrust_estimate")
+    if hte is not None:
+        valid = hte.field("valid", default=0)
+        sig["hover_thrust"] = Series.of(hte.t, _valid_or_nan(hte.field("hover_thrust"), valid),
+                                        "hover_thrust_estimate.hover_thrust", max_age_us=200_000)
+        sig["hte_valid"] = Series.of(hte.t, (valid > 0.5).astype(float), "hover_thrust_estimate.valid",
+                                     max_age_us=200_000)
+    else:
+        sig["hover_thrust"] = Series.constant(np.nan, "none (no hover_thrust_estimate)")
+        sig["hte_valid"] = Series.constant(0.0, "0 (no hover_thrust_estimate)")
+
+    vs = log.topic("vehicle_status")
+    arm = log.topic("actuator_armed")
+    if arm is not None:
+        sig["armed"] = Series.of(arm.t, arm.field("armed"), "actuator_armed.armed")
+    elif vs is not None:
+        sig["armed"] = Series.of(vs.t, (vs.field("arming_state") == ARMING_STATE_ARMED).astype(float),
+                                 "vehicle_status.arming_state == ARMED")
+    else:
+        notes.append("no arming state in the log")
+
+    cm = log.topic("vehicle_control_mode")
+    if cm is not None and cm.has("flag_control_climb_rate_enabled"):
+        sig["climb_rate_control"] = Series.of(cm.t, cm.field("flag_control_climb_rate_enabled"),
+                                              "vehicle_control_mode.flag_control_climb_rate_enabled")
+    elif vs is not None:
+        nav = vs.field("nav_state").astype(np.int64)
+        sig["climb_rate_control"] = Series.of(vs.t, np.isin(nav, list(CLIMB_RATE_NAV_STATES)).astype(float),
+                                              "vehicle_status.nav_state in climb-rate modes")
+        notes.append("climb-rate control derived from nav_state (vehicle_control_mode not logged)")
+
+    # Vertical-velocity setpoint (NED, down positive).
+    if profile.setpoint_max_age > 0:
+        sp = log.first_topic("vehicle_local_position_setpoint", "trajectory_setpoint")
+    else:
+        sp = log.first_topic("trajectory_setpoint", "vehicle_local_position_setpoint")
+    if sp is not None:
+        vz = sp.field("velocity[2]", "vz")
+        sig["vz_setpoint"] = Series.of(sp.t, vz, f"{sp.name}.{'velocity[2]' if sp.has('velocity[2]') else 'vz'}",
+                                       max_age_us=int(profile.setpoint_max_age * 1e6))
+    else:
+        sig["vz_setpoint"] = Series.constant(np.nan, "none (no setpoint logged)")
+
+    to = log.topic("takeoff_status")
+    if to is not None:
+        st = to.field("takeoff_state").astype(np.int64)
+        sig["takeoff_state"] = Series.of(to.t, [PX4_TAKEOFF_TO_SPEC.get(int(x), 0) for x in st],
+                                         "takeoff_status.takeoff_state - 1")
+    else:
+        sig["takeoff_state"] = Series.constant(0, "0 (no takeoff_status)")
+
+    if vs is not None and vs.has("vehicle_type"):
+        vt = vs.field("vehicle_type").astype(np.int64)
+        sig["vehicle_type"] = Series.of(vs.t, np.where(vt <= 3, vt, 0), "vehicle_status.vehicle_type")
+    elif vs is not None and vs.has("is_rotary_wing"):
+        sig["vehicle_type"] = Series.of(vs.t, np.where(vs.field("is_rotary_wing") > 0.5, 1, 2),
+                                        "vehicle_status.is_rotary_wing")
+    else:
+        sig["vehicle_type"] = Series.constant(1, "1 (rotary wing)")
+    if vs is not None and vs.has("in_transition_mode"):
+        sig["in_transition"] = Series.of(vs.t, vs.field("in_transition_mode"), "vehicle_status.in_transition_mode")
+    else:
+        sig["in_transition"] = Series.constant(0)
+    sig["airspeed"] = Series.constant(np.nan, "none (multicopter replay)")
+    sig["airspeed_valid"] = Series.constant(0.0, "0 (multicopter replay)")
+    return Mapping(sig, notes)
+
+
+# ---------------------------------------------------------------------------------------
+def estimate_period(t_us, lo_us=5000, hi_us=15000):
+    """The estimator period behind logged publication times: the largest period in
+    [lo, hi] of which (almost) every gap is a whole multiple. Returns (period_us, residual)."""
+    t = np.asarray(t_us, dtype=np.int64)
+    d = np.diff(t).astype(np.float64)
+    d = d[(d > lo_us * 0.5) & (d < 1_000_000)]
+    if len(d) == 0:
+        return None, None
+    ps = np.arange(lo_us, hi_us + 1, 5.0)
+    fits = []
+    for p in ps:
+        k = np.maximum(np.round(d / p), 1)
+        err = np.abs(d - k * p)
+        fits.append(float(np.mean(err <= max(300.0, 0.03 * p))))  # share of gaps that are whole periods
+    fits = np.array(fits)
+    good = np.nonzero(fits >= 0.95)[0]
+    i = int(good[-1]) if len(good) else int(np.argmax(fits))
+    best = (float(ps[i]), 1.0 - float(fits[i]))
+    p = best[0]
+    # Refine: the mean implied period over the gaps that fit.
+    k = np.maximum(np.round(d / p), 1)
+    fit = np.abs(d - k * p) <= max(300.0, 0.03 * p)
+    if np.any(fit):
+        p = float(np.sum(d[fit]) / np.sum(k[fit]))
+    return p, best[1]
+
+
+def lpos_grid(t_us, period_us):
+    """Every gap between logged publications cut into whole estimator periods."""
+    t = np.asarray(t_us, dtype=np.int64)
+    out = []
+    for a, b in zip(t[:-1], t[1:]):
+        n = max(1, int(round((b - a) / period_us)))
+        out.extend(int(a + round(j * (b - a) / n)) for j in range(n))
+    if len(t):
+        out.append(int(t[-1]))
+    return np.unique(np.array(out, dtype=np.int64))
+
+
+def fixed_grid(t0_us, t1_us, hz):
+    step = 1e6 / hz
+    n = int((t1_us - t0_us) / step) + 1
+    return (t0_us + np.round(np.arange(n) * step)).astype(np.int64)
+
+
+@dataclass
+class Grid:
+    t: np.ndarray          # every step, the pre-roll included
+    kind: str
+    period_us: float
+    residual: float = 0.0
+    start_us: int = 0      # the first step of the log itself (after the pre-roll)
+
+
+def build_grid(log, profile, cadence=None, fixed_hz=None, preroll_s=2.0):
+    """The step grid, preceded by preroll_s of steps at the log's first inputs (held back
+    from their first samples): a detector that starts cold (a node already running, its
+    inputs lost) settles into the state those inputs mean before the log begins."""
+    g = _grid(log, profile, cadence, fixed_hz)
+    g.start_us = int(g.t[0])
+    if preroll_s > 0:
+        n = int(round(preroll_s * 1e6 / g.period_us))
+        pre = g.t[0] - np.round(np.arange(n, 0, -1) * g.period_us).astype(np.int64)
+        g.t = np.concatenate([pre, g.t])
+    return g
+
+
+def _grid(log, profile, cadence, fixed_hz):
+    lp = log.topic("vehicle_local_position")
+    kind = cadence or profile.cadence
+    if kind == "lpos":
+        p, r = estimate_period(lp.t)
+        if p is None:
+            raise ValueError(f"{log.path}: cannot estimate the estimator period")
+        return Grid(lpos_grid(lp.t, p), "lpos", p, r)
+    if kind == "fixed":
+        hz = fixed_hz or profile.fixed_hz
+        return Grid(fixed_grid(int(lp.t[0]), int(lp.t[-1]), hz), "fixed", 1e6 / hz)
+    if kind == "logged":
+        return Grid(np.unique(lp.t), "logged", float(np.median(np.diff(lp.t))))
+    if kind == "ld":
+        # The detector's own cycle times, rebuilt from vehicle_land_detected's timestamps
+        # (each one a cycle of PX4's detector; ~1 Hz plus every change).
+        ld = log.topic("vehicle_land_detected")
+        hz = fixed_hz or profile.fixed_hz
+        p = 1e6 / hz
+        # the true cycle may be a little longer than nominal: estimate it near nominal
+        p, r = estimate_period(ld.t, lo_us=int(p * 0.9), hi_us=int(p * 1.15))
+        g = lpos_grid(ld.t, p)
+        g = g[(g >= lp.t[0]) & (g <= lp.t[-1])]
+        return Grid(g, "ld", p, r)
+    raise ValueError(f"unknown cadence {kind!r} (lpos, fixed, logged, ld)")
+
+
+# ---------------------------------------------------------------------------------------
+@dataclass
+class Frame:
+    t_us: int
+    group: str
+    values: dict   # signal name -> physical value (NaN: not available)
+
+
+def group_frames(mapping, grid, group_signals):
+    """Every group's values at each step, the trigger group last: a list of Frame in time
+    order (the converter drops those that repeat the previous frame of their group)."""
+    t = grid.t
+    cols = {}
+    for g, names in group_signals.items():
+        cols[g] = np.column_stack([mapping.signals[n].at(t) if mapping.signals.get(n) is not None
+                                   else np.full(len(t), np.nan) for n in names])
+    order = [g for g in GROUP_ORDER if g in group_signals and g != TRIGGER_GROUP] + \
+            [g for g in group_signals if g not in GROUP_ORDER] + [TRIGGER_GROUP]
+    frames = []
+    for k, tk in enumerate(t):
+        for g in order:
+            frames.append(Frame(int(tk), g, dict(zip(group_signals[g], cols[g][k].tolist()))))
+    return frames

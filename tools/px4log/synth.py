@@ -1,0 +1,191 @@
+"""Small synthetic PX4 logs (for tests and examples; no real flight in them).
+
+flight(path, style="1.14"|"1.9", ...) writes a ULog of one hop: on the ground disarmed,
+armed, a take-off, a hover, a descent in a height-rate mode, touchdown, idle, disarmed.
+The topics and fields are those of the chosen release (1.14: vehicle_thrust_setpoint,
+vehicle_angular_velocity, vehicle_acceleration, actuator_armed, vehicle_control_mode,
+trajectory_setpoint.velocity[2], takeoff_status; 1.9: actuator_controls_0,
+vehicle_rates_setpoint.thrust_body, vehicle_attitude rates, sensor_combined,
+vehicle_status.arming_state/nav_state, vehicle_local_position_setpoint.vz). The estimator
+runs every `period_us`; the log keeps the first local position at least `log_interval`
+(jittered by +-5 %) after the last one kept, as PX4's logger keeps ~10 Hz. vehicle_land_detected holds what `expected` says (times of the landed changes).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .ulogwriter import ULogWriter
+
+
+@dataclass
+class Timeline:
+    arm: float = 2.0
+    spool: float = 3.0        # thrust ramps from idle
+    liftoff: float = 4.0      # climbing from here
+    hover: float = 6.0
+    descend: float = 9.0
+    touchdown: float = 12.0   # vz -> 0, thrust ramps down to idle over 0.5 s
+    disarm: float = 15.0
+    end: float = 16.0
+
+
+def _thrust(t, tl):
+    idle = 0.05
+    if t < tl.arm:
+        return 0.0
+    if t < tl.spool:
+        return idle
+    if t < tl.liftoff:
+        return idle + (0.6 - idle) * (t - tl.spool) / (tl.liftoff - tl.spool)
+    if t < tl.hover:
+        return 0.6
+    if t < tl.touchdown:
+        return 0.5
+    if t < tl.touchdown + 0.5:
+        return 0.5 - (0.5 - idle) * (t - tl.touchdown) / 0.5
+    if t < tl.disarm:
+        return idle
+    return 0.0
+
+
+def _vz(t, tl):
+    if tl.liftoff <= t < tl.hover:
+        return -1.0
+    if tl.descend <= t < tl.touchdown:
+        return 0.7
+    return 0.0
+
+
+def _vz_sp(t, tl):
+    if tl.spool <= t < tl.hover:
+        return -1.0
+    if t >= tl.descend and t < tl.disarm:
+        return 0.7
+    return 0.0
+
+
+def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.1, timeline=None,
+           expected=None, hover_estimate=0.5, params=None, uuid="000000000000000000000001", seed=1):
+    tl = timeline or Timeline()
+    w = ULogWriter(t0_us)
+    release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.9": 0x010900FF, "1.8": 0x010802FF}[style]
+    w.info("ver_sw_release", release, "uint32_t")
+    w.info("ver_sw", "0123456789abcdef0123456789abcdef01234567")
+    w.info("ver_hw", "SYNTHETIC")
+    w.info("sys_name", "PX4")
+    w.info("sys_uuid", uuid)
+    p = {"LNDMC_Z_VEL_MAX": 0.25, "LNDMC_XY_VEL_MAX": 1.5, "LNDMC_ROT_MAX": 20.0, "MPC_THR_HOVER": 0.5,
+         "MPC_THR_MIN": 0.12, "MPC_MANTHR_MIN": 0.08, "MPC_LAND_SPEED": 0.7, "COM_DISARM_LAND": 2.0}
+    if style in ("1.14", "1.15"):
+        p.update({"LNDMC_TRIG_TIME": 1.0, "LNDMC_ALT_GND": 2.0, "MPC_LAND_CRWL": 0.3, "MPC_USE_HTE": 1})
+    else:
+        p.update({"LNDMC_Z_VEL_MAX": 0.5, "LNDMC_FFALL_THR": 2.0, "LNDMC_FFALL_TTRI": 0.3})
+    p.update(params or {})
+    for k, v in p.items():
+        w.param(k, v)
+    modern = style in ("1.14", "1.15")
+    lpos_fields = [("uint64_t", "timestamp"), ("float", "z"), ("float", "vx"), ("float", "vy"), ("float", "vz"),
+                   ("float", "z_deriv"), ("bool", "xy_valid"), ("bool", "z_valid"), ("bool", "v_xy_valid"),
+                   ("bool", "v_z_valid"), ("float", "dist_bottom"), ("bool", "dist_bottom_valid")]
+    if modern:
+        lpos_fields.append(("uint8_t", "dist_bottom_sensor_bitfield"))
+    w.topic("vehicle_local_position", lpos_fields)
+    if modern:
+        w.topic("vehicle_thrust_setpoint", [("uint64_t", "timestamp"), ("float", 3, "xyz")])
+        w.topic("vehicle_angular_velocity", [("uint64_t", "timestamp"), ("float", 3, "xyz")])
+        w.topic("vehicle_acceleration", [("uint64_t", "timestamp"), ("float", 3, "xyz")])
+        w.topic("actuator_armed", [("uint64_t", "timestamp"), ("bool", "armed")])
+        w.topic("vehicle_control_mode", [("uint64_t", "timestamp"), ("bool", "flag_control_climb_rate_enabled")])
+        w.topic("trajectory_setpoint", [("uint64_t", "timestamp"), ("float", 3, "velocity")])
+        w.topic("takeoff_status", [("uint64_t", "timestamp"), ("uint8_t", "takeoff_state")])
+        w.topic("hover_thrust_estimate", [("uint64_t", "timestamp"), ("float", "hover_thrust"), ("bool", "valid")])
+        w.topic("vehicle_status", [("uint64_t", "timestamp"), ("uint8_t", "arming_state"), ("uint8_t", "nav_state"),
+                                   ("uint8_t", "vehicle_type"), ("bool", "in_transition_mode")])
+    else:
+        w.topic("actuator_controls_0", [("uint64_t", "timestamp"), ("float", 8, "control")])
+        w.topic("vehicle_rates_setpoint", [("uint64_t", "timestamp"), ("float", 3, "thrust_body")])
+        w.topic("vehicle_attitude", [("uint64_t", "timestamp"), ("float", "rollspeed"), ("float", "pitchspeed"),
+                                     ("float", "yawspeed")])
+        w.topic("sensor_combined", [("uint64_t", "timestamp"), ("float", 3, "accelerometer_m_s2"),
+                                    ("float", 3, "gyro_rad")])
+        w.topic("vehicle_local_position_setpoint", [("uint64_t", "timestamp"), ("float", "vz")])
+        w.topic("vehicle_status", [("uint64_t", "timestamp"), ("uint8_t", "arming_state"), ("uint8_t", "nav_state"),
+                                   ("bool", "is_rotary_wing"), ("bool", "in_transition_mode")])
+    w.topic("vehicle_land_detected", [("uint64_t", "timestamp"), ("bool", "freefall"), ("bool", "ground_contact"),
+                                      ("bool", "maybe_landed"), ("bool", "landed")])
+
+    us = lambda s: t0_us + int(round(s * 1e6))  # noqa: E731
+    armed = lambda t: tl.arm <= t < tl.disarm   # noqa: E731
+    # Estimator: every period; the log keeps every log_every-th.
+    rng = np.random.default_rng(seed)
+    z = 0.0
+    k = 0
+    t = 0.0
+    last = -1.0
+    due = 0.0
+    while t <= tl.end:
+        vz = _vz(t, tl)
+        z += vz * period_us / 1e6
+        if t - last >= due - 1e-9:
+            last, due = t, log_interval * (1.0 + rng.uniform(-0.05, 0.05))
+            vals = {"timestamp": us(t), "z": z, "vx": 0.0, "vy": 0.0, "vz": vz, "z_deriv": vz, "xy_valid": True,
+                    "z_valid": True, "v_xy_valid": True, "v_z_valid": True, "dist_bottom": max(0.1, -z),
+                    "dist_bottom_valid": False}
+            if modern:
+                vals["dist_bottom_sensor_bitfield"] = 0
+            w.data("vehicle_local_position", vals)
+        k += 1
+        t = k * period_us / 1e6
+    # Fast topics: 50 Hz thrust and rates, 20 Hz acceleration (1.14); 10 Hz actuator
+    # controls + 30 Hz rates setpoint, 30 Hz attitude, 250 Hz sensor_combined (1.9).
+    for t in np.arange(0.0, tl.end, 0.02):
+        th = _thrust(t, tl)
+        if modern:
+            w.data("vehicle_thrust_setpoint", {"timestamp": us(t) + 300, "xyz": [0.0, 0.0, -th]})
+            w.data("vehicle_angular_velocity", {"timestamp": us(t) + 500, "xyz": [0.001, -0.002, 0.0]})
+    if modern:
+        for t in np.arange(0.0, tl.end, 0.05):
+            w.data("vehicle_acceleration", {"timestamp": us(t) + 700, "xyz": [0.0, 0.0, -9.81]})
+    else:
+        for t in np.arange(0.0, tl.end, 0.1):
+            w.data("actuator_controls_0", {"timestamp": us(t) + 200, "control": [0, 0, 0, _thrust(t, tl), 0, 0, 0, 0]})
+        for t in np.arange(0.0, tl.end, 0.032):
+            w.data("vehicle_rates_setpoint", {"timestamp": us(t) + 100, "thrust_body": [0, 0, -_thrust(t, tl)]})
+            w.data("vehicle_attitude", {"timestamp": us(t) + 150, "rollspeed": 0.001, "pitchspeed": 0.0,
+                                        "yawspeed": -0.001})
+        for t in np.arange(0.0, tl.end, 0.004):
+            w.data("sensor_combined", {"timestamp": us(t), "accelerometer_m_s2": [0.0, 0.0, -9.81],
+                                       "gyro_rad": [0.0, 0.0, 0.0]})
+        for t in np.arange(0.0, tl.end, 0.1):
+            w.data("vehicle_local_position_setpoint", {"timestamp": us(t) + 50, "vz": _vz_sp(t, tl)})
+    # Slow topics: 2 Hz status and on change.
+    changes = [tl.arm, tl.disarm]
+    times = sorted(set(list(np.arange(0.0, tl.end, 0.5)) + changes))
+    for t in times:
+        a = armed(t)
+        nav = 18 if t >= tl.descend else 2  # AUTO_LAND while descending, POSCTL before
+        if modern:
+            w.data("actuator_armed", {"timestamp": us(t), "armed": a})
+            w.data("vehicle_control_mode", {"timestamp": us(t), "flag_control_climb_rate_enabled": True})
+            w.data("vehicle_status", {"timestamp": us(t), "arming_state": 2 if a else 1, "nav_state": nav,
+                                      "vehicle_type": 1, "in_transition_mode": False})
+            state = 1 if not a else (3 if t < tl.spool else (4 if t < tl.liftoff else 5))
+            w.data("takeoff_status", {"timestamp": us(t), "takeoff_state": state})
+        else:
+            w.data("vehicle_status", {"timestamp": us(t), "arming_state": 2 if a else 1, "nav_state": nav,
+                                      "is_rotary_wing": True, "in_transition_mode": False})
+    if modern:
+        for t in np.arange(tl.liftoff, tl.touchdown, 0.1):
+            w.data("hover_thrust_estimate", {"timestamp": us(t), "hover_thrust": hover_estimate,
+                                             "valid": t > tl.liftoff + 1.0})
+        for t in np.arange(0.0, tl.end, 0.2):
+            w.data("trajectory_setpoint", {"timestamp": us(t) + 20, "velocity": [0.0, 0.0, _vz_sp(t, tl)]})
+    # vehicle_land_detected: landed as `expected` says (list of (t, landed)), 1 Hz and on change.
+    expected = expected if expected is not None else [(0.0, True)]
+    ld_times = sorted(set(list(np.arange(0.0, tl.end, 1.0)) + [t for t, _ in expected]))
+    for t in ld_times:
+        landed = [v for tt, v in expected if tt <= t][-1]
+        w.data("vehicle_land_detected", {"timestamp": us(t) + 100, "freefall": False, "ground_contact": landed,
+                                         "maybe_landed": landed, "landed": landed})
+    w.save(path)
+    return tl
