@@ -167,3 +167,17 @@ test-vcan: $(BUILD)/landd $(VCAN_C_BIN)
 demo-run: $(BUILD)/landd
 	tools/with-vcan tools/landd-demo
 # --- end of vcan tests and demo ---
+
+# --- engineer tools --- (issue 8: docs, diagrams, landmon, landplot, landparam)
+# gen/params.md and gen/landd_<vehicle>.dot come from `make gen` (generator/docs.py) and are
+# checked fresh with the rest of gen/. The SVGs are not committed: their bytes depend on the
+# graphviz version and the fonts installed, so `make diagrams` renders them into build/.
+DOT_SRC := $(sort $(wildcard gen/landd_*.dot))
+DIAGRAMS := $(patsubst gen/%.dot,$(BUILD)/diagrams/%.svg,$(DOT_SRC))
+.PHONY: diagrams
+diagrams: $(DIAGRAMS)
+
+$(BUILD)/diagrams/%.svg: gen/%.dot
+	@mkdir -p $(dir $@)
+	dot -Tsvg $< -o $@
+# --- end of engineer tools ---

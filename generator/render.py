@@ -6,6 +6,7 @@ import tempfile
 import jinja2
 
 from . import CORE_ABI, VERSION, promela
+from . import docs
 from .compile import c_float
 from .frames import SOURCES as FRAME_SOURCES, template_context as frames_context
 
@@ -87,6 +88,13 @@ def render(spec):
     for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
                            ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2")):
         files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_context(spec), **common)
+    # Documentation: parameter reference and one state diagram per vehicle (generator/docs.py)
+    files["params.md"] = env.get_template("params.md.j2").render(
+        sources=["spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],
+        **docs.template_context(spec), **common)
+    for v in spec.vehicles:
+        files[f"landd_{v.name}.dot"] = env.get_template("state_diagram.dot.j2").render(
+            sources=[os.path.join("spec", v.file)], v=v, **docs.template_context(spec), **common)
     return files
 
 
