@@ -180,4 +180,11 @@ diagrams: $(DIAGRAMS)
 $(BUILD)/diagrams/%.svg: gen/%.dot
 	@mkdir -p $(dir $@)
 	dot -Tsvg $< -o $@
+
+# The parameter store and --save-params (runtime/linux/params_store.c): a unit test of
+# its own, linked with the command line; it runs in test-unit with the other binaries.
+STORE_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file params_store)
+$(BUILD)/tests/test_params_store: tests/unit/test_params_store.c $(STORE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) $< $(STORE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 # --- end of engineer tools ---

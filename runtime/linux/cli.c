@@ -9,7 +9,9 @@
 void cli_print_help(FILE *f)
 {
     fprintf(f,
-            "usage: landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [--verbose]\n"
+            "usage: landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE]\n"
+            "             [--param-store FILE] [--verbose]\n"
+            "       landd [--vehicle NAME] [--params FILE] [--param NAME=VALUE]... --save-params FILE\n"
             "       landd --help | --version\n"
             "\n"
             "Land detector node: reads the input frames of spec/frames.yaml from a SocketCAN\n"
@@ -26,6 +28,10 @@ void cli_print_help(FILE *f)
                "  --params FILE       QGroundControl parameter file (tab-separated: vehicle-id,\n"
                "                      component-id, name, value, type); names landd does not\n"
                "                      know are reported and ignored\n"
+               "  --param-store FILE  parameters set over CAN (landparam) are kept in FILE and\n"
+               "                      applied at start; a damaged FILE is reported and ignored\n"
+               "  --save-params FILE  write the parameters in effect as a QGroundControl file\n"
+               "                      and exit (no --iface needed)\n"
                "  --verbose           log every frame, not only state transitions\n"
                "  --help, --version   print this or the version and exit\n"
                "\n"
@@ -70,7 +76,8 @@ static const char *option_value(int argc, char *const argv[], int *i, const char
 cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err, size_t errlen)
 {
     memset(o, 0, sizeof(*o));
-    static const char *const valued[] = {"--iface", "--vehicle", "--params", "--param"};
+    static const char *const valued[] = {"--iface", "--vehicle", "--params", "--param", "--save-params",
+                                         "--param-store"};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if ((strcmp(a, "--help") == 0) || (strcmp(a, "-h") == 0)) {
@@ -100,8 +107,14 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
             switch (k) {
             case 0:
             case 1:
-            case 2: {
-                const char **slot = (k == 0) ? &o->iface : (k == 1) ? &o->vehicle : &o->params_file;
+            case 2:
+            case 4:
+            case 5: {
+                const char **slot = (k == 0)   ? &o->iface
+                                    : (k == 1) ? &o->vehicle
+                                    : (k == 2) ? &o->params_file
+                                    : (k == 4) ? &o->save_params
+                                               : &o->param_store;
                 if (*slot != NULL) {
                     /* Two different buses or vehicles on one line is a mistake, not a preference. */
                     snprintf(err, errlen, "%s given twice ('%s' and '%s')", valued[k], *slot, v);
@@ -128,7 +141,7 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
     if (o->help || o->version) {
         return CLI_EXIT;
     }
-    if (o->iface == NULL) {
+    if ((o->iface == NULL) && (o->save_params == NULL)) {
         snprintf(err, errlen, "missing --iface (see landd --help)");
         return CLI_ERROR;
     }
@@ -192,6 +205,17 @@ static bool on_file_entry(void *ctx, const params_file_entry_t *e, char *err, si
             snprintf(err, errlen, "%s given twice (first on line %u)", e->name, c->p[i].file_line);
             return false;
         }
+    }
+    /* MAVLink types 1-8 are integers, 9-10 floats. PX4 saves each parameter with its own
+     * type, so a float saved as an integer (or the reverse) is a parameter of the same
+     * name with another meaning: another firmware, or a hand edit. */
+    const bool file_float = e->type >= 9u;
+    const bool spec_float = c->spec->params[id].type == (uint8_t)LANDD_PTYPE_FLOAT;
+    if (file_float != spec_float) {
+        snprintf(err, errlen, "%s: type %u (%s) but landd's %s is %s (type %u)", e->name, e->type,
+                 file_float ? "a float" : "an integer", e->name, spec_float ? "a float" : "an integer",
+                 spec_float ? 9u : 6u);
+        return false;
     }
     pending_t *s = slot_for(c, id);
     s->value = e->value;

@@ -1,7 +1,9 @@
 /*
  * Command line of the landd node:
  *
- *   landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [--verbose]
+ *   landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [--param-store FILE]
+ *         [--verbose]
+ *   landd [--vehicle NAME] [--params FILE] [--param NAME=VALUE]... [--param-store FILE] --save-params FILE
  *   landd --help | --version
  *
  * Parsing (cli_parse) only checks the shape of the arguments; cli_configure then binds a
@@ -29,6 +31,8 @@ typedef struct {
     const char *iface;
     const char *vehicle;     /* NULL: LANDD_DEFAULT_VEHICLE */
     const char *params_file; /* NULL: none */
+    const char *save_params; /* write the parameters in effect here and exit (no bus) */
+    const char *param_store; /* parameters set over CAN persist here (params_store.h) */
     bool verbose;
     bool help;
     bool version;

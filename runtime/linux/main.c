@@ -23,6 +23,7 @@
 
 #include "cli.h"
 #include "node.h"
+#include "params_store.h"
 #include "socketcan.h"
 
 typedef struct {
@@ -34,6 +35,7 @@ typedef struct {
     uint32_t can_generation; /* socketcan reopens when the fd was registered */
     bool link_up;
     bool initial_logged;
+    uint32_t store_mask; /* parameters set over CAN, kept in --param-store */
 } app_t;
 
 static app_t app; /* large (the detector and its inputs): not on the stack */
@@ -330,6 +332,22 @@ int main(int argc, char *argv[])
     if (cli_configure(&app.opt, &landd_spec, &det, NULL, stderr, err, sizeof(err)) != 0) {
         fprintf(stderr, "landd: %s\n", err);
         return CLI_EXIT_USAGE;
+    }
+    if ((app.opt.param_store != NULL) &&
+        (params_store_load(app.opt.param_store, &landd_spec, &det, &app.store_mask, stderr) < 0)) {
+        return 1;
+    }
+    if (app.opt.save_params != NULL) {
+        static char text[PARAMS_STORE_TEXT_MAX];
+        const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);
+        const size_t n = params_store_format(&landd_spec, &det, all, "landd parameters (landd --save-params)", text,
+                                             sizeof(text));
+        if ((n == 0u) || (params_store_write(app.opt.save_params, text, n, err, sizeof(err)) != 0)) {
+            fprintf(stderr, "landd: --save-params %s\n", (n == 0u) ? "failed: text too long" : err);
+            return 1;
+        }
+        fprintf(stderr, "landd: %u parameters written to %s\n", (unsigned)landd_spec.n_params, app.opt.save_params);
+        return 0;
     }
     node_init(&app.node, &det, socketcan_now_us());
     app.ep = -1;
