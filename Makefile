@@ -188,3 +188,88 @@ $(BUILD)/tests/test_params_store: tests/unit/test_params_store.c $(STORE_TEST_OB
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) $< $(STORE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 # --- end of engineer tools ---
+
+# --- bench --- speed, size and latency against baselines measured in the same run (bench/, issue 7)
+# `make bench` prints one table and writes bench/RESULTS.md; not part of `make test`. The vcan
+# figures run in one tools/with-vcan call (a VM where the kernel lacks vcan).
+BENCH_BIN := $(BUILD)/bench
+BENCH_NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux -Ibench
+.PHONY: bench bench-bins
+
+$(BENCH_BIN)/step_bench: bench/step_bench.c bench/mc_direct.c bench/mc_direct.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(BENCH_NODE_CFLAGS) bench/step_bench.c bench/mc_direct.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+$(BENCH_BIN)/%: bench/%.c bench/vcan_util.h $(BUILD)/liblandd.a $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(BENCH_NODE_CFLAGS) $< $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+bench-bins: $(BUILD)/landd $(BENCH_BIN)/step_bench $(BENCH_BIN)/flood $(BENCH_BIN)/latency $(BENCH_BIN)/echo
+
+bench: deps
+	$(MAKE) bench-bins
+	$(PYTHON) bench/run
+# --- end of bench ---
+
+# --- hardening --- (issue 6: sanitizers, valgrind, fuzzing; tests/fuzz/, tests/hardening/)
+# test-asan: every unit test, and the offline node (build/replay) through the scripted
+# flights, built with clang under ASan + UBSan in their own build dir (SAN_BUILD);
+# test-vcan-asan: the vcan cmocka binaries and a subset of the bus scenarios with the
+# ASan node (one more VM boot); test-valgrind: the node logic through full scripted
+# flights under valgrind; fuzz: the libFuzzer targets for FUZZ_SECONDS each.
+SAN_BUILD ?= build/asan
+SAN_CFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN_MAKE = $(MAKE) --no-print-directory BUILD=$(SAN_BUILD) CC=clang EXTRA_CFLAGS="$(SAN_CFLAGS)" \
+           EXTRA_LDFLAGS="-fsanitize=address,undefined"
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+           UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+FLIGHTS := normal bad_frames bounce sensor_loss range_out
+FUZZ_BUILD ?= build/fuzz
+FUZZ_SECONDS ?= 30
+FUZZ_INSTR := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer \
+              -fprofile-instr-generate -fcoverage-mapping
+FUZZ_TARGETS := $(patsubst tests/fuzz/%.c,$(FUZZ_BUILD)/%,$(wildcard tests/fuzz/fuzz_*.c))
+.PHONY: test-asan test-vcan-asan test-valgrind fuzz fuzz-bins test-hardening
+
+test-asan:
+	$(SAN_MAKE) unit node $(SAN_BUILD)/replay $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
+	$(SAN_ENV) tests/run-binaries $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(UNIT_BIN))
+	$(SAN_ENV) tests/hardening/flights $(SAN_BUILD)/replay $(FLIGHTS)
+
+test-vcan-asan: test-asan
+	tools/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) tests/hardening/vcan-asan \
+	    $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN)))
+
+test-valgrind: $(REPLAY_BIN)
+	tests/hardening/flights --valgrind $(REPLAY_BIN) $(FLIGHTS)
+
+$(FUZZ_BUILD)/fuzz_chain.h: tests/fuzz/gen_chain.py $(wildcard spec/*.yaml spec/vehicles/*.yaml)
+	$(PYTHON) tests/fuzz/gen_chain.py spec $@
+
+$(FUZZ_BUILD)/make_seeds: tests/fuzz/make_seeds.c $(BUILD)/liblandd.a $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -D_GNU_SOURCE $< $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+$(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds tools/flight.py gen/landd.dbc
+	$(PYTHON) tools/flight.py log --scenario normal > $(FUZZ_BUILD)/flight-normal.log
+	rm -rf $(FUZZ_BUILD)/seeds && $(FUZZ_BUILD)/make_seeds $(FUZZ_BUILD)/flight-normal.log $(FUZZ_BUILD)/seeds
+	touch $@
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h $(FUZZ_BUILD)/fuzz_chain.h FORCE_FUZZ_LIB
+	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -Igen -Iruntime/linux \
+	    -I$(FUZZ_BUILD) $< $(patsubst %,$(FUZZ_BUILD)/runtime/linux/%.o,node) $(FUZZ_BUILD)/liblandd.a -lm -o $@
+
+.PHONY: FORCE_FUZZ_LIB
+FORCE_FUZZ_LIB:
+	$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g" EXTRA_CFLAGS="$(FUZZ_INSTR)" lib \
+	    $(FUZZ_BUILD)/runtime/linux/node.o
+
+fuzz-bins: $(FUZZ_TARGETS) $(FUZZ_BUILD)/seeds/stamp
+
+fuzz: deps fuzz-bins
+	FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/run
+
+# What `make test` runs of this block (see README, "Hardening").
+test-hardening: test-asan test-valgrind
+	$(MAKE) fuzz FUZZ_SECONDS=$(FUZZ_SECONDS)
+# --- end of hardening ---
