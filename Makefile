@@ -187,6 +187,9 @@ STORE_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file params
 $(BUILD)/tests/test_params_store: tests/unit/test_params_store.c $(STORE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) $< $(STORE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+# tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
+test-tools: $(CODEC_TOOL)
 # --- end of engineer tools ---
 
 # --- bench --- speed, size and latency against baselines measured in the same run (bench/, issue 7)

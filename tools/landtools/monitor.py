@@ -1,0 +1,180 @@
+"""landmon's model: frames seen on the bus -> what the screen shows. No bus, no clock here:
+every frame comes with its time and the view is taken at a given time, so the decoding is
+tested with frames the generated C packed (tests/tools/test_landmon.py)."""
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+from .spec import Spec, bits
+
+STATUS_COUNTERS = ("rx_frames", "rejected_dlc", "rejected_unknown", "rejected_rtr", "rejected_error",
+                   "rejected_range", "rejected_invalid")
+HEALTH_COUNTERS = ("uptime", "bus_errors", "time_faults")
+COUNTER_MOD = 256            # land_state's rolling counter is 8 bits
+
+
+@dataclass
+class InputView:
+    group: str
+    age: Optional[float]       # s since the last frame, None: never seen
+    timeout: float
+    frames: int
+
+    @property
+    def status(self):
+        if self.age is None:
+            return "never"
+        return "fresh" if self.age < self.timeout else "LOST"
+
+
+@dataclass
+class View:
+    now: float
+    node_seen: bool
+    states: Dict[str, bool] = field(default_factory=dict)
+    since: Dict[str, Optional[float]] = field(default_factory=dict)   # s in the current value, None: unknown
+    conditions: Dict[str, bool] = field(default_factory=dict)
+    lost_groups: List[str] = field(default_factory=list)
+    armed: Optional[bool] = None
+    disarm_after: float = 0.0
+    disarm_in: Optional[float] = None       # s until the node's auto-disarm, if armed and landed
+    disarms_seen: int = 0
+    last_disarm_t: Optional[float] = None
+    status: Dict[str, int] = field(default_factory=dict)
+    health: Dict[str, int] = field(default_factory=dict)
+    inputs: List[InputView] = field(default_factory=list)
+    land_state_frames: int = 0
+    land_state_missed: int = 0              # gaps in the rolling counter
+    node_age: Optional[float] = None        # s since the last land_state
+
+
+class Monitor:
+    def __init__(self, spec: Spec, disarm_after: Optional[float] = None):
+        self.spec = spec
+        self.disarm_after = float(spec.params["COM_DISARM_LAND"]["default"] if disarm_after is None else disarm_after)
+        self.msg = {n: spec.message(n) for n in ("land_state", "disarm", "node_status", "node_health",
+                                                 "vehicle_status")}
+        self.ids = {m.frame_id: n for n, m in self.msg.items()}
+        self.states: Dict[str, bool] = {}
+        self.changed_at: Dict[str, Optional[float]] = {}
+        self.conditions = 0
+        self.lost_groups = 0
+        self.armed: Optional[bool] = None
+        self.status: Dict[str, int] = {}
+        self.health: Dict[str, int] = {}
+        self.input_last: Dict[str, float] = {}
+        self.input_count: Dict[str, int] = {g: 0 for g in spec.groups}
+        self.land_state_frames = 0
+        self.missed = 0
+        self.last_counter: Optional[int] = None
+        self.last_land_state: Optional[float] = None
+        self.disarms = 0
+        self.last_disarm: Optional[float] = None
+
+    def feed(self, t: float, can_id: int, data: bytes) -> Optional[str]:
+        """Takes one frame received at t (s); returns what it was (frame name) or None."""
+        group = self.spec.inputs.get(can_id)
+        if group is not None:
+            self.input_last[group] = t
+            self.input_count[group] += 1
+        name = self.ids.get(can_id)
+        if name is None:
+            return group
+        try:
+            v = self.msg[name].decode(bytes(data), decode_choices=False)
+        except Exception:            # a frame of another layout on this ID: not ours to show
+            return None
+        if name == "land_state":
+            self._land_state(t, v)
+        elif name == "disarm":
+            self.disarms += 1
+            self.last_disarm = t
+        elif name == "node_status":
+            self.status = {k: int(v[k]) for k in STATUS_COUNTERS if k in v}
+        elif name == "node_health":
+            self.health = {k: int(v[k]) for k in HEALTH_COUNTERS if k in v}
+            self.lost_groups = int(v.get("lost_groups", self.lost_groups))
+        elif name == "vehicle_status":
+            self.armed = bool(v["armed"])
+        return name
+
+    def _land_state(self, t, v):
+        first = self.land_state_frames == 0
+        for s in self.spec.states:
+            now = bool(v[s])
+            if first:
+                self.changed_at[s] = None        # how long it has held before we listened: unknown
+            elif now != self.states.get(s):
+                self.changed_at[s] = t
+            self.states[s] = now
+        self.conditions = int(v["conditions"])
+        self.lost_groups = int(v["lost_groups"])
+        c = int(v["counter"])
+        if self.last_counter is not None:
+            self.missed += (c - self.last_counter - 1) % COUNTER_MOD
+        self.last_counter = c
+        self.land_state_frames += 1
+        self.last_land_state = t
+
+    def view(self, now: float) -> View:
+        v = View(now=now, node_seen=self.land_state_frames > 0, disarm_after=self.disarm_after)
+        v.states = dict(self.states)
+        v.since = {s: (None if t is None else now - t) for s, t in self.changed_at.items()}
+        v.conditions = {c: bool(self.conditions >> i & 1) for i, c in enumerate(self.spec.conditions)}
+        v.lost_groups = bits(self.lost_groups, self.spec.groups)
+        v.armed = self.armed
+        if self.armed and self.states.get("landed") and self.disarm_after > 0:
+            held = v.since.get("landed")
+            if held is not None:
+                v.disarm_in = max(0.0, self.disarm_after - held)
+        v.disarms_seen, v.last_disarm_t = self.disarms, self.last_disarm
+        v.status, v.health = dict(self.status), dict(self.health)
+        v.inputs = [InputView(g, (now - self.input_last[g]) if g in self.input_last else None,
+                              self.spec.group_timeout[g], self.input_count[g]) for g in self.spec.groups]
+        v.land_state_frames, v.land_state_missed = self.land_state_frames, self.missed
+        v.node_age = None if self.last_land_state is None else now - self.last_land_state
+        return v
+
+
+def _dur(s: Optional[float]) -> str:
+    return "?" if s is None else f"{s:.1f} s"
+
+
+def render(v: View, title: str = "landmon") -> str:
+    """The screen, as plain text (the same in a terminal, in --once output and in docs/)."""
+    out = [f"{title}  t={v.now:.1f} s"]
+    if not v.node_seen:
+        out.append("  no land_state frame from landd yet")
+    else:
+        active = [s for s, on in v.states.items() if on]
+        out.append(f"  node: land_state {v.land_state_frames} frames, {v.land_state_missed} missed, "
+                   f"last {_dur(v.node_age)} ago")
+        out.append("")
+        out.append("  STATE              VALUE  FOR")
+        for s, on in v.states.items():
+            out.append(f"  {s:18} {'yes' if on else 'no ':5}  {_dur(v.since.get(s))}")
+        out.append(f"  => {', '.join(active) if active else 'in air'}")
+        out.append("")
+        held = [c for c, on in v.conditions.items() if on]
+        out.append(f"  conditions holding: {' '.join(held) if held else '-'}")
+        out.append(f"  conditions not:     {' '.join(c for c, on in v.conditions.items() if not on) or '-'}")
+    out.append("")
+    arm = "unknown (no vehicle_status)" if v.armed is None else ("ARMED" if v.armed else "disarmed")
+    line = f"  vehicle: {arm}; auto-disarm after {v.disarm_after:g} s landed"
+    if v.disarm_after <= 0:
+        line += " (off)"
+    elif v.disarm_in is not None:
+        line += f"; disarm in {v.disarm_in:.1f} s"
+    out.append(line)
+    if v.disarms_seen:
+        out.append(f"  disarm frames seen: {v.disarms_seen} (last at t={v.last_disarm_t:.1f} s)")
+    out.append("")
+    out.append("  INPUT            STATUS  AGE       TIMEOUT  FRAMES")
+    for i in v.inputs:
+        age = "-" if i.age is None else f"{i.age * 1000:.0f} ms"
+        out.append(f"  {i.group:16} {i.status:7} {age:9} {i.timeout:g} s{'':4} {i.frames}")
+    out.append(f"  lost (as landd sees them): {' '.join(v.lost_groups) if v.lost_groups else '-'}")
+    if v.status or v.health:
+        out.append("")
+        out.append("  node_status: " + (" ".join(f"{k}={n}" for k, n in v.status.items()) or "-"))
+        out.append("  node_health: " + (" ".join(f"{k}={n}" for k, n in v.health.items()) or "-"))
+    return "\n".join(out) + "\n"

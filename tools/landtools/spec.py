@@ -1,0 +1,51 @@
+"""What the tools need to know about landd, read from the generated DBC and the spec.
+
+Frames are looked up by their CAN ID (the wire contract) and decoded by cantools from
+gen/landd.dbc; bit positions of the state, condition and lost-group masks follow the order
+of spec/landd.yaml and spec/inputs.yaml, as the generator assigns them."""
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List
+
+ROOT = Path(__file__).resolve().parents[2]
+GEN = ROOT / "gen"
+SPEC = ROOT / "spec"
+
+
+@dataclass
+class Spec:
+    db: object                     # cantools database of gen/landd.dbc
+    states: List[str]              # land_state bit order
+    conditions: List[str]          # conditions bitmask order
+    groups: List[str]              # lost_groups bitmask order
+    group_timeout: Dict[str, float]
+    inputs: Dict[int, str]         # input frame ID -> group name
+    frame_ids: Dict[str, int]      # frame name (spec/frames.yaml) -> ID
+    params: Dict[str, dict]        # spec/params.yaml parameters, in order
+
+    def message(self, name):
+        return self.db.get_message_by_frame_id(self.frame_ids[name])
+
+
+def load(dbc: Path = GEN / "landd.dbc", spec_dir: Path = SPEC) -> Spec:
+    import cantools
+    import yaml
+
+    def y(name):
+        return yaml.safe_load((Path(spec_dir) / name).read_text())
+
+    if not Path(dbc).is_file():
+        raise FileNotFoundError(f"{dbc}: no DBC (generated from spec/frames.yaml by `make gen`)")
+    db = cantools.database.load_file(str(dbc), strict=False)
+    outputs = y("landd.yaml")["outputs"]
+    groups = y("inputs.yaml")["groups"]
+    frames = y("frames.yaml")["frames"]
+    return Spec(db=db, states=list(outputs["states"]), conditions=list(outputs["conditions"]),
+                groups=list(groups), group_timeout={g: float(v["timeout"]) for g, v in groups.items()},
+                inputs={f["id"]: f["group"] for f in frames.values() if f["direction"] == "in"},
+                frame_ids={n: f["id"] for n, f in frames.items()},
+                params=dict(y("params.yaml")["parameters"]))
+
+
+def bits(mask: int, names: List[str]) -> List[str]:
+    return [n for i, n in enumerate(names) if mask >> i & 1]
