@@ -1,0 +1,11 @@
+file: params.yaml
+replace: |2
+    LNDMC_TRIG_TIME:
+      type: float
+      unit: s
+with: |2
+    LNDMC_TRIG_TIME:
+      type: float
+      defualt: 1.0
+      unit: s
+expect: 'spec/params.yaml:{line}:5: parameters.LNDMC_TRIG_TIME.defualt: unknown key (expected one of: type, default, min, max, description, unit)'

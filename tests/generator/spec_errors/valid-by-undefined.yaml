@@ -1,0 +1,4 @@
+file: inputs.yaml
+replace: 'valid_by: v_z_valid, description: Down'
+with: 'valid_by: vz_valid, description: Down'
+expect: 'spec/inputs.yaml:{line}:79: groups.local_velocity.signals.vz.valid_by: undefined signal ''vz_valid'''
