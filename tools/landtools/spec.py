@@ -22,6 +22,7 @@ class Spec:
     inputs: Dict[int, str]         # input frame ID -> group name
     frame_ids: Dict[str, int]      # frame name (spec/frames.yaml) -> ID
     params: Dict[str, dict]        # spec/params.yaml parameters, in order
+    invalid_raw: Dict[tuple, int]  # (frame ID, signal) -> raw value meaning "not available"
 
     def message(self, name):
         return self.db.get_message_by_frame_id(self.frame_ids[name])
@@ -44,7 +45,9 @@ def load(dbc: Path = GEN / "landd.dbc", spec_dir: Path = SPEC) -> Spec:
                 groups=list(groups), group_timeout={g: float(v["timeout"]) for g, v in groups.items()},
                 inputs={f["id"]: f["group"] for f in frames.values() if f["direction"] == "in"},
                 frame_ids={n: f["id"] for n, f in frames.items()},
-                params=dict(y("params.yaml")["parameters"]))
+                params=dict(y("params.yaml")["parameters"]),
+                invalid_raw={(f["id"], sn): int(sg["invalid_raw"]) for f in frames.values()
+                             for sn, sg in f["signals"].items() if "invalid_raw" in sg})
 
 
 def bits(mask: int, names: List[str]) -> List[str]:

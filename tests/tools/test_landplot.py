@@ -1,0 +1,71 @@
+"""landplot on a log written by tools/flight.py: the input-only log goes through build/replay
+(the node's logic), and the timeline shows the states where the flight puts them."""
+import io
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+import flight  # noqa: E402
+from landtools import candump, spec as landspec, timeline  # noqa: E402
+
+SPEC = landspec.load()
+LANDPLOT = os.path.join(ROOT, "tools", "landplot")
+
+
+@pytest.fixture(scope="module")
+def normal_log(tmp_path_factory):
+    sched = flight.build("normal")
+    path = tmp_path_factory.mktemp("landplot") / "normal.log"
+    with open(path, "w") as f:
+        flight.write_log(sched, f)
+    return path, sched
+
+
+def test_png_from_an_input_only_log(normal_log, tmp_path):
+    log, _ = normal_log
+    out = tmp_path / "normal.png"
+    r = subprocess.run([sys.executable, LANDPLOT, str(log), "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "1 disarm(s)" in r.stdout and "land_state frames" in r.stdout
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and 5_000 < len(data) < 150_000
+
+
+def test_timeline_puts_landing_and_disarm_after_touchdown(normal_log):
+    log, sched = normal_log
+    sys.path.insert(0, os.path.join(ROOT, "tools"))
+    import importlib.machinery
+    import importlib.util
+    loader = importlib.machinery.SourceFileLoader("landplot_cli", LANDPLOT)
+    spec = importlib.util.spec_from_loader("landplot_cli", loader)
+    cli = importlib.util.module_from_spec(spec)
+    loader.exec_module(cli)
+    frames = sorted(list(candump.read(open(log))) + cli.replayed(log, []), key=lambda f: f.t)
+    tl = timeline.build(frames, SPEC)
+    ev = sched.events                                  # phase start times, s from the log's start
+    touchdown, disarmed = ev["touchdown"], ev["disarmed"]
+    landed = [a for a, b in tl.states["landed"] if a > ev["takeoff"]]
+    assert len(landed) == 1 and touchdown < landed[0] < touchdown + 2.0
+    assert len(tl.disarms) == 1
+    assert tl.disarms[0] == pytest.approx(landed[0] + float(SPEC.params["COM_DISARM_LAND"]["default"]), abs=0.1)
+    assert tl.armed and tl.armed[0][0] == pytest.approx(ev["arm"], abs=0.11) and tl.armed[0][1] <= disarmed + 0.11
+    xs, ys = tl.series[("distance", "dist_bottom")]
+    assert max(ys) > 4.0 and len(xs) > 100
+    assert not tl.states["freefall"]
+
+
+def test_a_log_with_the_nodes_frames_is_plotted_as_captured(tmp_path):
+    lines = ["(100.000000) vcan0 180#0700000000000000", "(101.000000) vcan0 180#0000000000000001",
+             "(101.500000) vcan0 181#0102"]
+    log = tmp_path / "cap.log"
+    log.write_text("\n".join(lines) + "\n")
+    tl = timeline.build(list(candump.read(io.StringIO(log.read_text()))), SPEC)
+    assert tl.states["landed"] == [(0.0, 1.0)] and tl.disarms == [1.5]
+    r = subprocess.run([sys.executable, LANDPLOT, str(log), "-o", str(tmp_path / "c.png")], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and "2 land_state frames, 1 disarm(s)" in r.stdout   # not replayed
