@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-static bool is_finite(float x) { return (x == x) && (x - x == 0.0f); }
+static bool is_finite(float x) { return (x == x) && ((x - x) == 0.0f); }
 
 static bool name_equal(const char *a, const char *b)
 {
@@ -16,10 +16,10 @@ float landd_norm3(float a, float b, float c) { return sqrtf((a * a) + (b * b) + 
 
 static bool tables_fit(const landd_spec_t *s, const landd_vehicle_t *v)
 {
-    return (s->abi == LANDD_CORE_ABI) && (s->n_params <= LANDD_MAX_PARAMS) &&
-           (s->n_signals <= LANDD_MAX_SIGNALS) && (s->n_groups <= LANDD_MAX_GROUPS) &&
-           (v->n_flags <= LANDD_MAX_FLAGS) && (v->n_timers <= LANDD_MAX_TIMERS) &&
-           (v->n_holds <= LANDD_MAX_HOLDS);
+    return (s->abi == (uint32_t)LANDD_CORE_ABI) && (s->n_params <= (unsigned)LANDD_MAX_PARAMS) &&
+           (s->n_signals <= (unsigned)LANDD_MAX_SIGNALS) && (s->n_groups <= (unsigned)LANDD_MAX_GROUPS) &&
+           (v->n_flags <= (unsigned)LANDD_MAX_FLAGS) && (v->n_timers <= (unsigned)LANDD_MAX_TIMERS) &&
+           (v->n_holds <= (unsigned)LANDD_MAX_HOLDS);
 }
 
 landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehicle_t *vehicle)
@@ -27,7 +27,7 @@ landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehi
     if ((d == NULL) || (spec == NULL) || (vehicle == NULL) || !tables_fit(spec, vehicle)) {
         return LANDD_ERR_ARG;
     }
-    memset(d, 0, sizeof(*d));
+    (void)memset(d, 0, sizeof(*d));
     d->spec = spec;
     d->vehicle = vehicle;
     for (unsigned i = 0; i < spec->n_params; i++) {
@@ -60,7 +60,7 @@ landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *f
     }
     /* Rules see the candidate set; the live set changes only if every rule holds. */
     float candidate[LANDD_MAX_PARAMS];
-    memcpy(candidate, d->param, sizeof(candidate));
+    (void)memcpy(candidate, d->param, sizeof(candidate));
     candidate[id] = value;
     for (unsigned r = 0; r < d->spec->n_rules; r++) {
         if (!d->spec->rules[r].holds(candidate)) {
@@ -77,7 +77,7 @@ landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *f
 void landd_inputs_clear(landd_inputs_t *in)
 {
     if (in != NULL) {
-        memset(in, 0, sizeof(*in));
+        (void)memset(in, 0, sizeof(*in));
     }
 }
 
@@ -113,7 +113,7 @@ landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, 
      * the generator only allows flags of the same group, so they were just written. */
     for (unsigned k = 0; k < n; k++) {
         const unsigned i = (unsigned)g->first + k;
-        const int vb = spec->signals[i].valid_by;
+        const int vb = (int)spec->signals[i].valid_by;
         if ((vb >= 0) && (((in->good & LANDD_BIT((unsigned)vb)) == 0u) || (in->value[vb] == 0.0f))) {
             in->good &= ~LANDD_BIT(i);
         }
@@ -134,10 +134,11 @@ static uint64_t seconds_to_us(float s)
     if (s <= 0.0f) {
         return 0u;
     }
-    if (s >= (float)(LANDD_MAX_DWELL_US / 1000000ULL)) {
+    if (s >= (float)LANDD_MAX_DWELL_S) {
         return LANDD_MAX_DWELL_US;
     }
-    return (uint64_t)((double)s * 1e6);
+    const double us = (double)s * 1e6;
+    return (uint64_t)us;
 }
 
 static uint64_t fresh_signals(const landd_t *d, uint64_t now_us, const landd_inputs_t *in)
@@ -198,6 +199,7 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
     for (unsigned k = 0; k < d->vehicle->n_elements; k++) {
         const landd_element_t *e = &d->vehicle->elements[k];
         bool v = false;
+        bool is_flag = true; /* conditions and timers set a flag; holds only sample */
         switch (e->kind) {
         case LANDD_EL_CONDITION: {
             const bool applies = (e->only_if == NULL) || !have(d->ok, e->needs_aux) || e->only_if(d, in);
@@ -214,8 +216,13 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
                 d->hold[e->slot] = e->value(d, in);
                 d->sampled |= (uint32_t)1u << e->slot;
             }
-            continue;
+            is_flag = false;
+            break;
         default:
+            is_flag = false;
+            break;
+        }
+        if (!is_flag) {
             continue;
         }
         const uint64_t bit = LANDD_BIT(e->flag);

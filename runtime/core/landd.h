@@ -60,7 +60,8 @@ extern "C" {
 #endif
 
 /* The longest dwell time a timer accepts; longer (or NaN) expressions are clamped to it. */
-#define LANDD_MAX_DWELL_US (3600ULL * 1000000ULL)
+#define LANDD_MAX_DWELL_S 3600u
+#define LANDD_MAX_DWELL_US ((uint64_t)LANDD_MAX_DWELL_S * 1000000ULL)
 
 #define LANDD_BIT(i) (1ULL << (i))
 #define LANDD_DEG_TO_RAD 0.017453292519943295f
@@ -90,7 +91,9 @@ typedef enum { LANDD_EL_CONDITION = 0, LANDD_EL_TIMER, LANDD_EL_HOLD } landd_kin
 typedef struct {
     const char *name;
     const char *unit;
-    float def, min, max;
+    float def;
+    float min;
+    float max;
     uint8_t type; /* landd_param_type_t */
 } landd_param_info_t;
 
@@ -102,7 +105,8 @@ typedef struct {
 
 typedef struct {
     const char *name;
-    float min, max;
+    float min;
+    float max;
     uint8_t group;
     uint8_t type;     /* landd_sig_type_t */
     int8_t valid_by;  /* index of the bool signal that must be true, or -1 */
@@ -111,7 +115,8 @@ typedef struct {
 typedef struct {
     const char *name;
     uint64_t timeout_us;
-    uint8_t first, count; /* the group's signals are [first, first + count) */
+    uint8_t first; /* the group's signals are [first, first + count) */
+    uint8_t count;
 } landd_group_info_t;
 
 typedef struct {
@@ -133,7 +138,10 @@ typedef struct {
 typedef struct {
     const char *name;
     const landd_element_t *elements;
-    uint8_t n_elements, n_flags, n_timers, n_holds;
+    uint8_t n_elements;
+    uint8_t n_flags;
+    uint8_t n_timers;
+    uint8_t n_holds;
     uint64_t initial_flags;
 } landd_vehicle_t;
 
@@ -145,8 +153,13 @@ typedef struct {
     const landd_signal_info_t *signals;
     const landd_group_info_t *groups;
     const landd_vehicle_t *const *vehicles;
-    uint8_t n_params, n_rules, n_signals, n_groups, n_vehicles;
-    uint8_t n_states, n_conditions;
+    uint8_t n_params;
+    uint8_t n_rules;
+    uint8_t n_signals;
+    uint8_t n_groups;
+    uint8_t n_vehicles;
+    uint8_t n_states;
+    uint8_t n_conditions;
     const char *const *state_names;
     const char *const *condition_names;
 } landd_spec_t;

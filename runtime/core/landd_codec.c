@@ -7,7 +7,7 @@
 #define BITS_PER_BYTE 8u
 
 static bool is_nan(float x) { return x != x; }
-static bool is_finite(float x) { return (x == x) && (x - x == 0.0f); }
+static bool is_finite(float x) { return (x == x) && ((x - x) == 0.0f); }
 
 uint64_t landd_raw_mask(unsigned length)
 {
@@ -23,13 +23,16 @@ int64_t landd_sign_extend(uint64_t raw, unsigned length)
         return 0;
     }
     const uint64_t mask = landd_raw_mask(length);
-    raw &= mask;
-    if ((raw & (1ULL << (length - 1u))) == 0u) {
-        return (int64_t)raw;
+    const uint64_t bits = raw & mask;
+    const unsigned top = length - 1u;
+    const uint64_t sign = 1ULL << top;
+    if ((bits & sign) == 0u) {
+        return (int64_t)bits;
     }
     /* Negative: -(complement + 1), computed without converting an out-of-range unsigned
      * value to int64_t (which C leaves implementation-defined). */
-    return -(int64_t)(~raw & mask) - 1;
+    const uint64_t complement = ~bits & mask;
+    return -(int64_t)complement - 1;
 }
 
 uint64_t landd_saturate(uint64_t value, unsigned length)
@@ -52,7 +55,7 @@ static bool locate_lsb(const landd_bits_t *b, size_t len, unsigned *byte, unsign
         return false;
     }
     if (b->order == (uint8_t)LANDD_LITTLE_ENDIAN) {
-        if (start + b->length > total) {
+        if ((start + b->length) > total) {
             return false;
         }
         *byte = start / BITS_PER_BYTE;
@@ -79,7 +82,8 @@ static bool locate_lsb(const landd_bits_t *b, size_t len, unsigned *byte, unsign
 
 bool landd_bits_fit(const landd_bits_t *b, size_t len)
 {
-    unsigned byte = 0u, bit = 0u;
+    unsigned byte = 0u;
+    unsigned bit = 0u;
     bool upward = true;
     return locate_lsb(b, len, &byte, &bit, &upward);
 }
@@ -87,7 +91,8 @@ bool landd_bits_fit(const landd_bits_t *b, size_t len)
 /* Both byte orders walk from the LSB: a chunk per byte, from `bit` up to bit 7 at most. */
 bool landd_bits_get(const uint8_t *data, size_t len, const landd_bits_t *b, uint64_t *raw)
 {
-    unsigned byte = 0u, bit = 0u;
+    unsigned byte = 0u;
+    unsigned bit = 0u;
     bool upward = true;
     if ((data == NULL) || (raw == NULL) || !locate_lsb(b, len, &byte, &bit, &upward)) {
         return false;
@@ -96,12 +101,16 @@ bool landd_bits_get(const uint8_t *data, size_t len, const landd_bits_t *b, uint
     unsigned done = 0u;
     while (done < b->length) {
         const unsigned room = BITS_PER_BYTE - bit;
-        const unsigned take = (b->length - done < room) ? (b->length - done) : room;
+        const unsigned take = ((b->length - done) < room) ? (b->length - done) : room;
         const uint64_t chunk = ((uint64_t)data[byte] >> bit) & landd_raw_mask(take);
         value |= chunk << done;
         done += take;
         bit = 0u;
-        byte = upward ? byte + 1u : byte - 1u; /* unused after the last chunk */
+        if (upward) { /* the next byte is unused after the last chunk (and may wrap) */
+            byte++;
+        } else {
+            byte--;
+        }
     }
     *raw = value;
     return true;
@@ -109,22 +118,27 @@ bool landd_bits_get(const uint8_t *data, size_t len, const landd_bits_t *b, uint
 
 bool landd_bits_put(uint8_t *data, size_t len, const landd_bits_t *b, uint64_t raw)
 {
-    unsigned byte = 0u, bit = 0u;
+    unsigned byte = 0u;
+    unsigned bit = 0u;
     bool upward = true;
     if ((data == NULL) || !locate_lsb(b, len, &byte, &bit, &upward)) {
         return false;
     }
-    raw &= landd_raw_mask(b->length);
+    const uint64_t value = raw & landd_raw_mask(b->length);
     unsigned done = 0u;
     while (done < b->length) {
         const unsigned room = BITS_PER_BYTE - bit;
-        const unsigned take = (b->length - done < room) ? (b->length - done) : room;
+        const unsigned take = ((b->length - done) < room) ? (b->length - done) : room;
         const unsigned mask = (unsigned)landd_raw_mask(take) << bit;
-        const unsigned chunk = (unsigned)((raw >> done) & landd_raw_mask(take)) << bit;
+        const unsigned chunk = (unsigned)((value >> done) & landd_raw_mask(take)) << bit;
         data[byte] = (uint8_t)((data[byte] & ~mask) | chunk);
         done += take;
         bit = 0u;
-        byte = upward ? byte + 1u : byte - 1u;
+        if (upward) {
+            byte++;
+        } else {
+            byte--;
+        }
     }
     return true;
 }
@@ -256,13 +270,13 @@ landd_codec_status_t landd_fields_encode(const landd_field_t *fields, unsigned n
         return LANDD_CODEC_ERR_ARG;
     }
     uint8_t payload[LANDD_CODEC_MAX_LEN];
-    memset(payload, 0, sizeof(payload));
+    (void)memset(payload, 0, sizeof(payload));
     for (unsigned k = 0; k < n; k++) {
         const landd_codec_status_t st = landd_field_encode(&fields[k], values[k], payload, len);
         if (st != LANDD_CODEC_OK) {
             return st;
         }
     }
-    memcpy(data, payload, len);
+    (void)memcpy(data, payload, len);
     return LANDD_CODEC_OK;
 }

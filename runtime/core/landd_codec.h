@@ -65,9 +65,12 @@ typedef struct {
     bool integral;    /* bool and enum signals: only whole values are encodable */
     bool has_invalid; /* invalid_raw means "not available" */
     int64_t invalid_raw;
-    int64_t raw_min, raw_max; /* the raw values that decode inside [min, max] */
-    float scale, offset;
-    float min, max; /* spec/inputs.yaml range */
+    int64_t raw_min; /* the raw values that decode inside [min, max] */
+    int64_t raw_max;
+    float scale;
+    float offset;
+    float min; /* spec/inputs.yaml range */
+    float max;
 } landd_field_t;
 
 /* Where an output field's value comes from (spec/frames.yaml `source`). */

@@ -38,7 +38,7 @@ static uint64_t dwell_us(float s)
     if (s <= 0.0f) {
         return 0u;
     }
-    if (s >= (float)(LANDD_MAX_DWELL_US / 1000000ULL)) {
+    if (s >= (float)LANDD_MAX_DWELL_S) {
         return LANDD_MAX_DWELL_US;
     }
     return (uint64_t)((double)s * 1e6);
