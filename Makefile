@@ -272,7 +272,13 @@ fuzz-bins: $(FUZZ_TARGETS) $(FUZZ_BUILD)/seeds/stamp
 fuzz: deps fuzz-bins
 	FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/run
 
+# cppcheck (MISRA C:2012 addon) and clang-tidy: zero findings in runtime/core and gen/,
+# deviations justified in tools/lint/misra-deviations.xml; runtime/linux reported.
+.PHONY: lint
+lint:
+	tools/lint/run
+
 # What `make test` runs of this block (see README, "Hardening").
-test-hardening: test-asan test-valgrind
+test-hardening: lint test-asan test-valgrind
 	$(MAKE) fuzz FUZZ_SECONDS=$(FUZZ_SECONDS)
 # --- end of hardening ---

@@ -304,7 +304,7 @@ static landd_codec_status_t pack_output(unsigned frame, const landd_output_t *ou
     if (f->direction != (uint8_t)LANDD_DIR_OUT) {
         return LANDD_CODEC_ERR_DIRECTION;
     }
-    memset(data, 0, f->dlc);
+    (void)memset(data, 0, f->dlc);
     bool ok = true;
     for (unsigned k = 0; k < f->n_fields; k++) {
         const landd_out_field_t *fl = &f->out_fields[k];

@@ -13,7 +13,7 @@
 #endif
 
 /* Frames (spec/frames.yaml), indices into landd_frames[] */
-#define LANDD_N_FRAMES 10
+#define LANDD_N_FRAMES 10u
 #define LANDD_FRAMES_MAX_DLC 8    /* the longest payload: a buffer this size fits any frame */
 #define LANDD_FRAMES_MAX_VALUES 9 /* the most values an input frame carries */
 

@@ -88,6 +88,9 @@ static const landd_group_info_t groups[LANDD_N_GROUPS] = {
 #if defined(LANDD_OMIT_VEHICLE_FW) && defined(LANDD_OMIT_VEHICLE_MC) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_9) && defined(LANDD_OMIT_VEHICLE_VTOL)
 #error "every vehicle omitted: keep at least one"
 #endif
+/* Unsized, and every entry whole: cppcheck 2.10 miscounts the #ifndef'd initializers as a
+ * partial one (MISRA 9.3), hence: */
+/* cppcheck-suppress misra-c2012-9.3 */
 static const landd_vehicle_t *const vehicles[] = {
 #ifndef LANDD_OMIT_VEHICLE_FW
     &landd_vehicle_fw,

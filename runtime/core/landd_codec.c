@@ -7,7 +7,7 @@
 #define BITS_PER_BYTE 8u
 
 static bool is_nan(float x) { return x != x; }
-static bool is_finite(float x) { return (x == x) && ((x - x) == 0.0f); }
+static bool codec_is_finite(float x) { return (x == x) && ((x - x) == 0.0f); }
 
 uint64_t landd_raw_mask(unsigned length)
 {
@@ -152,7 +152,7 @@ bool landd_put_saturated(uint8_t *data, size_t len, const landd_bits_t *b, uint6
 static bool field_usable(const landd_field_t *f, size_t len)
 {
     return (f != NULL) && (f->bits.length <= LANDD_CODEC_MAX_VALUE_BITS) && landd_bits_fit(&f->bits, len) &&
-           is_finite(f->scale) && (f->scale != 0.0f) && is_finite(f->offset) && (f->raw_min <= f->raw_max);
+           codec_is_finite(f->scale) && (f->scale != 0.0f) && codec_is_finite(f->offset) && (f->raw_min <= f->raw_max);
 }
 
 static int64_t raw_value(const landd_field_t *f, uint64_t raw)
@@ -218,7 +218,7 @@ landd_codec_status_t landd_field_encode(const landd_field_t *f, float value, uin
             return LANDD_CODEC_ERR_NOT_FINITE;
         }
         raw = f->invalid_raw;
-    } else if (!is_finite(value)) {
+    } else if (!codec_is_finite(value)) {
         return LANDD_CODEC_ERR_NOT_FINITE;
     } else if ((value < f->min) || (value > f->max) || (f->integral && (floorf(value) != value))) {
         return LANDD_CODEC_ERR_RANGE;

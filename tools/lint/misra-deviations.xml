@@ -1,0 +1,34 @@
+<?xml version="1.0"?>
+<!--
+  MISRA C:2012 deviations for the portable core (runtime/core) and the generated tables
+  (gen/), read by tools/lint (cppcheck -suppress-xml). Each is an advisory rule or a false
+  positive of cppcheck 2.10, and each says why it is taken. Everything else is fixed at
+  its source: in runtime/core, or in generator/templates and regenerated.
+-->
+<suppressions>
+  <!-- 15.5 (advisory) single point of exit: an argument check returns at once and the
+       rest of the function then reads straight down; every function concerned is short. -->
+  <suppress><id>misra-c2012-15.5</id><fileName>runtime/core/*</fileName></suppress>
+  <suppress><id>misra-c2012-15.5</id><fileName>gen/*</fileName></suppress>
+  <!-- 2.5 (advisory) unused macro: landd.h, landd_codec.h, gen/landd_gen.h and
+       gen/landd_frames.h are interfaces; their IDs and sizes are used by the node, the
+       tests and firmware, not by the core and tables this check sees. -->
+  <suppress><id>misra-c2012-2.5</id><fileName>runtime/core/*</fileName></suppress>
+  <suppress><id>misra-c2012-2.5</id><fileName>gen/*</fileName></suppress>
+  <!-- 2.3, 2.4 (advisory) unused type or tag: the enum types name the values that the
+       tables keep in uint8_t fields (one byte each, for flash size); callers use them. -->
+  <suppress><id>misra-c2012-2.3</id><fileName>runtime/core/*</fileName></suppress>
+  <suppress><id>misra-c2012-2.4</id><fileName>runtime/core/*</fileName></suppress>
+  <!-- 8.7 (advisory) external linkage used in one unit: the bit and field functions of
+       landd_codec.c are the codec's API, called by gen/landd_frames.c, node.c and tests. -->
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_codec.c</fileName></suppress>
+  <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
+       vehicle's translation unit, and a vehicle that `extends:` another keeps its element
+       names, so its static functions' names, by design; no unit sees another's. -->
+  <suppress><id>misra-c2012-5.9</id><fileName>gen/landd_vehicle_*.c</fileName></suppress>
+  <!-- 10.4 in the vehicles: a false positive of cppcheck 2.10, which types `a != b` and
+       `a && b` differently in `c ? (a != b) : (x && y)`; both operands are essentially
+       Boolean. Reproducer: tools/lint/cppcheck-10.4-false-positive.c (tools/lint checks
+       that it still is one, so the deviation goes when a fixed cppcheck comes). -->
+  <suppress><id>misra-c2012-10.4</id><fileName>gen/landd_vehicle_*.c</fileName></suppress>
+</suppressions>
