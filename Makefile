@@ -27,7 +27,7 @@ UNIT_HELPERS := tests/unit/scenario.c
 .PHONY: all gen check-gen lib unit test test-unit test-generator deps cross demo clean
 
 all: gen
-	$(MAKE) lib
+	$(MAKE) lib node
 
 gen:
 	$(PYTHON) -m generator
@@ -66,10 +66,15 @@ $(CODEC_TOOL): tests/tools/codec_tool.c $(BUILD)/liblandd.a $(HEADERS)
 test-generator: $(CODEC_TOOL)
 	$(PYTHON) -m pytest -q tests/generator
 
+# Every test, in order of cost; the first failure stops it. The vcan part runs natively
+# or in one VM (tools/with-vcan), never skipped.
 test: deps
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
+	$(MAKE) test-tools
+	$(MAKE) test-vcan
+	$(MAKE) verify
 
 # ---- node section: the Linux node build/landd (runtime/linux/) -------------------------
 # Same strict flags as the library; -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers)
@@ -128,8 +133,10 @@ $(BUILD)/cross/%.o: %.c $(HEADERS)
 cross: deps $(CROSS_OBJ)
 	arm-none-eabi-size -t $(CROSS_OBJ)
 
-demo: deps lib
-	$(BUILD)/tools/landd-demo 2>/dev/null || $(MAKE) -s $(BUILD)/tools/landd-demo && $(BUILD)/tools/landd-demo
+# The main job: the node on vcan fed the built-in scripted flight (tools/flight.py).
+demo: deps
+	$(MAKE) node
+	tools/with-vcan tools/landd-demo
 
 clean:
 	rm -rf $(BUILD)
@@ -159,13 +166,9 @@ test-tools: $(REPLAY_BIN)
 # Both run where vcan0 exists, natively or in the one VM that tools/with-vcan boots.
 # test-vcan: the shell smoke test, the cmocka binaries of build/tests/vcan and the pytest
 # scenarios (tests/vcan/test_scenarios.py); last line "vcan: N passed, M failed".
-# demo-run: build/landd through the scripted flight of tools/flight.py (under 2 min).
-.PHONY: test-vcan demo-run
+.PHONY: test-vcan
 test-vcan: $(BUILD)/landd $(VCAN_C_BIN)
 	tools/with-vcan tests/vcan/run
-
-demo-run: $(BUILD)/landd
-	tools/with-vcan tools/landd-demo
 # --- end of vcan tests and demo ---
 
 # --- engineer tools --- (issue 8: docs, diagrams, landmon, landplot, landparam)
