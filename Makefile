@@ -191,6 +191,23 @@ $(BUILD)/tests/test_params_store: tests/unit/test_params_store.c $(STORE_TEST_OB
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) $< $(STORE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
+# The parameter protocol's node side (runtime/linux/param_proto.c), in test-unit too.
+$(BUILD)/tests/test_param_proto: tests/unit/test_param_proto.c $(BUILD)/runtime/linux/param_proto.o $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) $< $(BUILD)/runtime/linux/param_proto.o $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+# docs/landmon.txt and docs/landplot.png: the monitor's view and the plot of the scripted
+# normal flight (tools/flight.py) run through the node's logic (build/replay); the test
+# tests/tools/test_tool_docs.py checks the text is what the tools render now.
+.PHONY: docs-tools
+DOCS_T := 17.3
+docs-tools: $(REPLAY_BIN)
+	@mkdir -p $(BUILD)/docs
+	$(PYTHON) tools/flight.py log --scenario normal > $(BUILD)/docs/normal.log
+	$(REPLAY_BIN) -o $(BUILD)/docs/landd.log $(BUILD)/docs/normal.log
+	$(PYTHON) tools/landmon --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
+	$(PYTHON) tools/landplot $(BUILD)/docs/normal.log -o docs/landplot.png --title "tools/flight.py normal, through landd"
+
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
 test-tools: $(CODEC_TOOL)
 # --- end of engineer tools ---

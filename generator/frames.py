@@ -162,7 +162,7 @@ class _Loader:
     # -- frames ---------------------------------------------------------------
     def load(self):
         doc, ck = self.doc, self.ck
-        if not ck.keys(doc, "frames.yaml", ("node", "frames")):
+        if not ck.keys(doc, "frames.yaml", ("node", "frames"), ("param_protocol",)):   # generator/paramproto.py
             return [], None
         fm = self.mapping(doc, "frames", "frames", "a mapping of frame names")
         if fm is None:

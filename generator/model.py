@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from . import expr as ex
 from .compile import BOOL, NUM, Compiler, evaluate
 from .errors import Collector, SpecError
+from . import paramproto
 from .frames import load_frames
 from .yamlpos import Map, Seq, load
 
@@ -126,6 +127,7 @@ class Spec:
     sources: list
     frames: list = field(default_factory=list)   # spec/frames.yaml (generator/frames.py)
     node: object = None
+    param_protocol: object = None                # spec/frames.yaml param_protocol (generator/paramproto.py)
 
 
 # ---------------------------------------------------------------------------
@@ -812,6 +814,7 @@ def load_spec(spec_dir):
     frames, node = [], None
     if inputs_ok:
         frames, node = load_frames(files["frames.yaml"], groups, states_out, conds_out, ck, errs)
+    proto = paramproto.load(files["frames.yaml"], params, rules, frames, ck, errs) if inputs_ok else None
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,
-                vehicles, source_list, frames=frames, node=node)
+                vehicles, source_list, frames=frames, node=node, param_protocol=proto)

@@ -6,7 +6,7 @@ import tempfile
 import jinja2
 
 from . import CORE_ABI, VERSION, promela
-from . import docs
+from . import docs, paramproto
 from .compile import c_float
 from .frames import SOURCES as FRAME_SOURCES, template_context as frames_context
 
@@ -92,6 +92,10 @@ def render(spec):
     files["params.md"] = env.get_template("params.md.j2").render(
         sources=["spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],
         **docs.template_context(spec), **common)
+    if spec.param_protocol is not None:      # spec/frames.yaml param_protocol (generator/paramproto.py)
+        pp = dict(pp=spec.param_protocol, dlc=paramproto.DLC, sources=["spec/frames.yaml", "spec/params.yaml"])
+        files["landd_param_proto.h"] = env.get_template("landd_param_proto.h.j2").render(**pp, **common)
+        files["landd_params.dbc"] = env.get_template("landd_params.dbc.j2").render(**pp, **common)
     for v in spec.vehicles:
         files[f"landd_{v.name}.dot"] = env.get_template("state_diagram.dot.j2").render(
             sources=[os.path.join("spec", v.file)], v=v, **docs.template_context(spec), **common)

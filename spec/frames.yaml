@@ -136,3 +136,32 @@ frames:
       lost_groups:       {start: 32, length: 16, source: node.lost_groups}
       bus_errors:        {start: 48, length: 8,  source: node.bus_errors}
       time_faults:       {start: 56, length: 8,  source: node.time_faults}
+
+# Parameter protocol: read and tune the detector's parameters over CAN without reflashing
+# (tools/landparam; runtime/linux/param_proto.c). A request names a parameter by index
+# (0.. in spec/params.yaml order) with `check`, the low byte of the CRC-32 of its name, so
+# a tool built from another spec cannot change the wrong parameter; or by the CRC-32 of
+# the name (get_by_name). A set goes through the detector's own validation (range,
+# integer, every cross-parameter rule), only while the vehicle is known to be disarmed
+# (a fresh vehicle_status saying so), and only with a parameter store to persist it in
+# (landd --param-store): a set can never make the node disarm, and a value in effect
+# survives a restart. Every request gets one reply: the value in effect, or the refusal.
+# Layout (classic CAN, 8 bytes, little endian): request op|seq|index|check|arg (float32
+# value for set, uint32 name CRC for get_by_name); reply op|seq|index|status|value (float32).
+param_protocol:
+  request: 0x190
+  reply: 0x191
+  ops: {get: 1, get_by_name: 2, set: 3}
+  status:                       # reply status: 0 ok, else why the request was refused
+    ok: 0
+    unknown_index: 1
+    unknown_name: 2
+    name_check: 3               # check byte does not match the parameter's name: another spec
+    not_finite: 4
+    out_of_range: 5
+    not_integer: 6
+    not_disarmed: 7             # set while the vehicle is armed or its state is unknown
+    no_store: 8                 # set without --param-store: it would not survive a restart
+    store_failed: 9             # the store could not be written: nothing changed
+    bad_request: 10             # unknown op or wrong length
+  rule_base: 32                 # refused by cross-parameter rule i (spec/params.yaml order): rule_base + i

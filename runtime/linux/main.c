@@ -23,6 +23,7 @@
 
 #include "cli.h"
 #include "node.h"
+#include "param_proto.h"
 #include "params_store.h"
 #include "socketcan.h"
 
@@ -170,6 +171,49 @@ static void do_step(app_t *a, uint64_t now, const char *why)
     arm_backup(a);
 }
 
+/* A parameter request (param_proto.h): an accepted set is stored first, applied second,
+ * so what is in effect is what a restart will load. */
+static void on_param_request(app_t *a, const socketcan_frame_t *f)
+{
+    node_t *n = &a->node;
+    const double t = since_start(a, f->t_us);
+    uint8_t reply[LANDD_PP_DLC];
+    param_proto_set_t set = {0};
+    const bool disarmed = param_proto_disarmed(&n->det, &n->in, f->t_us);
+    if (param_proto_handle(&n->det, disarmed, a->opt.param_store != NULL, f->data, f->len, reply, &set) ==
+        PARAM_PROTO_SET) {
+        static landd_t trial;
+        static char text[PARAMS_STORE_TEXT_MAX];
+        char err[512];
+        trial = n->det;
+        const uint32_t mask = a->store_mask | (1u << set.index);
+        size_t len = 0;
+        if (param_proto_commit(&trial, &set)) {
+            len = params_store_format(&landd_spec, &trial, mask, "landd parameter store (set over CAN)", text,
+                                      sizeof(text));
+        }
+        if ((len == 0u) || (params_store_write(a->opt.param_store, text, len, err, sizeof(err)) != 0)) {
+            param_proto_refuse(&n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
+            fprintf(stderr, "landd: [%12.6f] parameter %s not set: store: %s\n", t, landd_spec.params[set.index].name,
+                    (len == 0u) ? "text too long" : err);
+        } else {
+            (void)param_proto_commit(&n->det, &set);
+            a->store_mask = mask;
+            fprintf(stderr, "landd: [%12.6f] parameter %s = %g (over CAN, stored in %s)\n", t,
+                    landd_spec.params[set.index].name, (double)landd_get_param(&n->det, set.index),
+                    a->opt.param_store);
+        }
+    } else if ((reply[3] != LANDD_PP_OK) && a->opt.verbose) {
+        fprintf(stderr, "landd: [%12.6f] parameter request op %u index %u refused (status %u)\n", t, reply[0],
+                reply[2], reply[3]);
+    }
+    const int rc = socketcan_send(&a->can, LANDD_PP_REPLY_ID, false, reply, LANDD_PP_DLC);
+    if (rc != 0) {
+        node_bus_error(n);
+        fprintf(stderr, "landd: [%12.6f] send param_reply failed: %s\n", t, strerror(-rc));
+    }
+}
+
 static void on_can(app_t *a)
 {
     /* Drain what is queued, a bounded batch at a time so the timer and signals are
@@ -186,6 +230,10 @@ static void on_can(app_t *a)
                 fprintf(stderr, "landd: %s: receive error: %s\n", a->can.iface, strerror(-rc));
             }
             break;
+        }
+        if ((f.id == LANDD_PP_REQUEST_ID) && ((f.flags & (SOCKETCAN_EXT | SOCKETCAN_RTR | SOCKETCAN_ERR)) == 0u)) {
+            on_param_request(a, &f); /* not an input: not counted by the node */
+            continue;
         }
         const bool trigger = node_handle_frame(&a->node, f.id, f.flags, f.data, f.len, f.t_us);
         if (a->opt.verbose) {
@@ -265,6 +313,11 @@ static int run(app_t *a)
             ids[n_ids].extended = landd_frames[f].extended;
             n_ids++;
         }
+    }
+    if (n_ids < SOCKETCAN_MAX_FILTERS) { /* the parameter protocol's requests (param_proto.h) */
+        ids[n_ids].id = LANDD_PP_REQUEST_ID;
+        ids[n_ids].extended = false;
+        n_ids++;
     }
     const int rc = socketcan_open(&a->can, a->opt.iface, ids, n_ids);
     if ((rc != 0) && (rc != -ENETDOWN)) {

@@ -1,0 +1,134 @@
+/* CAN parameter protocol, node side: see param_proto.h. */
+#include "param_proto.h"
+
+#include <string.h>
+
+#include "landd_gen.h"
+
+static float get_f32(const uint8_t *p)
+{
+    const uint32_t u = (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+    float f;
+    memcpy(&f, &u, sizeof(f));
+    return f;
+}
+
+static uint32_t get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+static void put_f32(uint8_t *p, float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof(u));
+    for (unsigned i = 0; i < 4u; i++) {
+        p[i] = (uint8_t)(u >> (8u * i));
+    }
+}
+
+bool param_proto_disarmed(const landd_t *d, const landd_inputs_t *in, uint64_t now_us)
+{
+    const unsigned g = LANDD_GROUP_VEHICLE_STATUS;
+    const landd_group_info_t *gi = &d->spec->groups[g];
+    const bool fresh = ((in->received & (1u << g)) != 0u) && (in->stamp_us[g] <= now_us) &&
+                       ((now_us - in->stamp_us[g]) < gi->timeout_us);
+    return fresh && ((in->good & LANDD_BIT(LANDD_SIG_ARMED)) != 0u) && (in->value[LANDD_SIG_ARMED] == 0.0f);
+}
+
+void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t status)
+{
+    reply[3] = status;
+    const unsigned index = reply[2];
+    put_f32(reply + 4, (index < d->spec->n_params) ? landd_get_param(d, index) : 0.0f);
+}
+
+static uint8_t refusal(landd_status_t st, unsigned rule)
+{
+    switch (st) {
+    case LANDD_ERR_NOT_FINITE:
+        return LANDD_PP_REFUSED_NOT_FINITE;
+    case LANDD_ERR_RANGE:
+        return LANDD_PP_REFUSED_OUT_OF_RANGE;
+    case LANDD_ERR_NOT_INTEGER:
+        return LANDD_PP_REFUSED_NOT_INTEGER;
+    case LANDD_ERR_RULE:
+        return (uint8_t)(LANDD_PP_RULE_BASE + rule);
+    default:
+        return LANDD_PP_REFUSED_BAD_REQUEST;
+    }
+}
+
+param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
+                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set)
+{
+    memset(reply, 0, LANDD_PP_DLC);
+    if ((data == NULL) || (len != LANDD_PP_DLC)) {
+        reply[3] = LANDD_PP_REFUSED_BAD_REQUEST;
+        return PARAM_PROTO_REPLY;
+    }
+    const uint8_t op = data[0];
+    reply[0] = op;
+    reply[1] = data[1]; /* seq: lets the tool match the reply to its request */
+    unsigned index = data[2];
+    if (op == LANDD_PP_OP_GET_BY_NAME) {
+        const uint32_t crc = get_u32(data + 4);
+        index = d->spec->n_params;
+        for (unsigned i = 0; i < d->spec->n_params; i++) {
+            if (landd_pp_name_crc[i] == crc) { /* distinct: the generator checks it */
+                index = i;
+            }
+        }
+        if (index >= d->spec->n_params) {
+            reply[2] = data[2];
+            reply[3] = LANDD_PP_REFUSED_UNKNOWN_NAME;
+            return PARAM_PROTO_REPLY;
+        }
+    } else if ((op != LANDD_PP_OP_GET) && (op != LANDD_PP_OP_SET)) {
+        reply[2] = data[2];
+        reply[3] = LANDD_PP_REFUSED_BAD_REQUEST;
+        return PARAM_PROTO_REPLY;
+    }
+    reply[2] = (uint8_t)index;
+    if (index >= d->spec->n_params) {
+        reply[3] = LANDD_PP_REFUSED_UNKNOWN_INDEX;
+        return PARAM_PROTO_REPLY;
+    }
+    if ((op != LANDD_PP_OP_GET_BY_NAME) && (data[3] != (uint8_t)(landd_pp_name_crc[index] & 0xFFu))) {
+        reply[3] = LANDD_PP_REFUSED_NAME_CHECK; /* a tool built from another spec: wrong parameter */
+        return PARAM_PROTO_REPLY;
+    }
+    put_f32(reply + 4, landd_get_param(d, index));
+    if (op != LANDD_PP_OP_SET) {
+        reply[3] = LANDD_PP_OK;
+        return PARAM_PROTO_REPLY;
+    }
+    const float value = get_f32(data + 4);
+    /* The value is judged before the vehicle state, so a tool learns a bad value at once. */
+    static landd_t trial; /* ~1 KiB; the node is single-threaded */
+    trial = *d;
+    unsigned rule = 0;
+    const landd_status_t st = landd_set_param(&trial, index, value, &rule);
+    if (st != LANDD_OK) {
+        reply[3] = refusal(st, rule);
+        return PARAM_PROTO_REPLY;
+    }
+    if (!disarmed) {
+        reply[3] = LANDD_PP_REFUSED_NOT_DISARMED;
+        return PARAM_PROTO_REPLY;
+    }
+    if (!have_store) {
+        reply[3] = LANDD_PP_REFUSED_NO_STORE;
+        return PARAM_PROTO_REPLY;
+    }
+    reply[3] = LANDD_PP_OK;
+    put_f32(reply + 4, landd_get_param(&trial, index));
+    set->index = index;
+    set->value = value;
+    return PARAM_PROTO_SET;
+}
+
+bool param_proto_commit(landd_t *d, const param_proto_set_t *set)
+{
+    return landd_set_param(d, set->index, set->value, NULL) == LANDD_OK;
+}

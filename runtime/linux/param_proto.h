@@ -1,0 +1,48 @@
+/*
+ * The CAN parameter protocol, node side (spec/frames.yaml param_protocol; IDs, codes and
+ * layout in gen/landd_param_proto.h). Pure: no OS call, no bus; main.c receives the
+ * request, persists an accepted set in the parameter store (params_store.h) and sends
+ * the reply; tests/unit/test_param_proto.c drives it with packed requests.
+ *
+ * Safety: a set is decided on a copy of the detector with the core's own validation
+ * (landd_set_param: finite, range, integer, every cross-parameter rule) and only while the
+ * latest vehicle_status is fresh, good and says disarmed. Parameters never change under an
+ * armed vehicle, so a change cannot make the node disarm one (COM_DISARM_LAND lowered
+ * while landed, a landed condition widened in flight); the node's own disarm checks
+ * (node.h) stay as they are. A set is applied only after the store holds it.
+ */
+#ifndef LANDD_PARAM_PROTO_H_RUNTIME
+#define LANDD_PARAM_PROTO_H_RUNTIME
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "landd.h"
+#include "landd_param_proto.h"
+
+typedef enum {
+    PARAM_PROTO_REPLY = 0, /* send reply as it is */
+    PARAM_PROTO_SET        /* persist set (store), then param_proto_commit() or _refuse(STORE_FAILED) */
+} param_proto_action_t;
+
+typedef struct {
+    unsigned index;
+    float value;
+} param_proto_set_t;
+
+/* The vehicle is known to be disarmed at now_us: vehicle_status fresh, armed good and 0. */
+bool param_proto_disarmed(const landd_t *d, const landd_inputs_t *in, uint64_t now_us);
+
+/* Decides one request (data[0, len)); fills reply[LANDD_PP_DLC]. For an accepted set
+ * returns PARAM_PROTO_SET with *set filled and the reply already carrying the new value. */
+param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
+                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set);
+
+/* Applies an accepted (and persisted) set to d; false if it no longer passes (cannot
+ * happen when d did not change since param_proto_handle). */
+bool param_proto_commit(landd_t *d, const param_proto_set_t *set);
+
+/* Turns a prepared reply into a refusal with status (the value becomes the one in effect). */
+void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t status);
+
+#endif

@@ -1,0 +1,124 @@
+"""landparam's side of the CAN parameter protocol (spec/frames.yaml param_protocol).
+
+Requests and replies are packed and decoded by cantools from gen/landd_params.dbc; the
+parameter names are that DBC's value table of `index` (spec/params.yaml order), and each
+request carries the low byte of the CRC-32 of the name, so a node built from another spec
+refuses rather than changing the wrong parameter."""
+import itertools
+import time
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from .spec import GEN, SPEC
+
+REPLY_TIMEOUT_S = 0.5
+RETRIES = 3
+
+
+@dataclass
+class Reply:
+    op: str
+    index: int
+    name: str
+    status: str            # "ok" or the refusal
+    value: float           # the value in effect
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+
+class ProtocolError(Exception):
+    pass
+
+
+def name_crc(name: str) -> int:
+    return zlib.crc32(name.encode("ascii")) & 0xFFFFFFFF
+
+
+class Client:
+    def __init__(self, bus, dbc: Path = GEN / "landd_params.dbc", spec_dir: Path = SPEC):
+        import cantools
+        import yaml
+        self.bus = bus
+        self.db = cantools.database.load_file(str(dbc))
+        self.req = self.db.get_message_by_name("param_request")
+        self.rep = self.db.get_message_by_name("param_reply")
+        index = self.req.get_signal_by_name("index")
+        self.names = {int(k): str(v) for k, v in index.choices.items()}
+        self.index = {v: k for k, v in self.names.items()}
+        params = yaml.safe_load((Path(spec_dir) / "params.yaml").read_text())
+        self.params = params["parameters"]
+        self.rules = {f"rule_{r['name']}": r["reason"] for r in params.get("rules", [])}
+        self._seq = itertools.count(1)
+
+    def resolve(self, key: str) -> int:
+        if key.isdigit():
+            i = int(key)
+            if i not in self.names:
+                raise KeyError(f"no parameter #{i} (0..{len(self.names) - 1})")
+            return i
+        if key not in self.index:
+            raise KeyError(f"unknown parameter {key!r}")
+        return self.index[key]
+
+    def _exchange(self, fields) -> Reply:
+        seq = next(self._seq) % 256
+        fields = dict(fields, seq=seq)
+        import can
+        data = self.req.encode(fields, strict=False)
+        for _ in range(RETRIES):
+            self.bus.send(can.Message(arbitration_id=self.req.frame_id, is_extended_id=False, data=data))
+            end = time.monotonic() + REPLY_TIMEOUT_S
+            while time.monotonic() < end:
+                m = self.bus.recv(timeout=max(0.0, end - time.monotonic()))
+                if m is None or m.arbitration_id != self.rep.frame_id or m.is_extended_id:
+                    continue
+                v = self.rep.decode(bytes(m.data), decode_choices=False)
+                if int(v["seq"]) != seq or int(v["op"]) != int(fields["op"]):
+                    continue          # a late reply to an earlier request
+                status = self.rep.get_signal_by_name("status").choices.get(int(v["status"]), int(v["status"]))
+                op = self.rep.get_signal_by_name("op").choices.get(int(v["op"]), int(v["op"]))
+                i = int(v["index"])
+                return Reply(str(op), i, self.names.get(i, f"#{i}"), str(status), float(v["value"]))
+        raise ProtocolError(f"no reply from landd to {self.req.name} (op {fields['op']}) "
+                            f"after {RETRIES} tries; is landd running on this bus?")
+
+    def _op(self, name):
+        return next(int(k) for k, v in self.req.get_signal_by_name("op").choices.items() if str(v) == name)
+
+    def get(self, key: str) -> Reply:
+        """By index (digits: the protocol's get) or by name (the protocol's get_by_name)."""
+        if key.isdigit():
+            i = self.resolve(key)
+            return self._exchange(dict(op=self._op("get"), index=i, check=name_crc(self.names[i]) & 0xFF))
+        self.resolve(key)             # a typo is reported here, not as the node's unknown_name
+        return self._exchange(dict(op=self._op("get_by_name"), index=0, check=0, name_crc=name_crc(key)))
+
+    def set(self, key: str, value: float) -> Reply:
+        i = self.resolve(key)
+        return self._exchange(dict(op=self._op("set"), index=i, check=name_crc(self.names[i]) & 0xFF,
+                                   value=float(value)))
+
+    def explain(self, r: Reply, value: Optional[float] = None) -> str:
+        """A refusal in words, with the rule's reason or the parameter's range."""
+        p = self.params.get(r.name, {})
+        what = f"{r.name}={value:g}" if value is not None else r.name
+        why = {
+            "out_of_range": f"out of range ({p.get('min', '?'):g} to {p.get('max', '?'):g} {p.get('unit', '')})",
+            "not_integer": "takes a whole number" + (" (0 or 1)" if p.get("type") == "bool" else ""),
+            "not_finite": "not a finite number",
+            "not_disarmed": "the vehicle is armed, or landd has no fresh vehicle_status saying it is disarmed",
+            "no_store": "landd runs without --param-store: the value would not survive a restart",
+            "store_failed": "landd could not write its parameter store: nothing changed",
+            "name_check": "landd was built from another spec (parameter names differ)",
+        }.get(r.status) or self.rules.get(r.status) or r.status
+        if r.status in self.rules:
+            why = f"{r.status[5:]}: {why}"
+        return f"{what} refused: {why} (in effect: {fmt(r.value)})"
+
+
+def fmt(v: float) -> str:
+    return f"{v:.7g}"          # a float32 has ~7 significant digits
