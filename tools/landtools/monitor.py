@@ -45,6 +45,7 @@ class View:
     land_state_frames: int = 0
     land_state_missed: int = 0              # gaps in the rolling counter
     node_age: Optional[float] = None        # s since the last land_state
+    listening: Optional[float] = None       # s since the first land_state (a state unchanged since: held longer)
 
 
 class Monitor:
@@ -67,6 +68,7 @@ class Monitor:
         self.missed = 0
         self.last_counter: Optional[int] = None
         self.last_land_state: Optional[float] = None
+        self.first_land_state: Optional[float] = None
         self.disarms = 0
         self.last_disarm: Optional[float] = None
 
@@ -114,6 +116,8 @@ class Monitor:
         self.last_counter = c
         self.land_state_frames += 1
         self.last_land_state = t
+        if self.first_land_state is None:
+            self.first_land_state = t
 
     def view(self, now: float) -> View:
         v = View(now=now, node_seen=self.land_state_frames > 0, disarm_after=self.disarm_after)
@@ -132,6 +136,7 @@ class Monitor:
                               self.spec.group_timeout[g], self.input_count[g]) for g in self.spec.groups]
         v.land_state_frames, v.land_state_missed = self.land_state_frames, self.missed
         v.node_age = None if self.last_land_state is None else now - self.last_land_state
+        v.listening = None if self.first_land_state is None else now - self.first_land_state
         return v
 
 
@@ -151,7 +156,9 @@ def render(v: View, title: str = "landmon") -> str:
         out.append("")
         out.append("  STATE              VALUE  FOR")
         for s, on in v.states.items():
-            out.append(f"  {s:18} {'yes' if on else 'no ':5}  {_dur(v.since.get(s))}")
+            held = v.since.get(s)
+            out.append(f"  {s:18} {'yes' if on else 'no ':5}  "
+                       f"{_dur(held) if held is not None else '> ' + _dur(v.listening)}")
         out.append(f"  => {', '.join(active) if active else 'in air'}")
         out.append("")
         held = [c for c, on in v.conditions.items() if on]
@@ -171,7 +178,7 @@ def render(v: View, title: str = "landmon") -> str:
     out.append("  INPUT            STATUS  AGE       TIMEOUT  FRAMES")
     for i in v.inputs:
         age = "-" if i.age is None else f"{i.age * 1000:.0f} ms"
-        out.append(f"  {i.group:16} {i.status:7} {age:9} {i.timeout:g} s{'':4} {i.frames}")
+        out.append(f"  {i.group:16} {i.status:7} {age:9} {f'{i.timeout:g} s':8} {i.frames}")
     out.append(f"  lost (as landd sees them): {' '.join(v.lost_groups) if v.lost_groups else '-'}")
     if v.status or v.health:
         out.append("")
