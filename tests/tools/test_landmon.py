@@ -114,3 +114,15 @@ def test_input_freshness_uses_each_groups_timeout(pack):
     assert by["local_velocity"].status == "never"
     assert by["vehicle_status"].frames == 1
     assert "no land_state frame from landd yet" in monitor.render(m.view(0.7))
+
+
+def test_a_parameter_reply_gives_the_nodes_disarm_time(pack):
+    import struct
+    m = monitor.Monitor(SPEC)
+    rep = SPEC.params_db.get_message_by_name("param_reply")
+    index = list(SPEC.params).index("COM_DISARM_LAND")
+    m.feed(0.0, rep.frame_id, bytes([2, 0, index, 0]) + struct.pack("<f", 5.0))
+    v = m.view(0.0)
+    assert v.disarm_after == 5.0 and "after 5 s landed (the node says)" in monitor.render(v)
+    m.feed(0.1, rep.frame_id, bytes([3, 0, index, 5]) + struct.pack("<f", 7.0))     # a refusal: ignored
+    assert m.view(0.1).disarm_after == 5.0

@@ -36,6 +36,7 @@ class View:
     lost_groups: List[str] = field(default_factory=list)
     armed: Optional[bool] = None
     disarm_after: float = 0.0
+    disarm_from_node: bool = False          # COM_DISARM_LAND read from the node, not the spec default
     disarm_in: Optional[float] = None       # s until the node's auto-disarm, if armed and landed
     disarms_seen: int = 0
     last_disarm_t: Optional[float] = None
@@ -55,6 +56,10 @@ class Monitor:
         self.msg = {n: spec.message(n) for n in ("land_state", "disarm", "node_status", "node_health",
                                                  "vehicle_status")}
         self.ids = {m.frame_id: n for n, m in self.msg.items()}
+        self.disarm_from_node = False
+        if spec.params_db is not None:        # parameter replies (anyone's) tell the node's COM_DISARM_LAND
+            self.msg["param_reply"] = spec.params_db.get_message_by_name("param_reply")
+            self.ids[self.msg["param_reply"].frame_id] = "param_reply"
         self.states: Dict[str, bool] = {}
         self.changed_at: Dict[str, Optional[float]] = {}
         self.conditions = 0
@@ -97,6 +102,10 @@ class Monitor:
             self.lost_groups = int(v.get("lost_groups", self.lost_groups))
         elif name == "vehicle_status":
             self.armed = bool(v["armed"])
+        elif name == "param_reply":
+            index = self.msg[name].get_signal_by_name("index").choices.get(int(v["index"]))
+            if str(index) == "COM_DISARM_LAND" and int(v["status"]) == 0:
+                self.disarm_after, self.disarm_from_node = float(v["value"]), True
         return name
 
     def _land_state(self, t, v):
@@ -120,7 +129,8 @@ class Monitor:
             self.first_land_state = t
 
     def view(self, now: float) -> View:
-        v = View(now=now, node_seen=self.land_state_frames > 0, disarm_after=self.disarm_after)
+        v = View(now=now, node_seen=self.land_state_frames > 0, disarm_after=self.disarm_after,
+                 disarm_from_node=self.disarm_from_node)
         v.states = dict(self.states)
         v.since = {s: (None if t is None else now - t) for s, t in self.changed_at.items()}
         v.conditions = {c: bool(self.conditions >> i & 1) for i, c in enumerate(self.spec.conditions)}
@@ -166,7 +176,8 @@ def render(v: View, title: str = "landmon") -> str:
         out.append(f"  conditions not:     {' '.join(c for c, on in v.conditions.items() if not on) or '-'}")
     out.append("")
     arm = "unknown (no vehicle_status)" if v.armed is None else ("ARMED" if v.armed else "disarmed")
-    line = f"  vehicle: {arm}; auto-disarm after {v.disarm_after:g} s landed"
+    line = (f"  vehicle: {arm}; auto-disarm after {v.disarm_after:g} s landed "
+            f"({'the node says' if v.disarm_from_node else 'spec default'})")
     if v.disarm_after <= 0:
         line += " (off)"
     elif v.disarm_in is not None:

@@ -23,6 +23,7 @@ class Spec:
     frame_ids: Dict[str, int]      # frame name (spec/frames.yaml) -> ID
     params: Dict[str, dict]        # spec/params.yaml parameters, in order
     invalid_raw: Dict[tuple, int]  # (frame ID, signal) -> raw value meaning "not available"
+    params_db: object = None       # cantools database of gen/landd_params.dbc (parameter protocol)
 
     def message(self, name):
         return self.db.get_message_by_frame_id(self.frame_ids[name])
@@ -41,13 +42,15 @@ def load(dbc: Path = GEN / "landd.dbc", spec_dir: Path = SPEC) -> Spec:
     outputs = y("landd.yaml")["outputs"]
     groups = y("inputs.yaml")["groups"]
     frames = y("frames.yaml")["frames"]
+    pdbc = Path(dbc).with_name("landd_params.dbc")
     return Spec(db=db, states=list(outputs["states"]), conditions=list(outputs["conditions"]),
                 groups=list(groups), group_timeout={g: float(v["timeout"]) for g, v in groups.items()},
                 inputs={f["id"]: f["group"] for f in frames.values() if f["direction"] == "in"},
                 frame_ids={n: f["id"] for n, f in frames.items()},
                 params=dict(y("params.yaml")["parameters"]),
                 invalid_raw={(f["id"], sn): int(sg["invalid_raw"]) for f in frames.values()
-                             for sn, sg in f["signals"].items() if "invalid_raw" in sg})
+                             for sn, sg in f["signals"].items() if "invalid_raw" in sg},
+                params_db=cantools.database.load_file(str(pdbc)) if pdbc.is_file() else None)
 
 
 def bits(mask: int, names: List[str]) -> List[str]:
