@@ -209,7 +209,7 @@ docs-tools: $(REPLAY_BIN)
 	$(PYTHON) tools/landplot $(BUILD)/docs/normal.log -o docs/landplot.png --title "tools/flight.py normal, through landd"
 
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
-test-tools: $(CODEC_TOOL)
+test-tools: $(CODEC_TOOL) $(BUILD)/landd
 # --- end of engineer tools ---
 
 # --- bench --- speed, size and latency against baselines measured in the same run (bench/, issue 7)
