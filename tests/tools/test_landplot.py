@@ -69,3 +69,36 @@ def test_a_log_with_the_nodes_frames_is_plotted_as_captured(tmp_path):
     r = subprocess.run([sys.executable, LANDPLOT, str(log), "-o", str(tmp_path / "c.png")], capture_output=True,
                        text=True)
     assert r.returncode == 0 and "2 land_state frames, 1 disarm(s)" in r.stdout   # not replayed
+
+
+def test_live_capture_on_a_python_can_bus(normal_log, tmp_path):
+    """--iface on python-can's in-process virtual bus: what a sender puts on it is plotted."""
+    import threading
+    import time
+
+    import can
+    log, _ = normal_log
+    sys.path.insert(0, os.path.join(ROOT, "tools"))
+    import importlib.machinery
+    import importlib.util
+    loader = importlib.machinery.SourceFileLoader("landplot_cli2", LANDPLOT)
+    spec = importlib.util.spec_from_loader("landplot_cli2", loader)
+    cli = importlib.util.module_from_spec(spec)
+    loader.exec_module(cli)
+    node_frames = cli.replayed(log, [])[:40]             # the node's first frames (~1.5 s of them)
+    sender = can.Bus(interface="virtual", channel="landplot-test")
+
+    def send():
+        time.sleep(0.3)
+        for f in node_frames:
+            sender.send(can.Message(arbitration_id=f.id, is_extended_id=False, data=f.data))
+    th = threading.Thread(target=send)
+    th.start()
+    out = tmp_path / "live.png"
+    rc = cli.main(["--iface", "landplot-test", "--bustype", "virtual", "--duration", "1.5", "--replay", "never",
+                   "--save-log", str(tmp_path / "live.log"), "-o", str(out)])
+    th.join()
+    sender.shutdown()
+    assert rc == 0 and out.read_bytes()[:4] == b"\x89PNG"
+    saved = list(candump.read(open(tmp_path / "live.log")))
+    assert [(f.id, f.data) for f in saved] == [(f.id, f.data) for f in node_frames]
