@@ -10,7 +10,7 @@ STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
 CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Igen
 LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
 
-CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c
+CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
 # Which vehicles' tables the build holds (all by default); the others are left out.
 ALL_VEHICLES := $(patsubst gen/landd_vehicle_%.c,%,$(sort $(wildcard gen/landd_vehicle_*.c)))
 VEHICLES ?= $(ALL_VEHICLES)
@@ -259,8 +259,9 @@ test-asan:
 	$(SAN_ENV) tests/run-binaries $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(UNIT_BIN))
 	$(SAN_ENV) tests/hardening/flights $(SAN_BUILD)/replay $(FLIGHTS)
 
-test-vcan-asan: test-asan
-	tools/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) tests/hardening/vcan-asan \
+test-vcan-asan: test-asan $(BUILD)/landd
+	tools/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
+	    tests/hardening/vcan-asan \
 	    $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN)))
 
 test-valgrind: $(REPLAY_BIN)
@@ -298,7 +299,10 @@ fuzz: deps fuzz-bins
 lint:
 	tools/lint/run
 
-# What `make test` runs of this block (see README, "Hardening").
+# What `make test` runs of this block (see README, "Hardening"): about 6 minutes, half
+# of it the second VM boot of test-vcan-asan.
 test-hardening: lint test-asan test-valgrind
 	$(MAKE) fuzz FUZZ_SECONDS=$(FUZZ_SECONDS)
+	$(MAKE) test-vcan-asan
+test: test-hardening
 # --- end of hardening ---

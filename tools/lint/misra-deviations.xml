@@ -20,8 +20,10 @@
   <suppress><id>misra-c2012-2.3</id><fileName>runtime/core/*</fileName></suppress>
   <suppress><id>misra-c2012-2.4</id><fileName>runtime/core/*</fileName></suppress>
   <!-- 8.7 (advisory) external linkage used in one unit: the bit and field functions of
-       landd_codec.c are the codec's API, called by gen/landd_frames.c, node.c and tests. -->
+       landd_codec.c are the codec's API, called by gen/landd_frames.c, node.c and tests;
+       landd_e2e.c's are the E2E checker's API, called by its users and tests. -->
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_codec.c</fileName></suppress>
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_e2e.c</fileName></suppress>
   <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
        vehicle's translation unit, and a vehicle that `extends:` another keeps its element
        names, so its static functions' names, by design; no unit sees another's. -->
