@@ -13,8 +13,8 @@
 
 #include "landd_gen.h"
 
-#define LANDD_PP_REQUEST_ID 0x190u
-#define LANDD_PP_REPLY_ID 0x191u
+#define LANDD_PP_REQUEST_ID 0x1A0u
+#define LANDD_PP_REPLY_ID 0x1A1u
 #define LANDD_PP_DLC 8u
 
 #define LANDD_PP_OP_GET 1u

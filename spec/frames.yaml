@@ -149,8 +149,8 @@ frames:
 # Layout (classic CAN, 8 bytes, little endian): request op|seq|index|check|arg (float32
 # value for set, uint32 name CRC for get_by_name); reply op|seq|index|status|value (float32).
 param_protocol:
-  request: 0x190
-  reply: 0x191
+  request: 0x1A0
+  reply: 0x1A1
   ops: {get: 1, get_by_name: 2, set: 3}
   status:                       # reply status: 0 ok, else why the request was refused
     ok: 0

@@ -43,7 +43,7 @@ def edit(workspace, old, new):
 
 
 def test_an_id_used_by_a_frame_is_refused(workspace):
-    r = edit(workspace, "  request: 0x190\n", "  request: 0x180\n")
+    r = edit(workspace, "  request: 0x1A0\n", "  request: 0x180\n")
     assert r.returncode == 1 and "param_protocol.request: CAN ID 0x180 is already used by frame land_state" in r.stderr
 
 
