@@ -73,6 +73,7 @@ test: deps
 	$(MAKE) test-generator
 	$(MAKE) test-unit
 	$(MAKE) test-tools
+	$(MAKE) test-replay
 	$(MAKE) test-vcan
 	$(MAKE) verify
 
@@ -149,7 +150,7 @@ REPLAY_BIN := $(BUILD)/replay
 LOGS ?= ../shared/logs
 BUS ?= 1
 REPLAY_OUT ?= $(BUILD)/replay-results
-.PHONY: replay test-tools
+.PHONY: replay test-tools test-replay
 
 $(REPLAY_BIN): tools/replay.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
@@ -160,6 +161,13 @@ replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd)
 
 test-tools: $(REPLAY_BIN)
 	$(PYTHON) -m pytest -q tests/tools
+
+# An extra check in make test, offline only (~10 s): the targets of docs/replay.md on the
+# real logs when LOGS exists. The project's own tests never need them (tests/tools writes
+# its own small ULogs), so without the folder this says so and checks nothing.
+test-replay: $(REPLAY_BIN)
+	@if [ -d "$(LOGS)" ]; then $(PYTHON) tools/replay-all --check --out $(REPLAY_OUT) $(LOGS); \
+	else echo "test-replay: no $(LOGS): PX4 log agreement not checked (an optional extra)"; fi
 # --- end of replay ---
 
 # --- vcan tests and demo --- (tests/vcan/run, tools/landd-demo, tools/flight.py)
