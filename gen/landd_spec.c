@@ -7,26 +7,26 @@
 #define P(i) (param[(i)])
 
 static const landd_param_info_t params[LANDD_N_PARAMS] = {
-    {"LNDMC_TRIG_TIME", "s", 1.0f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:5 */
-    {"LNDMC_Z_VEL_MAX", "m/s", 0.25f, 0.0f, 5.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:12 */
-    {"LNDMC_XY_VEL_MAX", "m/s", 1.5f, 0.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:19 */
-    {"LNDMC_ROT_MAX", "deg/s", 20.0f, 0.0f, 360.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:26 */
-    {"LNDMC_ALT_GND", "m", 2.0f, -1.0f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:33 */
-    {"MPC_THR_HOVER", "norm", 0.5f, 0.1f, 0.8f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:40 */
-    {"MPC_THR_MIN", "norm", 0.12f, 0.05f, 1.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:47 */
-    {"MPC_MANTHR_MIN", "norm", 0.08f, 0.0f, 1.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:54 */
-    {"MPC_USE_HTE", "", 1.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:61 */
-    {"MPC_LAND_CRWL", "m/s", 0.3f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:68 */
-    {"COM_DISARM_LAND", "s", 2.0f, -1.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:75 */
-    {"LNDFW_AIRSPD_MAX", "m/s", 6.0f, 2.0f, 30.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:82 */
-    {"LNDFW_VEL_XY_MAX", "m/s", 5.0f, 0.5f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:89 */
-    {"LNDFW_VEL_Z_MAX", "m/s", 1.0f, 0.1f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:96 */
-    {"LNDFW_XYACC_MAX", "m/s^2", 8.0f, 2.0f, 15.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:103 */
-    {"LNDFW_TRIG_TIME", "s", 2.0f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:110 */
-    {"LNDFW_ROT_MAX", "deg/s", 0.5f, 0.1f, 100.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:117 */
-    {"FW_LAUN_DETCN_ON", "", 0.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:124 */
-    {"FW_LAUN_AC_THLD", "m/s^2", 30.0f, 0.0f, 100.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:131 */
-    {"FW_LAUN_AC_T", "s", 0.05f, 0.0f, 5.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:138 */
+    {LANDD_NAME("LNDMC_TRIG_TIME"), LANDD_NAME("s"), 1.0f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:5 */
+    {LANDD_NAME("LNDMC_Z_VEL_MAX"), LANDD_NAME("m/s"), 0.25f, 0.0f, 5.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:12 */
+    {LANDD_NAME("LNDMC_XY_VEL_MAX"), LANDD_NAME("m/s"), 1.5f, 0.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:19 */
+    {LANDD_NAME("LNDMC_ROT_MAX"), LANDD_NAME("deg/s"), 20.0f, 0.0f, 360.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:26 */
+    {LANDD_NAME("LNDMC_ALT_GND"), LANDD_NAME("m"), 2.0f, -1.0f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:33 */
+    {LANDD_NAME("MPC_THR_HOVER"), LANDD_NAME("norm"), 0.5f, 0.1f, 0.8f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:40 */
+    {LANDD_NAME("MPC_THR_MIN"), LANDD_NAME("norm"), 0.12f, 0.05f, 1.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:47 */
+    {LANDD_NAME("MPC_MANTHR_MIN"), LANDD_NAME("norm"), 0.08f, 0.0f, 1.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:54 */
+    {LANDD_NAME("MPC_USE_HTE"), LANDD_NAME(""), 1.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:61 */
+    {LANDD_NAME("MPC_LAND_CRWL"), LANDD_NAME("m/s"), 0.3f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:68 */
+    {LANDD_NAME("COM_DISARM_LAND"), LANDD_NAME("s"), 2.0f, -1.0f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:75 */
+    {LANDD_NAME("LNDFW_AIRSPD_MAX"), LANDD_NAME("m/s"), 6.0f, 2.0f, 30.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:82 */
+    {LANDD_NAME("LNDFW_VEL_XY_MAX"), LANDD_NAME("m/s"), 5.0f, 0.5f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:89 */
+    {LANDD_NAME("LNDFW_VEL_Z_MAX"), LANDD_NAME("m/s"), 1.0f, 0.1f, 20.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:96 */
+    {LANDD_NAME("LNDFW_XYACC_MAX"), LANDD_NAME("m/s^2"), 8.0f, 2.0f, 15.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:103 */
+    {LANDD_NAME("LNDFW_TRIG_TIME"), LANDD_NAME("s"), 2.0f, 0.1f, 10.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:110 */
+    {LANDD_NAME("LNDFW_ROT_MAX"), LANDD_NAME("deg/s"), 0.5f, 0.1f, 100.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:117 */
+    {LANDD_NAME("FW_LAUN_DETCN_ON"), LANDD_NAME(""), 0.0f, 0.0f, 1.0f, LANDD_PTYPE_BOOL}, /* spec/params.yaml:124 */
+    {LANDD_NAME("FW_LAUN_AC_THLD"), LANDD_NAME("m/s^2"), 30.0f, 0.0f, 100.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:131 */
+    {LANDD_NAME("FW_LAUN_AC_T"), LANDD_NAME("s"), 0.05f, 0.0f, 5.0f, LANDD_PTYPE_FLOAT}, /* spec/params.yaml:138 */
 };
 
 /* spec/params.yaml:148: MPC_LAND_CRWL > LNDMC_Z_VEL_MAX */
@@ -39,49 +39,49 @@ static bool rule_thr_min_below_hover(const float *param) { return (P(LANDD_PARAM
 static bool rule_manthr_min_below_hover(const float *param) { return (P(LANDD_PARAM_MPC_MANTHR_MIN) < P(LANDD_PARAM_MPC_THR_HOVER)); }
 
 static const landd_rule_t rules[3] = {
-    {"crawl_faster_than_zvel", "MPC_LAND_CRWL must be larger than LNDMC_Z_VEL_MAX, or a crawling descent looks like standing still", rule_crawl_faster_than_zvel},
-    {"thr_min_below_hover", "MPC_THR_MIN must be below MPC_THR_HOVER, or the low-thrust limits collapse", rule_thr_min_below_hover},
-    {"manthr_min_below_hover", "MPC_MANTHR_MIN must be below MPC_THR_HOVER, or manual flight at hover looks like minimum thrust", rule_manthr_min_below_hover},
+    {LANDD_NAME("crawl_faster_than_zvel"), LANDD_NAME("MPC_LAND_CRWL must be larger than LNDMC_Z_VEL_MAX, or a crawling descent looks like standing still"), rule_crawl_faster_than_zvel},
+    {LANDD_NAME("thr_min_below_hover"), LANDD_NAME("MPC_THR_MIN must be below MPC_THR_HOVER, or the low-thrust limits collapse"), rule_thr_min_below_hover},
+    {LANDD_NAME("manthr_min_below_hover"), LANDD_NAME("MPC_MANTHR_MIN must be below MPC_THR_HOVER, or manual flight at hover looks like minimum thrust"), rule_manthr_min_below_hover},
 };
 
 static const landd_signal_info_t signals[LANDD_N_SIGNALS] = {
-    {"vx", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:10 */
-    {"vy", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:11 */
-    {"vz", -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_Z_VALID}, /* spec/inputs.yaml:12 */
-    {"z_deriv", -40.0f, 40.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_Z_VALID}, /* spec/inputs.yaml:13 */
-    {"v_xy_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:14 */
-    {"v_z_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:15 */
-    {"z_valid", 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:16 */
-    {"dist_bottom", 0.0f, 600.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_FLOAT, LANDD_SIG_DIST_BOTTOM_VALID}, /* spec/inputs.yaml:21 */
-    {"dist_bottom_valid", 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:22 */
-    {"dist_sensor_fitted", 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:23 */
-    {"wx", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:28 */
-    {"wy", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:29 */
-    {"wz", -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:30 */
-    {"ax", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:35 */
-    {"ay", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:36 */
-    {"az", -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:37 */
-    {"thrust", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:42 */
-    {"hover_thrust", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_HTE_VALID}, /* spec/inputs.yaml:43 */
-    {"hte_valid", 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:44 */
-    {"armed", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:49 */
-    {"climb_rate_control", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:50 */
-    {"vz_setpoint", -20.0f, 20.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_VZ_SETPOINT_VALID}, /* spec/inputs.yaml:51 */
-    {"vz_setpoint_valid", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:52 */
-    {"takeoff_state", 0.0f, 4.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_ENUM, -1}, /* spec/inputs.yaml:53 */
-    {"vehicle_type", 0.0f, 3.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_ENUM, -1}, /* spec/inputs.yaml:54 */
-    {"in_transition", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:55 */
-    {"airspeed", 0.0f, 150.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_AIRSPEED_VALID}, /* spec/inputs.yaml:56 */
-    {"airspeed_valid", 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:57 */
+    {LANDD_NAME("vx"), -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:10 */
+    {LANDD_NAME("vy"), -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_XY_VALID}, /* spec/inputs.yaml:11 */
+    {LANDD_NAME("vz"), -100.0f, 100.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_V_Z_VALID}, /* spec/inputs.yaml:12 */
+    {LANDD_NAME("z_deriv"), -40.0f, 40.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_FLOAT, LANDD_SIG_Z_VALID}, /* spec/inputs.yaml:13 */
+    {LANDD_NAME("v_xy_valid"), 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:14 */
+    {LANDD_NAME("v_z_valid"), 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:15 */
+    {LANDD_NAME("z_valid"), 0.0f, 1.0f, LANDD_GROUP_LOCAL_VELOCITY, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:16 */
+    {LANDD_NAME("dist_bottom"), 0.0f, 600.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_FLOAT, LANDD_SIG_DIST_BOTTOM_VALID}, /* spec/inputs.yaml:21 */
+    {LANDD_NAME("dist_bottom_valid"), 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:22 */
+    {LANDD_NAME("dist_sensor_fitted"), 0.0f, 1.0f, LANDD_GROUP_DISTANCE, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:23 */
+    {LANDD_NAME("wx"), -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:28 */
+    {LANDD_NAME("wy"), -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:29 */
+    {LANDD_NAME("wz"), -35.0f, 35.0f, LANDD_GROUP_ANGULAR_RATE, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:30 */
+    {LANDD_NAME("ax"), -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:35 */
+    {LANDD_NAME("ay"), -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:36 */
+    {LANDD_NAME("az"), -160.0f, 160.0f, LANDD_GROUP_ACCELERATION, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:37 */
+    {LANDD_NAME("thrust"), 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_FLOAT, -1}, /* spec/inputs.yaml:42 */
+    {LANDD_NAME("hover_thrust"), 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_HTE_VALID}, /* spec/inputs.yaml:43 */
+    {LANDD_NAME("hte_valid"), 0.0f, 1.0f, LANDD_GROUP_THRUST_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:44 */
+    {LANDD_NAME("armed"), 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:49 */
+    {LANDD_NAME("climb_rate_control"), 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:50 */
+    {LANDD_NAME("vz_setpoint"), -20.0f, 20.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_VZ_SETPOINT_VALID}, /* spec/inputs.yaml:51 */
+    {LANDD_NAME("vz_setpoint_valid"), 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:52 */
+    {LANDD_NAME("takeoff_state"), 0.0f, 4.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_ENUM, -1}, /* spec/inputs.yaml:53 */
+    {LANDD_NAME("vehicle_type"), 0.0f, 3.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_ENUM, -1}, /* spec/inputs.yaml:54 */
+    {LANDD_NAME("in_transition"), 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:55 */
+    {LANDD_NAME("airspeed"), 0.0f, 150.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_FLOAT, LANDD_SIG_AIRSPEED_VALID}, /* spec/inputs.yaml:56 */
+    {LANDD_NAME("airspeed_valid"), 0.0f, 1.0f, LANDD_GROUP_VEHICLE_STATUS, LANDD_STYPE_BOOL, -1}, /* spec/inputs.yaml:57 */
 };
 
 static const landd_group_info_t groups[LANDD_N_GROUPS] = {
-    {"local_velocity", 1000000u, 0, 7}, /* spec/inputs.yaml:6 */
-    {"distance", 1000000u, 7, 3}, /* spec/inputs.yaml:17 */
-    {"angular_rate", 500000u, 10, 3}, /* spec/inputs.yaml:24 */
-    {"acceleration", 500000u, 13, 3}, /* spec/inputs.yaml:31 */
-    {"thrust_status", 500000u, 16, 3}, /* spec/inputs.yaml:38 */
-    {"vehicle_status", 1000000u, 19, 9}, /* spec/inputs.yaml:45 */
+    {LANDD_NAME("local_velocity"), 1000000u, 0, 7}, /* spec/inputs.yaml:6 */
+    {LANDD_NAME("distance"), 1000000u, 7, 3}, /* spec/inputs.yaml:17 */
+    {LANDD_NAME("angular_rate"), 500000u, 10, 3}, /* spec/inputs.yaml:24 */
+    {LANDD_NAME("acceleration"), 500000u, 13, 3}, /* spec/inputs.yaml:31 */
+    {LANDD_NAME("thrust_status"), 500000u, 16, 3}, /* spec/inputs.yaml:38 */
+    {LANDD_NAME("vehicle_status"), 1000000u, 19, 9}, /* spec/inputs.yaml:45 */
 };
 
 /* A build leaves a vehicle's tables out with -DLANDD_OMIT_VEHICLE_<NAME> (make VEHICLES=...). */
@@ -107,22 +107,22 @@ static const landd_vehicle_t *const vehicles[] = {
 };
 
 static const char *const state_names[LANDD_N_STATES] = {
-    "ground_contact",
-    "maybe_landed",
-    "landed",
-    "freefall",
-    "in_ground_effect",
-    "disarm_request",
+    LANDD_NAME("ground_contact"),
+    LANDD_NAME("maybe_landed"),
+    LANDD_NAME("landed"),
+    LANDD_NAME("freefall"),
+    LANDD_NAME("in_ground_effect"),
+    LANDD_NAME("disarm_request"),
 };
 
 static const char *const condition_names[LANDD_N_CONDITIONS] = {
-    "low_thrust",
-    "no_vertical_movement",
-    "no_horizontal_movement",
-    "no_rotation",
-    "close_to_ground_or_skipped",
-    "in_descend",
-    "minimum_thrust",
+    LANDD_NAME("low_thrust"),
+    LANDD_NAME("no_vertical_movement"),
+    LANDD_NAME("no_horizontal_movement"),
+    LANDD_NAME("no_rotation"),
+    LANDD_NAME("close_to_ground_or_skipped"),
+    LANDD_NAME("in_descend"),
+    LANDD_NAME("minimum_thrust"),
 };
 
 const landd_spec_t landd_spec = {

@@ -81,12 +81,7 @@ static float vertical_speed_f_value(const landd_t *d, const landd_inputs_t *in)
 }
 
 /* spec/vehicles/fw.yaml:40 filter airspeed_f */
-static bool airspeed_f_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (OK((LANDD_BIT(LANDD_SIG_V_Z_VALID))));
-}
+/* when: ground_speed_f_when (the same expression) */
 static float airspeed_f_value(const landd_t *d, const landd_inputs_t *in)
 {
     (void)d;
@@ -177,12 +172,7 @@ static float landed_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return P(LANDD_PARAM_LNDFW_TRIG_TIME);
 }
-static float landed_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: launch_acceleration_fall (the same expression) */
 
 /* spec/vehicles/common.yaml:14 hold flown_since_arming */
 static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
@@ -211,12 +201,7 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return P(LANDD_PARAM_COM_DISARM_LAND);
 }
-static float disarm_request_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: launch_acceleration_fall (the same expression) */
 
 /* spec/vehicles/fw.yaml:84 state ground_contact */
 static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
@@ -225,147 +210,92 @@ static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return false;
 }
-static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float ground_contact_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: launch_acceleration_fall (the same expression) */
+/* fall: launch_acceleration_fall (the same expression) */
 
 /* spec/vehicles/fw.yaml:86 state maybe_landed */
-static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return false;
-}
-static float maybe_landed_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float maybe_landed_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* set: ground_contact_set (the same expression) */
+/* rise: launch_acceleration_fall (the same expression) */
+/* fall: launch_acceleration_fall (the same expression) */
 
 /* spec/vehicles/fw.yaml:88 state freefall */
-static bool freefall_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return false;
-}
-static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float freefall_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* set: ground_contact_set (the same expression) */
+/* rise: launch_acceleration_fall (the same expression) */
+/* fall: launch_acceleration_fall (the same expression) */
 
 /* spec/vehicles/fw.yaml:90 state in_ground_effect */
-static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return false;
-}
-static float in_ground_effect_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float in_ground_effect_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* set: ground_contact_set (the same expression) */
+/* rise: launch_acceleration_fall (the same expression) */
+/* fall: launch_acceleration_fall (the same expression) */
 
 static const landd_element_t elements[16] = {
     /* spec/vehicles/common.yaml:8 condition disarmed */
     {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, "disarmed"},
+     disarmed_expr, NULL, NULL, NULL, LANDD_NAME("disarmed")},
     /* spec/vehicles/fw.yaml:29 filter ground_speed_f */
     {LANDD_EL_HOLD, 0, 0, -1, -1, false,
      0u, 0u,
-     ground_speed_f_when, NULL, ground_speed_f_value, NULL, "ground_speed_f"},
+     ground_speed_f_when, NULL, ground_speed_f_value, NULL, LANDD_NAME("ground_speed_f")},
     /* spec/vehicles/fw.yaml:35 filter vertical_speed_f */
     {LANDD_EL_HOLD, 0, 1, -1, -1, false,
      0u, (LANDD_BIT(LANDD_SIG_VZ)),
-     vertical_speed_f_when, NULL, vertical_speed_f_value, NULL, "vertical_speed_f"},
+     vertical_speed_f_when, NULL, vertical_speed_f_value, NULL, LANDD_NAME("vertical_speed_f")},
     /* spec/vehicles/fw.yaml:40 filter airspeed_f */
     {LANDD_EL_HOLD, 0, 2, -1, -1, false,
      0u, 0u,
-     airspeed_f_when, NULL, airspeed_f_value, NULL, "airspeed_f"},
+     ground_speed_f_when, NULL, airspeed_f_value, NULL, LANDD_NAME("airspeed_f")},
     /* spec/vehicles/fw.yaml:46 filter horizontal_acc_f */
     {LANDD_EL_HOLD, 0, 3, -1, -1, false,
      0u, (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY)),
-     horizontal_acc_f_when, NULL, horizontal_acc_f_value, NULL, "horizontal_acc_f"},
+     horizontal_acc_f_when, NULL, horizontal_acc_f_value, NULL, LANDD_NAME("horizontal_acc_f")},
     /* spec/vehicles/fw.yaml:51 filter rotation_f */
     {LANDD_EL_HOLD, 0, 4, -1, -1, false,
      0u, (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY) | LANDD_BIT(LANDD_SIG_WZ)),
-     rotation_f_when, NULL, rotation_f_value, NULL, "rotation_f"},
+     rotation_f_when, NULL, rotation_f_value, NULL, LANDD_NAME("rotation_f")},
     /* spec/vehicles/fw.yaml:57 condition slow_enough */
     {LANDD_EL_CONDITION, 1, 0, -1, -1, true,
      0u, 0u,
-     slow_enough_expr, NULL, NULL, NULL, "slow_enough"},
+     slow_enough_expr, NULL, NULL, NULL, LANDD_NAME("slow_enough")},
     /* spec/vehicles/fw.yaml:66 timer launch_acceleration */
     {LANDD_EL_TIMER, 2, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_AX)), 0u,
-     launch_acceleration_set, NULL, launch_acceleration_rise, launch_acceleration_fall, "launch_acceleration"},
+     launch_acceleration_set, NULL, launch_acceleration_rise, launch_acceleration_fall, LANDD_NAME("launch_acceleration")},
     /* spec/vehicles/fw.yaml:69 hold launched */
     {LANDD_EL_HOLD, 0, 5, -1, -1, false,
      0u, 0u,
-     launched_when, NULL, launched_value, NULL, "launched"},
+     launched_when, NULL, launched_value, NULL, LANDD_NAME("launched")},
     /* spec/vehicles/fw.yaml:78 state landed */
     {LANDD_EL_TIMER, 3, 1, 2, -1, false,
      0u, 0u,
-     landed_set, NULL, landed_rise, landed_fall, "landed"},
+     landed_set, NULL, landed_rise, launch_acceleration_fall, LANDD_NAME("landed")},
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
     {LANDD_EL_HOLD, 0, 6, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
-     flown_since_arming_when, NULL, flown_since_arming_value, NULL, "flown_since_arming"},
+     flown_since_arming_when, NULL, flown_since_arming_value, NULL, LANDD_NAME("flown_since_arming")},
     /* spec/vehicles/common.yaml:18 state disarm_request */
     {LANDD_EL_TIMER, 4, 2, 5, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarm_request_set, NULL, disarm_request_rise, disarm_request_fall, "disarm_request"},
+     disarm_request_set, NULL, disarm_request_rise, launch_acceleration_fall, LANDD_NAME("disarm_request")},
     /* spec/vehicles/fw.yaml:84 state ground_contact */
     {LANDD_EL_TIMER, 5, 3, 0, -1, false,
      0u, 0u,
-     ground_contact_set, NULL, ground_contact_rise, ground_contact_fall, "ground_contact"},
+     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("ground_contact")},
     /* spec/vehicles/fw.yaml:86 state maybe_landed */
     {LANDD_EL_TIMER, 6, 4, 1, -1, false,
      0u, 0u,
-     maybe_landed_set, NULL, maybe_landed_rise, maybe_landed_fall, "maybe_landed"},
+     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("maybe_landed")},
     /* spec/vehicles/fw.yaml:88 state freefall */
     {LANDD_EL_TIMER, 7, 5, 3, -1, false,
      0u, 0u,
-     freefall_set, NULL, freefall_rise, freefall_fall, "freefall"},
+     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("freefall")},
     /* spec/vehicles/fw.yaml:90 state in_ground_effect */
     {LANDD_EL_TIMER, 8, 6, 4, -1, false,
      0u, 0u,
-     in_ground_effect_set, NULL, in_ground_effect_rise, in_ground_effect_fall, "in_ground_effect"},
+     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("in_ground_effect")},
 };
 
 const landd_vehicle_t landd_vehicle_fw = {
-    "fw", elements, 16u, 9u, 7u, 7u,
+    LANDD_NAME("fw"), elements, 16u, 9u, 7u, 7u,
     0x0000000000000008ULL,
 };

@@ -169,12 +169,7 @@ static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return LANDD_MC_PX4V1_9_K_FREEFALL_TIME;
 }
-static float freefall_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
 static bool minimum_thrust_expr(const landd_t *d, const landd_inputs_t *in)
@@ -197,12 +192,7 @@ static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in
     (void)in;
     return LANDD_MC_PX4V1_9_K_MIN_THRUST_ONLY_TIME;
 }
-static float minimum_thrust_long_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
 static bool below_ground_effect_height_expr(const landd_t *d, const landd_inputs_t *in)
@@ -225,12 +215,7 @@ static float land_phase_over_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return LANDD_MC_PX4V1_9_K_LAND_PHASE_TIME;
 }
-static float land_phase_over_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:70 condition no_rotation */
 static bool no_rotation_expr(const landd_t *d, const landd_inputs_t *in)
@@ -277,18 +262,8 @@ static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return (F(LANDD_MC_PX4V1_9_F_IN_DESCEND) && F(LANDD_MC_PX4V1_9_F_NO_HORIZONTAL_MOVEMENT));
 }
-static float in_ground_effect_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float in_ground_effect_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: hte_recent_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:78 timer landed_h */
 static bool landed_h_set(const landd_t *d, const landd_inputs_t *in)
@@ -303,12 +278,7 @@ static float landed_h_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return LANDD_MC_PX4V1_9_K_LANDED_TIME;
 }
-static float landed_h_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:85 state landed */
 static bool landed_set(const landd_t *d, const landd_inputs_t *in)
@@ -317,18 +287,8 @@ static bool landed_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return (F(LANDD_MC_PX4V1_9_F_LANDED_H) && (!F(LANDD_MC_PX4V1_9_F_FREEFALL)));
 }
-static float landed_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float landed_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: hte_recent_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/common.yaml:14 hold flown_since_arming */
 static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
@@ -357,12 +317,7 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return P(LANDD_PARAM_COM_DISARM_LAND);
 }
-static float disarm_request_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:72 timer maybe_landed_h */
 static bool maybe_landed_h_set(const landd_t *d, const landd_inputs_t *in)
@@ -377,12 +332,7 @@ static float maybe_landed_h_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return LANDD_MC_PX4V1_9_K_MAYBE_LANDED_TIME;
 }
-static float maybe_landed_h_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:88 state maybe_landed */
 static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
@@ -391,18 +341,8 @@ static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return ((F(LANDD_MC_PX4V1_9_F_MAYBE_LANDED_H) && (!F(LANDD_MC_PX4V1_9_F_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_FREEFALL)));
 }
-static float maybe_landed_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float maybe_landed_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: hte_recent_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:64 timer ground_contact_h */
 static bool ground_contact_h_set(const landd_t *d, const landd_inputs_t *in)
@@ -417,12 +357,7 @@ static float ground_contact_h_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return LANDD_MC_PX4V1_9_K_GROUND_CONTACT_TIME;
 }
-static float ground_contact_h_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:91 state ground_contact */
 static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
@@ -431,127 +366,117 @@ static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return (((F(LANDD_MC_PX4V1_9_F_GROUND_CONTACT_H) && (!F(LANDD_MC_PX4V1_9_F_MAYBE_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_FREEFALL)));
 }
-static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float ground_contact_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: hte_recent_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 static const landd_element_t elements[26] = {
     /* spec/vehicles/common.yaml:8 condition disarmed */
     {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, "disarmed"},
+     disarmed_expr, NULL, NULL, NULL, LANDD_NAME("disarmed")},
     /* spec/vehicles/mc.yaml:45 hold hover_estimate */
     {LANDD_EL_HOLD, 0, 0, -1, -1, false,
      0u, (LANDD_BIT(LANDD_SIG_HOVER_THRUST)),
-     hover_estimate_when, NULL, hover_estimate_value, NULL, "hover_estimate"},
+     hover_estimate_when, NULL, hover_estimate_value, NULL, LANDD_NAME("hover_estimate")},
     /* spec/vehicles/mc.yaml:51 timer hte_recent */
     {LANDD_EL_TIMER, 1, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_HTE_VALID)), 0u,
-     hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, "hte_recent"},
+     hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, LANDD_NAME("hte_recent")},
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
     {LANDD_EL_HOLD, 0, 1, -1, -1, false,
      0u, 0u,
-     hte_in_use_when, NULL, hte_in_use_value, NULL, "hte_in_use"},
+     hte_in_use_when, NULL, hte_in_use_value, NULL, LANDD_NAME("hte_in_use")},
     /* spec/vehicles/mc_px4v1_9.yaml:50 condition low_thrust */
     {LANDD_EL_CONDITION, 2, 0, -1, 0, false,
      (LANDD_BIT(LANDD_SIG_THRUST)), 0u,
-     low_thrust_expr, NULL, NULL, NULL, "low_thrust"},
+     low_thrust_expr, NULL, NULL, NULL, LANDD_NAME("low_thrust")},
     /* spec/vehicles/mc_px4v1_9.yaml:57 condition no_horizontal_movement */
     {LANDD_EL_CONDITION, 3, 0, -1, 2, true,
      (LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY)), 0u,
-     no_horizontal_movement_expr, NULL, NULL, NULL, "no_horizontal_movement"},
+     no_horizontal_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_horizontal_movement")},
     /* spec/vehicles/mc.yaml:76 hold dist_observable */
     {LANDD_EL_HOLD, 0, 2, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED)), 0u,
-     dist_observable_when, NULL, dist_observable_value, NULL, "dist_observable"},
+     dist_observable_when, NULL, dist_observable_value, NULL, LANDD_NAME("dist_observable")},
     /* spec/vehicles/mc_px4v1_9.yaml:62 condition close_to_ground_or_skipped */
     {LANDD_EL_CONDITION, 4, 0, -1, 4, true,
      0u, 0u,
-     close_to_ground_or_skipped_expr, NULL, NULL, NULL, "close_to_ground_or_skipped"},
+     close_to_ground_or_skipped_expr, NULL, NULL, NULL, LANDD_NAME("close_to_ground_or_skipped")},
     /* spec/vehicles/mc.yaml:93 state freefall */
     {LANDD_EL_TIMER, 5, 1, 3, -1, false,
      (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ)), 0u,
-     freefall_set, NULL, freefall_rise, freefall_fall, "freefall"},
+     freefall_set, NULL, freefall_rise, hte_recent_rise, LANDD_NAME("freefall")},
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
     {LANDD_EL_CONDITION, 6, 0, -1, 6, false,
      (LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)), 0u,
-     minimum_thrust_expr, NULL, NULL, NULL, "minimum_thrust"},
+     minimum_thrust_expr, NULL, NULL, NULL, LANDD_NAME("minimum_thrust")},
     /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
     {LANDD_EL_TIMER, 7, 2, -1, -1, false,
      0u, 0u,
-     minimum_thrust_long_set, NULL, minimum_thrust_long_rise, minimum_thrust_long_fall, "minimum_thrust_long"},
+     minimum_thrust_long_set, NULL, minimum_thrust_long_rise, hte_recent_rise, LANDD_NAME("minimum_thrust_long")},
     /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
     {LANDD_EL_CONDITION, 8, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     below_ground_effect_height_expr, NULL, NULL, NULL, "below_ground_effect_height"},
+     below_ground_effect_height_expr, NULL, NULL, NULL, LANDD_NAME("below_ground_effect_height")},
     /* spec/vehicles/mc_px4v1_9.yaml:43 timer land_phase_over */
     {LANDD_EL_TIMER, 9, 3, -1, -1, false,
      0u, 0u,
-     land_phase_over_set, NULL, land_phase_over_rise, land_phase_over_fall, "land_phase_over"},
+     land_phase_over_set, NULL, land_phase_over_rise, hte_recent_rise, LANDD_NAME("land_phase_over")},
     /* spec/vehicles/mc_px4v1_9.yaml:70 condition no_rotation */
     {LANDD_EL_CONDITION, 10, 0, -1, 3, true,
      (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY) | LANDD_BIT(LANDD_SIG_WZ)), 0u,
-     no_rotation_expr, NULL, NULL, NULL, "no_rotation"},
+     no_rotation_expr, NULL, NULL, NULL, LANDD_NAME("no_rotation")},
     /* spec/vehicles/mc_px4v1_9.yaml:55 condition no_vertical_movement */
     {LANDD_EL_CONDITION, 11, 0, -1, 1, true,
      (LANDD_BIT(LANDD_SIG_VZ) | LANDD_BIT(LANDD_SIG_Z_DERIV)), 0u,
-     no_vertical_movement_expr, NULL, NULL, NULL, "no_vertical_movement"},
+     no_vertical_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_vertical_movement")},
     /* spec/vehicles/mc_px4v1_9.yaml:59 condition in_descend */
     {LANDD_EL_CONDITION, 12, 0, -1, 5, false,
      (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT)), 0u,
-     in_descend_expr, NULL, NULL, NULL, "in_descend"},
+     in_descend_expr, NULL, NULL, NULL, LANDD_NAME("in_descend")},
     /* spec/vehicles/mc.yaml:73 condition descend_intent */
     {LANDD_EL_CONDITION, 13, 0, -1, -1, true,
      0u, (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)),
-     descend_intent_expr, descend_intent_only_if, NULL, NULL, "descend_intent"},
+     descend_intent_expr, descend_intent_only_if, NULL, NULL, LANDD_NAME("descend_intent")},
     /* spec/vehicles/mc_px4v1_9.yaml:96 state in_ground_effect */
     {LANDD_EL_TIMER, 14, 4, 4, -1, false,
      0u, 0u,
-     in_ground_effect_set, NULL, in_ground_effect_rise, in_ground_effect_fall, "in_ground_effect"},
+     in_ground_effect_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("in_ground_effect")},
     /* spec/vehicles/mc_px4v1_9.yaml:78 timer landed_h */
     {LANDD_EL_TIMER, 15, 5, -1, -1, false,
      0u, 0u,
-     landed_h_set, NULL, landed_h_rise, landed_h_fall, "landed_h"},
+     landed_h_set, NULL, landed_h_rise, hte_recent_rise, LANDD_NAME("landed_h")},
     /* spec/vehicles/mc_px4v1_9.yaml:85 state landed */
     {LANDD_EL_TIMER, 16, 6, 2, -1, false,
      0u, 0u,
-     landed_set, NULL, landed_rise, landed_fall, "landed"},
+     landed_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("landed")},
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
     {LANDD_EL_HOLD, 0, 3, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
-     flown_since_arming_when, NULL, flown_since_arming_value, NULL, "flown_since_arming"},
+     flown_since_arming_when, NULL, flown_since_arming_value, NULL, LANDD_NAME("flown_since_arming")},
     /* spec/vehicles/common.yaml:18 state disarm_request */
     {LANDD_EL_TIMER, 17, 7, 5, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarm_request_set, NULL, disarm_request_rise, disarm_request_fall, "disarm_request"},
+     disarm_request_set, NULL, disarm_request_rise, hte_recent_rise, LANDD_NAME("disarm_request")},
     /* spec/vehicles/mc_px4v1_9.yaml:72 timer maybe_landed_h */
     {LANDD_EL_TIMER, 18, 8, -1, -1, false,
      0u, 0u,
-     maybe_landed_h_set, NULL, maybe_landed_h_rise, maybe_landed_h_fall, "maybe_landed_h"},
+     maybe_landed_h_set, NULL, maybe_landed_h_rise, hte_recent_rise, LANDD_NAME("maybe_landed_h")},
     /* spec/vehicles/mc_px4v1_9.yaml:88 state maybe_landed */
     {LANDD_EL_TIMER, 19, 9, 1, -1, false,
      0u, 0u,
-     maybe_landed_set, NULL, maybe_landed_rise, maybe_landed_fall, "maybe_landed"},
+     maybe_landed_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("maybe_landed")},
     /* spec/vehicles/mc_px4v1_9.yaml:64 timer ground_contact_h */
     {LANDD_EL_TIMER, 20, 10, -1, -1, false,
      0u, 0u,
-     ground_contact_h_set, NULL, ground_contact_h_rise, ground_contact_h_fall, "ground_contact_h"},
+     ground_contact_h_set, NULL, ground_contact_h_rise, hte_recent_rise, LANDD_NAME("ground_contact_h")},
     /* spec/vehicles/mc_px4v1_9.yaml:91 state ground_contact */
     {LANDD_EL_TIMER, 21, 11, 0, -1, false,
      0u, 0u,
-     ground_contact_set, NULL, ground_contact_rise, ground_contact_fall, "ground_contact"},
+     ground_contact_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("ground_contact")},
 };
 
 const landd_vehicle_t landd_vehicle_mc_px4v1_9 = {
-    "mc_px4v1_9", elements, 26u, 22u, 12u, 4u,
+    LANDD_NAME("mc_px4v1_9"), elements, 26u, 22u, 12u, 4u,
     0x0000000000158000ULL,
 };

@@ -200,12 +200,7 @@ static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_VTOL_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
 }
-static float ground_contact_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
 static bool minimum_thrust_expr(const landd_t *d, const landd_inputs_t *in)
@@ -228,12 +223,7 @@ static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in
     (void)in;
     return LANDD_VTOL_K_MIN_THRUST_ONLY_TIME;
 }
-static float minimum_thrust_long_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:104 condition no_rotation */
 static bool no_rotation_expr(const landd_t *d, const landd_inputs_t *in)
@@ -258,18 +248,8 @@ static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return (((F(LANDD_VTOL_F_IN_DESCEND) && F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_VTOL_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f));
 }
-static float in_ground_effect_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
-static float in_ground_effect_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: hte_recent_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/vtol.yaml:14 condition fixed_wing_mode */
 static bool fixed_wing_mode_expr(const landd_t *d, const landd_inputs_t *in)
@@ -292,12 +272,7 @@ static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return LANDD_VTOL_K_FREEFALL_TIME;
 }
-static float freefall_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:108 state maybe_landed */
 static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
@@ -306,18 +281,8 @@ static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return ((F(LANDD_VTOL_F_FIXED_WING_MODE) ? F(LANDD_VTOL_F_DISARMED) : (F(LANDD_VTOL_F_DISARMED) || (((F(LANDD_VTOL_F_MINIMUM_THRUST) && (!F(LANDD_VTOL_F_FREEFALL))) && F(LANDD_VTOL_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_VTOL_F_GROUND_CONTACT) : F(LANDD_VTOL_F_MINIMUM_THRUST_LONG))))));
 }
-static float maybe_landed_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_VTOL_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
-}
-static float maybe_landed_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: ground_contact_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/vtol.yaml:17 filter airspeed_f */
 static bool airspeed_f_when(const landd_t *d, const landd_inputs_t *in)
@@ -356,18 +321,8 @@ static bool landed_set(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return (F(LANDD_VTOL_F_LANDED_REQUEST_VTOL));
 }
-static float landed_rise(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_VTOL_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
-}
-static float landed_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* rise: ground_contact_rise (the same expression) */
+/* fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/common.yaml:14 hold flown_since_arming */
 static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
@@ -396,121 +351,116 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
     (void)in;
     return P(LANDD_PARAM_COM_DISARM_LAND);
 }
-static float disarm_request_fall(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 0.0f;
-}
+/* fall: hte_recent_rise (the same expression) */
 
 static const landd_element_t elements[26] = {
     /* spec/vehicles/common.yaml:8 condition disarmed */
     {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, "disarmed"},
+     disarmed_expr, NULL, NULL, NULL, LANDD_NAME("disarmed")},
     /* spec/vehicles/mc.yaml:45 hold hover_estimate */
     {LANDD_EL_HOLD, 0, 0, -1, -1, false,
      0u, (LANDD_BIT(LANDD_SIG_HOVER_THRUST)),
-     hover_estimate_when, NULL, hover_estimate_value, NULL, "hover_estimate"},
+     hover_estimate_when, NULL, hover_estimate_value, NULL, LANDD_NAME("hover_estimate")},
     /* spec/vehicles/mc.yaml:51 timer hte_recent */
     {LANDD_EL_TIMER, 1, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_HTE_VALID)), 0u,
-     hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, "hte_recent"},
+     hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, LANDD_NAME("hte_recent")},
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
     {LANDD_EL_HOLD, 0, 1, -1, -1, false,
      0u, 0u,
-     hte_in_use_when, NULL, hte_in_use_value, NULL, "hte_in_use"},
+     hte_in_use_when, NULL, hte_in_use_value, NULL, LANDD_NAME("hte_in_use")},
     /* spec/vehicles/mc.yaml:61 condition low_thrust */
     {LANDD_EL_CONDITION, 2, 0, -1, 0, false,
      (LANDD_BIT(LANDD_SIG_THRUST)), 0u,
-     low_thrust_expr, NULL, NULL, NULL, "low_thrust"},
+     low_thrust_expr, NULL, NULL, NULL, LANDD_NAME("low_thrust")},
     /* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
     {LANDD_EL_CONDITION, 3, 0, -1, 1, true,
      0u, 0u,
-     no_vertical_movement_expr, NULL, NULL, NULL, "no_vertical_movement"},
+     no_vertical_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_vertical_movement")},
     /* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
     {LANDD_EL_CONDITION, 4, 0, -1, 2, true,
      (LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY)), 0u,
-     no_horizontal_movement_expr, NULL, NULL, NULL, "no_horizontal_movement"},
+     no_horizontal_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_horizontal_movement")},
     /* spec/vehicles/mc.yaml:70 condition in_descend */
     {LANDD_EL_CONDITION, 5, 0, -1, 5, false,
      (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT)), 0u,
-     in_descend_expr, NULL, NULL, NULL, "in_descend"},
+     in_descend_expr, NULL, NULL, NULL, LANDD_NAME("in_descend")},
     /* spec/vehicles/mc.yaml:73 condition descend_intent */
     {LANDD_EL_CONDITION, 6, 0, -1, -1, true,
      0u, (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)),
-     descend_intent_expr, descend_intent_only_if, NULL, NULL, "descend_intent"},
+     descend_intent_expr, descend_intent_only_if, NULL, NULL, LANDD_NAME("descend_intent")},
     /* spec/vehicles/mc.yaml:76 hold dist_observable */
     {LANDD_EL_HOLD, 0, 2, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED)), 0u,
-     dist_observable_when, NULL, dist_observable_value, NULL, "dist_observable"},
+     dist_observable_when, NULL, dist_observable_value, NULL, LANDD_NAME("dist_observable")},
     /* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
     {LANDD_EL_CONDITION, 7, 0, -1, 4, true,
      (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     close_to_ground_or_skipped_expr, close_to_ground_or_skipped_only_if, NULL, NULL, "close_to_ground_or_skipped"},
+     close_to_ground_or_skipped_expr, close_to_ground_or_skipped_only_if, NULL, NULL, LANDD_NAME("close_to_ground_or_skipped")},
     /* spec/vehicles/mc.yaml:85 state ground_contact */
     {LANDD_EL_TIMER, 8, 1, 0, -1, false,
      0u, 0u,
-     ground_contact_set, NULL, ground_contact_rise, ground_contact_fall, "ground_contact"},
+     ground_contact_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("ground_contact")},
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
     {LANDD_EL_CONDITION, 9, 0, -1, 6, false,
      (LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)), 0u,
-     minimum_thrust_expr, NULL, NULL, NULL, "minimum_thrust"},
+     minimum_thrust_expr, NULL, NULL, NULL, LANDD_NAME("minimum_thrust")},
     /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
     {LANDD_EL_TIMER, 10, 2, -1, -1, false,
      0u, 0u,
-     minimum_thrust_long_set, NULL, minimum_thrust_long_rise, minimum_thrust_long_fall, "minimum_thrust_long"},
+     minimum_thrust_long_set, NULL, minimum_thrust_long_rise, hte_recent_rise, LANDD_NAME("minimum_thrust_long")},
     /* spec/vehicles/mc.yaml:104 condition no_rotation */
     {LANDD_EL_CONDITION, 11, 0, -1, 3, true,
      (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY)), 0u,
-     no_rotation_expr, NULL, NULL, NULL, "no_rotation"},
+     no_rotation_expr, NULL, NULL, NULL, LANDD_NAME("no_rotation")},
     /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
     {LANDD_EL_CONDITION, 12, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     below_ground_effect_height_expr, NULL, NULL, NULL, "below_ground_effect_height"},
+     below_ground_effect_height_expr, NULL, NULL, NULL, LANDD_NAME("below_ground_effect_height")},
     /* spec/vehicles/mc.yaml:125 state in_ground_effect */
     {LANDD_EL_TIMER, 13, 3, 4, -1, false,
      (LANDD_BIT(LANDD_SIG_TAKEOFF_STATE)), 0u,
-     in_ground_effect_set, NULL, in_ground_effect_rise, in_ground_effect_fall, "in_ground_effect"},
+     in_ground_effect_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("in_ground_effect")},
     /* spec/vehicles/vtol.yaml:14 condition fixed_wing_mode */
     {LANDD_EL_CONDITION, 14, 0, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_VEHICLE_TYPE)), 0u,
-     fixed_wing_mode_expr, NULL, NULL, NULL, "fixed_wing_mode"},
+     fixed_wing_mode_expr, NULL, NULL, NULL, LANDD_NAME("fixed_wing_mode")},
     /* spec/vehicles/mc.yaml:93 state freefall */
     {LANDD_EL_TIMER, 15, 4, 3, -1, false,
      (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ)), 0u,
-     freefall_set, NULL, freefall_rise, freefall_fall, "freefall"},
+     freefall_set, NULL, freefall_rise, hte_recent_rise, LANDD_NAME("freefall")},
     /* spec/vehicles/mc.yaml:108 state maybe_landed */
     {LANDD_EL_TIMER, 16, 5, 1, -1, false,
      0u, 0u,
-     maybe_landed_set, NULL, maybe_landed_rise, maybe_landed_fall, "maybe_landed"},
+     maybe_landed_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("maybe_landed")},
     /* spec/vehicles/vtol.yaml:17 filter airspeed_f */
     {LANDD_EL_HOLD, 0, 3, -1, -1, false,
      0u, 0u,
-     airspeed_f_when, NULL, airspeed_f_value, NULL, "airspeed_f"},
+     airspeed_f_when, NULL, airspeed_f_value, NULL, LANDD_NAME("airspeed_f")},
     /* spec/vehicles/vtol.yaml:23 condition landed_request_mc */
     {LANDD_EL_CONDITION, 17, 0, -1, -1, true,
      0u, 0u,
-     landed_request_mc_expr, NULL, NULL, NULL, "landed_request_mc"},
+     landed_request_mc_expr, NULL, NULL, NULL, LANDD_NAME("landed_request_mc")},
     /* spec/vehicles/vtol.yaml:25 condition landed_request_vtol */
     {LANDD_EL_CONDITION, 18, 0, -1, -1, true,
      0u, 0u,
-     landed_request_vtol_expr, NULL, NULL, NULL, "landed_request_vtol"},
+     landed_request_vtol_expr, NULL, NULL, NULL, LANDD_NAME("landed_request_vtol")},
     /* spec/vehicles/mc.yaml:116 state landed */
     {LANDD_EL_TIMER, 19, 6, 2, -1, false,
      0u, 0u,
-     landed_set, NULL, landed_rise, landed_fall, "landed"},
+     landed_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("landed")},
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
     {LANDD_EL_HOLD, 0, 4, -1, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
-     flown_since_arming_when, NULL, flown_since_arming_value, NULL, "flown_since_arming"},
+     flown_since_arming_when, NULL, flown_since_arming_value, NULL, LANDD_NAME("flown_since_arming")},
     /* spec/vehicles/common.yaml:18 state disarm_request */
     {LANDD_EL_TIMER, 20, 7, 5, -1, false,
      (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarm_request_set, NULL, disarm_request_rise, disarm_request_fall, "disarm_request"},
+     disarm_request_set, NULL, disarm_request_rise, hte_recent_rise, LANDD_NAME("disarm_request")},
 };
 
 const landd_vehicle_t landd_vehicle_vtol = {
-    "vtol", elements, 26u, 21u, 8u, 5u,
+    LANDD_NAME("vtol"), elements, 26u, 21u, 8u, 5u,
     0x0000000000090100ULL,
 };

@@ -36,6 +36,7 @@ _RT_KIND = {"condition": "CONDITION", "timer": "TIMER", "state": "TIMER", "hold"
 class _Fn:
     def __init__(self, flag):
         self.flag = flag
+        self.same_as = None  # another element's function with the same body: this one is not emitted
 
 
 def _vehicle_view(v):
@@ -61,8 +62,27 @@ def _vehicle_view(v):
             el.rt_test, el.rt_only_if, el.rt_value, el.rt_fall = f"{el.name}_when", "NULL", f"{el.name}_value", "NULL"
             el.rt_needs, el.rt_needs_aux = el.needs["when"], el.needs["value"]
         el.fns = fns
+    _share_functions(v)
     v.initial_flags = f"0x{initial:016x}ULL"
     return v
+
+
+_RT_SLOT = {"expr": "rt_test", "set": "rt_test", "when": "rt_test", "only_if": "rt_only_if",
+            "rise": "rt_value", "value": "rt_value", "fall": "rt_fall"}
+
+
+def _share_functions(v):
+    """Functions with the same type and body (dwells of 0, the stage dwell every stage uses)
+    are emitted once and the element table points every user at the first: the same code,
+    less flash."""
+    first = {}
+    for el in v.elements:
+        for key, fn in el.fns:
+            name = f"{el.name}_{key}"
+            owner = first.setdefault((fn.flag, el.c[key]), name)
+            if owner != name:
+                fn.same_as = owner
+                setattr(el, _RT_SLOT[key], owner)
 
 
 def render(spec):

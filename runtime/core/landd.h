@@ -63,6 +63,16 @@ extern "C" {
 #define LANDD_MAX_DWELL_S 3600u
 #define LANDD_MAX_DWELL_US ((uint64_t)LANDD_MAX_DWELL_S * 1000000ULL)
 
+/* Names (of parameters, units, rules, signals, groups, elements, vehicles, states and
+ * conditions) serve only the look-ups and logs of a node or a debugger. A build with
+ * -DLANDD_NO_NAMES leaves their strings out of the generated tables: every name pointer is
+ * NULL, landd_find_param/signal/vehicle find nothing, and the detector is unchanged. */
+#ifdef LANDD_NO_NAMES
+#define LANDD_NAME(s) NULL
+#else
+#define LANDD_NAME(s) s
+#endif
+
 #define LANDD_BIT(i) (1ULL << (i))
 #define LANDD_DEG_TO_RAD 0.017453292519943295f
 

@@ -41,7 +41,7 @@ def test_regeneration_writes_the_edit(workspace):
     p = workspace / "spec" / "params.yaml"
     p.write_text(p.read_text().replace("    default: 0.25\n", "    default: 0.2\n"))
     assert run_generator(str(workspace / "spec"), str(workspace / "gen")).returncode == 0
-    assert '"LNDMC_Z_VEL_MAX", "m/s", 0.2f,' in (workspace / "gen" / "landd_spec.c").read_text()
+    assert 'LANDD_NAME("LNDMC_Z_VEL_MAX"), LANDD_NAME("m/s"), 0.2f,' in (workspace / "gen" / "landd_spec.c").read_text()
     assert not [n for n in os.listdir(workspace) if n.startswith(".gen")], "temporary folders left behind"
 
 
