@@ -180,10 +180,11 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
         return LANDD_ERR_ARG;
     }
     landd_status_t status = LANDD_OK;
+    const landd_vehicle_t *veh = d->vehicle;
     if (d->stepped && (now_us < d->last_now_us)) {
         /* Distrust this step: nothing is fresh, and pending waits start again from now. */
         d->time_faults++;
-        for (unsigned t = 0; t < d->vehicle->n_timers; t++) {
+        for (unsigned t = 0; t < veh->n_timers; t++) {
             d->since_us[t] = now_us;
         }
         d->ok = 0u;
@@ -193,48 +194,43 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
     }
     d->last_now_us = now_us;
     d->stepped = true;
-
-    out->states = 0u;
-    out->conditions = 0u;
-    for (unsigned k = 0; k < d->vehicle->n_elements; k++) {
-        const landd_element_t *e = &d->vehicle->elements[k];
-        bool v = false;
-        bool is_flag = true; /* conditions and timers set a flag; holds only sample */
-        switch (e->kind) {
-        case LANDD_EL_CONDITION: {
-            const bool applies = (e->only_if == NULL) || !have(d->ok, e->needs_aux) || e->only_if(d, in);
-            v = !applies || (have(d->ok, e->needs) ? e->test(d, in) : e->on_lost);
-            break;
-        }
-        case LANDD_EL_TIMER: {
-            const bool request = have(d->ok, e->needs) ? e->test(d, in) : e->on_lost;
+    /* ok, the element range and the outputs live in locals: the expression functions are
+     * called through pointers, so anything read through d would be reloaded after each. */
+    const uint64_t ok = d->ok;
+    uint32_t states = 0u, conditions = 0u;
+    const landd_element_t *e = veh->elements;
+    const landd_element_t *const end = e + veh->n_elements;
+    for (; e < end; e++) {
+        bool v;
+        if (e->kind == (uint8_t)LANDD_EL_CONDITION) {
+            const bool applies = (e->only_if == NULL) || !have(ok, e->needs_aux) || e->only_if(d, in);
+            v = !applies || (have(ok, e->needs) ? e->test(d, in) : e->on_lost);
+        } else if (e->kind == (uint8_t)LANDD_EL_TIMER) {
+            const bool request = have(ok, e->needs) ? e->test(d, in) : e->on_lost;
             v = run_timer(d, e, request, now_us, in);
-            break;
-        }
-        case LANDD_EL_HOLD:
-            if (have(d->ok, e->needs) && have(d->ok, e->needs_aux) && e->test(d, in)) {
+        } else {
+            if ((e->kind == (uint8_t)LANDD_EL_HOLD) && have(ok, e->needs) && have(ok, e->needs_aux) && e->test(d, in)) {
                 d->hold[e->slot] = e->value(d, in);
                 d->sampled |= (uint32_t)1u << e->slot;
             }
-            is_flag = false;
-            break;
-        default:
-            is_flag = false;
-            break;
-        }
-        if (!is_flag) {
             continue;
         }
         const uint64_t bit = LANDD_BIT(e->flag);
-        d->flags = v ? (d->flags | bit) : (d->flags & ~bit);
-        if (v && (e->state_bit >= 0)) {
-            out->states |= (uint32_t)1u << (unsigned)e->state_bit;
-        }
-        if (v && (e->report_bit >= 0)) {
-            out->conditions |= (uint32_t)1u << (unsigned)e->report_bit;
+        if (v) {
+            d->flags |= bit;
+            if (e->state_bit >= 0) {
+                states |= (uint32_t)1u << (unsigned)e->state_bit;
+            }
+            if (e->report_bit >= 0) {
+                conditions |= (uint32_t)1u << (unsigned)e->report_bit;
+            }
+        } else {
+            d->flags &= ~bit;
         }
     }
-    out->lost = ~d->ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
+    out->states = states;
+    out->conditions = conditions;
+    out->lost = ~ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
     return status;
 }
 
