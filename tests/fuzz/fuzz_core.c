@@ -26,6 +26,9 @@
 
 #define check(cond) ((cond) ? (void)0 : abort())
 #define RUN_STEP_US 10000u
+/* Steps one input may ask for in runs: 40 s of flight (the scripted one takes 21 s), so
+ * that no input costs more than a few ms and the fuzzer keeps its pace. */
+#define MAX_RUN_STEPS 4000u
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -151,6 +154,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     landd_inputs_clear(&w.in);
     w.chain = fuzz_chain_of(landd_spec.vehicles[vi]->name);
     w.now_us = 1000000u;
+    unsigned run_budget = MAX_RUN_STEPS;
     while (fuzz_more(&in)) {
         switch (take_u8(&in) % 4u) {
         case 0:
@@ -168,7 +172,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             break;
         }
         default: {
-            const unsigned n = take_u8(&in);
+            unsigned n = take_u8(&in);
+            n = (n < run_budget) ? n : run_budget;
+            run_budget -= n;
             for (unsigned k = 0; k < n; k++) {
                 w.now_us += RUN_STEP_US;
                 for (unsigned g = 0; g < landd_spec.n_groups; g++) {

@@ -27,6 +27,8 @@
 
 #define check(cond) ((cond) ? (void)0 : abort())
 #define RUN_PERIOD_US 10000u
+/* Periods one input may ask for in runs: 40 s of flight (the scripted one takes 21 s). */
+#define MAX_RUN_PERIODS 4000u
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -158,13 +160,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     w.now_us = 1000000u;
     node_init(&w.node, &det, w.now_us);
     w.chain = fuzz_chain_of(landd_spec.vehicles[vi]->name);
+    unsigned run_budget = MAX_RUN_PERIODS;
     while (fuzz_more(&in)) {
         switch (take_u8(&in) % 4u) {
         case 0:
             take_frame(&w, &in);
             break;
         case 1: {
-            const unsigned n = take_u8(&in);
+            unsigned n = take_u8(&in);
+            n = (n < run_budget) ? n : run_budget;
+            run_budget -= n;
             for (unsigned k = 0; k < n; k++) {
                 w.now_us += RUN_PERIOD_US;
                 for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
