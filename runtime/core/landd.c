@@ -197,8 +197,13 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
     /* ok, the element range and the outputs live in locals: the expression functions are
      * called through pointers, so anything read through d would be reloaded after each. */
     const uint64_t ok = d->ok;
-    uint32_t states = 0u, conditions = 0u;
+    uint32_t states = 0u;
+    uint32_t conditions = 0u;
     const landd_element_t *e = veh->elements;
+    /* MISRA 18.4 (advisory): a pointer walk over the element table, from its start to
+     * one past its last element (n_elements is the generated table's own length); it
+     * keeps the loop out of d, see the comment above. */
+    /* cppcheck-suppress misra-c2012-18.4 */
     const landd_element_t *const end = e + veh->n_elements;
     for (; e < end; e++) {
         bool v;
