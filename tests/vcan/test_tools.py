@@ -92,7 +92,17 @@ def rig(tmp_path):
     bus.shutdown()
 
 
-def test_protocol_get_set_and_refusals_on_the_wire(rig):
+def tool(name):
+    """A script of tools/ as a module (its main(argv) is the command line)."""
+    import importlib.machinery
+    import importlib.util
+    loader = importlib.machinery.SourceFileLoader(f"tool_{name}", str(ROOT / "tools" / name))
+    mod = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
+    loader.exec_module(mod)
+    return mod
+
+
+def test_protocol_get_set_and_refusals_on_the_wire(rig, capsys):
     status, c, start, store = rig
     start()
     assert c.get("COM_DISARM_LAND").value == 2.0                     # by name (get_by_name)
@@ -116,9 +126,13 @@ def test_protocol_get_set_and_refusals_on_the_wire(rig):
     assert c.get("COM_DISARM_LAND").value == 3.5
     text = store.read_text()
     assert "1\t1\tCOM_DISARM_LAND\t3.500000000000000000\t9\n" in text and "MPC_THR_MIN" not in text
-    r = subprocess.run([sys.executable, str(ROOT / "tools" / "landparam"), "--iface", IFACE, "set",
-                        "COM_DISARM_LAND", "99"], capture_output=True, text=True, timeout=60)
-    assert r.returncode == 1 and "out of range (-1 to 20 s)" in r.stderr, r.stderr
+    # The command line, in this process (a python start costs seconds in the VM).
+    landparam = tool("landparam")
+    assert landparam.main(["--iface", IFACE, "set", "COM_DISARM_LAND", "99"]) == 1
+    assert "out of range (-1 to 20 s)" in capsys.readouterr().err
+    assert landparam.main(["--iface", IFACE, "list"]) == 0
+    rows = dict(line.split()[1:3] for line in capsys.readouterr().out.splitlines())
+    assert len(rows) == len(c.names) and rows["COM_DISARM_LAND"] == "3.5", rows
 
 
 def test_sets_survive_restarts_even_one_in_the_middle_of_a_write(rig):
@@ -156,15 +170,14 @@ def test_sets_survive_restarts_even_one_in_the_middle_of_a_write(rig):
     assert c.get("LNDMC_Z_VEL_MAX").value == pytest.approx(0.25)
 
 
-def test_landmon_once_shows_the_running_node(rig):
+def test_landmon_once_shows_the_running_node(rig, capsys):
     status, c, start, store = rig
     start()
-    r = subprocess.run([sys.executable, str(ROOT / "tools" / "landmon"), "--iface", IFACE, "--once",
-                        "--duration", "2.5"], capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0, r.stderr
-    out = r.stdout
+    assert tool("landmon").main(["--iface", IFACE, "--once", "--duration", "2.5"]) == 0
+    out = capsys.readouterr().out
     assert "node: land_state" in out and "no land_state frame" not in out
     assert "vehicle: disarmed" in out
     assert re.search(r"vehicle_status\s+fresh", out) and re.search(r"local_velocity\s+never", out)
     assert re.search(r"lost \(as landd sees them\): local_velocity distance", out)
     assert "node_status: rx_frames=" in out and "node_health: uptime=" in out
+    assert "auto-disarm after 2 s landed (the node says)" in out        # asked over the parameter protocol
