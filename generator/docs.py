@@ -94,24 +94,26 @@ def rules_for(spec, name):
 
 # ---------------------------------------------------------------------------
 def _positive_reads(node, lets, elements, seen=frozenset(), negated=False):
-    """Names read now under an even number of negations (a state a transition waits for,
-    not one it waits to be gone); through lets and non-state elements' main field."""
+    """What a flag waits for: the states and timers read under an even number of negations
+    (not one it waits to be gone), through lets and the main field of conditions and holds.
+    A read through prev() comes back as "prev:NAME" (the value one step before)."""
     out = set()
     op = node.op
     if op == "name":
         n = node.value
         if n in lets and n not in seen:
             out |= _positive_reads(lets[n], lets, elements, seen | {n}, negated)
-        elif n in elements and elements[n].kind != "state" and n not in seen:
+        elif n in elements and elements[n].kind in ("condition", "hold") and n not in seen:
             el = elements[n]
-            main = el.fields.get({"condition": "expr", "timer": "set", "hold": "value"}[el.kind])
+            main = el.fields.get({"condition": "expr", "hold": "value"}[el.kind])
             if isinstance(main, ex.Node):
                 out |= _positive_reads(main, lets, elements, seen | {n}, negated)
         elif not negated:
             out.add(n)
         return out
     if op == "call" and node.value == "prev":
-        return out
+        n = node.args[0].value
+        return {f"prev:{n}"} if not negated and elements.get(n) and elements[n].kind in ("state", "timer") else out
     if op == "not":
         return _positive_reads(node.args[0], lets, elements, seen, not negated)
     args = node.args[1:] if op == "ternary" else node.args      # a ternary's test chooses, it is not waited for
@@ -131,38 +133,54 @@ def dot_text(text):
 
 
 def state_diagram(spec, v):
-    """Nodes and edges of one vehicle's state diagram. An edge P -> S: S is entered when
-    its condition has held for its dwell, and the condition needs P (a state it waits for);
-    a state that waits for no other state is entered from `in_air` (the start)."""
+    """Nodes and edges of one vehicle's state diagram. An edge P -> S: S becomes true once
+    its condition has held for its dwell, and the condition waits for P (a state, or a timer
+    shown because a state waits for it; dashed: P's value one step before). A flag that
+    waits for no other is entered from `in_air` (the start)."""
     lets = {el.name: el.fields["expr"] for el in v.lets}
     lets_text = let_texts(v)
     elements = {el.name: el for el in v.elements}
-    states = [el for el in v.elements if el.kind == "state"]
-    state_names = {el.name for el in states}
     order = {s: i for i, s in enumerate(spec.states)}
+    flags = {el.name for el in v.elements if el.kind in ("state", "timer")}
+    # The states, then the timers they wait for (directly or through other timers).
+    shown = sorted((el for el in v.elements if el.kind == "state"), key=lambda e: order[e.name])
+    sources = {}
+    i = 0
+    while i < len(shown):
+        el = shown[i]
+        i += 1
+        if el.raw["set"] is False:
+            sources[el.name] = []
+            continue
+        reads = _positive_reads(el.fields["set"], lets, elements)
+        found = [(r.split(":")[-1], r.startswith("prev:")) for r in sorted(reads) if r.split(":")[-1] in flags]
+        sources[el.name] = [(n, prev) for n, prev in found if n != el.name]
+        for n, _ in sources[el.name]:
+            if all(n != e.name for e in shown):
+                shown.append(elements[n])
+    rank = {e.name: k for k, e in enumerate(shown)}
     nodes, edges = [], []
-    for el in sorted(states, key=lambda e: order[e.name]):
+    for el in shown:
         rise = expand(el.raw.get("rise", "0"), lets_text)
         fall = expand(el.raw.get("fall", "0"), lets_text)
         never = el.raw["set"] is False          # a state this vehicle does not have (YAML `set: false`)
-        nodes.append(dict(name=el.name, initial=bool(el.fields.get("initial")), never=never,
-                          leave="at once" if fall.strip() in ("0", "0.0") else f"after {fall} s",
+        nodes.append(dict(name=el.name, timer=el.kind == "timer", initial=bool(el.fields.get("initial")),
+                          never=never, leave="at once" if fall.strip() in ("0", "0.0") else f"after {fall} s",
                           on_lost=bool(el.fields.get("on_lost"))))
         if never:
             continue
-        sources = sorted((_positive_reads(el.fields["set"], lets, elements) & state_names) - {el.name},
-                         key=lambda s: order[s])
         cond = expand(el.raw["set"], lets_text)
         dwell = "at once" if rise.strip() in ("0", "0.0") else f"held for {rise} s"
-        for src in sources or ["in_air"]:
-            edges.append(dict(src=src, dst=el.name, label=f"{cond}\n[{dwell}]"))
+        for src, prev in sorted(sources[el.name], key=lambda sp: rank[sp[0]]) or [("in_air", False)]:
+            edges.append(dict(src=src, dst=el.name, prev=prev, label=f"{cond}\n[{dwell}]"))
+    in_diagram = {n["name"] for n in nodes}
     conditions = [(el.name, expand(el.raw["expr"], lets_text)
                    + (f"  (applies only if {expand(el.raw['only_if'], lets_text)})" if "only_if" in el.raw else "")
                    + ("  (lost: true)" if el.fields.get("on_lost") else "  (lost: false)"))
                   for el in v.elements if el.kind == "condition"]
     timers = [(el.name, f"{expand(el.raw['set'], lets_text)} held for {expand(el.raw.get('rise', '0'), lets_text)} s"
                + (f", released after {expand(el.raw['fall'], lets_text)} s" if "fall" in el.raw else ""))
-              for el in v.elements if el.kind == "timer"]
+              for el in v.elements if el.kind == "timer" and el.name not in in_diagram]
     holds = [(el.name, _hold_text(el, lets_text)) for el in v.elements if el.kind == "hold"]
     constants = [(c.name, f"{c.value:g}{(' ' + c.unit) if c.unit else ''}") for c in v.constants.values()]
     return dict(nodes=nodes, edges=edges, conditions=conditions, timers=timers, holds=holds, constants=constants)

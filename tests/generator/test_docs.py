@@ -62,7 +62,10 @@ def test_multicopter_diagram_is_the_landing_chain():
     dot = gen("landd_mc.dot")
     assert edges(dot) == {("in_air", "ground_contact"), ("ground_contact", "maybe_landed"),
                           ("maybe_landed", "landed"), ("landed", "disarm_request"),
-                          ("in_air", "freefall"), ("in_air", "in_ground_effect")}
+                          ("in_air", "freefall"), ("in_air", "in_ground_effect"),
+                          # the 8-second rule: maybe landed without a vertical estimate
+                          ("in_air", "minimum_thrust_long"), ("minimum_thrust_long", "maybe_landed")}
+    assert re.search(r"minimum_thrust_long \[shape=ellipse", dot)
     # dwell times are formulas of parameters, lets written out
     assert "[held for (LNDMC_TRIG_TIME / 3 * (dist_observable == 1" in dot
     assert "[held for COM_DISARM_LAND s]" in dot
@@ -98,3 +101,13 @@ def test_graphviz_renders_every_diagram_deterministically(vehicle, tmp_path):
     svg = outs[0].decode()
     for s in SPEC.states:
         assert f"<title>{s}</title>" in svg
+
+
+def test_timer_chains_show_as_nodes_with_previous_step_edges():
+    """PX4 1.8-1.9 ran its stages as timers reading each other's previous value: the diagram
+    shows those timers, dashed where a stage reads the one before it through prev()."""
+    dot = gen("landd_mc_px4v1_9.dot")
+    assert {("ground_contact_h", "maybe_landed_h"), ("maybe_landed_h", "landed_h"), ("landed_h", "landed"),
+            ("maybe_landed_h", "maybe_landed"), ("ground_contact_h", "ground_contact")} <= edges(dot)
+    assert re.search(r"^  maybe_landed_h -> landed_h \[.*style=dashed\];$", dot, re.M)
+    assert not re.search(r"^  landed_h -> landed \[.*style=dashed", dot, re.M)
