@@ -262,7 +262,7 @@ FUZZ_INSTR := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=
 FUZZ_TARGETS := $(patsubst tests/fuzz/%.c,$(FUZZ_BUILD)/%,$(wildcard tests/fuzz/fuzz_*.c))
 .PHONY: test-asan test-vcan-asan test-valgrind fuzz fuzz-bins test-hardening
 
-test-asan:
+test-asan: $(REPLAY_BIN)
 	$(SAN_MAKE) unit node $(SAN_BUILD)/replay $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
 	$(SAN_ENV) tests/run-binaries $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(UNIT_BIN))
 	$(SAN_ENV) tests/hardening/flights $(SAN_BUILD)/replay $(FLIGHTS)
