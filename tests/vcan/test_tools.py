@@ -77,8 +77,8 @@ def rig(tmp_path):
     bus = can.Bus(interface="socketcan", channel=IFACE)
     nodes = []
 
-    def start():
-        n = Node(tmp_path / "store.params", tmp_path / f"landd-{len(nodes)}.err")
+    def start(store=tmp_path / "store.params"):
+        n = Node(store, tmp_path / f"landd-{len(nodes)}.err")
         nodes.append(n)
         time.sleep(0.3)               # a fresh vehicle_status reaches it
         return n
@@ -133,6 +133,14 @@ def test_protocol_get_set_and_refusals_on_the_wire(rig, capsys):
     assert landparam.main(["--iface", IFACE, "list"]) == 0
     rows = dict(line.split()[1:3] for line in capsys.readouterr().out.splitlines())
     assert len(rows) == len(c.names) and rows["COM_DISARM_LAND"] == "3.5", rows
+
+
+def test_a_store_that_cannot_be_written_refuses_the_set(rig, tmp_path):
+    status, c, start, _ = rig
+    start(tmp_path / "no-such-dir" / "store.params")      # missing: an empty store at start
+    r = c.set("COM_DISARM_LAND", 4.0)
+    assert (r.status, r.value) == ("store_failed", 2.0)
+    assert c.get("COM_DISARM_LAND").value == 2.0                       # not applied either
 
 
 def test_sets_survive_restarts_even_one_in_the_middle_of_a_write(rig):
