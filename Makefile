@@ -239,7 +239,7 @@ bench-bins: $(BUILD)/landd $(BENCH_BIN)/step_bench $(BENCH_BIN)/flood $(BENCH_BI
 
 bench: deps
 	$(MAKE) bench-bins
-	$(PYTHON) bench/run
+	$(PYTHON) bench/run --logs "$(LOGS)"
 # --- end of bench ---
 
 # --- hardening --- (issue 6: sanitizers, valgrind, fuzzing; tests/fuzz/, tests/hardening/)
