@@ -137,7 +137,6 @@ static void do_step(app_t *a, uint64_t now, const char *why)
         fprintf(stderr, "landd: [%12.6f] step (%s) states=0x%02x conditions=0x%02x lost_groups=0x%02x\n", t, why,
                 (unsigned)n->out.states, (unsigned)n->out.conditions, (unsigned)n->counters.lost_groups);
     }
-    log_step(a, now);
     if (n->disarms_blocked != blocked) {
         fprintf(stderr, "landd: [%12.6f] disarm request held back by the node: %s\n", t,
                 (n->blocked_by != NULL) ? n->blocked_by : "?");
@@ -167,6 +166,9 @@ static void do_step(app_t *a, uint64_t now, const char *why)
                     (double)landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND));
         }
     }
+    /* The transition lines after the frames: a write to stderr is a system call, and it
+     * must not sit between the decision and the land_state frame on the bus. */
+    log_step(a, now);
     sync_can_fd(a);
     arm_backup(a);
 }
