@@ -75,6 +75,7 @@ test: deps
 	$(MAKE) test-tools
 	$(MAKE) test-replay
 	$(MAKE) test-vcan
+	$(MAKE) test-hardening
 	$(MAKE) verify
 
 # ---- node section: the Linux node build/landd (runtime/linux/) -------------------------
@@ -307,10 +308,9 @@ fuzz: deps fuzz-bins
 lint:
 	tools/lint/run
 
-# What `make test` runs of this block (see README, "Hardening"): about 6 minutes, half
-# of it the second VM boot of test-vcan-asan.
+# What `make test` runs of this block, after test-vcan (see README, "Hardening"): about
+# 7 minutes, half of it test-vcan-asan (its own VM boot).
 test-hardening: lint test-asan test-valgrind
 	$(MAKE) fuzz FUZZ_SECONDS=$(FUZZ_SECONDS)
 	$(MAKE) test-vcan-asan
-test: test-hardening
 # --- end of hardening ---
