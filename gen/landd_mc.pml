@@ -32,16 +32,19 @@ bool r_disarm_request;
 byte t_disarm_request;
 bool s_armed;
 bool s_climb_rate_control;
-bool a3;
-bool a11;
+bool a4;
 bool a12;
 bool a13;
-bool a15;
+bool a14;
 bool a16;
 bool a17;
+bool a18;
 byte d1;
+bool c_d1;
 byte d2;
+bool c_d2;
 byte d3;
+bool c_d3;
 byte armed_and_landed;   /* consecutive steps with armed and landed */
 bool was_maybe_landed;
 bool was_landed;
@@ -114,16 +117,13 @@ active proctype detector() {
         fi;
         choose(s_armed);
         choose(s_climb_rate_control);
-        choose(a3);
-        choose(a11);
+        choose(a4);
         choose(a12);
         choose(a13);
-        choose(a15);
+        choose(a14);
         choose(a16);
         choose(a17);
-        select(d1 : 0 .. 1);
-        select(d2 : 0 .. 1);
-        select(d3 : 0 .. 1);
+        choose(a18);
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
@@ -131,41 +131,81 @@ active proctype detector() {
         fi;
         /* spec/vehicles/mc.yaml:70 condition in_descend */
         if
-        :: f_in_descend = (s_climb_rate_control && a3)
+        :: f_in_descend = (s_climb_rate_control && a4)
         :: f_in_descend = false
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
         f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
         /* spec/vehicles/mc.yaml:85 timer ground_contact */
-        req = (f_disarmed || (f_descend_intent && a11));
+        req = (f_disarmed || (f_descend_intent && a12));
+        /* d1 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d1 && req != f_ground_contact && (r_ground_contact != req || t_ground_contact < 1) ->
+            select(d1 : 0 .. 1); c_d1 = true
+        :: else -> skip
+        fi;
         rise = d1;
         fall = 0;
         timer(f_ground_contact, r_ground_contact, t_ground_contact, req, rise, fall);
         /* spec/vehicles/mc.yaml:93 timer freefall */
-        req = a12;
+        req = a13;
+        /* d2 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d2 && req != f_freefall && (r_freefall != req || t_freefall < 1) ->
+            select(d2 : 0 .. 1); c_d2 = true
+        :: else -> skip
+        fi;
         rise = d2;
         fall = 0;
         timer(f_freefall, r_freefall, t_freefall, req, rise, fall);
         /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-        f_minimum_thrust = a13;
+        f_minimum_thrust = a14;
         /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
         req = f_minimum_thrust;
+        /* d3 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d3 && req != f_minimum_thrust_long && (r_minimum_thrust_long != req || t_minimum_thrust_long < 1) ->
+            select(d3 : 0 .. 1); c_d3 = true
+        :: else -> skip
+        fi;
         rise = d3;
         fall = 0;
         timer(f_minimum_thrust_long, r_minimum_thrust_long, t_minimum_thrust_long, req, rise, fall);
         /* spec/vehicles/mc.yaml:108 timer maybe_landed */
-        req = ((f_disarmed || (f_minimum_thrust && (!f_freefall) && a15 && (a16 -> f_ground_contact : f_minimum_thrust_long))));
+        req = ((f_disarmed || (f_minimum_thrust && (!f_freefall) && a16 && (a17 -> f_ground_contact : f_minimum_thrust_long))));
+        /* d1 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d1 && req != f_maybe_landed && (r_maybe_landed != req || t_maybe_landed < 1) ->
+            select(d1 : 0 .. 1); c_d1 = true
+        :: else -> skip
+        fi;
         rise = d1;
         fall = 0;
         timer(f_maybe_landed, r_maybe_landed, t_maybe_landed, req, rise, fall);
         /* spec/vehicles/mc.yaml:116 timer landed */
         req = ((f_disarmed || f_maybe_landed));
+        /* d1 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d1 && req != f_landed && (r_landed != req || t_landed < 1) ->
+            select(d1 : 0 .. 1); c_d1 = true
+        :: else -> skip
+        fi;
         rise = d1;
         fall = 0;
         timer(f_landed, r_landed, t_landed, req, rise, fall);
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
-        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a17)
+        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a18)
         :: req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
@@ -184,20 +224,23 @@ active proctype detector() {
         assert(f_maybe_landed || !f_landed);
         was_maybe_landed = f_maybe_landed;
         was_landed = f_landed;
-        a3 = false;
-        a11 = false;
+        a4 = false;
         a12 = false;
         a13 = false;
-        a15 = false;
+        a14 = false;
         a16 = false;
         a17 = false;
+        a18 = false;
         f_disarmed = false;
         f_in_descend = false;
         f_descend_intent = false;
         f_minimum_thrust = false;
         d1 = 0;
+        c_d1 = false;
         d2 = 0;
+        c_d2 = false;
         d3 = 0;
+        c_d3 = false;
         s_armed = false;
         s_climb_rate_control = false;
         req = false;

@@ -12,7 +12,6 @@ bool f_disarmed;
 bool f_freefall;
 bool f_minimum_thrust;
 bool f_minimum_thrust_long;
-bool f_land_phase_over;
 bool f_no_vertical_movement;
 bool f_in_descend;
 bool f_landed_h;
@@ -24,8 +23,6 @@ bool r_freefall;
 byte t_freefall;
 bool r_minimum_thrust_long;
 byte t_minimum_thrust_long;
-bool r_land_phase_over;
-byte t_land_phase_over;
 bool r_landed_h;
 byte t_landed_h;
 bool r_landed;
@@ -38,22 +35,25 @@ bool r_ground_contact_h;
 byte t_ground_contact_h;
 bool s_armed;
 bool s_climb_rate_control;
-bool a2;
 bool a3;
-bool a6;
-bool a7;
-bool a8;
+bool a4;
 bool a9;
 bool a10;
 bool a11;
 bool a12;
 bool a13;
+bool a14;
+bool a15;
 byte d1;
+bool c_d1;
 byte d2;
-byte d3;
+bool c_d2;
 byte d4;
+bool c_d4;
 byte d5;
+bool c_d5;
 byte d6;
+bool c_d6;
 byte armed_and_landed;   /* consecutive steps with armed and landed */
 bool req;
 byte rise;
@@ -88,8 +88,6 @@ active proctype detector() {
     r_freefall = false;
     f_minimum_thrust_long = false;
     r_minimum_thrust_long = false;
-    f_land_phase_over = false;
-    r_land_phase_over = false;
     f_landed_h = true;
     r_landed_h = true;
     f_landed = true;
@@ -108,10 +106,6 @@ active proctype detector() {
         fi;
         if
         :: r_minimum_thrust_long != f_minimum_thrust_long && t_minimum_thrust_long < 3 -> t_minimum_thrust_long++
-        :: else -> skip
-        fi;
-        if
-        :: r_land_phase_over != f_land_phase_over && t_land_phase_over < 3 -> t_land_phase_over++
         :: else -> skip
         fi;
         if
@@ -136,56 +130,65 @@ active proctype detector() {
         fi;
         choose(s_armed);
         choose(s_climb_rate_control);
-        choose(a2);
         choose(a3);
-        choose(a6);
-        choose(a7);
-        choose(a8);
+        choose(a4);
         choose(a9);
         choose(a10);
         choose(a11);
         choose(a12);
         choose(a13);
-        select(d1 : 0 .. 1);
-        select(d2 : 0 .. 1);
-        select(d3 : 0 .. 1);
-        select(d4 : 0 .. 1);
-        select(d5 : 0 .. 1);
-        select(d6 : 0 .. 1);
+        choose(a14);
+        choose(a15);
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
         :: f_disarmed = false
         fi;
         /* spec/vehicles/mc.yaml:93 timer freefall */
-        req = a2;
+        req = a3;
+        /* d1 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d1 && req != f_freefall && (r_freefall != req || t_freefall < 1) ->
+            select(d1 : 0 .. 1); c_d1 = true
+        :: else -> skip
+        fi;
         rise = d1;
         fall = 0;
         timer(f_freefall, r_freefall, t_freefall, req, rise, fall);
         /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-        f_minimum_thrust = a3;
+        f_minimum_thrust = a4;
         /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
         req = f_minimum_thrust;
+        /* d2 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d2 && req != f_minimum_thrust_long && (r_minimum_thrust_long != req || t_minimum_thrust_long < 1) ->
+            select(d2 : 0 .. 1); c_d2 = true
+        :: else -> skip
+        fi;
         rise = d2;
         fall = 0;
         timer(f_minimum_thrust_long, r_minimum_thrust_long, t_minimum_thrust_long, req, rise, fall);
-        /* spec/vehicles/mc_px4v1_9.yaml:43 timer land_phase_over */
-        req = f_maybe_landed_h;
-        rise = d3;
-        fall = 0;
-        timer(f_land_phase_over, r_land_phase_over, t_land_phase_over, req, rise, fall);
         /* spec/vehicles/mc_px4v1_9.yaml:55 condition no_vertical_movement */
-        if
-        :: f_no_vertical_movement = (((f_maybe_landed_h && (!f_land_phase_over))) -> a6 : a7)
-        :: f_no_vertical_movement = true
-        fi;
+        f_no_vertical_movement = a9;
         /* spec/vehicles/mc_px4v1_9.yaml:59 condition in_descend */
         if
-        :: f_in_descend = (s_climb_rate_control && a8)
+        :: f_in_descend = (s_climb_rate_control && a10)
         :: f_in_descend = false
         fi;
         /* spec/vehicles/mc_px4v1_9.yaml:78 timer landed_h */
         req = (f_disarmed || f_maybe_landed_h);
+        /* d4 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d4 && req != f_landed_h && (r_landed_h != req || t_landed_h < 1) ->
+            select(d4 : 0 .. 1); c_d4 = true
+        :: else -> skip
+        fi;
         rise = d4;
         fall = 0;
         timer(f_landed_h, r_landed_h, t_landed_h, req, rise, fall);
@@ -196,19 +199,35 @@ active proctype detector() {
         timer(f_landed, r_landed, t_landed, req, rise, fall);
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
-        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a10)
+        :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a12)
         :: req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
         fall = 0;
         timer(f_disarm_request, r_disarm_request, t_disarm_request, req, rise, fall);
         /* spec/vehicles/mc_px4v1_9.yaml:72 timer maybe_landed_h */
-        req = (f_disarmed || (a11 && (a12 -> (f_minimum_thrust && f_ground_contact_h) : f_minimum_thrust_long)));
+        req = (f_disarmed || (a13 && (a14 -> (f_minimum_thrust && f_ground_contact_h) : f_minimum_thrust_long)));
+        /* d5 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d5 && req != f_maybe_landed_h && (r_maybe_landed_h != req || t_maybe_landed_h < 1) ->
+            select(d5 : 0 .. 1); c_d5 = true
+        :: else -> skip
+        fi;
         rise = d5;
         fall = 0;
         timer(f_maybe_landed_h, r_maybe_landed_h, t_maybe_landed_h, req, rise, fall);
         /* spec/vehicles/mc_px4v1_9.yaml:64 timer ground_contact_h */
-        req = (f_disarmed || ((a13 || (f_in_descend && f_no_vertical_movement)) && a9 && f_no_vertical_movement));
+        req = (f_disarmed || ((a15 || (f_in_descend && f_no_vertical_movement)) && a11 && f_no_vertical_movement));
+        /* d6 (0..1 ticks, one value per step for every timer that uses it, as one
+         * expression is one number in C) is chosen where it first matters in the step: a timer
+         * pending and not yet waited the longest. Elsewhere its value changes nothing. */
+        if
+        :: !c_d6 && req != f_ground_contact_h && (r_ground_contact_h != req || t_ground_contact_h < 1) ->
+            select(d6 : 0 .. 1); c_d6 = true
+        :: else -> skip
+        fi;
         rise = d6;
         fall = 0;
         timer(f_ground_contact_h, r_ground_contact_h, t_ground_contact_h, req, rise, fall);
@@ -220,26 +239,29 @@ active proctype detector() {
         assert(!f_disarm_request || (s_armed && f_landed && armed_and_landed > (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0)));
         /* No disarm request ever when COM_DISARM_LAND < 0. */
         assert(!(f_disarm_request && P_COM_DISARM_LAND < 0));
-        a2 = false;
         a3 = false;
-        a6 = false;
-        a7 = false;
-        a8 = false;
+        a4 = false;
         a9 = false;
         a10 = false;
         a11 = false;
         a12 = false;
         a13 = false;
+        a14 = false;
+        a15 = false;
         f_disarmed = false;
         f_minimum_thrust = false;
         f_no_vertical_movement = false;
         f_in_descend = false;
         d1 = 0;
+        c_d1 = false;
         d2 = 0;
-        d3 = 0;
+        c_d2 = false;
         d4 = 0;
+        c_d4 = false;
         d5 = 0;
+        c_d5 = false;
         d6 = 0;
+        c_d6 = false;
         s_armed = false;
         s_climb_rate_control = false;
         req = false;

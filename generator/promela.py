@@ -7,7 +7,9 @@ loss of a needed signal (the element may take its on_lost value any step). Param
 that appear in parameter-only expressions take every integer value of a small range;
 a dwell time is a parameter in ticks when it is one, else any of 0..MAX_DWELL ticks, chosen
 each step (one choice per distinct dwell expression, as the same expression is the same
-number in C). This over-approximates every behaviour of the C, so a property proved here
+number in C) -- and chosen only where it can matter, at the first timer in the step that
+is pending and has waited less than MAX_DWELL, so that a model with many timers does not
+branch on the idle ones. This over-approximates every behaviour of the C, so a property proved here
 holds there. The properties are written in the template; names come from the spec.
 """
 import re
@@ -150,6 +152,12 @@ class _Model:
                 return f"({self.pb(self.lets[name].fields['expr'], text_of)})"
             sig = self.signals.get(name)
             if sig is not None and sig.type == "bool":
+                # A bool input read once is a free boolean like any other (armed is kept:
+                # the properties read it).
+                key = f"sig:{name}"
+                if name != "armed" and self.uses.get(key, 0) == 1:
+                    return self.atom(n, key)
+                self.counted[key] = self.counted.get(key, 0) + 1
                 self.bool_signals.add(name)
                 return f"s_{name}"
             return self.atom(n, text_of(n))
@@ -159,7 +167,12 @@ class _Model:
             return f"f_{n.args[0].value}"
         if op == "ternary":
             c, a, b = n.args
-            return f"({self.pb(c, text_of)} -> {self.pb(a, text_of)} : {self.pb(b, text_of)})"
+            pc, pa, pb = self.pb(c, text_of), self.pb(a, text_of), self.pb(b, text_of)
+            # Either branch a free boolean used nowhere else: whichever c picks, the value is
+            # free, so the whole is one free boolean.
+            if pa != pb and all(p in self.atoms.values() and self.single_use(p) for p in (pa, pb)):
+                return self.atom(None, f"ternary({pa},{pb})")
+            return f"({pc} -> {pa} : {pb})"
         if op == "bin" and n.value in ("and", "or"):
             return self.chain(n, n.value, text_of)
         if op == "bin" and n.value in ("<", "<=", ">", ">=", "==", "!="):
