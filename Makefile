@@ -74,9 +74,19 @@ test: deps
 	$(MAKE) test-unit
 	$(MAKE) test-tools
 	$(MAKE) test-replay
-	$(MAKE) test-vcan
-	$(MAKE) test-hardening
+	$(MAKE) test-hardening-host
+	$(MAKE) test-bus
 	$(MAKE) verify
+
+# Every vcan test in one VM boot (a boot costs a minute here): the plain suite
+# (tests/vcan/run, as test-vcan) and the sanitizer subset (as test-vcan-asan).
+.PHONY: test-bus
+test-bus: $(BUILD)/landd $(VCAN_C_BIN)
+	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
+	tools/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
+	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
+	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
+	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'
 
 # ---- node section: the Linux node build/landd (runtime/linux/) -------------------------
 # Same strict flags as the library; -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers)
@@ -261,7 +271,7 @@ FUZZ_SECONDS ?= 30
 FUZZ_INSTR := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer \
               -fprofile-instr-generate -fcoverage-mapping
 FUZZ_TARGETS := $(patsubst tests/fuzz/%.c,$(FUZZ_BUILD)/%,$(wildcard tests/fuzz/fuzz_*.c))
-.PHONY: test-asan test-vcan-asan test-valgrind fuzz fuzz-bins test-hardening
+.PHONY: test-asan test-vcan-asan test-valgrind fuzz fuzz-bins test-hardening test-hardening-host
 
 test-asan: $(REPLAY_BIN)
 	$(SAN_MAKE) unit node $(SAN_BUILD)/replay $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
@@ -308,9 +318,10 @@ fuzz: deps fuzz-bins
 lint:
 	tools/lint/run
 
-# What `make test` runs of this block, after test-vcan (see README, "Hardening"): about
-# 7 minutes, half of it test-vcan-asan (its own VM boot).
-test-hardening: lint test-asan test-valgrind
+# make test runs test-hardening-host (about 3.5 minutes), then test-bus, which runs the
+# vcan part of test-vcan-asan in the VM boot of the plain vcan suite.
+test-hardening-host: lint test-asan test-valgrind
 	$(MAKE) fuzz FUZZ_SECONDS=$(FUZZ_SECONDS)
+test-hardening: test-hardening-host
 	$(MAKE) test-vcan-asan
 # --- end of hardening ---
