@@ -78,16 +78,6 @@ test: deps
 	$(MAKE) test-bus
 	$(MAKE) verify
 
-# Every vcan test in one VM boot (a boot costs a minute here): the plain suite
-# (tests/vcan/run, as test-vcan) and the sanitizer subset (as test-vcan-asan).
-.PHONY: test-bus
-test-bus: $(BUILD)/landd $(VCAN_C_BIN)
-	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
-	tools/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
-	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
-	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
-	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'
-
 # ---- node section: the Linux node build/landd (runtime/linux/) -------------------------
 # Same strict flags as the library; -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers)
 # only for runtime/linux, so the portable core and tables never see Linux APIs.
@@ -325,3 +315,15 @@ test-hardening-host: lint test-asan test-valgrind
 test-hardening: test-hardening-host
 	$(MAKE) test-vcan-asan
 # --- end of hardening ---
+
+# Every vcan test in one VM boot (a boot costs a minute here): the plain suite
+# (tests/vcan/run, as test-vcan) and the sanitizer subset (as test-vcan-asan). At the end of
+# the file: its prerequisites use variables of the sections above, which make expands
+# when it reads the rule.
+.PHONY: test-bus
+test-bus: $(BUILD)/landd $(VCAN_C_BIN)
+	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
+	tools/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
+	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
+	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
+	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'
