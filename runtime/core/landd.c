@@ -126,7 +126,10 @@ landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, 
     return (bad != 0u) ? LANDD_ERR_REJECTED : LANDD_OK;
 }
 
-static uint64_t seconds_to_us(float s)
+/* External on purpose (MISRA 8.7, advisory): the node's disarm check and the test
+ * harnesses time their dwells with it, outside the units cppcheck is given. */
+/* cppcheck-suppress misra-c2012-8.7 */
+uint64_t landd_dwell_us(float s)
 {
     if (!(s == s)) {
         return LANDD_MAX_DWELL_US; /* NaN dwell: wait as long as possible, never fire early */
@@ -170,7 +173,7 @@ static bool run_timer(landd_t *d, const landd_element_t *e, bool request, uint64
         d->requested = (d->requested & ~bit) | (request ? bit : 0u);
         d->since_us[e->slot] = now_us;
     }
-    const uint64_t dwell = seconds_to_us(request ? e->value(d, in) : e->fall(d, in));
+    const uint64_t dwell = landd_dwell_us(request ? e->value(d, in) : e->fall(d, in));
     return ((now_us - d->since_us[e->slot]) >= dwell) ? request : state;
 }
 

@@ -212,6 +212,11 @@ landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehi
 landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule);
 float landd_get_param(const landd_t *d, unsigned id);
 
+/* A dwell of s seconds as the timers count it: 0 for s <= 0, LANDD_MAX_DWELL_US for NaN or
+ * s >= LANDD_MAX_DWELL_S, else truncated to whole microseconds. Callers that time a dwell
+ * of their own (the node's disarm check, test harnesses) use it to agree to the microsecond. */
+uint64_t landd_dwell_us(float s);
+
 /* Runs every element once at time now_us (microseconds, any epoch, non-decreasing). */
 landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in, landd_output_t *out);
 

@@ -3,22 +3,6 @@
 
 #include <string.h>
 
-/* The same conversion the core uses for a dwell (landd.c seconds_to_us), so that the
- * node's landed timer and the core's disarm_request timer agree to the microsecond. */
-static uint64_t dwell_us(float s)
-{
-    if (!(s == s)) {
-        return LANDD_MAX_DWELL_US;
-    }
-    if (s <= 0.0f) {
-        return 0u;
-    }
-    if (s >= (float)(LANDD_MAX_DWELL_US / 1000000ULL)) {
-        return LANDD_MAX_DWELL_US;
-    }
-    return (uint64_t)((double)s * 1e6);
-}
-
 static unsigned popcount32(uint32_t v)
 {
     unsigned c = 0;
@@ -232,8 +216,10 @@ static const char *disarm_blocker(const node_t *n, uint64_t now_us, bool time_fa
     if (!(delay_s > 0.0f)) {
         return "COM_DISARM_LAND <= 0";
     }
+    /* The core's own dwell conversion: this landed timer and the core's disarm_request
+     * timer agree to the microsecond. */
     if (time_fault || !n->landed_valid || (now_us < n->landed_since_us) ||
-        ((now_us - n->landed_since_us) < dwell_us(delay_s))) {
+        ((now_us - n->landed_since_us) < landd_dwell_us(delay_s))) {
         return "not landed for COM_DISARM_LAND";
     }
     if (!n->takeoff_seen) {

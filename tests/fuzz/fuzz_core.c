@@ -32,21 +32,6 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-/* The core's dwell conversion (landd.c seconds_to_us), for the harness's own timing. */
-static uint64_t dwell_us(float s)
-{
-    if (!(s == s)) {
-        return LANDD_MAX_DWELL_US;
-    }
-    if (s <= 0.0f) {
-        return 0u;
-    }
-    if (s >= (float)LANDD_MAX_DWELL_S) {
-        return LANDD_MAX_DWELL_US;
-    }
-    return (uint64_t)((double)s * 1e6);
-}
-
 typedef struct {
     landd_t d;
     landd_inputs_t in;
@@ -90,7 +75,7 @@ static void check_step(world_t *w, uint64_t now_us)
         check(delay > 0.0f);
         check(armed_ok && landed);
         if (!w->requested) {
-            check(w->landed_valid && ((now_us - w->landed_since_us) >= dwell_us(delay)));
+            check(w->landed_valid && ((now_us - w->landed_since_us) >= landd_dwell_us(delay)));
         }
     }
     w->requested = request;

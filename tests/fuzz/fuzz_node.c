@@ -53,20 +53,6 @@ typedef struct {
     unsigned n_tx;
 } world_t;
 
-static uint64_t dwell_us(float s)
-{
-    if (!(s == s)) {
-        return LANDD_MAX_DWELL_US;
-    }
-    if (s <= 0.0f) {
-        return 0u;
-    }
-    if (s >= (float)LANDD_MAX_DWELL_S) {
-        return LANDD_MAX_DWELL_US;
-    }
-    return (uint64_t)((double)s * 1e6);
-}
-
 static void check_counters(world_t *w)
 {
     const landd_node_counters_t *c = &w->node.counters;
@@ -107,7 +93,7 @@ static void step(world_t *w, uint64_t now_us)
         if (t->frame == LANDD_FRAME_DISARM) {
             const float delay = landd_get_param(&w->node.det, LANDD_PARAM_COM_DISARM_LAND);
             check(w->node.armed && (delay > 0.0f) && !backwards);
-            check(landed && w->landed_valid && ((now_us - w->landed_since_us) >= dwell_us(delay)));
+            check(landed && w->landed_valid && ((now_us - w->landed_since_us) >= landd_dwell_us(delay)));
         }
     }
     check_counters(w);
