@@ -288,7 +288,7 @@ $(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds tools/flight.py gen/landd.db
 	rm -rf $(FUZZ_BUILD)/seeds && $(FUZZ_BUILD)/make_seeds $(FUZZ_BUILD)/flight-normal.log $(FUZZ_BUILD)/seeds
 	touch $@
 
-$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h $(FUZZ_BUILD)/fuzz_chain.h FORCE_FUZZ_LIB
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h tests/fuzz/fuzz_states.h $(FUZZ_BUILD)/fuzz_chain.h FORCE_FUZZ_LIB
 	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -Igen -Iruntime/linux \
 	    -I$(FUZZ_BUILD) $< $(patsubst %,$(FUZZ_BUILD)/runtime/linux/%.o,node) $(FUZZ_BUILD)/liblandd.a -lm -o $@
 

@@ -21,6 +21,7 @@
 #include <stdlib.h>
 
 #include "fuzz_chain.h"
+#include "fuzz_states.h"
 #include "fuzz_input.h"
 #include "landd_gen.h"
 
@@ -40,9 +41,8 @@ typedef struct {
     uint64_t now_us;
     float last[LANDD_MAX_GROUPS][LANDD_MAX_SIGNALS]; /* what each group was last given */
     uint32_t written;
-    int landed_valid;
+    fuzz_landed_t landed;
     int requested;
-    uint64_t landed_since_us;
     uint32_t time_faults;
 } world_t;
 
@@ -57,16 +57,7 @@ static void check_step(world_t *w, uint64_t now_us)
     w->now_us = now_us;
 
     const uint32_t s = w->out.states;
-    for (unsigned k = 1; k < w->chain->n; k++) {
-        check(((s & w->chain->bits[k]) == 0u) || ((s & w->chain->bits[k - 1u]) != 0u));
-    }
-    const int landed = (s & LANDD_STATE_LANDED) != 0u;
-    if (!landed) {
-        w->landed_valid = 0;
-    } else if (!w->landed_valid || backwards) {
-        w->landed_valid = 1;
-        w->landed_since_us = now_us;
-    }
+    const int landed = fuzz_check_states(w->chain, s, &w->landed, now_us, backwards);
     const int request = (s & LANDD_STATE_DISARM_REQUEST) != 0u;
     if (request) {
         const float delay = landd_get_param(&w->d, LANDD_PARAM_COM_DISARM_LAND);
@@ -75,7 +66,7 @@ static void check_step(world_t *w, uint64_t now_us)
         check(delay > 0.0f);
         check(armed_ok && landed);
         if (!w->requested) {
-            check(w->landed_valid && ((now_us - w->landed_since_us) >= landd_dwell_us(delay)));
+            check(w->landed.valid && ((now_us - w->landed.since_us) >= landd_dwell_us(delay)));
         }
     }
     w->requested = request;

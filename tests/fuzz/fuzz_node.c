@@ -22,6 +22,7 @@
 #include <stdlib.h>
 
 #include "fuzz_chain.h"
+#include "fuzz_states.h"
 #include "fuzz_input.h"
 #include "node.h"
 
@@ -47,8 +48,7 @@ typedef struct {
     landd_node_counters_t seen; /* counters as of the last check */
     frame_t latest[LANDD_N_FRAMES];
     uint32_t have_latest;
-    int landed_valid;
-    uint64_t landed_since_us;
+    fuzz_landed_t landed;
     node_tx_t tx[NODE_MAX_TX];
     unsigned n_tx;
 } world_t;
@@ -74,16 +74,7 @@ static void step(world_t *w, uint64_t now_us)
     check((st == LANDD_OK) || (st == LANDD_ERR_TIME));
     check(w->n_tx <= NODE_MAX_TX);
     const uint32_t s = w->node.out.states;
-    for (unsigned k = 1; k < w->chain->n; k++) {
-        check(((s & w->chain->bits[k]) == 0u) || ((s & w->chain->bits[k - 1u]) != 0u));
-    }
-    const int landed = (s & LANDD_STATE_LANDED) != 0u;
-    if (!landed) {
-        w->landed_valid = 0;
-    } else if (!w->landed_valid || backwards) {
-        w->landed_valid = 1;
-        w->landed_since_us = now_us;
-    }
+    const int landed = fuzz_check_states(w->chain, s, &w->landed, now_us, backwards);
     for (unsigned i = 0; i < w->n_tx; i++) {
         const node_tx_t *t = &w->tx[i];
         check(t->frame < LANDD_N_FRAMES);
@@ -93,7 +84,7 @@ static void step(world_t *w, uint64_t now_us)
         if (t->frame == LANDD_FRAME_DISARM) {
             const float delay = landd_get_param(&w->node.det, LANDD_PARAM_COM_DISARM_LAND);
             check(w->node.armed && (delay > 0.0f) && !backwards);
-            check(landed && w->landed_valid && ((now_us - w->landed_since_us) >= landd_dwell_us(delay)));
+            check(landed && w->landed.valid && ((now_us - w->landed.since_us) >= landd_dwell_us(delay)));
         }
     }
     check_counters(w);
