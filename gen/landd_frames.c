@@ -6,158 +6,182 @@
 
 #include "landd_frames.h"
 
-/* spec/frames.yaml:14 local_velocity: group local_velocity, rows in group order */
+/* spec/frames.yaml:22 local_velocity: group local_velocity, rows in group order */
 static const landd_field_t fields_local_velocity[7] = {
     {"vx", {0u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -10000, 10000,
-     0.01f, 0.0f, -100.0f, 100.0f}, /* spec/frames.yaml:21 */
+     0.01f, 0.0f, -100.0f, 100.0f}, /* spec/frames.yaml:29 */
     {"vy", {16u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -10000, 10000,
-     0.01f, 0.0f, -100.0f, 100.0f}, /* spec/frames.yaml:22 */
+     0.01f, 0.0f, -100.0f, 100.0f}, /* spec/frames.yaml:30 */
     {"vz", {32u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -10000, 10000,
-     0.01f, 0.0f, -100.0f, 100.0f}, /* spec/frames.yaml:23 */
+     0.01f, 0.0f, -100.0f, 100.0f}, /* spec/frames.yaml:31 */
     {"z_deriv", {48u, 13u, LANDD_LITTLE_ENDIAN}, true, false, true, -4096, -4000, 4000,
-     0.01f, 0.0f, -40.0f, 40.0f}, /* spec/frames.yaml:24 */
+     0.01f, 0.0f, -40.0f, 40.0f}, /* spec/frames.yaml:32 */
     {"v_xy_valid", {61u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:25 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:33 */
     {"v_z_valid", {62u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:26 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:34 */
     {"z_valid", {63u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:27 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:35 */
 };
 
-/* spec/frames.yaml:28 distance: group distance, rows in group order */
+/* spec/frames.yaml:36 distance: group distance, rows in group order */
 static const landd_field_t fields_distance[3] = {
     {"dist_bottom", {0u, 16u, LANDD_LITTLE_ENDIAN}, false, false, true, 65535, 0, 60000,
-     0.01f, 0.0f, 0.0f, 600.0f}, /* spec/frames.yaml:35 */
+     0.01f, 0.0f, 0.0f, 600.0f}, /* spec/frames.yaml:43 */
     {"dist_bottom_valid", {16u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:36 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:44 */
     {"dist_sensor_fitted", {17u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:37 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:45 */
 };
 
-/* spec/frames.yaml:38 angular_rate: group angular_rate, rows in group order */
+/* spec/frames.yaml:46 angular_rate: group angular_rate, rows in group order */
 static const landd_field_t fields_angular_rate[3] = {
     {"wx", {0u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -17500, 17500,
-     0.002f, 0.0f, -35.0f, 35.0f}, /* spec/frames.yaml:46 */
+     0.002f, 0.0f, -35.0f, 35.0f}, /* spec/frames.yaml:54 */
     {"wy", {16u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -17500, 17500,
-     0.002f, 0.0f, -35.0f, 35.0f}, /* spec/frames.yaml:47 */
+     0.002f, 0.0f, -35.0f, 35.0f}, /* spec/frames.yaml:55 */
     {"wz", {32u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -17500, 17500,
-     0.002f, 0.0f, -35.0f, 35.0f}, /* spec/frames.yaml:48 */
+     0.002f, 0.0f, -35.0f, 35.0f}, /* spec/frames.yaml:56 */
 };
 
-/* spec/frames.yaml:49 acceleration: group acceleration, rows in group order */
+/* spec/frames.yaml:57 acceleration: group acceleration, rows in group order */
 static const landd_field_t fields_acceleration[3] = {
     {"ax", {0u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -32000, 32000,
-     0.005f, 0.0f, -160.0f, 160.0f}, /* spec/frames.yaml:56 */
+     0.005f, 0.0f, -160.0f, 160.0f}, /* spec/frames.yaml:64 */
     {"ay", {16u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -32000, 32000,
-     0.005f, 0.0f, -160.0f, 160.0f}, /* spec/frames.yaml:57 */
+     0.005f, 0.0f, -160.0f, 160.0f}, /* spec/frames.yaml:65 */
     {"az", {32u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -32000, 32000,
-     0.005f, 0.0f, -160.0f, 160.0f}, /* spec/frames.yaml:58 */
+     0.005f, 0.0f, -160.0f, 160.0f}, /* spec/frames.yaml:66 */
 };
 
-/* spec/frames.yaml:59 thrust_status: group thrust_status, rows in group order */
+/* spec/frames.yaml:67 thrust_status: group thrust_status, rows in group order */
 static const landd_field_t fields_thrust_status[3] = {
     {"thrust", {0u, 16u, LANDD_LITTLE_ENDIAN}, false, false, true, 65535, 0, 10000,
-     0.0001f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:66 */
+     0.0001f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:74 */
     {"hover_thrust", {16u, 16u, LANDD_LITTLE_ENDIAN}, false, false, true, 65535, 0, 10000,
-     0.0001f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:67 */
+     0.0001f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:75 */
     {"hte_valid", {32u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:68 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:76 */
 };
 
-/* spec/frames.yaml:69 vehicle_status: group vehicle_status, rows in group order */
+/* spec/frames.yaml:77 vehicle_status: group vehicle_status, rows in group order */
 static const landd_field_t fields_vehicle_status[9] = {
     {"armed", {0u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:76 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:84 */
     {"climb_rate_control", {1u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:77 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:85 */
     {"vz_setpoint", {16u, 16u, LANDD_LITTLE_ENDIAN}, true, false, true, -32768, -20000, 20000,
-     0.001f, 0.0f, -20.0f, 20.0f}, /* spec/frames.yaml:83 */
+     0.001f, 0.0f, -20.0f, 20.0f}, /* spec/frames.yaml:91 */
     {"vz_setpoint_valid", {2u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:78 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:86 */
     {"takeoff_state", {8u, 4u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 4,
-     1.0f, 0.0f, 0.0f, 4.0f}, /* spec/frames.yaml:81 */
+     1.0f, 0.0f, 0.0f, 4.0f}, /* spec/frames.yaml:89 */
     {"vehicle_type", {12u, 4u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 3,
-     1.0f, 0.0f, 0.0f, 3.0f}, /* spec/frames.yaml:82 */
+     1.0f, 0.0f, 0.0f, 3.0f}, /* spec/frames.yaml:90 */
     {"in_transition", {3u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:79 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:87 */
     {"airspeed", {32u, 16u, LANDD_LITTLE_ENDIAN}, false, false, true, 65535, 0, 15000,
-     0.01f, 0.0f, 0.0f, 150.0f}, /* spec/frames.yaml:84 */
+     0.01f, 0.0f, 0.0f, 150.0f}, /* spec/frames.yaml:92 */
     {"airspeed_valid", {4u, 1u, LANDD_LITTLE_ENDIAN}, false, true, false, 0, 0, 1,
-     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:80 */
+     1.0f, 0.0f, 0.0f, 1.0f}, /* spec/frames.yaml:88 */
 };
 
-/* spec/frames.yaml:86 land_state */
+/* spec/frames.yaml:94 land_state */
 static const landd_out_field_t out_fields_land_state[9] = {
-    {"ground_contact", {0u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 0u, 0u}, /* spec/frames.yaml:94 state.ground_contact */
-    {"maybe_landed", {1u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 1u, 0u}, /* spec/frames.yaml:95 state.maybe_landed */
-    {"landed", {2u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 2u, 0u}, /* spec/frames.yaml:96 state.landed */
-    {"freefall", {3u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 3u, 0u}, /* spec/frames.yaml:97 state.freefall */
-    {"in_ground_effect", {4u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 4u, 0u}, /* spec/frames.yaml:98 state.in_ground_effect */
-    {"disarm_request", {5u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 5u, 0u}, /* spec/frames.yaml:99 state.disarm_request */
-    {"conditions", {8u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONDITIONS, 0u, 0u}, /* spec/frames.yaml:100 conditions */
-    {"lost_groups", {24u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:101 node.lost_groups */
-    {"counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:102 counter */
+    {"ground_contact", {0u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 0u, 0u}, /* spec/frames.yaml:102 state.ground_contact */
+    {"maybe_landed", {1u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 1u, 0u}, /* spec/frames.yaml:103 state.maybe_landed */
+    {"landed", {2u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 2u, 0u}, /* spec/frames.yaml:104 state.landed */
+    {"freefall", {3u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 3u, 0u}, /* spec/frames.yaml:105 state.freefall */
+    {"in_ground_effect", {4u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 4u, 0u}, /* spec/frames.yaml:106 state.in_ground_effect */
+    {"disarm_request", {5u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 5u, 0u}, /* spec/frames.yaml:107 state.disarm_request */
+    {"conditions", {8u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONDITIONS, 0u, 0u}, /* spec/frames.yaml:108 conditions */
+    {"lost_groups", {24u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:109 node.lost_groups */
+    {"counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:110 counter */
 };
 
-/* spec/frames.yaml:103 disarm */
+/* spec/frames.yaml:111 disarm */
 static const landd_out_field_t out_fields_disarm[2] = {
-    {"reason", {0u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONST, 0u, 1u}, /* spec/frames.yaml:110 const.1 */
-    {"counter", {8u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:111 counter */
+    {"reason", {0u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONST, 0u, 1u}, /* spec/frames.yaml:118 const.1 */
+    {"counter", {8u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:119 counter */
 };
 
-/* spec/frames.yaml:112 node_status */
+/* spec/frames.yaml:120 node_status */
 static const landd_out_field_t out_fields_node_status[7] = {
-    {"rx_frames", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 1u, 0u}, /* spec/frames.yaml:120 node.rx_frames */
-    {"rejected_dlc", {16u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 2u, 0u}, /* spec/frames.yaml:121 node.rejected_dlc */
-    {"rejected_unknown", {24u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 3u, 0u}, /* spec/frames.yaml:122 node.rejected_unknown */
-    {"rejected_rtr", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 4u, 0u}, /* spec/frames.yaml:123 node.rejected_rtr */
-    {"rejected_error", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 5u, 0u}, /* spec/frames.yaml:124 node.rejected_error */
-    {"rejected_range", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 6u, 0u}, /* spec/frames.yaml:125 node.rejected_range */
-    {"rejected_invalid", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 7u, 0u}, /* spec/frames.yaml:126 node.rejected_invalid */
+    {"rx_frames", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 1u, 0u}, /* spec/frames.yaml:128 node.rx_frames */
+    {"rejected_dlc", {16u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 2u, 0u}, /* spec/frames.yaml:129 node.rejected_dlc */
+    {"rejected_unknown", {24u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 3u, 0u}, /* spec/frames.yaml:130 node.rejected_unknown */
+    {"rejected_rtr", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 4u, 0u}, /* spec/frames.yaml:131 node.rejected_rtr */
+    {"rejected_error", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 5u, 0u}, /* spec/frames.yaml:132 node.rejected_error */
+    {"rejected_range", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 6u, 0u}, /* spec/frames.yaml:133 node.rejected_range */
+    {"rejected_invalid", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 7u, 0u}, /* spec/frames.yaml:134 node.rejected_invalid */
 };
 
-/* spec/frames.yaml:127 node_health */
+/* spec/frames.yaml:135 node_health */
 static const landd_out_field_t out_fields_node_health[4] = {
-    {"uptime", {0u, 32u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 8u, 0u}, /* spec/frames.yaml:135 node.uptime_s */
-    {"lost_groups", {32u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:136 node.lost_groups */
-    {"bus_errors", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 9u, 0u}, /* spec/frames.yaml:137 node.bus_errors */
-    {"time_faults", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 10u, 0u}, /* spec/frames.yaml:138 node.time_faults */
+    {"uptime", {0u, 32u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 8u, 0u}, /* spec/frames.yaml:143 node.uptime_s */
+    {"lost_groups", {32u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:144 node.lost_groups */
+    {"bus_errors", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 9u, 0u}, /* spec/frames.yaml:145 node.bus_errors */
+    {"time_faults", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 10u, 0u}, /* spec/frames.yaml:146 node.time_faults */
+};
+
+/* spec/frames.yaml:147 node_e2e */
+static const landd_out_field_t out_fields_node_e2e[6] = {
+    {"e2e_accepted", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 11u, 0u}, /* spec/frames.yaml:155 node.e2e_accepted */
+    {"e2e_lost", {16u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 12u, 0u}, /* spec/frames.yaml:156 node.e2e_lost */
+    {"rejected_e2e_crc", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 13u, 0u}, /* spec/frames.yaml:157 node.rejected_e2e_crc */
+    {"rejected_e2e_repeated", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 14u, 0u}, /* spec/frames.yaml:158 node.rejected_e2e_repeated */
+    {"rejected_e2e_sequence", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 15u, 0u}, /* spec/frames.yaml:159 node.rejected_e2e_sequence */
+    {"rejected_e2e_counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 16u, 0u}, /* spec/frames.yaml:160 node.rejected_e2e_counter */
 };
 
 const landd_frame_info_t landd_frames[LANDD_N_FRAMES] = {
     {"local_velocity", LANDD_FRAME_LOCAL_VELOCITY_ID, false, false, LANDD_DIR_IN, LANDD_SEND_RECEIVED, LANDD_FRAME_LOCAL_VELOCITY_DLC,
      LANDD_FRAME_LOCAL_VELOCITY_GROUP, LANDD_FRAME_LOCAL_VELOCITY_PERIOD_US, 0u,
-     fields_local_velocity, NULL, 7u}, /* spec/frames.yaml:14 */
+     fields_local_velocity, NULL, 7u,
+     NULL}, /* spec/frames.yaml:22 */
     {"distance", LANDD_FRAME_DISTANCE_ID, false, false, LANDD_DIR_IN, LANDD_SEND_RECEIVED, LANDD_FRAME_DISTANCE_DLC,
      LANDD_FRAME_DISTANCE_GROUP, LANDD_FRAME_DISTANCE_PERIOD_US, 0u,
-     fields_distance, NULL, 3u}, /* spec/frames.yaml:28 */
+     fields_distance, NULL, 3u,
+     NULL}, /* spec/frames.yaml:36 */
     {"angular_rate", LANDD_FRAME_ANGULAR_RATE_ID, false, false, LANDD_DIR_IN, LANDD_SEND_RECEIVED, LANDD_FRAME_ANGULAR_RATE_DLC,
      LANDD_FRAME_ANGULAR_RATE_GROUP, LANDD_FRAME_ANGULAR_RATE_PERIOD_US, 0u,
-     fields_angular_rate, NULL, 3u}, /* spec/frames.yaml:38 */
+     fields_angular_rate, NULL, 3u,
+     NULL}, /* spec/frames.yaml:46 */
     {"acceleration", LANDD_FRAME_ACCELERATION_ID, false, false, LANDD_DIR_IN, LANDD_SEND_RECEIVED, LANDD_FRAME_ACCELERATION_DLC,
      LANDD_FRAME_ACCELERATION_GROUP, LANDD_FRAME_ACCELERATION_PERIOD_US, 0u,
-     fields_acceleration, NULL, 3u}, /* spec/frames.yaml:49 */
+     fields_acceleration, NULL, 3u,
+     NULL}, /* spec/frames.yaml:57 */
     {"thrust_status", LANDD_FRAME_THRUST_STATUS_ID, false, false, LANDD_DIR_IN, LANDD_SEND_RECEIVED, LANDD_FRAME_THRUST_STATUS_DLC,
      LANDD_FRAME_THRUST_STATUS_GROUP, LANDD_FRAME_THRUST_STATUS_PERIOD_US, 0u,
-     fields_thrust_status, NULL, 3u}, /* spec/frames.yaml:59 */
+     fields_thrust_status, NULL, 3u,
+     NULL}, /* spec/frames.yaml:67 */
     {"vehicle_status", LANDD_FRAME_VEHICLE_STATUS_ID, false, false, LANDD_DIR_IN, LANDD_SEND_RECEIVED, LANDD_FRAME_VEHICLE_STATUS_DLC,
      LANDD_FRAME_VEHICLE_STATUS_GROUP, LANDD_FRAME_VEHICLE_STATUS_PERIOD_US, 0u,
-     fields_vehicle_status, NULL, 9u}, /* spec/frames.yaml:69 */
+     fields_vehicle_status, NULL, 9u,
+     NULL}, /* spec/frames.yaml:77 */
     {"land_state", LANDD_FRAME_LAND_STATE_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_ON_CHANGE, LANDD_FRAME_LAND_STATE_DLC,
      -1, LANDD_FRAME_LAND_STATE_PERIOD_US, 0u,
-     NULL, out_fields_land_state, 9u}, /* spec/frames.yaml:86 */
+     NULL, out_fields_land_state, 9u,
+     NULL}, /* spec/frames.yaml:94 */
     {"disarm", LANDD_FRAME_DISARM_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_ON_RISING, LANDD_FRAME_DISARM_DLC,
      -1, 0u, LANDD_STATE_DISARM_REQUEST,
-     NULL, out_fields_disarm, 2u}, /* spec/frames.yaml:103 */
+     NULL, out_fields_disarm, 2u,
+     NULL}, /* spec/frames.yaml:111 */
     {"node_status", LANDD_FRAME_NODE_STATUS_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_PERIODIC, LANDD_FRAME_NODE_STATUS_DLC,
      -1, LANDD_FRAME_NODE_STATUS_PERIOD_US, 0u,
-     NULL, out_fields_node_status, 7u}, /* spec/frames.yaml:112 */
+     NULL, out_fields_node_status, 7u,
+     NULL}, /* spec/frames.yaml:120 */
     {"node_health", LANDD_FRAME_NODE_HEALTH_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_PERIODIC, LANDD_FRAME_NODE_HEALTH_DLC,
      -1, LANDD_FRAME_NODE_HEALTH_PERIOD_US, 0u,
-     NULL, out_fields_node_health, 4u}, /* spec/frames.yaml:127 */
+     NULL, out_fields_node_health, 4u,
+     NULL}, /* spec/frames.yaml:135 */
+    {"node_e2e", LANDD_FRAME_NODE_E2E_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_PERIODIC, LANDD_FRAME_NODE_E2E_DLC,
+     -1, LANDD_FRAME_NODE_E2E_PERIOD_US, 0u,
+     NULL, out_fields_node_e2e, 6u,
+     NULL}, /* spec/frames.yaml:147 */
 };
 
-const char *const landd_node_counter_names[11] = {
+const char *const landd_node_counter_names[17] = {
     "lost_groups",
     "rx_frames",
     "rejected_dlc",
@@ -169,6 +193,12 @@ const char *const landd_node_counter_names[11] = {
     "uptime_s",
     "bus_errors",
     "time_faults",
+    "e2e_accepted",
+    "e2e_lost",
+    "rejected_e2e_crc",
+    "rejected_e2e_repeated",
+    "rejected_e2e_sequence",
+    "rejected_e2e_counter",
 };
 
 uint32_t *landd_node_counter(landd_node_counters_t *node, unsigned counter)
@@ -199,6 +229,18 @@ uint32_t *landd_node_counter(landd_node_counters_t *node, unsigned counter)
         return &node->bus_errors;
     case LANDD_NODE_TIME_FAULTS:
         return &node->time_faults;
+    case LANDD_NODE_E2E_ACCEPTED:
+        return &node->e2e_accepted;
+    case LANDD_NODE_E2E_LOST:
+        return &node->e2e_lost;
+    case LANDD_NODE_REJECTED_E2E_CRC:
+        return &node->rejected_e2e_crc;
+    case LANDD_NODE_REJECTED_E2E_REPEATED:
+        return &node->rejected_e2e_repeated;
+    case LANDD_NODE_REJECTED_E2E_SEQUENCE:
+        return &node->rejected_e2e_sequence;
+    case LANDD_NODE_REJECTED_E2E_COUNTER:
+        return &node->rejected_e2e_counter;
     default:
         return NULL;
     }
@@ -229,6 +271,18 @@ static uint32_t node_value(const landd_node_counters_t *node, unsigned counter)
         return node->bus_errors;
     case LANDD_NODE_TIME_FAULTS:
         return node->time_faults;
+    case LANDD_NODE_E2E_ACCEPTED:
+        return node->e2e_accepted;
+    case LANDD_NODE_E2E_LOST:
+        return node->e2e_lost;
+    case LANDD_NODE_REJECTED_E2E_CRC:
+        return node->rejected_e2e_crc;
+    case LANDD_NODE_REJECTED_E2E_REPEATED:
+        return node->rejected_e2e_repeated;
+    case LANDD_NODE_REJECTED_E2E_SEQUENCE:
+        return node->rejected_e2e_sequence;
+    case LANDD_NODE_REJECTED_E2E_COUNTER:
+        return node->rejected_e2e_counter;
     default:
         (void)node;
         return 0u;
@@ -315,32 +369,39 @@ static landd_codec_status_t pack_output(unsigned frame, const landd_output_t *ou
     return ok ? LANDD_CODEC_OK : LANDD_CODEC_ERR_ARG;
 }
 
-/* spec/frames.yaml:86 */
+/* spec/frames.yaml:94 */
 landd_codec_status_t landd_pack_land_state(const landd_output_t *out, const landd_node_counters_t *node,
                                      uint8_t counter, uint8_t data[LANDD_FRAME_LAND_STATE_DLC])
 {
     return pack_output(LANDD_FRAME_LAND_STATE, out, node, counter, data);
 }
 
-/* spec/frames.yaml:103 */
+/* spec/frames.yaml:111 */
 landd_codec_status_t landd_pack_disarm(const landd_output_t *out, const landd_node_counters_t *node,
                                  uint8_t counter, uint8_t data[LANDD_FRAME_DISARM_DLC])
 {
     return pack_output(LANDD_FRAME_DISARM, out, node, counter, data);
 }
 
-/* spec/frames.yaml:112 */
+/* spec/frames.yaml:120 */
 landd_codec_status_t landd_pack_node_status(const landd_output_t *out, const landd_node_counters_t *node,
                                       uint8_t counter, uint8_t data[LANDD_FRAME_NODE_STATUS_DLC])
 {
     return pack_output(LANDD_FRAME_NODE_STATUS, out, node, counter, data);
 }
 
-/* spec/frames.yaml:127 */
+/* spec/frames.yaml:135 */
 landd_codec_status_t landd_pack_node_health(const landd_output_t *out, const landd_node_counters_t *node,
                                       uint8_t counter, uint8_t data[LANDD_FRAME_NODE_HEALTH_DLC])
 {
     return pack_output(LANDD_FRAME_NODE_HEALTH, out, node, counter, data);
+}
+
+/* spec/frames.yaml:147 */
+landd_codec_status_t landd_pack_node_e2e(const landd_output_t *out, const landd_node_counters_t *node,
+                                   uint8_t counter, uint8_t data[LANDD_FRAME_NODE_E2E_DLC])
+{
+    return pack_output(LANDD_FRAME_NODE_E2E, out, node, counter, data);
 }
 
 landd_codec_status_t landd_frame_pack(unsigned frame, const landd_output_t *out, const landd_node_counters_t *node,

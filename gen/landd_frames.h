@@ -8,16 +8,17 @@
 #include "landd_codec.h"
 #include "landd_gen.h"
 
-#if LANDD_CODEC_ABI != 1
-#error "gen/ was generated for landd codec ABI 1: regenerate (make gen) or update runtime/core"
+#if LANDD_CODEC_ABI != 2
+#error "gen/ was generated for landd codec ABI 2: regenerate (make gen) or update runtime/core"
 #endif
 
 /* Frames (spec/frames.yaml), indices into landd_frames[] */
-#define LANDD_N_FRAMES 10u
+#define LANDD_N_FRAMES 11u
 #define LANDD_FRAMES_MAX_DLC 8    /* the longest payload: a buffer this size fits any frame */
 #define LANDD_FRAMES_MAX_VALUES 9 /* the most values an input frame carries */
+#define LANDD_N_E2E_FRAMES 0u /* frames with end-to-end protection (landd_frame_info_t.e2e) */
 
-#define LANDD_FRAME_LOCAL_VELOCITY 0 /* in, spec/frames.yaml:14 */
+#define LANDD_FRAME_LOCAL_VELOCITY 0 /* in, spec/frames.yaml:22 */
 #define LANDD_FRAME_LOCAL_VELOCITY_ID 0x100u
 #define LANDD_FRAME_LOCAL_VELOCITY_EXTENDED 0
 #define LANDD_FRAME_LOCAL_VELOCITY_DLC 8
@@ -31,7 +32,7 @@
 #define LANDD_FIELD_LOCAL_VELOCITY_V_Z_VALID 5
 #define LANDD_FIELD_LOCAL_VELOCITY_Z_VALID 6
 
-#define LANDD_FRAME_DISTANCE 1 /* in, spec/frames.yaml:28 */
+#define LANDD_FRAME_DISTANCE 1 /* in, spec/frames.yaml:36 */
 #define LANDD_FRAME_DISTANCE_ID 0x101u
 #define LANDD_FRAME_DISTANCE_EXTENDED 0
 #define LANDD_FRAME_DISTANCE_DLC 3
@@ -41,7 +42,7 @@
 #define LANDD_FIELD_DISTANCE_DIST_BOTTOM_VALID 1
 #define LANDD_FIELD_DISTANCE_DIST_SENSOR_FITTED 2
 
-#define LANDD_FRAME_ANGULAR_RATE 2 /* in, spec/frames.yaml:38 */
+#define LANDD_FRAME_ANGULAR_RATE 2 /* in, spec/frames.yaml:46 */
 #define LANDD_FRAME_ANGULAR_RATE_ID 0x102u
 #define LANDD_FRAME_ANGULAR_RATE_EXTENDED 0
 #define LANDD_FRAME_ANGULAR_RATE_DLC 6
@@ -51,7 +52,7 @@
 #define LANDD_FIELD_ANGULAR_RATE_WY 1
 #define LANDD_FIELD_ANGULAR_RATE_WZ 2
 
-#define LANDD_FRAME_ACCELERATION 3 /* in, spec/frames.yaml:49 */
+#define LANDD_FRAME_ACCELERATION 3 /* in, spec/frames.yaml:57 */
 #define LANDD_FRAME_ACCELERATION_ID 0x103u
 #define LANDD_FRAME_ACCELERATION_EXTENDED 0
 #define LANDD_FRAME_ACCELERATION_DLC 6
@@ -61,7 +62,7 @@
 #define LANDD_FIELD_ACCELERATION_AY 1
 #define LANDD_FIELD_ACCELERATION_AZ 2
 
-#define LANDD_FRAME_THRUST_STATUS 4 /* in, spec/frames.yaml:59 */
+#define LANDD_FRAME_THRUST_STATUS 4 /* in, spec/frames.yaml:67 */
 #define LANDD_FRAME_THRUST_STATUS_ID 0x104u
 #define LANDD_FRAME_THRUST_STATUS_EXTENDED 0
 #define LANDD_FRAME_THRUST_STATUS_DLC 5
@@ -71,7 +72,7 @@
 #define LANDD_FIELD_THRUST_STATUS_HOVER_THRUST 1
 #define LANDD_FIELD_THRUST_STATUS_HTE_VALID 2
 
-#define LANDD_FRAME_VEHICLE_STATUS 5 /* in, spec/frames.yaml:69 */
+#define LANDD_FRAME_VEHICLE_STATUS 5 /* in, spec/frames.yaml:77 */
 #define LANDD_FRAME_VEHICLE_STATUS_ID 0x105u
 #define LANDD_FRAME_VEHICLE_STATUS_EXTENDED 0
 #define LANDD_FRAME_VEHICLE_STATUS_DLC 8
@@ -87,7 +88,7 @@
 #define LANDD_FIELD_VEHICLE_STATUS_AIRSPEED 7
 #define LANDD_FIELD_VEHICLE_STATUS_AIRSPEED_VALID 8
 
-#define LANDD_FRAME_LAND_STATE 6 /* out, spec/frames.yaml:86 */
+#define LANDD_FRAME_LAND_STATE 6 /* out, spec/frames.yaml:94 */
 #define LANDD_FRAME_LAND_STATE_ID 0x180u
 #define LANDD_FRAME_LAND_STATE_EXTENDED 0
 #define LANDD_FRAME_LAND_STATE_DLC 8
@@ -102,14 +103,14 @@
 #define LANDD_FIELD_LAND_STATE_LOST_GROUPS 7
 #define LANDD_FIELD_LAND_STATE_COUNTER 8
 
-#define LANDD_FRAME_DISARM 7 /* out, spec/frames.yaml:103 */
+#define LANDD_FRAME_DISARM 7 /* out, spec/frames.yaml:111 */
 #define LANDD_FRAME_DISARM_ID 0x181u
 #define LANDD_FRAME_DISARM_EXTENDED 0
 #define LANDD_FRAME_DISARM_DLC 2
 #define LANDD_FIELD_DISARM_REASON 0
 #define LANDD_FIELD_DISARM_COUNTER 1
 
-#define LANDD_FRAME_NODE_STATUS 8 /* out, spec/frames.yaml:112 */
+#define LANDD_FRAME_NODE_STATUS 8 /* out, spec/frames.yaml:120 */
 #define LANDD_FRAME_NODE_STATUS_ID 0x182u
 #define LANDD_FRAME_NODE_STATUS_EXTENDED 0
 #define LANDD_FRAME_NODE_STATUS_DLC 8
@@ -122,7 +123,7 @@
 #define LANDD_FIELD_NODE_STATUS_REJECTED_RANGE 5
 #define LANDD_FIELD_NODE_STATUS_REJECTED_INVALID 6
 
-#define LANDD_FRAME_NODE_HEALTH 9 /* out, spec/frames.yaml:127 */
+#define LANDD_FRAME_NODE_HEALTH 9 /* out, spec/frames.yaml:135 */
 #define LANDD_FRAME_NODE_HEALTH_ID 0x183u
 #define LANDD_FRAME_NODE_HEALTH_EXTENDED 0
 #define LANDD_FRAME_NODE_HEALTH_DLC 8
@@ -132,6 +133,18 @@
 #define LANDD_FIELD_NODE_HEALTH_BUS_ERRORS 2
 #define LANDD_FIELD_NODE_HEALTH_TIME_FAULTS 3
 
+#define LANDD_FRAME_NODE_E2E 10 /* out, spec/frames.yaml:147 */
+#define LANDD_FRAME_NODE_E2E_ID 0x184u
+#define LANDD_FRAME_NODE_E2E_EXTENDED 0
+#define LANDD_FRAME_NODE_E2E_DLC 8
+#define LANDD_FRAME_NODE_E2E_PERIOD_US 1000000u
+#define LANDD_FIELD_NODE_E2E_E2E_ACCEPTED 0
+#define LANDD_FIELD_NODE_E2E_E2E_LOST 1
+#define LANDD_FIELD_NODE_E2E_REJECTED_E2E_CRC 2
+#define LANDD_FIELD_NODE_E2E_REJECTED_E2E_REPEATED 3
+#define LANDD_FIELD_NODE_E2E_REJECTED_E2E_SEQUENCE 4
+#define LANDD_FIELD_NODE_E2E_REJECTED_E2E_COUNTER 5
+
 #if LANDD_FRAMES_MAX_DLC > LANDD_CODEC_MAX_LEN || LANDD_FRAMES_MAX_VALUES > LANDD_CODEC_MAX_FIELDS
 #error "spec/frames.yaml exceeds the codec's limits (runtime/core/landd_codec.h)"
 #endif
@@ -139,7 +152,7 @@
 /* Node (spec/frames.yaml node) */
 #define LANDD_NODE_STEP_FRAME LANDD_FRAME_LOCAL_VELOCITY /* the core steps on each arrival */
 #define LANDD_NODE_BACKUP_STEP_US 50000u /* ... and this long after the last one */
-#define LANDD_N_NODE_COUNTERS 11
+#define LANDD_N_NODE_COUNTERS 17
 #define LANDD_NODE_LOST_GROUPS 0
 #define LANDD_NODE_RX_FRAMES 1
 #define LANDD_NODE_REJECTED_DLC 2
@@ -151,6 +164,12 @@
 #define LANDD_NODE_UPTIME_S 8
 #define LANDD_NODE_BUS_ERRORS 9
 #define LANDD_NODE_TIME_FAULTS 10
+#define LANDD_NODE_E2E_ACCEPTED 11
+#define LANDD_NODE_E2E_LOST 12
+#define LANDD_NODE_REJECTED_E2E_CRC 13
+#define LANDD_NODE_REJECTED_E2E_REPEATED 14
+#define LANDD_NODE_REJECTED_E2E_SEQUENCE 15
+#define LANDD_NODE_REJECTED_E2E_COUNTER 16
 
 #ifdef __cplusplus
 extern "C" {
@@ -170,10 +189,16 @@ typedef struct {
     uint32_t uptime_s; /* node_health.uptime */
     uint32_t bus_errors; /* node_health.bus_errors */
     uint32_t time_faults; /* node_health.time_faults */
+    uint32_t e2e_accepted; /* node_e2e.e2e_accepted */
+    uint32_t e2e_lost; /* node_e2e.e2e_lost */
+    uint32_t rejected_e2e_crc; /* node_e2e.rejected_e2e_crc */
+    uint32_t rejected_e2e_repeated; /* node_e2e.rejected_e2e_repeated */
+    uint32_t rejected_e2e_sequence; /* node_e2e.rejected_e2e_sequence */
+    uint32_t rejected_e2e_counter; /* node_e2e.rejected_e2e_counter */
 } landd_node_counters_t;
 
 extern const landd_frame_info_t landd_frames[LANDD_N_FRAMES];
-extern const char *const landd_node_counter_names[11];
+extern const char *const landd_node_counter_names[17];
 
 /* The frame with this identifier (input or output), or -1. */
 int landd_frame_lookup(uint32_t can_id, bool extended);
@@ -199,6 +224,8 @@ landd_codec_status_t landd_pack_node_status(const landd_output_t *out, const lan
                                       uint8_t counter, uint8_t data[LANDD_FRAME_NODE_STATUS_DLC]);
 landd_codec_status_t landd_pack_node_health(const landd_output_t *out, const landd_node_counters_t *node,
                                       uint8_t counter, uint8_t data[LANDD_FRAME_NODE_HEALTH_DLC]);
+landd_codec_status_t landd_pack_node_e2e(const landd_output_t *out, const landd_node_counters_t *node,
+                                   uint8_t counter, uint8_t data[LANDD_FRAME_NODE_E2E_DLC]);
 /* Any output frame by index; data holds at least landd_frames[frame].dlc bytes. */
 landd_codec_status_t landd_frame_pack(unsigned frame, const landd_output_t *out, const landd_node_counters_t *node,
                                       uint8_t counter, uint8_t *data);

@@ -26,13 +26,18 @@ MAX_NAME = 32                 # DBC tools truncate longer names
 MAX_PERIOD_MS = 65535         # GenMsgCycleTime range declared in the DBC
 MAX_BACKUP_STEP = 10.0        # s
 BYTE_ORDERS = ("little_endian", "big_endian")
-CODEC_ABI = 1                 # must equal LANDD_CODEC_ABI; gen/landd_frames.h #errors otherwise
+CODEC_ABI = 2                 # must equal LANDD_CODEC_ABI; gen/landd_frames.h #errors otherwise
 DBC_EXTENDED_FLAG = 0x80000000   # DBC marks a 29-bit identifier with bit 31
+MAX_DATA_ID = 0xFFFF          # E2E data IDs are 16 bits (both bytes enter the CRC)
+E2E_MAX_DELTA = 14            # LANDD_E2E_COUNTER_MODULO - 1: a larger step cannot be told from a repeat
+E2E_MIN_DLC = 2               # a CRC byte and a counter byte
+E2E_NIBBLES = {"low": 0, "high": 4}
+E2E_SIGNALS = ("e2e_counter", "e2e_crc")   # the names the DBC gives the protection's own fields
 SOURCES = ("spec/frames.yaml", "spec/inputs.yaml", "spec/landd.yaml")
 
 _FRAME_KEYS = {
-    "in": (("direction", "id", "dlc", "period", "group", "signals"), ("extended", "fd", "description")),
-    "out": (("direction", "id", "dlc", "send", "signals"), ("period", "extended", "fd", "description")),
+    "in": (("direction", "id", "dlc", "period", "group", "signals"), ("extended", "fd", "description", "e2e")),
+    "out": (("direction", "id", "dlc", "send", "signals"), ("period", "extended", "fd", "description", "e2e")),
 }
 _SIGNAL_KEYS = {
     "in": (("start", "length"), ("byte_order", "signed", "scale", "offset", "invalid_raw")),
@@ -78,6 +83,27 @@ class Field:
 
 
 @dataclass
+class E2E:
+    """End-to-end protection of a frame (runtime/core/landd_e2e.h, AUTOSAR E2E Profile 1 style)."""
+    where: tuple
+    data_id: int
+    crc_byte: int
+    counter_byte: int
+    counter_shift: int            # 0: low nibble, 4: high nibble
+    max_delta: int
+
+    @property
+    def counter_start(self):
+        return 8 * self.counter_byte + self.counter_shift
+
+    @property
+    def bits(self):
+        """Payload bits (DBC little-endian numbering) the CRC and the counter occupy."""
+        return set(range(8 * self.crc_byte, 8 * self.crc_byte + 8)) | set(range(self.counter_start,
+                                                                                  self.counter_start + 4))
+
+
+@dataclass
 class Frame:
     name: str
     index: int
@@ -94,6 +120,7 @@ class Frame:
     fields: list                  # in file order (the layout)
     table: list                   # in C table order: input frames follow the group's signal order
     description: str = ""
+    e2e: object = None            # E2E, or None: the frame is not protected
 
 
 @dataclass
@@ -183,6 +210,7 @@ class _Loader:
             frame.index = len(frames)
             frames.append(frame)
         self.macro_clashes(frames, fm)
+        self.data_ids(frames, fm)
         node = self.node(doc, frames, set(fm))
         return frames, node
 
@@ -245,6 +273,10 @@ class _Loader:
                 frame.fields.append(fl)
         if direction == "in":
             self.group_complete(frame, f, path)
+        if "e2e" in f:
+            frame.e2e = self.e2e(frame, f, path)
+            if frame.e2e is None:
+                return None
         self.overlaps(frame, path)
         for fl in frame.fields:
             fl.comment = self.comment(fl)
@@ -252,6 +284,54 @@ class _Loader:
         for i, fl in enumerate(frame.table):
             fl.index = i
         return frame
+
+    def e2e(self, frame, f, path):
+        """The frame's `e2e:` mapping: data ID, where the CRC byte and the counter nibble sit,
+        and how many frames may be lost between two accepted ones."""
+        m, epath = f["e2e"], f"{path}.e2e"
+        if not isinstance(m, Map):
+            self.errs.add(f.value_at["e2e"], epath, "expected a mapping with data_id, crc_byte and counter_byte")
+            return None
+        if not self.ck.keys(m, epath, ("data_id", "crc_byte", "counter_byte"), ("counter_nibble", "max_delta")):
+            return None
+        if frame.dlc < E2E_MIN_DLC:
+            self.errs.add(f.value_at["dlc"], f"{path}.dlc",
+                          f"a protected frame needs at least {E2E_MIN_DLC} bytes (a CRC and a counter), got {frame.dlc}")
+            return None
+        last = frame.dlc - 1
+        data_id = self.integer(m, "data_id", epath, 0, MAX_DATA_ID, f"a 16-bit data ID 0..0x{MAX_DATA_ID:X}")
+        crc = self.integer(m, "crc_byte", epath, 0, last, f"a byte index 0..{last} (dlc {frame.dlc})")
+        counter = self.integer(m, "counter_byte", epath, 0, last, f"a byte index 0..{last} (dlc {frame.dlc})")
+        max_delta = self.integer(m, "max_delta", epath, 1, E2E_MAX_DELTA) if "max_delta" in m else 1
+        nibble = m.get("counter_nibble", "low")
+        if nibble not in E2E_NIBBLES:
+            self.errs.add(m.value_at["counter_nibble"], f"{epath}.counter_nibble", f"expected low or high, got {nibble!r}")
+            return None
+        if None in (data_id, crc, counter, max_delta):
+            return None
+        if crc == counter:
+            self.errs.add(m.value_at["counter_byte"], f"{epath}.counter_byte",
+                          f"the counter needs a byte of its own: byte {crc} is the CRC")
+            return None
+        for fl in frame.fields:
+            if fl.name in E2E_SIGNALS:
+                self.errs.add(fl.where, f"{path}.signals.{fl.name}",
+                              f"{fl.name} is the name of the protection's own field in the DBC: rename the signal")
+                return None
+        return E2E(m.where, data_id, crc, counter, E2E_NIBBLES[nibble], max_delta)
+
+    def data_ids(self, frames, fm):
+        seen = {}
+        for fr in frames:
+            if fr.e2e is None:
+                continue
+            other = seen.get(fr.e2e.data_id)
+            if other is not None:
+                self.errs.add(fm[fr.name]["e2e"].value_at["data_id"], f"frames.{fr.name}.e2e.data_id",
+                              f"data ID 0x{fr.e2e.data_id:04X} already protects frame {other.name}: each protected "
+                              "frame needs its own, or one could pass for the other")
+            else:
+                seen[fr.e2e.data_id] = fr
 
     def dlc(self, f, path, fd):
         if fd:
@@ -543,6 +623,14 @@ class _Loader:
 
     def overlaps(self, frame, path):
         owner = {}
+        if frame.e2e is not None:
+            e = frame.e2e
+            crc = Field("the E2E CRC", e.where, 8 * e.crc_byte, 8, "little_endian")
+            crc.bits = list(range(crc.start, crc.start + 8))
+            ctr = Field("the E2E counter", e.where, e.counter_start, 4, "little_endian")
+            ctr.bits = list(range(ctr.start, ctr.start + 4))
+            owner.update({b: crc for b in crc.bits})
+            owner.update({b: ctr for b in ctr.bits})
         for fl in frame.fields:
             for b in fl.bits:
                 if b in owner:
@@ -656,6 +744,7 @@ def template_context(spec):
     frames = spec.frames
     return dict(
         frames=frames, node=spec.node, codec_abi=CODEC_ABI, max_period_ms=MAX_PERIOD_MS,
+        e2e_frames=[f for f in frames if f.e2e is not None],
         max_dlc=max([f.dlc for f in frames] + [1]),
         max_values=max([len(f.table) for f in frames if f.direction == "in"] + [1]),
         any_fd=any(f.fd for f in frames),

@@ -6,6 +6,14 @@
 # bit numbering 8*byte + bit; big_endian: start is the MSB in DBC's sawtooth numbering),
 # physical = raw * scale + offset. `invalid_raw` marks a raw value meaning "not available"
 # (decoded as lost). Booleans are 1-bit unsigned fields with scale 1.
+#
+# End-to-end protection (docs/e2e.md), optional per frame: add
+#   e2e: {data_id: 0x0105, crc_byte: 7, counter_byte: 6, counter_nibble: low, max_delta: 3}
+# and the frame carries a 4-bit counter (0..14) and a CRC-8 SAE J1850 over the 16-bit
+# data ID and the rest of the payload, in the manner of AUTOSAR E2E Profile 1. A received
+# frame failing the check is dropped whole (its group ages: lost input), counted by cause
+# in node_e2e; an output frame so marked is protected by the node. Every sender of a
+# protected input frame must then protect it too, so none is marked here by default.
 node:
   step_on: local_velocity   # the core steps on each arrival of this frame (PX4 1.11+: each local position)
   backup_step: 0.05         # s; a timer steps the core when that frame stops (PX4: 50 ms)
@@ -136,6 +144,20 @@ frames:
       lost_groups:       {start: 32, length: 16, source: node.lost_groups}
       bus_errors:        {start: 48, length: 8,  source: node.bus_errors}
       time_faults:       {start: 56, length: 8,  source: node.time_faults}
+  node_e2e:
+    direction: out
+    description: End-to-end checks of protected input frames, by cause (all zero while no input frame is protected).
+    id: 0x184
+    dlc: 8
+    period: 1.0
+    send: periodic
+    signals:
+      e2e_accepted:          {start: 0,  length: 16, source: node.e2e_accepted}
+      e2e_lost:              {start: 16, length: 16, source: node.e2e_lost, description: frames the counter shows missing before an accepted one}
+      rejected_e2e_crc:      {start: 32, length: 8,  source: node.rejected_e2e_crc, description: corrupted or of another data ID}
+      rejected_e2e_repeated: {start: 40, length: 8,  source: node.rejected_e2e_repeated}
+      rejected_e2e_sequence: {start: 48, length: 8,  source: node.rejected_e2e_sequence, description: backwards (reordered or replayed) or too many lost}
+      rejected_e2e_counter:  {start: 56, length: 8,  source: node.rejected_e2e_counter, description: counter 15 which no sender sends}
 
 # Parameter protocol: read and tune the detector's parameters over CAN without reflashing
 # (tools/landparam; runtime/linux/param_proto.c). A request names a parameter by index

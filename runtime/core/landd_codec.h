@@ -24,12 +24,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "landd_e2e.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 /* Interface version between gen/landd_frames.c and this file; gen/landd_frames.h checks it. */
-#define LANDD_CODEC_ABI 1
+#define LANDD_CODEC_ABI 2
 
 #define LANDD_CODEC_MAX_BITS 64u       /* widest raw field: one uint64_t */
 #define LANDD_CODEC_MAX_VALUE_BITS 32u /* widest field decoded to a float (and kept exact in int64_t) */
@@ -117,6 +119,7 @@ typedef struct {
     const landd_field_t *fields; /* input: one per group signal, in group order */
     const landd_out_field_t *out_fields; /* output */
     uint8_t n_fields;
+    const landd_e2e_config_t *e2e; /* end-to-end protection (landd_e2e.h), or NULL */
 } landd_frame_info_t;
 
 /* Raw bits. */
