@@ -276,11 +276,14 @@ static void summary(const app_t *a)
     const landd_node_counters_t *c = &a->node.counters;
     fprintf(stderr,
             "landd: exit: %u frames received, rejected: %u wrong-dlc, %u unknown-id, %u rtr, %u error-frame, "
-            "%u out-of-range, %u not-available; %u transitions, %u disarms sent (%u held back), %u bus errors, "
+            "%u out-of-range, %u not-available, %u e2e-crc, %u e2e-repeated, %u e2e-sequence, %u e2e-counter "
+            "(%u protected frames accepted, %u missing); %u transitions, %u disarms sent (%u held back), %u bus errors, "
             "%u time faults, %u link reopens, up %u s\n",
             (unsigned)c->rx_frames, (unsigned)c->rejected_dlc, (unsigned)c->rejected_unknown,
             (unsigned)c->rejected_rtr, (unsigned)c->rejected_error, (unsigned)c->rejected_range,
-            (unsigned)c->rejected_invalid, (unsigned)a->node.transitions, (unsigned)a->node.disarms_sent,
+            (unsigned)c->rejected_invalid, (unsigned)c->rejected_e2e_crc, (unsigned)c->rejected_e2e_repeated,
+            (unsigned)c->rejected_e2e_sequence, (unsigned)c->rejected_e2e_counter, (unsigned)c->e2e_accepted,
+            (unsigned)c->e2e_lost, (unsigned)a->node.transitions, (unsigned)a->node.disarms_sent,
             (unsigned)a->node.disarms_blocked, (unsigned)c->bus_errors, (unsigned)c->time_faults,
             (unsigned)a->can.reopens, (unsigned)c->uptime_s);
 }

@@ -39,6 +39,14 @@ const char *node_rx_name(node_rx_t r)
         return "out-of-range";
     case NODE_RX_INVALID:
         return "not-available";
+    case NODE_RX_E2E_CRC:
+        return "e2e-crc";
+    case NODE_RX_E2E_REPEATED:
+        return "e2e-repeated";
+    case NODE_RX_E2E_SEQUENCE:
+        return "e2e-sequence";
+    case NODE_RX_E2E_COUNTER:
+        return "e2e-counter";
     default:
         return "?";
     }
@@ -64,6 +72,18 @@ static node_rx_t reject(node_t *n, node_rx_t why)
         break;
     case NODE_RX_INVALID:
         n->counters.rejected_invalid++;
+        break;
+    case NODE_RX_E2E_CRC:
+        n->counters.rejected_e2e_crc++;
+        break;
+    case NODE_RX_E2E_REPEATED:
+        n->counters.rejected_e2e_repeated++;
+        break;
+    case NODE_RX_E2E_SEQUENCE:
+        n->counters.rejected_e2e_sequence++;
+        break;
+    case NODE_RX_E2E_COUNTER:
+        n->counters.rejected_e2e_counter++;
         break;
     default:
         break;
@@ -111,6 +131,43 @@ static node_rx_t judge_bad_fields(const landd_frame_info_t *fi, const uint8_t *d
     return invalid ? NODE_RX_INVALID : NODE_RX_GOOD;
 }
 
+/* The end-to-end check of a protected frame whose DLC is right: decide first, then move the
+ * receiver's state only for a frame the decision accepts (landd_e2e.h), so that nothing
+ * refused, a replay included, can shift what the next frame must carry. */
+static node_rx_t check_e2e(node_t *n, unsigned frame, const uint8_t *data, uint8_t len)
+{
+    const landd_e2e_config_t *cfg = landd_frames[frame].e2e;
+    landd_e2e_state_t *st = &n->e2e_rx[frame];
+    if (data == NULL) {
+        return NODE_RX_DLC; /* a protected frame has at least 2 bytes */
+    }
+    const landd_e2e_status_t s = landd_e2e_check(cfg, st, data, len);
+    switch (s) {
+    case LANDD_E2E_OK:
+    case LANDD_E2E_OK_SOME_LOST:
+    case LANDD_E2E_INITIAL: {
+        if (s == LANDD_E2E_OK_SOME_LOST) {
+            const unsigned got = ((unsigned)data[cfg->counter_byte] >> cfg->counter_shift) & 0xFu;
+            const unsigned step = (got + LANDD_E2E_COUNTER_MODULO - st->last) % LANDD_E2E_COUNTER_MODULO;
+            n->counters.e2e_lost += step - 1u;
+        }
+        landd_e2e_update(cfg, st, data, s);
+        n->counters.e2e_accepted++;
+        return NODE_RX_GOOD;
+    }
+    case LANDD_E2E_REPEATED:
+        return NODE_RX_E2E_REPEATED;
+    case LANDD_E2E_WRONG_SEQUENCE:
+        return NODE_RX_E2E_SEQUENCE;
+    case LANDD_E2E_BAD_COUNTER:
+        return NODE_RX_E2E_COUNTER;
+    case LANDD_E2E_WRONG_CRC:
+        return NODE_RX_E2E_CRC;
+    default:
+        return NODE_RX_DLC; /* ERR_ARG: the length, checked before, is all it can be */
+    }
+}
+
 static node_rx_t classify_and_store(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len,
                                     uint64_t now_us)
 {
@@ -130,8 +187,14 @@ static node_rx_t classify_and_store(node_t *n, uint32_t id, unsigned flags, cons
         return reject(n, NODE_RX_UNKNOWN);
     }
     const landd_frame_info_t *fi = &landd_frames[frame];
-    if ((data == NULL) && (len > 0u)) {
+    if (((data == NULL) && (len > 0u)) || (len != fi->dlc)) {
         return reject(n, NODE_RX_DLC);
+    }
+    if (fi->e2e != NULL) {
+        const node_rx_t e = check_e2e(n, (unsigned)frame, data, len);
+        if (e != NODE_RX_GOOD) {
+            return reject(n, e);
+        }
     }
     float values[LANDD_FRAMES_MAX_VALUES];
     uint64_t bad = 0u;
@@ -196,6 +259,12 @@ static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
     memset(t, 0, sizeof(*t));
     if (landd_frame_pack(frame, &n->out, &n->counters, n->counter[frame], t->data) != LANDD_CODEC_OK) {
         return false; /* cannot happen with generated tables; never send a half-built frame */
+    }
+    if (fi->e2e != NULL) {
+        if (landd_e2e_protect(fi->e2e, n->e2e_tx[frame], t->data) != LANDD_E2E_OK) {
+            return false; /* as above */
+        }
+        n->e2e_tx[frame] = (uint8_t)((n->e2e_tx[frame] + 1u) % LANDD_E2E_COUNTER_MODULO);
     }
     t->id = fi->id;
     t->extended = fi->extended;

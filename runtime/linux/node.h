@@ -8,7 +8,10 @@
  *   "not available" (invalid_raw) where the frame does not itself mark the signal
  *   invalid. A bad frame is dropped whole: nothing of it reaches the detector's inputs,
  *   so no state can change because of it (its group simply ages, and the core's loss
- *   handling takes over if the bad frames persist). "Not available" on a signal whose
+ *   handling takes over if the bad frames persist). A frame the spec marks end-to-end
+ *   protected (landd_frame_info_t.e2e) is checked right after its DLC, before anything
+ *   of it is decoded; failing the check is a cause of its own (CRC, repeated, sequence,
+ *   counter 15), and the frames the counter shows missing are counted in e2e_lost. "Not available" on a signal whose
  *   validity flag in the same frame is false is normal (no airspeed sensor, no range
  *   reading) and the frame is good: the core sees that signal as lost, as it would anyway.
  *
@@ -61,7 +64,11 @@ typedef enum {
     NODE_RX_UNKNOWN, /* no input frame has this ID */
     NODE_RX_DLC,     /* length differs from the spec's DLC */
     NODE_RX_RANGE,   /* a value outside its spec range */
-    NODE_RX_INVALID  /* a value "not available" that the frame does not mark invalid */
+    NODE_RX_INVALID, /* a value "not available" that the frame does not mark invalid */
+    NODE_RX_E2E_CRC,      /* protected frame: CRC wrong (corrupted, or another data ID) */
+    NODE_RX_E2E_REPEATED, /* protected frame: the counter of the last accepted one again */
+    NODE_RX_E2E_SEQUENCE, /* protected frame: counter backwards, or more lost than max_delta allows */
+    NODE_RX_E2E_COUNTER   /* protected frame: counter 15, which no sender sends */
 } node_rx_t;
 
 typedef struct {
@@ -95,6 +102,11 @@ typedef struct {
     /* Output scheduling. */
     uint64_t next_due_us[LANDD_N_FRAMES];
     uint8_t counter[LANDD_N_FRAMES];
+
+    /* End-to-end protection: the receiver's state per protected input frame, and the
+     * E2E counter (0..14) of each protected output frame. */
+    landd_e2e_state_t e2e_rx[LANDD_N_FRAMES];
+    uint8_t e2e_tx[LANDD_N_FRAMES];
 
     /* Safety (see the header comment). */
     bool landed_valid;       /* landed_since_us is meaningful */

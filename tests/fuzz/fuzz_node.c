@@ -11,8 +11,10 @@
  *   2 clock: u16 ms forward (bit 15: backwards), then a step
  *   3 a bus error, or a failed send of what the latest step produced
  * Invariants, beyond "no crash":
- *   - rx_frames counts every frame, and equals the good ones plus every rejection cause;
- *     no counter ever decreases;
+ *   - rx_frames counts every frame, and equals the good ones plus every rejection cause
+ *     (the E2E ones included); no counter ever decreases; built against the E2E variant
+ *     spec (fuzz_node_e2e), no more protected frames pass than were good or later refused
+ *     for their values;
  *   - a rejected frame leaves the detector's inputs exactly as they were;
  *   - the spec's chain holds in every step's states;
  *   - a disarm frame goes out only while the vehicle is armed, COM_DISARM_LAND > 0 and
@@ -57,8 +59,16 @@ static void check_counters(world_t *w)
 {
     const landd_node_counters_t *c = &w->node.counters;
     const uint32_t rejected = c->rejected_dlc + c->rejected_unknown + c->rejected_rtr + c->rejected_error +
-                              c->rejected_range + c->rejected_invalid;
+                              c->rejected_range + c->rejected_invalid + c->rejected_e2e_crc +
+                              c->rejected_e2e_repeated + c->rejected_e2e_sequence + c->rejected_e2e_counter;
     check(c->rx_frames == w->good + rejected);
+    /* Every protected frame that got past the check was accepted once; the rest are good
+     * frames of unprotected IDs. */
+    check(c->e2e_accepted <= w->good + c->rejected_range + c->rejected_invalid);
+    check(c->e2e_accepted >= w->seen.e2e_accepted && c->e2e_lost >= w->seen.e2e_lost &&
+          c->rejected_e2e_crc >= w->seen.rejected_e2e_crc && c->rejected_e2e_repeated >= w->seen.rejected_e2e_repeated &&
+          c->rejected_e2e_sequence >= w->seen.rejected_e2e_sequence &&
+          c->rejected_e2e_counter >= w->seen.rejected_e2e_counter);
     check(c->rx_frames >= w->seen.rx_frames && c->rejected_dlc >= w->seen.rejected_dlc &&
           c->rejected_unknown >= w->seen.rejected_unknown && c->rejected_rtr >= w->seen.rejected_rtr &&
           c->rejected_error >= w->seen.rejected_error && c->rejected_range >= w->seen.rejected_range &&
