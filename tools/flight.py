@@ -41,6 +41,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DBC = ROOT / "gen" / "landd.dbc"
 SPEC_DIR = ROOT / "spec"
+E2E_SIGNALS = ("e2e_counter", "e2e_crc")  # the DBC's names for a protected frame's counter and CRC
 
 TICK_S = 0.01  # the fastest input period (100 Hz); every other period is a multiple of it
 SETTLE_S = 10.0  # runtime/linux/node.h NODE_SETTLE_US; tests/vcan checks the two agree
@@ -67,22 +68,28 @@ GRAVITY = 9.81
 class Codec:
     """Encodes input frames and decodes output frames with cantools and gen/landd.dbc."""
 
-    def __init__(self, dbc: Path = DEFAULT_DBC):
+    def __init__(self, dbc: Path = DEFAULT_DBC, spec_dir: Path = SPEC_DIR):
         import cantools  # imported here: `flight.py --help` should not pay for it
         import yaml
+
+        from landtools import e2e
 
         if not Path(dbc).is_file():
             raise FileNotFoundError(f"{dbc}: no DBC (it is generated from spec/frames.yaml: make gen)")
         self.db = cantools.database.load_file(str(dbc))
-        frames = yaml.safe_load((SPEC_DIR / "frames.yaml").read_text())["frames"]
-        params = yaml.safe_load((SPEC_DIR / "params.yaml").read_text())["parameters"]
+        frames = yaml.safe_load((Path(spec_dir) / "frames.yaml").read_text())["frames"]
+        params = yaml.safe_load((Path(spec_dir) / "params.yaml").read_text())["parameters"]
         self.defaults = {name: float(p["default"]) for name, p in params.items()}
         self.spec_frames = frames
         self.inputs = {n: f for n, f in frames.items() if f["direction"] == "in"}
         self.outputs = {n: f for n, f in frames.items() if f["direction"] == "out"}
         # Messages are found by ID, the wire contract, rather than by the DBC's names.
         self.msg = {n: self.db.get_message_by_frame_id(f["id"]) for n, f in frames.items()}
-        self.names = {n: tuple(s.name for s in self.msg[n].signals) for n in self.inputs}
+        # Frames with end-to-end protection: the player writes their counter and CRC as it
+        # sends them (play(..., protect=True)); here those two fields are encoded as 0.
+        self.e2e = e2e.configs(frames)
+        self._e2e_zero = {n: {s: 0 for s in E2E_SIGNALS} if n in self.e2e else {} for n in frames}
+        self.names = {n: tuple(s.name for s in self.msg[n].signals if s.name not in E2E_SIGNALS) for n in self.inputs}
         # "Not available" raw values: spec/frames.yaml has them, a DBC can only say it in a comment.
         self.invalid_raw = {
             s: int(spec["invalid_raw"])
@@ -103,8 +110,10 @@ class Codec:
         return self.msg[name].length
 
     def to_raw(self, frame: str, values: Dict[str, float]) -> Dict[str, int]:
-        raw = {}
+        raw = dict(self._e2e_zero[frame])
         for s in self.msg[frame].signals:
+            if s.name in raw:
+                continue
             v = values[s.name]
             raw[s.name] = self.invalid_raw[s.name] if math.isnan(v) else int(s.conversion.numeric_scaled_to_raw(v))
         return raw
@@ -119,13 +128,14 @@ class Codec:
                 data = m.encode(self.to_raw(frame, values), scaling=False, strict=False)
             else:
                 # strict: the DBC's [min|max] must accept every value a flight sends
-                data = m.encode({n: values[n] for n in self.names[frame]}, scaling=True, strict=True)
+                data = m.encode({**self._e2e_zero[frame], **{n: values[n] for n in self.names[frame]}},
+                                scaling=True, strict=True)
             self._cache[key] = bytes(data)
             data = self._cache[key]
         return data
 
     def encode_raw(self, frame: str, raw: Dict[str, int]) -> bytes:
-        return bytes(self.msg[frame].encode(raw, scaling=False, strict=False))
+        return bytes(self.msg[frame].encode({**self._e2e_zero[frame], **raw}, scaling=False, strict=False))
 
     def decode(self, frame_id: int, data: bytes) -> Dict[str, int]:
         return self.db.decode_message(frame_id, bytes(data), decode_choices=False)
@@ -596,7 +606,22 @@ def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = Non
         if pname == "COM_DISARM_LAND":
             disarm = float(pval)
     nominal = {"stage": stage, "landed": 3 * stage, "disarm": disarm}
+    protect(ticks, codec)
     return Schedule(sc, speed, ticks, events, ends, counts, nominal, k * TICK_S)
+
+
+def protect(ticks: List[Tick], codec: Codec) -> None:
+    """Writes the E2E counter and CRC into every frame the spec protects, as its sender
+    would: one counter per frame, counting every frame of the right length sent."""
+    counters: Dict[str, int] = {}
+    for tk in ticks:
+        for f in tk.frames:
+            cfg = codec.e2e.get(f.name)
+            if cfg is None or f.rtr or len(f.data) != cfg.length:
+                continue
+            c = counters.get(f.name, 0)
+            f.data = cfg.protect(f.data, c)
+            counters[f.name] = c + 1
 
 
 # --------------------------------------------------------------------------------------
@@ -718,7 +743,7 @@ def _cmd_list(_args) -> int:
 
 
 def _cmd_log(args) -> int:
-    sched = build(args.scenario, args.speed, Codec(args.dbc))
+    sched = build(args.scenario, args.speed, Codec(args.dbc, args.spec))
     n = write_log(sched, sys.stdout, args.iface, args.start)
     print(f"# {args.scenario}: {n} frames, {sched.duration:.2f} s; events (s from start): " +
           ", ".join(f"{e} {t:.2f}" for e, t in sched.events.items()), file=sys.stderr)
@@ -730,7 +755,7 @@ def _cmd_log(args) -> int:
 def _cmd_play(args) -> int:
     import can
 
-    sched = build(args.scenario, args.speed, Codec(args.dbc))
+    sched = build(args.scenario, args.speed, Codec(args.dbc, args.spec))
     if sched.node_params:
         print(f"note: this scenario is meant for landd {' '.join('--param ' + p for p in sched.node_params)}",
               file=sys.stderr)
@@ -760,6 +785,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.add_argument("--scenario", default="normal", choices=sorted(SCENARIOS))
         p.add_argument("--speed", type=float, default=1.0, help="in-air phases X times faster (default 1)")
         p.add_argument("--dbc", type=Path, default=DEFAULT_DBC)
+        p.add_argument("--spec", type=Path, default=SPEC_DIR,
+                       help="spec folder the DBC was generated from (its e2e: keys say which frames to protect)")
         if name == "play":
             p.add_argument("--iface", required=True)
             p.add_argument("--quiet", action="store_true", help="no line per phase")

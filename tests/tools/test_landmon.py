@@ -104,6 +104,18 @@ def test_node_status_and_health_counters(pack):
     assert "node_status: rx_frames=4321 rejected_dlc=3" in monitor.render(v)
 
 
+def test_node_e2e_counters_shown_once_any_is_nonzero(pack):
+    m = monitor.Monitor(SPEC)
+    zero = dict(e2e_accepted=0, e2e_lost=0, rejected_e2e_crc=0, rejected_e2e_repeated=0, rejected_e2e_sequence=0,
+                rejected_e2e_counter=0)
+    m.feed(1.0, IDS["node_e2e"], pack("node_e2e", **zero))
+    assert "node_e2e" not in monitor.render(m.view(1.0))      # nothing protected: nothing to say
+    m.feed(2.0, IDS["node_e2e"], pack("node_e2e", **dict(zero, e2e_accepted=900, e2e_lost=3, rejected_e2e_crc=2)))
+    v = m.view(2.0)
+    assert v.e2e == dict(zero, e2e_accepted=900, e2e_lost=3, rejected_e2e_crc=2)
+    assert "node_e2e:    e2e_accepted=900 e2e_lost=3 rejected_e2e_crc=2 rejected_e2e_repeated=0" in monitor.render(v)
+
+
 def test_input_freshness_uses_each_groups_timeout(pack):
     m = monitor.Monitor(SPEC)
     m.feed(0.0, IDS["vehicle_status"], pack("vehicle_status", armed=0, **STATUS_IN))

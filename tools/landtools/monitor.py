@@ -9,6 +9,8 @@ from .spec import Spec, bits
 STATUS_COUNTERS = ("rx_frames", "rejected_dlc", "rejected_unknown", "rejected_rtr", "rejected_error",
                    "rejected_range", "rejected_invalid")
 HEALTH_COUNTERS = ("uptime", "bus_errors", "time_faults")
+E2E_COUNTERS = ("e2e_accepted", "e2e_lost", "rejected_e2e_crc", "rejected_e2e_repeated", "rejected_e2e_sequence",
+                "rejected_e2e_counter")
 COUNTER_MOD = 256            # land_state's rolling counter is 8 bits
 
 
@@ -42,6 +44,7 @@ class View:
     last_disarm_t: Optional[float] = None
     status: Dict[str, int] = field(default_factory=dict)
     health: Dict[str, int] = field(default_factory=dict)
+    e2e: Dict[str, int] = field(default_factory=dict)   # node_e2e, if the node has sent one
     inputs: List[InputView] = field(default_factory=list)
     land_state_frames: int = 0
     land_state_missed: int = 0              # gaps in the rolling counter
@@ -54,7 +57,7 @@ class Monitor:
         self.spec = spec
         self.disarm_after = float(spec.params["COM_DISARM_LAND"]["default"] if disarm_after is None else disarm_after)
         self.msg = {n: spec.message(n) for n in ("land_state", "disarm", "node_status", "node_health",
-                                                 "vehicle_status")}
+                                                 "node_e2e", "vehicle_status")}
         self.ids = {m.frame_id: n for n, m in self.msg.items()}
         self.disarm_from_node = False
         if spec.params_db is not None:        # parameter replies (anyone's) tell the node's COM_DISARM_LAND
@@ -67,6 +70,7 @@ class Monitor:
         self.armed: Optional[bool] = None
         self.status: Dict[str, int] = {}
         self.health: Dict[str, int] = {}
+        self.e2e: Dict[str, int] = {}
         self.input_last: Dict[str, float] = {}
         self.input_count: Dict[str, int] = {g: 0 for g in spec.groups}
         self.land_state_frames = 0
@@ -100,6 +104,8 @@ class Monitor:
         elif name == "node_health":
             self.health = {k: int(v[k]) for k in HEALTH_COUNTERS if k in v}
             self.lost_groups = int(v.get("lost_groups", self.lost_groups))
+        elif name == "node_e2e":
+            self.e2e = {k: int(v[k]) for k in E2E_COUNTERS if k in v}
         elif name == "vehicle_status":
             self.armed = bool(v["armed"])
         elif name == "param_reply":
@@ -141,7 +147,7 @@ class Monitor:
             if held is not None:
                 v.disarm_in = max(0.0, self.disarm_after - held)
         v.disarms_seen, v.last_disarm_t = self.disarms, self.last_disarm
-        v.status, v.health = dict(self.status), dict(self.health)
+        v.status, v.health, v.e2e = dict(self.status), dict(self.health), dict(self.e2e)
         v.inputs = [InputView(g, (now - self.input_last[g]) if g in self.input_last else None,
                               self.spec.group_timeout[g], self.input_count[g]) for g in self.spec.groups]
         v.land_state_frames, v.land_state_missed = self.land_state_frames, self.missed
@@ -195,4 +201,6 @@ def render(v: View, title: str = "landmon") -> str:
         out.append("")
         out.append("  node_status: " + (" ".join(f"{k}={n}" for k, n in v.status.items()) or "-"))
         out.append("  node_health: " + (" ".join(f"{k}={n}" for k, n in v.health.items()) or "-"))
+    if any(v.e2e.values()):         # all zero: no frame is protected, nothing to show
+        out.append("  node_e2e:    " + " ".join(f"{k}={n}" for k, n in v.e2e.items()))
     return "\n".join(out) + "\n"
