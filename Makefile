@@ -5,20 +5,22 @@
 PYTHON ?= python3
 CC ?= gcc
 BUILD ?= build
+# The generated sources built against (make test-e2e builds a variant's).
+GEN ?= gen
 OPT ?= -O2 -g
 STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
-CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Igen
+CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -I$(GEN)
 LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
 
 CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
 # Which vehicles' tables the build holds (all by default); the others are left out.
-ALL_VEHICLES := $(patsubst gen/landd_vehicle_%.c,%,$(sort $(wildcard gen/landd_vehicle_*.c)))
+ALL_VEHICLES := $(patsubst $(GEN)/landd_vehicle_%.c,%,$(sort $(wildcard $(GEN)/landd_vehicle_*.c)))
 VEHICLES ?= $(ALL_VEHICLES)
 OMITTED := $(filter-out $(VEHICLES),$(ALL_VEHICLES))
 VEHICLE_DEFS := $(foreach v,$(OMITTED),-DLANDD_OMIT_VEHICLE_$(shell echo $(v) | tr a-z A-Z))
-GEN_SRC := $(filter-out $(foreach v,$(OMITTED),gen/landd_vehicle_$(v).c),$(sort $(wildcard gen/*.c)))
+GEN_SRC := $(filter-out $(foreach v,$(OMITTED),$(GEN)/landd_vehicle_$(v).c),$(sort $(wildcard $(GEN)/*.c)))
 LIB_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(CORE_SRC) $(GEN_SRC))
-HEADERS := $(wildcard runtime/core/*.h gen/*.h)
+HEADERS := $(wildcard runtime/core/*.h $(GEN)/*.h)
 
 UNIT_SRC := $(sort $(wildcard tests/unit/test_*.c))
 UNIT_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
@@ -72,6 +74,7 @@ test: deps
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
+	$(MAKE) test-e2e
 	$(MAKE) test-tools
 	$(MAKE) test-replay
 	$(MAKE) test-hardening-host
@@ -176,7 +179,7 @@ test-replay: $(REPLAY_BIN)
 # test-vcan: the shell smoke test, the cmocka binaries of build/tests/vcan and the pytest
 # scenarios (tests/vcan/test_scenarios.py); last line "vcan: N passed, M failed".
 .PHONY: test-vcan
-test-vcan: $(BUILD)/landd $(VCAN_C_BIN)
+test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node
 	tools/with-vcan tests/vcan/run
 # --- end of vcan tests and demo ---
 
@@ -297,7 +300,27 @@ FORCE_FUZZ_LIB:
 	$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g" EXTRA_CFLAGS="$(FUZZ_INSTR)" lib \
 	    $(FUZZ_BUILD)/runtime/linux/node.o
 
-fuzz-bins: $(FUZZ_TARGETS) $(FUZZ_BUILD)/seeds/stamp
+# fuzz_node against the E2E variant spec (make e2e-gen): the node's E2E path, which the
+# shipped spec never takes.
+FUZZ_E2E_BUILD = $(FUZZ_BUILD)/e2e
+$(FUZZ_BUILD)/fuzz_node_e2e: tests/fuzz/fuzz_node.c tests/fuzz/fuzz_input.h tests/fuzz/fuzz_states.h $(FUZZ_BUILD)/fuzz_chain.h e2e-gen
+	$(MAKE) --no-print-directory BUILD=$(FUZZ_E2E_BUILD) GEN=$(E2E_DIR)/gen CC=clang OPT="-O1 -g" \
+	    EXTRA_CFLAGS="$(FUZZ_INSTR)" lib $(FUZZ_E2E_BUILD)/runtime/linux/node.o
+	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -I$(E2E_DIR)/gen -Iruntime/linux \
+	    -I$(FUZZ_BUILD) $< $(FUZZ_E2E_BUILD)/runtime/linux/node.o $(FUZZ_E2E_BUILD)/liblandd.a -lm -o $@
+
+# Its seeds: the scripted flight with its frames protected, so that runs start in step.
+$(FUZZ_BUILD)/seeds-e2e/stamp: tests/fuzz/make_seeds.c tools/flight.py e2e-node
+	@mkdir -p $(FUZZ_E2E_BUILD)
+	$(CC) $(STRICT) $(OPT) -D_GNU_SOURCE -Iruntime/core -I$(E2E_DIR)/gen $< $(E2E_BUILD)/liblandd.a -lm \
+	    -o $(FUZZ_E2E_BUILD)/make_seeds
+	$(PYTHON) tools/flight.py log --scenario normal --dbc $(E2E_DIR)/gen/landd.dbc --spec $(E2E_DIR)/spec \
+	    > $(FUZZ_E2E_BUILD)/flight-normal.log
+	rm -rf $(FUZZ_BUILD)/seeds-e2e && $(FUZZ_E2E_BUILD)/make_seeds $(FUZZ_E2E_BUILD)/flight-normal.log \
+	    $(FUZZ_BUILD)/seeds-e2e
+	touch $@
+
+fuzz-bins: $(FUZZ_TARGETS) $(FUZZ_BUILD)/fuzz_node_e2e $(FUZZ_BUILD)/seeds/stamp $(FUZZ_BUILD)/seeds-e2e/stamp
 
 fuzz: deps fuzz-bins
 	FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/run
@@ -316,12 +339,40 @@ test-hardening: test-hardening-host
 	$(MAKE) test-vcan-asan
 # --- end of hardening ---
 
+# --- end-to-end protection (docs/e2e.md) ---
+# The shipped spec protects no frame, so the E2E paths are built and tested from a variant
+# of it (tests/e2e/make_spec.py): its own gen/ in $(E2E_DIR)/gen, and a node and cmocka
+# test built against that in $(E2E_DIR)/build. tests/vcan/test_e2e.py flies that node.
+E2E_DIR := $(BUILD)/e2e
+E2E_BUILD := $(E2E_DIR)/build
+E2E_MAKE = $(MAKE) --no-print-directory GEN=$(E2E_DIR)/gen BUILD=$(E2E_BUILD)
+.PHONY: e2e-gen e2e-node test-e2e
+
+e2e-gen:
+	$(PYTHON) tests/e2e/make_spec.py spec $(E2E_DIR)/spec
+	$(PYTHON) -m generator --spec $(E2E_DIR)/spec --out $(E2E_DIR)/gen
+
+e2e-node: e2e-gen
+	$(E2E_MAKE) node $(E2E_BUILD)/tests/test_node_e2e
+
+$(BUILD)/tests/test_node_e2e: tests/e2e/test_node_e2e.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+# The cmocka test also under ASan + UBSan, as every unit test is (test-asan).
+test-e2e: e2e-node
+	@tests/run-binaries $(E2E_BUILD)/tests/test_node_e2e
+	$(E2E_MAKE) BUILD=$(E2E_DIR)/asan CC=clang EXTRA_CFLAGS="$(SAN_CFLAGS)" EXTRA_LDFLAGS="-fsanitize=address,undefined" \
+	    $(E2E_DIR)/asan/tests/test_node_e2e
+	@$(SAN_ENV) tests/run-binaries $(E2E_DIR)/asan/tests/test_node_e2e
+	$(PYTHON) -m pytest -q tests/e2e
+
 # Every vcan test in one VM boot (a boot costs a minute here): the plain suite
 # (tests/vcan/run, as test-vcan) and the sanitizer subset (as test-vcan-asan). At the end of
 # the file: its prerequisites use variables of the sections above, which make expands
 # when it reads the rule.
 .PHONY: test-bus
-test-bus: $(BUILD)/landd $(VCAN_C_BIN)
+test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node
 	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
 	tools/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
 	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \

@@ -104,6 +104,7 @@ class Out:
     t: float  # kernel receive time on the capture socket (time.time() clock)
     id: int
     sig: Dict[str, int]
+    data: bytes = b""  # the payload as received (E2E checks read it)
 
 
 class Capture:
@@ -143,7 +144,7 @@ class Capture:
                 sig = self.codec.decode(m.arbitration_id, m.data)
             except Exception:  # a frame the DBC cannot decode is kept, for the assertion to name it
                 sig = {"undecodable": 1}
-            self.frames.append(Out(m.timestamp, m.arbitration_id, sig))
+            self.frames.append(Out(m.timestamp, m.arbitration_id, sig, bytes(m.data)))
 
     def since(self, t: float) -> List[Out]:
         return [f for f in list(self.frames) if f.t >= t]
@@ -159,11 +160,12 @@ class Capture:
 
 
 class Node:
-    def __init__(self, workdir: Path, params: Tuple[str, ...], tag: str, vehicle: Optional[str] = None):
+    def __init__(self, workdir: Path, params: Tuple[str, ...], tag: str, vehicle: Optional[str] = None,
+                 binary: Path = LANDD):
         self.tag = tag
         self.err_path = workdir / f"landd-{tag}.stderr"
         self.params = params
-        args = [str(LANDD), "--iface", IFACE] + (["--vehicle", vehicle] if vehicle else [])
+        args = [str(binary), "--iface", IFACE] + (["--vehicle", vehicle] if vehicle else [])
         for p in params:
             args += ["--param", p]
         self.t_start = time.time()
@@ -210,19 +212,25 @@ class Node:
         self.rc = self.proc.returncode
 
 
-@pytest.fixture
-def landd(tmp_path):
-    """Starts nodes; whatever is still running at the end of a test is killed."""
+def node_starter(tmp_path, binary: Path = LANDD):
+    """The landd fixture's start(): its nodes are in start.nodes."""
     started: List[Node] = []
 
     def start(params: Tuple[str, ...] = (), tag: Optional[str] = None, vehicle: Optional[str] = None) -> Node:
-        n = Node(tmp_path, tuple(params), tag or f"n{len(started)}", vehicle)
+        n = Node(tmp_path, tuple(params), tag or f"n{len(started)}", vehicle, binary)
         started.append(n)
         return n
 
     start.nodes = started
+    return start
+
+
+@pytest.fixture
+def landd(tmp_path):
+    """Starts nodes; whatever is still running at the end of a test is killed."""
+    start = node_starter(tmp_path)
     yield start
-    for n in started:
+    for n in start.nodes:
         if n.alive():
             n.kill()
 
@@ -232,13 +240,14 @@ def codec():
     return flight.Codec(DBC)
 
 
-_schedules: Dict[str, flight.Schedule] = {}
+_schedules: Dict[Tuple[int, str], flight.Schedule] = {}
 
 
 def schedule(codec, name: str) -> flight.Schedule:
-    if name not in _schedules:
-        _schedules[name] = flight.build(name, 1.0, codec)
-    return _schedules[name]
+    key = (id(codec), name)  # another codec (the E2E variant's) lays the frames out differently
+    if key not in _schedules:
+        _schedules[key] = flight.build(name, 1.0, codec)
+    return _schedules[key]
 
 
 # --------------------------------------------------------------------------------------
@@ -377,11 +386,12 @@ def _show(tr) -> str:
 
 
 def fly(landd, codec, name: str, params: Tuple[str, ...] = (), hooks: Optional[Dict[str, Callable]] = None,
-        extra: Optional[Callable[[], None]] = None) -> Run:
-    """Starts a node, plays scenario `name`, and collects everything. A hook runs (in its
-    own thread, so the player keeps time) when its phase starts and gets the run being
-    built, to restart the node or take the link down."""
-    sched = schedule(codec, name)
+        extra: Optional[Callable[[], None]] = None, sched: Optional[flight.Schedule] = None) -> Run:
+    """Starts a node, plays scenario `name` (or a schedule made from it, with faults put
+    in), and collects everything. A hook runs (in its own thread, so the player keeps
+    time) when its phase starts and gets the run being built, to restart the node or take
+    the link down."""
+    sched = sched or schedule(codec, name)
     params = tuple(params) or sched.node_params
     cap = Capture(codec)
     try:
