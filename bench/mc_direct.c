@@ -14,23 +14,6 @@
 #define OK(m) ((ok & (m)) == (m))
 #define B(i) LANDD_BIT(LANDD_SIG_##i)
 
-/* The core's dwell conversion (landd_dwell_us), inlined: a call into the core for every
- * dwell would cost this baseline about 60 instructions a step that the core, which inlines
- * it in its own unit, does not pay, and the comparison would flatter the core. */
-static inline uint64_t direct_dwell_us(float s)
-{
-    if (!(s == s)) {
-        return LANDD_MAX_DWELL_US;
-    }
-    if (s <= 0.0f) {
-        return 0u;
-    }
-    if (s >= (float)LANDD_MAX_DWELL_S) {
-        return LANDD_MAX_DWELL_US;
-    }
-    return (uint64_t)((double)s * 1e6);
-}
-
 /* PX4's hysteresis; rise_us/fall_us are only read when the request differs from the state. */
 static inline bool hyst(mc_direct_t *d, unsigned t, bool request, uint64_t now, uint64_t rise_us, uint64_t fall_us)
 {
@@ -95,7 +78,7 @@ __attribute__((noinline)) void mc_direct_step(mc_direct_t *d, uint64_t now, cons
         d->hover_sampled = true;
     }
     const bool hte_recent = hyst(d, MCD_HTE_RECENT, OK(B(HTE_VALID)) && use_hte && (S(LANDD_SIG_HTE_VALID) != 0.0f),
-                                 now, 0u, direct_dwell_us(1.0f));
+                                 now, 0u, landd_dwell_us(1.0f));
     if (!d->in_descend || hte_recent) {
         d->hte_in_use = hte_recent ? 1.0f : 0.0f;
         d->hte_sampled = true;
@@ -128,18 +111,18 @@ __attribute__((noinline)) void mc_direct_step(mc_direct_t *d, uint64_t now, cons
     const bool close = !(observable && dist_ok) || (dist < 1.0f);
 
     const uint64_t stage_us =
-        direct_dwell_us((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * ((observable && !dist_ok) ? 3.0f : 1.0f));
+        landd_dwell_us((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * ((observable && !dist_ok) ? 3.0f : 1.0f));
     const bool ground_contact =
         hyst(d, MCD_GROUND_CONTACT,
              disarmed || (close && low_thrust && descend_intent && no_horizontal && no_vertical), now, stage_us, 0u);
     const bool freefall =
         hyst(d, MCD_FREEFALL,
              OK(B(AX) | B(AY) | B(AZ)) && (landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < 2.0f),
-             now, direct_dwell_us(0.3f), 0u);
+             now, landd_dwell_us(0.3f), 0u);
     const bool minimum_thrust =
         OK(B(THRUST) | B(CLIMB_RATE_CONTROL)) &&
         (thrust <= (crc ? (thr_min + ((hover - thr_min) * 0.1f)) : (P(LANDD_PARAM_MPC_MANTHR_MIN) + 0.01f)));
-    const bool minimum_thrust_long = hyst(d, MCD_MIN_THRUST_LONG, minimum_thrust, now, direct_dwell_us(8.0f), 0u);
+    const bool minimum_thrust_long = hyst(d, MCD_MIN_THRUST_LONG, minimum_thrust, now, landd_dwell_us(8.0f), 0u);
     const bool no_rotation = !OK(B(WX) | B(WY)) ||
                              (landd_norm2(S(LANDD_SIG_WX), S(LANDD_SIG_WY)) <=
                               ((P(LANDD_PARAM_LNDMC_ROT_MAX) * LANDD_DEG_TO_RAD) * widen));
@@ -157,7 +140,7 @@ __attribute__((noinline)) void mc_direct_step(mc_direct_t *d, uint64_t now, cons
     const bool disarm_request =
         hyst(d, MCD_DISARM_REQUEST,
              armed_ok && (disarm_s > 0.0f) && armed && landed && d->flown_sampled && (d->flown_since_arming == 1.0f), now,
-             direct_dwell_us(disarm_s), 0u);
+             landd_dwell_us(disarm_s), 0u);
 
     const float alt_gnd = P(LANDD_PARAM_LNDMC_ALT_GND);
     const bool below_gnd = dist_ok && (alt_gnd > 0.0f) && (dist < alt_gnd);

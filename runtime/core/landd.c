@@ -126,24 +126,6 @@ landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, 
     return (bad != 0u) ? LANDD_ERR_REJECTED : LANDD_OK;
 }
 
-/* External on purpose (MISRA 8.7, advisory): the node's disarm check and the test
- * harnesses time their dwells with it, outside the units cppcheck is given. */
-/* cppcheck-suppress misra-c2012-8.7 */
-uint64_t landd_dwell_us(float s)
-{
-    if (!(s == s)) {
-        return LANDD_MAX_DWELL_US; /* NaN dwell: wait as long as possible, never fire early */
-    }
-    if (s <= 0.0f) {
-        return 0u;
-    }
-    if (s >= (float)LANDD_MAX_DWELL_S) {
-        return LANDD_MAX_DWELL_US;
-    }
-    const double us = (double)s * 1e6;
-    return (uint64_t)us;
-}
-
 static uint64_t fresh_signals(const landd_t *d, uint64_t now_us, const landd_inputs_t *in)
 {
     uint64_t mask = 0;

@@ -214,8 +214,21 @@ float landd_get_param(const landd_t *d, unsigned id);
 
 /* A dwell of s seconds as the timers count it: 0 for s <= 0, LANDD_MAX_DWELL_US for NaN or
  * s >= LANDD_MAX_DWELL_S, else truncated to whole microseconds. Callers that time a dwell
- * of their own (the node's disarm check, test harnesses) use it to agree to the microsecond. */
-uint64_t landd_dwell_us(float s);
+ * of their own (the node's disarm check, test harnesses) use it to agree to the microsecond;
+ * inline here so that each of them, the core's timers included, pays no call for it. */
+static inline uint64_t landd_dwell_us(float s)
+{
+    uint64_t us = LANDD_MAX_DWELL_US; /* NaN, or beyond the limit: wait as long as possible, never fire early */
+    if (s <= 0.0f) {
+        us = 0u;
+    } else if (s < (float)LANDD_MAX_DWELL_S) {
+        const double exact = (double)s * 1e6;
+        us = (uint64_t)exact;
+    } else {
+        /* keeps the maximum */
+    }
+    return us;
+}
 
 /* Runs every element once at time now_us (microseconds, any epoch, non-decreasing). */
 landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in, landd_output_t *out);
