@@ -38,6 +38,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
+from landtools import candump
+
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DBC = ROOT / "gen" / "landd.dbc"
 SPEC_DIR = ROOT / "spec"
@@ -712,12 +714,7 @@ def play(sched: Schedule, bus, on_event: Optional[Callable[[str, float], None]] 
 
 def format_log_line(t: float, iface: str, f: Frame) -> str:
     """One frame in candump -l (log file) format, which canplayer -I reads back."""
-    cid = f"{f.id:08X}" if f.extended else f"{f.id:03X}"
-    if f.rtr:
-        body = "R" + (f"{f.dlc:X}" if f.dlc else "")
-    else:
-        body = f.data.hex().upper()
-    return f"({t:017.6f}) {iface} {cid}#{body}"
+    return candump.format_line(int(round(t * 1e6)), iface, f.id, f.data, f.extended, f.rtr, f.dlc)
 
 
 def write_log(sched: Schedule, out, iface: str = "vcan0", start: float = 0.0) -> int:

@@ -5,6 +5,8 @@ import re
 import time
 from dataclasses import dataclass
 
+from landtools import candump
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 DEFAULT_DBC = os.path.join(ROOT, "gen", "landd.dbc")
@@ -132,7 +134,7 @@ class CanFrame:
 
 
 def format_candump(f):
-    return f"({f.t_us // 1_000_000}.{f.t_us % 1_000_000:06d}) {f.iface} {f.id:03X}#{f.data.hex().upper()}\n"
+    return candump.format_line(f.t_us, f.iface, f.id, f.data) + "\n"
 
 
 def write_candump(path, frames):
@@ -141,21 +143,10 @@ def write_candump(path, frames):
             out.write(format_candump(f))
 
 
-_LINE = re.compile(r"^\((\d+)\.(\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#(R?)([0-9A-Fa-f]*)")
-
-
 def read_candump(path):
-    frames = []
+    """Data frames of a candump -l log (landtools/candump.py reads it)."""
     with open(path) as f:
-        for line in f:
-            m = _LINE.match(line.strip())
-            if not m:
-                continue
-            frac = m.group(2)
-            us = int((frac + "000000")[:6])
-            frames.append(CanFrame(int(m.group(1)) * 1_000_000 + us, int(m.group(4), 16),
-                                   bytes.fromhex(m.group(6)), m.group(3)))
-    return frames
+        return [CanFrame(fr.t_us, fr.id, fr.data, fr.iface) for fr in candump.read(f) if not fr.rtr]
 
 
 # --- python-can replay ---------------------------------------------------------------
