@@ -97,6 +97,16 @@ landd_e2e_status_t landd_e2e_check(const landd_e2e_config_t *cfg, const landd_e2
     return status;
 }
 
+unsigned landd_e2e_lost(const landd_e2e_config_t *cfg, const landd_e2e_state_t *st, const uint8_t *data,
+                        landd_e2e_status_t status)
+{
+    unsigned lost = 0u;
+    if ((status == LANDD_E2E_OK_SOME_LOST) && config_ok(cfg) && (st != NULL) && (data != NULL) && st->seen) {
+        lost = delta(st->last, counter_of(cfg, data)) - 1u;
+    }
+    return lost;
+}
+
 bool landd_e2e_accepted(landd_e2e_status_t status)
 {
     return (status == LANDD_E2E_OK) || (status == LANDD_E2E_OK_SOME_LOST) || (status == LANDD_E2E_INITIAL);

@@ -82,6 +82,11 @@ landd_e2e_status_t landd_e2e_check(const landd_e2e_config_t *cfg, const landd_e2
 void landd_e2e_update(const landd_e2e_config_t *cfg, landd_e2e_state_t *st, const uint8_t *data,
                       landd_e2e_status_t status);
 
+/* How many frames the counter shows missing before this one: step - 1 for OK_SOME_LOST,
+ * else 0. Reads the state as check() left it: call it before landd_e2e_update(). */
+unsigned landd_e2e_lost(const landd_e2e_config_t *cfg, const landd_e2e_state_t *st, const uint8_t *data,
+                        landd_e2e_status_t status);
+
 /* Whether a status lets the frame's data through. */
 bool landd_e2e_accepted(landd_e2e_status_t status);
 

@@ -145,16 +145,11 @@ static node_rx_t check_e2e(node_t *n, unsigned frame, const uint8_t *data, uint8
     switch (s) {
     case LANDD_E2E_OK:
     case LANDD_E2E_OK_SOME_LOST:
-    case LANDD_E2E_INITIAL: {
-        if (s == LANDD_E2E_OK_SOME_LOST) {
-            const unsigned got = ((unsigned)data[cfg->counter_byte] >> cfg->counter_shift) & 0xFu;
-            const unsigned step = (got + LANDD_E2E_COUNTER_MODULO - st->last) % LANDD_E2E_COUNTER_MODULO;
-            n->counters.e2e_lost += step - 1u;
-        }
+    case LANDD_E2E_INITIAL:
+        n->counters.e2e_lost += landd_e2e_lost(cfg, st, data, s);
         landd_e2e_update(cfg, st, data, s);
         n->counters.e2e_accepted++;
         return NODE_RX_GOOD;
-    }
     case LANDD_E2E_REPEATED:
         return NODE_RX_E2E_REPEATED;
     case LANDD_E2E_WRONG_SEQUENCE:

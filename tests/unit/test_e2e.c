@@ -97,6 +97,34 @@ static void a_repeated_frame_is_refused(void **state)
     assert_int_equal(receive(&st, f), LANDD_E2E_OK);
 }
 
+/* landd_e2e_lost: the frames between the last accepted and this one, for an accepted
+ * frame with frames lost, across the wrap too; 0 for every other status. */
+static void lost_counts_the_missing_frames_only_when_some_were_lost(void **state)
+{
+    (void)state;
+    landd_e2e_state_t st;
+    landd_e2e_reset(&st);
+    uint8_t f[8];
+    frame(13u, 0u, f);
+    landd_e2e_status_t s = landd_e2e_check(&CFG, &st, f, CFG.len);
+    assert_int_equal(landd_e2e_lost(&CFG, &st, f, s), 0u); /* INITIAL */
+    landd_e2e_update(&CFG, &st, f, s);
+    frame(14u, 0u, f);
+    s = landd_e2e_check(&CFG, &st, f, CFG.len);
+    assert_int_equal(s, LANDD_E2E_OK);
+    assert_int_equal(landd_e2e_lost(&CFG, &st, f, s), 0u);
+    landd_e2e_update(&CFG, &st, f, s);
+    frame(1u, 0u, f); /* 0 lost, across the wrap 14 -> 0 -> 1 */
+    s = landd_e2e_check(&CFG, &st, f, CFG.len);
+    assert_int_equal(s, LANDD_E2E_OK_SOME_LOST);
+    assert_int_equal(landd_e2e_lost(&CFG, &st, f, s), 1u);
+    frame(5u, 0u, f); /* beyond max_delta: refused, nothing counted as lost */
+    s = landd_e2e_check(&CFG, &st, f, CFG.len);
+    assert_int_equal(s, LANDD_E2E_WRONG_SEQUENCE);
+    assert_int_equal(landd_e2e_lost(&CFG, &st, f, s), 0u);
+    assert_int_equal(landd_e2e_lost(NULL, &st, f, LANDD_E2E_OK_SOME_LOST), 0u);
+}
+
 static void loss_within_max_delta_is_reported_beyond_it_refused_until_back_in_step(void **state)
 {
     (void)state;
@@ -218,6 +246,7 @@ int main(void)
         cmocka_unit_test(a_sequence_is_accepted_across_the_wrap),
         cmocka_unit_test(every_single_bit_error_is_caught),
         cmocka_unit_test(a_repeated_frame_is_refused),
+        cmocka_unit_test(lost_counts_the_missing_frames_only_when_some_were_lost),
         cmocka_unit_test(loss_within_max_delta_is_reported_beyond_it_refused_until_back_in_step),
         cmocka_unit_test(a_reordered_frame_is_refused),
         cmocka_unit_test(a_replayed_frame_is_never_accepted),
