@@ -22,71 +22,36 @@ void node_init(node_t *n, const landd_t *configured, uint64_t now_us)
     n->last_frame = -1;
 }
 
-const char *node_rx_name(node_rx_t r)
-{
-    switch (r) {
-    case NODE_RX_GOOD:
-        return "good";
-    case NODE_RX_ERROR:
-        return "error-frame";
-    case NODE_RX_RTR:
-        return "rtr";
-    case NODE_RX_UNKNOWN:
-        return "unknown-id";
-    case NODE_RX_DLC:
-        return "wrong-dlc";
-    case NODE_RX_RANGE:
-        return "out-of-range";
-    case NODE_RX_INVALID:
-        return "not-available";
-    case NODE_RX_E2E_CRC:
-        return "e2e-crc";
-    case NODE_RX_E2E_REPEATED:
-        return "e2e-repeated";
-    case NODE_RX_E2E_SEQUENCE:
-        return "e2e-sequence";
-    case NODE_RX_E2E_COUNTER:
-        return "e2e-counter";
-    default:
-        return "?";
-    }
-}
+/* Each cause of node_rx_t: its name in logs, and the node counter (spec/frames.yaml) a
+ * frame rejected for it is counted in (-1: none, a good frame). */
+static const struct {
+    const char *name;
+    int counter;
+} rx_causes[] = {
+    [NODE_RX_GOOD] = {"good", -1},
+    [NODE_RX_ERROR] = {"error-frame", LANDD_NODE_REJECTED_ERROR},
+    [NODE_RX_RTR] = {"rtr", LANDD_NODE_REJECTED_RTR},
+    [NODE_RX_UNKNOWN] = {"unknown-id", LANDD_NODE_REJECTED_UNKNOWN},
+    [NODE_RX_DLC] = {"wrong-dlc", LANDD_NODE_REJECTED_DLC},
+    [NODE_RX_RANGE] = {"out-of-range", LANDD_NODE_REJECTED_RANGE},
+    [NODE_RX_INVALID] = {"not-available", LANDD_NODE_REJECTED_INVALID},
+    [NODE_RX_E2E_CRC] = {"e2e-crc", LANDD_NODE_REJECTED_E2E_CRC},
+    [NODE_RX_E2E_REPEATED] = {"e2e-repeated", LANDD_NODE_REJECTED_E2E_REPEATED},
+    [NODE_RX_E2E_SEQUENCE] = {"e2e-sequence", LANDD_NODE_REJECTED_E2E_SEQUENCE},
+    [NODE_RX_E2E_COUNTER] = {"e2e-counter", LANDD_NODE_REJECTED_E2E_COUNTER},
+};
+#define N_RX_CAUSES (sizeof(rx_causes) / sizeof(rx_causes[0]))
+_Static_assert(N_RX_CAUSES == (size_t)NODE_RX_N_CAUSES, "rx_causes: one row per node_rx_t cause");
+
+const char *node_rx_name(node_rx_t r) { return ((unsigned)r < N_RX_CAUSES) ? rx_causes[r].name : "?"; }
 
 static node_rx_t reject(node_t *n, node_rx_t why)
 {
-    switch (why) {
-    case NODE_RX_ERROR:
-        n->counters.rejected_error++;
-        break;
-    case NODE_RX_RTR:
-        n->counters.rejected_rtr++;
-        break;
-    case NODE_RX_UNKNOWN:
-        n->counters.rejected_unknown++;
-        break;
-    case NODE_RX_DLC:
-        n->counters.rejected_dlc++;
-        break;
-    case NODE_RX_RANGE:
-        n->counters.rejected_range++;
-        break;
-    case NODE_RX_INVALID:
-        n->counters.rejected_invalid++;
-        break;
-    case NODE_RX_E2E_CRC:
-        n->counters.rejected_e2e_crc++;
-        break;
-    case NODE_RX_E2E_REPEATED:
-        n->counters.rejected_e2e_repeated++;
-        break;
-    case NODE_RX_E2E_SEQUENCE:
-        n->counters.rejected_e2e_sequence++;
-        break;
-    case NODE_RX_E2E_COUNTER:
-        n->counters.rejected_e2e_counter++;
-        break;
-    default:
-        break;
+    uint32_t *c = ((unsigned)why < N_RX_CAUSES) && (rx_causes[why].counter >= 0)
+                      ? landd_node_counter(&n->counters, (unsigned)rx_causes[why].counter)
+                      : NULL;
+    if (c != NULL) {
+        (*c)++;
     }
     return why;
 }

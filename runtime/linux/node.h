@@ -8,12 +8,13 @@
  *   "not available" (invalid_raw) where the frame does not itself mark the signal
  *   invalid. A bad frame is dropped whole: nothing of it reaches the detector's inputs,
  *   so no state can change because of it (its group simply ages, and the core's loss
- *   handling takes over if the bad frames persist). A frame the spec marks end-to-end
- *   protected (landd_frame_info_t.e2e) is checked right after its DLC, before anything
- *   of it is decoded; failing the check is a cause of its own (CRC, repeated, sequence,
- *   counter 15), and the frames the counter shows missing are counted in e2e_lost. "Not available" on a signal whose
+ *   handling takes over if the bad frames persist). "Not available" on a signal whose
  *   validity flag in the same frame is false is normal (no airspeed sensor, no range
  *   reading) and the frame is good: the core sees that signal as lost, as it would anyway.
+ *   A frame the spec marks end-to-end protected (landd_frame_info_t.e2e) is checked right
+ *   after its DLC, before anything of it is decoded; failing the check is a cause of its
+ *   own (CRC, repeated, sequence, counter 15), and the frames the counter shows missing
+ *   are counted in e2e_lost.
  *
  * Stepping and sending (node_step)
  *   land_state: the first step, every step in which any state bit changes, and
@@ -68,7 +69,8 @@ typedef enum {
     NODE_RX_E2E_CRC,      /* protected frame: CRC wrong (corrupted, or another data ID) */
     NODE_RX_E2E_REPEATED, /* protected frame: the counter of the last accepted one again */
     NODE_RX_E2E_SEQUENCE, /* protected frame: counter backwards, or more lost than max_delta allows */
-    NODE_RX_E2E_COUNTER   /* protected frame: counter 15, which no sender sends */
+    NODE_RX_E2E_COUNTER,  /* protected frame: counter 15, which no sender sends */
+    NODE_RX_N_CAUSES      /* how many there are, not a cause */
 } node_rx_t;
 
 typedef struct {

@@ -963,6 +963,21 @@ static void test_cli_params_file_with_unknown_names_and_overrides(void **st)
     assert_non_null(strstr(err, "/nonexistent/landd.params: "));
 }
 
+/* Every cause has a name of its own for the logs, and an unknown value reads "?". */
+static void test_every_rx_cause_has_its_own_name(void **state)
+{
+    (void)state;
+    for (unsigned a = 0; a < (unsigned)NODE_RX_N_CAUSES; a++) {
+        const char *name = node_rx_name((node_rx_t)a);
+        assert_non_null(name);
+        assert_string_not_equal(name, "?");
+        for (unsigned b = 0; b < a; b++) {
+            assert_string_not_equal(name, node_rx_name((node_rx_t)b));
+        }
+    }
+    assert_string_equal(node_rx_name(NODE_RX_N_CAUSES), "?");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -996,6 +1011,7 @@ int main(void)
         cmocka_unit_test(test_cli_parameter_errors_name_the_reason),
         cmocka_unit_test(test_cli_parameters_apply_as_a_set),
         cmocka_unit_test(test_cli_params_file_with_unknown_names_and_overrides),
+        cmocka_unit_test(test_every_rx_cause_has_its_own_name),
     };
     return cmocka_run_group_tests_name("node", tests, NULL, NULL);
 }
