@@ -38,12 +38,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from landtools import candump
+from landtools import candump, e2e
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DBC = ROOT / "gen" / "landd.dbc"
 SPEC_DIR = ROOT / "spec"
-E2E_SIGNALS = ("e2e_counter", "e2e_crc")  # the DBC's names for a protected frame's counter and CRC
 
 TICK_S = 0.01  # the fastest input period (100 Hz); every other period is a multiple of it
 SETTLE_S = 10.0  # runtime/linux/node.h NODE_SETTLE_US; tests/vcan checks the two agree
@@ -74,8 +73,6 @@ class Codec:
         import cantools  # imported here: `flight.py --help` should not pay for it
         import yaml
 
-        from landtools import e2e
-
         if not Path(dbc).is_file():
             raise FileNotFoundError(f"{dbc}: no DBC (it is generated from spec/frames.yaml: make gen)")
         self.db = cantools.database.load_file(str(dbc))
@@ -90,8 +87,8 @@ class Codec:
         # Frames with end-to-end protection: the player writes their counter and CRC as it
         # sends them (play(..., protect=True)); here those two fields are encoded as 0.
         self.e2e = e2e.configs(frames)
-        self._e2e_zero = {n: {s: 0 for s in E2E_SIGNALS} if n in self.e2e else {} for n in frames}
-        self.names = {n: tuple(s.name for s in self.msg[n].signals if s.name not in E2E_SIGNALS) for n in self.inputs}
+        self._e2e_zero = {n: {s: 0 for s in e2e.SIGNALS} if n in self.e2e else {} for n in frames}
+        self.names = {n: tuple(s.name for s in self.msg[n].signals if s.name not in e2e.SIGNALS) for n in self.inputs}
         # "Not available" raw values: spec/frames.yaml has them, a DBC can only say it in a comment.
         self.invalid_raw = {
             s: int(spec["invalid_raw"])

@@ -37,7 +37,6 @@ def variant(frames_doc):
 
 def main(argv):
     if len(argv) != 3:
-        print(__doc__.strip().splitlines()[-5], file=sys.stderr)
         print("usage: make_spec.py SPEC_DIR OUT_DIR", file=sys.stderr)
         return 2
     src, out = Path(argv[1]), Path(argv[2])

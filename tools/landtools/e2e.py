@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Dict, Mapping, Optional
 
 MODULO = 15                 # counter values 0..14; 15 is never sent
+SIGNALS = ("e2e_counter", "e2e_crc")   # the DBC's names for a protected frame's own two fields
 POLY, INIT, XOR_OUT = 0x1D, 0xFF, 0xFF
 
 

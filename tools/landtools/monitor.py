@@ -9,8 +9,6 @@ from .spec import Spec, bits
 STATUS_COUNTERS = ("rx_frames", "rejected_dlc", "rejected_unknown", "rejected_rtr", "rejected_error",
                    "rejected_range", "rejected_invalid")
 HEALTH_COUNTERS = ("uptime", "bus_errors", "time_faults")
-E2E_COUNTERS = ("e2e_accepted", "e2e_lost", "rejected_e2e_crc", "rejected_e2e_repeated", "rejected_e2e_sequence",
-                "rejected_e2e_counter")
 COUNTER_MOD = 256            # land_state's rolling counter is 8 bits
 
 
@@ -105,7 +103,7 @@ class Monitor:
             self.health = {k: int(v[k]) for k in HEALTH_COUNTERS if k in v}
             self.lost_groups = int(v.get("lost_groups", self.lost_groups))
         elif name == "node_e2e":
-            self.e2e = {k: int(v[k]) for k in E2E_COUNTERS if k in v}
+            self.e2e = {k: int(n) for k, n in v.items()}   # every signal of node_e2e is a counter
         elif name == "vehicle_status":
             self.armed = bool(v["armed"])
         elif name == "param_reply":
