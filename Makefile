@@ -254,8 +254,8 @@ bench: deps
 # flights under valgrind; fuzz: the libFuzzer targets for FUZZ_SECONDS each.
 SAN_BUILD ?= build/asan
 SAN_CFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-SAN_MAKE = $(MAKE) --no-print-directory BUILD=$(SAN_BUILD) CC=clang EXTRA_CFLAGS="$(SAN_CFLAGS)" \
-           EXTRA_LDFLAGS="-fsanitize=address,undefined"
+SAN_VARS = CC=clang EXTRA_CFLAGS="$(SAN_CFLAGS)" EXTRA_LDFLAGS="-fsanitize=address,undefined"
+SAN_MAKE = $(MAKE) --no-print-directory BUILD=$(SAN_BUILD) $(SAN_VARS)
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
            UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 FLIGHTS := normal bad_frames bounce sensor_loss range_out
@@ -362,8 +362,7 @@ $(BUILD)/tests/test_node_e2e: tests/e2e/test_node_e2e.c $(NODE_TEST_OBJ) $(BUILD
 # The cmocka test also under ASan + UBSan, as every unit test is (test-asan).
 test-e2e: e2e-node
 	@tests/run-binaries $(E2E_BUILD)/tests/test_node_e2e
-	$(E2E_MAKE) BUILD=$(E2E_DIR)/asan CC=clang EXTRA_CFLAGS="$(SAN_CFLAGS)" EXTRA_LDFLAGS="-fsanitize=address,undefined" \
-	    $(E2E_DIR)/asan/tests/test_node_e2e
+	$(MAKE) --no-print-directory GEN=$(E2E_DIR)/gen BUILD=$(E2E_DIR)/asan $(SAN_VARS) $(E2E_DIR)/asan/tests/test_node_e2e
 	@$(SAN_ENV) tests/run-binaries $(E2E_DIR)/asan/tests/test_node_e2e
 	$(PYTHON) -m pytest -q tests/e2e
 

@@ -21,9 +21,8 @@ from pathlib import Path
 from typing import Dict, List, Tuple
 
 import pytest
-import yaml
-from test_scenarios import (LATE, ROOT, check_in_air, check_landing, check_one_disarm, fly, node_starter,  # noqa: F401
-                            report)
+from test_scenarios import (LATE, ROOT, check_in_air, check_landing, check_one_disarm, fly, group_bit,  # noqa: F401
+                            report, running_nodes)
 
 import flight
 from landtools import e2e
@@ -43,11 +42,7 @@ def vcodec():
 
 @pytest.fixture
 def e2e_landd(tmp_path):
-    start = node_starter(tmp_path, NODE)
-    yield start
-    for n in start.nodes:
-        if n.alive():
-            n.kill()
+    yield from running_nodes(tmp_path, NODE)
 
 
 def _frames_in(sched: flight.Schedule, name: str, phase: str) -> List[Tuple[int, int]]:
@@ -115,11 +110,6 @@ def _expected_counters(sched: flight.Schedule, codec: flight.Codec) -> Dict[str,
             "rejected_e2e_sequence": by[e2e.WRONG_SEQUENCE], "rejected_e2e_counter": by[e2e.BAD_COUNTER]}
 
 
-def _group_bit(group: str) -> int:
-    groups = list(yaml.safe_load((VARIANT / "spec" / "inputs.yaml").read_text())["groups"])
-    return 1 << groups.index(group)
-
-
 def test_protected_frames_with_injected_faults(e2e_landd, vcodec):
     t = "e2e"
     base = flight.build("hover_hold", 1.0, vcodec)
@@ -134,7 +124,7 @@ def test_protected_frames_with_injected_faults(e2e_landd, vcodec):
     # timeout (+ a backup step and LATE) into the long fault to the fault's end, none says
     # so before the timeout, and the last before the touchdown has it back. Nothing lands.
     f0, f1 = run.t0 + marks["fault_start"], run.t0 + marks["fault_end"]
-    bit, timeout = _group_bit(FAULT_FRAME), 0.5
+    bit, timeout = group_bit(FAULT_FRAME, VARIANT / "spec")
 
     def reports(a, b):
         return sorted(run.land(a, b) + run.of("node_health", a, b), key=lambda f: f.t)

@@ -21,10 +21,9 @@ import time
 
 
 import can
-import yaml
 from test_scenarios import (IFACE, LATE, PERIOD, ROOT, Capture, Run, check_in_air, check_landing,  # noqa: F401
-                            check_node_counters, check_one_disarm, check_steady_rate, codec, fly, flight, landd,
-                            report, schedule)
+                            check_node_counters, check_one_disarm, check_steady_rate, codec, fly, flight,
+                            group_bit, landd, report, schedule)
 
 # The flood: three cangen streams on input IDs, each BURST frames every millisecond for
 # FLOOD_N frames: a wrong DLC on local_velocity, RTR on distance, an out-of-range thrust
@@ -145,9 +144,7 @@ flight._register(flight.Scenario("gyro_silent", "angular_rate stops for 2 s in a
 def test_silent_gyro_in_a_hover(landd, codec):
     run = fly(landd, codec, "gyro_silent")
     t = "gyro_silent"
-    groups = yaml.safe_load((ROOT / "spec" / "inputs.yaml").read_text())["groups"]
-    bit = 1 << list(groups).index("angular_rate")
-    timeout = float(groups["angular_rate"]["timeout"])
+    bit, timeout = group_bit("angular_rate")
     t_loss, t_back = run.ev("gyro_loss"), run.ev("gyro_back")
     check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "gyro silent in flight")
     lost = [f for f in run.land(t_loss, t_back + 0.05) + run.of("node_health", t_loss, t_back + 0.05)

@@ -225,14 +225,25 @@ def node_starter(tmp_path, binary: Path = LANDD):
     return start
 
 
-@pytest.fixture
-def landd(tmp_path):
-    """Starts nodes; whatever is still running at the end of a test is killed."""
-    start = node_starter(tmp_path)
+def running_nodes(tmp_path, binary: Path = LANDD):
+    """The body of a node fixture: yields start(); kills whatever still runs at the end."""
+    start = node_starter(tmp_path, binary)
     yield start
     for n in start.nodes:
         if n.alive():
             n.kill()
+
+
+@pytest.fixture
+def landd(tmp_path):
+    """Starts nodes; whatever is still running at the end of a test is killed."""
+    yield from running_nodes(tmp_path)
+
+
+def group_bit(group: str, spec_dir: Path = ROOT / "spec") -> Tuple[int, float]:
+    """An input group's bit in lost_groups, and its timeout (s), from spec/inputs.yaml."""
+    groups = yaml.safe_load((Path(spec_dir) / "inputs.yaml").read_text())["groups"]
+    return 1 << list(groups).index(group), float(groups[group]["timeout"])
 
 
 @pytest.fixture(scope="session")
@@ -863,9 +874,7 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(landd, codec):
     check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "velocity lost in flight")
     # The node notices after the group's timeout (1 s, spec/inputs.yaml) and keeps stepping
     # on its backup timer: land_state heartbeats go on and say which group is lost.
-    groups = list(yaml.safe_load((ROOT / "spec" / "inputs.yaml").read_text())["groups"])
-    bit = 1 << groups.index("local_velocity")
-    timeout = 1.0
+    bit, timeout = group_bit("local_velocity")
     lost = [f for f in run.land(t_loss, t_back + 0.05) + run.of("node_health", t_loss, t_back + 0.05)
             if f.sig["lost_groups"] & bit]
     assert lost, "local_velocity never reported lost during the dropout"
