@@ -96,12 +96,6 @@ class E2E:
     def counter_start(self):
         return 8 * self.counter_byte + self.counter_shift
 
-    @property
-    def bits(self):
-        """Payload bits (DBC little-endian numbering) the CRC and the counter occupy."""
-        return set(range(8 * self.crc_byte, 8 * self.crc_byte + 8)) | set(range(self.counter_start,
-                                                                                  self.counter_start + 4))
-
 
 @dataclass
 class Frame:
@@ -623,14 +617,12 @@ class _Loader:
 
     def overlaps(self, frame, path):
         owner = {}
-        if frame.e2e is not None:
+        if frame.e2e is not None:     # the protection's own fields, which no signal may overlap
             e = frame.e2e
-            crc = Field("the E2E CRC", e.where, 8 * e.crc_byte, 8, "little_endian")
-            crc.bits = list(range(crc.start, crc.start + 8))
-            ctr = Field("the E2E counter", e.where, e.counter_start, 4, "little_endian")
-            ctr.bits = list(range(ctr.start, ctr.start + 4))
-            owner.update({b: crc for b in crc.bits})
-            owner.update({b: ctr for b in ctr.bits})
+            for name, start, length in (("the E2E CRC", 8 * e.crc_byte, 8), ("the E2E counter", e.counter_start, 4)):
+                own = Field(name, e.where, start, length, "little_endian")
+                own.bits = bit_positions(start, length, "little_endian")
+                owner.update(dict.fromkeys(own.bits, own))
         for fl in frame.fields:
             for b in fl.bits:
                 if b in owner:
