@@ -60,8 +60,10 @@ def test_generated_tables_and_dbc_agree_with_the_spec(variant):
 def test_shipped_spec_protects_nothing_and_the_player_leaves_frames_alone():
     codec = flight.Codec()
     assert codec.e2e == {}
-    a = flight.build("normal", 4.0, codec)
-    assert all(len(f.data) == codec.dlc(f.name) for tk in a.ticks[:50] for f in tk.frames if f.name)
+    sched = flight.build("bad_frames", 4.0, codec)
+    before = [(f.id, f.data) for tk in sched.ticks for f in tk.frames]
+    flight.protect(sched.ticks, codec)
+    assert [(f.id, f.data) for tk in sched.ticks for f in tk.frames] == before
 
 
 def test_the_player_protects_every_marked_frame_in_sequence(variant):
