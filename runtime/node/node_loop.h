@@ -1,0 +1,109 @@
+/*
+ * The node's run loop, free of any OS call: what a platform's main() drives.
+ *
+ * A port (node_port.h) hands every received frame to node_loop_frame() and calls
+ * node_loop_poll() whenever it wakes up (a timer, an interrupt, a loop iteration). This
+ * file decides everything else, the same on every platform:
+ *
+ *   - stepping: a good frame of the step trigger (LANDD_NODE_STEP_FRAME, local velocity)
+ *     steps the detector at its receive stamp, as PX4 runs its land detector on each
+ *     local-position update; when none came for LANDD_NODE_BACKUP_STEP_US, the next
+ *     node_loop_poll() steps it (PX4's backup schedule), so a silent estimator still gets
+ *     its inputs timed out. node_loop_next_due_us() says when that is, for a port that
+ *     sleeps. A step never goes back in time: a frame stamped before the backup step that
+ *     preceded it steps at that step's time.
+ *   - sending: the frames node_step() decides (node.h) go out through port->send in the
+ *     order decided; a failed send is counted, and a disarm stays pending (node_tx_failed).
+ *   - parameters over CAN (param_proto.h): a set is decided on a copy of the detector, stored
+ *     first (the store's blob holds every parameter set over CAN so far, param_blob.h),
+ *     applied second, so what is in effect is what a restart loads; the reply goes out last.
+ *   - the store at start: node_loop_init() loads it through the port and applies it over the
+ *     configured detector as one set, or, when it is damaged or from another build, not at
+ *     all (reported through the event hook).
+ *
+ * Offline front ends (tools/replay.c, the firmware's replay mode) call node_loop_advance()
+ * before each frame instead of polling: it runs the backup steps a real clock would have
+ * run before that frame, each at its exact due time, so a log replays the same everywhere.
+ *
+ * The optional event hook tells the platform what happened (steps, parameter changes, send
+ * failures, the store) for its logs; the loop itself never prints. Everything lives in the
+ * caller's node_loop_t: no static state, several nodes in one program are independent.
+ */
+#ifndef LANDD_NODE_LOOP_H
+#define LANDD_NODE_LOOP_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "node.h"
+#include "node_port.h"
+#include "param_blob.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    NODE_EV_STEP = 0,          /* a step ran: status, backup; node.out/changed are its result */
+    NODE_EV_SENT,              /* frame went out (a step's or a parameter reply) */
+    NODE_EV_SEND_FAILED,       /* frame could not be sent: rc is the port's error */
+    NODE_EV_RX,                /* frame was received and classified: rx */
+    NODE_EV_PARAM_SET,         /* parameter param was set over CAN and stored */
+    NODE_EV_PARAM_STORE_FAILED, /* a set of param was refused: the store could not save it */
+    NODE_EV_PARAM_REFUSED,     /* a request was refused with status pp_status */
+    NODE_EV_STORE_LOADED,      /* start: count parameters came from the store */
+    NODE_EV_STORE_IGNORED,     /* start: the store was damaged or unusable (why); none applied */
+    NODE_EV_N_KINDS
+} node_event_kind_t;
+
+typedef struct {
+    node_event_kind_t kind;
+    uint64_t t_us;
+    const node_frame_t *frame; /* SENT, SEND_FAILED, RX */
+    int rc;                    /* SEND_FAILED */
+    node_rx_t rx;              /* RX */
+    bool backup;               /* STEP */
+    landd_status_t status;     /* STEP */
+    unsigned param;            /* PARAM_*: its index */
+    uint8_t pp_status;         /* PARAM_REFUSED, PARAM_STORE_FAILED */
+    unsigned count;            /* STORE_LOADED */
+    const char *why;           /* STORE_IGNORED */
+} node_event_t;
+
+typedef void (*node_event_fn)(void *ctx, const node_event_t *e);
+
+typedef struct {
+    node_t node;
+    const node_port_t *port;
+    node_event_fn on_event; /* NULL: no events */
+    void *event_ctx;
+    uint64_t armed_from_us; /* the backup timer's base until the first step */
+    uint32_t store_mask;    /* parameters set over CAN so far: what the store holds */
+    landd_t scratch;        /* a trial copy of the detector for parameter sets */
+    uint8_t blob[PARAM_BLOB_MAX];
+} node_loop_t;
+
+/* Loads the store through the port (if it has one) over configured, then node_init() at
+ * port->now_us(). configured is the detector with its vehicle and parameters set (spec
+ * defaults, then the platform's own configuration); it is not changed. */
+void node_loop_init(node_loop_t *l, const node_port_t *port, const landd_t *configured, node_event_fn on_event,
+                    void *event_ctx);
+
+/* One received frame, stamped f->t_us. Steps (and sends) when it is a good trigger frame;
+ * answers it when it is a parameter request. */
+void node_loop_frame(node_loop_t *l, const node_frame_t *f);
+
+/* The backup step, if it is due at port->now_us(). */
+void node_loop_poll(node_loop_t *l);
+
+/* When the next backup step is due (port clock), if no trigger frame comes first. */
+uint64_t node_loop_next_due_us(const node_loop_t *l);
+
+/* Offline: runs every backup step due at or before t_us, each at its due time. */
+void node_loop_advance(node_loop_t *l, uint64_t t_us);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LANDD_NODE_LOOP_H */
