@@ -9,7 +9,7 @@ BUILD ?= build
 GEN ?= gen
 OPT ?= -O2 -g
 STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
-CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -I$(GEN)
+CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN)
 LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
 
 CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
@@ -25,6 +25,9 @@ HEADERS := $(wildcard runtime/core/*.h $(GEN)/*.h)
 UNIT_SRC := $(sort $(wildcard tests/unit/test_*.c))
 UNIT_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 UNIT_HELPERS := tests/unit/scenario.c
+# Tests of the portable node layer (runtime/node/), run with the unit tests.
+PNODE_TEST_SRC := $(sort $(wildcard tests/node/test_*.c))
+UNIT_BIN += $(patsubst tests/node/%.c,$(BUILD)/tests/node/%,$(PNODE_TEST_SRC))
 
 .PHONY: all gen check-gen lib unit test test-unit test-generator deps cross demo clean
 
@@ -87,9 +90,12 @@ test: deps
 NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux
 NODE_SRC := $(sort $(wildcard runtime/linux/*.c))
 NODE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(NODE_SRC))
-NODE_HEADERS := $(wildcard runtime/linux/*.h)
-# The OS-free part of the node, linked into tests/unit/test_node (no main.c, no socketcan.c).
-NODE_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,node cli params_file)
+# The portable node (runtime/node/: no OS calls), built with the library's flags.
+PNODE_SRC := $(sort $(wildcard runtime/node/*.c))
+PNODE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(PNODE_SRC))
+NODE_HEADERS := $(wildcard runtime/linux/*.h runtime/node/*.h)
+# The node without main.c and socketcan.c, linked into tests/unit/test_node and build/replay.
+NODE_TEST_OBJ := $(PNODE_OBJ) $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file)
 VCAN_C_SRC := $(sort $(wildcard tests/vcan/test_*.c))
 VCAN_C_BIN := $(patsubst tests/vcan/%.c,$(BUILD)/tests/vcan/%,$(VCAN_C_SRC))
 
@@ -101,13 +107,21 @@ $(BUILD)/runtime/linux/%.o: runtime/linux/%.c $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) -c $< -o $@
 
-$(BUILD)/landd: $(NODE_OBJ) $(BUILD)/liblandd.a
-	$(CC) $(NODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+$(BUILD)/runtime/node/%.o: runtime/node/%.c $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(BUILD)/landd: $(NODE_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a
+	$(CC) $(NODE_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 # Overrides the generic unit-test rule for this one binary: it needs the node objects.
 $(BUILD)/tests/test_node: tests/unit/test_node.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+$(BUILD)/tests/node/%: tests/node/%.c $(PNODE_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) $< $(PNODE_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
 # SocketCAN tests: built on the host, run where vcan0 exists (natively or in a VM).
 VCAN_C_OBJ := $(BUILD)/runtime/linux/socketcan.o $(NODE_TEST_OBJ)
@@ -198,15 +212,15 @@ $(BUILD)/diagrams/%.svg: gen/%.dot
 
 # The parameter store and --save-params (runtime/linux/params_store.c): a unit test of
 # its own, linked with the command line; it runs in test-unit with the other binaries.
-STORE_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file params_store)
+STORE_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file params_store) $(PNODE_OBJ)
 $(BUILD)/tests/test_params_store: tests/unit/test_params_store.c $(STORE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) $< $(STORE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
-# The parameter protocol's node side (runtime/linux/param_proto.c), in test-unit too.
-$(BUILD)/tests/test_param_proto: tests/unit/test_param_proto.c $(BUILD)/runtime/linux/param_proto.o $(BUILD)/liblandd.a $(NODE_HEADERS)
+# The parameter protocol's node side (runtime/node/param_proto.c), in test-unit too.
+$(BUILD)/tests/test_param_proto: tests/unit/test_param_proto.c $(PNODE_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(NODE_CFLAGS) $< $(BUILD)/runtime/linux/param_proto.o $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+	$(CC) $(CFLAGS_ALL) $< $(PNODE_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
 # docs/landmon.txt and docs/landplot.png: the monitor's view and the plot of the scripted
 # normal flight (tools/flight.py) run through the node's logic (build/replay); the test
@@ -292,22 +306,22 @@ $(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds tools/flight.py gen/landd.db
 	touch $@
 
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h tests/fuzz/fuzz_states.h $(FUZZ_BUILD)/fuzz_chain.h FORCE_FUZZ_LIB
-	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -Igen -Iruntime/linux \
-	    -I$(FUZZ_BUILD) $< $(patsubst %,$(FUZZ_BUILD)/runtime/linux/%.o,node) $(FUZZ_BUILD)/liblandd.a -lm -o $@
+	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -Igen -Iruntime/node \
+	    -I$(FUZZ_BUILD) $< $(FUZZ_BUILD)/runtime/node/node.o $(FUZZ_BUILD)/liblandd.a -lm -o $@
 
 .PHONY: FORCE_FUZZ_LIB
 FORCE_FUZZ_LIB:
 	$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g" EXTRA_CFLAGS="$(FUZZ_INSTR)" lib \
-	    $(FUZZ_BUILD)/runtime/linux/node.o
+	    $(FUZZ_BUILD)/runtime/node/node.o
 
 # fuzz_node against the E2E variant spec (make e2e-gen): the node's E2E path, which the
 # shipped spec never takes.
 FUZZ_E2E_BUILD = $(FUZZ_BUILD)/e2e
 $(FUZZ_BUILD)/fuzz_node_e2e: tests/fuzz/fuzz_node.c tests/fuzz/fuzz_input.h tests/fuzz/fuzz_states.h $(FUZZ_BUILD)/fuzz_chain.h e2e-gen
 	$(MAKE) --no-print-directory BUILD=$(FUZZ_E2E_BUILD) GEN=$(E2E_DIR)/gen CC=clang OPT="-O1 -g" \
-	    EXTRA_CFLAGS="$(FUZZ_INSTR)" lib $(FUZZ_E2E_BUILD)/runtime/linux/node.o
-	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -I$(E2E_DIR)/gen -Iruntime/linux \
-	    -I$(FUZZ_BUILD) $< $(FUZZ_E2E_BUILD)/runtime/linux/node.o $(FUZZ_E2E_BUILD)/liblandd.a -lm -o $@
+	    EXTRA_CFLAGS="$(FUZZ_INSTR)" lib $(FUZZ_E2E_BUILD)/runtime/node/node.o
+	clang $(STRICT) -O1 -g $(FUZZ_INSTR) -fsanitize=fuzzer -D_GNU_SOURCE -Iruntime/core -I$(E2E_DIR)/gen -Iruntime/node \
+	    -I$(FUZZ_BUILD) $< $(FUZZ_E2E_BUILD)/runtime/node/node.o $(FUZZ_E2E_BUILD)/liblandd.a -lm -o $@
 
 # Its seeds: the scripted flight with its frames protected, so that runs start in step.
 $(FUZZ_BUILD)/seeds-e2e/stamp: tests/fuzz/make_seeds.c tools/flight.py e2e-node

@@ -1,14 +1,15 @@
 /*
  * replay: the landd node without a bus. Reads input frames from `candump -l` logs (as
- * tools/ulog2can.py writes them), feeds them to the node's own logic (runtime/linux/node.c,
- * the code build/landd runs) at the logged times and writes what the node would have sent.
+ * tools/ulog2can.py writes them), feeds them to the node's own run loop
+ * (runtime/node/node_loop.c, the code build/landd and the firmware run) at the logged
+ * times and writes what the node would have sent.
  *
  *   replay [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [-o OUT.log]
  *          [--csv OUT.csv] [--trace STEPS.csv] [--from T] IN.log [IN2.log ...]
  *
  * Stepping is the node's: every good local_velocity frame steps the detector at its time,
- * and when none came for LANDD_NODE_BACKUP_STEP_US the backup timer steps it (as main.c's
- * timerfd does). Several input logs are one run (consecutive logs of one boot: the
+ * and when none came for LANDD_NODE_BACKUP_STEP_US the backup timer steps it
+ * (node_loop_advance: each backup step at its due time, as a real clock would). Several input logs are one run (consecutive logs of one boot: the
  * detector's state, the hover thrust in use among it, carries over); time must not go
  * backwards between them.
  *
@@ -26,11 +27,11 @@
 #include "cli.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
-#include "node.h"
+#include "node_loop.h"
 
 #define MAX_INPUTS 64
 
-static node_t node; /* large: not on the stack */
+static node_loop_t loop; /* large: not on the stack */
 
 typedef struct {
     FILE *out;      /* candump of the node's frames, or NULL */
@@ -39,6 +40,7 @@ typedef struct {
     const char *iface;
     uint64_t steps, backup_steps, frames, rejected, lines_skipped;
     uint64_t from_us; /* steps before this are run but not written (0: all) */
+    uint64_t now_us;  /* the log's time: the port's clock */
 } run_t;
 
 static void usage(FILE *f)
@@ -47,52 +49,56 @@ static void usage(FILE *f)
                "              [--trace STEPS.csv] [--from T_US] [--iface NAME] IN.log [IN2.log ...]\n");
 }
 
-static void write_frame(run_t *r, uint64_t t_us, const node_tx_t *tx)
+static void write_frame(run_t *r, const node_frame_t *f)
 {
-    if ((r->out == NULL) || (t_us < r->from_us)) {
+    if ((r->out == NULL) || (f->t_us < r->from_us)) {
         return;
     }
-    fprintf(r->out, "(%" PRIu64 ".%06" PRIu64 ") %s %03" PRIX32 "#", t_us / 1000000u, t_us % 1000000u, r->iface,
-            tx->id);
-    for (unsigned i = 0; i < tx->len; i++) {
-        fprintf(r->out, "%02X", tx->data[i]);
+    fprintf(r->out, "(%" PRIu64 ".%06" PRIu64 ") %s %03" PRIX32 "#", f->t_us / 1000000u, f->t_us % 1000000u,
+            r->iface, f->id);
+    for (unsigned i = 0; i < f->len; i++) {
+        fprintf(r->out, "%02X", f->data[i]);
     }
     fputc('\n', r->out);
 }
 
-static void step(run_t *r, uint64_t t_us, bool backup)
+static int port_send(void *ctx, const node_frame_t *f)
 {
-    node_tx_t tx[NODE_MAX_TX];
-    unsigned n_tx = 0;
-    const bool first = !node.stepped;
-    (void)node_step(&node, t_us, tx, &n_tx);
+    write_frame(ctx, f);
+    return 0;
+}
+
+static uint64_t port_now_us(void *ctx)
+{
+    return ((const run_t *)ctx)->now_us;
+}
+
+static void on_step(run_t *r, const node_event_t *e)
+{
+    const bool first = r->steps == 0u;
     r->steps++;
-    if (backup) {
+    if (e->backup) {
         r->backup_steps++;
     }
-    for (unsigned i = 0; i < n_tx; i++) {
-        write_frame(r, t_us, &tx[i]);
+    if ((r->trace != NULL) && (e->t_us >= r->from_us)) {
+        fprintf(r->trace, "%" PRIu64 ",%" PRIu32 ",%" PRIu32 ",%" PRIu32 ",%d\n", e->t_us, loop.node.out.states,
+                loop.node.out.conditions, (uint32_t)loop.node.counters.lost_groups, e->backup ? 1 : 0);
     }
-    if ((r->trace != NULL) && (t_us >= r->from_us)) {
-        fprintf(r->trace, "%" PRIu64 ",%" PRIu32 ",%" PRIu32 ",%" PRIu32 ",%d\n", t_us, node.out.states,
-                node.out.conditions, (uint32_t)node.counters.lost_groups, backup ? 1 : 0);
-    }
-    if ((r->csv != NULL) && (first || (node.changed != 0u)) && (t_us >= r->from_us)) {
-        fprintf(r->csv, "%" PRIu64 ",%" PRIu32 ",%" PRIu32 ",%" PRIu32 "\n", t_us, node.out.states,
-                node.out.conditions, (uint32_t)node.counters.lost_groups);
+    if ((r->csv != NULL) && (first || (loop.node.changed != 0u)) && (e->t_us >= r->from_us)) {
+        fprintf(r->csv, "%" PRIu64 ",%" PRIu32 ",%" PRIu32 ",%" PRIu32 "\n", e->t_us, loop.node.out.states,
+                loop.node.out.conditions, (uint32_t)loop.node.counters.lost_groups);
     }
 }
 
-/* The backup timer: armed at "last step + backup period" (or from the start). */
-static void backup_until(run_t *r, uint64_t t_us, uint64_t *armed_from)
+static void on_event(void *ctx, const node_event_t *e)
 {
-    for (;;) {
-        const uint64_t base = node.stepped ? node.last_step_us : *armed_from;
-        const uint64_t due = base + LANDD_NODE_BACKUP_STEP_US;
-        if (t_us < due) {
-            return;
-        }
-        step(r, due, true);
+    run_t *r = ctx;
+    if (e->kind == NODE_EV_STEP) {
+        on_step(r, e);
+    } else if ((e->kind == NODE_EV_RX) && (e->rx != NODE_RX_GOOD)) {
+        r->rejected++;
+    } else {
+        /* frames are written by port_send */
     }
 }
 
@@ -245,8 +251,9 @@ int main(int argc, char *argv[])
         fprintf(r.csv, "t_us,states,conditions,lost_groups\n");
     }
 
+    const node_port_t port = {.ctx = &r, .send = port_send, .now_us = port_now_us};
     bool started = false;
-    uint64_t armed_from = 0, last_t = 0;
+    uint64_t last_t = 0;
     int status = 0;
     for (unsigned k = 0; k < n_inputs; k++) {
         FILE *in = fopen(inputs[k], "r");
@@ -258,11 +265,10 @@ int main(int argc, char *argv[])
         unsigned lineno = 0;
         while (fgets(line, sizeof(line), in) != NULL) {
             lineno++;
-            uint64_t t = 0;
-            uint32_t id = 0;
+            node_frame_t f;
+            memset(&f, 0, sizeof(f));
             unsigned flags = 0;
-            uint8_t data[8], len = 0;
-            if (!parse_line(line, &t, &id, &flags, data, &len)) {
+            if (!parse_line(line, &f.t_us, &f.id, &flags, f.data, &f.len)) {
                 if (line[0] != '#' && line[0] != '\n') {
                     fprintf(stderr, "replay: %s:%u: not a candump -l frame line\n", inputs[k], lineno);
                     status = 1;
@@ -270,32 +276,30 @@ int main(int argc, char *argv[])
                 r.lines_skipped++;
                 continue;
             }
+            f.flags = (uint8_t)flags;
             if (!started) {
-                node_init(&node, &det, t);
-                armed_from = t;
+                r.now_us = f.t_us;
+                node_loop_init(&loop, &port, &det, on_event, &r);
                 started = true;
-            } else if (t < last_t) {
+            } else if (f.t_us < last_t) {
                 fprintf(stderr, "replay: %s:%u: time goes backwards (%" PRIu64 " < %" PRIu64 ")\n", inputs[k],
-                        lineno, t, last_t);
+                        lineno, f.t_us, last_t);
                 status = 1;
                 break;
             }
-            last_t = t;
-            backup_until(&r, t, &armed_from);
+            last_t = f.t_us;
+            node_loop_advance(&loop, f.t_us);
+            r.now_us = f.t_us;
             r.frames++;
-            if (node_handle_frame(&node, id, flags, data, len, t)) {
-                step(&r, t, false);
-            } else if (node.last_rx != NODE_RX_GOOD) {
-                r.rejected++;
-            }
+            node_loop_frame(&loop, &f);
         }
         fclose(in);
     }
     fprintf(stderr,
             "replay: vehicle %s: %" PRIu64 " frames (%" PRIu64 " rejected), %" PRIu64 " steps (%" PRIu64
             " backup), %u transitions\n",
-            node.det.vehicle != NULL ? node.det.vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
-            (unsigned)node.transitions);
+            loop.node.det.vehicle != NULL ? loop.node.det.vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
+            (unsigned)loop.node.transitions);
     if ((r.out != NULL) && (r.out != stdout)) {
         fclose(r.out);
     }

@@ -1,16 +1,16 @@
 /*
- * landd node: the Linux event loop around node.c.
+ * landd node: the Linux port of the portable node (runtime/node/node_loop.h).
  *
- * One epoll set over three fds:
- *   - the CAN socket: every received frame goes to node_handle_frame(); a good frame of
- *     the step trigger (LANDD_NODE_STEP_FRAME, local velocity) steps the detector at the
- *     frame's receive time, as PX4 runs its land detector on each local position update;
- *   - a timerfd, kept armed at "last step + LANDD_NODE_BACKUP_STEP_US": it fires only
- *     when no trigger frame stepped the detector for that long (PX4's 50 ms backup
- *     schedule), so a silent estimator still gets its inputs timed out and its states
- *     left; it also watches the link while the interface is down;
+ * The port (node_port.h): frames go out on a SocketCAN socket, the clock is
+ * CLOCK_MONOTONIC in µs, and the parameter store is a file (--param-store), replaced
+ * atomically (params_store.h). Around it, one epoll set over three fds:
+ *   - the CAN socket: every received frame goes to node_loop_frame(), stamped with the
+ *     kernel's receive time where the socket gives it;
+ *   - a timerfd, kept armed at node_loop_next_due_us(): it fires only when no trigger frame
+ *     stepped the detector for LANDD_NODE_BACKUP_STEP_US, and node_loop_poll() steps it; it
+ *     also watches the link while the interface is down;
  *   - a signalfd for SIGINT/SIGTERM: the loop ends and one summary line is printed.
- * Time is CLOCK_MONOTONIC in µs throughout and never goes backwards between steps.
+ * What the loop does is logged from its event hook, one line each on stderr.
  */
 #include <errno.h>
 #include <signal.h>
@@ -22,28 +22,31 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "node.h"
-#include "param_proto.h"
+#include "landd_param_proto.h"
+#include "node_loop.h"
 #include "params_store.h"
 #include "socketcan.h"
 
 typedef struct {
     cli_options_t opt;
     socketcan_t can;
-    node_t node;
+    node_loop_t loop;
+    node_port_t port;
     int ep, tfd, sfd;
     bool can_registered;
     uint32_t can_generation; /* socketcan reopens when the fd was registered */
     bool link_up;
     bool initial_logged;
-    uint32_t store_mask; /* parameters set over CAN, kept in --param-store */
+    uint32_t blocked_seen;   /* node.disarms_blocked as last logged */
+    int send_errno;          /* of the latest failed send */
+    char store_err[512];     /* of the latest failed store read or write */
 } app_t;
 
 static app_t app; /* large (the detector and its inputs): not on the stack */
 
 static double since_start(const app_t *a, uint64_t t_us)
 {
-    return (t_us >= a->node.start_us) ? ((double)(t_us - a->node.start_us) / 1e6) : 0.0;
+    return (t_us >= a->loop.node.start_us) ? ((double)(t_us - a->loop.node.start_us) / 1e6) : 0.0;
 }
 
 /* Keeps the epoll set in step with the socket, which socketcan closes on its own when the
@@ -72,9 +75,9 @@ static void arm_backup(app_t *a)
 {
     /* Absolute, a backup period after the last step: a trigger frame every 10 ms keeps
      * pushing it out, and it fires once that stream stops. */
-    uint64_t due = a->node.last_step_us + LANDD_NODE_BACKUP_STEP_US;
+    uint64_t due = node_loop_next_due_us(&a->loop);
     const uint64_t now = socketcan_now_us();
-    if (!a->node.stepped || (due <= now)) {
+    if (due <= now) {
         due = now + LANDD_NODE_BACKUP_STEP_US;
     }
     struct itimerspec its;
@@ -99,7 +102,7 @@ static void log_hex(const char *what, uint32_t id, bool ext, const uint8_t *data
 
 static void log_step(app_t *a, uint64_t now)
 {
-    node_t *n = &a->node;
+    node_t *n = &a->loop.node;
     const double t = since_start(a, now);
     char conds[256];
     node_condition_names(n->out.conditions, conds, sizeof(conds));
@@ -119,100 +122,148 @@ static void log_step(app_t *a, uint64_t now)
     }
 }
 
-static void do_step(app_t *a, uint64_t now, const char *why)
+static const char *frame_name(uint32_t id)
 {
-    node_t *n = &a->node;
-    if (n->stepped && (now < n->last_step_us)) {
-        now = n->last_step_us; /* a frame stamped before the backup step that preceded it */
+    if (id == LANDD_PP_REPLY_ID) {
+        return "param_reply";
     }
-    node_tx_t tx[NODE_MAX_TX];
-    unsigned n_tx = 0;
-    const uint32_t blocked = n->disarms_blocked;
-    const landd_status_t st = node_step(n, now, tx, &n_tx);
-    const double t = since_start(a, now);
-    if (st == LANDD_ERR_TIME) {
+    for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+        if (landd_frames[f].id == id) {
+            return landd_frames[f].name;
+        }
+    }
+    return "?";
+}
+
+static bool is_disarm_frame(uint32_t id)
+{
+    for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
+        if ((landd_frames[f].id == id) && (landd_frames[f].send == (uint8_t)LANDD_SEND_ON_RISING)) {
+            return true;
+        }
+    }
+    return false;
+}
+
+/* --- the port --- */
+
+static int port_send(void *ctx, const node_frame_t *f)
+{
+    app_t *a = ctx;
+    int rc = -ENETDOWN;
+    if (socketcan_is_open(&a->can)) {
+        rc = socketcan_send(&a->can, f->id, (f->flags & NODE_FRAME_EXT) != 0u, f->data, f->len);
+    }
+    if (rc == 0) {
+        return 0;
+    }
+    a->send_errno = -rc;
+    return (rc == -ENETDOWN) ? NODE_PORT_LINK_DOWN : -1;
+}
+
+static uint64_t port_now_us(void *ctx)
+{
+    (void)ctx;
+    return socketcan_now_us();
+}
+
+static long port_store_load(void *ctx, uint8_t *buf, size_t cap)
+{
+    app_t *a = ctx;
+    const long n = params_store_read(a->opt.param_store, buf, cap, a->store_err, sizeof(a->store_err));
+    return n;
+}
+
+static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
+{
+    app_t *a = ctx;
+    return params_store_write(a->opt.param_store, blob, len, a->store_err, sizeof(a->store_err));
+}
+
+/* --- what the loop did, logged --- */
+
+static void on_step(app_t *a, const node_event_t *e)
+{
+    node_t *n = &a->loop.node;
+    const double t = since_start(a, e->t_us);
+    if (e->status == LANDD_ERR_TIME) {
         fprintf(stderr, "landd: [%12.6f] time went backwards: inputs treated as lost for this step\n", t);
     }
     if (a->opt.verbose) {
-        fprintf(stderr, "landd: [%12.6f] step (%s) states=0x%02x conditions=0x%02x lost_groups=0x%02x\n", t, why,
-                (unsigned)n->out.states, (unsigned)n->out.conditions, (unsigned)n->counters.lost_groups);
+        fprintf(stderr, "landd: [%12.6f] step (%s) states=0x%02x conditions=0x%02x lost_groups=0x%02x\n", t,
+                e->backup ? "backup" : "trigger", (unsigned)n->out.states, (unsigned)n->out.conditions,
+                (unsigned)n->counters.lost_groups);
     }
-    if (n->disarms_blocked != blocked) {
+    if (n->disarms_blocked != a->blocked_seen) {
+        a->blocked_seen = n->disarms_blocked;
         fprintf(stderr, "landd: [%12.6f] disarm request held back by the node: %s\n", t,
                 (n->blocked_by != NULL) ? n->blocked_by : "?");
     }
-    for (unsigned i = 0; i < n_tx; i++) {
-        const landd_frame_info_t *fi = &landd_frames[tx[i].frame];
-        int rc = -ENETDOWN;
-        if (socketcan_is_open(&a->can)) {
-            rc = socketcan_send(&a->can, tx[i].id, tx[i].extended, tx[i].data, tx[i].len);
-        }
-        const bool is_disarm = fi->send == (uint8_t)LANDD_SEND_ON_RISING;
-        if (rc != 0) {
-            /* While the link is down the periodic frames are simply not sent; a disarm is
-             * kept pending and re-checked on the next step. */
-            if (is_disarm || (rc != -ENETDOWN)) {
-                node_tx_failed(n, &tx[i]);
-            }
-            if (is_disarm || a->opt.verbose) {
-                fprintf(stderr, "landd: [%12.6f] send %s failed: %s\n", t, fi->name, strerror(-rc));
-            }
-        } else if (a->opt.verbose) {
-            log_hex("tx", tx[i].id, tx[i].extended, tx[i].data, tx[i].len, fi->name, t);
-        }
-        if ((rc == 0) && is_disarm) {
-            fprintf(stderr, "landd: [%12.6f] disarm sent (landed for %.3f s, COM_DISARM_LAND %g s)\n", t,
-                    (double)(now - n->landed_since_us) / 1e6,
-                    (double)landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND));
-        }
-    }
-    /* The transition lines after the frames: a write to stderr is a system call, and it
-     * must not sit between the decision and the land_state frame on the bus. */
-    log_step(a, now);
+    log_step(a, e->t_us);
     sync_can_fd(a);
     arm_backup(a);
 }
 
-/* A parameter request (param_proto.h): an accepted set is stored first, applied second,
- * so what is in effect is what a restart will load. */
-static void on_param_request(app_t *a, const socketcan_frame_t *f)
+static void on_event(void *ctx, const node_event_t *e)
 {
-    node_t *n = &a->node;
-    const double t = since_start(a, f->t_us);
-    uint8_t reply[LANDD_PP_DLC];
-    param_proto_set_t set = {0};
-    const bool disarmed = param_proto_disarmed(&n->det, &n->in, f->t_us);
-    if (param_proto_handle(&n->det, disarmed, a->opt.param_store != NULL, f->data, f->len, reply, &set) ==
-        PARAM_PROTO_SET) {
-        static landd_t trial;
-        static char text[PARAMS_STORE_TEXT_MAX];
-        char err[512];
-        trial = n->det;
-        const uint32_t mask = a->store_mask | (1u << set.index);
-        size_t len = 0;
-        if (param_proto_commit(&trial, &set)) {
-            len = params_store_format(&landd_spec, &trial, mask, "landd parameter store (set over CAN)", text,
-                                      sizeof(text));
+    app_t *a = ctx;
+    node_t *n = &a->loop.node;
+    const double t = since_start(a, e->t_us);
+    switch (e->kind) {
+    case NODE_EV_STEP:
+        on_step(a, e);
+        break;
+    case NODE_EV_SENT:
+        if (a->opt.verbose) {
+            log_hex("tx", e->frame->id, (e->frame->flags & NODE_FRAME_EXT) != 0u, e->frame->data, e->frame->len,
+                    frame_name(e->frame->id), t);
         }
-        if ((len == 0u) || (params_store_write(a->opt.param_store, text, len, err, sizeof(err)) != 0)) {
-            param_proto_refuse(&n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
-            fprintf(stderr, "landd: [%12.6f] parameter %s not set: store: %s\n", t, landd_spec.params[set.index].name,
-                    (len == 0u) ? "text too long" : err);
-        } else {
-            (void)param_proto_commit(&n->det, &set);
-            a->store_mask = mask;
-            fprintf(stderr, "landd: [%12.6f] parameter %s = %g (over CAN, stored in %s)\n", t,
-                    landd_spec.params[set.index].name, (double)landd_get_param(&n->det, set.index),
-                    a->opt.param_store);
+        if (is_disarm_frame(e->frame->id)) {
+            fprintf(stderr, "landd: [%12.6f] disarm sent (landed for %.3f s, COM_DISARM_LAND %g s)\n", t,
+                    (double)(e->t_us - n->landed_since_us) / 1e6,
+                    (double)landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND));
         }
-    } else if ((reply[3] != LANDD_PP_OK) && a->opt.verbose) {
-        fprintf(stderr, "landd: [%12.6f] parameter request op %u index %u refused (status %u)\n", t, reply[0],
-                reply[2], reply[3]);
-    }
-    const int rc = socketcan_send(&a->can, LANDD_PP_REPLY_ID, false, reply, LANDD_PP_DLC);
-    if (rc != 0) {
-        node_bus_error(n);
-        fprintf(stderr, "landd: [%12.6f] send param_reply failed: %s\n", t, strerror(-rc));
+        break;
+    case NODE_EV_SEND_FAILED:
+        if (is_disarm_frame(e->frame->id) || (e->frame->id == LANDD_PP_REPLY_ID) || a->opt.verbose) {
+            fprintf(stderr, "landd: [%12.6f] send %s failed: %s\n", t, frame_name(e->frame->id),
+                    strerror(a->send_errno));
+        }
+        break;
+    case NODE_EV_RX:
+        if (a->opt.verbose) {
+            const node_frame_t *f = e->frame;
+            char tail[96];
+            const int fr = n->last_frame;
+            snprintf(tail, sizeof(tail), "%s %s", (fr >= 0) ? landd_frames[fr].name : "-", node_rx_name(e->rx));
+            log_hex((f->flags & NODE_FRAME_ERR) ? "rx-err" : ((f->flags & NODE_FRAME_RTR) ? "rx-rtr" : "rx"), f->id,
+                    (f->flags & NODE_FRAME_EXT) != 0u, f->data, (f->flags & NODE_FRAME_RTR) ? 0u : f->len, tail, t);
+        }
+        break;
+    case NODE_EV_PARAM_SET:
+        fprintf(stderr, "landd: [%12.6f] parameter %s = %g (over CAN, stored in %s)\n", t,
+                landd_spec.params[e->param].name, (double)landd_get_param(&n->det, e->param), a->opt.param_store);
+        break;
+    case NODE_EV_PARAM_STORE_FAILED:
+        fprintf(stderr, "landd: [%12.6f] parameter %s not set: store: %s\n", t, landd_spec.params[e->param].name,
+                a->store_err);
+        break;
+    case NODE_EV_PARAM_REFUSED:
+        if (a->opt.verbose) {
+            fprintf(stderr, "landd: [%12.6f] parameter request index %u refused (status %u)\n", t, e->param,
+                    (unsigned)e->pp_status);
+        }
+        break;
+    case NODE_EV_STORE_LOADED:
+        fprintf(stderr, "landd: %s: %u parameter%s from the store\n", a->opt.param_store, e->count,
+                (e->count == 1u) ? "" : "s");
+        break;
+    case NODE_EV_STORE_IGNORED:
+        fprintf(stderr, "landd: %s: parameter store ignored, %s: using the spec defaults and the command line\n",
+                a->opt.param_store, (strcmp(e->why, "unreadable") == 0) ? a->store_err : e->why);
+        break;
+    default:
+        break;
     }
 }
 
@@ -227,29 +278,20 @@ static void on_can(app_t *a)
             break;
         }
         if (rc < 0) {
-            node_bus_error(&a->node);
+            node_bus_error(&a->loop.node);
             if (socketcan_is_open(&a->can)) {
                 fprintf(stderr, "landd: %s: receive error: %s\n", a->can.iface, strerror(-rc));
             }
             break;
         }
-        if ((f.id == LANDD_PP_REQUEST_ID) && ((f.flags & (SOCKETCAN_EXT | SOCKETCAN_RTR | SOCKETCAN_ERR)) == 0u)) {
-            on_param_request(a, &f); /* not an input: not counted by the node */
-            continue;
-        }
-        const bool trigger = node_handle_frame(&a->node, f.id, f.flags, f.data, f.len, f.t_us);
-        if (a->opt.verbose) {
-            char tail[96];
-            const int fr = a->node.last_frame;
-            snprintf(tail, sizeof(tail), "%s %s", (fr >= 0) ? landd_frames[fr].name : "-",
-                     node_rx_name(a->node.last_rx));
-            log_hex((f.flags & SOCKETCAN_ERR) ? "rx-err" : ((f.flags & SOCKETCAN_RTR) ? "rx-rtr" : "rx"), f.id,
-                    (f.flags & SOCKETCAN_EXT) != 0u, f.data, (f.flags & SOCKETCAN_RTR) ? 0u : f.len, tail,
-                    since_start(a, f.t_us));
-        }
-        if (trigger) {
-            do_step(a, f.t_us, "trigger");
-        }
+        node_frame_t nf;
+        memset(&nf, 0, sizeof(nf));
+        nf.t_us = f.t_us;
+        nf.id = f.id;
+        nf.flags = (uint8_t)(f.flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR));
+        nf.len = (f.len <= 8u) ? f.len : 8u;
+        memcpy(nf.data, f.data, sizeof(nf.data));
+        node_loop_frame(&a->loop, &nf);
     }
     sync_can_fd(a);
 }
@@ -263,17 +305,17 @@ static void on_timer(app_t *a)
         fprintf(stderr, "landd: %s: link check failed: %s\n", a->can.iface, strerror(-link));
     }
     sync_can_fd(a);
-    const uint64_t now = socketcan_now_us();
-    if (!a->node.stepped || ((now - a->node.last_step_us) >= LANDD_NODE_BACKUP_STEP_US)) {
-        do_step(a, now, "backup");
-    } else {
+    const uint64_t before = a->loop.node.last_step_us;
+    const bool stepped = a->loop.node.stepped;
+    node_loop_poll(&a->loop);
+    if ((a->loop.node.stepped == stepped) && (a->loop.node.last_step_us == before)) {
         arm_backup(a); /* a trigger step came in between: wait from that one */
     }
 }
 
 static void summary(const app_t *a)
 {
-    const landd_node_counters_t *c = &a->node.counters;
+    const landd_node_counters_t *c = &a->loop.node.counters;
     fprintf(stderr,
             "landd: exit: %u frames received, rejected: %u wrong-dlc, %u unknown-id, %u rtr, %u error-frame, "
             "%u out-of-range, %u not-available, %u e2e-crc, %u e2e-repeated, %u e2e-sequence, %u e2e-counter "
@@ -283,8 +325,8 @@ static void summary(const app_t *a)
             (unsigned)c->rejected_rtr, (unsigned)c->rejected_error, (unsigned)c->rejected_range,
             (unsigned)c->rejected_invalid, (unsigned)c->rejected_e2e_crc, (unsigned)c->rejected_e2e_repeated,
             (unsigned)c->rejected_e2e_sequence, (unsigned)c->rejected_e2e_counter, (unsigned)c->e2e_accepted,
-            (unsigned)c->e2e_lost, (unsigned)a->node.transitions, (unsigned)a->node.disarms_sent,
-            (unsigned)a->node.disarms_blocked, (unsigned)c->bus_errors, (unsigned)c->time_faults,
+            (unsigned)c->e2e_lost, (unsigned)a->loop.node.transitions, (unsigned)a->loop.node.disarms_sent,
+            (unsigned)a->loop.node.disarms_blocked, (unsigned)c->bus_errors, (unsigned)c->time_faults,
             (unsigned)a->can.reopens, (unsigned)c->uptime_s);
 }
 
@@ -333,7 +375,7 @@ static int run(app_t *a)
     }
     a->link_up = (rc == 0);
     fprintf(stderr, "landd: %s (spec %d), vehicle %s, %s%s, %zu input IDs filtered, backup step %u ms%s\n",
-            LANDD_GEN_VERSION, LANDD_SPEC_VERSION, a->node.det.vehicle->name, a->opt.iface,
+            LANDD_GEN_VERSION, LANDD_SPEC_VERSION, a->loop.node.det.vehicle->name, a->opt.iface,
             a->link_up ? "" : " (down: waiting)", n_ids, (unsigned)(LANDD_NODE_BACKUP_STEP_US / 1000u),
             a->can.timestamps ? ", kernel timestamps" : "");
     sync_can_fd(a);
@@ -391,15 +433,20 @@ int main(int argc, char *argv[])
         fprintf(stderr, "landd: %s\n", err);
         return CLI_EXIT_USAGE;
     }
-    if ((app.opt.param_store != NULL) &&
-        (params_store_load(app.opt.param_store, &landd_spec, &det, &app.store_mask, stderr) < 0)) {
-        return 1;
+    app.port.ctx = &app;
+    app.port.send = port_send;
+    app.port.now_us = port_now_us;
+    if (app.opt.param_store != NULL) {
+        app.port.store_load = port_store_load;
+        app.port.store_save = port_store_save;
     }
+    /* The store goes over the command line here, as at every start. */
+    node_loop_init(&app.loop, &app.port, &det, on_event, &app);
     if (app.opt.save_params != NULL) {
         static char text[PARAMS_STORE_TEXT_MAX];
         const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);
-        const size_t n = params_store_format(&landd_spec, &det, all, "landd parameters (landd --save-params)", text,
-                                             sizeof(text));
+        const size_t n = params_store_format(&landd_spec, &app.loop.node.det, all,
+                                             "landd parameters (landd --save-params)", text, sizeof(text));
         if ((n == 0u) || (params_store_write(app.opt.save_params, text, n, err, sizeof(err)) != 0)) {
             fprintf(stderr, "landd: --save-params %s\n", (n == 0u) ? "failed: text too long" : err);
             return 1;
@@ -407,7 +454,6 @@ int main(int argc, char *argv[])
         fprintf(stderr, "landd: %u parameters written to %s\n", (unsigned)landd_spec.n_params, app.opt.save_params);
         return 0;
     }
-    node_init(&app.node, &det, socketcan_now_us());
     app.ep = -1;
     const int rc = run(&app);
     if (app.ep >= 0) {

@@ -1,31 +1,20 @@
-/* Parameter files written by landd, and the CAN parameter store: see params_store.h. */
+/* Files landd writes: --save-params and the parameter store (see params_store.h). */
 #include "params_store.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <limits.h>
+#include <stdio.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
-#include "params_file.h"
+#include "param_blob.h"
 
 #define CRC_TAG "# landd-crc32 "
-#define CRC_LINE_LEN (sizeof(CRC_TAG) - 1u + 8u + 1u) /* tag, 8 hex digits, newline */
 #define MAV_TYPE_INT32 6u
 #define MAV_TYPE_REAL32 9u
-
-uint32_t params_store_crc32(const void *data, size_t len)
-{
-    const uint8_t *p = data;
-    uint32_t crc = 0xFFFFFFFFu;
-    for (size_t i = 0; i < len; i++) {
-        crc ^= p[i];
-        for (unsigned k = 0; k < 8u; k++) {
-            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-        }
-    }
-    return ~crc;
-}
 
 size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t mask, const char *title, char *buf,
                            size_t len)
@@ -56,117 +45,18 @@ size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t 
         }
         used += (size_t)w;
     }
-    w = snprintf(buf + used, len - used, CRC_TAG "%08lx\n", (unsigned long)params_store_crc32(buf, used));
+    w = snprintf(buf + used, len - used, CRC_TAG "%08lx\n", (unsigned long)param_blob_crc32((const uint8_t *)buf, used));
     if ((w < 0) || ((size_t)w >= (len - used))) {
         return 0;
     }
     return used + (size_t)w;
 }
 
-int params_store_verify(const char *text, size_t len, char *err, size_t errlen)
-{
-    if ((len < CRC_LINE_LEN) || (text[len - 1u] != '\n')) {
-        snprintf(err, errlen, "no CRC line at the end (truncated?)");
-        return -1;
-    }
-    const char *line = text + len - CRC_LINE_LEN;
-    if (((line != text) && (line[-1] != '\n')) || (memcmp(line, CRC_TAG, sizeof(CRC_TAG) - 1u) != 0)) {
-        snprintf(err, errlen, "no CRC line at the end (truncated?)");
-        return -1;
-    }
-    uint32_t want = 0;
-    for (size_t i = 0; i < 8u; i++) {
-        const char c = line[sizeof(CRC_TAG) - 1u + i];
-        const int nib = ((c >= '0') && (c <= '9')) ? (c - '0') : ((c >= 'a') && (c <= 'f')) ? (c - 'a' + 10) : -1;
-        if (nib < 0) {
-            snprintf(err, errlen, "CRC line is garbled");
-            return -1;
-        }
-        want = (want << 4) | (uint32_t)nib;
-    }
-    const uint32_t got = params_store_crc32(text, (size_t)(line - text));
-    if (got != want) {
-        snprintf(err, errlen, "CRC mismatch (file says %08lx, content is %08lx): damaged", (unsigned long)want,
-                 (unsigned long)got);
-        return -1;
-    }
-    return 0;
-}
-
-typedef struct {
-    const landd_spec_t *spec;
-    int id[LANDD_MAX_PARAMS];
-    float value[LANDD_MAX_PARAMS];
-    unsigned line[LANDD_MAX_PARAMS];
-    unsigned n;
-    uint32_t mask;
-} store_ctx_t;
-
-static bool on_entry(void *ctx, const params_file_entry_t *e, char *err, size_t errlen)
-{
-    store_ctx_t *c = ctx;
-    const int id = landd_find_param(c->spec, e->name);
-    if (id < 0) {
-        snprintf(err, errlen, "%s: unknown to this build of landd", e->name);
-        return false;
-    }
-    if (((c->mask & (1u << (unsigned)id)) != 0u) || (c->n >= LANDD_MAX_PARAMS)) {
-        snprintf(err, errlen, "%s given twice", e->name);
-        return false;
-    }
-    c->mask |= 1u << (unsigned)id;
-    c->id[c->n] = id;
-    c->value[c->n] = (float)e->value;
-    c->line[c->n] = e->line;
-    c->n++;
-    return true;
-}
-
-int params_store_apply(const char *text, size_t len, const landd_spec_t *spec, landd_t *d, uint32_t *mask,
-                       char *err, size_t errlen)
-{
-    static store_ctx_t c; /* ~400 B; the store is loaded once, at start */
-    memset(&c, 0, sizeof(c));
-    c.spec = spec;
-    if (params_file_parse(text, len, on_entry, &c, err, errlen) != 0) {
-        return -1;
-    }
-    /* On a copy, in passes (a rule may hold only once a later value is in), like the
-     * command line: all or nothing. */
-    static landd_t trial;
-    trial = *d;
-    bool done[LANDD_MAX_PARAMS] = {false};
-    bool progress = true;
-    while (progress) {
-        progress = false;
-        for (unsigned i = 0; i < c.n; i++) {
-            if (!done[i] && (landd_set_param(&trial, (unsigned)c.id[i], c.value[i], NULL) == LANDD_OK)) {
-                done[i] = true;
-                progress = true;
-            }
-        }
-    }
-    for (unsigned i = 0; i < c.n; i++) {
-        if (!done[i]) {
-            unsigned rule = 0;
-            const landd_status_t st = landd_set_param(&trial, (unsigned)c.id[i], c.value[i], &rule);
-            snprintf(err, errlen, "line %u: %s=%g refused (%s)", c.line[i], spec->params[c.id[i]].name,
-                     (double)c.value[i], (st == LANDD_ERR_RULE) ? spec->rules[rule].name : "out of range");
-            return -1;
-        }
-    }
-    *d = trial;
-    if (mask != NULL) {
-        *mask = c.mask;
-    }
-    return 0;
-}
-
-static int write_all(int fd, const char *text, size_t len)
+static int write_all(int fd, const void *data, size_t len)
 {
     size_t off = 0;
     while (off < len) {
-        const ssize_t w = write(fd, text + off, len - off);
+        const ssize_t w = write(fd, (const uint8_t *)data + off, len - off);
         if (w < 0) {
             if (errno == EINTR) {
                 continue;
@@ -178,45 +68,67 @@ static int write_all(int fd, const char *text, size_t len)
     return 0;
 }
 
-int params_store_write(const char *path, const char *text, size_t len, char *err, size_t errlen)
+/* The folder of path, for the temporary file and the fsync after the rename. */
+static void dir_of(const char *path, char *dir, size_t len)
 {
-    char tmp[4096];
-    if ((size_t)snprintf(tmp, sizeof(tmp), "%s.tmp", path) >= sizeof(tmp)) {
-        snprintf(err, errlen, "%s: path too long", path);
-        return -1;
-    }
-    const int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) {
-        snprintf(err, errlen, "%s: %s", tmp, strerror(errno));
-        return -1;
-    }
-    if ((write_all(fd, text, len) != 0) || (fsync(fd) != 0)) {
-        snprintf(err, errlen, "%s: %s", tmp, strerror(errno));
-        (void)close(fd);
-        (void)unlink(tmp);
-        return -1;
-    }
-    if (close(fd) != 0) {
-        snprintf(err, errlen, "%s: %s", tmp, strerror(errno));
-        (void)unlink(tmp);
-        return -1;
-    }
-    if (rename(tmp, path) != 0) {
-        snprintf(err, errlen, "%s: rename: %s", path, strerror(errno));
-        (void)unlink(tmp);
-        return -1;
-    }
-    /* The rename is durable only once the folder is on disk too. */
-    char dir[4096];
-    snprintf(dir, sizeof(dir), "%s", path);
+    snprintf(dir, len, "%s", path);
     char *slash = strrchr(dir, '/');
     if (slash == NULL) {
-        snprintf(dir, sizeof(dir), ".");
+        snprintf(dir, len, ".");
     } else if (slash == dir) {
         dir[1] = '\0';
     } else {
         *slash = '\0';
     }
+}
+
+int params_store_write(const char *path, const void *data, size_t len, char *err, size_t errlen)
+{
+    struct stat st;
+    if ((lstat(path, &st) == 0) && !S_ISREG(st.st_mode)) {
+        /* A folder, a link, a device: replacing it would delete or redirect what is there. */
+        snprintf(err, errlen, "%s: not a regular file: refused", path);
+        return -1;
+    }
+    char dir[PATH_MAX];
+    char tmp[PATH_MAX + 32];
+    dir_of(path, dir, sizeof(dir));
+    const char *base = strrchr(path, '/');
+    base = (base == NULL) ? path : (base + 1);
+    /* A fresh name in the target's folder (so rename is atomic), created exclusively:
+     * nothing that was there, a link included, is ever opened or followed. */
+    if ((size_t)snprintf(tmp, sizeof(tmp), "%s/.%s.XXXXXX", dir, base) >= sizeof(tmp)) {
+        snprintf(err, errlen, "%s: path too long", path);
+        return -1;
+    }
+    const int fd = mkostemp(tmp, O_CLOEXEC);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: temporary file: %s", path, strerror(errno));
+        return -1;
+    }
+    const char *failed = NULL;
+    if (fchmod(fd, 0644) != 0) {
+        failed = "chmod";
+    } else if (write_all(fd, data, len) != 0) {
+        failed = "write";
+    } else if (fsync(fd) != 0) {
+        failed = "fsync";
+    } else {
+        /* written */
+    }
+    const int saved = errno;
+    if ((close(fd) != 0) && (failed == NULL)) {
+        failed = "close";
+    }
+    if ((failed == NULL) && (rename(tmp, path) != 0)) {
+        failed = "rename";
+    }
+    if (failed != NULL) {
+        snprintf(err, errlen, "%s: %s: %s", path, failed, strerror((saved != 0) ? saved : errno));
+        (void)unlink(tmp);
+        return -1;
+    }
+    /* The rename is durable only once the folder is on disk too. */
     const int dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd >= 0) {
         (void)fsync(dfd);
@@ -225,41 +137,43 @@ int params_store_write(const char *path, const char *text, size_t len, char *err
     return 0;
 }
 
-int params_store_load(const char *path, const landd_spec_t *spec, landd_t *d, uint32_t *mask, FILE *warn)
+long params_store_read(const char *path, void *buf, size_t cap, char *err, size_t errlen)
 {
-    *mask = 0u;
-    FILE *f = fopen(path, "rb");
-    if (f == NULL) {
+    const int fd = open(path, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) {
         if (errno == ENOENT) {
             return 0; /* nothing set over CAN yet */
         }
-        fprintf(warn, "landd: %s: parameter store unreadable (%s): using the spec defaults and the command line\n",
-                path, strerror(errno));
-        return 1;
+        snprintf(err, errlen, "%s", strerror(errno));
+        return -1;
     }
-    static char text[PARAMS_STORE_TEXT_MAX + 1u];
-    const size_t n = fread(text, 1, sizeof(text), f);
-    const bool bad_read = ferror(f) != 0;
-    fclose(f);
-    char why[256];
-    int rc = -1;
-    if (bad_read) {
-        snprintf(why, sizeof(why), "read error");
-    } else if (n > PARAMS_STORE_TEXT_MAX) {
-        snprintf(why, sizeof(why), "larger than any store landd writes");
-    } else if (params_store_verify(text, n, why, sizeof(why)) == 0) {
-        rc = params_store_apply(text, n, spec, d, mask, why, sizeof(why));
+    struct stat st;
+    long rc = -1;
+    if ((fstat(fd, &st) != 0) || !S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "not a regular file");
+    } else if ((uint64_t)st.st_size > (uint64_t)cap) {
+        snprintf(err, errlen, "larger than any store this build writes (%lld bytes)", (long long)st.st_size);
+    } else {
+        size_t got = 0;
+        while (got < (size_t)st.st_size) {
+            const ssize_t r = read(fd, (uint8_t *)buf + got, (size_t)st.st_size - got);
+            if ((r < 0) && (errno == EINTR)) {
+                continue;
+            }
+            if (r <= 0) {
+                break;
+            }
+            got += (size_t)r;
+        }
+        if (got == (size_t)st.st_size) {
+            rc = (got == 0u) ? -1 : (long)got;
+            if (got == 0u) {
+                snprintf(err, errlen, "empty");
+            }
+        } else {
+            snprintf(err, errlen, "read error");
+        }
     }
-    if (rc != 0) {
-        fprintf(warn, "landd: %s: parameter store ignored, %s: using the spec defaults and the command line\n",
-                path, why);
-        *mask = 0u;
-        return 1;
-    }
-    unsigned count = 0;
-    for (uint32_t m = *mask; m != 0u; m &= m - 1u) {
-        count++;
-    }
-    fprintf(warn, "landd: %s: %u parameter%s from the store\n", path, count, (count == 1u) ? "" : "s");
-    return 0;
+    (void)close(fd);
+    return rc;
 }

@@ -1,6 +1,7 @@
 /*
  * landd node logic, free of any OS call: frames in, detector steps, frames out.
- * main.c feeds it from SocketCAN; tests/unit/test_node.c feeds it scripted frames.
+ * node_loop.c drives it for every platform (node_port.h); tests/unit/test_node.c feeds it
+ * scripted frames directly.
  *
  * Receiving (node_handle_frame)
  *   Every frame is classified once and counted under one cause: error frame, RTR,
@@ -46,11 +47,11 @@
 
 #include "landd_frames.h"
 #include "landd_gen.h"
+#include "node_port.h" /* NODE_FRAME_* flags */
 
-/* Frame flags given to node_handle_frame (the same values as socketcan.h's). */
-#define NODE_FRAME_EXT 0x1u
-#define NODE_FRAME_RTR 0x2u
-#define NODE_FRAME_ERR 0x4u
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* How long every input must have been fresh before landed false counts as a take-off. */
 #define NODE_SETTLE_US 10000000u
@@ -144,5 +145,9 @@ void node_condition_names(uint32_t conds, char *buf, size_t len);
 
 /* The name of a cause, for logs ("good", "dlc", ...). */
 const char *node_rx_name(node_rx_t r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* LANDD_NODE_H */

@@ -5,8 +5,10 @@
  * runtime/linux/main.c (SocketCAN, CLOCK_MONOTONIC, a file), firmware/ (SLCAN over a UART,
  * SysTick, two flash pages), tools/replay.c (a candump log, the log's time, no store).
  *
- *   send        put one frame on the bus. Returns 0 when the frame was queued, a negative
- *               number when it was not (bus off, queue full, link down). Must not block
+ *   send        put one frame on the bus. Returns 0 when the frame was queued,
+ *               NODE_PORT_LINK_DOWN while the link is down (a periodic frame not sent then
+ *               is no fault), another negative number when it failed (bus off, queue
+ *               full): counted in node_health's bus_errors. Must not block
  *               for long: it is called from the step, between the decision and the next
  *               frame. A disarm that could not be sent stays pending (node.h).
  *   now_us      a monotonic clock in microseconds that never wraps and never goes back.
@@ -39,6 +41,8 @@ extern "C" {
 #define NODE_FRAME_EXT 0x1u /* 29-bit identifier */
 #define NODE_FRAME_RTR 0x2u /* remote request */
 #define NODE_FRAME_ERR 0x4u /* an error frame the controller reports */
+
+#define NODE_PORT_LINK_DOWN (-2)
 
 typedef struct {
     uint64_t t_us;   /* receive stamp (port's clock); unused for frames sent */

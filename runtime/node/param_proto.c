@@ -59,8 +59,9 @@ static uint8_t refusal(landd_status_t st, unsigned rule)
     }
 }
 
-param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
-                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set)
+param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool disarmed, bool have_store,
+                                        const uint8_t *data, uint8_t len, uint8_t reply[LANDD_PP_DLC],
+                                        param_proto_set_t *set)
 {
     memset(reply, 0, LANDD_PP_DLC);
     if ((data == NULL) || (len != LANDD_PP_DLC)) {
@@ -105,10 +106,9 @@ param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool ha
     }
     const float value = get_f32(data + 4);
     /* The value is judged before the vehicle state, so a tool learns a bad value at once. */
-    static landd_t trial; /* ~1 KiB; the node is single-threaded */
-    trial = *d;
+    *scratch = *d;
     unsigned rule = 0;
-    const landd_status_t st = landd_set_param(&trial, index, value, &rule);
+    const landd_status_t st = landd_set_param(scratch, index, value, &rule);
     if (st != LANDD_OK) {
         reply[3] = refusal(st, rule);
         return PARAM_PROTO_REPLY;
@@ -122,7 +122,7 @@ param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool ha
         return PARAM_PROTO_REPLY;
     }
     reply[3] = LANDD_PP_OK;
-    put_f32(reply + 4, landd_get_param(&trial, index));
+    put_f32(reply + 4, landd_get_param(scratch, index));
     set->index = index;
     set->value = value;
     return PARAM_PROTO_SET;

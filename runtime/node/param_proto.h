@@ -1,8 +1,8 @@
 /*
  * The CAN parameter protocol, node side (spec/frames.yaml param_protocol; IDs, codes and
- * layout in gen/landd_param_proto.h). Pure: no OS call, no bus; main.c receives the
- * request, persists an accepted set in the parameter store (params_store.h) and sends
- * the reply; tests/unit/test_param_proto.c drives it with packed requests.
+ * layout in gen/landd_param_proto.h). Pure: no OS call, no bus, no state of its own;
+ * node_loop.c receives the request, persists an accepted set in the parameter store
+ * (param_blob.h, through the port) and sends the reply; tests drive it with packed requests.
  *
  * Safety: a set is decided on a copy of the detector with the core's own validation
  * (landd_set_param: finite, range, integer, every cross-parameter rule) and only while the
@@ -20,6 +20,14 @@
 #include "landd.h"
 #include "landd_param_proto.h"
 
+#ifdef __cplusplus
+extern "C" {
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LANDD_PARAM_PROTO_H_RUNTIME */
+
 typedef enum {
     PARAM_PROTO_REPLY = 0, /* send reply as it is */
     PARAM_PROTO_SET        /* persist set (store), then param_proto_commit() or _refuse(STORE_FAILED) */
@@ -34,9 +42,11 @@ typedef struct {
 bool param_proto_disarmed(const landd_t *d, const landd_inputs_t *in, uint64_t now_us);
 
 /* Decides one request (data[0, len)); fills reply[LANDD_PP_DLC]. For an accepted set
- * returns PARAM_PROTO_SET with *set filled and the reply already carrying the new value. */
-param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
-                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set);
+ * returns PARAM_PROTO_SET with *set filled and the reply already carrying the new value.
+ * scratch is the caller's room for the trial copy of d (its content is overwritten). */
+param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool disarmed, bool have_store,
+                                        const uint8_t *data, uint8_t len, uint8_t reply[LANDD_PP_DLC],
+                                        param_proto_set_t *set);
 
 /* Applies an accepted (and persisted) set to d; false if it no longer passes (cannot
  * happen when d did not change since param_proto_handle). */
@@ -45,4 +55,8 @@ bool param_proto_commit(landd_t *d, const param_proto_set_t *set);
 /* Turns a prepared reply into a refusal with status (the value becomes the one in effect). */
 void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t status);
 
+#ifdef __cplusplus
+}
 #endif
+
+#endif /* LANDD_PARAM_PROTO_H_RUNTIME */

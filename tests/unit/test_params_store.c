@@ -1,9 +1,10 @@
 /*
- * Parameter files landd writes (--save-params) and the parameter store behind the CAN
- * parameter protocol: round trips, every truncation and every damaged byte detected,
- * all-or-nothing loading, and a writer killed at random points (a restart in the middle
- * of a write) leaving either the old or the new store, never a broken one. Also the
- * command line's --save-params and its refusal of a parameter saved with the wrong type.
+ * Files landd writes on Linux (runtime/linux/params_store.c): the parameter store's file
+ * (the blob of runtime/node/param_blob.h) round trip and all-or-nothing loading, a writer
+ * that opens no name an attacker or a user could have put there, and a writer killed at
+ * random points (a restart in the middle of a write) leaving either the old or the new
+ * store, never a broken one. Also the command line's --save-params and its refusal of a
+ * parameter saved with the wrong type.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -21,6 +22,7 @@
 
 #include "cli.h"
 #include "landd_gen.h"
+#include "param_blob.h"
 #include "params_store.h"
 
 #define ROUNDS 20
@@ -41,12 +43,9 @@ static int setup(void **st)
 static int teardown(void **st)
 {
     (void)st;
-    char tmp[160];
-    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-    (void)unlink(tmp);
-    (void)unlink(path);
-    (void)rmdir(dir);
-    return 0;
+    char cmd[128];
+    snprintf(cmd, sizeof(cmd), "rm -rf %s", dir);
+    return system(cmd);
 }
 
 static void init(landd_t *d) { assert_int_equal(landd_init(d, &landd_spec, landd_spec.vehicles[0]), LANDD_OK); }
@@ -63,116 +62,102 @@ static void tuned(landd_t *d)
     assert_int_equal(landd_set_param(d, LANDD_PARAM_LNDMC_Z_VEL_MAX, 0.1f, NULL), LANDD_OK);
 }
 
-static size_t text_of(const landd_t *d, uint32_t mask, char *buf, size_t len)
+static size_t blob_of(const landd_t *d, uint32_t mask, uint8_t *buf, size_t len)
 {
-    const size_t n = params_store_format(&landd_spec, d, mask, "test", buf, len);
+    const size_t n = param_blob_encode(d, mask, buf, len);
     assert_true(n > 0u);
     return n;
 }
 
-static void test_format_then_apply_gives_the_same_values(void **st)
+/* What a start does with the file: read it, apply the blob as node_loop does. */
+static int load(landd_t *d, uint32_t *mask)
 {
-    (void)st;
-    static landd_t a, b;
-    static char text[PARAMS_STORE_TEXT_MAX];
-    tuned(&a);
-    const size_t n = text_of(&a, ALL_PARAMS, text, sizeof(text));
+    static landd_t scratch;
+    uint8_t blob[PARAM_BLOB_MAX];
     char err[256];
-    assert_int_equal(params_store_verify(text, n, err, sizeof(err)), 0);
-    init(&b);
-    uint32_t mask = 0;
-    /* the store lists MPC_THR_MIN 0.55 before MPC_THR_HOVER 0.7: only a set-wise apply takes it */
-    assert_int_equal(params_store_apply(text, n, &landd_spec, &b, &mask, err, sizeof(err)), 0);
-    assert_int_equal(mask, ALL_PARAMS);
-    for (unsigned i = 0; i < LANDD_N_PARAMS; i++) {
-        assert_true(landd_get_param(&a, i) == landd_get_param(&b, i)); /* bit for bit */
+    const long n = params_store_read(path, blob, sizeof(blob), err, sizeof(err));
+    if (n <= 0) {
+        return (int)n;
     }
-    assert_non_null(strstr(text, "1\t1\tMPC_USE_HTE\t0\t6\n"));       /* QGC's INT32 for bools */
-    assert_non_null(strstr(text, "1\t1\tCOM_DISARM_LAND\t7.250000000000000000\t9\n"));
+    return (param_blob_apply(blob, (size_t)n, d, &scratch, mask) == PARAM_BLOB_OK) ? 1 : -1;
 }
 
-static void test_every_truncation_and_every_damaged_byte_is_detected(void **st)
+static unsigned entries_in(const char *folder)
 {
-    (void)st;
-    static landd_t a;
-    static char text[PARAMS_STORE_TEXT_MAX];
-    tuned(&a);
-    const size_t n = text_of(&a, ALL_PARAMS, text, sizeof(text));
-    char err[256];
-    for (size_t cut = 0; cut < n; cut++) {
-        if (params_store_verify(text, cut, err, sizeof(err)) == 0) {
-            fail_msg("a store cut to %zu of %zu bytes passed", cut, n);
-        }
-    }
-    for (size_t i = 0; i < n; i++) {
-        const char keep = text[i];
-        text[i] = (char)(keep ^ 0x04);
-        if (params_store_verify(text, n, err, sizeof(err)) == 0) {
-            fail_msg("byte %zu damaged passed", i);
-        }
-        text[i] = keep;
-    }
-    assert_int_equal(params_store_verify(text, n, err, sizeof(err)), 0);
+    char cmd[256];
+    snprintf(cmd, sizeof(cmd), "ls -A %s | wc -l", folder);
+    FILE *p = popen(cmd, "r");
+    unsigned n = 0;
+    assert_non_null(p);
+    assert_int_equal(fscanf(p, "%u", &n), 1);
+    pclose(p);
+    return n;
 }
 
-static void test_a_refused_value_applies_nothing(void **st)
-{
-    (void)st;
-    static landd_t d, before;
-    static char text[PARAMS_STORE_TEXT_MAX];
-    const char *body = "1\t1\tCOM_DISARM_LAND\t5\t9\n1\t1\tMPC_THR_MIN\t0.6\t9\n"; /* 0.6 above the hover 0.5 */
-    const size_t n = (size_t)snprintf(text, sizeof(text), "%s# landd-crc32 %08lx\n", body,
-                                      (unsigned long)params_store_crc32(body, strlen(body)));
-    char err[256];
-    assert_int_equal(params_store_verify(text, n, err, sizeof(err)), 0);
-    init(&d);
-    before = d;
-    uint32_t mask = 0;
-    assert_int_equal(params_store_apply(text, n, &landd_spec, &d, &mask, err, sizeof(err)), -1);
-    assert_non_null(strstr(err, "MPC_THR_MIN=0.6 refused (thr_min_below_hover)"));
-    assert_memory_equal(&d, &before, sizeof(d));
-    assert_int_equal(mask, 0);
-}
-
-static void test_load_reports_a_damaged_store_and_keeps_the_defaults(void **st)
+static void test_write_then_read_gives_the_same_store(void **st)
 {
     (void)st;
     static landd_t a, d;
-    static char text[PARAMS_STORE_TEXT_MAX];
+    uint8_t blob[PARAM_BLOB_MAX];
     char err[256];
     uint32_t mask = 1;
     init(&d);
-    assert_int_equal(params_store_load(path, &landd_spec, &d, &mask, stderr), 0); /* no file: empty store */
-    assert_int_equal(mask, 0);
-
+    assert_int_equal(load(&d, &mask), 0); /* no file: empty store */
     tuned(&a);
     const uint32_t some = (1u << LANDD_PARAM_COM_DISARM_LAND) | (1u << LANDD_PARAM_LNDMC_Z_VEL_MAX);
-    const size_t n = text_of(&a, some, text, sizeof(text));
-    assert_int_equal(params_store_write(path, text, n, err, sizeof(err)), 0);
-    char tmp[160];
-    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-    assert_int_equal(access(tmp, F_OK), -1); /* renamed away */
-    FILE *stale = fopen(tmp, "wb");           /* a crash before the rename left this */
-    assert_non_null(stale);
-    fputs("1\t1\tCOM_DISARM_LAND\t9", stale);
-    fclose(stale);
-    FILE *warn = tmpfile();
-    assert_int_equal(params_store_load(path, &landd_spec, &d, &mask, warn), 0);
+    const size_t n = blob_of(&a, some, blob, sizeof(blob));
+    assert_int_equal(params_store_write(path, blob, n, err, sizeof(err)), 0);
+    assert_int_equal(entries_in(dir), 1); /* the temporary file was renamed away */
+    assert_int_equal(load(&d, &mask), 1);
     assert_int_equal(mask, some);
     assert_true(landd_get_param(&d, LANDD_PARAM_COM_DISARM_LAND) == 7.25f);
-    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_THR_HOVER) == 0.5f); /* not in the store */
-
-    assert_int_equal(truncate(path, (off_t)(n - 5u)), 0);
+    assert_int_equal(truncate(path, (off_t)(n - 5u)), 0); /* cut: refused whole */
     init(&d);
-    assert_int_equal(params_store_load(path, &landd_spec, &d, &mask, warn), 1);
-    assert_int_equal(mask, 0);
-    assert_true(landd_get_param(&d, LANDD_PARAM_COM_DISARM_LAND) == 2.0f); /* the default */
-    char line[512] = {0};
-    rewind(warn);
-    assert_non_null(fgets(line, sizeof(line), warn)); /* the "loaded" line of the first load */
-    assert_non_null(fgets(line, sizeof(line), warn));
-    fclose(warn);
-    assert_non_null(strstr(line, "parameter store ignored, no CRC line at the end (truncated?)"));
+    assert_int_equal(load(&d, &mask), -1);
+    assert_true(landd_get_param(&d, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+}
+
+/* The writer never opens a name someone else chose: a link or a user's own file beside
+ * the target stays as it was, a folder or a link as the target is refused. */
+static void test_the_writer_follows_no_link_and_replaces_only_a_file(void **st)
+{
+    (void)st;
+    char err[256], victim[160], link[160], user_tmp[160];
+    const uint8_t data[4] = {1, 2, 3, 4};
+    snprintf(victim, sizeof(victim), "%s/victim", dir);
+    snprintf(link, sizeof(link), "%s/store.params.tmp", dir);
+    snprintf(user_tmp, sizeof(user_tmp), "%s/x.params.tmp", dir);
+    FILE *f = fopen(victim, "wb");
+    fputs("precious", f);
+    fclose(f);
+    assert_int_equal(symlink(victim, link), 0); /* the old predictable temporary name */
+    f = fopen(user_tmp, "wb");
+    fputs("mine", f);
+    fclose(f);
+    assert_int_equal(params_store_write(path, data, sizeof(data), err, sizeof(err)), 0);
+    char got[16] = {0};
+    f = fopen(victim, "rb");
+    assert_non_null(fgets(got, sizeof(got), f));
+    fclose(f);
+    assert_string_equal(got, "precious");
+    f = fopen(user_tmp, "rb");
+    assert_non_null(fgets(got, sizeof(got), f));
+    fclose(f);
+    assert_string_equal(got, "mine");
+
+    char sub[160];
+    snprintf(sub, sizeof(sub), "%s/sub", dir);
+    assert_int_equal(mkdir(sub, 0755), 0);
+    assert_int_equal(params_store_write(sub, data, sizeof(data), err, sizeof(err)), -1);
+    assert_non_null(strstr(err, "not a regular file"));
+    assert_int_equal(entries_in(sub), 0);
+    assert_int_equal(params_store_write(link, data, sizeof(data), err, sizeof(err)), -1); /* a link */
+    assert_int_equal(params_store_read(link, got, sizeof(got), err, sizeof(err)), -1);
+    assert_int_equal(entries_in(dir), 5); /* store, victim, link, x.params.tmp, sub: no temporary left */
+    (void)rmdir(sub);
+    (void)unlink(victim);
+    (void)unlink(link);
+    (void)unlink(user_tmp);
 }
 
 /* A child rewrites the store as fast as it can with values 1, 2, 3...; it is killed at a
@@ -181,43 +166,43 @@ static void test_a_writer_killed_mid_write_leaves_a_whole_store(void **st)
 {
     (void)st;
     static landd_t d;
-    static char text[PARAMS_STORE_TEXT_MAX];
+    uint8_t blob[PARAM_BLOB_MAX];
     char err[256];
     init(&d);
-    const size_t n0 = text_of(&d, 1u << LANDD_PARAM_COM_DISARM_LAND, text, sizeof(text));
-    assert_int_equal(params_store_write(path, text, n0, err, sizeof(err)), 0);
+    const size_t n0 = blob_of(&d, 1u << LANDD_PARAM_COM_DISARM_LAND, blob, sizeof(blob));
+    assert_int_equal(params_store_write(path, blob, n0, err, sizeof(err)), 0);
     srand((unsigned)time(NULL));
-    FILE *quiet = tmpfile();
-    char tmp[160];
-    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-    unsigned mid_write = 0; /* kills that left a FILE.tmp: caught between open and rename */
+    unsigned mid_write = 0; /* kills that left a temporary file: caught between open and rename */
     for (int round = 0; round < ROUNDS; round++) {
         const pid_t pid = fork();
         assert_true(pid >= 0);
         if (pid == 0) {
             for (unsigned k = 1;; k = (k % 19u) + 1u) {
                 (void)landd_set_param(&d, LANDD_PARAM_COM_DISARM_LAND, (float)k, NULL);
-                const size_t n = params_store_format(&landd_spec, &d, 1u << LANDD_PARAM_COM_DISARM_LAND, "t",
-                                                     text, sizeof(text));
-                (void)params_store_write(path, text, n, err, sizeof(err));
+                const size_t n = param_blob_encode(&d, 1u << LANDD_PARAM_COM_DISARM_LAND, blob, sizeof(blob));
+                (void)params_store_write(path, blob, n, err, sizeof(err));
             }
         }
         usleep((useconds_t)(2000 + (rand() % 20000)));
         kill(pid, SIGKILL);
         int status = 0;
         (void)waitpid(pid, &status, 0);
-        mid_write += (access(tmp, F_OK) == 0) ? 1u : 0u;
+        if (entries_in(dir) > 1u) {
+            mid_write++;
+            char cmd[160];
+            snprintf(cmd, sizeof(cmd), "rm -f %s/.store.params.*", dir);
+            assert_int_equal(system(cmd), 0);
+        }
         static landd_t got;
         init(&got);
         uint32_t mask = 0;
-        if (params_store_load(path, &landd_spec, &got, &mask, quiet) != 0) {
+        if (load(&got, &mask) != 1) {
             fail_msg("round %d: the store did not survive the kill", round);
         }
         const float v = landd_get_param(&got, LANDD_PARAM_COM_DISARM_LAND);
         assert_int_equal(mask, 1u << LANDD_PARAM_COM_DISARM_LAND);
         assert_true((v >= 1.0f) && (v <= 19.0f) && (v == (float)(int)v));
     }
-    fclose(quiet);
     print_message("%u of %d kills landed in the middle of a write\n", mid_write, ROUNDS);
     assert_true(mid_write > 0u); /* else the test did not test what it says */
 }
@@ -276,10 +261,8 @@ static void test_cli_save_params_needs_no_bus_and_types_must_match(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_format_then_apply_gives_the_same_values),
-        cmocka_unit_test(test_every_truncation_and_every_damaged_byte_is_detected),
-        cmocka_unit_test(test_a_refused_value_applies_nothing),
-        cmocka_unit_test_setup_teardown(test_load_reports_a_damaged_store_and_keeps_the_defaults, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_write_then_read_gives_the_same_store, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_the_writer_follows_no_link_and_replaces_only_a_file, setup, teardown),
         cmocka_unit_test_setup_teardown(test_a_writer_killed_mid_write_leaves_a_whole_store, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_save_params_needs_no_bus_and_types_must_match, setup, teardown),
     };

@@ -1,0 +1,197 @@
+/* The node's run loop: see node_loop.h. */
+#include "node_loop.h"
+
+#include <string.h>
+
+#include "param_proto.h"
+
+static void emit_event(const node_loop_t *l, const node_event_t *e)
+{
+    if (l->on_event != NULL) {
+        l->on_event(l->event_ctx, e);
+    }
+}
+
+static node_event_t event(node_event_kind_t kind, uint64_t t_us)
+{
+    node_event_t e;
+    memset(&e, 0, sizeof(e));
+    e.kind = kind;
+    e.t_us = t_us;
+    return e;
+}
+
+static int send_frame(node_loop_t *l, const node_frame_t *f, uint64_t t_us)
+{
+    const int rc = l->port->send(l->port->ctx, f);
+    node_event_t e = event((rc == 0) ? NODE_EV_SENT : NODE_EV_SEND_FAILED, t_us);
+    e.frame = f;
+    e.rc = rc;
+    emit_event(l, &e);
+    return rc;
+}
+
+static void step_at(node_loop_t *l, uint64_t t_us, bool backup)
+{
+    node_t *n = &l->node;
+    if (n->stepped && (t_us < n->last_step_us)) {
+        t_us = n->last_step_us; /* a frame stamped before the backup step that preceded it */
+    }
+    node_tx_t tx[NODE_MAX_TX];
+    unsigned n_tx = 0;
+    const landd_status_t st = node_step(n, t_us, tx, &n_tx);
+    for (unsigned i = 0; i < n_tx; i++) {
+        node_frame_t f;
+        memset(&f, 0, sizeof(f));
+        f.t_us = t_us;
+        f.id = tx[i].id;
+        f.flags = tx[i].extended ? (uint8_t)NODE_FRAME_EXT : 0u;
+        f.len = tx[i].len;
+        memcpy(f.data, tx[i].data, sizeof(f.data));
+        const int rc = send_frame(l, &f, t_us);
+        /* While the link is down the periodic frames are simply not sent; a disarm is kept
+         * pending and checked again in the next step. */
+        const bool is_disarm = landd_frames[tx[i].frame].send == (uint8_t)LANDD_SEND_ON_RISING;
+        if ((rc != 0) && (is_disarm || (rc != NODE_PORT_LINK_DOWN))) {
+            node_tx_failed(n, &tx[i]);
+        }
+    }
+    /* The event after the frames: a platform that logs it must not delay the land_state
+     * frame on the bus. */
+    node_event_t e = event(NODE_EV_STEP, t_us);
+    e.backup = backup;
+    e.status = st;
+    emit_event(l, &e);
+}
+
+/* A parameter request: an accepted set is stored first, applied second, so that what is in
+ * effect is what a restart loads; the reply last. */
+static void param_request(node_loop_t *l, const node_frame_t *f)
+{
+    node_t *n = &l->node;
+    uint8_t reply[LANDD_PP_DLC];
+    param_proto_set_t set = {0};
+    const bool disarmed = param_proto_disarmed(&n->det, &n->in, f->t_us);
+    const bool have_store = l->port->store_save != NULL;
+    if (param_proto_handle(&n->det, &l->scratch, disarmed, have_store, f->data, f->len, reply, &set) ==
+        PARAM_PROTO_SET) {
+        const uint32_t mask = l->store_mask | (1u << set.index);
+        size_t len = 0;
+        l->scratch = n->det;
+        if (param_proto_commit(&l->scratch, &set)) {
+            len = param_blob_encode(&l->scratch, mask, l->blob, sizeof(l->blob));
+        }
+        node_event_t e = event(NODE_EV_PARAM_SET, f->t_us);
+        e.param = set.index;
+        if ((len == 0u) || (l->port->store_save(l->port->ctx, l->blob, len) != 0)) {
+            param_proto_refuse(&n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
+            e.kind = NODE_EV_PARAM_STORE_FAILED;
+            e.pp_status = LANDD_PP_REFUSED_STORE_FAILED;
+        } else {
+            (void)param_proto_commit(&n->det, &set);
+            l->store_mask = mask;
+        }
+        emit_event(l, &e);
+    } else if (reply[3] != LANDD_PP_OK) {
+        node_event_t e = event(NODE_EV_PARAM_REFUSED, f->t_us);
+        e.param = reply[2];
+        e.pp_status = reply[3];
+        emit_event(l, &e);
+    } else {
+        /* a get: nothing to report */
+    }
+    node_frame_t r;
+    memset(&r, 0, sizeof(r));
+    r.t_us = f->t_us;
+    r.id = LANDD_PP_REPLY_ID;
+    r.len = LANDD_PP_DLC;
+    memcpy(r.data, reply, LANDD_PP_DLC);
+    if (send_frame(l, &r, f->t_us) != 0) {
+        node_bus_error(n);
+    }
+}
+
+static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
+{
+    l->store_mask = 0u;
+    if (l->port->store_load == NULL) {
+        return;
+    }
+    const long got = l->port->store_load(l->port->ctx, l->blob, sizeof(l->blob));
+    if (got == 0) {
+        return; /* nothing set over CAN yet */
+    }
+    node_event_t e = event(NODE_EV_STORE_IGNORED, now_us);
+    if (got < 0) {
+        e.why = "unreadable";
+    } else {
+        uint32_t mask = 0;
+        const param_blob_status_t st = param_blob_apply(l->blob, (size_t)got, det, &l->scratch, &mask);
+        if (st == PARAM_BLOB_OK) {
+            l->store_mask = mask;
+            e.kind = NODE_EV_STORE_LOADED;
+            for (uint32_t m = mask; m != 0u; m &= m - 1u) {
+                e.count++;
+            }
+        } else {
+            e.why = param_blob_status_name(st);
+        }
+    }
+    emit_event(l, &e);
+}
+
+void node_loop_init(node_loop_t *l, const node_port_t *port, const landd_t *configured, node_event_fn on_event,
+                    void *event_ctx)
+{
+    memset(l, 0, sizeof(*l));
+    l->port = port;
+    l->on_event = on_event;
+    l->event_ctx = event_ctx;
+    const uint64_t now = port->now_us(port->ctx);
+    /* node.det is the one detector; the store is applied to it before the node starts. */
+    l->node.det = *configured;
+    load_store(l, &l->node.det, now);
+    l->scratch = l->node.det;
+    node_init(&l->node, &l->scratch, now);
+    l->armed_from_us = now;
+}
+
+void node_loop_frame(node_loop_t *l, const node_frame_t *f)
+{
+    if ((f->id == LANDD_PP_REQUEST_ID) &&
+        ((f->flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR)) == 0u)) {
+        param_request(l, f); /* not an input: not counted by the node */
+        return;
+    }
+    const bool trigger = node_handle_frame(&l->node, f->id, f->flags, f->data, f->len, f->t_us);
+    node_event_t e = event(NODE_EV_RX, f->t_us);
+    e.frame = f;
+    e.rx = l->node.last_rx;
+    emit_event(l, &e);
+    if (trigger) {
+        step_at(l, f->t_us, false);
+    }
+}
+
+uint64_t node_loop_next_due_us(const node_loop_t *l)
+{
+    const uint64_t base = l->node.stepped ? l->node.last_step_us : l->armed_from_us;
+    /* Saturates: a clock at the end of its range has no next step rather than a wrapped one. */
+    return (base > (UINT64_MAX - LANDD_NODE_BACKUP_STEP_US)) ? UINT64_MAX : (base + LANDD_NODE_BACKUP_STEP_US);
+}
+
+void node_loop_poll(node_loop_t *l)
+{
+    const uint64_t now = l->port->now_us(l->port->ctx);
+    if (now >= node_loop_next_due_us(l)) {
+        step_at(l, now, true);
+    }
+}
+
+void node_loop_advance(node_loop_t *l, uint64_t t_us)
+{
+    for (uint64_t due = node_loop_next_due_us(l); (due <= t_us) && (due != UINT64_MAX);
+         due = node_loop_next_due_us(l)) {
+        step_at(l, due, true);
+    }
+}

@@ -1,0 +1,182 @@
+/* The parameter store's blob: see param_blob.h. */
+#include "param_blob.h"
+
+#include <stdbool.h>
+#include <string.h>
+
+static const uint8_t MAGIC[4] = {(uint8_t)'L', (uint8_t)'D', (uint8_t)'P', (uint8_t)'S'};
+
+static void put_u16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)(v >> 8);
+}
+
+static void put_u32(uint8_t *p, uint32_t v)
+{
+    for (unsigned i = 0; i < 4u; i++) {
+        p[i] = (uint8_t)(v >> (8u * i));
+    }
+}
+
+static uint16_t get_u16(const uint8_t *p)
+{
+    return (uint16_t)((uint16_t)p[0] | (uint16_t)((uint16_t)p[1] << 8));
+}
+
+static uint32_t get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+uint32_t param_blob_crc32(const uint8_t *data, size_t len)
+{
+    uint32_t crc = 0xFFFFFFFFu;
+    for (size_t i = 0; i < len; i++) {
+        crc ^= data[i];
+        for (unsigned k = 0; k < 8u; k++) {
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+        }
+    }
+    return ~crc;
+}
+
+size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t cap)
+{
+    const landd_spec_t *spec = d->spec;
+    unsigned count = 0;
+    for (unsigned i = 0; i < spec->n_params; i++) {
+        if ((mask & (1u << i)) != 0u) {
+            count++;
+        }
+    }
+    const size_t len = PARAM_BLOB_HEADER_LEN + ((size_t)count * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_CRC_LEN;
+    if (len > cap) {
+        return 0;
+    }
+    memset(buf, 0, len);
+    memcpy(buf, MAGIC, sizeof(MAGIC));
+    put_u16(buf + 4, (uint16_t)PARAM_BLOB_VERSION);
+    put_u16(buf + 6, (uint16_t)count);
+    uint8_t *e = buf + PARAM_BLOB_HEADER_LEN;
+    for (unsigned i = 0; i < spec->n_params; i++) {
+        if ((mask & (1u << i)) == 0u) {
+            continue;
+        }
+        const char *name = spec->params[i].name;
+        const size_t n = strlen(name);
+        /* The generator keeps names within MAVLink's 16 characters; a longer one would not
+         * round-trip, so the blob is not written at all. */
+        if (n > PARAM_BLOB_NAME_LEN) {
+            return 0;
+        }
+        memcpy(e, name, n);
+        const float v = landd_get_param(d, i);
+        uint32_t bits;
+        memcpy(&bits, &v, sizeof(bits));
+        put_u32(e + PARAM_BLOB_NAME_LEN, bits);
+        e += PARAM_BLOB_ENTRY_LEN;
+    }
+    put_u32(e, param_blob_crc32(buf, len - PARAM_BLOB_CRC_LEN));
+    return len;
+}
+
+static int find_name(const landd_spec_t *spec, const uint8_t *field)
+{
+    char name[PARAM_BLOB_NAME_LEN + 1u];
+    memcpy(name, field, PARAM_BLOB_NAME_LEN);
+    name[PARAM_BLOB_NAME_LEN] = '\0';
+    /* NUL-padded: nothing but NULs may follow the name. */
+    const size_t n = strlen(name);
+    for (size_t i = n; i < PARAM_BLOB_NAME_LEN; i++) {
+        if (field[i] != 0u) {
+            return -1;
+        }
+    }
+    return (n == 0u) ? -1 : landd_find_param(spec, name);
+}
+
+param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d, landd_t *scratch,
+                                     uint32_t *mask)
+{
+    if (len < (PARAM_BLOB_HEADER_LEN + PARAM_BLOB_CRC_LEN)) {
+        return PARAM_BLOB_TRUNCATED;
+    }
+    if (memcmp(blob, MAGIC, sizeof(MAGIC)) != 0) {
+        return PARAM_BLOB_MAGIC;
+    }
+    if (get_u16(blob + 4) != PARAM_BLOB_VERSION) {
+        return PARAM_BLOB_VERSION_UNKNOWN;
+    }
+    const size_t count = get_u16(blob + 6);
+    if (len != (PARAM_BLOB_HEADER_LEN + (count * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_CRC_LEN)) {
+        return PARAM_BLOB_TRUNCATED;
+    }
+    if (param_blob_crc32(blob, len - PARAM_BLOB_CRC_LEN) != get_u32(blob + len - PARAM_BLOB_CRC_LEN)) {
+        return PARAM_BLOB_CRC;
+    }
+    const landd_spec_t *spec = d->spec;
+    if (count > spec->n_params) {
+        return PARAM_BLOB_NAME; /* more entries than names: some name is twice or unknown */
+    }
+    uint32_t seen = 0;
+    for (size_t k = 0; k < count; k++) {
+        const int id = find_name(spec, blob + PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN));
+        if ((id < 0) || ((seen & (1u << (unsigned)id)) != 0u)) {
+            return PARAM_BLOB_NAME;
+        }
+        seen |= 1u << (unsigned)id;
+    }
+    /* On a copy, in passes: a rule may hold only once a later value is in. A pass that sets
+     * nothing new ends it; count passes at most are ever needed. */
+    *scratch = *d;
+    uint32_t done = 0;
+    bool progress = true;
+    while (progress) {
+        progress = false;
+        for (size_t k = 0; k < count; k++) {
+            const uint8_t *e = blob + PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN);
+            const unsigned id = (unsigned)find_name(spec, e);
+            if ((done & (1u << id)) != 0u) {
+                continue;
+            }
+            const uint32_t bits = get_u32(e + PARAM_BLOB_NAME_LEN);
+            float v;
+            memcpy(&v, &bits, sizeof(v));
+            if (landd_set_param(scratch, id, v, NULL) == LANDD_OK) {
+                done |= 1u << id;
+                progress = true;
+            }
+        }
+    }
+    if (done != seen) {
+        return PARAM_BLOB_REFUSED;
+    }
+    *d = *scratch;
+    *mask = seen;
+    return PARAM_BLOB_OK;
+}
+
+const char *param_blob_status_name(param_blob_status_t st)
+{
+    switch (st) {
+    case PARAM_BLOB_OK:
+        return "ok";
+    case PARAM_BLOB_TRUNCATED:
+        return "truncated";
+    case PARAM_BLOB_MAGIC:
+        return "not a landd parameter store";
+    case PARAM_BLOB_VERSION_UNKNOWN:
+        return "unknown store format version";
+    case PARAM_BLOB_CRC:
+        return "CRC mismatch: damaged";
+    case PARAM_BLOB_NAME:
+        return "a parameter this build does not know, or one given twice";
+    case PARAM_BLOB_REFUSED:
+        return "a value this build refuses (range, whole number, or a rule)";
+    case PARAM_BLOB_TOO_SMALL:
+        return "buffer too small";
+    default:
+        return "?";
+    }
+}
