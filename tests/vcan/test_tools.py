@@ -5,6 +5,7 @@ one-shot view of the running node. Run with tools/with-vcan (tests/vcan/run)."""
 import os
 import random
 import re
+import struct
 import signal
 import subprocess
 import sys
@@ -124,8 +125,8 @@ def test_protocol_get_set_and_refusals_on_the_wire(rig, capsys):
     status.armed = 0
     time.sleep(0.3)
     assert c.get("COM_DISARM_LAND").value == 3.5
-    text = store.read_text()
-    assert "1\t1\tCOM_DISARM_LAND\t3.500000000000000000\t9\n" in text and "MPC_THR_MIN" not in text
+    blob = store.read_bytes()  # runtime/node/param_blob.h: name (16 bytes, NUL-padded), float bits
+    assert b"COM_DISARM_LAND\0" + struct.pack("<f", 3.5) in blob and b"MPC_THR_MIN" not in blob
     # The command line, in this process (a python start costs seconds in the VM).
     landparam = tool("landparam")
     assert landparam.main(["--iface", IFACE, "set", "COM_DISARM_LAND", "99"]) == 1
