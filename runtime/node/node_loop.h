@@ -24,6 +24,13 @@
  * Offline front ends (tools/replay.c, the firmware's replay mode) call node_loop_advance()
  * before each frame instead of polling: it runs the backup steps a real clock would have
  * run before that frame, each at its exact due time, so a log replays the same everywhere.
+ * A gap in the log longer than NODE_ADVANCE_MAX_STEPS backup periods (longer than the
+ * longest dwell one timer can count, LANDD_MAX_DWELL_S: every input has long timed out and
+ * every stage the silence started has had its full dwell) costs that many steps and one
+ * more at the gap's end, not one step per period, so a timestamp far in the future cannot
+ * make a replay run for ever. The periodic frames of the skipped periods are not produced;
+ * a chain of several stages that each wait the maximum dwell could still be moving at the
+ * skip (no shipped vehicle has dwells of more than seconds).
  *
  * The optional event hook tells the platform what happened (steps, parameter changes, send
  * failures, the store) for its logs; the loop itself never prints. Everything lives in the
@@ -42,6 +49,9 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* Backup steps one node_loop_advance() runs at their own times before it skips ahead. */
+#define NODE_ADVANCE_MAX_STEPS ((unsigned)((LANDD_MAX_DWELL_US / LANDD_NODE_BACKUP_STEP_US) + 1u))
 
 typedef enum {
     NODE_EV_STEP = 0,          /* a step ran: status, backup; node.out/changed are its result */

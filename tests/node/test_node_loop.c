@@ -1,0 +1,305 @@
+/*
+ * The node's run loop (runtime/node/node_loop.c) through a scripted port: when it steps
+ * (trigger frame, backup timer, offline advance), what it sends, and the parameter store
+ * through the port - loaded over the configuration at start or ignored whole, a set over
+ * CAN stored before it is applied and refused when the store fails.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <string.h>
+
+#include "landd_gen.h"
+#include "landd_param_proto.h"
+#include "node_loop.h"
+
+#define MAX_SENT 64
+#define MAX_STEPS 64
+
+typedef struct {
+    uint64_t now;
+    int send_rc;                 /* what send returns */
+    node_frame_t sent[MAX_SENT];
+    unsigned n_sent;
+    uint8_t store[PARAM_BLOB_MAX + 16u];
+    long store_len;              /* store_load returns this (-1: unreadable) */
+    int save_rc;
+    unsigned saves;
+    uint64_t step_t[MAX_STEPS];
+    bool step_backup[MAX_STEPS];
+    unsigned n_steps;
+    unsigned total_steps;
+    node_event_kind_t last_store_event;
+    unsigned loaded;
+} port_state_t;
+
+static port_state_t ps;
+static node_loop_t loop;
+static landd_t configured;
+
+static int p_send(void *ctx, const node_frame_t *f)
+{
+    port_state_t *p = ctx;
+    if ((p->send_rc == 0) && (p->n_sent < MAX_SENT)) {
+        p->sent[p->n_sent++] = *f;
+    }
+    return p->send_rc;
+}
+
+static uint64_t p_now(void *ctx) { return ((port_state_t *)ctx)->now; }
+
+static long p_load(void *ctx, uint8_t *buf, size_t cap)
+{
+    port_state_t *p = ctx;
+    if (p->store_len > 0) {
+        assert_true((size_t)p->store_len <= cap);
+        memcpy(buf, p->store, (size_t)p->store_len);
+    }
+    return p->store_len;
+}
+
+static int p_save(void *ctx, const uint8_t *blob, size_t len)
+{
+    port_state_t *p = ctx;
+    p->saves++;
+    if (p->save_rc == 0) {
+        memcpy(p->store, blob, len);
+        p->store_len = (long)len;
+    }
+    return p->save_rc;
+}
+
+static void on_event(void *ctx, const node_event_t *e)
+{
+    port_state_t *p = ctx;
+    p->total_steps += (e->kind == NODE_EV_STEP) ? 1u : 0u;
+    if ((e->kind == NODE_EV_STEP) && (p->n_steps < MAX_STEPS)) {
+        p->step_t[p->n_steps] = e->t_us;
+        p->step_backup[p->n_steps] = e->backup;
+        p->n_steps++;
+    } else if ((e->kind == NODE_EV_STORE_LOADED) || (e->kind == NODE_EV_STORE_IGNORED)) {
+        p->last_store_event = e->kind;
+        p->loaded = e->count;
+    } else {
+        /* frames are seen through the port */
+    }
+}
+
+static const node_port_t with_store = {&ps, p_send, p_now, p_load, p_save};
+static const node_port_t no_store = {&ps, p_send, p_now, NULL, NULL};
+
+static void start(const node_port_t *port, uint64_t t0)
+{
+    ps.now = t0;
+    assert_int_equal(landd_init(&configured, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
+    node_loop_init(&loop, port, &configured, on_event, &ps);
+}
+
+static int setup(void **st)
+{
+    (void)st;
+    memset(&ps, 0, sizeof(ps));
+    ps.last_store_event = NODE_EV_N_KINDS;
+    return 0;
+}
+
+/* One input frame of group values vals (group order), at the port's time. */
+static void frame(unsigned f, const float *vals)
+{
+    node_frame_t nf;
+    memset(&nf, 0, sizeof(nf));
+    nf.t_us = ps.now;
+    nf.id = landd_frames[f].id;
+    nf.len = landd_frames[f].dlc;
+    assert_int_equal(landd_frame_pack_input(f, vals, nf.data), LANDD_CODEC_OK);
+    node_loop_frame(&loop, &nf);
+}
+
+/* vehicle_status with armed as given and every other field at a valid value. */
+static void vehicle_status(bool armed)
+{
+    const unsigned f = LANDD_FRAME_VEHICLE_STATUS;
+    const landd_group_info_t *g = &landd_spec.groups[landd_frames[f].group];
+    float vals[LANDD_MAX_SIGNALS] = {0};
+    for (unsigned k = 0; k < g->count; k++) {
+        const unsigned s = g->first + k;
+        vals[k] = (s == LANDD_SIG_ARMED) ? (armed ? 1.0f : 0.0f) : 0.0f;
+    }
+    frame(f, vals);
+}
+
+static void request(uint8_t op, unsigned index, float value)
+{
+    node_frame_t f;
+    memset(&f, 0, sizeof(f));
+    f.t_us = ps.now;
+    f.id = LANDD_PP_REQUEST_ID;
+    f.len = LANDD_PP_DLC;
+    f.data[0] = op;
+    f.data[1] = 7; /* seq */
+    f.data[2] = (uint8_t)index;
+    f.data[3] = (uint8_t)(landd_pp_name_crc[index] & 0xFFu);
+    uint32_t bits;
+    memcpy(&bits, &value, sizeof(bits));
+    for (unsigned i = 0; i < 4u; i++) {
+        f.data[4 + i] = (uint8_t)(bits >> (8u * i));
+    }
+    node_loop_frame(&loop, &f);
+}
+
+static const node_frame_t *last_reply(void)
+{
+    for (unsigned i = ps.n_sent; i > 0u; i--) {
+        if (ps.sent[i - 1u].id == LANDD_PP_REPLY_ID) {
+            return &ps.sent[i - 1u];
+        }
+    }
+    fail_msg("no parameter reply sent");
+    return NULL;
+}
+
+static void test_backup_steps_come_when_due_and_advance_runs_them_at_their_times(void **st)
+{
+    (void)st;
+    start(&no_store, 1000000u);
+    assert_int_equal(node_loop_next_due_us(&loop), 1000000u + LANDD_NODE_BACKUP_STEP_US);
+    ps.now += LANDD_NODE_BACKUP_STEP_US - 1u;
+    node_loop_poll(&loop);
+    assert_int_equal(ps.n_steps, 0); /* not yet due */
+    ps.now += 1u;
+    node_loop_poll(&loop);
+    assert_int_equal(ps.n_steps, 1);
+    assert_true(ps.step_backup[0]);
+    assert_int_equal(ps.step_t[0], 1000000u + LANDD_NODE_BACKUP_STEP_US);
+    /* The first step sends land_state and the periodic frames, each once. */
+    assert_true(ps.n_sent >= 1u);
+    assert_int_equal(ps.sent[0].id, landd_frames[LANDD_FRAME_LAND_STATE].id);
+
+    const uint64_t from = ps.step_t[0];
+    node_loop_advance(&loop, from + (3u * LANDD_NODE_BACKUP_STEP_US) + 7u);
+    assert_int_equal(ps.n_steps, 4);
+    for (unsigned i = 1; i < 4u; i++) {
+        assert_int_equal(ps.step_t[i], from + (i * LANDD_NODE_BACKUP_STEP_US)); /* exact, not the caller's time */
+        assert_true(ps.step_backup[i]);
+    }
+    /* A timestamp at the end of the clock's range: a bounded number of steps, the last one
+     * within a period of it, and no wrap-around. */
+    const unsigned before = ps.total_steps;
+    node_loop_advance(&loop, UINT64_MAX);
+    assert_int_equal(ps.total_steps - before, NODE_ADVANCE_MAX_STEPS + 1u);
+    assert_true(loop.node.last_step_us > (UINT64_MAX - (2u * LANDD_NODE_BACKUP_STEP_US)));
+}
+
+static void test_a_trigger_frame_steps_at_its_stamp_never_before_the_last_step(void **st)
+{
+    (void)st;
+    start(&no_store, 0u);
+    const unsigned f = LANDD_NODE_STEP_FRAME;
+    float vals[LANDD_MAX_SIGNALS] = {0};
+    const landd_group_info_t *g = &landd_spec.groups[landd_frames[f].group];
+    for (unsigned k = 0; k < g->count; k++) {
+        vals[k] = (landd_spec.signals[g->first + k].type == LANDD_STYPE_BOOL) ? 1.0f : 0.0f;
+    }
+    ps.now = 20000u;
+    frame(f, vals);
+    assert_int_equal(ps.n_steps, 1);
+    assert_false(ps.step_backup[0]);
+    assert_int_equal(ps.step_t[0], 20000u);
+    ps.now = 19000u; /* stamped before the step that came first */
+    frame(f, vals);
+    assert_int_equal(ps.n_steps, 2);
+    assert_int_equal(ps.step_t[1], 20000u);
+}
+
+static void test_link_down_is_no_fault_but_a_failed_send_is(void **st)
+{
+    (void)st;
+    start(&no_store, 0u);
+    ps.send_rc = NODE_PORT_LINK_DOWN;
+    ps.now = LANDD_NODE_BACKUP_STEP_US;
+    node_loop_poll(&loop);
+    assert_int_equal(loop.node.counters.bus_errors, 0);
+    ps.send_rc = -5;
+    ps.now += 2000000u; /* the periodic frames are due again */
+    node_loop_poll(&loop);
+    assert_true(loop.node.counters.bus_errors > 0u);
+}
+
+static void test_a_set_is_stored_before_it_is_applied(void **st)
+{
+    (void)st;
+    start(&with_store, 0u);
+    assert_int_equal(ps.last_store_event, NODE_EV_N_KINDS); /* no store yet: nothing said */
+    vehicle_status(false);
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_OK);
+    assert_int_equal(ps.saves, 1);
+    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+    /* What was stored is what applies at the next start, over the configuration. */
+    memset(&loop, 0, sizeof(loop));
+    start(&with_store, 0u);
+    assert_int_equal(ps.last_store_event, NODE_EV_STORE_LOADED);
+    assert_int_equal(ps.loaded, 1);
+    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+    assert_int_equal(loop.store_mask, 1u << LANDD_PARAM_COM_DISARM_LAND);
+}
+
+static void test_a_store_that_fails_refuses_the_set(void **st)
+{
+    (void)st;
+    start(&with_store, 0u);
+    vehicle_status(false);
+    ps.save_rc = -1;
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_STORE_FAILED);
+    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+    assert_int_equal(loop.store_mask, 0);
+}
+
+static void test_no_store_and_armed_are_refused_without_saving(void **st)
+{
+    (void)st;
+    start(&no_store, 0u);
+    vehicle_status(false);
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_NO_STORE);
+    start(&with_store, 0u);
+    vehicle_status(true);
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_NOT_DISARMED);
+    assert_int_equal(ps.saves, 0);
+    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+}
+
+static void test_a_damaged_store_is_ignored_whole(void **st)
+{
+    (void)st;
+    landd_t d;
+    assert_int_equal(landd_init(&d, &landd_spec, landd_spec.vehicles[0]), LANDD_OK);
+    assert_int_equal(landd_set_param(&d, LANDD_PARAM_COM_DISARM_LAND, 6.0f, NULL), LANDD_OK);
+    ps.store_len = (long)param_blob_encode(&d, 1u << LANDD_PARAM_COM_DISARM_LAND, ps.store, sizeof(ps.store));
+    ps.store[PARAM_BLOB_HEADER_LEN + 1u] ^= 0x20u;
+    start(&with_store, 0u);
+    assert_int_equal(ps.last_store_event, NODE_EV_STORE_IGNORED);
+    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+    assert_int_equal(loop.store_mask, 0);
+    ps.store_len = -1; /* unreadable: the same */
+    start(&with_store, 0u);
+    assert_int_equal(ps.last_store_event, NODE_EV_STORE_IGNORED);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_backup_steps_come_when_due_and_advance_runs_them_at_their_times, setup),
+        cmocka_unit_test_setup(test_a_trigger_frame_steps_at_its_stamp_never_before_the_last_step, setup),
+        cmocka_unit_test_setup(test_link_down_is_no_fault_but_a_failed_send_is, setup),
+        cmocka_unit_test_setup(test_a_set_is_stored_before_it_is_applied, setup),
+        cmocka_unit_test_setup(test_a_store_that_fails_refuses_the_set, setup),
+        cmocka_unit_test_setup(test_no_store_and_armed_are_refused_without_saving, setup),
+        cmocka_unit_test_setup(test_a_damaged_store_is_ignored_whole, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
