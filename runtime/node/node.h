@@ -1,6 +1,6 @@
 /*
  * landd node logic, free of any OS call: frames in, detector steps, frames out.
- * node_loop.c drives it for every platform (node_port.h); tests/unit/test_node.c feeds it
+ * node_loop.c drives it for every platform (node_port.h); tests/node/test_node.c feeds it
  * scripted frames directly.
  *
  * Receiving (node_handle_frame)

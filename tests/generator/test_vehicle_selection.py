@@ -1,5 +1,5 @@
 """Build-time vehicle selection: `make VEHICLES="..."` leaves the other vehicles' tables out
-of the build, and the node then refuses them by name (issue: fixed wing and VTOL, Selection)."""
+of the build, and the node then refuses them by name."""
 import os
 import subprocess
 

@@ -16,7 +16,7 @@ def test_committed_landmon_text_is_fresh(tmp_path):
                        stdout=f, stderr=subprocess.DEVNULL, check=True)
     subprocess.run([os.path.join(ROOT, "build", "replay"), "-o", str(node), str(log)], check=True,
                    capture_output=True)
-    mk = open(os.path.join(ROOT, "Makefile")).read()
+    mk = open(os.path.join(ROOT, "mk", "tools.mk")).read()
     at = mk.split("DOCS_T := ")[1].split()[0]
     out = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "landmon"), "--log", str(log), str(node),
                           "--at", at], capture_output=True, text=True, check=True).stdout

@@ -1,4 +1,4 @@
-"""End-to-end protection on a real bus (issue 6): the node built from the E2E variant spec
+"""End-to-end protection on a real bus: the node built from the E2E variant spec
 (tests/e2e/make_spec.py, make e2e-node) flies the hover-hold flight with every frame that
 has room protected, and faults injected into the protected frames during the hold:
 

@@ -1,4 +1,4 @@
-"""Faults on the bus, with build/landd on vcan0 (issue 6): what the node does when the
+"""Faults on the bus, with build/landd on vcan0: what the node does when the
 bus misbehaves. Built on tests/vcan/test_scenarios.py's player, capture and checks; the
 faults it already covers (link down and up, SIGKILL and restart in the air, velocity
 loss, bad frames at 10 Hz) are not repeated here.

@@ -4,6 +4,7 @@
 #define SCENARIO_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "landd_gen.h"
@@ -24,6 +25,15 @@ void scen_init(scen_t *s, const char *vehicle);
 void scen_set(scen_t *s, const char *signal, float value);
 void scen_param(scen_t *s, const char *name, float value); /* fails the test if rejected */
 void scen_silence(scen_t *s, unsigned group, bool silent);
+
+typedef struct {
+    const char *name;
+    float v;
+} scen_value_t;
+
+/* The hover preset as a table, for harnesses that write frames instead (test_node.c). */
+extern const scen_value_t scen_hover_values[];
+extern const size_t scen_n_hover_values;
 
 /* Presets of the inputs. */
 void scen_hover(scen_t *s);            /* armed, in air, hover thrust, not moving */

@@ -29,21 +29,25 @@ void scen_silence(scen_t *s, unsigned group, bool silent)
     s->silent_groups = silent ? (s->silent_groups | (1u << group)) : (s->silent_groups & ~(1u << group));
 }
 
+/* Armed, in the air at hover thrust in a height-rate mode, not moving: the inputs every
+ * test starts from (tests/node/test_node.c feeds the same values as frames). */
+const scen_value_t scen_hover_values[] = {
+    {"vx", 0.0f}, {"vy", 0.0f}, {"vz", 0.0f}, {"z_deriv", 0.0f},
+    {"v_xy_valid", 1.0f}, {"v_z_valid", 1.0f}, {"z_valid", 1.0f},
+    {"dist_bottom", 0.0f}, {"dist_bottom_valid", 0.0f}, {"dist_sensor_fitted", 0.0f},
+    {"wx", 0.0f}, {"wy", 0.0f}, {"wz", 0.0f},
+    {"ax", 0.0f}, {"ay", 0.0f}, {"az", -9.81f},
+    {"thrust", 0.5f}, {"hover_thrust", 0.5f}, {"hte_valid", 0.0f},
+    {"armed", 1.0f}, {"climb_rate_control", 1.0f}, {"vz_setpoint", 0.0f}, {"vz_setpoint_valid", 1.0f},
+    {"takeoff_state", (float)LANDD_TAKEOFF_STATE_FLIGHT}, {"vehicle_type", (float)LANDD_VEHICLE_TYPE_ROTARY_WING},
+    {"in_transition", 0.0f}, {"airspeed", 0.0f}, {"airspeed_valid", 0.0f},
+};
+const size_t scen_n_hover_values = sizeof(scen_hover_values) / sizeof(scen_hover_values[0]);
+
 void scen_hover(scen_t *s)
 {
-    static const struct { const char *name; float v; } hover[] = {
-        {"vx", 0.0f}, {"vy", 0.0f}, {"vz", 0.0f}, {"z_deriv", 0.0f},
-        {"v_xy_valid", 1.0f}, {"v_z_valid", 1.0f}, {"z_valid", 1.0f},
-        {"dist_bottom", 0.0f}, {"dist_bottom_valid", 0.0f}, {"dist_sensor_fitted", 0.0f},
-        {"wx", 0.0f}, {"wy", 0.0f}, {"wz", 0.0f},
-        {"ax", 0.0f}, {"ay", 0.0f}, {"az", -9.81f},
-        {"thrust", 0.5f}, {"hover_thrust", 0.5f}, {"hte_valid", 0.0f},
-        {"armed", 1.0f}, {"climb_rate_control", 1.0f}, {"vz_setpoint", 0.0f}, {"vz_setpoint_valid", 1.0f},
-        {"takeoff_state", (float)LANDD_TAKEOFF_STATE_FLIGHT}, {"vehicle_type", (float)LANDD_VEHICLE_TYPE_ROTARY_WING},
-        {"in_transition", 0.0f}, {"airspeed", 0.0f}, {"airspeed_valid", 0.0f},
-    };
-    for (size_t i = 0; i < sizeof(hover) / sizeof(hover[0]); i++) {
-        scen_set(s, hover[i].name, hover[i].v);
+    for (size_t i = 0; i < scen_n_hover_values; i++) {
+        scen_set(s, scen_hover_values[i].name, scen_hover_values[i].v);
     }
 }
 

@@ -1,0 +1,34 @@
+# The Linux node build/landd (runtime/linux/: SocketCAN, epoll, the command line, files)
+# and its host tests (tests/linux/). -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers)
+# only here, so the portable core and node never see Linux APIs.
+NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux
+NODE_SRC := $(sort $(wildcard runtime/linux/*.c))
+NODE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(NODE_SRC))
+NODE_HEADERS := $(wildcard runtime/linux/*.h) $(PNODE_HEADERS)
+# The node without main.c and socketcan.c: build/replay, and the tests that configure a
+# detector through the command line.
+NODE_TEST_OBJ := $(PNODE_OBJ) $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file)
+LINUX_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file params_store) $(PNODE_OBJ)
+LINUX_TEST_SRC := $(sort $(wildcard tests/linux/test_*.c))
+LINUX_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(LINUX_TEST_SRC))
+.PHONY: node unit test-unit
+
+node: $(BUILD)/landd ## the Linux node, build/landd
+
+$(BUILD)/runtime/linux/%.o: runtime/linux/%.c $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) -c $< -o $@
+
+$(BUILD)/landd: $(NODE_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a
+	$(CC) $(NODE_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+$(BUILD)/tests/linux/%: tests/linux/%.c $(LINUX_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) $< $(LINUX_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+# Every host cmocka test: core, node, Linux.
+UNIT_BIN := $(CORE_TEST_BIN) $(NODE_TEST_BIN) $(LINUX_TEST_BIN)
+unit: $(UNIT_BIN) ## build every host cmocka test (tests/core, tests/node, tests/linux)
+
+test-unit: unit ## run every host cmocka test
+	@tests/run-binaries $(UNIT_BIN)

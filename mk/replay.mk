@@ -1,0 +1,22 @@
+# PX4 flight logs replayed through landd (tools/replay.c, tools/replay-all; docs/replay.md).
+# `make replay LOGS=dir` converts every .ulg in dir, runs the offline harness and (BUS=1, the
+# default) the node on vcan0 through tools/with-vcan, compares with PX4's own detector and
+# prints one table; PNG timelines and JSON land in REPLAY_OUT.
+REPLAY_BIN := $(BUILD)/replay
+BUS ?= 1
+REPLAY_OUT ?= $(BUILD)/replay-results
+.PHONY: replay test-replay
+
+$(REPLAY_BIN): tools/replay.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd (BUS=0: offline only)
+	$(PYTHON) tools/replay-all --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json $(if $(filter 1,$(BUS)),--bus) $(LOGS)
+
+# An extra check, offline only (~10 s): the targets of docs/replay.md on the real logs when
+# LOGS exists. The project's own tests never need them (tests/tools writes its own small
+# ULogs), so without the folder this says so and checks nothing.
+test-replay: $(REPLAY_BIN) ## offline replay of LOGS against PX4's recorded decisions, with targets
+	@if [ -d "$(LOGS)" ]; then $(PYTHON) tools/replay-all --check --out $(REPLAY_OUT) $(LOGS); \
+	else echo "test-replay: no $(LOGS): PX4 log agreement not checked (an optional extra)"; fi

@@ -1,0 +1,28 @@
+# Engineer tools (tools/, tests/tools/): landmon, landplot, landparam, the scripted flights,
+# the docs they make, and the state diagrams. gen/params.md and gen/landd_<vehicle>.dot come
+# from `make gen` (generator/docs.py) and are checked fresh with the rest of gen/. The SVGs
+# are not committed: their bytes depend on the graphviz version and the fonts installed.
+DOT_SRC := $(sort $(wildcard gen/landd_*.dot))
+DIAGRAMS := $(patsubst gen/%.dot,$(BUILD)/diagrams/%.svg,$(DOT_SRC))
+DOCS_T := 17.3
+.PHONY: diagrams docs-tools test-tools
+
+diagrams: $(DIAGRAMS) ## render gen/landd_<vehicle>.dot to build/diagrams/*.svg
+
+$(BUILD)/diagrams/%.svg: gen/%.dot
+	@mkdir -p $(dir $@)
+	dot -Tsvg $< -o $@
+
+# docs/landmon.txt and docs/landplot.png: the monitor's view and the plot of the scripted
+# normal flight run through the node's logic (build/replay); tests/tools/test_tool_docs.py
+# checks the text is what the tools render now.
+docs-tools: $(BUILD)/replay ## remake docs/landmon.txt and docs/landplot.png
+	@mkdir -p $(BUILD)/docs
+	$(PYTHON) tools/flight.py log --scenario normal > $(BUILD)/docs/normal.log
+	$(BUILD)/replay -o $(BUILD)/docs/landd.log $(BUILD)/docs/normal.log
+	$(PYTHON) tools/landmon --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
+	$(PYTHON) tools/landplot $(BUILD)/docs/normal.log -o docs/landplot.png --title "tools/flight.py normal, through landd"
+
+# tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
+test-tools: $(BUILD)/replay $(CODEC_TOOL) $(BUILD)/landd ## tool tests (pytest): ulog2can, replay, landmon, landplot, candump
+	$(PYTHON) -m pytest -q tests/tools

@@ -1,0 +1,27 @@
+# Tests on a real SocketCAN bus (tests/vcan/: the shell smoke test, cmocka binaries built on
+# the host, the pytest scenarios). They run where vcan0 exists, natively or in the one VM
+# that tools/with-vcan boots; never skipped.
+VCAN_C_SRC := $(sort $(wildcard tests/vcan/test_*.c))
+VCAN_C_BIN := $(patsubst tests/vcan/%.c,$(BUILD)/tests/vcan/%,$(VCAN_C_SRC))
+VCAN_C_OBJ := $(BUILD)/runtime/linux/socketcan.o $(NODE_TEST_OBJ)
+.PHONY: test-vcan test-vcan-c test-bus
+
+$(BUILD)/tests/vcan/%: tests/vcan/%.c $(VCAN_C_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(NODE_CFLAGS) $< $(VCAN_C_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+test-vcan-c: $(VCAN_C_BIN) ## only the vcan cmocka binaries
+	tools/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
+
+# Last line "vcan: N passed, M failed".
+test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E
+	tools/with-vcan tests/vcan/run
+
+# Every vcan test in one VM boot (a boot costs a minute here): the plain suite (as
+# test-vcan) and the sanitizer subset (as test-vcan-asan).
+test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## test-vcan and test-vcan-asan in one VM boot
+	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
+	tools/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
+	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
+	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
+	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'
