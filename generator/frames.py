@@ -34,6 +34,11 @@ E2E_MIN_DLC = 2               # a CRC byte and a counter byte
 E2E_NIBBLES = {"low": 0, "high": 4}
 E2E_SIGNALS = ("e2e_counter", "e2e_crc")   # the names the DBC gives the protection's own fields
 SOURCES = ("spec/frames.yaml", "spec/inputs.yaml", "spec/landd.yaml")
+LOST_GROUPS = "lost_groups"   # the node field holding one bit per lost input group (runtime/linux/node.c)
+LOST_PREFIX = "lost_"         # its bits' DBC names: lost_<group>
+NOT_AVAILABLE = "not_available"   # the DBC value name of an input's invalid_raw
+# DBC node names: landd, and the flight controller that feeds it and reads its outputs.
+DBC_NODE, DBC_PEER = "landd", "flight_controller"
 
 _FRAME_KEYS = {
     "in": (("direction", "id", "dlc", "period", "group", "signals"), ("extended", "fd", "description", "e2e")),
@@ -68,6 +73,7 @@ class Field:
     raw_min: int = 0              # raws that decode inside the signal's range (input) / the field (output)
     raw_max: int = 0
     index: int = 0                # row in the frame's C table
+    flag_names: list = field(default_factory=list)   # a bitmask: one name per bit, LSB first (DBC: a 1-bit signal each)
     comment: str = ""             # one line for the DBC and frames.md
 
     @property
@@ -272,6 +278,8 @@ class _Loader:
             if frame.e2e is None:
                 return None
         self.overlaps(frame, path)
+        if not self.dbc_names(frame, path):
+            return None
         for fl in frame.fields:
             fl.comment = self.comment(fl)
         frame.table = (sorted(frame.fields, key=lambda x: x.signal.index) if direction == "in" else list(frame.fields))
@@ -468,6 +476,11 @@ class _Loader:
             self.errs.add(s.value_at["invalid_raw"], f"{spath}.invalid_raw",
                           f"invalid_raw {fl.invalid_raw} is inside the enum's values 0..{top}")
             return False
+        if fl.invalid_raw is not None and NOT_AVAILABLE in (sig.values or {}):
+            self.errs.add(s.value_at["invalid_raw"], f"{spath}.invalid_raw",
+                          f"enum {fl.name} has a member named {NOT_AVAILABLE}, the DBC's name for invalid_raw: "
+                          "rename the member or drop invalid_raw")
+            return False
         fl.raw_min, fl.raw_max = 0, top
         return True
 
@@ -545,6 +558,7 @@ class _Loader:
                               f"the conditions bitmask needs {need}..{NODE_BITS} bits (one per spec/landd.yaml "
                               f"outputs.conditions entry), got {fl.length}")
                 return False
+            fl.flag_names = list(self.conditions)
         elif fl.kind == "counter":
             if fl.length > COUNTER_BITS:
                 self.errs.add(s.value_at["length"], f"{spath}.length",
@@ -559,6 +573,13 @@ class _Loader:
                 self.errs.add(s.value_at["length"], f"{spath}.length",
                               f"node counters are uint32_t: at most {NODE_BITS} bits, got {fl.length}")
                 return False
+            if name == LOST_GROUPS:
+                if fl.length < len(self.groups):
+                    self.errs.add(s.value_at["length"], f"{spath}.length",
+                                  f"the lost_groups bitmask needs {len(self.groups)}..{NODE_BITS} bits (one per "
+                                  f"spec/inputs.yaml group), got {fl.length}")
+                    return False
+                fl.flag_names = [LOST_PREFIX + g for g in self.groups]
             if name not in self.counters:
                 if len(self.counters) >= MAX_NODE_COUNTERS:
                     self.errs.add(at, key, f"at most {MAX_NODE_COUNTERS} node counters")
@@ -610,10 +631,29 @@ class _Loader:
             "state": f"state {self.states[fl.arg] if fl.kind == 'state' else ''} (landd_output_t.states bit {fl.arg})",
             "conditions": "conditions bitmask: " + ", ".join(f"bit {i} {c}" for i, c in enumerate(self.conditions)),
             "counter": f"rolling counter, {wrap}",
-            "node": f"node counter {self.counters[fl.arg] if fl.kind == 'node' else ''}, {wrap}",
+            "node": (("lost input groups bitmask: " + ", ".join(f"bit {i} {g}" for i, g in enumerate(self.groups)))
+                     if fl.flag_names else f"node counter {self.counters[fl.arg] if fl.kind == 'node' else ''}, {wrap}"),
             "const": f"constant {fl.arg}",
         }[fl.kind]
         return f"{fl.description}; {auto}" if fl.description else auto
+
+    def dbc_names(self, frame, path):
+        """A bitmask is one DBC signal per bit: those names must not clash with the frame's
+        other signals (a DBC reader keeps one of two same-named signals) nor outgrow MAX_NAME."""
+        seen = {n: "the E2E protection's own field" for n in (E2E_SIGNALS if frame.e2e else ())}
+        for fl in frame.fields:
+            for n in fl.flag_names or [fl.name]:
+                what = f"{n}, bit signal of {fl.name}" if fl.flag_names else n
+                if len(n) > MAX_NAME:
+                    self.errs.add(fl.where, f"{path}.signals.{fl.name}",
+                                  f"the DBC signal {what} is longer than {MAX_NAME} characters: rename it")
+                    return False
+                if n in seen:
+                    self.errs.add(fl.where, f"{path}.signals.{fl.name}",
+                                  f"the DBC signal {what} clashes with {seen[n]}: rename one of them")
+                    return False
+                seen[n] = what
+        return True
 
     def overlaps(self, frame, path):
         owner = {}
@@ -732,6 +772,59 @@ def _value_names(fl):
     return sorted((v, k) for k, v in names.items())
 
 
+@dataclass
+class DbcSignal:
+    """One signal as the DBC and the Wireshark dissector describe it. A bitmask field is
+    one 1-bit signal per bit; the protection's counter and CRC are signals too."""
+    name: str
+    start: int
+    length: int
+    order: str
+    signed: bool
+    scale: float
+    offset: float
+    minimum: float
+    maximum: float
+    unit: str
+    comment: str
+    values: list          # [(raw, name)], raw ascending: enum members and "not available"
+
+
+def _e2e_signals(frame):
+    e = frame.e2e
+    return [DbcSignal("e2e_counter", e.counter_start, 4, "little_endian", False, 1, 0, 0, 14, "",
+                      "E2E (AUTOSAR Profile 1 style) counter 0..14, +1 per frame; at most "
+                      f"{e.max_delta} step(s) between accepted frames", []),
+            DbcSignal("e2e_crc", 8 * e.crc_byte, 8, "little_endian", False, 1, 0, 0, 255, "",
+                      f"E2E CRC-8 SAE J1850 over data ID 0x{e.data_id:04X} (low byte first) and every other "
+                      "payload byte", [])]
+
+
+def dbc_signals(frame):
+    out = []
+    for fl in frame.fields:
+        if fl.flag_names:
+            pos = bit_positions(fl.start, fl.length, fl.order)
+            lsb_first = pos if fl.order == "little_endian" else pos[::-1]
+            for i, n in enumerate(fl.flag_names):
+                what = (f"condition {n} holds" if fl.kind == "conditions" else
+                        f"input group {n[len(LOST_PREFIX):]} lost")
+                out.append(DbcSignal(n, lsb_first[i], 1, fl.order, False, 1, 0, 0, 1, "",
+                                     f"{what} ({fl.name} bit {i}, packed at bits {fl.start}|{fl.length})", []))
+            continue
+        lo, hi = fl.physical_range
+        out.append(DbcSignal(fl.name, fl.start, fl.length, fl.order, fl.signed, fl.scale, fl.offset, lo, hi,
+                             fl.unit, fl.comment, _dbc_values(fl)))
+    return out + (_e2e_signals(frame) if frame.e2e else [])
+
+
+def _dbc_values(fl):
+    named = _value_names(fl)
+    if fl.invalid_raw is not None:
+        named = sorted(named + [(fl.invalid_raw, NOT_AVAILABLE)])
+    return named
+
+
 def template_context(spec):
     frames = spec.frames
     return dict(
@@ -741,6 +834,9 @@ def template_context(spec):
         max_values=max([len(f.table) for f in frames if f.direction == "in"] + [1]),
         any_fd=any(f.fd for f in frames),
         dbc=dbc_number, dbc_id=lambda f: f.id | (DBC_EXTENDED_FLAG if f.extended else 0),
+        dbc_signals=dbc_signals, dbc_node=DBC_NODE, dbc_peer=DBC_PEER,
+        sender=lambda f: DBC_NODE if f.direction == "out" else DBC_PEER,
+        receiver=lambda f: DBC_PEER if f.direction == "out" else DBC_NODE,
         dbcstr=_dbc_text, mdcell=_md_cell, can_id=_can_id, sent=_sent, bits=_bits,
         value_names=_value_names, value_text=lambda fl: ", ".join(f"{v} {k}" for v, k in _value_names(fl)),
     )

@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from landtools import candump, e2e
+from landtools.spec import packed, spec_bitmasks
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DBC = ROOT / "gen" / "landd.dbc"
@@ -89,13 +90,14 @@ class Codec:
         self.e2e = e2e.configs(frames)
         self._e2e_zero = {n: {s: 0 for s in e2e.SIGNALS} if n in self.e2e else {} for n in frames}
         self.names = {n: tuple(s.name for s in self.msg[n].signals if s.name not in e2e.SIGNALS) for n in self.inputs}
-        # "Not available" raw values: spec/frames.yaml has them, a DBC can only say it in a comment.
+        # "Not available" raw values, as spec/frames.yaml gives them (the DBC's not_available VAL_ entries).
         self.invalid_raw = {
             s: int(spec["invalid_raw"])
             for f in self.inputs.values()
             for s, spec in f["signals"].items()
             if "invalid_raw" in spec
         }
+        self.masks = spec_bitmasks(spec_dir)
         self.period_ticks = {}
         for n in self.inputs:
             ms = self.msg[n].cycle_time or int(round(frames[n]["period"] * 1000))
@@ -137,7 +139,10 @@ class Codec:
         return bytes(self.msg[frame].encode({**self._e2e_zero[frame], **raw}, scaling=False, strict=False))
 
     def decode(self, frame_id: int, data: bytes) -> Dict[str, int]:
-        return self.db.decode_message(frame_id, bytes(data), decode_choices=False)
+        """Every DBC signal, and the bitmasks the DBC shows bit by bit as numbers too
+        (conditions, lost_groups), for tests that look a group's bit up."""
+        d = self.db.decode_message(frame_id, bytes(data), decode_choices=False)
+        return {**d, **packed(d, self.masks)}
 
 
 # --------------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ STRICT = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 ERROR_LINE = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):(?P<col>\d+): (?P<key>\S+): (?P<msg>.+)$")
 
 sys.path.insert(0, str(ROOT))
+from generator.frames import dbc_signals  # noqa: E402
 from generator.model import load_spec  # noqa: E402
 
 
@@ -161,6 +162,12 @@ CASES = [
      ("start: 40, length: 9", "9,"), "frames.land_state.signals.counter.length", "uint8_t"),
     ("conditions field too narrow", [("conditions:       {start: 8,  length: 16", "conditions:       {start: 8,  length: 4")],
      ("conditions:  ", "4,"), "frames.land_state.signals.conditions.length", "needs 7..32 bits"),
+    ("lost_groups field too narrow", [("lost_groups:      {start: 24, length: 16", "lost_groups:      {start: 24, length: 5")],
+     ("lost_groups:      {start: 24", "5,"), "frames.land_state.signals.lost_groups.length", "needs 6..32 bits"),
+    ("bit signal clashes with a signal", [("counter:          {start: 56, length: 8,  source: counter}",
+                                           "low_thrust:       {start: 56, length: 8,  source: counter}")],
+     ("low_thrust:       {start: 56", "low_thrust"), "frames.land_state.signals.low_thrust",
+     "the DBC signal low_thrust clashes with low_thrust, bit signal of conditions"),
     ("enum value out of the field", [("values: {landed: 1}", "values: {landed: 300}")], ("landed: 300", "300"),
      "frames.disarm.signals.reason.values.landed", "0..255"),
     ("unknown send", [("send: on_change", "send: sometimes")], ("sometimes", "sometimes"), "frames.land_state.send",
@@ -229,16 +236,62 @@ def test_dbc_matches_spec():
     db = cantools.database.load_file(str(GEN / "landd.dbc"), strict=True)
     spec = load_spec(str(SPEC))
     assert [m.name for m in db.messages] == [f.name for f in spec.frames]
+    assert [n.name for n in db.nodes] == ["landd", "flight_controller"]
     for fr in spec.frames:
         msg = db.get_message_by_name(fr.name)
         assert (msg.frame_id, msg.is_extended_frame, msg.length) == (fr.id, fr.extended, fr.dlc)
         assert msg.cycle_time == (round(fr.period * 1000) if fr.period else None)
-        assert [s.name for s in msg.signals] == [fl.name for fl in fr.fields]
-        assert msg.senders == (["landd"] if fr.direction == "out" else [])
+        assert [s.name for s in msg.signals] == [s.name for s in dbc_signals(fr)]
+        sender, receiver = ("landd", "flight_controller") if fr.direction == "out" else ("flight_controller", "landd")
+        assert msg.senders == [sender]
+        assert all(s.receivers == [receiver] for s in msg.signals), fr.name
+        for fl in fr.fields:
+            if fl.invalid_raw is not None:
+                assert msg.get_signal_by_name(fl.name).choices[fl.invalid_raw] == "not_available", fl.name
     vs = db.get_message_by_name("vehicle_status")
     assert vs.get_signal_by_name("takeoff_state").choices[4] == "flight"
     assert vs.get_signal_by_name("vehicle_type").choices[1] == "rotary_wing"
     assert db.get_message_by_name("disarm").get_signal_by_name("reason").choices[1] == "landed"
+    lv = db.get_message_by_name("local_velocity")
+    assert lv.decode(bytes([0x00, 0x80]) + bytes(6))["vx"] == "not_available"
+    assert lv.decode(bytes([0x01, 0x80]) + bytes(6))["vx"] == pytest.approx(-327.67)
+
+
+def test_dbc_bitmasks_by_name():
+    """conditions and lost_groups: one named 1-bit signal per bit, over the packed bytes the C writes."""
+    db = cantools.database.load_file(str(GEN / "landd.dbc"), strict=True)
+    spec = load_spec(str(SPEC))
+    ls = db.get_message_by_name("land_state")
+    names = [s.name for s in ls.signals]
+    assert "conditions" not in names and "lost_groups" not in names
+    conditions = list(spec.conditions)
+    groups = [g.name for g in spec.groups]
+    assert conditions[0] == "low_thrust" and groups[1] == "distance"
+    # conditions 8|16, lost_groups 24|16 (spec/frames.yaml): bit 0 of each packed field
+    d = ls.decode(bytes([0, 0b101, 0, 0b10, 0, 0, 0, 0]))
+    assert [c for c in conditions if d[c]] == [conditions[0], conditions[2]]
+    assert [g for g in groups if d["lost_" + g]] == ["distance"]
+    nh = db.get_message_by_name("node_health")
+    assert nh.decode(bytes(4) + bytes([1 << 5, 0, 0, 0]))["lost_" + groups[5]] == 1
+
+
+def signal_facts(msg):
+    return [(s.name, s.start, s.length, s.byte_order, s.is_signed, s.scale, s.offset, s.minimum, s.maximum, s.unit,
+             dict(s.choices or {}), s.receivers, s.comment) for s in msg.signals]
+
+
+def test_dbc_round_trips_in_cantools():
+    """What cantools reads, it writes back and reads again unchanged: value tables, bit
+    signals, nodes, comments, cycle times."""
+    db = cantools.database.load_file(str(GEN / "landd.dbc"), strict=True)
+    again = cantools.database.load_string(db.as_dbc_string(), database_format="dbc", strict=True)
+    assert [n.name for n in again.nodes] == [n.name for n in db.nodes]
+    assert len(again.messages) == len(db.messages)
+    for m in db.messages:
+        m2 = again.get_message_by_frame_id(m.frame_id)
+        assert (m2.name, m2.length, m2.senders, m2.cycle_time, m2.comment) == \
+            (m.name, m.length, m.senders, m.cycle_time, m.comment)
+        assert signal_facts(m2) == signal_facts(m), m.name
 
 
 # A spec exercising what the shipped one does not: big-endian fields, an offset, an
@@ -327,9 +380,28 @@ def value_sets(frame, rng):
             return fl.arg
         if fl.kind == "state":
             return rng.randint(0, 1)
+        if fl.flag_names:          # the node sets no bit above its names (the DBC has none)
+            return rng.randint(0, (1 << len(fl.flag_names)) - 1)
         return rng.randint(0, min(fl.raw_max, 255 if fl.kind == "counter" else fl.raw_max))
     return [{fl.name: 0 if fl.kind != "const" else fl.arg for fl in frame.fields}] + \
            [{fl.name: raw(fl) for fl in frame.fields} for _ in range(5)]
+
+
+def as_dbc(frame, values):
+    """Field values as the DBC's signals: a bitmask field becomes its bits."""
+    out = {}
+    for fl in frame.fields:
+        v = values[fl.name]
+        if fl.flag_names:
+            out.update({n: int(v) >> i & 1 for i, n in enumerate(fl.flag_names)})
+        else:
+            out[fl.name] = v
+    return out
+
+
+def from_dbc(frame, decoded):
+    return {fl.name: (sum(int(decoded[n]) << i for i, n in enumerate(fl.flag_names)) if fl.flag_names
+                      else decoded[fl.name]) for fl in frame.fields}
 
 
 def parse_values(line):
@@ -357,12 +429,12 @@ def check_interop(spec_dir, dbc_path, tool):
         for vals, line in zip(sets, packed):
             status, hexdata = line.split()
             assert status == "ok", (frame.name, vals, line)
-            decoded = msg.decode(bytes.fromhex(hexdata), decode_choices=False, scaling=True)
+            decoded = from_dbc(frame, msg.decode(bytes.fromhex(hexdata), decode_choices=False, scaling=True))
             for k, v in vals.items():
                 assert abs(decoded[k] - v) <= tolerance[k], (frame.name, k, v, decoded[k], hexdata)
             checked += 1
         # cantools -> C
-        encoded = [msg.encode(vals, scaling=True, strict=True) for vals in sets]
+        encoded = [msg.encode(as_dbc(frame, vals), scaling=True, strict=True) for vals in sets]
         unpacked = tool.run([f"unpack {frame.name} {data.hex()}" for data in encoded])
         for vals, data, line in zip(sets, encoded, unpacked):
             got = parse_values(line)

@@ -54,9 +54,8 @@ def test_our_tracks_from_land_state_frames():
     codec = frames.Codec(DBC)
     ls = codec.frames["land_state"]
     def frame(t, landed):
-        data = ls.m.encode({"ground_contact": landed, "maybe_landed": landed, "landed": landed, "freefall": 0,
-                            "in_ground_effect": 0, "disarm_request": 0, "conditions": 0, "lost_groups": 0,
-                            "counter": 0})
+        data = ls.m.encode({**{s.name: 0 for s in ls.m.signals},
+                            "ground_contact": landed, "maybe_landed": landed, "landed": landed})
         return frames.CanFrame(t, ls.id, bytes(data))
     tr = compare.our_tracks([frame(0, 1), frame(500, 0), frames.CanFrame(600, 0x100, bytes(8))], codec)
     assert tr["landed"].changes(0, 10_000) == [(500, 0)]

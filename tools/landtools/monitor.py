@@ -4,7 +4,7 @@ tested with frames the generated C packed (tests/tools/test_landmon.py)."""
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
-from .spec import Spec, bits
+from .spec import Spec, bits, packed
 
 STATUS_COUNTERS = ("rx_frames", "rejected_dlc", "rejected_unknown", "rejected_rtr", "rejected_error",
                    "rejected_range", "rejected_invalid")
@@ -101,7 +101,7 @@ class Monitor:
             self.status = {k: int(v[k]) for k in STATUS_COUNTERS if k in v}
         elif name == "node_health":
             self.health = {k: int(v[k]) for k in HEALTH_COUNTERS if k in v}
-            self.lost_groups = int(v.get("lost_groups", self.lost_groups))
+            self.lost_groups = packed(v, self.spec.masks).get("lost_groups", self.lost_groups)
         elif name == "node_e2e":
             self.e2e = {k: int(n) for k, n in v.items()}   # every signal of node_e2e is a counter
         elif name == "vehicle_status":
@@ -121,8 +121,9 @@ class Monitor:
             elif now != self.states.get(s):
                 self.changed_at[s] = t
             self.states[s] = now
-        self.conditions = int(v["conditions"])
-        self.lost_groups = int(v["lost_groups"])
+        masks = packed(v, self.spec.masks)
+        self.conditions = masks["conditions"]
+        self.lost_groups = masks["lost_groups"]
         c = int(v["counter"])
         if self.last_counter is not None:
             self.missed += (c - self.last_counter - 1) % COUNTER_MOD

@@ -75,8 +75,8 @@ def build(frames, spec: Spec) -> Timeline:
             tl.land_state_frames += 1
             for s in spec.states:
                 state_s[s].append((t, bool(raw[s])))
-            for i, c in enumerate(spec.conditions):
-                cond_s[c].append((t, bool(int(raw["conditions"]) >> i & 1)))
+            for c in spec.conditions:
+                cond_s[c].append((t, bool(raw[c])))
         elif name == "disarm":
             tl.disarms.append(t)
         elif name == "vehicle_status":

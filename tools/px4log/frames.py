@@ -11,7 +11,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 DEFAULT_DBC = os.path.join(ROOT, "gen", "landd.dbc")
 
-_INVALID = re.compile(r"raw (-?\d+): not available")
+NOT_AVAILABLE = "not_available"   # the DBC's value-table name for an input's "not available" raw value
 _VALID_BY = re.compile(r"valid when (\w+)")
 
 
@@ -38,7 +38,7 @@ class FrameCodec:
         self.signals = []
         for s in message.signals:
             comment = s.comment or ""
-            inv = _INVALID.search(comment)
+            inv = next((int(r) for r, n in (s.choices or {}).items() if str(n) == NOT_AVAILABLE), None)
             vb = _VALID_BY.search(comment)
             scale = float(s.scale)
             offset = float(s.offset)
@@ -48,8 +48,9 @@ class FrameCodec:
             bits_hi = (1 << (s.length - 1)) - 1 if s.is_signed else (1 << s.length) - 1
             lo = bits_lo if lo is None else max(lo, bits_lo)
             hi = bits_hi if hi is None else min(hi, bits_hi)
-            self.signals.append(SignalCodec(s.name, scale, offset, lo, hi, int(inv.group(1)) if inv else None,
-                                            vb.group(1) if vb else None, s.length == 1 or s.choices is not None))
+            enum = s.choices is not None and scale == 1 and offset == 0
+            self.signals.append(SignalCodec(s.name, scale, offset, lo, hi, inv,
+                                            vb.group(1) if vb else None, s.length == 1 or enum))
         self.names = [s.name for s in self.signals]
         self.last_good = {}
 
