@@ -750,6 +750,11 @@ def _dbc_text(text):
     return str(text).replace('"', "'").replace("\n", " ")
 
 
+def _lua_text(text):
+    """Text inside a Lua double-quoted string."""
+    return str(text).replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ")
+
+
 def _md_cell(text):
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -788,6 +793,7 @@ class DbcSignal:
     unit: str
     comment: str
     values: list          # [(raw, name)], raw ascending: enum members and "not available"
+    na: object = None     # the raw value meaning "not available", or None
 
 
 def _e2e_signals(frame):
@@ -814,7 +820,7 @@ def dbc_signals(frame):
             continue
         lo, hi = fl.physical_range
         out.append(DbcSignal(fl.name, fl.start, fl.length, fl.order, fl.signed, fl.scale, fl.offset, lo, hi,
-                             fl.unit, fl.comment, _dbc_values(fl)))
+                             fl.unit, fl.comment, _dbc_values(fl), fl.invalid_raw))
     return out + (_e2e_signals(frame) if frame.e2e else [])
 
 
@@ -834,7 +840,8 @@ def template_context(spec):
         max_values=max([len(f.table) for f in frames if f.direction == "in"] + [1]),
         any_fd=any(f.fd for f in frames),
         dbc=dbc_number, dbc_id=lambda f: f.id | (DBC_EXTENDED_FLAG if f.extended else 0),
-        dbc_signals=dbc_signals, dbc_node=DBC_NODE, dbc_peer=DBC_PEER,
+        dbc_signals=dbc_signals, dbc_node=DBC_NODE, dbc_peer=DBC_PEER, not_available=NOT_AVAILABLE,
+        luastr=_lua_text,
         sender=lambda f: DBC_NODE if f.direction == "out" else DBC_PEER,
         receiver=lambda f: DBC_PEER if f.direction == "out" else DBC_NODE,
         dbcstr=_dbc_text, mdcell=_md_cell, can_id=_can_id, sent=_sent, bits=_bits,

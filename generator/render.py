@@ -106,7 +106,8 @@ def render(spec):
             has_disarm={"disarm_request", "landed"} <= model["has"], **common)
     # CAN frames (spec/frames.yaml, generator/frames.py)
     for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
-                           ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2")):
+                           ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2"),
+                           ("landd.lua", "landd.lua.j2")):
         files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_context(spec), **common)
     # Documentation: parameter reference and one state diagram per vehicle (generator/docs.py)
     files["params.md"] = env.get_template("params.md.j2").render(

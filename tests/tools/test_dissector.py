@@ -1,0 +1,119 @@
+"""The generated Wireshark dissector (gen/landd.lua) against cantools reading gen/landd.dbc:
+a scripted flight whose range finder reads nothing from the final descent on (range_out:
+"not available" distances), replayed through landd's logic (build/replay) for its output
+frames, written as a SocketCAN pcap (landtools.pcap) and decoded by tshark. Every frame of
+the capture must decode to the same signals and values in both."""
+import heapq
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+
+import cantools
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+from landtools import candump, pcap  # noqa: E402
+
+GEN = os.path.join(ROOT, "gen")
+LUA = os.path.join(GEN, "landd.lua")
+DBC = os.path.join(GEN, "landd.dbc")
+
+
+def tshark(capture, *args):
+    exe = shutil.which("tshark")
+    assert exe, "tshark is not installed (tools/install-deps installs it)"
+    r = subprocess.run([exe, "-X", f"lua_script:{LUA}", "-r", str(capture), *args], capture_output=True, text=True)
+    assert r.returncode == 0 and "Lua: Error" not in r.stderr, r.stderr
+    return r.stdout
+
+
+@pytest.fixture(scope="module")
+def capture(tmp_path_factory):
+    d = tmp_path_factory.mktemp("dissector")
+    r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    inputs, outputs = d / "in.log", d / "out.log"
+    with open(inputs, "w") as f:
+        subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "range_out"],
+                       stdout=f, check=True)
+    subprocess.run([os.path.join(ROOT, "build", "replay"), "-o", str(outputs), str(inputs)], check=True,
+                   capture_output=True)
+    with open(inputs) as a, open(outputs) as b:
+        frames = list(heapq.merge(candump.read(a), candump.read(b), key=lambda fr: fr.t_us))
+    path = d / "capture.pcap"
+    with open(path, "wb") as out:
+        assert pcap.write(out, frames) == len(frames)
+    return path, frames
+
+
+def test_pcap_records_are_socketcan_frames(capture):
+    path, frames = capture
+    data = path.read_bytes()
+    magic, _, _, _, _, _, linktype = struct.unpack_from("<IHHiIII", data)
+    assert (magic, linktype) == (0xA1B2C3D4, 227)
+    _, _, incl, orig = struct.unpack_from("<IIII", data, 24)
+    can_id, length = struct.unpack_from(">IB", data, 40)
+    assert incl == orig == 16 and can_id == frames[0].id and length == len(frames[0].data)
+    assert data[48:48 + length] == frames[0].data
+
+
+def test_tshark_decodes_what_cantools_decodes(capture):
+    path, frames = capture
+    db = cantools.database.load_file(DBC)
+    packets = json.loads(tshark(path, "-T", "json", "--no-duplicate-keys"))
+    assert len(packets) == len(frames)
+    seen, not_available, numbers = set(), 0, 0
+    for pkt, fr in zip(packets, frames):
+        msg = db.get_message_by_frame_id(fr.id)
+        want = msg.decode(fr.data)                       # decode_choices: not_available, enum names
+        raw = msg.decode(fr.data, decode_choices=False, scaling=False)
+        got = pkt["_source"]["layers"]["landd"]
+        assert got["landd.frame"] == msg.name
+        seen.add(msg.name)
+        na = got.get("landd.not_available", [])
+        na = [na] if isinstance(na, str) else na
+        prefix = f"landd.{msg.name}."
+        fields = {k[len(prefix):]: v for k, v in got.items() if k.startswith(prefix)}
+        assert set(fields) | set(na) == set(want) and not set(fields) & set(na), (msg.name, got)
+        for name, value in want.items():
+            if str(value) == "not_available":
+                assert name in na, (msg.name, name, got)
+                not_available += 1
+            elif isinstance(value, (int, float)):
+                assert float(fields[name]) == pytest.approx(value, rel=1e-12, abs=1e-12), (msg.name, name, got)
+                numbers += 1
+            else:                                        # an enum member: tshark gives its raw value
+                assert int(fields[name]) == raw[name], (msg.name, name, got)
+    assert seen == {m.name for m in db.messages}, "the flight should send and provoke every frame"
+    assert not_available > 0 and numbers > 0
+
+
+def test_tree_shows_names_units_and_not_available(capture):
+    text = tshark(capture[0], "-V")
+    assert "landd local_velocity (flight_controller to landd)" in text
+    assert "    az: -9.810 m/s^2\n" in text                        # scaled, to the scale's 3 decimals
+    assert "    takeoff_state: flight (4)\n" in text
+    assert "    dist_bottom: not available (raw 65535)\n" in text
+    assert "    low_thrust: 1\n" in text and "    lost_distance: 0\n" in text
+    assert "    uptime: 1 s\n" in text
+
+
+def test_a_frame_landd_would_drop_is_flagged(tmp_path):
+    path = tmp_path / "bad.pcap"
+    frames = [candump.LogFrame(0, "vcan0", 0x101, False, bytes([0x10, 0x27])),          # distance, 2 of 3 bytes
+              candump.LogFrame(1, "vcan0", 0x100, False, bytes([0x10, 0x27]) + bytes(6))]  # vx 100.00: the edge
+    with open(path, "wb") as out:
+        pcap.write(out, frames)
+    text = tshark(path, "-V")
+    assert "[Expert Info (Error/Malformed): length 2, distance has 3 bytes: landd drops it (rejected_dlc)]" in text
+    assert "vx: 100.00 m/s" in text and "Expert Info (Warning" not in text
+    frames[1] = candump.LogFrame(1, "vcan0", 0x100, False, bytes([0x11, 0x27]) + bytes(6))   # 100.01 m/s
+    with open(path, "wb") as out:
+        pcap.write(out, frames)
+    assert "[Expert Info (Warning/Protocol): vx 100.01 outside [-100, 100]: landd drops the frame (rejected_range)]" \
+        in tshark(path, "-V")
