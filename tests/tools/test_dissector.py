@@ -6,6 +6,7 @@ the capture must decode to the same signals and values in both."""
 import heapq
 import json
 import os
+import random
 import shutil
 import struct
 import subprocess
@@ -17,17 +18,20 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 
+sys.path.insert(0, os.path.join(ROOT, "tests", "generator"))
+
 from landtools import candump, pcap  # noqa: E402
+from test_frames import VARIANT, broken_spec, generate  # noqa: E402  (the variant spec the DBC tests use)
 
 GEN = os.path.join(ROOT, "gen")
 LUA = os.path.join(GEN, "landd.lua")
 DBC = os.path.join(GEN, "landd.dbc")
 
 
-def tshark(capture, *args):
+def tshark(capture, *args, lua=LUA):
     exe = shutil.which("tshark")
     assert exe, "tshark is not installed (tools/install-deps installs it)"
-    r = subprocess.run([exe, "-X", f"lua_script:{LUA}", "-r", str(capture), *args], capture_output=True, text=True)
+    r = subprocess.run([exe, "-X", f"lua_script:{lua}", "-r", str(capture), *args], capture_output=True, text=True)
     assert r.returncode == 0 and "Lua: Error" not in r.stderr, r.stderr
     return r.stdout
 
@@ -65,7 +69,52 @@ def test_pcap_records_are_socketcan_frames(capture):
 def test_tshark_decodes_what_cantools_decodes(capture):
     path, frames = capture
     db = cantools.database.load_file(DBC)
-    packets = json.loads(tshark(path, "-T", "json", "--no-duplicate-keys"))
+    seen, not_available, numbers = same_as_cantools(db, LUA, path, frames)
+    assert seen == {m.name for m in db.messages}, "the flight should send and provoke every frame"
+    assert not_available > 0 and numbers > 0
+
+
+def variant_spec(tmp_path, kind):
+    if kind == "layout":
+        return broken_spec(tmp_path, VARIANT)[0]
+    spec = tmp_path / "spec"
+    subprocess.run([sys.executable, os.path.join(ROOT, "tests", "e2e", "make_spec.py"), os.path.join(ROOT, "spec"),
+                    str(spec)], check=True, capture_output=True)
+    return spec
+
+
+@pytest.mark.parametrize("kind", ["layout", "e2e"])
+def test_variant_spec_dissector(tmp_path, kind):
+    """What the shipped spec has none of: big-endian and unaligned fields, an offset, an
+    extended ID and a CAN FD frame (layout); protected frames' counter and CRC (e2e).
+    Random raw values of every signal, "not available" among them."""
+    spec = variant_spec(tmp_path, kind)
+    gen = tmp_path / "gen"
+    r = generate(spec, gen)
+    assert r.returncode == 0, r.stderr
+    db = cantools.database.load_file(str(gen / "landd.dbc"))
+    rng = random.Random(13)
+    frames = []
+    for m in db.messages:
+        for k in range(8):
+            raw = {}
+            for s in m.signals:
+                lo, hi = (-(1 << (s.length - 1)), (1 << (s.length - 1)) - 1) if s.is_signed else (0, (1 << s.length) - 1)
+                na = [v for v, n in (s.choices or {}).items() if str(n) == "not_available"]
+                raw[s.name] = na[0] if na and k == 0 else rng.randint(lo, hi)
+            data = m.encode(raw, scaling=False, strict=False, padding=False)
+            frames.append(candump.LogFrame(len(frames), "vcan0", m.frame_id, m.is_extended_frame, bytes(data)))
+    path = tmp_path / "variant.pcap"
+    with open(path, "wb") as out:
+        pcap.write(out, frames)
+    seen, not_available, _ = same_as_cantools(db, gen / "landd.lua", path, frames)
+    assert seen == {m.name for m in db.messages} and not_available > 0
+
+
+def same_as_cantools(db, lua, path, frames):
+    """Each packet's landd fields against cantools' decoding of the same payload; returns the
+    frame names seen and how many not-available and numeric values were compared."""
+    packets = json.loads(tshark(path, "-T", "json", "--no-duplicate-keys", lua=lua))
     assert len(packets) == len(frames)
     seen, not_available, numbers = set(), 0, 0
     for pkt, fr in zip(packets, frames):
@@ -78,7 +127,8 @@ def test_tshark_decodes_what_cantools_decodes(capture):
         na = got.get("landd.not_available", [])
         na = [na] if isinstance(na, str) else na
         prefix = f"landd.{msg.name}."
-        fields = {k[len(prefix):]: v for k, v in got.items() if k.startswith(prefix)}
+        fields = {k[len(prefix):]: v for k, v in got.items()
+                  if k.startswith(prefix) and not k.endswith("_tree")}        # _tree: an expert entry's
         assert set(fields) | set(na) == set(want) and not set(fields) & set(na), (msg.name, got)
         for name, value in want.items():
             if str(value) == "not_available":
@@ -89,8 +139,7 @@ def test_tshark_decodes_what_cantools_decodes(capture):
                 numbers += 1
             else:                                        # an enum member: tshark gives its raw value
                 assert int(fields[name]) == raw[name], (msg.name, name, got)
-    assert seen == {m.name for m in db.messages}, "the flight should send and provoke every frame"
-    assert not_available > 0 and numbers > 0
+    return seen, not_available, numbers
 
 
 def test_tree_shows_names_units_and_not_available(capture):
