@@ -282,12 +282,13 @@ end
 for _, fr in ipairs(FRAMES) do
     for _, s in ipairs(fr.signals) do
         local abbr, unit = "landd." .. fr.name .. "." .. s.name, s.unit ~= "" and {" " .. s.unit} or nil
-        if scaled(s) then
+        local values = next(s.values) ~= nil and s.values or nil
+        if s.length > 32 then          -- only output fields are this wide: unsigned, unscaled
+            s.field = ProtoField.uint64(abbr, s.name, base.DEC, values, nil, s.text)
+        elseif scaled(s) then
             s.field = ProtoField.double(abbr, s.name, s.text)
-        elseif next(s.values) ~= nil then
-            s.field = ProtoField.uint32(abbr, s.name, base.DEC, s.values, nil, s.text)
-        elseif s.length > 32 then
-            s.field = (s.signed and ProtoField.int64 or ProtoField.uint64)(abbr, s.name, base.DEC, nil, nil, s.text)
+        elseif values then
+            s.field = ProtoField.uint32(abbr, s.name, base.DEC, values, nil, s.text)
         elseif unit then
             s.field = (s.signed and ProtoField.int32 or ProtoField.uint32)(abbr, s.name, base.UNIT_STRING, unit, nil, s.text)
         else
@@ -312,9 +313,10 @@ local function positions(s)
     return out
 end
 
--- The raw value: a Lua number (exact up to 2^53), a UInt64 for wider unsigned fields.
+-- The raw value: a Lua number, or a UInt64 for a field wider than 32 bits (an output
+-- counter: unsigned, unscaled, never outside its range).
 local function raw_value(tvb, s)
-    local wide = s.length > 52
+    local wide = s.length > 32
     local v = wide and UInt64(0) or 0
     for i, pos in ipairs(s.bits) do
         if bit32.extract(tvb(math.floor(pos / 8), 1):uint(), pos % 8) == 1 then
@@ -368,16 +370,18 @@ function landd.dissector(tvb, pinfo, tree)
         if s.na ~= nil and raw == s.na then
             t:add(f_na, range, s.name):set_text(s.name .. ": not available (raw " .. s.na .. ")")
             na[#na + 1] = s.name
-        elseif scaled(s) then
+        elseif s.length > 32 then
+            t:add(s.field, range, raw)
+        else
             local v = raw * s.scale + s.offset
-            local item = t:add(s.field, range, v)
-            item:set_text(s.name .. ": " .. string.format(s.format, v) .. s.unit_text)
+            local item = t:add(s.field, range, scaled(s) and v or raw)
+            if scaled(s) then
+                item:set_text(s.name .. ": " .. string.format(s.format, v) .. s.unit_text)
+            end
             if v < s.min or v > s.max then
                 item:add_proto_expert_info(e_range, s.name .. " " .. v .. " outside [" .. s.min .. ", " .. s.max ..
                                             "]: landd drops the frame (rejected_range)")
             end
-        else
-            t:add(s.field, range, raw)
         end
     end
     if #na > 0 then

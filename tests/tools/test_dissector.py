@@ -33,6 +33,7 @@ def tshark(capture, *args, lua=LUA):
     assert exe, "tshark is not installed (tools/install-deps installs it)"
     r = subprocess.run([exe, "-X", f"lua_script:{lua}", "-r", str(capture), *args], capture_output=True, text=True)
     assert r.returncode == 0 and "Lua: Error" not in r.stderr, r.stderr
+    assert "Lua Error" not in r.stdout, "the dissector failed on a packet"
     return r.stdout
 
 
@@ -74,19 +75,26 @@ def test_tshark_decodes_what_cantools_decodes(capture):
     assert not_available > 0 and numbers > 0
 
 
+# An output field wider than 32 bits (a constant may be up to 64): the dissector's UInt64 path.
+WIDE = [("    dlc: 2\n    send: on_rising", "    dlc: 8\n    send: on_rising"),
+        ("reason:  {start: 0, length: 8,", "reason:  {start: 0, length: 56,"),
+        ("counter: {start: 8, length: 8, source: counter}", "counter: {start: 56, length: 8, source: counter}")]
+
+
 def variant_spec(tmp_path, kind):
-    if kind == "layout":
-        return broken_spec(tmp_path, VARIANT)[0]
+    if kind in ("layout", "wide"):
+        return broken_spec(tmp_path, VARIANT if kind == "layout" else WIDE)[0]
     spec = tmp_path / "spec"
     subprocess.run([sys.executable, os.path.join(ROOT, "tests", "e2e", "make_spec.py"), os.path.join(ROOT, "spec"),
                     str(spec)], check=True, capture_output=True)
     return spec
 
 
-@pytest.mark.parametrize("kind", ["layout", "e2e"])
+@pytest.mark.parametrize("kind", ["layout", "e2e", "wide"])
 def test_variant_spec_dissector(tmp_path, kind):
     """What the shipped spec has none of: big-endian and unaligned fields, an offset, an
-    extended ID and a CAN FD frame (layout); protected frames' counter and CRC (e2e).
+    extended ID and a CAN FD frame (layout); protected frames' counter and CRC (e2e); a
+    56-bit field (wide).
     Random raw values of every signal, "not available" among them."""
     spec = variant_spec(tmp_path, kind)
     gen = tmp_path / "gen"
@@ -134,7 +142,10 @@ def same_as_cantools(db, lua, path, frames):
             if str(value) == "not_available":
                 assert name in na, (msg.name, name, got)
                 not_available += 1
-            elif isinstance(value, (int, float)):
+            elif isinstance(value, int):                 # unscaled: to the bit, 64-bit fields too
+                assert int(fields[name]) == value, (msg.name, name, got)
+                numbers += 1
+            elif isinstance(value, float):
                 assert float(fields[name]) == pytest.approx(value, rel=1e-12, abs=1e-12), (msg.name, name, got)
                 numbers += 1
             else:                                        # an enum member: tshark gives its raw value
@@ -164,5 +175,10 @@ def test_a_frame_landd_would_drop_is_flagged(tmp_path):
     frames[1] = candump.LogFrame(1, "vcan0", 0x100, False, bytes([0x11, 0x27]) + bytes(6))   # 100.01 m/s
     with open(path, "wb") as out:
         pcap.write(out, frames)
+    frames.append(candump.LogFrame(2, "vcan0", 0x105, False, bytes([0, 0x19]) + bytes(6)))  # takeoff_state 9
+    with open(path, "wb") as out:
+        pcap.write(out, frames)
+    text = tshark(path, "-V")
     assert "[Expert Info (Warning/Protocol): vx 100.01 outside [-100, 100]: landd drops the frame (rejected_range)]" \
-        in tshark(path, "-V")
+        in text
+    assert "takeoff_state: Unknown (9)" in text and "takeoff_state 9 outside [0, 4]" in text
