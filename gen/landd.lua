@@ -272,8 +272,43 @@ local e_range = ProtoExpert.new("landd.out_of_range", "Outside the declared rang
                                 expert.group.PROTOCOL, expert.severity.WARN)
 local e_dlc = ProtoExpert.new("landd.bad_dlc", "Length not the frame's DLC: landd drops the frame",
                               expert.group.MALFORMED, expert.severity.ERROR)
+local e_crc = ProtoExpert.new("landd.e2e_crc", "E2E CRC wrong: landd drops the frame (rejected_e2e_crc)",
+                              expert.group.CHECKSUM, expert.severity.ERROR)
+local e_counter = ProtoExpert.new("landd.e2e_counter", "E2E counter 15, which no sender sends: landd drops the frame",
+                                  expert.group.SEQUENCE, expert.severity.ERROR)
 landd.fields = {f_frame, f_na}
-landd.experts = {e_range, e_dlc}
+landd.experts = {e_range, e_dlc, e_crc, e_counter}
+
+-- CRC-8 SAE J1850 (polynomial 0x1D, initial and final XOR 0xFF) over the data ID, low byte
+-- first, and every payload byte but the CRC's own: runtime/core/landd_e2e.c. The counter's
+-- sequence is not judged here: that needs the frames before, in order.
+local function crc8(crc, byte)
+    crc = bit32.bxor(crc, byte)
+    for _ = 1, 8 do
+        crc = bit32.band(bit32.btest(crc, 0x80) and bit32.bxor(bit32.lshift(crc, 1), 0x1D) or bit32.lshift(crc, 1), 0xFF)
+    end
+    return crc
+end
+
+local function e2e_crc(tvb, e)
+    local crc = crc8(crc8(0xFF, bit32.band(e.data_id, 0xFF)), bit32.rshift(e.data_id, 8))
+    for i = 0, tvb:len() - 1 do
+        if i ~= e.crc_byte then
+            crc = crc8(crc, tvb(i, 1):uint())
+        end
+    end
+    return bit32.bxor(crc, 0xFF)
+end
+
+local function check_e2e(tvb, t, e)
+    local sent, want = tvb(e.crc_byte, 1):uint(), e2e_crc(tvb, e)
+    if sent ~= want then
+        t:add_proto_expert_info(e_crc, string.format("E2E CRC 0x%02X, expected 0x%02X: landd drops the frame " ..
+                                                     "(rejected_e2e_crc)", sent, want))
+    elseif bit32.extract(tvb(e.counter_byte, 1):uint(), e.counter_shift, 4) == 15 then
+        t:add_proto_expert_info(e_counter)
+    end
+end
 
 local function scaled(s)
     return s.scale ~= 1 or s.offset ~= 0
@@ -363,6 +398,9 @@ function landd.dissector(tvb, pinfo, tree)
         t:add_proto_expert_info(e_dlc, "length " .. tvb:len() .. ", " .. fr.name .. " has " .. fr.dlc ..
                                   " bytes: landd drops it (rejected_dlc)")
         return tvb:len()
+    end
+    if fr.e2e then
+        check_e2e(tvb, t, fr.e2e)
     end
     local na = {}
     for _, s in ipairs(fr.signals) do

@@ -182,3 +182,35 @@ def test_a_frame_landd_would_drop_is_flagged(tmp_path):
     assert "[Expert Info (Warning/Protocol): vx 100.01 outside [-100, 100]: landd drops the frame (rejected_range)]" \
         in text
     assert "takeoff_state: Unknown (9)" in text and "takeoff_state 9 outside [0, 4]" in text
+
+
+def test_e2e_crc_and_counter_checked(tmp_path):
+    """Protected frames (the E2E variant spec) as landtools.e2e protects them pass; one bit
+    flipped after protection, or the counter 15 no sender sends, is flagged."""
+    import yaml
+    from landtools import e2e
+
+    spec = variant_spec(tmp_path, "e2e")
+    gen = tmp_path / "gen"
+    assert generate(spec, gen).returncode == 0
+    specs = yaml.safe_load((spec / "frames.yaml").read_text())["frames"]
+    cfgs = {f["id"]: e2e.Config.from_spec(f) for f in specs.values() if "e2e" in f}
+    assert cfgs, "the E2E variant protects no frame"
+    cid, cfg = sorted(cfgs.items())[0]
+    frames = [candump.LogFrame(i, "vcan0", c, False, cf.protect(bytes(cf.length), i))
+              for i, (c, cf) in enumerate(sorted(cfgs.items()) * 3)]
+    good = len(frames)
+    flipped = bytearray(cfg.protect(bytes(cfg.length), 1))
+    flipped[next(i for i in range(cfg.length) if i not in (cfg.crc_byte, cfg.counter_byte))] ^= 0x04
+    c15 = bytearray(bytes(cfg.length))
+    c15[cfg.counter_byte] |= 0xF << cfg.counter_shift
+    c15[cfg.crc_byte] = cfg.crc(bytes(c15))
+    frames += [candump.LogFrame(good, "vcan0", cid, False, bytes(flipped)),
+               candump.LogFrame(good + 1, "vcan0", cid, False, bytes(c15))]
+    path = tmp_path / "e2e.pcap"
+    with open(path, "wb") as out:
+        pcap.write(out, frames)
+    text = tshark(path, "-V", lua=gen / "landd.lua")
+    assert text.count("landd ") >= len(frames)
+    assert text.count("[Expert Info (Error/Checksum): E2E CRC 0x") == 1
+    assert text.count("[Expert Info (Error/Sequence): E2E counter 15") == 1
