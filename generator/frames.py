@@ -34,7 +34,7 @@ E2E_MIN_DLC = 2               # a CRC byte and a counter byte
 E2E_NIBBLES = {"low": 0, "high": 4}
 E2E_SIGNALS = ("e2e_counter", "e2e_crc")   # the names the DBC gives the protection's own fields
 SOURCES = ("spec/frames.yaml", "spec/inputs.yaml", "spec/landd.yaml")
-LOST_GROUPS = "lost_groups"   # the node field holding one bit per lost input group (runtime/linux/node.c)
+LOST_GROUPS = "lost_groups"   # the node field the node sets a bit in for each input group not fresh
 LOST_PREFIX = "lost_"         # its bits' DBC names: lost_<group>
 NOT_AVAILABLE = "not_available"   # the DBC value name of an input's invalid_raw
 # DBC node names: landd, and the flight controller that feeds it and reads its outputs.
@@ -751,8 +751,9 @@ def _dbc_text(text):
 
 
 def _lua_text(text):
-    """Text inside a Lua double-quoted string."""
-    return str(text).replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ")
+    """Text inside a Lua double-quoted string: a raw line break there ends it with an error."""
+    out = str(text).replace("\\", "\\\\").replace('"', '\\"')
+    return "".join(c if c >= " " else f"\\{ord(c):03d}" for c in out)
 
 
 def _md_cell(text):

@@ -214,3 +214,18 @@ def test_e2e_crc_and_counter_checked(tmp_path):
     assert text.count("landd ") >= len(frames)
     assert text.count("[Expert Info (Error/Checksum): E2E CRC 0x") == 1
     assert text.count("[Expert Info (Error/Sequence): E2E counter 15") == 1
+
+
+def test_spec_text_is_escaped_for_lua(tmp_path):
+    """A description with quotes and a backslash reaches Wireshark's field list as written."""
+    text = 'frames "missing" before an accepted one \\ or C:\\x'
+    spec, _ = broken_spec(tmp_path, [("description: frames the counter shows missing before an accepted one}",
+                                      "description: '" + text + "'}")])
+    gen = tmp_path / "gen"
+    r = generate(spec, gen)
+    assert r.returncode == 0, r.stderr
+    out = subprocess.run([shutil.which("tshark"), "-G", "fields", "-X", f"lua_script:{gen / 'landd.lua'}"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "Lua" not in out.stderr, out.stderr
+    row = next(ln.split("\t") for ln in out.stdout.splitlines() if "\tlandd.node_e2e.e2e_lost\t" in ln)
+    assert row[-1].startswith(text + ";"), row
