@@ -24,6 +24,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <sys/stat.h>
+
+#include "candump_line.h"
 #include "cli.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
@@ -102,76 +105,46 @@ static void on_event(void *ctx, const node_event_t *e)
     }
 }
 
-/* "(SEC.USEC) IFACE ID#HEX" -> fields; false if the line is not a frame. */
-static bool parse_line(const char *line, uint64_t *t_us, uint32_t *id, unsigned *flags, uint8_t *data,
-                       uint8_t *len)
+/* Exits with a usage error when an output would overwrite an input (truncating what is
+ * about to be read). */
+static bool same_file(const char *a, const char *b)
 {
-    const char *p = strchr(line, '(');
-    if (p == NULL) {
+    struct stat sa, sb;
+    return (stat(a, &sa) == 0) && (stat(b, &sb) == 0) && (sa.st_dev == sb.st_dev) && (sa.st_ino == sb.st_ino);
+}
+
+static bool parse_us(const char *s, uint64_t *out)
+{
+    uint64_t v = 0;
+    if (*s == '\0') {
         return false;
     }
-    char *end = NULL;
-    errno = 0;
-    const unsigned long long sec = strtoull(p + 1, &end, 10);
-    if ((errno != 0) || (end == NULL) || (*end != '.')) {
-        return false;
-    }
-    const char *frac = end + 1;
-    uint64_t us = 0;
-    unsigned digits = 0;
-    while ((*frac >= '0') && (*frac <= '9')) {
-        if (digits < 6u) {
-            us = (us * 10u) + (uint64_t)(*frac - '0');
-        }
-        digits++;
-        frac++;
-    }
-    for (; digits < 6u; digits++) {
-        us *= 10u;
-    }
-    if (*frac != ')') {
-        return false;
-    }
-    *t_us = ((uint64_t)sec * 1000000u) + us;
-    const char *q = frac + 1;
-    while (*q == ' ' || *q == '\t') {
-        q++;
-    }
-    while ((*q != '\0') && (*q != ' ') && (*q != '\t')) {
-        q++; /* interface name */
-    }
-    while (*q == ' ' || *q == '\t') {
-        q++;
-    }
-    const char *hash = strchr(q, '#');
-    if (hash == NULL) {
-        return false;
-    }
-    const size_t idlen = (size_t)(hash - q);
-    const unsigned long v = strtoul(q, &end, 16);
-    if (end != hash) {
-        return false;
-    }
-    *id = (uint32_t)v;
-    *flags = (idlen > 3u) ? NODE_FRAME_EXT : 0u;
-    const char *h = hash + 1;
-    if (*h == 'R') {
-        *flags |= NODE_FRAME_RTR;
-        *len = 0;
-        return true;
-    }
-    unsigned n = 0;
-    while ((h[0] != '\0') && (h[1] != '\0') && (h[0] != '\n') && (h[0] != '\r')) {
-        char byte[3] = {h[0], h[1], '\0'};
-        char *e = NULL;
-        const unsigned long b = strtoul(byte, &e, 16);
-        if ((e != byte + 2) || (n >= 8u)) {
+    for (; *s != '\0'; s++) {
+        if ((*s < '0') || (*s > '9') || (v > ((UINT64_MAX - 9u) / 10u))) {
             return false;
         }
-        data[n++] = (uint8_t)b;
-        h += 2;
+        v = (v * 10u) + (uint64_t)(*s - '0');
     }
-    *len = (uint8_t)n;
+    *out = v;
+    return true;
+}
+
+/* Reads one line into buf; false at the end. *too_long: the line did not fit (the rest of
+ * it has been read and dropped). */
+static bool read_line(FILE *in, char *buf, size_t cap, size_t *len, bool *too_long)
+{
+    *too_long = false;
+    if (fgets(buf, (int)cap, in) == NULL) {
+        return false;
+    }
+    *len = strlen(buf);
+    if ((*len == (cap - 1u)) && (buf[*len - 1u] != '\n')) {
+        *too_long = true;
+        int c;
+        do {
+            c = fgetc(in);
+        } while ((c != '\n') && (c != EOF));
+    }
     return true;
 }
 
@@ -182,7 +155,7 @@ int main(int argc, char *argv[])
     run_t r;
     memset(&r, 0, sizeof(r));
     r.iface = "vcan0";
-    const char *out_path = NULL, *csv_path = NULL;
+    const char *out_path = NULL, *csv_path = NULL, *trace_path = NULL;
     const char *inputs[MAX_INPUTS];
     unsigned n_inputs = 0;
     for (int i = 1; i < argc; i++) {
@@ -206,28 +179,38 @@ int main(int argc, char *argv[])
         } else if ((strcmp(a, "--csv") == 0) && has_next) {
             csv_path = argv[++i];
         } else if ((strcmp(a, "--trace") == 0) && has_next) {
-            const char *p = argv[++i];
-            r.trace = (strcmp(p, "-") == 0) ? stdout : fopen(p, "w");
-            if (r.trace == NULL) {
-                fprintf(stderr, "replay: %s: %s\n", p, strerror(errno));
-                return 1;
-            }
-            fprintf(r.trace, "t_us,states,conditions,lost_groups,backup\n");
+            trace_path = argv[++i];
         } else if ((strcmp(a, "--iface") == 0) && has_next) {
             r.iface = argv[++i];
         } else if ((strcmp(a, "--from") == 0) && has_next) {
-            r.from_us = strtoull(argv[++i], NULL, 10);
+            if (!parse_us(argv[++i], &r.from_us)) {
+                fprintf(stderr, "replay: --from takes a time in microseconds, not '%s'\n", argv[i]);
+                return CLI_EXIT_USAGE;
+            }
         } else if (a[0] == '-' && a[1] != '\0') {
             fprintf(stderr, "replay: unknown option %s\n", a);
             usage(stderr);
             return CLI_EXIT_USAGE;
         } else if (n_inputs < MAX_INPUTS) {
             inputs[n_inputs++] = a;
+        } else {
+            fprintf(stderr, "replay: at most %u input logs\n", (unsigned)MAX_INPUTS);
+            return CLI_EXIT_USAGE;
         }
     }
     if (n_inputs == 0) {
         usage(stderr);
         return CLI_EXIT_USAGE;
+    }
+    const char *outputs[] = {out_path, csv_path, trace_path};
+    for (unsigned k = 0; k < n_inputs; k++) {
+        for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
+            if ((outputs[o] != NULL) && same_file(outputs[o], inputs[k])) {
+                fprintf(stderr, "replay: %s is an input and an output: refused (it would be truncated)\n",
+                        inputs[k]);
+                return CLI_EXIT_USAGE;
+            }
+        }
     }
     static landd_t det;
     char err[1024];
@@ -241,6 +224,14 @@ int main(int argc, char *argv[])
             fprintf(stderr, "replay: %s: %s\n", out_path, strerror(errno));
             return 1;
         }
+    }
+    if (trace_path != NULL) {
+        r.trace = (strcmp(trace_path, "-") == 0) ? stdout : fopen(trace_path, "w");
+        if (r.trace == NULL) {
+            fprintf(stderr, "replay: %s: %s\n", trace_path, strerror(errno));
+            return 1;
+        }
+        fprintf(r.trace, "t_us,states,conditions,lost_groups,backup\n");
     }
     if (csv_path != NULL) {
         r.csv = (strcmp(csv_path, "-") == 0) ? stdout : fopen(csv_path, "w");
@@ -256,27 +247,33 @@ int main(int argc, char *argv[])
     uint64_t last_t = 0;
     int status = 0;
     for (unsigned k = 0; k < n_inputs; k++) {
+        struct stat st;
+        if ((stat(inputs[k], &st) == 0) && !S_ISREG(st.st_mode)) {
+            fprintf(stderr, "replay: %s: not a regular file\n", inputs[k]);
+            return 1;
+        }
         FILE *in = fopen(inputs[k], "r");
         if (in == NULL) {
             fprintf(stderr, "replay: %s: %s\n", inputs[k], strerror(errno));
             return 1;
         }
-        char line[512];
+        char line[CANDUMP_LINE_MAX + 2u];
+        size_t len = 0;
+        bool too_long = false;
         unsigned lineno = 0;
-        while (fgets(line, sizeof(line), in) != NULL) {
+        while (read_line(in, line, sizeof(line), &len, &too_long)) {
             lineno++;
             node_frame_t f;
-            memset(&f, 0, sizeof(f));
-            unsigned flags = 0;
-            if (!parse_line(line, &f.t_us, &f.id, &flags, f.data, &f.len)) {
-                if (line[0] != '#' && line[0] != '\n') {
-                    fprintf(stderr, "replay: %s:%u: not a candump -l frame line\n", inputs[k], lineno);
+            const char *why = "line too long for a candump -l frame";
+            const candump_line_t kind = too_long ? CANDUMP_ERROR : candump_parse_line(line, len, &f, &why);
+            if (kind != CANDUMP_FRAME) {
+                if (kind == CANDUMP_ERROR) {
+                    fprintf(stderr, "replay: %s:%u: %s\n", inputs[k], lineno, why);
                     status = 1;
                 }
                 r.lines_skipped++;
                 continue;
             }
-            f.flags = (uint8_t)flags;
             if (!started) {
                 r.now_us = f.t_us;
                 node_loop_init(&loop, &port, &det, on_event, &r);
@@ -292,6 +289,10 @@ int main(int argc, char *argv[])
             r.now_us = f.t_us;
             r.frames++;
             node_loop_frame(&loop, &f);
+        }
+        if (ferror(in)) {
+            fprintf(stderr, "replay: %s: read error\n", inputs[k]);
+            status = 1;
         }
         fclose(in);
     }

@@ -262,6 +262,13 @@ static int parse_assign(apply_ctx_t *c, const char *text, char *err, size_t errl
         snprintf(err, errlen, "--param %s: '%s' is not a number", text, eq + 1);
         return -1;
     }
+    const landd_param_info_t *p = &c->spec->params[id];
+    if ((p->type != (uint8_t)LANDD_PTYPE_FLOAT) && !params_text_is_whole(eq + 1, strlen(eq + 1))) {
+        /* Judged on the text: a value that only rounds to a whole number is not one. */
+        snprintf(err, errlen, "--param %s: %s takes %s", text, p->name,
+                 (p->type == (uint8_t)LANDD_PTYPE_BOOL) ? "0 or 1" : "a whole number");
+        return -1;
+    }
     pending_t *s = slot_for(c, id);
     s->value = v;
     s->file_line = 0;

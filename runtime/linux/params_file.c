@@ -11,6 +11,28 @@
 
 static bool is_digit(char c) { return (c >= '0') && (c <= '9'); }
 
+bool params_text_is_whole(const char *s, size_t len)
+{
+    size_t i = 0;
+    if ((i < len) && ((s[i] == '+') || (s[i] == '-'))) {
+        i++;
+    }
+    const size_t first = i;
+    while ((i < len) && is_digit(s[i])) {
+        i++;
+    }
+    if (i == first) {
+        return false;
+    }
+    if ((i < len) && (s[i] == '.')) {
+        i++;
+        while ((i < len) && (s[i] == '0')) {
+            i++;
+        }
+    }
+    return i == len;
+}
+
 bool params_parse_number(const char *s, size_t len, double *out)
 {
     /* Validate the shape first, then let strtod convert: strtod alone would also take
@@ -161,7 +183,7 @@ static bool parse_line(const char *p, size_t len, unsigned line, params_file_ent
         return false;
     }
     /* Types 1-8 are integers: a fraction there means the value or the type is damaged. */
-    if ((e->type <= 8u) && (floor(e->value) != e->value)) {
+    if ((e->type <= 8u) && !params_text_is_whole(f[3].p, f[3].len)) {
         snprintf(err, errlen, "line %u: %s: value %.*s has a fraction but type %u is an integer type", line,
                  e->name, (int)f[3].len, f[3].p, e->type);
         return false;

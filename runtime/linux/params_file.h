@@ -57,4 +57,9 @@ int params_file_load(const char *path, params_file_fn fn, void *ctx, char *err, 
  * Shared with the command line so both accept exactly the same values. */
 bool params_parse_number(const char *s, size_t len, double *out);
 
+/* The text is a whole number as written: [+-]digits, optionally '.' and zeros only. Judged
+ * on the text, not on the value it converts to: 0.99999999999999999 is 1.0 as a double, but
+ * it is not what an integer parameter takes. */
+bool params_text_is_whole(const char *s, size_t len);
+
 #endif /* LANDD_PARAMS_FILE_H */

@@ -205,6 +205,11 @@ static void test_cli_parameter_errors_name_the_reason(void **st)
     expect_config_error("--iface x --param COM_DISARM_LAND=soon", "'soon' is not a number");
     expect_config_error("--iface x --param LNDMC_Z_VEL_MAX=9", "out of range: LNDMC_Z_VEL_MAX is 0 to 5 m/s");
     expect_config_error("--iface x --param MPC_USE_HTE=0.5", "MPC_USE_HTE takes 0 or 1");
+    /* Judged on the text: these only round to 1 (as a float, and the second as a double). */
+    expect_config_error("--iface x --param MPC_USE_HTE=0.99999999999", "MPC_USE_HTE takes 0 or 1");
+    expect_config_error("--iface x --param MPC_USE_HTE=0.99999999999999999", "MPC_USE_HTE takes 0 or 1");
+    expect_config_error("--iface x --param MPC_USE_HTE=1e0", "MPC_USE_HTE takes 0 or 1");
+    assert_int_equal(configure("--iface x --param MPC_USE_HTE=1.00", err, NULL), 0);
     expect_config_error("--iface x --param MPC_THR_MIN=0.6", "rejected by rule thr_min_below_hover: MPC_THR_MIN must");
 }
 
