@@ -50,15 +50,11 @@ static int teardown(void **st)
 
 static void init(landd_t *d) { assert_int_equal(landd_init(d, &landd_spec, landd_spec.vehicles[0]), LANDD_OK); }
 
-/* A valid set far from the defaults: every parameter moved, the rules still hold. */
+/* Two parameters away from their defaults: what a store set over CAN holds. */
 static void tuned(landd_t *d)
 {
     init(d);
     assert_int_equal(landd_set_param(d, LANDD_PARAM_COM_DISARM_LAND, 7.25f, NULL), LANDD_OK);
-    assert_int_equal(landd_set_param(d, LANDD_PARAM_MPC_THR_HOVER, 0.7f, NULL), LANDD_OK);
-    assert_int_equal(landd_set_param(d, LANDD_PARAM_MPC_THR_MIN, 0.55f, NULL), LANDD_OK);
-    assert_int_equal(landd_set_param(d, LANDD_PARAM_MPC_USE_HTE, 0.0f, NULL), LANDD_OK);
-    assert_int_equal(landd_set_param(d, LANDD_PARAM_LNDMC_ALT_GND, -1.0f, NULL), LANDD_OK);
     assert_int_equal(landd_set_param(d, LANDD_PARAM_LNDMC_Z_VEL_MAX, 0.1f, NULL), LANDD_OK);
 }
 
