@@ -138,15 +138,15 @@ $(BUILD)/cross/%.o: %.c $(HEADERS)
 cross: deps $(CROSS_OBJ)
 	arm-none-eabi-size -t $(CROSS_OBJ)
 
-# The main job: the node on vcan fed the built-in scripted flight (tools/flight.py).
+# The main job: the node on vcan fed the built-in scripted flight (landtools/flight.py).
 demo: deps
 	$(MAKE) node
-	tools/with-vcan tools/landd-demo
+	tools/with-vcan $(PYTHON) -m landtools.demo
 
 clean:
 	rm -rf $(BUILD)
 
-# --- replay --- PX4 flight logs replayed through landd (tools/replay.c, tools/replay-all; docs/replay.md)
+# --- replay --- PX4 flight logs replayed through landd (tools/replay.c, landtools replay; docs/replay.md)
 # `make replay LOGS=dir` converts every .ulg in dir, runs the offline harness and (BUS=1, the
 # default) the node on vcan0 through tools/with-vcan, compares with PX4's own detector and
 # prints one table; PNG timelines and JSON land in REPLAY_OUT.
@@ -161,7 +161,7 @@ $(REPLAY_BIN): tools/replay.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(
 	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd)
-	$(PYTHON) tools/replay-all --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json $(if $(filter 1,$(BUS)),--bus) $(LOGS)
+	$(PYTHON) -m landtools replay --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json $(if $(filter 1,$(BUS)),--bus) $(LOGS)
 
 test-tools: $(REPLAY_BIN)
 	$(PYTHON) -m pytest -q tests/tools
@@ -170,11 +170,11 @@ test-tools: $(REPLAY_BIN)
 # real logs when LOGS exists. The project's own tests never need them (tests/tools writes
 # its own small ULogs), so without the folder this says so and checks nothing.
 test-replay: $(REPLAY_BIN)
-	@if [ -d "$(LOGS)" ]; then $(PYTHON) tools/replay-all --check --out $(REPLAY_OUT) $(LOGS); \
+	@if [ -d "$(LOGS)" ]; then $(PYTHON) -m landtools replay --check --out $(REPLAY_OUT) $(LOGS); \
 	else echo "test-replay: no $(LOGS): PX4 log agreement not checked (an optional extra)"; fi
 # --- end of replay ---
 
-# --- vcan tests and demo --- (tests/vcan/run, tools/landd-demo, tools/flight.py)
+# --- vcan tests and demo --- (tests/vcan/run, landtools/demo.py, landtools/flight.py)
 # Both run where vcan0 exists, natively or in the one VM that tools/with-vcan boots.
 # test-vcan: the shell smoke test, the cmocka binaries of build/tests/vcan and the pytest
 # scenarios (tests/vcan/test_scenarios.py); last line "vcan: N passed, M failed".
@@ -209,16 +209,16 @@ $(BUILD)/tests/test_param_proto: tests/unit/test_param_proto.c $(BUILD)/runtime/
 	$(CC) $(NODE_CFLAGS) $< $(BUILD)/runtime/linux/param_proto.o $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
 # docs/landmon.txt and docs/landplot.png: the monitor's view and the plot of the scripted
-# normal flight (tools/flight.py) run through the node's logic (build/replay); the test
+# normal flight (landtools/flight.py) run through the node's logic (build/replay); the test
 # tests/tools/test_tool_docs.py checks the text is what the tools render now.
 .PHONY: docs-tools
 DOCS_T := 17.3
 docs-tools: $(REPLAY_BIN)
 	@mkdir -p $(BUILD)/docs
-	$(PYTHON) tools/flight.py log --scenario normal > $(BUILD)/docs/normal.log
+	$(PYTHON) -m landtools flight log --scenario normal > $(BUILD)/docs/normal.log
 	$(REPLAY_BIN) -o $(BUILD)/docs/landd.log $(BUILD)/docs/normal.log
-	$(PYTHON) tools/landmon --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
-	$(PYTHON) tools/landplot $(BUILD)/docs/normal.log -o docs/landplot.png --title "tools/flight.py normal, through landd"
+	$(PYTHON) -m landtools monitor --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
+	$(PYTHON) -m landtools plot $(BUILD)/docs/normal.log -o docs/landplot.png --title "landtools flight normal, through landd"
 
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
 test-tools: $(CODEC_TOOL) $(BUILD)/landd
@@ -280,14 +280,14 @@ test-valgrind: $(REPLAY_BIN)
 	tests/hardening/flights --valgrind $(REPLAY_BIN) $(FLIGHTS)
 
 $(FUZZ_BUILD)/fuzz_chain.h: tests/fuzz/gen_chain.py $(wildcard spec/*.yaml spec/vehicles/*.yaml)
-	$(PYTHON) tests/fuzz/gen_chain.py spec $@
+	$(PYTHON) -m tests.fuzz.gen_chain spec $@
 
 $(FUZZ_BUILD)/make_seeds: tests/fuzz/make_seeds.c $(BUILD)/liblandd.a $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -D_GNU_SOURCE $< $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
-$(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds tools/flight.py gen/landd.dbc
-	$(PYTHON) tools/flight.py log --scenario normal > $(FUZZ_BUILD)/flight-normal.log
+$(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds landtools/flight.py gen/landd.dbc
+	$(PYTHON) -m landtools flight log --scenario normal > $(FUZZ_BUILD)/flight-normal.log
 	rm -rf $(FUZZ_BUILD)/seeds && $(FUZZ_BUILD)/make_seeds $(FUZZ_BUILD)/flight-normal.log $(FUZZ_BUILD)/seeds
 	touch $@
 
@@ -310,11 +310,11 @@ $(FUZZ_BUILD)/fuzz_node_e2e: tests/fuzz/fuzz_node.c tests/fuzz/fuzz_input.h test
 	    -I$(FUZZ_BUILD) $< $(FUZZ_E2E_BUILD)/runtime/linux/node.o $(FUZZ_E2E_BUILD)/liblandd.a -lm -o $@
 
 # Its seeds: the scripted flight with its frames protected, so that runs start in step.
-$(FUZZ_BUILD)/seeds-e2e/stamp: tests/fuzz/make_seeds.c tools/flight.py e2e-node
+$(FUZZ_BUILD)/seeds-e2e/stamp: tests/fuzz/make_seeds.c landtools/flight.py e2e-node
 	@mkdir -p $(FUZZ_E2E_BUILD)
 	$(CC) $(STRICT) $(OPT) -D_GNU_SOURCE -Iruntime/core -I$(E2E_DIR)/gen $< $(E2E_BUILD)/liblandd.a -lm \
 	    -o $(FUZZ_E2E_BUILD)/make_seeds
-	$(PYTHON) tools/flight.py log --scenario normal --dbc $(E2E_DIR)/gen/landd.dbc --spec $(E2E_DIR)/spec \
+	$(PYTHON) -m landtools flight log --scenario normal --dbc $(E2E_DIR)/gen/landd.dbc --spec $(E2E_DIR)/spec \
 	    > $(FUZZ_E2E_BUILD)/flight-normal.log
 	rm -rf $(FUZZ_BUILD)/seeds-e2e && $(FUZZ_E2E_BUILD)/make_seeds $(FUZZ_E2E_BUILD)/flight-normal.log \
 	    $(FUZZ_BUILD)/seeds-e2e

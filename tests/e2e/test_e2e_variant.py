@@ -1,21 +1,18 @@
 """The E2E variant spec (tests/e2e/make_spec.py) through the generator and the Python side:
 the DBC names the protection's fields where the C tables put them, the player protects
-every frame the spec marks, and tools/landtools/e2e.py agrees with the profile's check
+every frame the spec marks, and landtools/e2e.py agrees with the profile's check
 value and with itself as receiver. The C side is tests/e2e/test_node_e2e.c; both meet on a
 real bus in tests/vcan/test_e2e.py."""
 import os
 import re
-import sys
 from pathlib import Path
 
 import pytest
-import yaml
+
+from landtools import e2e, flight, spec as landspec
+from landtools.codec import Codec
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-
-import flight  # noqa: E402
-from landtools import e2e  # noqa: E402
 
 BUILD = Path(os.environ.get("BUILD", ROOT / "build"))
 VARIANT = BUILD / "e2e"
@@ -35,13 +32,12 @@ def test_crc8_sae_j1850_check_value():
 
 def test_generated_tables_and_dbc_agree_with_the_spec(variant):
     spec, gen = variant
-    frames = yaml.safe_load((spec / "frames.yaml").read_text())["frames"]
-    cfgs = e2e.configs(frames)
+    loaded = landspec.load(gen / "landd.dbc", spec)
+    cfgs = loaded.e2e
     assert set(cfgs) == {"distance", "angular_rate", "acceleration", "thrust_status", "vehicle_status",
                          "land_state", "disarm"}
     c_tables = (gen / "landd_frames.c").read_text()
-    import cantools
-    db = cantools.database.load_file(str(gen / "landd.dbc"))
+    db = loaded.db
     for name, c in cfgs.items():
         row = re.search(r"static const landd_e2e_config_t e2e_%s = \{0x([0-9A-F]{4})u, \w+, (\d+)u, (\d+)u, (\d+)u, "
                         r"(\d+)u\};" % name, c_tables)
@@ -58,7 +54,7 @@ def test_generated_tables_and_dbc_agree_with_the_spec(variant):
 
 
 def test_shipped_spec_protects_nothing_and_the_player_leaves_frames_alone():
-    codec = flight.Codec()
+    codec = Codec()
     assert codec.e2e == {}
     sched = flight.build("bad_frames", 4.0, codec)
     before = [(f.id, f.data) for tk in sched.ticks for f in tk.frames]
@@ -68,7 +64,7 @@ def test_shipped_spec_protects_nothing_and_the_player_leaves_frames_alone():
 
 def test_the_player_protects_every_marked_frame_in_sequence(variant):
     spec, gen = variant
-    codec = flight.Codec(gen / "landd.dbc", spec)
+    codec = Codec(landspec.load(gen / "landd.dbc", spec))
     sched = flight.build("bad_frames", 4.0, codec)  # its out-of-range frames are protected too
     rx = {n: e2e.Receiver(c) for n, c in codec.e2e.items()}
     seen = {n: 0 for n in rx}

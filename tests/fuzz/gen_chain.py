@@ -2,12 +2,12 @@
 """Writes fuzz_chain.h: each vehicle's `chain:` (spec/vehicles/*.yaml) as state bits, for
 the fuzz targets' invariant "each state of the chain only within the one before it".
 Read from the spec through the generator's own loader, so it cannot drift from it.
-usage: gen_chain.py SPEC_DIR OUT.h"""
+usage (from the repository's top, where the generator package is):
+    python3 -m tests.fuzz.gen_chain SPEC_DIR OUT.h"""
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from generator.model import load_spec  # noqa: E402
+from generator.model import load_spec
 
 
 def main(spec_dir, out):

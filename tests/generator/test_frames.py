@@ -16,13 +16,13 @@ from pathlib import Path
 import cantools
 import pytest
 
+from generator.model import load_spec  # the top folder is on sys.path: run as python3 -m pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 SPEC, GEN = ROOT / "spec", ROOT / "gen"
 STRICT = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 ERROR_LINE = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):(?P<col>\d+): (?P<key>\S+): (?P<msg>.+)$")
 
-sys.path.insert(0, str(ROOT))
-from generator.model import load_spec  # noqa: E402
 
 
 def snapshot(folder):

@@ -1,13 +1,8 @@
-"""tools/landtools/candump.py, the one candump -l reader and writer: what it writes it reads
+"""landtools/candump.py, the one candump -l reader and writer: what it writes it reads
 back to the same text, and it reads what candump and canplayer use."""
 import io
-import os
-import sys
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-
-from landtools import candump  # noqa: E402
+from landtools import candump
 
 LOG = """(1700000000.123456) vcan0 180#0102030405060708
 (0000000001.000001) can1 12345678#DEAD

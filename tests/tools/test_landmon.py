@@ -1,4 +1,4 @@
-"""landmon's decoding (tools/landtools/monitor.py) against frames packed by the generated C
+"""landmon's decoding (landtools/monitor.py) against frames packed by the generated C
 codecs (build/tests/codec_tool): states, the conditions bitmask by name, time in state, the
 disarm countdown, counters and input freshness. No bus; tests/vcan/test_tools.py runs the
 real thing on vcan."""
@@ -8,10 +8,9 @@ import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
+from landtools import monitor, spec as landspec
 
-from landtools import monitor, spec as landspec  # noqa: E402
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 CODEC_TOOL = os.path.join(ROOT, "build", "tests", "codec_tool")
 SPEC = landspec.load()

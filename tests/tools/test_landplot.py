@@ -1,20 +1,16 @@
-"""landplot on a log written by tools/flight.py: the input-only log goes through build/replay
+"""landplot on a log written by landtools/flight.py: the input-only log goes through build/replay
 (the node's logic), and the timeline shows the states where the flight puts them."""
 import io
-import os
 import subprocess
 import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-
-import flight  # noqa: E402
-from landtools import candump, spec as landspec, timeline  # noqa: E402
+from landtools import candump, flight, spec as landspec, timeline
+from landtools.commands import plot as cli
 
 SPEC = landspec.load()
-LANDPLOT = os.path.join(ROOT, "tools", "landplot")
+LANDPLOT = [sys.executable, "-m", "landtools", "plot"]
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +25,7 @@ def normal_log(tmp_path_factory):
 def test_png_from_an_input_only_log(normal_log, tmp_path):
     log, _ = normal_log
     out = tmp_path / "normal.png"
-    r = subprocess.run([sys.executable, LANDPLOT, str(log), "-o", str(out)], capture_output=True, text=True)
+    r = subprocess.run([*LANDPLOT, str(log), "-o", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "1 disarm(s)" in r.stdout and "land_state frames" in r.stdout
     data = out.read_bytes()
@@ -38,14 +34,8 @@ def test_png_from_an_input_only_log(normal_log, tmp_path):
 
 def test_timeline_puts_landing_and_disarm_after_touchdown(normal_log):
     log, sched = normal_log
-    sys.path.insert(0, os.path.join(ROOT, "tools"))
-    import importlib.machinery
-    import importlib.util
-    loader = importlib.machinery.SourceFileLoader("landplot_cli", LANDPLOT)
-    spec = importlib.util.spec_from_loader("landplot_cli", loader)
-    cli = importlib.util.module_from_spec(spec)
-    loader.exec_module(cli)
-    frames = sorted(list(candump.read(open(log))) + cli.replayed(log, []), key=lambda f: f.t)
+    inputs = candump.read_file(log)
+    frames = sorted(inputs + cli.replayed(inputs, []), key=lambda f: f.t)
     tl = timeline.build(frames, SPEC)
     ev = sched.events                                  # phase start times, s from the log's start
     touchdown, disarmed = ev["touchdown"], ev["disarmed"]
@@ -66,8 +56,7 @@ def test_a_log_with_the_nodes_frames_is_plotted_as_captured(tmp_path):
     log.write_text("\n".join(lines) + "\n")
     tl = timeline.build(list(candump.read(io.StringIO(log.read_text()))), SPEC)
     assert tl.states["landed"] == [(0.0, 1.0)] and tl.disarms == [1.5]
-    r = subprocess.run([sys.executable, LANDPLOT, str(log), "-o", str(tmp_path / "c.png")], capture_output=True,
-                       text=True)
+    r = subprocess.run([*LANDPLOT, str(log), "-o", str(tmp_path / "c.png")], capture_output=True, text=True)
     assert r.returncode == 0 and "2 land_state frames, 1 disarm(s)" in r.stdout   # not replayed
 
 
@@ -78,14 +67,7 @@ def test_live_capture_on_a_python_can_bus(normal_log, tmp_path):
 
     import can
     log, _ = normal_log
-    sys.path.insert(0, os.path.join(ROOT, "tools"))
-    import importlib.machinery
-    import importlib.util
-    loader = importlib.machinery.SourceFileLoader("landplot_cli2", LANDPLOT)
-    spec = importlib.util.spec_from_loader("landplot_cli2", loader)
-    cli = importlib.util.module_from_spec(spec)
-    loader.exec_module(cli)
-    node_frames = cli.replayed(log, [])[:40]             # the node's first frames (~1.5 s of them)
+    node_frames = cli.replayed(candump.read_file(log), [])[:40]             # the node's first frames (~1.5 s of them)
     sender = can.Bus(interface="virtual", channel="landplot-test")
 
     def send():

@@ -1,4 +1,4 @@
-"""compare.py, boot chaining, and the offline harness end to end (tools/replay.c) on
+"""landtools/px4log/agreement.py, boot chaining, and the offline harness end to end (tools/replay.c) on
 synthetic logs. The benchmark on ../shared/logs runs only when those logs and the built
 harness exist (an extra check: nothing here depends on them)."""
 import json
@@ -9,11 +9,13 @@ import sys
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
+from landtools import candump
+from landtools.codec import Codec
+from landtools.frame import Frame
+from landtools.px4log import agreement as compare, convert, frames, params, synth
+from landtools.px4log.ulog import Log, boots
 
-from px4log import compare, convert, frames, params, synth  # noqa: E402
-from px4log.ulog import Log, boots  # noqa: E402
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 REPLAY = os.path.join(ROOT, "build", "replay")
 SHARED_LOGS = os.path.join(os.path.dirname(ROOT), "shared", "logs")
@@ -51,14 +53,15 @@ def test_matching_is_one_to_one_same_direction_closest_first():
 
 
 def test_our_tracks_from_land_state_frames():
-    codec = frames.Codec(DBC)
-    ls = codec.frames["land_state"]
+    codec = Codec()
+    ls = codec.msg["land_state"]
+
     def frame(t, landed):
-        data = ls.m.encode({"ground_contact": landed, "maybe_landed": landed, "landed": landed, "freefall": 0,
+        data = ls.encode({"ground_contact": landed, "maybe_landed": landed, "landed": landed, "freefall": 0,
                             "in_ground_effect": 0, "disarm_request": 0, "conditions": 0, "lost_groups": 0,
                             "counter": 0})
-        return frames.CanFrame(t, ls.id, bytes(data))
-    tr = compare.our_tracks([frame(0, 1), frame(500, 0), frames.CanFrame(600, 0x100, bytes(8))], codec)
+        return Frame(ls.frame_id, bytes(data), t)
+    tr = compare.our_tracks([frame(0, 1), frame(500, 0), Frame(0x100, bytes(8), 600)], codec)
     assert tr["landed"].changes(0, 10_000) == [(500, 0)]
 
 
@@ -85,7 +88,7 @@ def run_offline(tmp_path, style, **kw):
     conv = convert.convert(str(path))
     d = tmp_path / style
     d.mkdir()
-    frames.write_candump(str(d / "in.log"), conv.frames)
+    candump.write_file(str(d / "in.log"), conv.frames)
     params.write_qgc(str(d / "in.params"), conv.params)
     r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "--params", str(d / "in.params"), "-o",
                         str(d / "out.log"), "--csv", str(d / "out.csv"), str(d / "in.log")],
@@ -141,7 +144,7 @@ def test_benchmark_on_shared_logs(tmp_path):
     if not have_replay():
         pytest.skip("build/replay cannot be built here")
     out = tmp_path / "results.json"
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "replay-all"), "--no-png", "--out",
+    r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--no-png", "--out",
                         str(tmp_path), "--json", str(out), SHARED_LOGS], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     res = json.loads(out.read_text())
@@ -158,16 +161,16 @@ def test_benchmark_on_shared_logs(tmp_path):
 
 # --- the bus path's bookkeeping (no bus needed) ----------------------------------------------
 def test_bus_recording_is_mapped_back_to_log_time(tmp_path):
-    from px4log import bus
-    sent = [frames.CanFrame(1_000_000 + 10_000 * k, 0x100, bytes(8)) for k in range(5)]
-    frames.write_candump(str(tmp_path / "in.log"), sent)
+    from landtools.px4log import bus
+    sent = [Frame(0x100, bytes(8), 1_000_000 + 10_000 * k) for k in range(5)]
+    candump.write_file(str(tmp_path / "in.log"), sent)
     wall = 50_000_000
     rec = []
     for k, f in enumerate(sent):
         late = 3000 if k == 3 else 0   # the fourth trigger played 3 ms late
-        rec.append(frames.CanFrame(wall + 10_000 * k + late, 0x100, bytes(8)))
+        rec.append(Frame(0x100, bytes(8), wall + 10_000 * k + late))
         if k == 2:                     # the node answers 400 µs after the third trigger
-            rec.append(frames.CanFrame(wall + 10_000 * k + 400, 0x180, bytes(8)))
+            rec.append(Frame(0x180, bytes(8), wall + 10_000 * k + 400))
     mapped, seen, expected = bus.to_log_time(rec, [str(tmp_path / "in.log")])
     assert (seen, expected) == (5, 5)
     assert [(f.t_us, f.id) for f in mapped] == [(1_020_400, 0x180)]

@@ -12,14 +12,14 @@ def test_committed_landmon_text_is_fresh(tmp_path):
     assert r.returncode == 0, r.stderr
     log, node = tmp_path / "normal.log", tmp_path / "landd.log"
     with open(log, "w") as f:
-        subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
-                       stdout=f, stderr=subprocess.DEVNULL, check=True)
+        subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "--scenario", "normal"],
+                       cwd=ROOT, stdout=f, stderr=subprocess.DEVNULL, check=True)
     subprocess.run([os.path.join(ROOT, "build", "replay"), "-o", str(node), str(log)], check=True,
                    capture_output=True)
     mk = open(os.path.join(ROOT, "Makefile")).read()
     at = mk.split("DOCS_T := ")[1].split()[0]
-    out = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "landmon"), "--log", str(log), str(node),
-                          "--at", at], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "landtools", "monitor", "--log", str(log), str(node),
+                          "--at", at], cwd=ROOT, capture_output=True, text=True, check=True).stdout
     assert out == open(os.path.join(ROOT, "docs", "landmon.txt")).read(), "run `make docs-tools` and commit"
     assert "disarm in 1.0 s" in out and "landed             yes" in out
     png = os.path.join(ROOT, "docs", "landplot.png")

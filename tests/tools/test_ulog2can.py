@@ -1,5 +1,5 @@
-"""The ULog -> CAN converter (tools/ulog2can.py, tools/px4log/) on small logs these tests
-write themselves (tools/px4log/ulogwriter.py, synth.py); never on ../shared/logs."""
+"""The ULog -> CAN converter (landtools ulog2can, landtools/px4log/) on small logs these tests
+write themselves (landtools/px4log/ulogwriter.py, synth.py); never on ../shared/logs."""
 import json
 import math
 import os
@@ -10,12 +10,13 @@ import sys
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
+from landtools import candump
+from landtools.frame import Frame
+from landtools.px4log import convert, frames, inputs, params, profiles, synth
+from landtools.px4log.ulog import Log, Version, parse_release
+from landtools.px4log.ulogwriter import ULogWriter
 
-from px4log import convert, frames, inputs, params, profiles, synth  # noqa: E402
-from px4log.ulog import Log, Version, parse_release  # noqa: E402
-from px4log.ulogwriter import ULogWriter  # noqa: E402
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 DBC = os.path.join(ROOT, "gen", "landd.dbc")
 pytestmark = pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
@@ -23,7 +24,7 @@ pytestmark = pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc n
 
 @pytest.fixture(scope="module")
 def codec():
-    return frames.Codec(DBC)
+    return frames.Encoders()
 
 
 def small_log(path, release=0x010E00FF, topics=(), params_=None, info=None):
@@ -208,19 +209,19 @@ def test_flag_left_unknown_follows_its_value(codec):
 
 def test_unflagged_value_never_known_drops_the_frame(codec):
     ar = codec.frames["angular_rate"]
-    data, notes = frames.FrameCodec(ar.m).encode({"wx": math.nan, "wy": 0, "wz": 0})
+    data, notes = frames.FrameEncoder(codec.codec, "angular_rate").encode({"wx": math.nan, "wy": 0, "wz": 0})
     assert data is None
 
 
 def test_candump_format(tmp_path):
-    f = [frames.CanFrame(1_710_773_350_346_000, 0x100, bytes.fromhex("E8FF01000000FEFF")),
-         frames.CanFrame(5_000_001, 0x105, b"\x01\x02")]
+    f = [Frame(0x100, bytes.fromhex("E8FF01000000FEFF"), 1_710_773_350_346_000),
+         Frame(0x105, b"\x01\x02", 5_000_001)]
     path = tmp_path / "x.log"
-    frames.write_candump(str(path), f)
+    candump.write_file(str(path), f)
     lines = path.read_text().splitlines()
     assert lines[0] == "(1710773350.346000) vcan0 100#E8FF01000000FEFF"
     assert re.fullmatch(r"\(\d+\.\d{6}\) vcan0 [0-9A-F]{3}#[0-9A-F]*", lines[1])
-    back = frames.read_candump(str(path))
+    back = frames.read_data_frames(str(path))
     assert [(x.t_us, x.id, x.data) for x in back] == [(x.t_us, x.id, x.data) for x in f]
 
 
@@ -228,7 +229,7 @@ def test_candump_format(tmp_path):
 def test_conversion_sends_every_group_and_steps_on_the_grid(tmp_path, codec):
     path = tmp_path / "s.ulg"
     synth.flight(str(path), "1.14")
-    conv = convert.convert(str(path), codec=codec)
+    conv = convert.convert(str(path), encoders=codec)
     ids = {f.id for f in conv.frames}
     assert ids == {codec.frames[g].id for g in codec.group_signals()}
     trig = [f.t_us for f in conv.frames if f.id == codec.frames["local_velocity"].id]
@@ -248,7 +249,7 @@ def test_cli_writes_candump_meta_and_params(tmp_path):
     path = tmp_path / "s.ulg"
     synth.flight(str(path), "1.9", period_us=4000)
     out = tmp_path / "s.log"
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "ulog2can.py"), str(path), "-o", str(out),
+    r = subprocess.run([sys.executable, "-m", "landtools", "ulog2can", str(path), "-o", str(out),
                         "--params-from-log"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     meta = json.loads((tmp_path / "s.json").read_text())
@@ -273,7 +274,7 @@ def test_params_from_log(tmp_path):
 
 def test_python_can_replay_on_a_virtual_bus(codec):
     can = pytest.importorskip("can")
-    sent = [frames.CanFrame(1000 * i, 0x100 + (i % 2), bytes([i])) for i in range(20)]
+    sent = [Frame(0x100 + (i % 2), bytes([i]), 1000 * i) for i in range(20)]
     rx = can.Bus(interface="virtual", channel="t")
     tx = can.Bus(interface="virtual", channel="t")
     try:

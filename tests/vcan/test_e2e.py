@@ -24,8 +24,8 @@ import pytest
 from test_scenarios import (LATE, ROOT, check_in_air, check_landing, check_one_disarm, fly, group_bit,  # noqa: F401
                             report, running_nodes)
 
-import flight
-from landtools import e2e
+from landtools import e2e, flight, spec as landspec
+from landtools.codec import Codec
 
 VARIANT = Path(os.environ.get("LANDD_E2E_DIR") or ROOT / "build" / "e2e")
 NODE = VARIANT / "build" / "landd"
@@ -37,7 +37,7 @@ LONG_FAULT_AT = 450  # the 450th frame of the 7 s hold: after the node's 10 s se
 @pytest.fixture(scope="module")
 def vcodec():
     assert NODE.is_file() and os.access(NODE, os.X_OK), f"{NODE}: not built (make e2e-node)"
-    return flight.Codec(VARIANT / "gen" / "landd.dbc", VARIANT / "spec")
+    return Codec(landspec.load(VARIANT / "gen" / "landd.dbc", VARIANT / "spec"))
 
 
 @pytest.fixture
@@ -52,7 +52,7 @@ def _frames_in(sched: flight.Schedule, name: str, phase: str) -> List[Tuple[int,
             for i, f in enumerate(tk.frames) if f.name == name]
 
 
-def _with_faults(sched: flight.Schedule, codec: flight.Codec) -> Tuple[flight.Schedule, Dict[str, float]]:
+def _with_faults(sched: flight.Schedule, codec: Codec) -> Tuple[flight.Schedule, Dict[str, float]]:
     """A copy of the schedule with the faults of the module docstring put into the hold.
     Returns it and, for the checks, when the long fault starts and ends (schedule s)."""
     s = copy.deepcopy(sched)
@@ -95,9 +95,9 @@ def _with_faults(sched: flight.Schedule, codec: flight.Codec) -> Tuple[flight.Sc
     return s, {"fault_start": t_fault[0], "fault_end": t_fault[1]}
 
 
-def _expected_counters(sched: flight.Schedule, codec: flight.Codec) -> Dict[str, int]:
+def _expected_counters(sched: flight.Schedule, codec: Codec) -> Dict[str, int]:
     """What a receiver makes of every protected frame as sent, in order."""
-    rx = {n: e2e.Receiver(c) for n, c in codec.e2e.items() if codec.spec_frames[n]["direction"] == "in"}
+    rx = {n: e2e.Receiver(c) for n, c in codec.e2e.items() if n in codec.spec.input_frames}
     by = {s: 0 for s in (e2e.OK, e2e.OK_SOME_LOST, e2e.INITIAL, e2e.REPEATED, e2e.WRONG_SEQUENCE, e2e.WRONG_CRC,
                          e2e.BAD_COUNTER)}
     for tk in sched.ticks:
@@ -124,7 +124,7 @@ def test_protected_frames_with_injected_faults(e2e_landd, vcodec):
     # timeout (+ a backup step and LATE) into the long fault to the fault's end, none says
     # so before the timeout, and the last before the touchdown has it back. Nothing lands.
     f0, f1 = run.t0 + marks["fault_start"], run.t0 + marks["fault_end"]
-    bit, timeout = group_bit(FAULT_FRAME, VARIANT / "spec")
+    bit, timeout = group_bit(FAULT_FRAME, vcodec.spec)
 
     def reports(a, b):
         return sorted(run.land(a, b) + run.of("node_health", a, b), key=lambda f: f.t)
@@ -140,8 +140,8 @@ def test_protected_frames_with_injected_faults(e2e_landd, vcodec):
     check_in_air(run, run.ev("hold"), run.ev("touchdown"), "E2E faults in the hold")
 
     # The landing and its one disarm, on time, as without faults.
-    t_l = check_landing(run, "touchdown", vcodec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, vcodec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", vcodec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, vcodec.spec.defaults["COM_DISARM_LAND"], t)
 
     # Every protected frame counted as the independent receiver judged it.
     st = run.of("node_e2e", run.end)

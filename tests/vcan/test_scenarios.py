@@ -64,10 +64,10 @@ if _problems:
     pytest.fail("vcan tests cannot run: " + "; ".join(_problems), pytrace=False)
 
 import can  # noqa: E402  (after the check: its import is slow in a VM, and pointless without a bus)
-import yaml  # noqa: E402
 
-sys.path.insert(0, str(ROOT / "tools"))
-import flight  # noqa: E402
+from landtools import flight, spec as landspec  # noqa: E402
+from landtools.codec import Codec  # noqa: E402
+from landtools.commands import flight as flight_command  # noqa: E402
 
 EARLY = 0.05  # s: how much earlier than the spec a duration may come out (rounding, 10 ms steps)
 LATE = 0.6  # s: how much later (a slow VM; still well under the shortest distinction tested)
@@ -111,9 +111,9 @@ class Capture:
     """Every output frame of the node, decoded, from a python-can bus in a thread. Kernel
     filters keep the 460 input frames a second out of this process."""
 
-    def __init__(self, codec: flight.Codec, raw: Tuple[str, ...] = ()):
+    def __init__(self, codec: Codec, raw: Tuple[str, ...] = ()):
         self.codec = codec
-        ids = [codec.frame_id(n) for n in codec.outputs]
+        ids = [codec.frame_id(n) for n in codec.spec.output_frames]
         self.raw_ids = {codec.frame_id(n) for n in raw}  # inputs kept undecoded, for their times
         self.bus = can.Bus(interface="socketcan", channel=IFACE,
                            can_filters=[{"can_id": i, "can_mask": 0x7FF, "extended": False}
@@ -240,15 +240,15 @@ def landd(tmp_path):
     yield from running_nodes(tmp_path)
 
 
-def group_bit(group: str, spec_dir: Path = ROOT / "spec") -> Tuple[int, float]:
+def group_bit(group: str, spec: Optional[landspec.Spec] = None) -> Tuple[int, float]:
     """An input group's bit in lost_groups, and its timeout (s), from spec/inputs.yaml."""
-    groups = yaml.safe_load((Path(spec_dir) / "inputs.yaml").read_text())["groups"]
-    return 1 << list(groups).index(group), float(groups[group]["timeout"])
+    spec = spec or landspec.load(DBC, ROOT / "spec")
+    return 1 << spec.groups.index(group), spec.group_timeout[group]
 
 
 @pytest.fixture(scope="session")
 def codec():
-    return flight.Codec(DBC)
+    return Codec(landspec.load(DBC, ROOT / "spec"))
 
 
 _schedules: Dict[Tuple[int, str], flight.Schedule] = {}
@@ -270,7 +270,7 @@ STATES = ("ground_contact", "maybe_landed", "landed", "freefall", "in_ground_eff
 
 @dataclass
 class Run:
-    codec: flight.Codec
+    codec: Codec
     frames: List[Out]
     events: Dict[str, float]  # phase -> wall time just before its first tick went out
     t0: float
@@ -512,7 +512,7 @@ def check_takeoff(run: Run, test: str) -> None:
     """Landed on the pad (disarmed: one stage dwell), still landed when armed, left at take-off."""
     t_pad, t_to = run.ev("pad"), run.ev("takeoff")
     t_l = run.first("landed", 1, t_pad)
-    stage = run.codec.defaults["LNDMC_TRIG_TIME"] / 3
+    stage = run.codec.spec.defaults["LNDMC_TRIG_TIME"] / 3
     run.since("pad", run.decided(t_l, "landed"), *window(stage), "landed on the pad (disarmed)")
     for f in run.land(t_l, t_to):
         assert f.sig["landed"], f"landed lost on the pad at {f.t - run.t0:.3f} s"
@@ -608,7 +608,7 @@ def normal_run(codec, tmp_path_factory):
     The recording keeps only the input IDs: replaying the node's own frames into the next
     node would mix two nodes' outputs on the bus."""
     work = tmp_path_factory.mktemp("normal")
-    inputs = sorted(codec.frame_id(n) for n in codec.inputs)
+    inputs = sorted(codec.frame_id(n) for n in codec.spec.input_frames)
     filt = ",".join(f"{i:03X}:7FF" for i in inputs)
     dump = subprocess.Popen(["candump", "-l", f"{IFACE},{filt}"], cwd=work, stdin=subprocess.DEVNULL,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -679,8 +679,8 @@ def test_normal_landing(normal_run, codec):
     assert st and st["in_ground_effect"], "not in ground effect while descending (in_descend and not moving xy)"
     st = run.state_at(run.ev("descent"))
     assert st and not st["in_ground_effect"], "in ground effect while hovering at 5 m"
-    t_l = check_landing(run, "touchdown", run.codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, run.codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", run.codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, run.codec.spec.defaults["COM_DISARM_LAND"], t)
     # The flight controller disarms: the request ends at once, the vehicle stays landed.
     t_d = run.ev("disarmed")
     t_off = run.first("disarm_request", 0, t_d)
@@ -701,11 +701,11 @@ def test_normal_landing(normal_run, codec):
 
 def test_com_disarm_land_minus_one_never_disarms(no_disarm_run):
     run = no_disarm_run
-    t_l = check_landing(run, "touchdown", run.codec.defaults["LNDMC_TRIG_TIME"] / 3, "no_auto_disarm")
+    t_l = check_landing(run, "touchdown", run.codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, "no_auto_disarm")
     assert run.disarms() == [], "a disarm frame with COM_DISARM_LAND=-1"
     assert all(not f.sig["disarm_request"] for f in run.land()), "disarm_request with COM_DISARM_LAND=-1"
     # 4 s landed and armed: twice COM_DISARM_LAND's default, and nothing happened.
-    assert run.ev("disarmed") - t_l > 2 * run.codec.defaults["COM_DISARM_LAND"] - LATE
+    assert run.ev("disarmed") - t_l > 2 * run.codec.spec.defaults["COM_DISARM_LAND"] - LATE
     assert "disarm sent" not in run.nodes[0].stderr
 
 
@@ -732,17 +732,17 @@ def test_land_state_on_change_and_every_second(no_disarm_run):
 def test_bounce_cancels_the_pending_disarm(landd, codec):
     run = fly(landd, codec, "bounce")
     t = "bounce"
-    stage = codec.defaults["LNDMC_TRIG_TIME"] / 3
+    stage = codec.spec.defaults["LNDMC_TRIG_TIME"] / 3
     t_l1 = check_landing(run, "touchdown", stage, t)
     t_b = run.ev("bounce")
-    assert t_b - t_l1 < codec.defaults["COM_DISARM_LAND"] - LATE, "the flight bounced too late to test this"
+    assert t_b - t_l1 < codec.spec.defaults["COM_DISARM_LAND"] - LATE, "the flight bounced too late to test this"
     t_up = run.first("landed", 0, t_b)
     d_up = run.since("bounce", run.decided(t_up, "landed"), 0.0, IMMEDIATE, "landed left after the bounce")
     check_in_air(run, t_up, run.ev("touchdown2"), "after the bounce")
     t_l2 = check_landing(run, "touchdown2", stage, t)
     # The first landing's wait was cancelled: the one disarm is a full COM_DISARM_LAND
     # after the second landing.
-    check_one_disarm(run, t_l2, codec.defaults["COM_DISARM_LAND"], t)
+    check_one_disarm(run, t_l2, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"landed left {d_up:.3f} s after the bounce")
 
 
@@ -784,7 +784,7 @@ def _fw_no_other_states(run: Run) -> None:
 def _fw_landing_window(run: Run, sched: flight.Schedule, phase: str, test: str) -> float:
     """Landed LNDFW_TRIG_TIME after airspeed and ground speed are both below their limits
     (the ramp's crossing, plus the filters' lag); never before."""
-    d = run.codec.defaults
+    d = run.codec.spec.defaults
     ph = _phase(sched, phase)
     slow = max(_falls_below(ph, "airspeed", d["LNDFW_AIRSPD_MAX"]), _falls_below(ph, "vx", d["LNDFW_VEL_XY_MAX"]))
     lo = slow + d["LNDFW_TRIG_TIME"]
@@ -799,7 +799,7 @@ def _fw_landing_window(run: Run, sched: flight.Schedule, phase: str, test: str) 
 
 def test_fixed_wing_roll_out_lands_only_when_slow(landd, codec):
     run = fly(landd, codec, "fw_landing")
-    sched, d, t = schedule(codec, "fw_landing"), codec.defaults, "fw_landing"
+    sched, d, t = schedule(codec, "fw_landing"), codec.spec.defaults, "fw_landing"
     assert run.state_at(run.ev("takeoff"))["landed"], "fixed wing not landed on the runway before take-off"
     # The take-off roll: landed ends once the airspeed passes LNDFW_AIRSPD_MAX.
     fast = _rises_above(_phase(sched, "takeoff"), "airspeed", d["LNDFW_AIRSPD_MAX"])
@@ -815,7 +815,7 @@ def test_fixed_wing_roll_out_lands_only_when_slow(landd, codec):
 
 def test_fixed_wing_hand_launch_with_launch_detection(landd, codec):
     run = fly(landd, codec, "fw_hand_launch")
-    sched, d, t = schedule(codec, "fw_hand_launch"), codec.defaults, "fw_hand_launch"
+    sched, d, t = schedule(codec, "fw_hand_launch"), codec.spec.defaults, "fw_hand_launch"
     assert "FW_LAUN_DETCN_ON=1" in sched.node_params
     runup = _phase(sched, "runup").values
     # The run-up alone would end landed (unit tests: test_fixed_wing.c); here it must not.
@@ -838,7 +838,7 @@ def test_fixed_wing_hand_launch_with_launch_detection(landd, codec):
 
 def test_vtol_back_transition_and_vertical_landing(landd, codec):
     run = fly(landd, codec, "vtol_back_transition")
-    sched, d, t = schedule(codec, "vtol_back_transition"), codec.defaults, "vtol"
+    sched, d, t = schedule(codec, "vtol_back_transition"), codec.spec.defaults, "vtol"
     stage = d["LNDMC_TRIG_TIME"] / 3
     check_takeoff(run, t)
     # Hover, transitions and fixed-wing cruise: no stage of a landing. In the cruise every
@@ -884,16 +884,16 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(landd, codec):
     after = [f for f in run.land(t_back + PERIOD + 0.35, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
     assert not after, "local_velocity still lost after it came back"
     # Then the flight lands and disarms as usual.
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"lost reported {min(f.t for f in lost) - t_loss:.3f} s into the dropout")
 
 
 def test_range_finder_without_reading_triples_the_landing_time(landd, codec):
     run = fly(landd, codec, "range_out")
     t = "range_out"
-    t_l = check_landing(run, "touchdown", 3 * codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", 3 * codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
 
 
 def test_restart_in_the_air_disarms_only_after_a_complete_landing(landd, codec):
@@ -916,8 +916,8 @@ def test_restart_in_the_air_disarms_only_after_a_complete_landing(landd, codec):
     assert new, "the restarted node sent nothing"
     # From its very first frame to the touchdown: not landed, no request, no disarm.
     check_in_air(run, t_r, run.ev("touchdown"), "restarted node in the air")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"restarted node's first frame {new[0].t - t_r:.3f} s after its start")
 
 
@@ -938,9 +938,9 @@ def test_restart_on_the_ground_armed_never_disarms(landd, codec):
     assert t_l is not None, "the first node had not landed before it was killed"
     t_l2 = run.first("landed", 1, t_r)
     # Its own landing sequence from nothing: one trigger time, plus its start-up.
-    between(t_l2 and t_l2 - t_r, 3 * codec.defaults["LNDMC_TRIG_TIME"] / 3 - EARLY, 2.5,
+    between(t_l2 and t_l2 - t_r, 3 * codec.spec.defaults["LNDMC_TRIG_TIME"] / 3 - EARLY, 2.5,
             "restarted node landed")
-    assert run.ev("disarmed") - t_l2 > codec.defaults["COM_DISARM_LAND"] + LATE, "flight too short to tell"
+    assert run.ev("disarmed") - t_l2 > codec.spec.defaults["COM_DISARM_LAND"] + LATE, "flight too short to tell"
     assert run.disarms() == [], "a disarm frame from a node that never saw a take-off:\n" + run.nodes[-1].stderr
     report("restart_on_ground", f"restarted node landed {t_l2 - t_r:.3f} s after its start, "
                                 f"{run.ev('disarmed') - t_l2:.1f} s armed on the ground without a disarm")
@@ -953,8 +953,8 @@ def test_bad_frames_change_nothing_and_are_counted(landd, codec, normal_run):
     sent = run.sent
     assert sum(sent[k] for k in ("dlc", "rtr", "unknown", "range")) > 100, f"too few bad frames sent: {sent}"
     compare_transitions(ref, ref.t0, ref.end + 0.3, run, run.t0, run.end + 0.3, "with bad frames")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     # Every frame reached the node and was counted under its cause. Unknown IDs never get
     # there: the node's kernel filter passes only the input IDs (runtime/linux/socketcan.h).
     check_node_counters(run, {"rx_frames": sent["good"] + sent["dlc"] + sent["rtr"] + sent["range"],
@@ -1001,8 +1001,8 @@ def test_link_down_and_up_mid_flight(landd, codec):
     back = run.land(t_up)
     assert back, "no land_state after the link came back"
     check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "around the link outage")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"down {t_up - t_down:.2f} s, first land_state {back[0].t - t_up:.3f} s after up, "
               f"{run.send_errors} player sends failed meanwhile")
 
@@ -1040,26 +1040,26 @@ def test_candump_recording_replays_with_canplayer(landd, codec, normal_run):
     assert len(lines) >= live.sent["good"] * 0.99, f"candump -l recorded {len(lines)} of {live.sent['good']}"
     run = _replay(landd, codec, log, "replay")
     compare_transitions(live, live.t0, live.end + 0.3, run, run.t0, run.end + 0.3, "canplayer replay of candump -l")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, "candump_replay")
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], "candump_replay")
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, "candump_replay")
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], "candump_replay")
 
 
 def test_flight_log_command_replays_with_canplayer(landd, codec, normal_run, tmp_path, capsys):
-    """`flight.py log` (run in-process: another interpreter costs 20 s in the VM) writes a
+    """`landtools flight log` (run in-process: another interpreter costs 20 s in the VM) writes a
     candump -l file that canplayer -I plays into the node like the live flight."""
     live, _ = normal_run
     log = tmp_path / "normal.log"
     with open(log, "w") as f:
         old, sys.stdout = sys.stdout, f
         try:
-            assert flight.main(["log", "--scenario", "normal", "--iface", IFACE]) == 0
+            assert flight_command.main(["log", "--scenario", "normal", "--iface", IFACE]) == 0
         finally:
             sys.stdout = old
     run = _replay(landd, codec, log, "flightlog")
     compare_transitions(live, live.t0, live.end + 0.3, run, run.t0, run.end + 0.3,
-                        "canplayer replay of flight.py log")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, "flight_log_replay")
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], "flight_log_replay")
+                        "canplayer replay of landtools flight log")
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, "flight_log_replay")
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], "flight_log_replay")
 
 
 def test_sigint_exits_cleanly_with_a_summary(landd, codec):

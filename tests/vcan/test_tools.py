@@ -7,7 +7,6 @@ import random
 import re
 import signal
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -17,16 +16,15 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 IFACE = os.environ.get("LANDD_VCAN_IFACE", "vcan0")
 LANDD = Path(os.environ.get("LANDD_NODE") or ROOT / "build" / "landd")
-sys.path.insert(0, str(ROOT / "tools"))
 if not Path(f"/sys/class/net/{IFACE}").exists():
     pytest.fail(f"{IFACE} does not exist: run under tools/with-vcan", pytrace=False)
 
 import can  # noqa: E402
-import cantools  # noqa: E402
 
-from landtools import paramclient  # noqa: E402
+from landtools import paramclient, spec as landspec  # noqa: E402
+from landtools.commands import monitor as landmon, param as landparam  # noqa: E402
 
-DB = cantools.database.load_file(str(ROOT / "gen" / "landd.dbc"))
+DB = landspec.load(ROOT / "gen" / "landd.dbc", ROOT / "spec").db
 STATUS = DB.get_message_by_name("vehicle_status")
 
 
@@ -92,16 +90,6 @@ def rig(tmp_path):
     bus.shutdown()
 
 
-def tool(name):
-    """A script of tools/ as a module (its main(argv) is the command line)."""
-    import importlib.machinery
-    import importlib.util
-    loader = importlib.machinery.SourceFileLoader(f"tool_{name}", str(ROOT / "tools" / name))
-    mod = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
-    loader.exec_module(mod)
-    return mod
-
-
 def test_protocol_get_set_and_refusals_on_the_wire(rig, capsys):
     status, c, start, store = rig
     start()
@@ -127,7 +115,6 @@ def test_protocol_get_set_and_refusals_on_the_wire(rig, capsys):
     text = store.read_text()
     assert "1\t1\tCOM_DISARM_LAND\t3.500000000000000000\t9\n" in text and "MPC_THR_MIN" not in text
     # The command line, in this process (a python start costs seconds in the VM).
-    landparam = tool("landparam")
     assert landparam.main(["--iface", IFACE, "set", "COM_DISARM_LAND", "99"]) == 1
     assert "out of range (-1 to 20 s)" in capsys.readouterr().err
     assert landparam.main(["--iface", IFACE, "list"]) == 0
@@ -181,7 +168,7 @@ def test_sets_survive_restarts_even_one_in_the_middle_of_a_write(rig):
 def test_landmon_once_shows_the_running_node(rig, capsys):
     status, c, start, store = rig
     start()
-    assert tool("landmon").main(["--iface", IFACE, "--once", "--duration", "2.5"]) == 0
+    assert landmon.main(["--iface", IFACE, "--once", "--duration", "2.5"]) == 0
     out = capsys.readouterr().out
     assert "node: land_state" in out and "no land_state frame" not in out
     assert "vehicle: disarmed" in out

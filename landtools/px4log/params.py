@@ -1,23 +1,17 @@
 """The detector's parameters as a log recorded them (--params-from-log)."""
-import os
-
-import yaml
-
-from .frames import ROOT
-
-SPEC_PARAMS = os.path.join(ROOT, "spec", "params.yaml")
+from .. import spec as landspec
 
 
-def spec_params(path=SPEC_PARAMS):
-    with open(path) as f:
-        doc = yaml.safe_load(f)
-    return doc["parameters"]
+def spec_params():
+    """spec/params.yaml's parameters (landtools.spec)."""
+    return landspec.load().params
 
 
-def from_log(log, profile, path=SPEC_PARAMS):
+def from_log(log, profile, spec=None):
     """{name: value} for every spec parameter the log holds, adjusted as that PX4 release
-    adjusted them itself; and notes on what was missing or changed."""
-    spec = spec_params(path)
+    adjusted them itself; and notes on what was missing or changed. spec: the parameters
+    (landtools.spec.Spec.params), default the checkout's."""
+    spec = spec or spec_params()
     p = log.params
     out, notes = {}, []
     for name, info in spec.items():

@@ -1,14 +1,13 @@
-#!/usr/bin/env python3
 """Convert a PX4 ULog into landd's input CAN frames.
 
-  ulog2can.py LOG.ulg -o OUT.log [--params-from-log] [--profile P] [--cadence C]
+  landtools ulog2can LOG.ulg -o OUT.log [--params-from-log] [--profile P] [--cadence C]
       writes OUT.log, a `candump -l` log canplayer can replay (canplayer -I OUT.log),
       OUT.json (what was mapped from where, the step grid, the profile) and, with
       --params-from-log, OUT.params (QGroundControl format, for landd/replay --params).
-  ulog2can.py LOG.ulg --play [--iface vcan0] [--speed 1]
+  landtools ulog2can LOG.ulg --play [--iface vcan0] [--speed 1]
       sends the frames on a SocketCAN bus with python-can, at the log's pace (x speed).
 
-The profile (spec vehicle) follows the log's PX4 version (tools/px4log/profiles.py); the
+The profile (spec vehicle) follows the log's PX4 version (landtools/px4log/profiles.py); the
 cadence is PX4's: every local-position publication rebuilt from the logged ones (1.11+),
 or the detector's 50 Hz timer (1.10 and older).
 """
@@ -16,13 +15,13 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-from px4log import convert, frames, params, profiles  # noqa: E402
+from .. import candump, spec as landspec
+from ..codec import Codec
+from ..px4log import convert, frames, params, profiles
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="landtools ulog2can", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log", help="PX4 ULog file (.ulg)")
     ap.add_argument("-o", "--output", help="candump -l log to write")
     ap.add_argument("--params-from-log", action="store_true", help="take the detector's parameters from the log")
@@ -35,16 +34,21 @@ def main(argv=None):
                     "none (hold every input), or name[:max_gap_s[:max_jump]],...")
     ap.add_argument("--preroll", type=float, default=2.0, help="s of steps at the log's first inputs before it (default 2)")
     ap.add_argument("--iface", default="vcan0", help="interface name written into the log / played on")
-    ap.add_argument("--dbc", default=frames.DEFAULT_DBC, help="landd DBC (default gen/landd.dbc)")
+    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
     ap.add_argument("--play", action="store_true", help="send the frames on --iface with python-can")
     ap.add_argument("--speed", type=float, default=1.0, help="replay speed factor (0: as fast as possible)")
     ap.add_argument("-q", "--quiet", action="store_true")
     a = ap.parse_args(argv)
     if not a.output and not a.play:
         ap.error("nothing to do: give -o OUTPUT and/or --play")
-    codec = frames.Codec(a.dbc)
+    try:
+        spec = landspec.load(a.dbc, a.spec)
+    except FileNotFoundError as e:
+        print(f"landtools ulog2can: {e}", file=sys.stderr)
+        return 2
     conv = convert.convert(a.log, profile=a.profile, cadence=a.cadence, fixed_hz=a.hz,
-                           params_from_log=a.params_from_log, codec=codec, iface=a.iface,
+                           params_from_log=a.params_from_log, encoders=frames.Encoders(Codec(spec)), iface=a.iface,
                            preroll_s=a.preroll, interp=a.interp)
     m = conv.meta()
     if not a.quiet:
@@ -54,17 +58,14 @@ def main(argv=None):
         for n in conv.notes:
             print(f"  note: {n}", file=sys.stderr)
     if a.output:
-        frames.write_candump(a.output, conv.frames)
+        candump.write_file(a.output, conv.frames)
         base = os.path.splitext(a.output)[0]
         conv.write_meta(base + ".json")
         if a.params_from_log:
-            params.write_qgc(a.params_out or base + ".params", conv.params)
+            params.write_qgc(a.params_out or base + ".params", conv.params, spec.params)
     if a.play:
         sent, late = frames.play(conv.frames, channel=a.iface, speed=a.speed)
         if not a.quiet:
             print(f"played {sent} frames on {a.iface} (worst lateness {late / 1000:.1f} ms)", file=sys.stderr)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

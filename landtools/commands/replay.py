@@ -1,9 +1,8 @@
-#!/usr/bin/env python3
 """Replay every PX4 log of a folder through landd and compare with PX4's own detector.
 
-  tools/replay-all [--bus] [--out DIR] [--replay BIN] [--node BIN] LOGS_DIR|LOG.ulg...
+  landtools replay [--bus] [--out DIR] [--replay BIN] [--node BIN] LOGS_DIR|LOG.ulg...
 
-For each log: convert it (tools/ulog2can.py: input frames, parameters from the log, the
+For each log: convert it (as landtools ulog2can: input frames, parameters from the log, the
 profile its PX4 version needs), run the offline harness (build/replay: the node's logic
 without a bus), and with --bus also play it through build/landd on vcan0 (tools/with-vcan:
 natively or in a VM; real time). Compares with vehicle_land_detected, writes a PNG timeline
@@ -21,12 +20,9 @@ import shlex
 import subprocess
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, HERE)
-
-from px4log import compare, convert, frames, params  # noqa: E402
-from px4log.ulog import Log, boots  # noqa: E402
+from .. import candump, checkout
+from ..px4log import agreement, convert, frames, params
+from ..px4log.ulog import Log, boots
 
 # The issue's targets (benchmark): per log, and over all logs.
 TARGET_LANDED = 0.998
@@ -65,9 +61,9 @@ def percentile_abs(xs, q):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("logs", nargs="+")
-    ap.add_argument("--out", default=os.path.join(ROOT, "build", "replay-results"))
-    ap.add_argument("--replay", default=os.path.join(ROOT, "build", "replay"))
-    ap.add_argument("--node", default=os.path.join(ROOT, "build", "landd"))
+    ap.add_argument("--out", help="results folder (default: the checkout's build/replay-results)")
+    ap.add_argument("--replay", help="the offline harness (default: the checkout's build/replay)")
+    ap.add_argument("--node", help="the node for --bus (default: the checkout's build/landd)")
     ap.add_argument("--bus", action="store_true", help="also replay through build/landd on vcan0 (real time)")
     ap.add_argument("--bus-tries", type=int, default=3,
                     help="replays of a log whose playback stalled more than 30 ms in the 1.5 s before a "
@@ -80,12 +76,19 @@ def main(argv=None):
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     ap.add_argument("--json", help="write all results here")
     a = ap.parse_args(argv)
+    try:
+        a.out = a.out or str(checkout.build("replay-results"))
+        a.replay = a.replay or str(checkout.build("replay"))
+        a.node = a.node or str(checkout.build("landd"))
+        encoders = frames.Encoders()
+    except FileNotFoundError as e:
+        print(f"landtools replay: {e}", file=sys.stderr)
+        return 2
     paths = find_logs(a.logs)
     if not paths:
-        print(f"replay-all: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
+        print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
         return 1
     os.makedirs(a.out, exist_ok=True)
-    codec = frames.Codec()
     logs = [Log(p) for p in paths]
     chains = boots(logs)
     jobs = []   # per chain: [(log, conv, dir)]
@@ -97,10 +100,10 @@ def main(argv=None):
             pre = 2.0
             if k > 0:  # the gap between logs of one boot: the pre-roll must stay inside it
                 pre = min(2.0, (L.start_us - chain[k - 1].last_us) / 2e6)
-            conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, codec=codec, preroll_s=pre, interp=a.interp)
-            frames.write_candump(os.path.join(d, "inputs.log"), conv.frames)
+            conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre, interp=a.interp)
+            candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
             conv.write_meta(os.path.join(d, "inputs.json"))
-            params.write_qgc(os.path.join(d, "inputs.params"), conv.params)
+            params.write_qgc(os.path.join(d, "inputs.params"), conv.params, encoders.codec.spec.params)
             job.append((L, conv, d))
         jobs.append(job)
 
@@ -112,34 +115,34 @@ def main(argv=None):
         cmd = [a.replay, "--vehicle", conv0.profile.vehicle, "--params", os.path.join(d0, "inputs.params"),
                "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
         run(cmd)
-        allf = frames.read_candump(out_all)
+        allf = frames.read_data_frames(out_all)
         for L, conv, d in job:
             mine = [f for f in allf if conv.grid.t[0] <= f.t_us <= conv.grid.t[-1]]
             if len(job) > 1:
-                frames.write_candump(os.path.join(d, "offline.log"), mine)
-            tracks = compare.our_tracks(mine, codec)
-            res = compare.compare(L, tracks, t0=conv.grid.start_us, t1=int(conv.grid.t[-1]), name=L.name)
+                candump.write_file(os.path.join(d, "offline.log"), mine)
+            tracks = agreement.our_tracks(mine, encoders.codec)
+            res = agreement.compare(L, tracks, t0=conv.grid.start_us, t1=int(conv.grid.t[-1]), name=L.name)
             results[L.name] = {"log": L, "conv": conv, "dir": d, "offline": res, "offline_tracks": tracks}
 
     if a.bus:
-        from px4log import bus
+        from ..px4log import bus
         try:
             bus_results, paces = bus.run_all(jobs, node=a.node, out=a.out, tries=a.bus_tries,
                                              offline={n: r["offline_tracks"] for n, r in results.items()})
         except RuntimeError as e:
-            print(f"replay-all: bus path not run: {e}", file=sys.stderr)
+            print(f"landtools replay: bus path not run: {e}", file=sys.stderr)
             bus_results, paces = {}, {}
         for name, tracks in bus_results.items():
             r = results[name]
             r["bus_tracks"] = tracks
             r["bus_pace"] = paces.get(name)
-            r["bus"] = compare.compare(r["log"], tracks, t0=r["conv"].grid.start_us, t1=int(r["conv"].grid.t[-1]),
+            r["bus"] = agreement.compare(r["log"], tracks, t0=r["conv"].grid.start_us, t1=int(r["conv"].grid.t[-1]),
                                        name=name)
 
     if not a.no_png:
         for name, r in results.items():
             extra = {"bus": r["bus_tracks"]} if "bus_tracks" in r else None
-            compare.plot(r["log"], r["offline_tracks"], r["offline"], os.path.join(r["dir"], "timeline.png"),
+            agreement.plot(r["log"], r["offline_tracks"], r["offline"], os.path.join(r["dir"], "timeline.png"),
                          extra_tracks=extra)
     ok = print_table(results, a.bus, sys.stdout)
     if a.json:
@@ -218,10 +221,10 @@ def print_table(results, with_bus, out):
             step = r["conv"].grid.period_us
             res = r["offline"]
             parts, worst, beyond, unmatched = [], 0.0, 0, 0
-            for s in compare.STATES:
+            for s in agreement.STATES:
                 a = r["offline_tracks"][s].changes(res.t0, res.t1)
                 b = r["bus_tracks"][s].changes(res.t0, res.t1)
-                pairs, missed, extra = compare.match(a, b)
+                pairs, missed, extra = agreement.match(a, b)
                 d = [abs(tb - ta) for ta, tb, _ in pairs]
                 worst = max([worst] + d)
                 beyond += sum(1 for x in d if x > step + 1000)
@@ -239,6 +242,3 @@ def print_table(results, with_bus, out):
           file=out)
     return ok
 
-
-if __name__ == "__main__":
-    sys.exit(main())

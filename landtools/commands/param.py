@@ -1,9 +1,8 @@
-#!/usr/bin/env python3
-"""landparam: read and tune a running landd's parameters over CAN (no reflashing).
+"""landparam (landtools param): read and tune a running landd's parameters over CAN (no reflashing).
 
-    tools/landparam --iface vcan0 list
-    tools/landparam --iface vcan0 get COM_DISARM_LAND      # or an index: get 10
-    tools/landparam --iface vcan0 set COM_DISARM_LAND 3.5
+    landtools param --iface vcan0 list
+    landtools param --iface vcan0 get COM_DISARM_LAND      # or an index: get 10
+    landtools param --iface vcan0 set COM_DISARM_LAND 3.5
 
 A set is checked by landd like any parameter change (range, whole numbers, the
 cross-parameter rules), only while the vehicle is disarmed, and kept in landd's
@@ -13,14 +12,16 @@ import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from landtools import paramclient  # noqa: E402
+from .. import paramclient, spec as landspec
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="landparam", description=__doc__.split("\n\n")[0])
     ap.add_argument("--iface", required=True, help="CAN channel (vcan0, can0, ...)")
     ap.add_argument("--bustype", default="socketcan", help="python-can interface (default socketcan)")
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc; "
+                    "landd_params.dbc is read from beside it)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="every parameter and its value")
     g = sub.add_parser("get", help="one parameter, by name or index")
@@ -34,6 +35,11 @@ def main(argv=None):
             value = float(a.value)
         except ValueError:
             ap.error(f"value {a.value!r} is not a number")
+    try:
+        spec = landspec.load(a.dbc, a.spec)
+    except FileNotFoundError as e:
+        print(f"landparam: {e}", file=sys.stderr)
+        return 2
     import can
     try:
         bus = can.Bus(interface=a.bustype, channel=a.iface)
@@ -41,7 +47,7 @@ def main(argv=None):
         print(f"landparam: {a.iface}: {e}", file=sys.stderr)
         return 3
     try:
-        c = paramclient.Client(bus)
+        c = paramclient.Client(bus, spec)
         if a.cmd == "list":
             for i in sorted(c.names):
                 r = c.get(str(i))
@@ -65,6 +71,3 @@ def main(argv=None):
     finally:
         bus.shutdown()
 
-
-if __name__ == "__main__":
-    sys.exit(main())

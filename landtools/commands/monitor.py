@@ -1,28 +1,27 @@
-#!/usr/bin/env python3
-"""landmon: live terminal view of a landd node on a CAN bus.
+"""landmon (landtools monitor): live terminal view of a landd node on a CAN bus.
 
-    tools/landmon --iface vcan0                 # any python-can interface: --bustype socketcan|pcan|...
-    tools/landmon --iface can0 --once --duration 3   # listen 3 s, print one view, exit (tests, docs)
-    tools/landmon --log capture.log [more.log] [--at T]   # candump -l logs instead of a bus
+    landtools monitor --iface vcan0            # any python-can interface: --bustype socketcan|pcan|...
+    landtools monitor --iface can0 --once --duration 3   # listen 3 s, print one view, exit (tests, docs)
+    landtools monitor --log capture.log [more.log] [--at T]   # captures instead of a bus (candump -l, .asc, .blf, .trc)
 
 Shows each state and how long it has held, the conditions bitmask as names, the auto-disarm
 countdown (armed and landed: COM_DISARM_LAND minus the time landed), node_status and
 node_health counters, and how fresh each input group is on the bus. Decoding: cantools
-with gen/landd.dbc (tools/landtools/monitor.py)."""
+with gen/landd.dbc (landtools/monitor.py)."""
 import argparse
 import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from landtools import candump, monitor, spec as landspec  # noqa: E402
+from .. import candump, monitor, spec as landspec
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="landmon", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--iface", help="CAN channel (vcan0, can0, ...)")
-    src.add_argument("--log", type=Path, nargs="+", help="read candump -l logs (merged by time) instead of a bus")
+    src.add_argument("--log", type=Path, nargs="+",
+                     help="read captures (candump -l, .asc, .blf, .trc; merged by time) instead of a bus")
     ap.add_argument("--bustype", default="socketcan", help="python-can interface (default socketcan)")
     ap.add_argument("--once", action="store_true", help="print one view after --duration and exit")
     ap.add_argument("--duration", type=float, help="stop after this many seconds (--once: default 2)")
@@ -30,9 +29,14 @@ def main(argv=None):
     ap.add_argument("--refresh", type=float, default=0.25, help="screen refresh period in s (default 0.25)")
     ap.add_argument("--disarm-after", type=float, help="COM_DISARM_LAND the node runs with "
                     "(default: asked from the node over the parameter protocol, else the spec default)")
-    ap.add_argument("--dbc", type=Path, default=landspec.GEN / "landd.dbc")
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
     a = ap.parse_args(argv)
-    mon = monitor.Monitor(landspec.load(a.dbc), a.disarm_after)
+    try:
+        mon = monitor.Monitor(landspec.load(a.dbc, a.spec), a.disarm_after)
+    except FileNotFoundError as e:
+        print(f"landmon: {e}", file=sys.stderr)
+        return 2
     if a.log:
         return from_log(mon, a)
     return from_bus(mon, a)
@@ -41,8 +45,7 @@ def main(argv=None):
 def from_log(mon, a):
     frames = []
     for path in a.log:
-        with open(path) as f:
-            frames += candump.read(f)
+        frames += candump.read_file(path)
     frames.sort(key=lambda fr: fr.t)
     if not frames:
         print(f"landmon: {' '.join(map(str, a.log))}: no frames", file=sys.stderr)
@@ -62,7 +65,7 @@ def ask_disarm_time(bus, mon):
     """One get_by_name of COM_DISARM_LAND (parameter protocol); the reply, if the node
     answers, arrives in the receive loop like any frame. No answer: the spec default."""
     import can
-    from landtools import paramclient
+    from .. import paramclient
     db = mon.spec.params_db
     if db is None:
         return
@@ -108,6 +111,3 @@ def from_bus(mon, a):
         sys.stdout.write(monitor.render(mon.view(time.monotonic() - t0), title))
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,40 +1,39 @@
-#!/usr/bin/env python3
-"""landplot: a candump -l log to a PNG timeline of landd's states and the inputs behind them.
+"""landplot (landtools plot): a CAN capture to a PNG timeline of landd's states and the inputs behind them.
 
-    tools/landplot capture.log -o capture.png      # captured on a bus where landd ran
-    tools/landplot flight.log -o flight.png        # inputs only: replayed through the node first
-    tools/landplot --iface vcan0 --duration 20 -o live.png   # a live capture (any python-can bus)
-    candump -l vcan0 ... ; tools/landplot candump-*.log
+    landtools plot capture.log -o capture.png      # captured on a bus where landd ran (candump -l, .asc, .blf, .trc)
+    landtools plot flight.log -o flight.png        # inputs only: replayed through the node first
+    landtools plot --iface vcan0 --duration 20 -o live.png   # a live capture (any python-can bus)
+    candump -l vcan0 ... ; landtools plot candump-*.log
 
-A log with no land_state frame holds only inputs (tools/flight.py, tools/ulog2can.py): it is
+A log with no land_state frame holds only inputs (landtools flight, landtools ulog2can): it is
 run through build/replay (the node's own logic, no bus) and the node's frames are added,
 so the plot shows what landd would have decided. Decoding: cantools with gen/landd.dbc."""
 import argparse
-import io
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from landtools import candump, plot, spec as landspec, timeline  # noqa: E402
+from .. import candump, checkout, plot, spec as landspec, timeline
+from ..frame import Frame
 
-REPLAY = landspec.ROOT / "build" / "replay"
 LAND_STATE_ID = 0x180
 
 
-def replayed(log: Path, node_args):
-    """The node's frames for an input-only log, from build/replay."""
-    if not REPLAY.exists():
-        r = subprocess.run(["make", "-s", "-C", str(landspec.ROOT), "build/replay"])
+def replayed(frames, node_args):
+    """The node's frames for input-only frames, from the checkout's build/replay."""
+    replay = checkout.build("replay")
+    if not replay.exists():
+        r = subprocess.run(["make", "-s", "-C", str(checkout.root()), "build/replay"])
         if r.returncode != 0:
             raise SystemExit("landplot: build/replay is missing and could not be built")
     with tempfile.TemporaryDirectory() as d:
-        out = Path(d) / "out.log"
-        r = subprocess.run([str(REPLAY), *node_args, "-o", str(out), str(log)], capture_output=True, text=True)
+        log, out = Path(d) / "in.log", Path(d) / "out.log"
+        candump.write_file(log, frames)
+        r = subprocess.run([str(replay), *node_args, "-o", str(out), str(log)], capture_output=True, text=True)
         if r.returncode != 0:
             raise SystemExit(f"landplot: replay failed: {r.stderr.strip()}")
-        return list(candump.read(io.StringIO(out.read_text())))
+        return candump.read_file(out)
 
 
 def capture(bustype, iface, duration):
@@ -47,8 +46,8 @@ def capture(bustype, iface, duration):
         while time.monotonic() < end:
             m = bus.recv(timeout=min(0.1, max(0.0, end - time.monotonic())))
             if m is not None and not m.is_error_frame:
-                frames.append(candump.LogFrame(m.timestamp or time.time(), iface, m.arbitration_id,
-                                               m.is_extended_id, bytes(m.data), m.is_remote_frame))
+                frames.append(Frame(m.arbitration_id, bytes(m.data), int(round((m.timestamp or time.time()) * 1e6)),
+                                    iface, m.is_extended_id, m.is_remote_frame))
     finally:
         bus.shutdown()
     return frames
@@ -57,7 +56,7 @@ def capture(bustype, iface, duration):
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="landplot", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
-    src.add_argument("log", type=Path, nargs="?", help="candump -l log")
+    src.add_argument("log", type=Path, nargs="?", help="capture: candump -l log, or .asc, .blf, .trc")
     src.add_argument("--iface", help="capture live from this CAN channel instead (with --duration)")
     ap.add_argument("--bustype", default="socketcan", help="python-can interface for --iface")
     ap.add_argument("--duration", type=float, default=30.0, help="--iface: seconds to capture (default 30)")
@@ -68,26 +67,28 @@ def main(argv=None):
     ap.add_argument("--node-arg", action="append", default=[],
                     help="argument for the replayed node, e.g. --node-arg=--param=COM_DISARM_LAND=5")
     ap.add_argument("--title")
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
     a = ap.parse_args(argv)
-    spec = landspec.load()
+    try:
+        spec = landspec.load(a.dbc, a.spec)
+    except FileNotFoundError as e:
+        print(f"landplot: {e}", file=sys.stderr)
+        return 2
     if a.iface:
         frames = capture(a.bustype, a.iface, a.duration)
         a.log = a.save_log or Path(f"landplot-{a.iface}.log")
-        with open(a.log, "w") as f:
-            for fr in frames:
-                body = "R" if fr.rtr else fr.data.hex().upper()
-                f.write(f"({fr.t:017.6f}) {a.iface} {fr.id:{'08X' if fr.extended else '03X'}}#{body}\n")
+        candump.write_file(a.log, frames)
     else:
-        with open(a.log) as f:
-            frames = list(candump.read(f))
+        frames = candump.read_file(a.log)
     if not frames:
         print(f"landplot: {a.log}: no frames", file=sys.stderr)
         return 1
     has_node = any(f.id == LAND_STATE_ID for f in frames)
     note = "captured"
     if a.replay == "always" or (a.replay == "auto" and not has_node):
-        frames = [f for f in frames if f.id != LAND_STATE_ID] + replayed(a.log, a.node_arg)
-        frames.sort(key=lambda f: f.t)
+        inputs = [f for f in frames if f.id != LAND_STATE_ID]
+        frames = sorted(inputs + replayed(inputs, a.node_arg), key=lambda f: f.t)
         note = "inputs from the log, states from build/replay"
     tl = timeline.build(frames, spec)
     out = a.out or a.log.with_suffix(".png")
@@ -96,6 +97,3 @@ def main(argv=None):
           f"{len(tl.disarms)} disarm(s)")
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

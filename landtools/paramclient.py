@@ -8,10 +8,9 @@ import itertools
 import time
 import zlib
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Optional
 
-from .spec import GEN, SPEC
+from .spec import Spec, load
 
 REPLY_TIMEOUT_S = 0.5
 RETRIES = 3
@@ -39,19 +38,19 @@ def name_crc(name: str) -> int:
 
 
 class Client:
-    def __init__(self, bus, dbc: Path = GEN / "landd_params.dbc", spec_dir: Path = SPEC):
-        import cantools
-        import yaml
+    def __init__(self, bus, spec: Optional[Spec] = None):
+        spec = spec or load()
+        if spec.params_db is None:
+            raise FileNotFoundError(f"{spec.dbc.with_name('landd_params.dbc')}: no parameter protocol DBC (make gen)")
         self.bus = bus
-        self.db = cantools.database.load_file(str(dbc))
+        self.db = spec.params_db
         self.req = self.db.get_message_by_name("param_request")
         self.rep = self.db.get_message_by_name("param_reply")
         index = self.req.get_signal_by_name("index")
         self.names = {int(k): str(v) for k, v in index.choices.items()}
         self.index = {v: k for k, v in self.names.items()}
-        params = yaml.safe_load((Path(spec_dir) / "params.yaml").read_text())
-        self.params = params["parameters"]
-        self.rules = {f"rule_{r['name']}": r["reason"] for r in params.get("rules", [])}
+        self.params = spec.params
+        self.rules = spec.rules
         self._seq = itertools.count(1)
 
     def resolve(self, key: str) -> int:

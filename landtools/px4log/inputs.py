@@ -390,14 +390,14 @@ def _grid(log, profile, cadence, fixed_hz):
 
 # ---------------------------------------------------------------------------------------
 @dataclass
-class Frame:
+class GroupSample:
     t_us: int
     group: str
     values: dict   # signal name -> physical value (NaN: not available)
 
 
 def group_frames(mapping, grid, group_signals):
-    """Every group's values at each step, the trigger group last: a list of Frame in time
+    """Every group's values at each step, the trigger group last: a list of GroupSample in time
     order (the converter drops those that repeat the previous frame of their group)."""
     t = grid.t
     cols = {}
@@ -409,5 +409,5 @@ def group_frames(mapping, grid, group_signals):
     frames = []
     for k, tk in enumerate(t):
         for g in order:
-            frames.append(Frame(int(tk), g, dict(zip(group_signals[g], cols[g][k].tolist()))))
+            frames.append(GroupSample(int(tk), g, dict(zip(group_signals[g], cols[g][k].tolist()))))
     return frames

@@ -8,10 +8,12 @@ acceleration, thrust_status at 100 Hz, distance at 50 Hz, vehicle_status at 10 H
 change) and encodes every frame with cantools from gen/landd.dbc, so the generated DBC is
 what the bytes on the bus come from, not a second hand-written layout.
 
-    python3 tools/flight.py list
-    python3 tools/flight.py play --iface vcan0 [--scenario NAME] [--speed X]
-    python3 tools/flight.py log --scenario NAME [--speed X] > file.log   # candump -l format
+    landtools flight list
+    landtools flight play --iface vcan0 [--scenario NAME] [--speed X]
+    landtools flight log --scenario NAME [--speed X] > file.log   # candump -l format
     canplayer -I file.log vcan0=vcan0
+
+(the command line: landtools/commands/flight.py)
 
 Timing. A tick is 10 ms of wall time. --speed X plays the phases in the air X times
 faster; phases whose duration landd itself measures (everything on the ground, sensor
@@ -29,20 +31,15 @@ do), play() sends one on a python-can bus, write_log() writes it as candump -l t
 """
 from __future__ import annotations
 
-import argparse
 import errno
 import math
-import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
-from landtools import candump, e2e
-
-ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_DBC = ROOT / "gen" / "landd.dbc"
-SPEC_DIR = ROOT / "spec"
+from . import candump
+from .codec import Codec
+from .frame import Frame
 
 TICK_S = 0.01  # the fastest input period (100 Hz); every other period is a multiple of it
 SETTLE_S = 10.0  # runtime/linux/node.h NODE_SETTLE_US; tests/vcan checks the two agree
@@ -60,84 +57,6 @@ SEND_ORDER = ("vehicle_status", "distance", "angular_rate", "acceleration", "thr
 ON_CHANGE = frozenset({"vehicle_status"})
 
 GRAVITY = 9.81
-
-
-# --------------------------------------------------------------------------------------
-# Spec and DBC
-
-
-class Codec:
-    """Encodes input frames and decodes output frames with cantools and gen/landd.dbc."""
-
-    def __init__(self, dbc: Path = DEFAULT_DBC, spec_dir: Path = SPEC_DIR):
-        import cantools  # imported here: `flight.py --help` should not pay for it
-        import yaml
-
-        if not Path(dbc).is_file():
-            raise FileNotFoundError(f"{dbc}: no DBC (it is generated from spec/frames.yaml: make gen)")
-        self.db = cantools.database.load_file(str(dbc))
-        frames = yaml.safe_load((Path(spec_dir) / "frames.yaml").read_text())["frames"]
-        params = yaml.safe_load((Path(spec_dir) / "params.yaml").read_text())["parameters"]
-        self.defaults = {name: float(p["default"]) for name, p in params.items()}
-        self.spec_frames = frames
-        self.inputs = {n: f for n, f in frames.items() if f["direction"] == "in"}
-        self.outputs = {n: f for n, f in frames.items() if f["direction"] == "out"}
-        # Messages are found by ID, the wire contract, rather than by the DBC's names.
-        self.msg = {n: self.db.get_message_by_frame_id(f["id"]) for n, f in frames.items()}
-        # Frames with end-to-end protection: the player writes their counter and CRC as it
-        # sends them (play(..., protect=True)); here those two fields are encoded as 0.
-        self.e2e = e2e.configs(frames)
-        self._e2e_zero = {n: {s: 0 for s in e2e.SIGNALS} if n in self.e2e else {} for n in frames}
-        self.names = {n: tuple(s.name for s in self.msg[n].signals if s.name not in e2e.SIGNALS) for n in self.inputs}
-        # "Not available" raw values: spec/frames.yaml has them, a DBC can only say it in a comment.
-        self.invalid_raw = {
-            s: int(spec["invalid_raw"])
-            for f in self.inputs.values()
-            for s, spec in f["signals"].items()
-            if "invalid_raw" in spec
-        }
-        self.period_ticks = {}
-        for n in self.inputs:
-            ms = self.msg[n].cycle_time or int(round(frames[n]["period"] * 1000))
-            self.period_ticks[n] = max(1, int(round(ms / 1000.0 / TICK_S)))
-        self._cache: Dict[Tuple, bytes] = {}
-
-    def frame_id(self, name: str) -> int:
-        return self.msg[name].frame_id
-
-    def dlc(self, name: str) -> int:
-        return self.msg[name].length
-
-    def to_raw(self, frame: str, values: Dict[str, float]) -> Dict[str, int]:
-        raw = dict(self._e2e_zero[frame])
-        for s in self.msg[frame].signals:
-            if s.name in raw:
-                continue
-            v = values[s.name]
-            raw[s.name] = self.invalid_raw[s.name] if math.isnan(v) else int(s.conversion.numeric_scaled_to_raw(v))
-        return raw
-
-    def encode(self, frame: str, values: Dict[str, float]) -> bytes:
-        """Physical values -> payload. NaN is sent as the signal's "not available" raw value."""
-        key = (frame,) + tuple(values[n] for n in self.names[frame])
-        data = self._cache.get(key)  # most frames repeat: encoding is the slow part in a VM
-        if data is None:
-            m = self.msg[frame]
-            if any(math.isnan(values[n]) for n in self.names[frame]):
-                data = m.encode(self.to_raw(frame, values), scaling=False, strict=False)
-            else:
-                # strict: the DBC's [min|max] must accept every value a flight sends
-                data = m.encode({**self._e2e_zero[frame], **{n: values[n] for n in self.names[frame]}},
-                                scaling=True, strict=True)
-            self._cache[key] = bytes(data)
-            data = self._cache[key]
-        return data
-
-    def encode_raw(self, frame: str, raw: Dict[str, int]) -> bytes:
-        return bytes(self.msg[frame].encode({**self._e2e_zero[frame], **raw}, scaling=False, strict=False))
-
-    def decode(self, frame_id: int, data: bytes) -> Dict[str, int]:
-        return self.db.decode_message(frame_id, bytes(data), decode_choices=False)
 
 
 # --------------------------------------------------------------------------------------
@@ -435,17 +354,6 @@ _register(Scenario("ground_hold", "the normal flight with 7 s armed on the groun
 
 
 @dataclass
-class Frame:
-    id: int
-    data: bytes
-    extended: bool = False
-    rtr: bool = False
-    dlc: Optional[int] = None  # for RTR frames; else len(data)
-    kind: str = "good"  # good | dlc | rtr | unknown | range
-    name: str = ""  # spec frame name, "" for unknown IDs
-
-
-@dataclass
 class Tick:
     t: float  # wall s from the start of playback
     frames: List[Frame]
@@ -500,7 +408,7 @@ class _BadFrames:
             top = (1 << (s.length - 1)) - 1 if s.is_signed else (1 << s.length) - 1
             legal = int(math.floor(s.conversion.numeric_scaled_to_raw(s.maximum)))
             raw = (legal + top + 1) // 2
-            if raw > legal and raw != codec.invalid_raw.get(sig) and s.conversion.raw_to_scaled(raw) > s.maximum:
+            if raw > legal and raw != codec.spec.signals[frame][sig].invalid_raw and s.conversion.raw_to_scaled(raw) > s.maximum:
                 self.range.append((frame, sig, raw))
         assert self.range and self.unknown, "no out-of-range value or unknown ID left to send"
 
@@ -552,6 +460,7 @@ def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = Non
     events: Dict[str, float] = {}
     ends: Dict[str, float] = {}
     counts = {"good": 0, "dlc": 0, "rtr": 0, "unknown": 0, "range": 0}
+    period_ticks = {n: max(1, int(round(codec.period(n) / TICK_S))) for n in SEND_ORDER}
     last_sent: Dict[str, int] = {}
     last_payload: Dict[str, bytes] = {}
     k = 0  # global tick index
@@ -587,7 +496,7 @@ def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = Non
                 if fr in ph.silent:
                     continue
                 payload = codec.encode(fr, vals)
-                due = (fr not in last_sent) or (k - last_sent[fr] >= codec.period_ticks[fr])
+                due = (fr not in last_sent) or (k - last_sent[fr] >= period_ticks[fr])
                 if not due and fr in ON_CHANGE and payload != last_payload.get(fr):
                     due = True
                 if due:
@@ -598,8 +507,8 @@ def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = Non
             ticks.append(Tick(k * TICK_S, frames, [ph.name] if i == 0 else []))
             k += 1
         ends[ph.name] = k * TICK_S
-    stage = codec.defaults["LNDMC_TRIG_TIME"] / 3.0 * sc.dwell_factor
-    disarm = codec.defaults["COM_DISARM_LAND"]
+    stage = codec.spec.defaults["LNDMC_TRIG_TIME"] / 3.0 * sc.dwell_factor
+    disarm = codec.spec.defaults["COM_DISARM_LAND"]
     for p in sc.node_params:
         pname, _, pval = p.partition("=")
         if pname == "COM_DISARM_LAND":
@@ -723,77 +632,3 @@ def write_log(sched: Schedule, out, iface: str = "vcan0", start: float = 0.0) ->
             out.write(format_log_line(start + tk.t + j * 1e-6, iface, f) + "\n")
             n += 1
     return n
-
-
-# --------------------------------------------------------------------------------------
-# Command line
-
-
-def _cmd_list(_args) -> int:
-    for s in SCENARIOS.values():
-        extra = f" [landd {' '.join('--param ' + p for p in s.node_params)}]" if s.node_params else ""
-        print(f"{s.name:15} {s.description}{extra}")
-    return 0
-
-
-def _cmd_log(args) -> int:
-    sched = build(args.scenario, args.speed, Codec(args.dbc, args.spec))
-    n = write_log(sched, sys.stdout, args.iface, args.start)
-    print(f"# {args.scenario}: {n} frames, {sched.duration:.2f} s; events (s from start): " +
-          ", ".join(f"{e} {t:.2f}" for e, t in sched.events.items()), file=sys.stderr)
-    if sched.node_params:
-        print(f"# note: run landd with {' '.join('--param ' + p for p in sched.node_params)}", file=sys.stderr)
-    return 0
-
-
-def _cmd_play(args) -> int:
-    import can
-
-    sched = build(args.scenario, args.speed, Codec(args.dbc, args.spec))
-    if sched.node_params:
-        print(f"note: this scenario is meant for landd {' '.join('--param ' + p for p in sched.node_params)}",
-              file=sys.stderr)
-    t_start = [0.0]
-
-    def on_event(name, wall):
-        if not t_start[0]:
-            t_start[0] = wall
-        if not args.quiet:
-            print(f"{wall - t_start[0]:8.3f} s  {name}", flush=True)
-
-    with can.Bus(interface="socketcan", channel=args.iface) as bus:
-        res = play(sched, bus, on_event)
-    print(f"{res.end - res.t0:8.3f} s  end: {sum(res.sent.values())} frames sent "
-          f"({', '.join(f'{k} {v}' for k, v in res.sent.items() if v)}), {res.send_errors} send errors, "
-          f"worst lag {res.max_lag * 1000:.1f} ms", flush=True)
-    return 0 if res.send_errors == 0 else 1
-
-
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="flight.py", description=__doc__.split("\n\n")[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    sub.add_parser("list", help="the built-in scenarios")
-    for name, hlp in (("play", "play a scenario on a SocketCAN interface"),
-                      ("log", "write a scenario as a candump -l log on stdout")):
-        p = sub.add_parser(name, help=hlp)
-        p.add_argument("--scenario", default="normal", choices=sorted(SCENARIOS))
-        p.add_argument("--speed", type=float, default=1.0, help="in-air phases X times faster (default 1)")
-        p.add_argument("--dbc", type=Path, default=DEFAULT_DBC)
-        p.add_argument("--spec", type=Path, default=SPEC_DIR,
-                       help="spec folder the DBC was generated from (its e2e: keys say which frames to protect)")
-        if name == "play":
-            p.add_argument("--iface", required=True)
-            p.add_argument("--quiet", action="store_true", help="no line per phase")
-        else:
-            p.add_argument("--iface", default="vcan0", help="interface name written in the log (default vcan0)")
-            p.add_argument("--start", type=float, default=0.0, help="timestamp of the first frame (default 0)")
-    args = ap.parse_args(argv)
-    try:
-        return {"list": _cmd_list, "log": _cmd_log, "play": _cmd_play}[args.cmd](args)
-    except (FileNotFoundError, KeyError, ValueError) as e:
-        print(f"flight.py: {e}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

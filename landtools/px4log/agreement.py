@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .frames import Codec, read_candump
+from ..codec import Codec
+from .frames import read_data_frames
 
 STATES = ("landed", "maybe_landed", "ground_contact", "freefall")
 WINDOW_US = 500_000
@@ -51,13 +52,13 @@ def px4_tracks(log):
 
 
 def our_tracks(frames, codec=None, states=STATES):
-    """Tracks from land_state frames ([CanFrame] in log time)."""
+    """Tracks from land_state frames ([Frame] in log time)."""
     codec = codec or Codec()
-    ls = codec.frames["land_state"]
+    ls = codec.msg["land_state"]
     t, rows = [], []
     for f in frames:
-        if f.id == ls.id and len(f.data) == ls.length:
-            d = ls.decode(f.data)
+        if f.id == ls.frame_id and len(f.data) == ls.length:
+            d = codec.physical(ls.frame_id, f.data)
             t.append(f.t_us)
             rows.append([int(round(d[s])) for s in states])
     if not t:
@@ -68,7 +69,7 @@ def our_tracks(frames, codec=None, states=STATES):
 
 
 def read_our_tracks(path, codec=None):
-    return our_tracks(read_candump(path), codec)
+    return our_tracks(read_data_frames(path), codec)
 
 
 def agreement(a, b, t0, t1):

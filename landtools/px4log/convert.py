@@ -3,7 +3,8 @@ import json
 from dataclasses import dataclass, field
 
 from . import inputs, params, profiles
-from .frames import CanFrame, Codec
+from ..frame import Frame
+from .frames import Encoders
 from .ulog import Log
 
 
@@ -12,7 +13,7 @@ class Conversion:
     log: Log
     profile: profiles.Profile
     grid: inputs.Grid
-    frames: list                      # CanFrame, time order
+    frames: list                      # landtools.frame.Frame, time order
     params: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     sources: dict = field(default_factory=dict)
@@ -50,7 +51,7 @@ class Conversion:
             json.dump(self.meta(), f, indent=1, sort_keys=True)
 
 
-def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_log=True, codec=None,
+def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_log=True, encoders=None,
             iface="vcan0", refresh_us=100_000, preroll_s=2.0, interp=None):
     log = path_or_log if isinstance(path_or_log, Log) else Log(path_or_log)
     notes = []
@@ -60,11 +61,11 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
             notes.append(warn)
     elif isinstance(profile, str):
         profile = profiles.lookup(profile)
-    codec = codec or Codec()
+    encoders = encoders or Encoders()
     mapping = inputs.map_signals(log, profile, interp)
     notes.extend(mapping.notes)
     grid = inputs.build_grid(log, profile, cadence, fixed_hz, preroll_s)
-    groups = codec.group_signals()
+    groups = encoders.group_signals()
     missing = set(groups) - set(inputs.GROUP_ORDER)
     if missing:
         notes.append(f"frames the converter does not know (sent as not available): {', '.join(sorted(missing))}")
@@ -72,7 +73,7 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
     frames, skipped, value_notes = [], 0, {}
     last = {}  # group -> (data, t_us) last sent
     for fr in raw:
-        fc = codec.frames[fr.group]
+        fc = encoders.frames[fr.group]
         data, n = fc.encode(fr.values)
         for x in n:
             value_notes[x] = value_notes.get(x, 0) + 1
@@ -86,13 +87,13 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
                 fr.t_us - prev[1] < refresh_us:
             continue
         last[fr.group] = (data, fr.t_us)
-        frames.append(CanFrame(fr.t_us, fc.id, data, iface))
+        frames.append(Frame(fc.id, data, fr.t_us, iface, name=fr.group))
     for k, c in sorted(value_notes.items()):
         if "not known yet" not in k:
             notes.append(f"{k} x{c}")
     pv = {}
     if params_from_log:
-        pv, pn = params.from_log(log, profile)
+        pv, pn = params.from_log(log, profile, encoders.codec.spec.params)
         notes.extend(pn)
     return Conversion(log, profile, grid, frames, pv, notes, mapping.describe(), skipped,
                       interp if interp is not None else inputs.DEFAULT_INTERP)

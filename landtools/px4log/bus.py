@@ -22,7 +22,15 @@ import subprocess
 import sys
 import time
 
-from .frames import ROOT, CanFrame, read_candump, write_candump
+from pathlib import Path
+
+from .. import candump, checkout
+from ..frame import Frame
+from .frames import read_data_frames
+
+# The folder that holds the landtools package (a checkout, or site-packages): the module is
+# run from it inside tools/with-vcan, whose python may not have the package installed.
+PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
 
 TRIGGER_ID = 0x100
 
@@ -83,7 +91,7 @@ def play_chain(chain, node, channel="vcan0", player="canplayer", settle_s=1.0, t
                     subprocess.run(_rt(["canplayer", "-I", path, f"{channel}=vcan0"]), check=True)
                 else:
                     from .frames import play
-                    play(read_candump(path), channel=channel, speed=1.0)
+                    play(read_data_frames(path), channel=channel, speed=1.0)
                 print(f"bus: {name}: played in {time.monotonic() - t:.1f} s", file=log)
             time.sleep(tail_s)
         finally:
@@ -99,7 +107,7 @@ def play_chain(chain, node, channel="vcan0", player="canplayer", settle_s=1.0, t
                 dump.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 dump.kill()
-    rec = read_candump(rec_path)
+    rec = read_data_frames(rec_path)
     late, _ = pace(rec, local_in, chain.get("windows"))
     late_all, _ = pace(rec, local_in)
     print(f"bus: {chain['names'][0]}: playback up to {'?' if late_all is None else f'{late_all / 1000:.1f}'} ms "
@@ -115,7 +123,7 @@ def pace(recording, inputs, windows=None):
     early) in µs, each input log relative to its own first frame (they are played one after
     the other), or (None, None) when frames were lost. windows: [(first, last)] trigger
     indices (over all inputs) to look at; default all."""
-    sent = [[f.t_us for f in read_candump(path) if f.id == TRIGGER_ID] for path in inputs]
+    sent = [[f.t_us for f in read_data_frames(path) if f.id == TRIGGER_ID] for path in inputs]
     seen = [f.t_us for f in recording if f.id == TRIGGER_ID]
     if not seen or len(seen) != sum(len(x) for x in sent):
         return None, None
@@ -134,7 +142,7 @@ def critical_windows(inputs, transitions_us, before_us=1_500_000, after_us=50_00
     """Trigger indices within [t - before, t + after] of each transition (log time): the
     steps whose timing decides those transitions (every dwell is shorter than `before`)."""
     import bisect
-    trig = [f.t_us for path in inputs for f in read_candump(path) if f.id == TRIGGER_ID]
+    trig = [f.t_us for path in inputs for f in read_data_frames(path) if f.id == TRIGGER_ID]
     out = []
     for t in sorted(transitions_us):
         lo = bisect.bisect_left(trig, t - before_us)
@@ -146,9 +154,9 @@ def critical_windows(inputs, transitions_us, before_us=1_500_000, after_us=50_00
 
 def to_log_time(recording, inputs):
     """The node's frames of a recording, in log time (see the module docstring)."""
-    trig_log = [f.t_us for path in inputs for f in read_candump(path) if f.id == TRIGGER_ID]
+    trig_log = [f.t_us for path in inputs for f in read_data_frames(path) if f.id == TRIGGER_ID]
     out, k, last_wall = [], -1, None
-    sent_ids = {f.id for path in inputs[:1] for f in read_candump(path)}
+    sent_ids = {f.id for path in inputs[:1] for f in read_data_frames(path)}
     for f in recording:
         if f.id == TRIGGER_ID:
             k += 1
@@ -156,16 +164,17 @@ def to_log_time(recording, inputs):
             continue
         if f.id in sent_ids or k < 0 or k >= len(trig_log):
             continue
-        out.append(CanFrame(trig_log[k] + (f.t_us - last_wall), f.id, f.data, f.iface))
+        out.append(Frame(f.id, f.data, trig_log[k] + (f.t_us - last_wall), f.iface))
     return out, k + 1, len(trig_log)
 
 
 def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, offline=None):
-    """jobs: [[(log, conv, dir)]] per chain (tools/replay-all); offline: {log name: tracks} of
+    """jobs: [[(log, conv, dir)]] per chain (landtools replay); offline: {log name: tracks} of
     the offline run (their transitions say where the playback's pace matters). Returns
     ({log name: tracks}, {log name: worst playback lateness near a transition, µs, or None})."""
-    from . import compare
-    from .frames import Codec
+    from . import agreement
+    from ..codec import Codec
+    root = str(checkout.root())
     if not os.path.exists(node):
         raise RuntimeError(f"{node} not built: make node")
     spec = []
@@ -187,18 +196,18 @@ def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, of
         json.dump({"node": node, "chains": spec, "player": player, "tries": tries, "max_late_us": max_late_us}, f,
                   indent=1)
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.path.join(ROOT, "tools") + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPATH"] = PACKAGE_PARENT + os.pathsep + env.get("PYTHONPATH", "")
     env.setdefault("LANDD_VCAN_RWDIRS", "")
-    if os.path.abspath(out) != out or not os.path.abspath(out).startswith(ROOT):
+    if os.path.abspath(out) != out or not os.path.abspath(out).startswith(root):
         env["LANDD_VCAN_RWDIRS"] = (env["LANDD_VCAN_RWDIRS"] + " " + os.path.abspath(out)).strip()
-    cmd = [os.path.join(ROOT, "tools", "with-vcan"), sys.executable, "-m", "px4log.bus", job_file]
-    r = subprocess.run(cmd, cwd=ROOT, env=env)
+    cmd = [os.path.join(root, "tools", "with-vcan"), sys.executable, "-m", "landtools.px4log.bus", job_file]
+    r = subprocess.run(cmd, cwd=root, env=env)
     if r.returncode != 0:
         raise RuntimeError(f"bus replay failed ({r.returncode}): {' '.join(cmd)}")
     codec = Codec()
     results, paces = {}, {}
     for chain, job in zip(spec, jobs):
-        rec = read_candump(chain["recording"])
+        rec = read_data_frames(chain["recording"])
         late, early = pace(rec, chain["inputs"], chain.get("windows"))
         if late is not None:
             print(f"bus: {chain['names'][0]}: playback pace near transitions: up to {late / 1000:.1f} ms late, "
@@ -208,8 +217,8 @@ def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, of
             print(f"bus: {chain['names'][0]}: {seen} trigger frames recorded of {expected} sent", file=sys.stderr)
         for L, conv, d in job:
             mine = [f for f in mapped if conv.grid.t[0] <= f.t_us <= conv.grid.t[-1] + 1_000_000]
-            write_candump(os.path.join(d, "bus.log"), mine)
-            results[L.name] = compare.our_tracks(mine, codec)
+            candump.write_file(os.path.join(d, "bus.log"), mine)
+            results[L.name] = agreement.our_tracks(mine, codec)
             paces[L.name] = late
     return results, paces
 

@@ -1,19 +1,18 @@
-#!/usr/bin/env python3
 """make demo: build/landd on vcan0 through one scripted flight, and what it said.
 
-Run it where vcan0 exists: `tools/with-vcan tools/landd-demo` (it brings nothing up).
-Starts build/landd and `candump -L` for the node's output IDs, plays the built-in
-flight of tools/flight.py (take-off, 5 m hover, descent, touchdown, armed on the
+Run it where vcan0 exists: `scripts/with-vcan python3 -m landtools.demo` (it brings
+nothing up). Starts build/landd and `candump -L` for the node's output IDs, plays the
+built-in flight of landtools/flight.py (take-off, 5 m hover, descent, touchdown, armed on the
 ground), then prints the land-state timeline and the disarm frame as candump showed
 them, decoded with cantools from gen/landd.dbc, and landd's own transition lines.
 
 Exit status 0 only if the node landed after the touchdown and sent exactly one disarm,
 COM_DISARM_LAND after landed; 1 if not; 2 if it could not run.
 
-    tools/landd-demo [--scenario NAME] [--speed X] [--param NAME=VALUE]...
+    python3 -m landtools.demo [--scenario NAME] [--speed X] [--param NAME=VALUE]...
 
 One Python process does everything: each interpreter start costs 15-25 s in the VM
-that tools/with-vcan falls back to, and the whole demo has two minutes.
+that scripts/with-vcan falls back to, and the whole demo has two minutes.
 """
 import argparse
 import os
@@ -24,9 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-LANDD = ROOT / "build" / "landd"
-DBC = ROOT / "gen" / "landd.dbc"
+from . import checkout
+
 IFACE = os.environ.get("LANDD_VCAN_IFACE", "vcan0")
 STATES = ("ground_contact", "maybe_landed", "landed", "freefall", "in_ground_effect", "disarm_request")
 FLIGHT_TIMEOUT_S = 75.0  # the built-in flight takes ~21 s; a hung node must not hang make
@@ -37,36 +35,40 @@ def fail(msg, code=2):
     sys.exit(code)
 
 
-def main():
-    ap = argparse.ArgumentParser(description="landd on vcan0 through a scripted flight")
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m landtools.demo", description="landd on vcan0 through a scripted flight")
     ap.add_argument("--scenario", default="normal")
     ap.add_argument("--speed", type=float, default=1.0, help="in-air phases X times faster (default 1)")
     ap.add_argument("--param", action="append", default=[], help="passed to landd")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
+    try:
+        root = checkout.root()
+    except checkout.NoCheckout as e:
+        fail(str(e))
+    landd, dbc = root / "build" / "landd", root / "gen" / "landd.dbc"
     if not Path(f"/sys/class/net/{IFACE}").exists():
-        fail(f"{IFACE} does not exist: run me as tools/with-vcan tools/landd-demo")
-    if not os.access(LANDD, os.X_OK):
-        fail(f"{LANDD} is missing: make node")
-    if not DBC.is_file():
-        fail(f"{DBC} is missing: make gen")
+        fail(f"{IFACE} does not exist: run me as scripts/with-vcan python3 -m landtools.demo")
+    if not os.access(landd, os.X_OK):
+        fail(f"{landd} is missing: make node")
 
     t_begin = time.monotonic()
-    sys.path.insert(0, str(ROOT / "tools"))
     import can  # the slow imports, after the checks
-    import flight
+    from . import flight
+    from .codec import Codec
+    from .spec import load
 
-    codec = flight.Codec(DBC)
+    codec = Codec(load(dbc, root / "spec"))
     try:
         sched = flight.build(args.scenario, args.speed, codec)
     except (KeyError, ValueError) as e:
         fail(str(e))
     params = list(args.param) or list(sched.node_params)
-    disarm_delay = codec.defaults["COM_DISARM_LAND"]
+    disarm_delay = codec.spec.defaults["COM_DISARM_LAND"]
     for p in params:
         name, _, value = p.partition("=")
         if name == "COM_DISARM_LAND":
             disarm_delay = float(value)
-    out_ids = {codec.frame_id(n): n for n in codec.outputs}
+    out_ids = {codec.frame_id(n): n for n in codec.spec.output_frames}
     work = Path(tempfile.mkdtemp(prefix="landd-demo."))
     dump_path, err_path = work / "candump.log", work / "landd.stderr"
 
@@ -75,7 +77,7 @@ def main():
     filt = ",".join(f"{i:03X}:7FF" for i in sorted(out_ids))
     with open(dump_path, "w") as dump_out, open(err_path, "w") as err_out:
         dump = subprocess.Popen(["candump", "-L", f"{IFACE},{filt}"], stdout=dump_out, stderr=subprocess.DEVNULL)
-        node = subprocess.Popen([str(LANDD), "--iface", IFACE, "--vehicle", sched.scenario.vehicle]
+        node = subprocess.Popen([str(landd), "--iface", IFACE, "--vehicle", sched.scenario.vehicle]
                                 + [x for p in params for x in ("--param", p)],
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err_out)
     try:
@@ -170,7 +172,7 @@ def main():
         ok = False
         why.append(f"never landed after {touchdown}")
     else:
-        trig = codec.defaults["LNDFW_TRIG_TIME" if sched.scenario.vehicle == "fw" else "LNDMC_TRIG_TIME"]
+        trig = codec.spec.defaults["LNDFW_TRIG_TIME" if sched.scenario.vehicle == "fw" else "LNDMC_TRIG_TIME"]
         why.append(f"landed {landed_at - t_td:.3f} s after {touchdown} (spec "
                    f"{trig * sched.scenario.dwell_factor:g} s after the conditions hold)")
     expect_disarm = disarm_delay > 0 and sched.scenario.disarm_after is not None

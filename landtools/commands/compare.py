@@ -1,22 +1,18 @@
-#!/usr/bin/env python3
 """Compare landd's states with PX4's own vehicle_land_detected in a log.
 
-  compare.py LOG.ulg OURS.log [--meta CONV.json] [--png OUT.png] [--json OUT.json]
+  landtools compare LOG.ulg OURS.log [--meta CONV.json] [--png OUT.png] [--json OUT.json]
              [--zoom A:B [--show topic.field,...] [--limit VALUE:LABEL]...]
 
 OURS.log: the node's output frames in log time (`candump -l`), as tools/replay writes
-them (or the bus path, mapped back to log time by tools/replay-all). Prints, per state,
+them (or the bus path, mapped back to log time by landtools replay). Prints, per state,
 the time agreement, the transitions on each side and the offset of every matched one.
 """
 import argparse
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-from px4log import compare  # noqa: E402
-from px4log.ulog import Log  # noqa: E402
+from ..px4log import agreement
+from ..px4log.ulog import Log
 
 
 def report(res, out=sys.stdout):
@@ -29,13 +25,13 @@ def report(res, out=sys.stdout):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="landtools compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")
     ap.add_argument("ours")
     ap.add_argument("--meta", help="the converter's JSON (gives the log's first step: the pre-roll is not compared)")
     ap.add_argument("--png")
     ap.add_argument("--json")
-    ap.add_argument("--window-ms", type=float, default=compare.WINDOW_US / 1000)
+    ap.add_argument("--window-ms", type=float, default=agreement.WINDOW_US / 1000)
     ap.add_argument("--zoom", help="A:B (s since the compared start): also a detail PNG (--png with -zoom)")
     ap.add_argument("--show", default="vehicle_local_position.z_deriv,vehicle_local_position.vz",
                     help="topic.field,... for the detail plot")
@@ -47,21 +43,18 @@ def main(argv=None):
         with open(a.meta) as f:
             meta = json.load(f)
         t0, t1 = meta["first_step_us"], meta["last_step_us"]
-    ours = compare.read_our_tracks(a.ours)
-    res = compare.compare(log, ours, t0=t0, t1=t1, window_us=int(a.window_ms * 1000))
+    ours = agreement.read_our_tracks(a.ours)
+    res = agreement.compare(log, ours, t0=t0, t1=t1, window_us=int(a.window_ms * 1000))
     report(res)
     if a.png:
-        compare.plot(log, ours, res, a.png)
+        agreement.plot(log, ours, res, a.png)
         if a.zoom:
             z0, z1 = (float(x) for x in a.zoom.split(":"))
             lines = [(float(x.split(":")[0]), x.split(":", 1)[1] if ":" in x else x) for x in a.limit]
-            compare.plot_detail(log, ours, res, a.png.replace(".png", "-zoom.png"), z0, z1,
+            agreement.plot_detail(log, ours, res, a.png.replace(".png", "-zoom.png"), z0, z1,
                                 fields=a.show.split(","), hlines=lines)
     if a.json:
         with open(a.json, "w") as f:
             json.dump(res.as_dict(), f, indent=1)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,51 @@
+"""Where the landd checkout is: its spec/ (the source of truth) and gen/ (the generated DBC,
+and build/ with the node and the replay harness).
+
+The package reads the spec and the DBC of the checkout it runs from, never a copy of its
+own, so a tool can never decode with another spec than the node was built from. Found, in
+order: the folder above the package (a clone, or `pip install -e .`), then the current
+folder and its parents (an installed package used inside a clone). Outside any checkout
+the tools need --spec and --dbc, and say so."""
+from pathlib import Path
+from typing import Optional
+
+
+class NoCheckout(FileNotFoundError):
+    pass
+
+
+def _is_checkout(d: Path) -> bool:
+    return (d / "spec" / "landd.yaml").is_file() and (d / "gen" / "landd.dbc").is_file()
+
+
+def find_root(start: Optional[Path] = None) -> Optional[Path]:
+    """The checkout's top folder, or None."""
+    here = Path(__file__).resolve().parent.parent
+    if start is None and _is_checkout(here):
+        return here
+    d = Path(start or Path.cwd()).resolve()
+    for c in (d, *d.parents):
+        if _is_checkout(c):
+            return c
+    return None
+
+
+def root() -> Path:
+    r = find_root()
+    if r is None:
+        raise NoCheckout(f"no landd checkout here ({Path.cwd()}) or above: run inside a clone of landd, "
+                         "or give --spec DIR (spec/*.yaml) and --dbc FILE (gen/landd.dbc)")
+    return r
+
+
+def spec_dir(given: Optional[Path] = None) -> Path:
+    return Path(given) if given is not None else root() / "spec"
+
+
+def dbc(given: Optional[Path] = None) -> Path:
+    return Path(given) if given is not None else root() / "gen" / "landd.dbc"
+
+
+def build(name: str) -> Path:
+    """build/NAME of the checkout (the node, the replay harness)."""
+    return root() / "build" / name

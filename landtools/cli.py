@@ -1,0 +1,52 @@
+"""`landtools COMMAND [ARGS]`: one entry point, a subcommand per tool, as cantools does.
+Each command's own arguments are its module's (landtools/commands/), so
+`landtools COMMAND --help` tells them."""
+import importlib
+import sys
+from typing import Optional, Sequence
+
+# name -> (module under landtools.commands, what it does)
+COMMANDS = {
+    "monitor": ("monitor", "landmon: live view of a landd node on a CAN bus, or of captures"),
+    "plot": ("plot", "landplot: a capture to a PNG timeline of states and inputs"),
+    "param": ("param", "landparam: get, set and list a running node's parameters over CAN"),
+    "flight": ("flight", "the built-in scripted flights: list, log (candump -l), play"),
+    "ulog2can": ("ulog2can", "a PX4 ULog to landd's input frames (candump -l log, or played)"),
+    "replay": ("replay", "every PX4 log of a folder through landd, compared with PX4's detector"),
+    "compare": ("compare", "landd's states in a log against PX4's vehicle_land_detected"),
+}
+
+
+def usage() -> str:
+    lines = ["usage: landtools COMMAND [ARGS...]   (landtools COMMAND --help for its arguments)", "",
+             "commands:"]
+    lines += [f"  {n:9} {what}" for n, (_, what) in COMMANDS.items()]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help"):
+        sys.stdout.write(usage())
+        return 0 if args else 2
+    name, rest = args[0], args[1:]
+    if name not in COMMANDS:
+        sys.stderr.write(f"landtools: unknown command {name!r}\n" + usage())
+        return 2
+    module = importlib.import_module(f"landtools.commands.{COMMANDS[name][0]}")
+    return module.main(rest)
+
+
+def monitor() -> int:
+    """The landmon console script."""
+    return main(["monitor", *sys.argv[1:]])
+
+
+def plot() -> int:
+    """The landplot console script."""
+    return main(["plot", *sys.argv[1:]])
+
+
+def param() -> int:
+    """The landparam console script."""
+    return main(["param", *sys.argv[1:]])
