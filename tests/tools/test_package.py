@@ -1,0 +1,82 @@
+"""The Python side is one installable package: `pip install .` into a fresh virtual
+environment gives working commands, and nothing in the repository reaches a module by
+editing sys.path or loading a file by hand (tests and tools import the package)."""
+import os
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+# Spelled in pieces so that this file does not contain what it looks for.
+FORBIDDEN = ("sys.path." + "insert", "sys.path." + "append", "SourceFile" + "Loader")
+
+
+def test_no_file_edits_sys_path_or_loads_a_script_by_hand():
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.split()
+    assert "landtools/cli.py" in files            # the listing is of this repository
+    found = []
+    for name in files:
+        try:
+            text = (ROOT / name).read_text(errors="ignore")
+        except (IsADirectoryError, FileNotFoundError):
+            continue
+        found += [f"{name}: {w}" for w in FORBIDDEN if w in text]
+    assert not found, found
+
+
+def test_pip_install_into_a_fresh_venv_gives_working_commands(tmp_path):
+    # A copy of the checkout without build/: setuptools writes its build/ and egg-info
+    # into the source tree, and that tree is then also what a clean clone has.
+    src = tmp_path / "landd"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "*.egg-info", "__pycache__",
+                                                              ".pytest_cache"))
+    env_dir = tmp_path / "venv"
+    # System site packages: the dependencies are there already, pip fetches only the
+    # build backend (setuptools) into its isolated build environment.
+    venv.create(env_dir, system_site_packages=True, with_pip=True)
+    bin_ = env_dir / "bin"
+    r = subprocess.run([str(bin_ / "python"), "-m", "pip", "install", "-q", str(src)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    for script in ("landtools", "landmon", "landplot", "landparam"):
+        assert (bin_ / script).is_file(), script
+
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    where = subprocess.run([str(bin_ / "python"), "-c", "import landtools; print(landtools.__file__)"], cwd=outside,
+                           capture_output=True, text=True, check=True).stdout.strip()
+    assert where.startswith(str(env_dir)), where  # the installed copy, not the checkout's
+
+    h = subprocess.run([str(bin_ / "landtools"), "--help"], capture_output=True, text=True)
+    assert h.returncode == 0 and all(c in h.stdout for c in ("monitor", "plot", "param", "flight", "ulog2can",
+                                                             "replay", "compare")), h.stdout + h.stderr
+    # In a checkout (here the copy) the commands find its spec/ and gen/ ...
+    log = tmp_path / "normal.log"
+    with open(log, "w") as f:
+        r = subprocess.run([str(bin_ / "landtools"), "flight", "log", "--scenario", "normal"], cwd=src, stdout=f,
+                           stderr=subprocess.PIPE, text=True)
+    assert r.returncode == 0, r.stderr
+    back = subprocess.run([str(bin_ / "python"), "-c",
+                           "import sys; from landtools import candump; fs = candump.read_file(sys.argv[1]); "
+                           "print(len(fs), len({f.id for f in fs}))", str(log)],
+                          cwd=outside, capture_output=True, text=True, check=True).stdout.split()
+    assert int(back[0]) > 9000 and int(back[1]) == 6        # ~21 s of the six input frames
+    # ... outside one they say which options to give instead.
+    r = subprocess.run([str(bin_ / "landtools"), "flight", "log"], cwd=outside, capture_output=True, text=True)
+    assert r.returncode == 2 and "--spec" in r.stderr and "--dbc" in r.stderr, r.stderr
+    with open(log, "w") as f:
+        r = subprocess.run([str(bin_ / "landtools"), "flight", "log", "--spec", str(src / "spec"),
+                            "--dbc", str(src / "gen" / "landd.dbc")], cwd=outside, stdout=f, stderr=subprocess.PIPE,
+                           text=True)
+    assert r.returncode == 0 and log.stat().st_size > 100_000, r.stderr
+
+
+def test_vcan_tests_import_the_package():
+    """tests/vcan runs only where vcan0 exists (a VM here); its modules must still import.
+    The loopback interface stands in for vcan0 so collection gets past the bus check."""
+    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/vcan"], cwd=ROOT,
+                       env=dict(os.environ, LANDD_VCAN_IFACE="lo"), capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert " collected" in r.stdout and "error" not in r.stdout.lower(), r.stdout
