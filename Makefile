@@ -38,7 +38,7 @@ check-gen:
 	$(PYTHON) -m generator --check
 
 deps:
-	@tools/install-deps
+	@scripts/install-deps
 
 lib: $(BUILD)/liblandd.a
 
@@ -69,7 +69,7 @@ test-generator: $(CODEC_TOOL)
 	$(PYTHON) -m pytest -q tests/generator
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
-# or in one VM (tools/with-vcan), never skipped.
+# or in one VM (scripts/with-vcan), never skipped.
 test: deps
 	$(MAKE) check-gen
 	$(MAKE) test-generator
@@ -116,14 +116,14 @@ $(BUILD)/tests/vcan/%: tests/vcan/%.c $(VCAN_C_OBJ) $(BUILD)/liblandd.a $(NODE_H
 	$(CC) $(NODE_CFLAGS) $< $(VCAN_C_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
 test-vcan-c: $(VCAN_C_BIN)
-	tools/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
+	scripts/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
 # ---- end of node section ----------------------------------------------------------------
 
 # Model check of every vehicle's state machine (gen/landd_*.pml, spin): the disarm and
 # state-chain properties hold for every behaviour of the abstracted detector.
 .PHONY: verify
 verify:
-	tools/verify
+	scripts/verify
 
 # Cortex-M4 build of the portable core and tables: proves it needs no OS and reports its size.
 CROSS_CC ?= arm-none-eabi-gcc
@@ -141,14 +141,14 @@ cross: deps $(CROSS_OBJ)
 # The main job: the node on vcan fed the built-in scripted flight (landtools/flight.py).
 demo: deps
 	$(MAKE) node
-	tools/with-vcan $(PYTHON) -m landtools.demo
+	scripts/with-vcan $(PYTHON) -m landtools.demo
 
 clean:
 	rm -rf $(BUILD)
 
 # --- replay --- PX4 flight logs replayed through landd (tools/replay.c, landtools replay; docs/replay.md)
 # `make replay LOGS=dir` converts every .ulg in dir, runs the offline harness and (BUS=1, the
-# default) the node on vcan0 through tools/with-vcan, compares with PX4's own detector and
+# default) the node on vcan0 through scripts/with-vcan, compares with PX4's own detector and
 # prints one table; PNG timelines and JSON land in REPLAY_OUT.
 REPLAY_BIN := $(BUILD)/replay
 LOGS ?= ../shared/logs
@@ -175,12 +175,12 @@ test-replay: $(REPLAY_BIN)
 # --- end of replay ---
 
 # --- vcan tests and demo --- (tests/vcan/run, landtools/demo.py, landtools/flight.py)
-# Both run where vcan0 exists, natively or in the one VM that tools/with-vcan boots.
+# Both run where vcan0 exists, natively or in the one VM that scripts/with-vcan boots.
 # test-vcan: the shell smoke test, the cmocka binaries of build/tests/vcan and the pytest
 # scenarios (tests/vcan/test_scenarios.py); last line "vcan: N passed, M failed".
 .PHONY: test-vcan
 test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node
-	tools/with-vcan tests/vcan/run
+	scripts/with-vcan tests/vcan/run
 # --- end of vcan tests and demo ---
 
 # --- engineer tools --- (issue 8: docs, diagrams, landmon, landplot, landparam)
@@ -226,7 +226,7 @@ test-tools: $(CODEC_TOOL) $(BUILD)/landd
 
 # --- bench --- speed, size and latency against baselines measured in the same run (bench/, issue 7)
 # `make bench` prints one table and writes bench/RESULTS.md; not part of `make test`. The vcan
-# figures run in one tools/with-vcan call (a VM where the kernel lacks vcan).
+# figures run in one scripts/with-vcan call (a VM where the kernel lacks vcan).
 BENCH_BIN := $(BUILD)/bench
 BENCH_NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux -Ibench
 .PHONY: bench bench-bins
@@ -272,7 +272,7 @@ test-asan: $(REPLAY_BIN)
 	$(SAN_ENV) tests/hardening/flights $(SAN_BUILD)/replay $(FLIGHTS)
 
 test-vcan-asan: test-asan $(BUILD)/landd
-	tools/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
+	scripts/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
 	    tests/hardening/vcan-asan \
 	    $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN)))
 
@@ -326,10 +326,10 @@ fuzz: deps fuzz-bins
 	FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/run
 
 # cppcheck (MISRA C:2012 addon) and clang-tidy: zero findings in runtime/core and gen/,
-# deviations justified in tools/lint/misra-deviations.xml; runtime/linux reported.
+# deviations justified in scripts/lint/misra-deviations.xml; runtime/linux reported.
 .PHONY: lint
 lint:
-	tools/lint/run
+	scripts/lint/run
 
 # make test runs test-hardening-host (about 3.5 minutes), then test-bus, which runs the
 # vcan part of test-vcan-asan in the VM boot of the plain vcan suite.
@@ -373,7 +373,7 @@ test-e2e: e2e-node
 .PHONY: test-bus
 test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node
 	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
-	tools/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
+	scripts/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
 	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
 	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
 	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'

@@ -160,7 +160,7 @@ frames:
       rejected_e2e_counter:  {start: 56, length: 8,  source: node.rejected_e2e_counter, description: counter 15 which no sender sends}
 
 # Parameter protocol: read and tune the detector's parameters over CAN without reflashing
-# (tools/landparam; runtime/linux/param_proto.c). A request names a parameter by index
+# (landparam; runtime/linux/param_proto.c). A request names a parameter by index
 # (0.. in spec/params.yaml order) with `check`, the low byte of the CRC-32 of its name, so
 # a tool built from another spec cannot change the wrong parameter; or by the CRC-32 of
 # the name (get_by_name). A set goes through the detector's own validation (range,

@@ -1,6 +1,6 @@
 /*
  * replay: the landd node without a bus. Reads input frames from `candump -l` logs (as
- * tools/ulog2can.py writes them), feeds them to the node's own logic (runtime/linux/node.c,
+ * landtools ulog2can writes them), feeds them to the node's own logic (runtime/linux/node.c,
  * the code build/landd runs) at the logged times and writes what the node would have sent.
  *
  *   replay [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [-o OUT.log]

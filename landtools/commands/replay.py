@@ -4,7 +4,7 @@
 
 For each log: convert it (as landtools ulog2can: input frames, parameters from the log, the
 profile its PX4 version needs), run the offline harness (build/replay: the node's logic
-without a bus), and with --bus also play it through build/landd on vcan0 (tools/with-vcan:
+without a bus), and with --bus also play it through build/landd on vcan0 (scripts/with-vcan:
 natively or in a VM; real time). Compares with vehicle_land_detected, writes a PNG timeline
 per log, and prints one table. Logs of one boot (same autopilot, one after the other in
 boot time) are replayed as one run, the detector's state carried over.

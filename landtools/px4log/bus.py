@@ -1,6 +1,6 @@
 """The bus path: converted logs played through build/landd on vcan0, its frames recorded.
 
-Host side (run_all): writes a job file, runs this module inside tools/with-vcan (natively
+Host side (run_all): writes a job file, runs this module inside scripts/with-vcan (natively
 when the kernel has vcan, else in a VM), and maps each recording back to log time.
 Inside (main): per chain of logs, starts the node, records vcan0 with candump (every frame:
 ours and the node's, kernel-timestamped), plays the frames at the log's pace with canplayer
@@ -29,7 +29,7 @@ from ..frame import Frame
 from .frames import read_data_frames
 
 # The folder that holds the landtools package (a checkout, or site-packages): the module is
-# run from it inside tools/with-vcan, whose python may not have the package installed.
+# run from it inside scripts/with-vcan, whose python may not have the package installed.
 PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
 
 TRIGGER_ID = 0x100
@@ -200,7 +200,7 @@ def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, of
     env.setdefault("LANDD_VCAN_RWDIRS", "")
     if os.path.abspath(out) != out or not os.path.abspath(out).startswith(root):
         env["LANDD_VCAN_RWDIRS"] = (env["LANDD_VCAN_RWDIRS"] + " " + os.path.abspath(out)).strip()
-    cmd = [os.path.join(root, "tools", "with-vcan"), sys.executable, "-m", "landtools.px4log.bus", job_file]
+    cmd = [os.path.join(root, "scripts", "with-vcan"), sys.executable, "-m", "landtools.px4log.bus", job_file]
     r = subprocess.run(cmd, cwd=root, env=env)
     if r.returncode != 0:
         raise RuntimeError(f"bus replay failed ({r.returncode}): {' '.join(cmd)}")
@@ -224,7 +224,7 @@ def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, of
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="play converted logs through the node on vcan0 (run inside tools/with-vcan)")
+    ap = argparse.ArgumentParser(description="play converted logs through the node on vcan0 (run inside scripts/with-vcan)")
     ap.add_argument("jobs")
     ap.add_argument("--channel", default="vcan0")
     ap.add_argument("--player", choices=("canplayer", "python"), default=None)

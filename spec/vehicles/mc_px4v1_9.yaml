@@ -1,4 +1,4 @@
-# Multicopter land detector as PX4 1.8 and 1.9 ran it (a replay profile: tools/px4log picks
+# Multicopter land detector as PX4 1.8 and 1.9 ran it (a replay profile: landtools/px4log picks
 # it for logs of those releases; docs/replay.md). It starts from mc (PX4 1.14+) and replaces
 # what those releases did differently (MulticopterLandDetector.cpp / LandDetector.cpp of
 # 1.8-1.9):

@@ -1,6 +1,6 @@
 /*
  * make_seeds: seed corpora for the fuzz targets from a real flight, i.e. a `candump -l`
- * log as tools/flight.py writes it (`tools/flight.py log --scenario normal`).
+ * log as landtools/flight.py writes it (`landtools flight log --scenario normal`).
  *   make_seeds LOG OUTDIR  ->  OUTDIR/{unpack,core,node}/seed-*
  * unpack: each input frame as it appears in the log (first, middle and last of each ID).
  * node:   the whole flight in the node target's script language: every WINDOW_US, the

@@ -90,7 +90,7 @@ def test_a_dwell_change_shows_in_the_diagram_diff(workspace):
 
 @pytest.mark.parametrize("vehicle", sorted(VEHICLES))
 def test_graphviz_renders_every_diagram_deterministically(vehicle, tmp_path):
-    assert shutil.which("dot"), "graphviz missing: tools/install-deps installs it"
+    assert shutil.which("dot"), "graphviz missing: scripts/install-deps installs it"
     src = os.path.join(ROOT, "gen", f"landd_{vehicle}.dot")
     outs = []
     for i in range(2):

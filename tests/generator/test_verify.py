@@ -5,11 +5,11 @@ import subprocess
 
 from conftest import ROOT, run_generator
 
-assert shutil.which("spin"), "spin is missing: run tools/install-deps"
+assert shutil.which("spin"), "spin is missing: run scripts/install-deps"
 
 
 def verify(model):
-    return subprocess.run([os.path.join(ROOT, "tools", "verify"), str(model)], capture_output=True, text=True,
+    return subprocess.run([os.path.join(ROOT, "scripts", "verify"), str(model)], capture_output=True, text=True,
                           timeout=600)
 
 

@@ -1,6 +1,6 @@
 /*
  * The CAN parameter protocol, node side (runtime/linux/param_proto.c): requests packed as
- * tools/landparam packs them, every refusal, get by index and by name, and the disarmed
+ * landparam packs them, every refusal, get by index and by name, and the disarmed
  * gate built from the node's own vehicle_status input.
  */
 #include <setjmp.h>

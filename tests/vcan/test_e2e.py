@@ -9,7 +9,7 @@ has room protected, and faults injected into the protected frames during the hol
 
 Asserted: no landing state in the air, the angular_rate group reported lost during the
 long fault and back after it, the landing and its one disarm on time, node_e2e counting
-exactly what tools/landtools/e2e.py (a receiver written separately from the C one) makes
+exactly what landtools/e2e.py (a receiver written separately from the C one) makes
 of the very frames sent, and every land_state and disarm frame the node sent passing that
 receiver in sequence.
 """

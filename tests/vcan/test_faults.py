@@ -43,7 +43,7 @@ def _sudo(cmd):
 
 
 def test_flood_of_invalid_frames_during_the_landing(landd, codec):
-    assert shutil.which("cangen"), "cangen (can-utils) is missing: tools/install-deps"
+    assert shutil.which("cangen"), "cangen (can-utils) is missing: scripts/install-deps"
 
     def flood(run):
         run.marks["flood_start"] = time.time()

@@ -1,6 +1,6 @@
 """End-to-end tests of build/landd on a real SocketCAN interface (vcan0).
 
-Each test starts the node as a subprocess, plays a scripted flight from tools/flight.py
+Each test starts the node as a subprocess, plays a scripted flight from landtools/flight.py
 (frames encoded from gen/landd.dbc with cantools, sent with python-can), captures the
 node's output frames with a python-can bus in a thread, decodes them with cantools, and
 checks them against the spec: LNDMC_TRIG_TIME / 3 per stage, landed one trigger time
@@ -23,7 +23,7 @@ two events, never against an absolute clock, and judged against the spec's value
     difference: some send was not delayed), and so the wall time of each decision;
     the windows after a phase start judge that, not the send.
 
-Run them where vcan0 exists: `tools/with-vcan tests/vcan/run` (or make test-vcan).
+Run them where vcan0 exists: `scripts/with-vcan tests/vcan/run` (or make test-vcan).
 Without vcan0 the module fails at collection, with the reason: a missing bus is a broken
 test set-up, not a reason to pass.
 """
@@ -51,7 +51,7 @@ DBC = ROOT / "gen" / "landd.dbc"
 def _setup_problems() -> List[str]:
     p = []
     if not Path(f"/sys/class/net/{IFACE}").exists():
-        p.append(f"{IFACE} is absent: run these tests where it exists, e.g. `tools/with-vcan tests/vcan/run`")
+        p.append(f"{IFACE} is absent: run these tests where it exists, e.g. `scripts/with-vcan tests/vcan/run`")
     if not os.access(LANDD, os.X_OK):
         p.append(f"{LANDD.relative_to(ROOT)} is missing: build it with `make node`")
     if not DBC.is_file():
@@ -666,7 +666,7 @@ def test_flights_give_the_node_its_settle_time():
     assert m, "NODE_SETTLE_US not found in runtime/linux/node.h"
     assert int(m.group(1)) <= flight.SETTLE_S * 1e6, \
         f"landd now needs {int(m.group(1)) / 1e6:g} s of inputs before a take-off counts; " \
-        f"tools/flight.py SETTLE_S is {flight.SETTLE_S:g} s"
+        f"landtools/flight.py SETTLE_S is {flight.SETTLE_S:g} s"
 
 
 def test_normal_landing(normal_run, codec):

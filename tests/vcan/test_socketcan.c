@@ -1,5 +1,5 @@
 /*
- * The SocketCAN layer on a real vcan0 (run through tools/with-vcan: natively, or in a VM
+ * The SocketCAN layer on a real vcan0 (run through scripts/with-vcan: natively, or in a VM
  * when this kernel has no CAN). A second, unfiltered CAN_RAW socket plays the rest of
  * the bus. Covers: open, kernel filters, send/receive, the receive timeout, RTR / error /
  * bad-DLC frames reaching the node logic and being classified, and the interface going

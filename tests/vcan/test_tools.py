@@ -1,7 +1,7 @@
 """The engineer tools against a real landd on vcan: the parameter protocol end to end
 (get by name and index, set, every kind of refusal on the wire), persistence across a
 restart, a restart in the middle of a store write, a damaged store at start, and landmon's
-one-shot view of the running node. Run with tools/with-vcan (tests/vcan/run)."""
+one-shot view of the running node. Run with scripts/with-vcan (tests/vcan/run)."""
 import os
 import random
 import re
@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[2]
 IFACE = os.environ.get("LANDD_VCAN_IFACE", "vcan0")
 LANDD = Path(os.environ.get("LANDD_NODE") or ROOT / "build" / "landd")
 if not Path(f"/sys/class/net/{IFACE}").exists():
-    pytest.fail(f"{IFACE} does not exist: run under tools/with-vcan", pytrace=False)
+    pytest.fail(f"{IFACE} does not exist: run under scripts/with-vcan", pytrace=False)
 
 import can  # noqa: E402
 

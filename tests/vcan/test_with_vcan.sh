@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Smoke test for tools/with-vcan: vcan0 is usable and frames go cansend -> candump.
-# Run it directly (it re-runs itself through tools/with-vcan) or as
-# `tools/with-vcan tests/vcan/test_with_vcan.sh`. Last line: "N passed, M failed".
+# Smoke test for scripts/with-vcan: vcan0 is usable and frames go cansend -> candump.
+# Run it directly (it re-runs itself through scripts/with-vcan) or as
+# `scripts/with-vcan tests/vcan/test_with_vcan.sh`. Last line: "N passed, M failed".
 set -uo pipefail # no -e: a failing check is counted, not fatal
 
-# LANDD_VCAN_MODE is exported by tools/with-vcan; without it we are not inside yet.
+# LANDD_VCAN_MODE is exported by scripts/with-vcan; without it we are not inside yet.
 if [[ -z ${LANDD_VCAN_MODE:-} ]]; then
-  exec "$(dirname "${BASH_SOURCE[0]}")/../../tools/with-vcan" "${BASH_SOURCE[0]}" "$@"
+  exec "$(dirname "${BASH_SOURCE[0]}")/../../scripts/with-vcan" "${BASH_SOURCE[0]}" "$@"
 fi
 
 pass=0 fail=0

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   MISRA C:2012 deviations for the portable core (runtime/core) and the generated tables
-  (gen/), read by tools/lint (cppcheck -suppress-xml). Each is an advisory rule or a false
+  (gen/), read by scripts/lint (cppcheck -suppress-xml). Each is an advisory rule or a false
   positive of cppcheck 2.10, and each says why it is taken. Everything else is fixed at
   its source: in runtime/core, or in generator/templates and regenerated.
 -->
@@ -30,7 +30,7 @@
   <suppress><id>misra-c2012-5.9</id><fileName>gen/landd_vehicle_*.c</fileName></suppress>
   <!-- 10.4 in the vehicles: a false positive of cppcheck 2.10, which types `a != b` and
        `a && b` differently in `c ? (a != b) : (x && y)`; both operands are essentially
-       Boolean. Reproducer: tools/lint/cppcheck-10.4-false-positive.c (tools/lint checks
+       Boolean. Reproducer: scripts/lint/cppcheck-10.4-false-positive.c (scripts/lint checks
        that it still is one, so the deviation goes when a fixed cppcheck comes). -->
   <suppress><id>misra-c2012-10.4</id><fileName>gen/landd_vehicle_*.c</fileName></suppress>
 </suppressions>

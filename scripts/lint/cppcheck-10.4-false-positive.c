@@ -1,6 +1,6 @@
 /* cppcheck 2.10's MISRA addon reports 10.4 for g() but not for h(), though in both the
  * conditional's operands are essentially Boolean: the generated vehicle expressions have
- * this shape (tools/lint/misra-deviations.xml). */
+ * this shape (scripts/lint/misra-deviations.xml). */
 #include <stdbool.h>
 #include <stdint.h>
 bool g(uint64_t x, bool c);
