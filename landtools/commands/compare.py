@@ -11,6 +11,8 @@ import argparse
 import json
 import sys
 
+from .. import spec as landspec
+from ..codec import Codec
 from ..px4log import agreement
 from ..px4log.ulog import Log
 
@@ -25,7 +27,8 @@ def report(res, out=sys.stdout):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landtools compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="landtools compare", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")
     ap.add_argument("ours")
     ap.add_argument("--meta", help="the converter's JSON (gives the log's first step: the pre-roll is not compared)")
@@ -36,14 +39,21 @@ def main(argv=None):
     ap.add_argument("--show", default="vehicle_local_position.z_deriv,vehicle_local_position.vz",
                     help="topic.field,... for the detail plot")
     ap.add_argument("--limit", action="append", default=[], help="VALUE[:LABEL] horizontal line in the detail plot")
+    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
     a = ap.parse_args(argv)
+    try:
+        codec = Codec(landspec.load(a.dbc, a.spec))
+    except FileNotFoundError as e:
+        print(f"landtools compare: {e}", file=sys.stderr)
+        return 2
     log = Log(a.log)
     t0 = t1 = None
     if a.meta:
         with open(a.meta) as f:
             meta = json.load(f)
         t0, t1 = meta["first_step_us"], meta["last_step_us"]
-    ours = agreement.read_our_tracks(a.ours)
+    ours = agreement.read_our_tracks(a.ours, codec)
     res = agreement.compare(log, ours, t0=t0, t1=t1, window_us=int(a.window_ms * 1000))
     report(res)
     if a.png:

@@ -22,7 +22,11 @@ LAND_STATE_ID = 0x180
 
 def replayed(frames, node_args):
     """The node's frames for input-only frames, from the checkout's build/replay."""
-    replay = checkout.build("replay")
+    try:
+        replay = checkout.build("replay")
+    except checkout.NoCheckout as e:
+        raise SystemExit(f"landplot: a log of inputs only is run through build/replay: {e}; "
+                         "or plot it as it is with --replay never")
     if not replay.exists():
         r = subprocess.run(["make", "-s", "-C", str(checkout.root()), "build/replay"])
         if r.returncode != 0:
