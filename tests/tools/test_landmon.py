@@ -4,7 +4,6 @@ disarm countdown, counters and input freshness. No bus; tests/vcan/test_tools.py
 real thing on vcan."""
 import os
 import subprocess
-import sys
 
 import pytest
 

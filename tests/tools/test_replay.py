@@ -12,7 +12,7 @@ import pytest
 from landtools import candump
 from landtools.codec import Codec
 from landtools.frame import Frame
-from landtools.px4log import agreement as compare, convert, frames, params, synth
+from landtools.px4log import agreement, convert, params, synth
 from landtools.px4log.ulog import Log, boots
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -30,25 +30,25 @@ def have_replay():
     return os.path.exists(REPLAY)
 
 
-# --- compare ---------------------------------------------------------------------------------
+# --- agreement ---------------------------------------------------------------------------------
 def T(pairs):
-    return compare.Track(np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs]))
+    return agreement.Track(np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs]))
 
 
 def test_agreement_holds_values_between_samples():
     px4 = T([(0, 1), (1000, 0), (3000, 1)])
     ours = T([(0, 1), (1100, 0), (3000, 1)])
-    assert compare.agreement(px4, ours, 0, 4000) == pytest.approx(1 - 100 / 4000)
-    assert compare.agreement(px4, px4, 0, 4000) == 1.0
+    assert agreement.agreement(px4, ours, 0, 4000) == pytest.approx(1 - 100 / 4000)
+    assert agreement.agreement(px4, px4, 0, 4000) == 1.0
 
 
 def test_matching_is_one_to_one_same_direction_closest_first():
     px4 = [(1000, 0), (5000, 1)]
     ours = [(990, 0), (1200, 0), (5030, 1), (9000, 0)]
-    pairs, missed, extra = compare.match(px4, ours, window_us=500)
+    pairs, missed, extra = agreement.match(px4, ours, window_us=500)
     assert pairs == [(1000, 990, 0), (5000, 5030, 1)]
     assert missed == [] and extra == [(1200, 0), (9000, 0)]
-    pairs, missed, extra = compare.match([(1000, 1)], [(1010, 0)], window_us=500)
+    pairs, missed, extra = agreement.match([(1000, 1)], [(1010, 0)], window_us=500)
     assert pairs == [] and missed == [(1000, 1)] and extra == [(1010, 0)]
 
 
@@ -61,7 +61,7 @@ def test_our_tracks_from_land_state_frames():
                             "in_ground_effect": 0, "disarm_request": 0, "conditions": 0, "lost_groups": 0,
                             "counter": 0})
         return Frame(ls.frame_id, bytes(data), t)
-    tr = compare.our_tracks([frame(0, 1), frame(500, 0), Frame(0x100, bytes(8), 600)], codec)
+    tr = agreement.our_tracks([frame(0, 1), frame(500, 0), Frame(0x100, bytes(8), 600)], codec)
     assert tr["landed"].changes(0, 10_000) == [(500, 0)]
 
 
@@ -94,7 +94,7 @@ def run_offline(tmp_path, style, **kw):
                         str(d / "out.log"), "--csv", str(d / "out.csv"), str(d / "in.log")],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    tracks = compare.read_our_tracks(str(d / "out.log"))
+    tracks = agreement.read_our_tracks(str(d / "out.log"))
     t0 = conv.grid.start_us
     return tl, conv, tracks, t0, d
 
