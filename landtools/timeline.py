@@ -44,7 +44,7 @@ def _intervals(samples: List[Tuple[float, bool]], end: float) -> List[Tuple[floa
 
 
 def build(frames, spec: Spec) -> Timeline:
-    """frames: objects with .t (s), .id, .data, .rtr (candump.LogFrame)."""
+    """frames: landtools.frame.Frame (or anything with .t in s, .id, .data, .rtr)."""
     frames = [f for f in frames if not f.rtr]
     if not frames:
         raise ValueError("no frames")
