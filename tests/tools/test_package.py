@@ -8,6 +8,10 @@ import sys
 import venv
 from pathlib import Path
 
+import pytest
+
+from landtools import cli
+
 ROOT = Path(__file__).resolve().parents[2]
 # Spelled in pieces so that this file does not contain what it looks for.
 FORBIDDEN = ("sys.path." + "insert", "sys.path." + "append", "SourceFile" + "Loader")
@@ -80,3 +84,13 @@ def test_vcan_tests_import_the_package():
                        env=dict(os.environ, LANDD_VCAN_IFACE="lo"), capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     assert " collected" in r.stdout and "error" not in r.stdout.lower(), r.stdout
+
+
+def test_every_command_imports_and_answers_help(capsys):
+    for name in cli.COMMANDS:
+        with pytest.raises(SystemExit) as e:
+            cli.main([name, "--help"])
+        assert e.value.code == 0, name
+        assert "usage:" in capsys.readouterr().out, name
+    assert cli.main(["no-such-command"]) == 2
+    assert "unknown command 'no-such-command'" in capsys.readouterr().err
