@@ -71,7 +71,13 @@ def test_live_capture_on_a_python_can_bus(normal_log, tmp_path):
     sender = can.Bus(interface="virtual", channel="landplot-test")
 
     def send():
-        time.sleep(0.3)
+        # Only once landplot's bus is on the channel (python-can's virtual bus keeps one
+        # queue a bus): frames sent before it would be lost, and a busy machine may take
+        # longer than any fixed delay to get there.
+        from can.interfaces import virtual
+        end = time.monotonic() + 10
+        while len(virtual.channels.get("landplot-test", ())) < 2 and time.monotonic() < end:
+            time.sleep(0.01)
         for f in node_frames:
             sender.send(can.Message(arbitration_id=f.id, is_extended_id=False, data=f.data))
     th = threading.Thread(target=send)
