@@ -59,7 +59,8 @@ def percentile_abs(xs, q):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="landtools replay", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("logs", nargs="+")
     ap.add_argument("--out", help="results folder (default: the checkout's build/replay-results)")
     ap.add_argument("--replay", help="the offline harness (default: the checkout's build/replay)")
