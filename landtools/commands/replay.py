@@ -20,7 +20,8 @@ import shlex
 import subprocess
 import sys
 
-from .. import candump, checkout
+from .. import candump, checkout, spec as landspec
+from ..codec import Codec
 from ..px4log import agreement, convert, frames, params
 from ..px4log.ulog import Log, boots
 
@@ -76,12 +77,14 @@ def main(argv=None):
     ap.add_argument("--no-png", action="store_true")
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     ap.add_argument("--json", help="write all results here")
+    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
     a = ap.parse_args(argv)
     try:
         a.out = a.out or str(checkout.build("replay-results"))
         a.replay = a.replay or str(checkout.build("replay"))
         a.node = a.node or str(checkout.build("landd"))
-        encoders = frames.Encoders()
+        encoders = frames.Encoders(Codec(landspec.load(a.dbc, a.spec)))
     except FileNotFoundError as e:
         print(f"landtools replay: {e}", file=sys.stderr)
         return 2
@@ -128,9 +131,9 @@ def main(argv=None):
     if a.bus:
         from ..px4log import bus
         try:
-            bus_results, paces = bus.run_all(jobs, node=a.node, out=a.out, tries=a.bus_tries,
+            bus_results, paces = bus.run_all(jobs, node=a.node, out=a.out, tries=a.bus_tries, codec=encoders.codec,
                                              offline={n: r["offline_tracks"] for n, r in results.items()})
-        except RuntimeError as e:
+        except (RuntimeError, FileNotFoundError) as e:
             print(f"landtools replay: bus path not run: {e}", file=sys.stderr)
             bus_results, paces = {}, {}
         for name, tracks in bus_results.items():

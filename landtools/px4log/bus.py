@@ -168,10 +168,12 @@ def to_log_time(recording, inputs):
     return out, k + 1, len(trig_log)
 
 
-def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, offline=None):
+def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, offline=None, codec=None):
     """jobs: [[(log, conv, dir)]] per chain (landtools replay); offline: {log name: tracks} of
     the offline run (their transitions say where the playback's pace matters). Returns
-    ({log name: tracks}, {log name: worst playback lateness near a transition, µs, or None})."""
+    ({log name: tracks}, {log name: worst playback lateness near a transition, µs, or None}).
+    codec: decodes the node's frames (default: the checkout's spec and DBC). Needs a
+    checkout: the node runs inside its scripts/with-vcan."""
     from . import agreement
     from ..codec import Codec
     root = str(checkout.root())
@@ -204,7 +206,7 @@ def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, of
     r = subprocess.run(cmd, cwd=root, env=env)
     if r.returncode != 0:
         raise RuntimeError(f"bus replay failed ({r.returncode}): {' '.join(cmd)}")
-    codec = Codec()
+    codec = codec or Codec()
     results, paces = {}, {}
     for chain, job in zip(spec, jobs):
         rec = read_data_frames(chain["recording"])
