@@ -79,7 +79,9 @@ def test_pip_install_into_a_fresh_venv_gives_working_commands(tmp_path):
 
 def test_vcan_tests_import_the_package():
     """tests/vcan runs only where vcan0 exists (a VM here); its modules must still import.
-    The loopback interface stands in for vcan0 so collection gets past the bus check."""
+    The loopback interface stands in for vcan0 so collection gets past the bus check,
+    which also wants the node built."""
+    assert subprocess.run(["make", "-s", "-C", str(ROOT), "build/landd"]).returncode == 0
     r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/vcan"], cwd=ROOT,
                        env=dict(os.environ, LANDD_VCAN_IFACE="lo"), capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
