@@ -40,4 +40,4 @@ cross: deps $(CROSS_OBJ) ## Cortex-M4 build of the core and tables, with sizes
 # Model check of every vehicle's state machine (gen/landd_*.pml, spin): the disarm and
 # state-chain properties hold for every behaviour of the abstracted detector.
 verify: ## spin model check of every vehicle's state machine
-	tools/verify
+	scripts/verify

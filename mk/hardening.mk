@@ -1,4 +1,4 @@
-# Hardening: sanitizers, valgrind, fuzzing, lint (tests/fuzz/, tests/hardening/, tools/lint/).
+# Hardening: sanitizers, valgrind, fuzzing, lint (tests/fuzz/, tests/hardening/, scripts/lint/).
 # test-asan: every unit test, and the offline node (build/replay) through the scripted
 # flights, built with clang under ASan + UBSan in their own build dir (SAN_BUILD);
 # test-vcan-asan: the vcan cmocka binaries and a subset of the bus scenarios with the
@@ -24,7 +24,7 @@ test-asan: $(REPLAY_BIN) ## every unit test and the offline node through scripte
 	$(SAN_ENV) tests/hardening/flights $(SAN_BUILD)/replay $(FLIGHTS)
 
 test-vcan-asan: test-asan $(BUILD)/landd ## on vcan: socketcan tests and three scenarios with the ASan node, valgrind
-	tools/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
+	scripts/with-vcan env LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
 	    tests/hardening/vcan-asan \
 	    $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN)))
 
@@ -32,14 +32,14 @@ test-valgrind: $(REPLAY_BIN) ## the node logic through scripted flights under va
 	tests/hardening/flights --valgrind $(REPLAY_BIN) $(FLIGHTS)
 
 $(FUZZ_BUILD)/fuzz_chain.h: tests/fuzz/gen_chain.py $(wildcard spec/*.yaml spec/vehicles/*.yaml)
-	$(PYTHON) tests/fuzz/gen_chain.py spec $@
+	$(PYTHON) -m tests.fuzz.gen_chain spec $@
 
 $(FUZZ_BUILD)/make_seeds: tests/fuzz/make_seeds.c $(BUILD)/liblandd.a $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -D_GNU_SOURCE $< $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
-$(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds tools/flight.py gen/landd.dbc
-	$(PYTHON) tools/flight.py log --scenario normal > $(FUZZ_BUILD)/flight-normal.log
+$(FUZZ_BUILD)/seeds/stamp: $(FUZZ_BUILD)/make_seeds landtools/flight.py gen/landd.dbc
+	$(PYTHON) -m landtools flight log --scenario normal > $(FUZZ_BUILD)/flight-normal.log
 	rm -rf $(FUZZ_BUILD)/seeds && $(FUZZ_BUILD)/make_seeds $(FUZZ_BUILD)/flight-normal.log $(FUZZ_BUILD)/seeds
 	touch $@
 
@@ -62,11 +62,11 @@ $(FUZZ_BUILD)/fuzz_node_e2e: tests/fuzz/fuzz_node.c tests/fuzz/fuzz_input.h test
 	    -I$(FUZZ_BUILD) $< $(FUZZ_E2E_BUILD)/runtime/node/node.o $(FUZZ_E2E_BUILD)/liblandd.a -lm -o $@
 
 # Its seeds: the scripted flight with its frames protected, so that runs start in step.
-$(FUZZ_BUILD)/seeds-e2e/stamp: tests/fuzz/make_seeds.c tools/flight.py e2e-node
+$(FUZZ_BUILD)/seeds-e2e/stamp: tests/fuzz/make_seeds.c landtools/flight.py e2e-node
 	@mkdir -p $(FUZZ_E2E_BUILD)
 	$(CC) $(STRICT) $(OPT) -D_GNU_SOURCE -Iruntime/core -I$(E2E_DIR)/gen $< $(E2E_BUILD)/liblandd.a -lm \
 	    -o $(FUZZ_E2E_BUILD)/make_seeds
-	$(PYTHON) tools/flight.py log --scenario normal --dbc $(E2E_DIR)/gen/landd.dbc --spec $(E2E_DIR)/spec \
+	$(PYTHON) -m landtools flight log --scenario normal --dbc $(E2E_DIR)/gen/landd.dbc --spec $(E2E_DIR)/spec \
 	    > $(FUZZ_E2E_BUILD)/flight-normal.log
 	rm -rf $(FUZZ_BUILD)/seeds-e2e && $(FUZZ_E2E_BUILD)/make_seeds $(FUZZ_E2E_BUILD)/flight-normal.log \
 	    $(FUZZ_BUILD)/seeds-e2e
@@ -78,10 +78,10 @@ fuzz: deps fuzz-bins ## libFuzzer targets, FUZZ_SECONDS each
 	FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/run
 
 # cppcheck (MISRA C:2012 addon) and clang-tidy: zero findings in runtime/core and gen/,
-# deviations justified in tools/lint/misra-deviations.xml; runtime/linux reported.
+# deviations justified in scripts/lint/misra-deviations.xml; runtime/linux reported.
 .PHONY: lint
 lint: ## cppcheck (MISRA addon) and clang-tidy: zero findings where gated
-	tools/lint/run
+	scripts/lint/run
 
 # make test runs test-hardening-host (about 3.5 minutes), then test-bus, which runs the
 # vcan part of test-vcan-asan in the VM boot of the plain vcan suite.

@@ -18,10 +18,10 @@ $(BUILD)/diagrams/%.svg: gen/%.dot
 # checks the text is what the tools render now.
 docs-tools: $(BUILD)/replay ## remake docs/landmon.txt and docs/landplot.png
 	@mkdir -p $(BUILD)/docs
-	$(PYTHON) tools/flight.py log --scenario normal > $(BUILD)/docs/normal.log
+	$(PYTHON) -m landtools flight log --scenario normal > $(BUILD)/docs/normal.log
 	$(BUILD)/replay -o $(BUILD)/docs/landd.log $(BUILD)/docs/normal.log
-	$(PYTHON) tools/landmon --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
-	$(PYTHON) tools/landplot $(BUILD)/docs/normal.log -o docs/landplot.png --title "tools/flight.py normal, through landd"
+	$(PYTHON) -m landtools monitor --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
+	$(PYTHON) -m landtools plot $(BUILD)/docs/normal.log -o docs/landplot.png --title "landtools/flight.py normal, through landd"
 
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
 test-tools: $(BUILD)/replay $(CODEC_TOOL) $(BUILD)/landd ## tool tests (pytest): ulog2can, replay, landmon, landplot, candump
