@@ -31,6 +31,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h> /* memcpy: landd_dwell_us reads a float's bits */
 
 #ifdef __cplusplus
 extern "C" {
@@ -215,15 +216,30 @@ float landd_get_param(const landd_t *d, unsigned id);
 /* A dwell of s seconds as the timers count it: 0 for s <= 0, LANDD_MAX_DWELL_US for NaN or
  * s >= LANDD_MAX_DWELL_S, else truncated to whole microseconds. Callers that time a dwell
  * of their own (the node's disarm check, test harnesses) use it to agree to the microsecond;
- * inline here so that each of them, the core's timers included, pays no call for it. */
+ * inline here so that each of them, the core's timers included, pays no call for it.
+ *
+ * Integer arithmetic only, so that a single-precision FPU (Cortex-M4F) needs no double
+ * helper: s is mant * 2^-shift with a mantissa of at most 24 bits, so mant * 10^6 fits in
+ * 44 bits and shifting it right is the exact product truncated, the value the former
+ * (uint64_t)((double)s * 1e6) gave (exact in double: 44 < 53 bits). tests/unit/test_dwell.c
+ * compares the two for every float below LANDD_MAX_DWELL_S. */
 static inline uint64_t landd_dwell_us(float s)
 {
     uint64_t us = LANDD_MAX_DWELL_US; /* NaN, or beyond the limit: wait as long as possible, never fire early */
     if (s <= 0.0f) {
         us = 0u;
     } else if (s < (float)LANDD_MAX_DWELL_S) {
-        const double exact = (double)s * 1e6;
-        us = (uint64_t)exact;
+        uint32_t bits = 0u;
+        (void)memcpy(&bits, &s, sizeof(bits));
+        const uint32_t biased = (bits >> 23u) & 0xFFu;
+        uint64_t mant = (uint64_t)bits & 0x7FFFFFu;
+        uint32_t shift = 149u; /* a subnormal: mant * 2^-149 */
+        if (biased != 0u) {
+            mant |= 0x800000u; /* the implicit leading bit */
+            shift = 150u - biased; /* s < 2^12 makes biased <= 138, so shift >= 12 */
+        }
+        const uint64_t scaled = mant * 1000000u;
+        us = (shift < 64u) ? (scaled >> shift) : 0u;
     } else {
         /* keeps the maximum */
     }
