@@ -139,19 +139,6 @@ test-vcan-c: $(VCAN_C_BIN)
 verify:
 	tools/verify
 
-# Cortex-M4 build of the portable core and tables: proves it needs no OS and reports its size.
-CROSS_CC ?= arm-none-eabi-gcc
-CROSS_FLAGS = $(STRICT) $(VEHICLE_DEFS) -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -fno-math-errno \
-               -ffunction-sections -fdata-sections -Iruntime/core -Igen
-CROSS_OBJ := $(patsubst %.c,$(BUILD)/cross/%.o,$(CORE_SRC) $(GEN_SRC))
-
-$(BUILD)/cross/%.o: %.c $(HEADERS)
-	@mkdir -p $(dir $@)
-	$(CROSS_CC) $(CROSS_FLAGS) -c $< -o $@
-
-cross: deps $(CROSS_OBJ)
-	arm-none-eabi-size -t $(CROSS_OBJ)
-
 # The main job: the node on vcan fed the built-in scripted flight (tools/flight.py).
 demo: deps
 	$(MAKE) node
@@ -391,3 +378,6 @@ test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node
 	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
 	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
 	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'
+
+# The Cortex-M4 build, the C++ header check and the CMake test (issue 17).
+include mk/portable.mk

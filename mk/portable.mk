@@ -1,0 +1,67 @@
+# --- portable --- (issue 17: landd on a microcontroller; docs/porting.md)
+# Included at the end of the Makefile: it uses CORE_SRC, GEN_SRC, PNODE_SRC, HEADERS,
+# NODE_HEADERS, STRICT, VEHICLE_DEFS and ALL_VEHICLES from there.
+#
+# cross       the core, the tables of VEHICLES and runtime/node for a Cortex-M4F, with
+#             -Wdouble-promotion -Werror; sizes per object; no object has mutable static
+#             state; and a bare-metal link of core + CROSS_LINK_VEHICLES + node holds no
+#             double-precision helper. Needs only `tools/install-deps cross`.
+# test-cxx    every public header compiled as C++17 and linked against the C objects.
+# test-cmake  the CMake build (CMakeLists.txt) with the host compiler and the arm toolchain
+#             file, from the committed gen/ and with the generator run from a spec copy.
+CROSS_CC ?= arm-none-eabi-gcc
+CROSS_NM ?= arm-none-eabi-nm
+CROSS_SIZE ?= arm-none-eabi-size
+CROSS_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+CROSS_FLAGS = $(STRICT) -Wdouble-promotion $(CROSS_ARCH) -Os -fno-math-errno -ffunction-sections -fdata-sections \
+              -Iruntime/core -Iruntime/node -I$(GEN)
+CROSS_OBJ := $(patsubst %.c,$(BUILD)/cross/%.o,$(CORE_SRC) $(GEN_SRC) $(PNODE_SRC))
+
+$(BUILD)/cross/%.o: %.c $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CROSS_CC) $(CROSS_FLAGS) $(VEHICLE_DEFS) -c $< -o $@
+
+# The link check: one vehicle's tables (the others omitted), so its figures are what a
+# firmware for that vehicle carries. Its own objects: the omissions change landd_spec.c.
+CROSS_LINK_VEHICLES ?= mc
+CROSS_LINK_OMIT := $(filter-out $(CROSS_LINK_VEHICLES),$(ALL_VEHICLES))
+CROSS_LINK_DEFS := $(foreach v,$(CROSS_LINK_OMIT),-DLANDD_OMIT_VEHICLE_$(shell echo $(v) | tr a-z A-Z))
+CROSS_LINK_SRC := $(CORE_SRC) $(PNODE_SRC) tests/cross/link_check.c \
+                  $(filter-out $(foreach v,$(CROSS_LINK_OMIT),$(GEN)/landd_vehicle_$(v).c),$(sort $(wildcard $(GEN)/*.c)))
+CROSS_LINK_OBJ := $(patsubst %.c,$(BUILD)/cross-link/%.o,$(CROSS_LINK_SRC))
+CROSS_ELF := $(BUILD)/cross-link/landd-link-check.elf
+
+$(BUILD)/cross-link/%.o: %.c $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CROSS_CC) $(CROSS_FLAGS) $(CROSS_LINK_DEFS) -c $< -o $@
+
+# Never run: -nostartfiles and main as the entry; nano/nosys give memcpy and memset only.
+$(CROSS_ELF): $(CROSS_LINK_OBJ)
+	$(CROSS_CC) $(CROSS_ARCH) -Os --specs=nano.specs --specs=nosys.specs -nostartfiles -Wl,-e,main \
+	    -Wl,--gc-sections -Wl,-Map,$(BUILD)/cross-link/landd-link-check.map $^ -lm -o $@
+
+# The two checks must still catch what they are for: each is run on an object that has it.
+CROSS_BAD_OBJ := $(BUILD)/cross/selftest/bad_double.o $(BUILD)/cross/selftest/bad_static.o
+$(BUILD)/cross/selftest/%.o: tests/cross/%.c
+	@mkdir -p $(dir $@)
+	$(CROSS_CC) $(CROSS_FLAGS) -c $< -o $@
+
+.PHONY: cross cross-build cross-selftest test-cxx test-cmake
+cross:
+	tools/install-deps cross
+	$(MAKE) --no-print-directory cross-build
+
+cross-selftest: $(CROSS_BAD_OBJ)
+	@if NM=$(CROSS_NM) tools/cross/check-no-double $(BUILD)/cross/selftest/bad_double.o >/dev/null 2>&1; then \
+	    echo "cross: check-no-double missed tests/cross/bad_double.c" >&2; exit 1; fi
+	@if NM=$(CROSS_NM) tools/cross/check-no-static $(BUILD)/cross/selftest/bad_static.o >/dev/null 2>&1; then \
+	    echo "cross: check-no-static missed tests/cross/bad_static.c" >&2; exit 1; fi
+	@echo "cross: both checks catch their bad example"
+
+cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
+	$(CROSS_SIZE) -t $(CROSS_OBJ)
+	NM=$(CROSS_NM) tools/cross/check-no-static $(CROSS_OBJ)
+	NM=$(CROSS_NM) tools/cross/check-no-double $(CROSS_OBJ) $(CROSS_ELF)
+	$(CROSS_SIZE) $(CROSS_ELF)
+	@echo "cross: link check of core + $(CROSS_LINK_VEHICLES) + node, by part (bytes):"
+	@$(PYTHON) tools/cross/size-report $(BUILD)/cross-link/landd-link-check.map
