@@ -65,3 +65,16 @@ cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
 	$(CROSS_SIZE) $(CROSS_ELF)
 	@echo "cross: link check of core + $(CROSS_LINK_VEHICLES) + node, by part (bytes):"
 	@$(PYTHON) tools/cross/size-report $(BUILD)/cross-link/landd-link-check.map
+
+# The C++ check: built with the host g++ against the host objects of the C build.
+CXX_CHECK := $(BUILD)/tests/cxx/headers
+CXX_CHECK_HEADERS := $(sort $(notdir $(wildcard runtime/core/*.h runtime/node/*.h $(GEN)/*.h)))
+$(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	g++ -std=c++17 -Wall -Wextra -Werror -pedantic $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN) \
+	    $< $(PNODE_OBJ) $(BUILD)/liblandd.a -lm -o $@
+
+test-cxx: $(CXX_CHECK)
+	@missing=$$(for h in $(CXX_CHECK_HEADERS); do grep -q "^#include \"$$h\"" tests/cxx/headers.cpp || echo $$h; done); \
+	if [ -n "$$missing" ]; then echo "test-cxx: tests/cxx/headers.cpp does not include: $$missing" >&2; exit 1; fi
+	$(CXX_CHECK)

@@ -22,11 +22,7 @@
 
 #ifdef __cplusplus
 extern "C" {
-#ifdef __cplusplus
-}
 #endif
-
-#endif /* LANDD_PARAM_PROTO_H_RUNTIME */
 
 typedef enum {
     PARAM_PROTO_REPLY = 0, /* send reply as it is */
