@@ -31,7 +31,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
-#include <string.h> /* memcpy: landd_dwell_us reads a float's bits */
+#include <string.h> /* memcpy: landd_f32_bits */
 
 #ifdef __cplusplus
 extern "C" {
@@ -213,6 +213,27 @@ landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehi
 landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule);
 float landd_get_param(const landd_t *d, unsigned id);
 
+/* The bits of a float (IEEE 754 binary32 on every target landd builds for) and back: the
+ * store blob and the parameter protocol carry a float as its 32 bits, and landd_dwell_us
+ * reads its mantissa and exponent. memcpy is the way C defines to copy a representation.
+ * MISRA 21.15 (required) asks memcpy for pointers to compatible types; the deviation is
+ * these two functions alone, so that no other unit copies between types. */
+static inline uint32_t landd_f32_bits(float f)
+{
+    uint32_t u = 0u;
+    /* cppcheck-suppress misra-c2012-21.15 */
+    (void)memcpy(&u, &f, sizeof(u));
+    return u;
+}
+
+static inline float landd_f32_from_bits(uint32_t u)
+{
+    float f = 0.0f;
+    /* cppcheck-suppress misra-c2012-21.15 */
+    (void)memcpy(&f, &u, sizeof(f));
+    return f;
+}
+
 /* A dwell of s seconds as the timers count it: 0 for s <= 0, LANDD_MAX_DWELL_US for NaN or
  * s >= LANDD_MAX_DWELL_S, else truncated to whole microseconds. Callers that time a dwell
  * of their own (the node's disarm check, test harnesses) use it to agree to the microsecond;
@@ -229,8 +250,7 @@ static inline uint64_t landd_dwell_us(float s)
     if (s <= 0.0f) {
         us = 0u;
     } else if (s < (float)LANDD_MAX_DWELL_S) {
-        uint32_t bits = 0u;
-        (void)memcpy(&bits, &s, sizeof(bits));
+        const uint32_t bits = landd_f32_bits(s);
         const uint32_t biased = (bits >> 23u) & 0xFFu;
         uint64_t mant = (uint64_t)bits & 0x7FFFFFu;
         uint32_t shift = 149u; /* a subnormal: mant * 2^-149 */
@@ -239,7 +259,10 @@ static inline uint64_t landd_dwell_us(float s)
             shift = 150u - biased; /* s < 2^12 makes biased <= 138, so shift >= 12 */
         }
         const uint64_t scaled = mant * 1000000u;
-        us = (shift < 64u) ? (scaled >> shift) : 0u;
+        us = 0u; /* shifts of 64 and more: below a microsecond */
+        if (shift < 64u) {
+            us = scaled >> shift;
+        }
     } else {
         /* keeps the maximum */
     }

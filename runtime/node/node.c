@@ -3,8 +3,9 @@
 
 #include <string.h>
 
-static unsigned popcount32(uint32_t v)
+static unsigned popcount32(uint32_t bits)
 {
+    uint32_t v = bits;
     unsigned c = 0;
     while (v != 0u) {
         v &= v - 1u;
@@ -15,7 +16,7 @@ static unsigned popcount32(uint32_t v)
 
 void node_init(node_t *n, const landd_t *configured, uint64_t now_us)
 {
-    memset(n, 0, sizeof(*n));
+    (void)memset(n, 0, sizeof(*n));
     n->det = *configured;
     landd_inputs_clear(&n->in);
     n->start_us = now_us;
@@ -27,7 +28,7 @@ void node_init(node_t *n, const landd_t *configured, uint64_t now_us)
 static const struct {
     const char *name;
     int counter;
-} rx_causes[] = {
+} rx_causes[NODE_RX_N_CAUSES] = {
     [NODE_RX_GOOD] = {"good", -1},
     [NODE_RX_ERROR] = {"error-frame", LANDD_NODE_REJECTED_ERROR},
     [NODE_RX_RTR] = {"rtr", LANDD_NODE_REJECTED_RTR},
@@ -40,8 +41,8 @@ static const struct {
     [NODE_RX_E2E_SEQUENCE] = {"e2e-sequence", LANDD_NODE_REJECTED_E2E_SEQUENCE},
     [NODE_RX_E2E_COUNTER] = {"e2e-counter", LANDD_NODE_REJECTED_E2E_COUNTER},
 };
-#define N_RX_CAUSES (sizeof(rx_causes) / sizeof(rx_causes[0]))
-_Static_assert(N_RX_CAUSES == (size_t)NODE_RX_N_CAUSES, "rx_causes: one row per node_rx_t cause");
+/* Sized by the enum (MISRA 9.5); test_every_rx_cause_has_its_own_name finds a row left out. */
+#define N_RX_CAUSES ((unsigned)NODE_RX_N_CAUSES)
 
 const char *node_rx_name(node_rx_t r) { return ((unsigned)r < N_RX_CAUSES) ? rx_causes[r].name : "?"; }
 
@@ -81,9 +82,9 @@ static node_rx_t judge_bad_fields(const landd_frame_info_t *fi, const uint8_t *d
         /* "Not available": fine if the signal's validity flag, in this very frame, is a
          * good 0 (the sender says so itself); otherwise the frame contradicts itself. */
         const unsigned sig = (unsigned)g->first + k;
-        const int vb = landd_spec.signals[sig].valid_by;
-        const bool flag_in_frame = (vb >= (int)g->first) && (vb < (int)(g->first + g->count));
-        const unsigned vk = flag_in_frame ? (unsigned)vb - g->first : 0u;
+        const int vb = (int)landd_spec.signals[sig].valid_by; /* an index or -1, not a character */
+        const bool flag_in_frame = (vb >= (int)g->first) && (vb < ((int)g->first + (int)g->count));
+        const unsigned vk = flag_in_frame ? ((unsigned)vb - (unsigned)g->first) : 0u;
         if (flag_in_frame && ((bad & LANDD_BIT(vk)) == 0u) && (values[vk] == 0.0f)) {
             *benign |= LANDD_BIT(sig);
         } else {
@@ -176,7 +177,8 @@ static node_rx_t classify_and_store(node_t *n, uint32_t id, unsigned flags, cons
     /* Try the write on a copy: landd_inputs_write applies its own checks (range, bool,
      * enum membership) and marks what it refuses, but it writes as it goes. Only a frame
      * that it takes whole (apart from the benign "not available" fields) is kept. */
-    landd_inputs_t trial = n->in;
+    landd_inputs_t trial;
+    trial = n->in;
     uint64_t refused = 0u;
     const landd_status_t st = landd_inputs_write(&trial, &landd_spec, (unsigned)fi->group, now_us, values,
                                                  fi->n_fields, &refused);
@@ -216,7 +218,7 @@ static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
 {
     const landd_frame_info_t *fi = &landd_frames[frame];
     node_tx_t *t = &tx[*n_tx];
-    memset(t, 0, sizeof(*t));
+    (void)memset(t, 0, sizeof(*t));
     if (landd_frame_pack(frame, &n->out, &n->counters, n->counter[frame], t->data) != LANDD_CODEC_OK) {
         return false; /* cannot happen with generated tables; never send a half-built frame */
     }
@@ -272,6 +274,8 @@ static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_f
     } else if (!n->fresh_valid) {
         n->fresh_valid = true;
         n->fresh_since_us = now_us;
+    } else {
+        /* fresh and already counting: the settle time runs on */
     }
     const bool settled = n->fresh_valid && ((now_us - n->fresh_since_us) >= NODE_SETTLE_US);
     if (!landed) {
@@ -283,6 +287,8 @@ static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_f
         /* A landing starts now; after a clock fault the wait restarts, as in the core. */
         n->landed_valid = true;
         n->landed_since_us = now_us;
+    } else {
+        /* still landed: the landing keeps its start */
     }
 }
 
@@ -330,6 +336,8 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
                 n->disarm_pending = false; /* the request ended: nothing left to send */
             } else if ((n->changed & n->out.states & m) != 0u) {
                 n->disarm_pending = true; /* the rising edge */
+            } else {
+                /* held since an earlier step: pending stays as it is */
             }
             n->blocked_by = NULL;
             if (n->disarm_pending) {
@@ -342,6 +350,8 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
                     n->disarms_sent++;
                 } else if ((n->changed & n->out.states & m) != 0u) {
                     n->disarms_blocked++;
+                } else {
+                    /* still blocked: counted once, at the rising edge */
                 }
             }
             break;
@@ -392,14 +402,18 @@ void node_condition_names(uint32_t conds, char *buf, size_t len)
         }
         const char *name = landd_spec.condition_names[i];
         const size_t l = strlen(name);
-        const size_t sep = (used > 0u) ? 1u : 0u;
+        size_t sep = 0u;
+        if (used > 0u) {
+            sep = 1u;
+        }
         if ((used + sep + l + 1u) > len) {
             break;
         }
         if (sep != 0u) {
-            buf[used++] = ' ';
+            buf[used] = ' ';
+            used++;
         }
-        memcpy(buf + used, name, l + 1u);
+        (void)memcpy(&buf[used], name, l + 1u);
         used += l;
     }
 }

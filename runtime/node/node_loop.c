@@ -15,7 +15,7 @@ static void emit_event(const node_loop_t *l, const node_event_t *e)
 static node_event_t event(node_event_kind_t kind, uint64_t t_us)
 {
     node_event_t e;
-    memset(&e, 0, sizeof(e));
+    (void)memset(&e, 0, sizeof(e));
     e.kind = kind;
     e.t_us = t_us;
     return e;
@@ -31,9 +31,10 @@ static int send_frame(node_loop_t *l, const node_frame_t *f, uint64_t t_us)
     return rc;
 }
 
-static void step_at(node_loop_t *l, uint64_t t_us, bool backup)
+static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
 {
     node_t *n = &l->node;
+    uint64_t t_us = stamp_us;
     if (n->stepped && (t_us < n->last_step_us)) {
         t_us = n->last_step_us; /* a frame stamped before the backup step that preceded it */
     }
@@ -42,12 +43,12 @@ static void step_at(node_loop_t *l, uint64_t t_us, bool backup)
     const landd_status_t st = node_step(n, t_us, tx, &n_tx);
     for (unsigned i = 0; i < n_tx; i++) {
         node_frame_t f;
-        memset(&f, 0, sizeof(f));
+        (void)memset(&f, 0, sizeof(f));
         f.t_us = t_us;
         f.id = tx[i].id;
         f.flags = tx[i].extended ? (uint8_t)NODE_FRAME_EXT : 0u;
         f.len = tx[i].len;
-        memcpy(f.data, tx[i].data, sizeof(f.data));
+        (void)memcpy(f.data, tx[i].data, sizeof(f.data));
         const int rc = send_frame(l, &f, t_us);
         /* While the link is down the periodic frames are simply not sent; a disarm is kept
          * pending and checked again in the next step. */
@@ -101,11 +102,11 @@ static void param_request(node_loop_t *l, const node_frame_t *f)
         /* a get: nothing to report */
     }
     node_frame_t r;
-    memset(&r, 0, sizeof(r));
+    (void)memset(&r, 0, sizeof(r));
     r.t_us = f->t_us;
     r.id = LANDD_PP_REPLY_ID;
     r.len = LANDD_PP_DLC;
-    memcpy(r.data, reply, LANDD_PP_DLC);
+    (void)memcpy(r.data, reply, LANDD_PP_DLC);
     if (send_frame(l, &r, f->t_us) != 0) {
         node_bus_error(n);
     }
@@ -143,7 +144,7 @@ static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
 void node_loop_init(node_loop_t *l, const node_port_t *port, const landd_t *configured, node_event_fn on_event,
                     void *event_ctx)
 {
-    memset(l, 0, sizeof(*l));
+    (void)memset(l, 0, sizeof(*l));
     l->port = port;
     l->on_event = on_event;
     l->event_ctx = event_ctx;

@@ -6,25 +6,25 @@
 
 static const uint8_t MAGIC[4] = {(uint8_t)'L', (uint8_t)'D', (uint8_t)'P', (uint8_t)'S'};
 
-static void put_u16(uint8_t *p, uint16_t v)
+static void blob_put_u16(uint8_t *p, uint16_t v)
 {
     p[0] = (uint8_t)(v & 0xFFu);
     p[1] = (uint8_t)(v >> 8);
 }
 
-static void put_u32(uint8_t *p, uint32_t v)
+static void blob_put_u32(uint8_t *p, uint32_t v)
 {
     for (unsigned i = 0; i < 4u; i++) {
         p[i] = (uint8_t)(v >> (8u * i));
     }
 }
 
-static uint16_t get_u16(const uint8_t *p)
+static uint16_t blob_get_u16(const uint8_t *p)
 {
     return (uint16_t)((uint16_t)p[0] | (uint16_t)((uint16_t)p[1] << 8));
 }
 
-static uint32_t get_u32(const uint8_t *p)
+static uint32_t blob_get_u32(const uint8_t *p)
 {
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
@@ -54,11 +54,11 @@ size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t c
     if (len > cap) {
         return 0;
     }
-    memset(buf, 0, len);
-    memcpy(buf, MAGIC, sizeof(MAGIC));
-    put_u16(buf + 4, (uint16_t)PARAM_BLOB_VERSION);
-    put_u16(buf + 6, (uint16_t)count);
-    uint8_t *e = buf + PARAM_BLOB_HEADER_LEN;
+    (void)memset(buf, 0, len);
+    (void)memcpy(buf, MAGIC, sizeof(MAGIC));
+    blob_put_u16(&buf[4], (uint16_t)PARAM_BLOB_VERSION);
+    blob_put_u16(&buf[6], (uint16_t)count);
+    size_t at = PARAM_BLOB_HEADER_LEN; /* the next entry */
     for (unsigned i = 0; i < spec->n_params; i++) {
         if ((mask & (1u << i)) == 0u) {
             continue;
@@ -70,21 +70,21 @@ size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t c
         if (n > PARAM_BLOB_NAME_LEN) {
             return 0;
         }
-        memcpy(e, name, n);
+        for (size_t c = 0u; c < n; c++) {
+            buf[at + c] = (uint8_t)name[c]; /* NUL-padded by the memset above, not terminated */
+        }
         const float v = landd_get_param(d, i);
-        uint32_t bits;
-        memcpy(&bits, &v, sizeof(bits));
-        put_u32(e + PARAM_BLOB_NAME_LEN, bits);
-        e += PARAM_BLOB_ENTRY_LEN;
+        blob_put_u32(&buf[at + PARAM_BLOB_NAME_LEN], landd_f32_bits(v));
+        at += PARAM_BLOB_ENTRY_LEN;
     }
-    put_u32(e, param_blob_crc32(buf, len - PARAM_BLOB_CRC_LEN));
+    blob_put_u32(&buf[at], param_blob_crc32(buf, len - PARAM_BLOB_CRC_LEN));
     return len;
 }
 
 static int find_name(const landd_spec_t *spec, const uint8_t *field)
 {
     char name[PARAM_BLOB_NAME_LEN + 1u];
-    memcpy(name, field, PARAM_BLOB_NAME_LEN);
+    (void)memcpy(name, field, PARAM_BLOB_NAME_LEN);
     name[PARAM_BLOB_NAME_LEN] = '\0';
     /* NUL-padded: nothing but NULs may follow the name. */
     const size_t n = strlen(name);
@@ -105,14 +105,14 @@ param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d
     if (memcmp(blob, MAGIC, sizeof(MAGIC)) != 0) {
         return PARAM_BLOB_MAGIC;
     }
-    if (get_u16(blob + 4) != PARAM_BLOB_VERSION) {
+    if (blob_get_u16(&blob[4]) != PARAM_BLOB_VERSION) {
         return PARAM_BLOB_VERSION_UNKNOWN;
     }
-    const size_t count = get_u16(blob + 6);
+    const size_t count = blob_get_u16(&blob[6]);
     if (len != (PARAM_BLOB_HEADER_LEN + (count * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_CRC_LEN)) {
         return PARAM_BLOB_TRUNCATED;
     }
-    if (param_blob_crc32(blob, len - PARAM_BLOB_CRC_LEN) != get_u32(blob + len - PARAM_BLOB_CRC_LEN)) {
+    if (param_blob_crc32(blob, len - PARAM_BLOB_CRC_LEN) != blob_get_u32(&blob[len - PARAM_BLOB_CRC_LEN])) {
         return PARAM_BLOB_CRC;
     }
     const landd_spec_t *spec = d->spec;
@@ -120,12 +120,14 @@ param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d
         return PARAM_BLOB_NAME; /* more entries than names: some name is twice or unknown */
     }
     uint32_t seen = 0;
+    uint8_t ids[LANDD_MAX_PARAMS]; /* entry k sets parameter ids[k]; count <= n_params */
     for (size_t k = 0; k < count; k++) {
-        const int id = find_name(spec, blob + PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN));
+        const int id = find_name(spec, &blob[PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN)]);
         if ((id < 0) || ((seen & (1u << (unsigned)id)) != 0u)) {
             return PARAM_BLOB_NAME;
         }
         seen |= 1u << (unsigned)id;
+        ids[k] = (uint8_t)id;
     }
     /* On a copy, in passes: a rule may hold only once a later value is in. A pass that sets
      * nothing new ends it; count passes at most are ever needed. */
@@ -135,15 +137,12 @@ param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d
     while (progress) {
         progress = false;
         for (size_t k = 0; k < count; k++) {
-            const uint8_t *e = blob + PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN);
-            const unsigned id = (unsigned)find_name(spec, e);
+            const unsigned id = ids[k];
             if ((done & (1u << id)) != 0u) {
                 continue;
             }
-            const uint32_t bits = get_u32(e + PARAM_BLOB_NAME_LEN);
-            float v;
-            memcpy(&v, &bits, sizeof(v));
-            if (landd_set_param(scratch, id, v, NULL) == LANDD_OK) {
+            const uint32_t bits = blob_get_u32(&blob[PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_NAME_LEN]);
+            if (landd_set_param(scratch, id, landd_f32_from_bits(bits), NULL) == LANDD_OK) {
                 done |= 1u << id;
                 progress = true;
             }

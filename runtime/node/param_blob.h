@@ -35,7 +35,7 @@ extern "C" {
 #define PARAM_BLOB_HEADER_LEN 8u
 #define PARAM_BLOB_CRC_LEN 4u
 /* The largest blob: every parameter of this build. */
-#define PARAM_BLOB_MAX (PARAM_BLOB_HEADER_LEN + (LANDD_N_PARAMS * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_CRC_LEN)
+#define PARAM_BLOB_MAX (PARAM_BLOB_HEADER_LEN + ((unsigned)LANDD_N_PARAMS * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_CRC_LEN)
 
 typedef enum {
     PARAM_BLOB_OK = 0,

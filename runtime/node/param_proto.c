@@ -5,23 +5,20 @@
 
 #include "landd_gen.h"
 
-static float get_f32(const uint8_t *p)
+static float pp_get_f32(const uint8_t *p)
 {
     const uint32_t u = (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
-    float f;
-    memcpy(&f, &u, sizeof(f));
-    return f;
+    return landd_f32_from_bits(u);
 }
 
-static uint32_t get_u32(const uint8_t *p)
+static uint32_t pp_get_u32(const uint8_t *p)
 {
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
-static void put_f32(uint8_t *p, float f)
+static void pp_put_f32(uint8_t *p, float f)
 {
-    uint32_t u;
-    memcpy(&u, &f, sizeof(u));
+    const uint32_t u = landd_f32_bits(f);
     for (unsigned i = 0; i < 4u; i++) {
         p[i] = (uint8_t)(u >> (8u * i));
     }
@@ -40,7 +37,7 @@ void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t s
 {
     reply[3] = status;
     const unsigned index = reply[2];
-    put_f32(reply + 4, (index < d->spec->n_params) ? landd_get_param(d, index) : 0.0f);
+    pp_put_f32(&reply[4], (index < d->spec->n_params) ? landd_get_param(d, index) : 0.0f);
 }
 
 static uint8_t refusal(landd_status_t st, unsigned rule)
@@ -63,7 +60,7 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
                                         const uint8_t *data, uint8_t len, uint8_t reply[LANDD_PP_DLC],
                                         param_proto_set_t *set)
 {
-    memset(reply, 0, LANDD_PP_DLC);
+    (void)memset(reply, 0, LANDD_PP_DLC);
     if ((data == NULL) || (len != LANDD_PP_DLC)) {
         reply[3] = LANDD_PP_REFUSED_BAD_REQUEST;
         return PARAM_PROTO_REPLY;
@@ -73,7 +70,7 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
     reply[1] = data[1]; /* seq: lets the tool match the reply to its request */
     unsigned index = data[2];
     if (op == LANDD_PP_OP_GET_BY_NAME) {
-        const uint32_t crc = get_u32(data + 4);
+        const uint32_t crc = pp_get_u32(&data[4]);
         index = d->spec->n_params;
         for (unsigned i = 0; i < d->spec->n_params; i++) {
             if (landd_pp_name_crc[i] == crc) { /* distinct: the generator checks it */
@@ -89,6 +86,8 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
         reply[2] = data[2];
         reply[3] = LANDD_PP_REFUSED_BAD_REQUEST;
         return PARAM_PROTO_REPLY;
+    } else {
+        /* a get or a set by index: index is data[2] */
     }
     reply[2] = (uint8_t)index;
     if (index >= d->spec->n_params) {
@@ -99,12 +98,12 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
         reply[3] = LANDD_PP_REFUSED_NAME_CHECK; /* a tool built from another spec: wrong parameter */
         return PARAM_PROTO_REPLY;
     }
-    put_f32(reply + 4, landd_get_param(d, index));
+    pp_put_f32(&reply[4], landd_get_param(d, index));
     if (op != LANDD_PP_OP_SET) {
         reply[3] = LANDD_PP_OK;
         return PARAM_PROTO_REPLY;
     }
-    const float value = get_f32(data + 4);
+    const float value = pp_get_f32(&data[4]);
     /* The value is judged before the vehicle state, so a tool learns a bad value at once. */
     *scratch = *d;
     unsigned rule = 0;
@@ -122,7 +121,7 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
         return PARAM_PROTO_REPLY;
     }
     reply[3] = LANDD_PP_OK;
-    put_f32(reply + 4, landd_get_param(scratch, index));
+    pp_put_f32(&reply[4], landd_get_param(scratch, index));
     set->index = index;
     set->value = value;
     return PARAM_PROTO_SET;

@@ -1,15 +1,20 @@
 <?xml version="1.0"?>
 <!--
-  MISRA C:2012 deviations for the portable core (runtime/core) and the generated tables
-  (gen/), read by tools/lint (cppcheck -suppress-xml). Each is an advisory rule or a false
+  MISRA C:2012 deviations for the portable core (runtime/core), the portable node
+  (runtime/node) and the generated tables (gen/), read by tools/lint (cppcheck -suppress-xml). Each is an advisory rule or a false
   positive of cppcheck 2.10, and each says why it is taken. Everything else is fixed at
-  its source: in runtime/core, or in generator/templates and regenerated.
+  its source: in runtime/core or runtime/node, or in generator/templates and regenerated.
 -->
 <suppressions>
   <!-- 15.5 (advisory) single point of exit: an argument check returns at once and the
        rest of the function then reads straight down; every function concerned is short. -->
   <suppress><id>misra-c2012-15.5</id><fileName>runtime/core/*</fileName></suppress>
   <suppress><id>misra-c2012-15.5</id><fileName>gen/*</fileName></suppress>
+  <!-- 15.5 in runtime/node as well: a frame or a parameter request is refused at the first
+       check it fails (node.c, param_proto.c), a damaged store blob at the first field that
+       is wrong (param_blob.c); each early return is one refusal with its reason, and the
+       accepted path reads straight down after them. -->
+  <suppress><id>misra-c2012-15.5</id><fileName>runtime/node/*</fileName></suppress>
   <!-- 2.5 (advisory) unused macro: landd.h, landd_codec.h, gen/landd_gen.h and
        gen/landd_frames.h are interfaces; their IDs and sizes are used by the node, the
        tests and firmware, not by the core and tables this check sees. -->
@@ -33,4 +38,12 @@
        Boolean. Reproducer: tools/lint/cppcheck-10.4-false-positive.c (tools/lint checks
        that it still is one, so the deviation goes when a fixed cppcheck comes). -->
   <suppress><id>misra-c2012-10.4</id><fileName>gen/landd_vehicle_*.c</fileName></suppress>
+  <!-- 8.9 (advisory) object defined at block scope when used in one function: the CRC of
+       each parameter name (gen/landd_param_proto.h) is the protocol's table, shared as a
+       const array by the node (param_proto.c) and the tests and tools that build requests;
+       in a header, each of them sees the same generated values without a link symbol. -->
+  <suppress><id>misra-c2012-8.9</id><fileName>gen/landd_param_proto.h</fileName></suppress>
+  <!-- 5.9 (advisory) internal identifiers unique: the same table, static in each unit that
+       includes the header, by design (one copy of the same constants each). -->
+  <suppress><id>misra-c2012-5.9</id><fileName>gen/landd_param_proto.h</fileName></suppress>
 </suppressions>
