@@ -77,6 +77,9 @@ test: deps
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
+	$(MAKE) test-cxx
+	$(MAKE) cross
+	$(MAKE) test-cmake
 	$(MAKE) test-e2e
 	$(MAKE) test-tools
 	$(MAKE) test-replay

@@ -78,3 +78,9 @@ test-cxx: $(CXX_CHECK)
 	@missing=$$(for h in $(CXX_CHECK_HEADERS); do grep -q "^#include \"$$h\"" tests/cxx/headers.cpp || echo $$h; done); \
 	if [ -n "$$missing" ]; then echo "test-cxx: tests/cxx/headers.cpp does not include: $$missing" >&2; exit 1; fi
 	$(CXX_CHECK)
+
+# The CMake build (CMakeLists.txt, cmake/arm-none-eabi.cmake) as an integrator uses it:
+# host, one vehicle, the arm toolchain file, and the generator run at build time.
+test-cmake:
+	tools/install-deps cmake
+	tests/cmake/run $(abspath $(BUILD))/cmake
