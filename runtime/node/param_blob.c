@@ -64,6 +64,11 @@ size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t c
             continue;
         }
         const char *name = spec->params[i].name;
+        /* The blob is keyed by name: a build without names (-DLANDD_NO_NAMES) has none to
+         * store, so it writes no blob, and the node refuses the set (store failed). */
+        if (name == NULL) {
+            return 0;
+        }
         const size_t n = strlen(name);
         /* The generator keeps names within MAVLink's 16 characters; a longer one would not
          * round-trip, so the blob is not written at all. */

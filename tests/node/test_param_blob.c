@@ -141,6 +141,25 @@ static void test_a_refused_value_or_unknown_name_applies_nothing(void **st)
     assert_string_equal(param_blob_status_name(PARAM_BLOB_CRC), "CRC mismatch: damaged");
 }
 
+/* A build with -DLANDD_NO_NAMES has NULL names in its tables: no blob can be keyed by them,
+ * so none is written (and the node refuses the set) rather than strlen(NULL). */
+static void test_tables_without_names_write_no_blob(void **st)
+{
+    (void)st;
+    static landd_param_info_t nameless[LANDD_N_PARAMS];
+    (void)memcpy(nameless, landd_spec.params, sizeof(nameless));
+    for (unsigned i = 0; i < LANDD_N_PARAMS; i++) {
+        nameless[i].name = NULL;
+    }
+    landd_spec_t spec = landd_spec;
+    spec.params = nameless;
+    static landd_t d;
+    assert_int_equal(landd_init(&d, &spec, spec.vehicles[0]), LANDD_OK);
+    uint8_t blob[PARAM_BLOB_MAX];
+    assert_int_equal(param_blob_encode(&d, ALL_PARAMS, blob, sizeof(blob)), 0);
+    assert_int_equal(param_blob_encode(&d, 0u, blob, sizeof(blob)), PARAM_BLOB_HEADER_LEN + PARAM_BLOB_CRC_LEN);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -148,6 +167,7 @@ int main(void)
         cmocka_unit_test(test_only_the_masked_parameters_are_kept),
         cmocka_unit_test(test_every_truncation_and_every_damaged_bit_is_refused),
         cmocka_unit_test(test_a_refused_value_or_unknown_name_applies_nothing),
+        cmocka_unit_test(test_tables_without_names_write_no_blob),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
