@@ -22,23 +22,27 @@ $(BUILD)/cross/%.o: %.c $(HEADERS) $(NODE_HEADERS)
 	$(CROSS_CC) $(CROSS_FLAGS) $(VEHICLE_DEFS) -c $< -o $@
 
 # The link check: one vehicle's tables (the others omitted), so its figures are what a
-# firmware for that vehicle carries. Its own objects: the omissions change landd_spec.c.
-CROSS_LINK_VEHICLES ?= mc
+# firmware for that vehicle carries: mc, or the vehicles of a VEHICLES= that names fewer
+# than all. Its own objects: the omissions change landd_spec.c.
+CROSS_LINK_VEHICLES ?= $(if $(filter-out $(VEHICLES),$(ALL_VEHICLES)),$(VEHICLES),mc)
+# One folder per vehicle list, so that a build for other vehicles never links stale objects.
+CROSS_EMPTY :=
+CROSS_LINK_DIR := $(BUILD)/cross-link/$(subst $(CROSS_EMPTY) $(CROSS_EMPTY),+,$(strip $(CROSS_LINK_VEHICLES)))
 CROSS_LINK_OMIT := $(filter-out $(CROSS_LINK_VEHICLES),$(ALL_VEHICLES))
 CROSS_LINK_DEFS := $(foreach v,$(CROSS_LINK_OMIT),-DLANDD_OMIT_VEHICLE_$(shell echo $(v) | tr a-z A-Z))
 CROSS_LINK_SRC := $(CORE_SRC) $(PNODE_SRC) tests/cross/link_check.c \
                   $(filter-out $(foreach v,$(CROSS_LINK_OMIT),$(GEN)/landd_vehicle_$(v).c),$(sort $(wildcard $(GEN)/*.c)))
-CROSS_LINK_OBJ := $(patsubst %.c,$(BUILD)/cross-link/%.o,$(CROSS_LINK_SRC))
-CROSS_ELF := $(BUILD)/cross-link/landd-link-check.elf
+CROSS_LINK_OBJ := $(patsubst %.c,$(CROSS_LINK_DIR)/%.o,$(CROSS_LINK_SRC))
+CROSS_ELF := $(CROSS_LINK_DIR)/landd-link-check.elf
 
-$(BUILD)/cross-link/%.o: %.c $(HEADERS) $(NODE_HEADERS)
+$(CROSS_LINK_DIR)/%.o: %.c $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CROSS_CC) $(CROSS_FLAGS) $(CROSS_LINK_DEFS) -c $< -o $@
 
 # Never run: -nostartfiles and main as the entry; nano/nosys give memcpy and memset only.
 $(CROSS_ELF): $(CROSS_LINK_OBJ)
 	$(CROSS_CC) $(CROSS_ARCH) -Os --specs=nano.specs --specs=nosys.specs -nostartfiles -Wl,-e,main \
-	    -Wl,--gc-sections -Wl,-Map,$(BUILD)/cross-link/landd-link-check.map $^ -lm -o $@
+	    -Wl,--gc-sections -Wl,-Map,$(CROSS_LINK_DIR)/landd-link-check.map $^ -lm -o $@
 
 # The two checks must still catch what they are for: each is run on an object that has it.
 CROSS_BAD_OBJ := $(BUILD)/cross/selftest/bad_double.o $(BUILD)/cross/selftest/bad_static.o
@@ -64,14 +68,15 @@ cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
 	NM=$(CROSS_NM) tools/cross/check-no-double $(CROSS_OBJ) $(CROSS_ELF)
 	$(CROSS_SIZE) $(CROSS_ELF)
 	@echo "cross: link check of core + $(CROSS_LINK_VEHICLES) + node, by part (bytes):"
-	@$(PYTHON) tools/cross/size-report $(BUILD)/cross-link/landd-link-check.map
+	@$(PYTHON) tools/cross/size-report $(CROSS_LINK_DIR)/landd-link-check.map
 
-# The C++ check: built with the host g++ against the host objects of the C build.
+# The C++ check: built with the host C++ compiler (make's CXX, g++) against the host objects
+# of the C build.
 CXX_CHECK := $(BUILD)/tests/cxx/headers
 CXX_CHECK_HEADERS := $(sort $(notdir $(wildcard runtime/core/*.h runtime/node/*.h $(GEN)/*.h)))
 $(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
-	g++ -std=c++17 -Wall -Wextra -Werror -pedantic $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN) \
+	$(CXX) -std=c++17 -Wall -Wextra -Werror -pedantic $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN) \
 	    $< $(PNODE_OBJ) $(BUILD)/liblandd.a -lm -o $@
 
 test-cxx: $(CXX_CHECK)
