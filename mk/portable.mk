@@ -1,6 +1,6 @@
 # --- portable --- (issue 17: landd on a microcontroller; docs/porting.md)
-# Included at the end of the Makefile: it uses CORE_SRC, GEN_SRC, PNODE_SRC, HEADERS,
-# NODE_HEADERS, STRICT, VEHICLE_DEFS and ALL_VEHICLES from there.
+# Included after mk/core.mk and mk/node.mk: it uses CORE_SRC, GEN_SRC, HEADERS (core),
+# PNODE_SRC, PNODE_OBJ, PNODE_HEADERS (node), STRICT, VEHICLE_DEFS, ALL_VEHICLES (Makefile).
 #
 # cross       the core, the tables of VEHICLES and runtime/node for a Cortex-M4F, with
 #             -Wdouble-promotion -Werror; sizes per object; no object has mutable static
@@ -17,7 +17,7 @@ CROSS_FLAGS = $(STRICT) -Wdouble-promotion $(CROSS_ARCH) -Os -fno-math-errno -ff
               -Iruntime/core -Iruntime/node -I$(GEN)
 CROSS_OBJ := $(patsubst %.c,$(BUILD)/cross/%.o,$(CORE_SRC) $(GEN_SRC) $(PNODE_SRC))
 
-$(BUILD)/cross/%.o: %.c $(HEADERS) $(NODE_HEADERS)
+$(BUILD)/cross/%.o: %.c $(HEADERS) $(PNODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CROSS_CC) $(CROSS_FLAGS) $(VEHICLE_DEFS) -c $< -o $@
 
@@ -35,7 +35,7 @@ CROSS_LINK_SRC := $(CORE_SRC) $(PNODE_SRC) tests/cross/link_check.c \
 CROSS_LINK_OBJ := $(patsubst %.c,$(CROSS_LINK_DIR)/%.o,$(CROSS_LINK_SRC))
 CROSS_ELF := $(CROSS_LINK_DIR)/landd-link-check.elf
 
-$(CROSS_LINK_DIR)/%.o: %.c $(HEADERS) $(NODE_HEADERS)
+$(CROSS_LINK_DIR)/%.o: %.c $(HEADERS) $(PNODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CROSS_CC) $(CROSS_FLAGS) $(CROSS_LINK_DEFS) -c $< -o $@
 
@@ -51,7 +51,7 @@ $(BUILD)/cross/selftest/%.o: tests/cross/%.c
 	$(CROSS_CC) $(CROSS_FLAGS) -c $< -o $@
 
 .PHONY: cross cross-build cross-selftest test-cxx test-cmake
-cross:
+cross: ## Cortex-M4F build of core, tables and node: sizes, no double helper, no static state
 	tools/install-deps cross
 	$(MAKE) --no-print-directory cross-build
 
@@ -74,18 +74,18 @@ cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
 # of the C build.
 CXX_CHECK := $(BUILD)/tests/cxx/headers
 CXX_CHECK_HEADERS := $(sort $(notdir $(wildcard runtime/core/*.h runtime/node/*.h $(GEN)/*.h)))
-$(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
+$(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(PNODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CXX) -std=c++17 -Wall -Wextra -Werror -pedantic $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN) \
 	    $< $(PNODE_OBJ) $(BUILD)/liblandd.a -lm -o $@
 
-test-cxx: $(CXX_CHECK)
+test-cxx: $(CXX_CHECK) ## every public header compiled as C++17 and linked against the C objects
 	@missing=$$(for h in $(CXX_CHECK_HEADERS); do grep -q "^#include \"$$h\"" tests/cxx/headers.cpp || echo $$h; done); \
 	if [ -n "$$missing" ]; then echo "test-cxx: tests/cxx/headers.cpp does not include: $$missing" >&2; exit 1; fi
 	$(CXX_CHECK)
 
 # The CMake build (CMakeLists.txt, cmake/arm-none-eabi.cmake) as an integrator uses it:
 # host, one vehicle, the arm toolchain file, and the generator run at build time.
-test-cmake:
+test-cmake: ## the CMake build (landd::core, landd::node): host, one vehicle, arm toolchain, generated
 	tools/install-deps cmake
 	tests/cmake/run $(abspath $(BUILD))/cmake
