@@ -192,16 +192,17 @@ void node_loop_poll(node_loop_t *l)
 void node_loop_advance(node_loop_t *l, uint64_t t_us)
 {
     unsigned steps = 0;
-    for (uint64_t due = node_loop_next_due_us(l); (due <= t_us) && (due != UINT64_MAX);
-         due = node_loop_next_due_us(l)) {
+    uint64_t due = node_loop_next_due_us(l);
+    while ((due <= t_us) && (due != UINT64_MAX)) {
         if (steps == NODE_ADVANCE_MAX_STEPS) {
             /* The rest of the gap: the node is at rest, so one step at the last due time
              * stands for the ones in between (see node_loop.h). */
-            due += ((t_us - due) / LANDD_NODE_BACKUP_STEP_US) * LANDD_NODE_BACKUP_STEP_US;
-            step_at(l, due, true);
+            const uint64_t last = due + (((t_us - due) / LANDD_NODE_BACKUP_STEP_US) * LANDD_NODE_BACKUP_STEP_US);
+            step_at(l, last, true);
             break;
         }
         step_at(l, due, true);
         steps++;
+        due = node_loop_next_due_us(l);
     }
 }
