@@ -34,6 +34,7 @@ include mk/e2e.mk
 include mk/hardening.mk
 include mk/vcan.mk
 include mk/bench.mk
+include mk/portable.mk
 
 # The edit loop's tier: host only, no VM, a few minutes.
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
@@ -50,6 +51,9 @@ test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, v
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
+	$(MAKE) test-cxx
+	$(MAKE) cross
+	$(MAKE) test-cmake
 	$(MAKE) test-e2e
 	$(MAKE) test-tools
 	$(MAKE) test-replay
