@@ -52,8 +52,7 @@ def test_corpus_is_large_enough():
     assert len(CASES) >= 30, f"only {len(CASES)} malformed specs in {CORPUS}"
 
 
-@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
-def test_spec_error(workspace, path):
+def _check_case(workspace, path):
     case = _load(path)
     changed_line = _apply(workspace / "spec", case["file"], case["replace"], case["with"])
     expected = _expected(case, (workspace / "spec" / case["file"]).read_text(), changed_line)
@@ -66,6 +65,23 @@ def test_spec_error(workspace, path):
     assert lines[0] == expected
     assert snapshot(workspace / "gen") == before, "gen/ changed although the spec was refused"
     assert r.stderr.rstrip().endswith("left unchanged")
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
+def test_spec_error(workspace, path):
+    _check_case(workspace, path)
+
+
+SHIFT = "".join(f"# an unrelated comment line {i}\n" for i in range(5))
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
+def test_spec_error_survives_an_unrelated_edit(workspace, path):
+    """Every case still holds when every spec file gains lines at the top: no case may
+    depend on absolute line numbers of the shipped spec (issue 16)."""
+    for f in sorted((workspace / "spec").rglob("*.yaml")):
+        f.write_text(SHIFT + f.read_text())
+    _check_case(workspace, path)
 
 
 def test_column_points_into_the_expression(workspace):
