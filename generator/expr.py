@@ -16,6 +16,13 @@ Names may contain dots (enum members: takeoff_state.flight).
 import re
 from dataclasses import dataclass, field
 
+# Nesting (parentheses, arguments, branches, `not`, unary minus) beyond any real rule; the
+# parser recurses, so a limit keeps a pathological spec a clean error, not a stack overflow.
+MAX_DEPTH = 64
+# Numbers the C tables can hold: a float's range (FLT_MAX, FLT_MIN in <float.h>).
+FLT_MAX = 3.4028234663852886e38
+FLT_MIN = 1.1754943508222875e-38
+
 FUNCTIONS = {"abs": 1, "min": 2, "max": 2, "norm": (2, 3), "radians": 1, "ok": 1, "prev": 1}
 
 
@@ -60,10 +67,34 @@ def tokenize(text):
     return out
 
 
+def float_problem(v):
+    """Why v cannot be a C float constant, or None."""
+    if v != v or v in (float("inf"), float("-inf")):
+        return "not a finite number"
+    if abs(v) > FLT_MAX:
+        return f"{v:g} is beyond the float range (at most {FLT_MAX:.6g})"
+    if 0 < abs(v) < FLT_MIN:
+        return f"{v:g} is too small for a float (0, or at least {FLT_MIN:.6g})"
+    return None
+
+
 class _Parser:
     def __init__(self, text):
         self.toks = tokenize(text)
         self.i = 0
+        self.depth = 0
+
+    def deeper(self, pos):
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise ExprError(pos, f"nested deeper than {MAX_DEPTH} levels")
+
+    def ternary(self):
+        self.deeper(self.peek()[2])
+        try:
+            return self._ternary()
+        finally:
+            self.depth -= 1
 
     def peek(self):
         return self.toks[self.i]
@@ -87,7 +118,7 @@ class _Parser:
             raise ExprError(pos, f"unexpected {tok!r} after a complete expression")
         return node
 
-    def ternary(self):
+    def _ternary(self):
         cond = self.coalesce()
         if self.at("?"):
             _, _, pos = self.take("?")
@@ -120,7 +151,11 @@ class _Parser:
     def not_(self):
         if self.at("not"):
             _, _, pos = self.take()
-            return Node("not", pos, None, [self.not_()])
+            self.deeper(pos)
+            try:
+                return Node("not", pos, None, [self.not_()])
+            finally:
+                self.depth -= 1
         return self.cmp()
 
     def cmp(self):
@@ -142,12 +177,19 @@ class _Parser:
     def unary(self):
         if self.at("-"):
             _, _, pos = self.take()
-            return Node("neg", pos, None, [self.unary()])
+            self.deeper(pos)
+            try:
+                return Node("neg", pos, None, [self.unary()])
+            finally:
+                self.depth -= 1
         return self.atom()
 
     def atom(self):
         kind, tok, pos = self.take()
         if kind == "num":
+            problem = float_problem(float(tok))
+            if problem:
+                raise ExprError(pos, problem)
             return Node("num", pos, float(tok))
         if kind == "name" and tok in ("true", "false"):
             return Node("bool", pos, tok == "true")
@@ -179,7 +221,7 @@ def parse(text):
     if isinstance(text, bool):          # YAML's own true/false
         return Node("bool", 0, text)
     if not isinstance(text, (str, int, float)):
-        raise ExprError(0, f"expected an expression, got {type(text).__name__}")
+        raise ExprError(0, f"expected an expression, got {describe(text)}")
     return _Parser(str(text)).parse()
 
 
@@ -194,3 +236,15 @@ def names(node):
         yield arg.value, arg.offset, True
     for a in node.args if not (node.op == "call" and node.value == "prev") else ():
         yield from names(a)
+
+
+def describe(v):
+    """A value as an error message names it: never its internal class, never a huge repr."""
+    if isinstance(v, dict):
+        return "a mapping"
+    if isinstance(v, list):
+        return "a list"
+    if v is None:
+        return "nothing (null)"
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."

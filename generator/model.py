@@ -3,6 +3,7 @@
 Every problem is collected with its file:line:column and key; nothing is rendered
 unless the whole spec is clean.
 """
+import difflib
 import os
 from dataclasses import dataclass, field
 
@@ -11,10 +12,30 @@ from .compile import BOOL, NUM, Compiler, evaluate
 from .errors import Collector, SpecError
 from . import paramproto
 from .frames import load_frames
-from .yamlpos import Map, Seq, load
+from .yamlpos import Map, Seq, load, read_text
 
+# The core's capacity (runtime/core/landd.h, LANDD_MAX_*; tests/generator/test_spec_mutations.py
+# checks that they agree): a spec beyond it is refused here, not by an #error in the build.
 MAX_FLAGS = 64          # flag bits per vehicle (uint64_t)
 MAX_SIGNALS = 64        # signal bits (uint64_t)
+MAX_PARAMS = 32
+MAX_GROUPS = 16
+MAX_TIMERS = 16
+MAX_HOLDS = 16
+# More elements than flags, timers and holds together can hold: refused before any work
+# that grows with their number.
+MAX_ELEMENTS = 4 * MAX_FLAGS
+# MAVLink's PARAM_VALUE and QGC carry at most 16 characters; a longer name would be saved
+# and then refused at the next start, reverting every tuned value.
+MAX_PARAM_NAME = 16
+# Names become C identifiers with a prefix (C11 guarantees 63 significant characters) and
+# file names (landd_vehicle_<name>.c).
+MAX_NAME = 40
+MAX_VEHICLE_NAME = 24
+# Lets are written out wherever they are read (C, model, diagrams): an expression that grows
+# beyond this many nodes once its lets are written out is refused, so that lets that read
+# each other twice cannot grow the output exponentially.
+MAX_EXPANDED_NODES = 4000
 MAX_OUTPUT_BITS = 32    # states and reported conditions (uint32_t)
 ELEMENT_KINDS = ("let", "condition", "timer", "state", "hold", "filter")
 
@@ -137,17 +158,20 @@ class _Checker:
 
     def keys(self, m, path, required, optional=()):
         if not isinstance(m, Map):
-            self.errs.add(getattr(m, "where", None), path, f"expected a mapping with keys {', '.join(required)}")
+            self.errs.add(getattr(m, "where", None), path,
+                          f"expected a mapping with keys {', '.join(required)}, got {ex.describe(m)}")
             return False
         ok = True
-        for k in m:
-            if k not in required and k not in optional:
-                allowed = ", ".join(list(required) + list(optional))
-                self.errs.add(m.key_at[k], f"{path}.{k}", f"unknown key (expected one of: {allowed})")
-                ok = False
+        unknown = [k for k in m if k not in required and k not in optional]
+        for k in unknown:
+            self.errs.add(m.key_at[k], f"{path}.{k}", unknown_key_message(k, list(required) + list(optional)))
+            ok = False
         for k in required:
-            if k not in m:
+            # a misspelt required key is reported once, as the misspelling
+            if k not in m and not any(_close(u, k) for u in unknown):
                 self.errs.add(m.where, f"{path}.{k}", "missing required key")
+                ok = False
+            elif k not in m:
                 ok = False
         return ok
 
@@ -158,17 +182,23 @@ class _Checker:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.errs.add(m.value_at[key], f"{path}.{key}", f"expected a number, got {v!r}")
             return default
-        if v != v or v in (float("inf"), float("-inf")):
-            self.errs.add(m.value_at[key], f"{path}.{key}", "expected a finite number")
+        try:
+            f = float(v)
+        except OverflowError:           # an integer beyond any float
+            f = float("inf") if v > 0 else float("-inf")
+        problem = ex.float_problem(f)
+        if problem:
+            self.errs.add(m.value_at[key], f"{path}.{key}", "expected a finite number" if f != f or
+                          abs(f) == float("inf") else f"expected a number a float holds: {problem}")
             return default
-        return float(v)
+        return f
 
     def text(self, m, key, path, default=""):
         if key not in m:
             return default
         v = m[key]
         if not isinstance(v, str):
-            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected text, got {v!r}")
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected text, got {ex.describe(v)}")
             return default
         return v
 
@@ -177,13 +207,25 @@ class _Checker:
             return default
         v = m[key]
         if not isinstance(v, bool):
-            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected true or false, got {v!r}")
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected true or false, got {ex.describe(v)}")
             return default
         return v
 
 
+def _close(a, b):
+    return difflib.SequenceMatcher(None, a, b).ratio() >= 0.75
+
+
+def unknown_key_message(key, allowed):
+    near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.75)
+    if near:
+        return f"unknown key {key!r}, did you mean {near[0]!r}?"
+    return f"unknown key {key!r} (expected one of: {', '.join(allowed)})"
+
+
 def _is_c_name(s):
-    return isinstance(s, str) and s.replace("_", "a").isalnum() and not s[0].isdigit()
+    return (isinstance(s, str) and s.isascii() and s != "" and s.replace("_", "a").isalnum()
+            and not s[0].isdigit())
 
 
 class _Sources:
@@ -192,9 +234,8 @@ class _Sources:
     def __init__(self):
         self.lines = {}
 
-    def add(self, display, path):
-        with open(path, encoding="utf-8") as f:
-            self.lines[display] = f.read().split("\n")
+    def add(self, display, text):
+        self.lines[display] = text.split("\n")
 
     def at(self, where, offset):
         f, line, col = where
@@ -215,8 +256,9 @@ def _load_all(spec_dir, errs, sources):
             errs.add((display, 0, 0), "<file>", "missing spec file")
             continue
         try:
-            sources.add(display, path)
-            data = load(path, display)
+            text = read_text(path, display)
+            sources.add(display, text)
+            data = load(path, display, text)
         except SpecError as e:
             errs.errors.append(e)
             continue
@@ -242,11 +284,15 @@ def _params(doc, ck, errs, names):
         if not (_is_c_name(name) and name.upper() == name):
             errs.add(pm.key_at[name], path, "parameter names are upper-case C names (PX4 style)")
             continue
+        if len(name) > MAX_PARAM_NAME:
+            errs.add(pm.key_at[name], path, f"{len(name)} characters; MAVLink and QGC carry at most "
+                     f"{MAX_PARAM_NAME}, a longer name could be saved but not loaded again")
+            continue
         if not ck.keys(p, path, ("type", "default", "min", "max", "description"), ("unit",)):
             continue
         t = p["type"]
-        if t not in ("float", "int", "bool"):
-            errs.add(p.value_at["type"], f"{path}.type", f"expected float, int or bool, got {t!r}")
+        if not isinstance(t, str) or t not in ("float", "int", "bool"):
+            errs.add(p.value_at["type"], f"{path}.type", f"expected float, int or bool, got {ex.describe(t)}")
             continue
         d, lo, hi = (ck.number(p, k, path) for k in ("default", "min", "max"))
         if None in (d, lo, hi):
@@ -266,6 +312,9 @@ def _params(doc, ck, errs, names):
         names[name] = "parameter"
         params.append(Param(name, len(params), t, ck.text(p, "unit", path), d, lo, hi,
                             ck.text(p, "description", path), pm.key_at[name]))
+    if len(params) > MAX_PARAMS:
+        errs.add(pm.key_at[params[MAX_PARAMS].name], f"parameters.{params[MAX_PARAMS].name}",
+                 f"{len(params)} parameters; the core holds at most {MAX_PARAMS} (LANDD_MAX_PARAMS)")
     return params
 
 
@@ -318,8 +367,8 @@ def _inputs(doc, ck, errs, names):
     pending_valid = []
     for gname, g in gm.items():
         path = f"groups.{gname}"
-        if not (_is_c_name(gname) and gname.lower() == gname):
-            errs.add(gm.key_at[gname], path, "group names are lower-case C names")
+        if not (_is_c_name(gname) and gname.lower() == gname and len(gname) <= MAX_NAME):
+            errs.add(gm.key_at[gname], path, f"group names are lower-case C names of at most {MAX_NAME} characters")
             continue
         if not ck.keys(g, path, ("timeout", "signals"), ("description",)):
             continue
@@ -338,18 +387,18 @@ def _inputs(doc, ck, errs, names):
             continue
         for sname, s in sm.items():
             spath = f"{path}.signals.{sname}"
-            if not (_is_c_name(sname) and sname.lower() == sname):
-                errs.add(sm.key_at[sname], spath, "signal names are lower-case C names")
+            if not (_is_c_name(sname) and sname.lower() == sname and len(sname) <= MAX_NAME):
+                errs.add(sm.key_at[sname], spath, f"signal names are lower-case C names of at most {MAX_NAME} characters")
                 continue
             if not isinstance(s, Map) or "type" not in s:
                 errs.add(sm.value_at[sname], spath, "expected a mapping with a type")
                 continue
-            t = s["type"]
+            t = s["type"] if isinstance(s["type"], str) else None
             opt = {"float": ("unit", "valid_by", "description"), "bool": ("description",),
                    "enum": ("description",)}.get(t)
             req = {"float": ("type", "min", "max"), "bool": ("type",), "enum": ("type", "values")}.get(t)
             if req is None:
-                errs.add(s.value_at["type"], f"{spath}.type", f"expected float, bool or enum, got {t!r}")
+                errs.add(s.value_at["type"], f"{spath}.type", f"expected float, bool or enum, got {ex.describe(s['type'])}")
                 continue
             if not ck.keys(s, spath, req, opt):
                 continue
@@ -366,7 +415,9 @@ def _inputs(doc, ck, errs, names):
                     errs.add(s.value_at["values"], f"{spath}.values", "expected a mapping of member names to integers")
                     continue
                 for k, v in vm.items():
-                    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 255:
+                    if not (_is_c_name(k) and len(k) <= MAX_NAME):
+                        errs.add(vm.key_at[k], f"{spath}.values.{k}", f"member names are C names of at most {MAX_NAME} characters")
+                    elif isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 255:
                         errs.add(vm.value_at[k], f"{spath}.values.{k}", f"expected an integer 0..255, got {v!r}")
                     elif v in values.values():
                         errs.add(vm.value_at[k], f"{spath}.values.{k}", f"value {v} is used twice")
@@ -377,23 +428,26 @@ def _inputs(doc, ck, errs, names):
                 errs.add(sm.key_at[sname], spath, f"duplicate name (already a {names[sname]})")
                 continue
             names[sname] = "signal"
-            sig = Signal(sname, len(signals), group, t, s.get("unit", ""), lo, hi, None, values,
-                         s.get("description", ""), sm.key_at[sname])
+            sig = Signal(sname, len(signals), group, t, ck.text(s, "unit", spath), lo, hi, None, values,
+                         ck.text(s, "description", spath), sm.key_at[sname])
             signals.append(sig)
             group.signals.append(sig)
             if "valid_by" in s:
                 pending_valid.append((sig, s, spath))
     by_name = {s.name: s for s in signals}
     for sig, s, spath in pending_valid:
-        flag = by_name.get(s["valid_by"])
+        flag = by_name.get(s["valid_by"]) if isinstance(s["valid_by"], str) else None
         if flag is None:
-            errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {s['valid_by']!r}")
+            errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {ex.describe(s['valid_by'])}")
         elif flag.type != "bool" or flag.group is not sig.group:
             errs.add(s.value_at["valid_by"], f"{spath}.valid_by", "expected a bool signal of the same group")
         else:
             sig.valid_by = flag
     if len(signals) > MAX_SIGNALS:
         errs.add(doc.where, "groups", f"{len(signals)} signals; at most {MAX_SIGNALS}")
+    if len(groups) > MAX_GROUPS:
+        errs.add(groups[MAX_GROUPS].where, f"groups.{groups[MAX_GROUPS].name}",
+                 f"{len(groups)} groups; the core holds at most {MAX_GROUPS} (LANDD_MAX_GROUPS)")
     return groups, signals
 
 
@@ -444,7 +498,13 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         return None
     vname = doc["vehicle"]
     if not (_is_c_name(vname) and vname.lower() == vname):
-        errs.add(doc.value_at["vehicle"], "vehicle", f"expected a lower-case C name, got {vname!r}")
+        errs.add(doc.value_at["vehicle"], "vehicle", f"expected a lower-case C name, got {ex.describe(vname)}")
+        return None
+    if len(vname) > MAX_VEHICLE_NAME:
+        errs.add(doc.value_at["vehicle"], "vehicle", f"at most {MAX_VEHICLE_NAME} characters, got {len(vname)}")
+        return None
+    if not isinstance(doc.get("description", ""), str):
+        errs.add(doc.value_at["description"], "description", f"expected text, got {ex.describe(doc['description'])}")
         return None
     scope = dict(global_scope)
     constants = {}
@@ -454,8 +514,8 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         cm = Map()
     for cname, c in cm.items():
         path = f"constants.{cname}"
-        if not (_is_c_name(cname) and cname.upper() == cname):
-            errs.add(cm.key_at[cname], path, "constant names are upper-case C names")
+        if not (_is_c_name(cname) and cname.upper() == cname and len(cname) <= MAX_NAME):
+            errs.add(cm.key_at[cname], path, f"constant names are upper-case C names of at most {MAX_NAME} characters")
             continue
         if not ck.keys(c, path, ("value",), ("unit", "description")):
             continue
@@ -465,12 +525,15 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         if cname in scope:
             errs.add(cm.key_at[cname], path, f"duplicate name (already a {scope[cname][0]})")
             continue
-        constants[cname] = Constant(cname, v, c.get("unit", ""), c.get("description", ""), cm.key_at[cname])
+        constants[cname] = Constant(cname, v, ck.text(c, "unit", path), ck.text(c, "description", path), cm.key_at[cname])
         scope[cname] = ("const", constants[cname])
 
     el_list = doc["elements"]
     if not isinstance(el_list, Seq):
         errs.add(doc.value_at["elements"], "elements", "expected a list of elements")
+        return None
+    if len(el_list) > MAX_ELEMENTS:
+        errs.add(el_list.item_at[MAX_ELEMENTS], "elements", f"more than {MAX_ELEMENTS} elements")
         return None
     elements = []
     for i, e in enumerate(el_list):
@@ -488,8 +551,9 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         req, opt = _ELEMENT_FIELDS[kind]
         if not ck.keys(e, path, (kind,) + tuple(k for k, _ in req), tuple(k for k, _ in opt)):
             continue
-        if not (_is_c_name(name) and name.lower() == name):
-            errs.add(e.value_at[kind], f"{path}", f"element names are lower-case C names, got {name!r}")
+        if not (_is_c_name(name) and name.lower() == name and len(name) <= MAX_NAME):
+            errs.add(e.value_at[kind], f"{path}", f"element names are lower-case C names of at most {MAX_NAME} "
+                     f"characters, got {ex.describe(name)}")
             continue
         if name in scope:
             errs.add(e.value_at[kind], path, f"duplicate name (already a {scope[name][0]})")
@@ -577,8 +641,12 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             el.state_bit = states_out.index(el.name)
         if el.kind == "condition" and el.name in conds_out:
             el.report_bit = conds_out.index(el.name)
-    if flags > MAX_FLAGS:
-        errs.add(doc.where, "elements", f"{flags} flag elements; at most {MAX_FLAGS}")
+    for count, limit, what in ((flags, MAX_FLAGS, "flag elements (conditions, timers, states)"),
+                               (timers, MAX_TIMERS, "timers and states (LANDD_MAX_TIMERS)"),
+                               (holds, MAX_HOLDS, "holds and filters (LANDD_MAX_HOLDS)")):
+        if count > limit:
+            errs.add(doc.where, "elements", f"{count} {what}; the core holds at most {limit}")
+    if errs.errors:
         return None
 
     for el in runtime:
@@ -703,10 +771,11 @@ def _resolve_extends(docs, errs):
     """`extends: base` starts from base's constants and elements; an element of the same
     name replaces the base's (same kind), others are added. `abstract: true` vehicles are
     only bases. Returns the merged documents by file."""
-    by_name = {d.get("vehicle"): k for k, d in docs.items() if isinstance(d, Map)}
+    by_name = {d.get("vehicle"): k for k, d in docs.items() if isinstance(d, Map) and _is_c_name(d.get("vehicle"))}
     merged = {}
 
     def resolve(key, chain):
+        """chain: the files extending this one, nearest last."""
         if key in merged:
             return merged[key]
         doc = docs[key]
@@ -714,15 +783,20 @@ def _resolve_extends(docs, errs):
         if base_name is None:
             merged[key] = doc
             return doc
+        if not _is_c_name(base_name):
+            errs.add(doc.value_at["extends"], "extends", f"expected a vehicle name, got {ex.describe(base_name)}")
+            merged[key] = doc
+            return doc
         if base_name not in by_name:
             errs.add(doc.value_at["extends"], "extends", f"unknown vehicle {base_name!r}")
             merged[key] = doc
             return doc
-        if by_name[base_name] in chain:
-            errs.add(doc.value_at["extends"], "extends", f"extends cycle: {' -> '.join(chain + [base_name])}")
+        if by_name[base_name] in chain + [key]:
+            names = [str(docs[k].get("vehicle")) for k in chain + [key]]
+            errs.add(doc.value_at["extends"], "extends", f"extends cycle: {' -> '.join(names + [base_name])}")
             merged[key] = doc
             return doc
-        base = resolve(by_name[base_name], chain + [doc.get("vehicle")])
+        base = resolve(by_name[base_name], chain + [key])
         out = Map(doc)
         out.file, out.where, out.key_at, out.value_at = doc.file, doc.where, dict(doc.key_at), dict(doc.value_at)
         consts = Map(base.get("constants", Map()))
@@ -769,7 +843,7 @@ def _resolve_extends(docs, errs):
 
     for key in sorted(docs):
         if isinstance(docs[key], Map):
-            resolve(key, [docs[key].get("vehicle")])
+            resolve(key, [])
     return merged
 
 
@@ -801,7 +875,7 @@ def load_spec(spec_dir):
             continue
         v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources)
         if v is None:
-            failed.add(docs[key].get("vehicle"))
+            failed.add(str(docs[key].get("vehicle")))
             continue
         if any(o.name == v.name for o in vehicles):
             errs.add(files[key].value_at["vehicle"], "vehicle", f"duplicate vehicle {v.name!r}")

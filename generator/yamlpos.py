@@ -22,8 +22,12 @@ def _pos(file, mark):
     return (file, mark.line + 1, mark.column + 1)
 
 
+# libyaml's parser when PyYAML has it: the pure-Python one needs seconds for a large file.
+_BASE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def _make_loader(file):
-    class Loader(yaml.SafeLoader):
+    class Loader(_BASE_LOADER):
         pass
 
     def construct_map(loader, node):
@@ -56,11 +60,56 @@ def _make_loader(file):
     return Loader
 
 
-def load(path, display_name):
-    """Parse one YAML file; raises SpecError with the position of a syntax error."""
-    with open(path, encoding="utf-8") as f:
-        text = f.read()
+# Deeper than any spec needs; PyYAML composes recursively, so deeper input would overflow
+# Python's stack before it could be reported.
+MAX_YAML_DEPTH = 32
+
+
+def _check_events(text, display_name):
+    """Refuses, before composing, what would make composing or walking the document
+    explode: nesting deeper than MAX_YAML_DEPTH and aliases (one alias can stand for
+    exponentially many nodes; the spec writes every value where it applies)."""
+    depth = 0
+    for ev in yaml.parse(text, Loader=_BASE_LOADER):
+        if isinstance(ev, yaml.AliasEvent):
+            raise SpecError(_pos(display_name, ev.start_mark), "<yaml>",
+                            f"YAML alias *{ev.anchor}: aliases are not allowed in the spec; write the value out")
+        if getattr(ev, "anchor", None):
+            raise SpecError(_pos(display_name, ev.start_mark), "<yaml>",
+                            f"YAML anchor &{ev.anchor}: anchors are not allowed in the spec; write the value out")
+        if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            depth += 1
+            if depth > MAX_YAML_DEPTH:
+                raise SpecError(_pos(display_name, ev.start_mark), "<yaml>",
+                                f"nested deeper than {MAX_YAML_DEPTH} levels")
+        elif isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            depth -= 1
+
+
+def read_text(path, display_name):
+    """The file's text; a SpecError for what is not a readable UTF-8 file."""
     try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except IsADirectoryError:
+        raise SpecError((display_name, 0, 0), "<file>", "expected a file, found a directory") from None
+    except OSError as e:
+        raise SpecError((display_name, 0, 0), "<file>", f"cannot read: {e.strerror}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        raise SpecError((display_name, line, col), "<file>",
+                        f"not UTF-8: byte 0x{data[e.start]:02x} cannot start a character here") from None
+
+
+def load(path, display_name, text=None):
+    """Parse one YAML file; raises SpecError with the position of a syntax error."""
+    if text is None:
+        text = read_text(path, display_name)
+    try:
+        _check_events(text, display_name)
         data = yaml.load(text, Loader=_make_loader(display_name))  # noqa: S506 (SafeLoader subclass)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark

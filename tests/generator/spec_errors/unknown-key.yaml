@@ -8,4 +8,4 @@ with: |2
       type: float
       defualt: 1.0
       unit: s
-expect: 'spec/params.yaml:{line}:5: parameters.LNDMC_TRIG_TIME.defualt: unknown key (expected one of: type, default, min, max, description, unit)'
+expect: 'spec/params.yaml:{line}:5: parameters.LNDMC_TRIG_TIME.defualt: unknown key ''defualt'', did you mean ''default''?'

@@ -9,4 +9,4 @@ with: |2-
       min: 0.1
       max: 10.0
       description: Total
-expect: 'spec/params.yaml:{line+1}:8: <yaml>: YAML syntax: expected '','' or '']'', but got '':'''
+expect: 'spec/params.yaml:{line+1}:8: <yaml>: YAML syntax: did not find expected '','' or '']'''
