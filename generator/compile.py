@@ -4,7 +4,7 @@ A scope maps a name to (kind, entity). Kinds: param, signal, enum, const, let, f
 "needs" is the set of signals whose loss makes the expression lost. Signals read only under
 an ok(...) guard (`ok(x) and ...`, `ok(x) ? ... : ...`) or on the left of `??` are not needed.
 """
-from .expr import ExprError
+from .expr import FLT_MAX, ExprError
 
 BOOL, NUM = "flag", "number"
 
@@ -207,6 +207,32 @@ class Compiler:
         return f"({self.c(a)} {cop} {self.c(b)})"
 
 
+def constant_problems(n, constants):
+    """Raises ExprError at the first division by a constant zero, or the first constant
+    subexpression that is not a finite float. constants: name -> value (spec constants,
+    enum members): what cannot change at run time."""
+    stack = [n]
+    while stack:
+        node = stack.pop()
+        stack.extend(node.args)
+        if node.op == "bin" and node.value == "/":
+            d = try_evaluate(node.args[1], constants)
+            if d == 0:
+                raise ExprError(node.args[1].offset, "divides by zero (the divisor is always 0)")
+        if node.op in ("bin", "neg", "call") and node.value not in ("??",):
+            v = try_evaluate(node, constants)
+            if isinstance(v, float) and (v != v or abs(v) > FLT_MAX):
+                raise ExprError(node.offset, f"always {v:g}: beyond the float range")
+
+
+def try_evaluate(n, values):
+    """evaluate(), or None where n reads something values does not hold."""
+    try:
+        return evaluate(n, values)
+    except (KeyError, ExprError, TypeError, OverflowError, ValueError):
+        return None
+
+
 def evaluate(n, values):
     """Evaluates a parameter-only expression in Python (rules on the defaults)."""
     op = n.op
@@ -238,7 +264,11 @@ def evaluate(n, values):
     a, b = args
     return {
         "and": lambda: a and b, "or": lambda: a or b, "+": lambda: a + b, "-": lambda: a - b,
-        "*": lambda: a * b, "/": lambda: a / b if b != 0 else float("inf"),
+        "*": lambda: a * b, "/": lambda: a / b if b != 0 else _divide_by_zero(n),
         "<": lambda: a < b, "<=": lambda: a <= b, ">": lambda: a > b, ">=": lambda: a >= b,
         "==": lambda: a == b, "!=": lambda: a != b, "??": lambda: a,
     }[n.value]()
+
+
+def _divide_by_zero(n):
+    raise ExprError(n.args[1].offset, "divides by zero")

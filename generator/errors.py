@@ -10,7 +10,12 @@ class SpecError(Exception):
 
     def __str__(self):
         f, line, col = self.where if self.where else ("<spec>", 0, 0)
-        return f"{f}:{line}:{col}: {self.key}: {self.message}"
+        return f"{f}:{line}:{col}: {_visible(self.key, space=False)}: {_visible(self.message, space=True)}"
+
+
+def _visible(text, space):
+    """One line, and a key without blanks: a name from the spec may hold anything."""
+    return "".join(c if c.isprintable() and (space or not c.isspace()) else f"\\x{ord(c):02x}" for c in str(text))
 
 
 class SpecErrors(Exception):

@@ -8,9 +8,9 @@ import os
 from dataclasses import dataclass, field
 
 from . import expr as ex
-from .compile import BOOL, NUM, Compiler, evaluate
+from .compile import BOOL, NUM, Compiler, constant_problems, evaluate, try_evaluate
 from .errors import Collector, SpecError
-from . import paramproto
+from . import cnames, paramproto
 from .frames import load_frames
 from .yamlpos import Map, Seq, load, read_text
 
@@ -25,6 +25,7 @@ MAX_HOLDS = 16
 # More elements than flags, timers and holds together can hold: refused before any work
 # that grows with their number.
 MAX_ELEMENTS = 4 * MAX_FLAGS
+MAX_DWELL_S = 3600      # LANDD_MAX_DWELL_S: timers clamp longer dwells
 # MAVLink's PARAM_VALUE and QGC carry at most 16 characters; a longer name would be saved
 # and then refused at the next start, reverting every tuned value.
 MAX_PARAM_NAME = 16
@@ -342,18 +343,31 @@ def _rules(doc, params, ck, errs, sources):
         seen.add(name)
         try:
             node = ex.parse(r["check"])
+            _parameters_only(node)
             comp.want(node, BOOL, "a rule")
+            constant_problems(node, {})
             code = comp.c(node)
+            holds = evaluate(node, defaults)
         except ex.ExprError as e:
             errs.add(sources.at(r.value_at["check"], e.offset), f"{path}.check", str(e))
             continue
         rule = Rule(name, len(rules), node, ck.text(r, "reason", path), r.value_at["check"], code)
         rule.text = str(r["check"])
-        if not evaluate(node, defaults):
+        if not holds:
             errs.add(r.value_at["check"], f"{path}.check",
                      f"the defaults violate rule {name!r} ({r['check']}): {rule.reason}")
         rules.append(rule)
     return rules
+
+
+def _parameters_only(node):
+    """A rule is checked when a parameter changes, with nothing but parameters at hand."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if n.op == "call" and n.value in ("ok", "prev"):
+            raise ex.ExprError(n.offset, f"{n.value}() reads inputs or elements; a rule reads parameters only")
+        stack.extend(n.args)
 
 
 def _inputs(doc, ck, errs, names):
@@ -627,6 +641,9 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
                 errs.add(at, f"elements.{el.name}.{key}", str(err))
     if errs.errors:
         return None
+    _check_values(order, scope, errs, sources)
+    if errs.errors:
+        return None
 
     runtime = [el for el in order if el.kind != "let"]
     flags = timers = holds = 0
@@ -675,6 +692,34 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         return None
     return Vehicle(vname, doc.get("description", ""), file, constants, runtime,
                    [el for el in order if el.kind == "let"], flags, timers, holds, params_used, list(chain))
+
+
+def _check_values(order, scope, errs, sources):
+    """What the spec fixes must be meaningful: no division by a constant zero, no constant
+    beyond a float, and dwell times that are finite, >= 0 and within the core's limit for
+    the default parameters (a dwell the timers clamp would not mean what it says)."""
+    fixed = {n: (e if k == "enum" else e.value) for n, (k, e) in scope.items() if k in ("enum", "const")}
+    defaults = dict(fixed)
+    defaults.update({n: e.default for n, (k, e) in scope.items() if k == "param"})
+    for el in order:
+        for key, node in el.fields.items():
+            if not isinstance(node, ex.Node):
+                continue
+            at = el.field_at.get(key, el.where)
+            try:
+                constant_problems(node, fixed)
+            except ex.ExprError as err:
+                errs.add(sources.at(at, err.offset) if key in el.field_at else at, f"elements.{el.name}.{key}", str(err))
+                continue
+            if key in ("rise", "fall"):
+                v = try_evaluate(node, defaults)
+                if v is not None and not 0 <= v <= MAX_DWELL_S:
+                    errs.add(at, f"elements.{el.name}.{key}",
+                             f"a dwell time in [0, {MAX_DWELL_S}] s, got {v:g} for the default parameters")
+        if el.kind == "let":
+            v = try_evaluate(el.fields["expr"], defaults)
+            if v is not None:
+                defaults[el.name] = v
 
 
 def _filter_as_hold(el):
@@ -864,6 +909,7 @@ def load_spec(spec_dir):
         scope[s.name] = ("signal", s)
         for member, v in s.values.items():
             scope[f"{s.name}.{member}"] = ("enum", float(v))
+    taken = cnames.check(cnames.claims(params, rules, groups, signals, states_out, conds_out), errs)
     vehicles = []
     # Inputs with errors would make every vehicle and frame that reads them fail too:
     # report the cause only.
@@ -888,6 +934,7 @@ def load_spec(spec_dir):
     frames, node = [], None
     if inputs_ok:
         frames, node = load_frames(files["frames.yaml"], groups, states_out, conds_out, ck, errs)
+        cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
     proto = paramproto.load(files["frames.yaml"], params, rules, frames, ck, errs) if inputs_ok else None
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,

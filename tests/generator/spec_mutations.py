@@ -46,7 +46,10 @@ def _replace_span(rel, start, end, new):
 def _edit(rel, fn):
     def apply(spec_dir):
         p = Path(spec_dir) / rel
-        p.write_text(fn(p.read_text()))
+        old = p.read_text()
+        new = fn(old)
+        assert new != old, f"the mutation no longer applies to {rel}: update spec_mutations.py"
+        p.write_text(new)
     return apply
 
 
@@ -249,12 +252,14 @@ def names(spec_dir):
     yield Mutation("long-name", "element", _edit("vehicles/mc.yaml", lambda t: t.replace(
         "- let: widened", "- let: " + "w" * 300).replace("widened ?", "w" * 300 + " ?")), must_refuse=True)
     collisions = {
-        "enum-case": ("inputs.yaml", "        flight: 2", "        flight: 2\n        FLIGHT: 5"),
+        "enum-case": ("inputs.yaml", "flight: 4}", "flight: 4, FLIGHT: 5}"),
         "rule-case": ("params.yaml", "rules:\n", "rules:\n  - {name: lim, check: LNDMC_TRIG_TIME > 0, reason: a}\n"
                                                  "  - {name: LIM, check: LNDMC_TRIG_TIME > 0, reason: b}\n"),
-        "enum-member-space": ("inputs.yaml", "        flight: 2", "        in air: 7\n        flight: 2"),
-        "enum-member-digit": ("inputs.yaml", "        flight: 2", "        2nd: 7\n        flight: 2"),
-        "group-count": ("inputs.yaml", "groups:\n", "groups:\n  status_count:\n    timeout: 1\n    signals:\n"
+        "enum-member-space": ("inputs.yaml", "flight: 4}", "flight: 4, in air: 5}"),
+        "enum-member-digit": ("inputs.yaml", "flight: 4}", "flight: 4, 2nd: 5}"),
+        "param-include-guard": ("params.yaml", "parameters:\n", "parameters:\n  PROTO_H:\n"
+                                "    {type: float, default: 1, min: 0, max: 2, description: a}\n"),
+        "group-count": ("inputs.yaml", "groups:\n", "groups:\n  vehicle_status_count:\n    timeout: 1\n    signals:\n"
                                                     "      zzz_extra: {type: bool}\n"),
     }
     for name, (rel, old, new) in collisions.items():

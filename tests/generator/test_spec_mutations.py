@@ -45,7 +45,7 @@ def check_contract(spec_dir, gen_dir, mutation=None):
     start = time.monotonic()
     try:
         r = subprocess.run([sys.executable, "-m", "generator", "--spec", str(spec_dir), "--out", str(gen_dir)],
-                           cwd=ROOT, capture_output=True, text=True, timeout=10 * TIME_LIMIT_S)
+                           cwd=ROOT, capture_output=True, text=True, timeout=3 * TIME_LIMIT_S)
     except subprocess.TimeoutExpired:
         pytest.fail("the generator did not finish")
     took = time.monotonic() - start
