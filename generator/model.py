@@ -37,6 +37,8 @@ MAX_VEHICLE_NAME = 24
 # beyond this many nodes once its lets are written out is refused, so that lets that read
 # each other twice cannot grow the output exponentially.
 MAX_EXPANDED_NODES = 4000
+# ... and nested no deeper than this: the back ends recurse over the written-out expression.
+MAX_EXPANDED_DEPTH = 150
 MAX_OUTPUT_BITS = 32    # states and reported conditions (uint32_t)
 ELEMENT_KINDS = ("let", "condition", "timer", "state", "hold", "filter")
 
@@ -505,7 +507,19 @@ _ELEMENT_FIELDS = {
 _ELEMENT_FIELDS["state"] = _ELEMENT_FIELDS["timer"]
 
 
-def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
+def _written_names(files):
+    """Every parameter and signal name the spec writes, whether or not it was accepted."""
+    out = set()
+    pm = files["params.yaml"].get("parameters")
+    out |= set(pm) if isinstance(pm, Map) else set()
+    gm = files["inputs.yaml"].get("groups")
+    for g in (gm.values() if isinstance(gm, Map) else ()):
+        sm = g.get("signals") if isinstance(g, Map) else None
+        out |= set(sm) if isinstance(sm, Map) else set()
+    return out
+
+
+def _vehicle(file, doc, global_scope, outputs, ck, errs, sources, refused=frozenset()):
     states_out, conds_out = outputs
     path0 = file
     if not ck.keys(doc, path0, ("vehicle", "elements"), ("description", "constants", "extends", "abstract", "chain")):
@@ -521,6 +535,9 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         errs.add(doc.value_at["description"], "description", f"expected text, got {ex.describe(doc['description'])}")
         return None
     scope = dict(global_scope)
+    # Names refused for a fault of their own (constants and elements here, parameters and
+    # signals given in refused): what reads them is not reported again.
+    broken = set(refused)
     constants = {}
     cm = doc.get("constants", Map())
     if not isinstance(cm, Map):
@@ -532,9 +549,11 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             errs.add(cm.key_at[cname], path, f"constant names are upper-case C names of at most {MAX_NAME} characters")
             continue
         if not ck.keys(c, path, ("value",), ("unit", "description")):
+            broken.add(cname)
             continue
         v = ck.number(c, "value", path)
         if v is None:
+            broken.add(cname)
             continue
         if cname in scope:
             errs.add(cm.key_at[cname], path, f"duplicate name (already a {scope[cname][0]})")
@@ -557,13 +576,19 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             continue
         kinds = [k for k in e if k in ELEMENT_KINDS]
         if len(kinds) != 1:
-            errs.add(e.where, path, f"expected exactly one of {', '.join(ELEMENT_KINDS)}")
+            misspelt = [k for k in e if difflib.get_close_matches(k, ELEMENT_KINDS, n=1, cutoff=0.75)]
+            if not kinds and misspelt:
+                errs.add(e.key_at[misspelt[0]], f"{path}.{misspelt[0]}", unknown_key_message(misspelt[0], ELEMENT_KINDS))
+                broken.add(str(e[misspelt[0]]))
+            else:
+                errs.add(e.where, path, f"expected exactly one of {', '.join(ELEMENT_KINDS)}")
             continue
         kind = kinds[0]
         name = e[kind]
         path = f"elements.{name}" if isinstance(name, str) else path
         req, opt = _ELEMENT_FIELDS[kind]
         if not ck.keys(e, path, (kind,) + tuple(k for k, _ in req), tuple(k for k, _ in opt)):
+            broken.add(str(name))
             continue
         if not (_is_c_name(name) and name.lower() == name and len(name) <= MAX_NAME):
             errs.add(e.value_at[kind], f"{path}", f"element names are lower-case C names of at most {MAX_NAME} "
@@ -581,7 +606,7 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             el.raw[key] = e[key]
             if want == "literal":
                 if not isinstance(e[key], bool):
-                    errs.add(e.value_at[key], f"{path}.{key}", f"expected true or false, got {e[key]!r}")
+                    errs.add(e.value_at[key], f"{path}.{key}", f"expected true or false, got {ex.describe(e[key])}")
                     bad = True
                 el.fields[key] = e[key]
                 continue
@@ -591,6 +616,7 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
                 errs.add(sources.at(e.value_at[key], err.offset), f"{path}.{key}", str(err))
                 bad = True
         if bad:
+            broken.add(name)
             continue
         defaults = {"condition": {"on_lost": True}, "timer": {"on_lost": False, "initial": False},
                     "state": {"on_lost": False, "initial": False}, "hold": {}}.get(kind, {})
@@ -610,6 +636,8 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
     defined = {el.name: el for el in elements}
     for s in states_out:
         el = defined.get(s)
+        if el is None and s in broken:
+            continue
         if el is None:
             errs.add(doc.where, f"elements.{s}", "spec/landd.yaml lists this output state; the vehicle must define it as a state")
         elif el.kind != "state":
@@ -620,8 +648,11 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         if el.name in conds_out and el.kind != "condition":
             errs.add(el.where, f"elements.{el.name}", "a reported condition must be a 'condition'")
 
-    order = _order(elements, scope, errs, sources)
+    order = _order(elements, scope, errs, sources, broken)
     if order is None:
+        return None
+    _check_expansion(order, errs)
+    if errs.errors:
         return None
     comp = Compiler(scope, f"LANDD_{vname.upper()}")
     # Types: lets first in evaluation order so that a let's type is known where it is used.
@@ -694,6 +725,36 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
                    [el for el in order if el.kind == "let"], flags, timers, holds, params_used, list(chain))
 
 
+def _expanded(node, lets):
+    """(nodes, depth) of node once the lets it reads are written out; lets: name -> (nodes, depth)."""
+    size, depth = 1, 1
+    if node.op == "name" and node.value in lets:
+        return lets[node.value]
+    for a in node.args:
+        s, d = _expanded(a, lets)
+        size, depth = size + s, max(depth, d + 1)
+    return size, depth
+
+
+def _check_expansion(order, errs):
+    """Lets are written out where they are read; refuse what would grow beyond the limits
+    (each let reading the one before twice doubles the size), in evaluation order so that
+    each let is measured once."""
+    lets = {}
+    for el in order:
+        for key, node in el.fields.items():
+            if not isinstance(node, ex.Node):
+                continue
+            size, depth = _expanded(node, lets)
+            if size > MAX_EXPANDED_NODES or depth > MAX_EXPANDED_DEPTH:
+                errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}",
+                         f"with the lets it reads written out, {size} nodes nested {depth} deep; at most "
+                         f"{MAX_EXPANDED_NODES} nodes and {MAX_EXPANDED_DEPTH} levels (read fewer lets, or a hold)")
+                return
+            if el.kind == "let":
+                lets[el.name] = (size, depth)
+
+
 def _check_values(order, scope, errs, sources):
     """What the spec fixes must be meaningful: no division by a constant zero, no constant
     beyond a float, and dwell times that are finite, >= 0 and within the core's limit for
@@ -739,7 +800,7 @@ def _filter_as_hold(el):
     el.kind = "hold"
 
 
-def _order(elements, scope, errs, sources):
+def _order(elements, scope, errs, sources, broken=frozenset()):
     """Evaluation order: after what an element reads; before what it reads through prev()."""
     index = {el.name: i for i, el in enumerate(elements)}
     after = {i: set() for i in range(len(elements))}          # i must come after these
@@ -755,6 +816,8 @@ def _order(elements, scope, errs, sources):
             for name, off, via_prev in refs:
                 hit = scope.get(name)
                 at = sources.at(el.field_at[key], off) if key in el.field_at else el.where
+                if hit is None and name in broken:
+                    continue
                 if hit is None:
                     if name.count(".") == 1 and scope.get(name.split(".")[0], ("",))[0] == "signal":
                         errs.add(at, f"elements.{el.name}.{key}",
@@ -919,7 +982,8 @@ def load_spec(spec_dir):
     for key in sorted(docs):
         if docs[key].get("abstract") is True:
             continue
-        v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources)
+        v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources,
+                     _written_names(files) - set(scope))
         if v is None:
             failed.add(str(docs[key].get("vehicle")))
             continue

@@ -25,6 +25,7 @@ class Mutation:
     must_refuse: bool = False
     stderr_has: str = ""        # a text the first error line must contain
     single_error: bool = False  # one cause, so one line (no cascade)
+    typo: tuple = ()            # (misspelt key, the key): if refused as unknown, say which was meant
 
     @property
     def id(self):
@@ -96,7 +97,8 @@ def key_typos(spec_dir):
         if k.style or not k.value.isidentifier() or len(k.value) < 3:
             continue
         typo = k.value + k.value[-1]
-        yield Mutation("key-typo", path, _replace_span(rel, k.start_mark.index, k.end_mark.index, typo))
+        yield Mutation("key-typo", path, _replace_span(rel, k.start_mark.index, k.end_mark.index, typo),
+                       typo=(typo, k.value))
 
 
 def text_breakers(spec_dir):

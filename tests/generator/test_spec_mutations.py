@@ -61,6 +61,12 @@ def check_contract(spec_dir, gen_dir, mutation=None):
             assert mutation.stderr_has in lines[0], lines[0]
         if mutation is not None and mutation.single_error:
             assert len(lines) == 2, "one cause, one error line:\n" + r.stderr
+        if mutation is not None and mutation.typo:
+            typo, meant = mutation.typo
+            unknown = [l for l in lines if f"unknown key {typo!r}" in l]
+            if unknown:
+                assert f"did you mean {meant!r}?" in unknown[0], unknown[0]
+                assert len(lines) == 2, "a typo is one error, not a cascade:\n" + r.stderr
         return r
     assert not (mutation and mutation.must_refuse), "accepted a spec it must refuse"
     assert r.stderr == "", r.stderr
