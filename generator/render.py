@@ -18,14 +18,42 @@ def _at(where):
 
 
 def _cstr(text):
-    return str(text).replace("\\", "\\\\").replace('"', '\\"')
+    """The body of a C string literal that holds exactly text: no quote or backslash
+    ends or escapes it, no line break splits it, no trigraph (??/ and friends, live in
+    C11) rewrites it."""
+    out = []
+    for c in str(text):
+        if c in '"\\':
+            out.append("\\" + c)
+        elif c == "?" and out and out[-1] == "?":
+            out.append("\\?")
+        elif ord(c) < 0x20 or ord(c) == 0x7f:
+            out.append(f"\\{ord(c):03o}")
+        else:
+            out.append(c)
+    return "".join(out)
+
+
+def one_line(text):
+    """Text for a one-line comment (C, DOT): line breaks and control characters become
+    blanks, so that nothing after them leaves the comment."""
+    return "".join(" " if ord(c) < 0x20 or ord(c) == 0x7f or c in "\u2028\u2029\x85" else c for c in str(text))
+
+
+def _ccomment(text):
+    """Text inside /* ... */ that cannot end the comment, open a nested one (-Wcomment),
+    form a trigraph or splice a line."""
+    t = one_line(text)
+    while "*/" in t or "/*" in t or "??" in t:
+        t = t.replace("*/", "* /").replace("/*", "/ *").replace("??", "? ?")
+    return t.rstrip("\\")
 
 
 def environment():
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
                              undefined=jinja2.StrictUndefined, autoescape=False)
-    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, at=_at, cstr=_cstr,
+    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
                        regex_omit=lambda name: f"defined(LANDD_OMIT_VEHICLE_{name})")
     return env
 
@@ -123,7 +151,7 @@ def render(spec):
 
 
 def _source_text(rule):
-    return rule.text.replace("*/", "* /")
+    return rule.text
 
 
 def differences(files, out_dir):
