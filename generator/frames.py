@@ -242,7 +242,7 @@ class _Loader:
         frame = Frame(name, -1, fm.key_at[name], direction, can_id, extended, fd, dlc, period, "received",
                       None, None, [], [], desc)
         if direction == "in":
-            frame.group = self.groups.get(f["group"])
+            frame.group = self.groups.get(f["group"]) if isinstance(f["group"], str) else None
             if frame.group is None:
                 self.errs.add(f.value_at["group"], f"{path}.group",
                               f"unknown input group {f['group']!r} (spec/inputs.yaml defines: "

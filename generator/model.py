@@ -328,6 +328,8 @@ def _rules(doc, params, ck, errs, sources):
         errs.add(doc.value_at.get("rules"), "rules", "expected a list of rules")
         return rules
     scope = {p.name: ("param", p) for p in params}
+    pm = doc.get("parameters")
+    refused = (set(pm) if isinstance(pm, Map) else set()) - set(scope)
     comp = Compiler(scope, "LANDD")
     defaults = {p.name: p.default for p in params}
     seen = set()
@@ -345,6 +347,8 @@ def _rules(doc, params, ck, errs, sources):
         seen.add(name)
         try:
             node = ex.parse(r["check"])
+            if any(n in refused for n, _, _ in ex.names(node)):
+                continue            # that parameter's own error says it all
             _parameters_only(node)
             comp.want(node, BOOL, "a rule")
             constant_problems(node, {})
@@ -875,7 +879,7 @@ def _element_name(e):
     return None, None
 
 
-def _resolve_extends(docs, errs):
+def _resolve_extends(docs, errs, unresolved):
     """`extends: base` starts from base's constants and elements; an element of the same
     name replaces the base's (same kind), others are added. `abstract: true` vehicles are
     only bases. Returns the merged documents by file."""
@@ -891,20 +895,25 @@ def _resolve_extends(docs, errs):
         if base_name is None:
             merged[key] = doc
             return doc
+        problem = None
         if not _is_c_name(base_name):
-            errs.add(doc.value_at["extends"], "extends", f"expected a vehicle name, got {ex.describe(base_name)}")
-            merged[key] = doc
-            return doc
-        if base_name not in by_name:
-            errs.add(doc.value_at["extends"], "extends", f"unknown vehicle {base_name!r}")
-            merged[key] = doc
-            return doc
-        if by_name[base_name] in chain + [key]:
+            problem = f"expected a vehicle name, got {ex.describe(base_name)}"
+        elif base_name not in by_name:
+            problem = f"unknown vehicle {base_name!r}"
+        elif by_name[base_name] in chain + [key]:
             names = [str(docs[k].get("vehicle")) for k in chain + [key]]
-            errs.add(doc.value_at["extends"], "extends", f"extends cycle: {' -> '.join(names + [base_name])}")
+            problem = f"extends cycle: {' -> '.join(names + [base_name])}"
+        if problem is None and by_name[base_name] in unresolved:
+            problem = ""                # the base's own extends is reported there
+        if problem is not None:
+            if problem:
+                errs.add(doc.value_at["extends"], "extends", problem)
+            unresolved.add(key)         # without its base it lacks what it inherits: no further errors
             merged[key] = doc
             return doc
         base = resolve(by_name[base_name], chain + [key])
+        if by_name[base_name] in unresolved:
+            unresolved.add(key)
         out = Map(doc)
         out.file, out.where, out.key_at, out.value_at = doc.file, doc.where, dict(doc.key_at), dict(doc.value_at)
         consts = Map(base.get("constants", Map()))
@@ -952,7 +961,7 @@ def _resolve_extends(docs, errs):
     for key in sorted(docs):
         if isinstance(docs[key], Map):
             resolve(key, [])
-    return merged
+    return merged, unresolved
 
 
 # ---------------------------------------------------------------------------
@@ -977,10 +986,14 @@ def load_spec(spec_dir):
     # Inputs with errors would make every vehicle and frame that reads them fail too:
     # report the cause only.
     inputs_ok = not errs.errors
-    docs = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs)
+    unresolved = set()
+    docs, _ = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs, unresolved)
     failed = set()
     for key in sorted(docs):
         if docs[key].get("abstract") is True:
+            continue
+        if key in unresolved:
+            failed.add(str(docs[key].get("vehicle")))
             continue
         v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources,
                      _written_names(files) - set(scope))
