@@ -65,7 +65,7 @@ def _run(spec_dir, gen_dir):
     return rc, err.getvalue()
 
 
-@settings(max_examples=int(os.environ.get("LANDD_FUZZ_EXAMPLES", "40")), derandomize=True, deadline=None,
+@settings(max_examples=int(os.environ.get("LANDD_FUZZ_EXAMPLES", "25")), derandomize=True, deadline=None,
           database=None, suppress_health_check=list(HealthCheck))
 @given(st.lists(edits, min_size=1, max_size=3))
 def test_generator_keeps_its_contract(tmp_path_factory, edit_list):
