@@ -1010,8 +1010,10 @@ def load_spec(spec_dir):
                  f"unknown vehicle {default_vehicle!r} (defined: {', '.join(v.name for v in vehicles)})")
     frames, node = [], None
     if inputs_ok:
+        n_errors = len(errs.errors)
         frames, node = load_frames(files["frames.yaml"], groups, states_out, conds_out, ck, errs)
-        cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
+        if len(errs.errors) == n_errors:        # frames.py reports clashes among frames itself
+            cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
     proto = paramproto.load(files["frames.yaml"], params, rules, frames, ck, errs) if inputs_ok else None
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,

@@ -64,7 +64,7 @@ def load(doc, params, rules, frames, ck, errs):
                 errs.add(m.value_at[n], f"{path}.{key}.{n}", f"code {c} is also {seen[c]}")
             else:
                 seen[c] = n
-        if len(seen) == len(names):     # only valid codes are compared with the rule codes
+        if all(isinstance(m[n], int) for n in names):    # only codes are compared with the rule codes
             codes[key] = {n: m[n] for n in names}
     base = pm["rule_base"]
     if isinstance(base, bool) or not isinstance(base, int) or not 0 <= base or base + len(rules) > 256:
