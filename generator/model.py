@@ -347,8 +347,11 @@ def _rules(doc, params, ck, errs, sources):
         seen.add(name)
         try:
             node = ex.parse(r["check"])
-            if any(n in refused for n, _, _ in ex.names(node)):
+            read = [n for n, _, _ in ex.names(node)]
+            if any(n in refused for n in read):
                 continue            # that parameter's own error says it all
+            if not read:
+                raise ex.ExprError(0, "reads no parameter: it would always hold, or never")
             _parameters_only(node)
             comp.want(node, BOOL, "a rule")
             constant_problems(node, {})

@@ -5,7 +5,11 @@ from .errors import SpecError
 
 
 class Map(dict):
-    """A mapping that remembers where each key and each value stood."""
+    """A mapping that remembers where each key and each value stood.
+
+    Hashable by identity: a mapping written where a name belongs is then simply not found
+    (`x in names`, `names.get(x)`) and reported as such, never a TypeError."""
+    __hash__ = object.__hash__
     file = "<spec>"
     where = None            # position of the mapping itself
     key_at = None           # key -> (file, line, col)
@@ -13,6 +17,7 @@ class Map(dict):
 
 
 class Seq(list):
+    __hash__ = object.__hash__          # as Map
     file = "<spec>"
     where = None
     item_at = None          # index -> (file, line, col)
