@@ -54,8 +54,17 @@ def _set(doc, path, value):
         node[path[-1]] = value
 
 
+# Where a name, a kind or a number the rest of the spec depends on is written: half the
+# edits go there, or a few dozen examples would mostly change descriptions.
+HOT = {"vehicle", "extends", "abstract", "type", "group", "name", "default", "min", "max", "rise", "fall", "expr",
+       "set", "check", "value", "when", "values", "valid_by", "direction", "id", "dlc", "step_on", "chain",
+       "states", "conditions", "default_vehicle", "source", "start", "length", "timeout", "period"}
+HOT_PATHS = [(f, p) for f, p in PATHS if any(k in HOT for k in p if isinstance(k, str))
+             and isinstance(p[-1], str) and p[-1] in HOT or isinstance(p[-1], int)]
+
 _DELETE = object()
-edits = st.tuples(st.sampled_from(PATHS), st.one_of(values, st.just(_DELETE)))
+edits = st.tuples(st.one_of(st.sampled_from(HOT_PATHS), st.sampled_from(PATHS)),
+                  st.one_of(values, st.just(_DELETE)))
 
 
 def _run(spec_dir, gen_dir):
