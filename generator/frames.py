@@ -707,7 +707,8 @@ def load_frames(doc, groups, states, conditions, ck, errs):
 # ---------------------------------------------------------------------------
 # What the frame templates (landd_frames.h/.c, landd.dbc, frames.md) are given.
 def _dbc_text(text):
-    return str(text).replace('"', "'").replace("\n", " ")
+    # DBC strings have no escapes, but readers (cantools) take a backslash as one
+    return str(text).replace('"', "'").replace("\\", "/").replace("\r", " ").replace("\n", " ")
 
 
 def _md_cell(text):

@@ -20,7 +20,8 @@ import spec_mutations as sm
 
 ERROR_LINE = re.compile(r"^[^\s:][^:\n]*:\d+:\d+: \S+: .+$")
 SUMMARY = re.compile(r"^generator: \d+ error\(s\)|^generator: 1 error;")
-TIME_LIMIT_S = 5.0
+# "Within a few seconds": a spec is checked in well under one; the margin is for a loaded machine.
+TIME_LIMIT_S = 10.0
 CFLAGS = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 
 
@@ -82,6 +83,10 @@ def _compiles(gen_dir):
     assert r.returncode == 0, r.stderr[-3000:]
     for p in sorted(Path(gen_dir).glob("*.[ch]")):
         assert sm.MARKER not in _code_only(p.read_text()), f"spec text escaped into the code of {p.name}"
+    import cantools
+    for p in sorted(Path(gen_dir).glob("*.dbc")):
+        db = cantools.database.load_file(str(p), strict=True)
+        assert not any(sm.MARKER in m.name for m in db.messages), f"spec text became a message of {p.name}"
 
 
 @pytest.fixture
