@@ -248,7 +248,7 @@ class _Loader:
         frame = Frame(name, -1, fm.key_at[name], direction, can_id, extended, fd, dlc, period, "received",
                       None, None, [], [], desc)
         if direction == "in":
-            frame.group = self.groups.get(f["group"])
+            frame.group = self.groups.get(f["group"]) if isinstance(f["group"], str) else None
             if frame.group is None:
                 self.errs.add(f.value_at["group"], f"{path}.group",
                               f"unknown input group {f['group']!r} (spec/inputs.yaml defines: "
@@ -747,7 +747,8 @@ def load_frames(doc, groups, states, conditions, ck, errs):
 # ---------------------------------------------------------------------------
 # What the frame templates (landd_frames.h/.c, landd.dbc, frames.md) are given.
 def _dbc_text(text):
-    return str(text).replace('"', "'").replace("\n", " ")
+    # DBC strings have no escapes, but readers (cantools) take a backslash as one
+    return str(text).replace('"', "'").replace("\\", "/").replace("\r", " ").replace("\n", " ")
 
 
 def _lua_text(text):

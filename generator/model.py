@@ -3,18 +3,42 @@
 Every problem is collected with its file:line:column and key; nothing is rendered
 unless the whole spec is clean.
 """
+import difflib
 import os
 from dataclasses import dataclass, field
 
 from . import expr as ex
-from .compile import BOOL, NUM, Compiler, evaluate
+from .compile import BOOL, NUM, Compiler, constant_problems, evaluate, try_evaluate
 from .errors import Collector, SpecError
-from . import paramproto
+from . import cnames, paramproto
 from .frames import load_frames
-from .yamlpos import Map, Seq, load
+from .yamlpos import Map, Seq, load, read_text
 
+# The core's capacity (runtime/core/landd.h, LANDD_MAX_*; tests/generator/test_spec_mutations.py
+# checks that they agree): a spec beyond it is refused here, not by an #error in the build.
 MAX_FLAGS = 64          # flag bits per vehicle (uint64_t)
 MAX_SIGNALS = 64        # signal bits (uint64_t)
+MAX_PARAMS = 32
+MAX_GROUPS = 16
+MAX_TIMERS = 16
+MAX_HOLDS = 16
+# More elements than flags, timers and holds together can hold: refused before any work
+# that grows with their number.
+MAX_ELEMENTS = 4 * MAX_FLAGS
+MAX_DWELL_S = 3600      # LANDD_MAX_DWELL_S: timers clamp longer dwells
+# MAVLink's PARAM_VALUE and QGC carry at most 16 characters; a longer name would be saved
+# and then refused at the next start, reverting every tuned value.
+MAX_PARAM_NAME = 16
+# Names become C identifiers with a prefix (C11 guarantees 63 significant characters) and
+# file names (landd_vehicle_<name>.c).
+MAX_NAME = 40
+MAX_VEHICLE_NAME = 24
+# Lets are written out wherever they are read (C, model, diagrams): an expression that grows
+# beyond this many nodes once its lets are written out is refused, so that lets that read
+# each other twice cannot grow the output exponentially.
+MAX_EXPANDED_NODES = 4000
+# ... and nested no deeper than this: the back ends recurse over the written-out expression.
+MAX_EXPANDED_DEPTH = 150
 MAX_OUTPUT_BITS = 32    # states and reported conditions (uint32_t)
 ELEMENT_KINDS = ("let", "condition", "timer", "state", "hold", "filter")
 
@@ -137,17 +161,20 @@ class _Checker:
 
     def keys(self, m, path, required, optional=()):
         if not isinstance(m, Map):
-            self.errs.add(getattr(m, "where", None), path, f"expected a mapping with keys {', '.join(required)}")
+            self.errs.add(getattr(m, "where", None), path,
+                          f"expected a mapping with keys {', '.join(required)}, got {ex.describe(m)}")
             return False
         ok = True
-        for k in m:
-            if k not in required and k not in optional:
-                allowed = ", ".join(list(required) + list(optional))
-                self.errs.add(m.key_at[k], f"{path}.{k}", f"unknown key (expected one of: {allowed})")
-                ok = False
+        unknown = [k for k in m if k not in required and k not in optional]
+        for k in unknown:
+            self.errs.add(m.key_at[k], f"{path}.{k}", unknown_key_message(k, list(required) + list(optional)))
+            ok = False
         for k in required:
-            if k not in m:
+            # a misspelt required key is reported once, as the misspelling
+            if k not in m and not any(_close(u, k) for u in unknown):
                 self.errs.add(m.where, f"{path}.{k}", "missing required key")
+                ok = False
+            elif k not in m:
                 ok = False
         return ok
 
@@ -158,17 +185,23 @@ class _Checker:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.errs.add(m.value_at[key], f"{path}.{key}", f"expected a number, got {v!r}")
             return default
-        if v != v or v in (float("inf"), float("-inf")):
-            self.errs.add(m.value_at[key], f"{path}.{key}", "expected a finite number")
+        try:
+            f = float(v)
+        except OverflowError:           # an integer beyond any float
+            f = float("inf") if v > 0 else float("-inf")
+        problem = ex.float_problem(f)
+        if problem:
+            self.errs.add(m.value_at[key], f"{path}.{key}", "expected a finite number" if f != f or
+                          abs(f) == float("inf") else f"expected a number a float holds: {problem}")
             return default
-        return float(v)
+        return f
 
     def text(self, m, key, path, default=""):
         if key not in m:
             return default
         v = m[key]
         if not isinstance(v, str):
-            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected text, got {v!r}")
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected text, got {ex.describe(v)}")
             return default
         return v
 
@@ -177,13 +210,25 @@ class _Checker:
             return default
         v = m[key]
         if not isinstance(v, bool):
-            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected true or false, got {v!r}")
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected true or false, got {ex.describe(v)}")
             return default
         return v
 
 
+def _close(a, b):
+    return difflib.SequenceMatcher(None, a, b).ratio() >= 0.75
+
+
+def unknown_key_message(key, allowed):
+    near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.75)
+    if near:
+        return f"unknown key {key!r}, did you mean {near[0]!r}?"
+    return f"unknown key {key!r} (expected one of: {', '.join(allowed)})"
+
+
 def _is_c_name(s):
-    return isinstance(s, str) and s.replace("_", "a").isalnum() and not s[0].isdigit()
+    return (isinstance(s, str) and s.isascii() and s != "" and s.replace("_", "a").isalnum()
+            and not s[0].isdigit())
 
 
 class _Sources:
@@ -192,9 +237,8 @@ class _Sources:
     def __init__(self):
         self.lines = {}
 
-    def add(self, display, path):
-        with open(path, encoding="utf-8") as f:
-            self.lines[display] = f.read().split("\n")
+    def add(self, display, text):
+        self.lines[display] = text.split("\n")
 
     def at(self, where, offset):
         f, line, col = where
@@ -215,8 +259,9 @@ def _load_all(spec_dir, errs, sources):
             errs.add((display, 0, 0), "<file>", "missing spec file")
             continue
         try:
-            sources.add(display, path)
-            data = load(path, display)
+            text = read_text(path, display)
+            sources.add(display, text)
+            data = load(path, display, text)
         except SpecError as e:
             errs.errors.append(e)
             continue
@@ -242,11 +287,15 @@ def _params(doc, ck, errs, names):
         if not (_is_c_name(name) and name.upper() == name):
             errs.add(pm.key_at[name], path, "parameter names are upper-case C names (PX4 style)")
             continue
+        if len(name) > MAX_PARAM_NAME:
+            errs.add(pm.key_at[name], path, f"{len(name)} characters; MAVLink and QGC carry at most "
+                     f"{MAX_PARAM_NAME}, a longer name could be saved but not loaded again")
+            continue
         if not ck.keys(p, path, ("type", "default", "min", "max", "description"), ("unit",)):
             continue
         t = p["type"]
-        if t not in ("float", "int", "bool"):
-            errs.add(p.value_at["type"], f"{path}.type", f"expected float, int or bool, got {t!r}")
+        if not isinstance(t, str) or t not in ("float", "int", "bool"):
+            errs.add(p.value_at["type"], f"{path}.type", f"expected float, int or bool, got {ex.describe(t)}")
             continue
         d, lo, hi = (ck.number(p, k, path) for k in ("default", "min", "max"))
         if None in (d, lo, hi):
@@ -266,6 +315,9 @@ def _params(doc, ck, errs, names):
         names[name] = "parameter"
         params.append(Param(name, len(params), t, ck.text(p, "unit", path), d, lo, hi,
                             ck.text(p, "description", path), pm.key_at[name]))
+    if len(params) > MAX_PARAMS:
+        errs.add(pm.key_at[params[MAX_PARAMS].name], f"parameters.{params[MAX_PARAMS].name}",
+                 f"{len(params)} parameters; the core holds at most {MAX_PARAMS} (LANDD_MAX_PARAMS)")
     return params
 
 
@@ -276,6 +328,8 @@ def _rules(doc, params, ck, errs, sources):
         errs.add(doc.value_at.get("rules"), "rules", "expected a list of rules")
         return rules
     scope = {p.name: ("param", p) for p in params}
+    pm = doc.get("parameters")
+    refused = (set(pm) if isinstance(pm, Map) else set()) - set(scope)
     comp = Compiler(scope, "LANDD")
     defaults = {p.name: p.default for p in params}
     seen = set()
@@ -293,18 +347,36 @@ def _rules(doc, params, ck, errs, sources):
         seen.add(name)
         try:
             node = ex.parse(r["check"])
+            read = [n for n, _, _ in ex.names(node)]
+            if any(n in refused for n in read):
+                continue            # that parameter's own error says it all
+            if not read:
+                raise ex.ExprError(0, "reads no parameter: it would always hold, or never")
+            _parameters_only(node)
             comp.want(node, BOOL, "a rule")
+            constant_problems(node, {})
             code = comp.c(node)
+            holds = evaluate(node, defaults)
         except ex.ExprError as e:
             errs.add(sources.at(r.value_at["check"], e.offset), f"{path}.check", str(e))
             continue
         rule = Rule(name, len(rules), node, ck.text(r, "reason", path), r.value_at["check"], code)
         rule.text = str(r["check"])
-        if not evaluate(node, defaults):
+        if not holds:
             errs.add(r.value_at["check"], f"{path}.check",
                      f"the defaults violate rule {name!r} ({r['check']}): {rule.reason}")
         rules.append(rule)
     return rules
+
+
+def _parameters_only(node):
+    """A rule is checked when a parameter changes, with nothing but parameters at hand."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if n.op == "call" and n.value in ("ok", "prev"):
+            raise ex.ExprError(n.offset, f"{n.value}() reads inputs or elements; a rule reads parameters only")
+        stack.extend(n.args)
 
 
 def _inputs(doc, ck, errs, names):
@@ -318,8 +390,8 @@ def _inputs(doc, ck, errs, names):
     pending_valid = []
     for gname, g in gm.items():
         path = f"groups.{gname}"
-        if not (_is_c_name(gname) and gname.lower() == gname):
-            errs.add(gm.key_at[gname], path, "group names are lower-case C names")
+        if not (_is_c_name(gname) and gname.lower() == gname and len(gname) <= MAX_NAME):
+            errs.add(gm.key_at[gname], path, f"group names are lower-case C names of at most {MAX_NAME} characters")
             continue
         if not ck.keys(g, path, ("timeout", "signals"), ("description",)):
             continue
@@ -338,18 +410,18 @@ def _inputs(doc, ck, errs, names):
             continue
         for sname, s in sm.items():
             spath = f"{path}.signals.{sname}"
-            if not (_is_c_name(sname) and sname.lower() == sname):
-                errs.add(sm.key_at[sname], spath, "signal names are lower-case C names")
+            if not (_is_c_name(sname) and sname.lower() == sname and len(sname) <= MAX_NAME):
+                errs.add(sm.key_at[sname], spath, f"signal names are lower-case C names of at most {MAX_NAME} characters")
                 continue
             if not isinstance(s, Map) or "type" not in s:
                 errs.add(sm.value_at[sname], spath, "expected a mapping with a type")
                 continue
-            t = s["type"]
+            t = s["type"] if isinstance(s["type"], str) else None
             opt = {"float": ("unit", "valid_by", "description"), "bool": ("description",),
                    "enum": ("description",)}.get(t)
             req = {"float": ("type", "min", "max"), "bool": ("type",), "enum": ("type", "values")}.get(t)
             if req is None:
-                errs.add(s.value_at["type"], f"{spath}.type", f"expected float, bool or enum, got {t!r}")
+                errs.add(s.value_at["type"], f"{spath}.type", f"expected float, bool or enum, got {ex.describe(s['type'])}")
                 continue
             if not ck.keys(s, spath, req, opt):
                 continue
@@ -366,7 +438,9 @@ def _inputs(doc, ck, errs, names):
                     errs.add(s.value_at["values"], f"{spath}.values", "expected a mapping of member names to integers")
                     continue
                 for k, v in vm.items():
-                    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 255:
+                    if not (_is_c_name(k) and len(k) <= MAX_NAME):
+                        errs.add(vm.key_at[k], f"{spath}.values.{k}", f"member names are C names of at most {MAX_NAME} characters")
+                    elif isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 255:
                         errs.add(vm.value_at[k], f"{spath}.values.{k}", f"expected an integer 0..255, got {v!r}")
                     elif v in values.values():
                         errs.add(vm.value_at[k], f"{spath}.values.{k}", f"value {v} is used twice")
@@ -377,23 +451,26 @@ def _inputs(doc, ck, errs, names):
                 errs.add(sm.key_at[sname], spath, f"duplicate name (already a {names[sname]})")
                 continue
             names[sname] = "signal"
-            sig = Signal(sname, len(signals), group, t, s.get("unit", ""), lo, hi, None, values,
-                         s.get("description", ""), sm.key_at[sname])
+            sig = Signal(sname, len(signals), group, t, ck.text(s, "unit", spath), lo, hi, None, values,
+                         ck.text(s, "description", spath), sm.key_at[sname])
             signals.append(sig)
             group.signals.append(sig)
             if "valid_by" in s:
                 pending_valid.append((sig, s, spath))
     by_name = {s.name: s for s in signals}
     for sig, s, spath in pending_valid:
-        flag = by_name.get(s["valid_by"])
+        flag = by_name.get(s["valid_by"]) if isinstance(s["valid_by"], str) else None
         if flag is None:
-            errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {s['valid_by']!r}")
+            errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {ex.describe(s['valid_by'])}")
         elif flag.type != "bool" or flag.group is not sig.group:
             errs.add(s.value_at["valid_by"], f"{spath}.valid_by", "expected a bool signal of the same group")
         else:
             sig.valid_by = flag
     if len(signals) > MAX_SIGNALS:
         errs.add(doc.where, "groups", f"{len(signals)} signals; at most {MAX_SIGNALS}")
+    if len(groups) > MAX_GROUPS:
+        errs.add(groups[MAX_GROUPS].where, f"groups.{groups[MAX_GROUPS].name}",
+                 f"{len(groups)} groups; the core holds at most {MAX_GROUPS} (LANDD_MAX_GROUPS)")
     return groups, signals
 
 
@@ -437,16 +514,37 @@ _ELEMENT_FIELDS = {
 _ELEMENT_FIELDS["state"] = _ELEMENT_FIELDS["timer"]
 
 
-def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
+def _written_names(files):
+    """Every parameter and signal name the spec writes, whether or not it was accepted."""
+    out = set()
+    pm = files["params.yaml"].get("parameters")
+    out |= set(pm) if isinstance(pm, Map) else set()
+    gm = files["inputs.yaml"].get("groups")
+    for g in (gm.values() if isinstance(gm, Map) else ()):
+        sm = g.get("signals") if isinstance(g, Map) else None
+        out |= set(sm) if isinstance(sm, Map) else set()
+    return out
+
+
+def _vehicle(file, doc, global_scope, outputs, ck, errs, sources, refused=frozenset()):
     states_out, conds_out = outputs
     path0 = file
     if not ck.keys(doc, path0, ("vehicle", "elements"), ("description", "constants", "extends", "abstract", "chain")):
         return None
     vname = doc["vehicle"]
     if not (_is_c_name(vname) and vname.lower() == vname):
-        errs.add(doc.value_at["vehicle"], "vehicle", f"expected a lower-case C name, got {vname!r}")
+        errs.add(doc.value_at["vehicle"], "vehicle", f"expected a lower-case C name, got {ex.describe(vname)}")
+        return None
+    if len(vname) > MAX_VEHICLE_NAME:
+        errs.add(doc.value_at["vehicle"], "vehicle", f"at most {MAX_VEHICLE_NAME} characters, got {len(vname)}")
+        return None
+    if not isinstance(doc.get("description", ""), str):
+        errs.add(doc.value_at["description"], "description", f"expected text, got {ex.describe(doc['description'])}")
         return None
     scope = dict(global_scope)
+    # Names refused for a fault of their own (constants and elements here, parameters and
+    # signals given in refused): what reads them is not reported again.
+    broken = set(refused)
     constants = {}
     cm = doc.get("constants", Map())
     if not isinstance(cm, Map):
@@ -454,23 +552,28 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         cm = Map()
     for cname, c in cm.items():
         path = f"constants.{cname}"
-        if not (_is_c_name(cname) and cname.upper() == cname):
-            errs.add(cm.key_at[cname], path, "constant names are upper-case C names")
+        if not (_is_c_name(cname) and cname.upper() == cname and len(cname) <= MAX_NAME):
+            errs.add(cm.key_at[cname], path, f"constant names are upper-case C names of at most {MAX_NAME} characters")
             continue
         if not ck.keys(c, path, ("value",), ("unit", "description")):
+            broken.add(cname)
             continue
         v = ck.number(c, "value", path)
         if v is None:
+            broken.add(cname)
             continue
         if cname in scope:
             errs.add(cm.key_at[cname], path, f"duplicate name (already a {scope[cname][0]})")
             continue
-        constants[cname] = Constant(cname, v, c.get("unit", ""), c.get("description", ""), cm.key_at[cname])
+        constants[cname] = Constant(cname, v, ck.text(c, "unit", path), ck.text(c, "description", path), cm.key_at[cname])
         scope[cname] = ("const", constants[cname])
 
     el_list = doc["elements"]
     if not isinstance(el_list, Seq):
         errs.add(doc.value_at["elements"], "elements", "expected a list of elements")
+        return None
+    if len(el_list) > MAX_ELEMENTS:
+        errs.add(el_list.item_at[MAX_ELEMENTS], "elements", f"more than {MAX_ELEMENTS} elements")
         return None
     elements = []
     for i, e in enumerate(el_list):
@@ -480,16 +583,23 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             continue
         kinds = [k for k in e if k in ELEMENT_KINDS]
         if len(kinds) != 1:
-            errs.add(e.where, path, f"expected exactly one of {', '.join(ELEMENT_KINDS)}")
+            misspelt = [k for k in e if difflib.get_close_matches(k, ELEMENT_KINDS, n=1, cutoff=0.75)]
+            if not kinds and misspelt:
+                errs.add(e.key_at[misspelt[0]], f"{path}.{misspelt[0]}", unknown_key_message(misspelt[0], ELEMENT_KINDS))
+                broken.add(str(e[misspelt[0]]))
+            else:
+                errs.add(e.where, path, f"expected exactly one of {', '.join(ELEMENT_KINDS)}")
             continue
         kind = kinds[0]
         name = e[kind]
         path = f"elements.{name}" if isinstance(name, str) else path
         req, opt = _ELEMENT_FIELDS[kind]
         if not ck.keys(e, path, (kind,) + tuple(k for k, _ in req), tuple(k for k, _ in opt)):
+            broken.add(str(name))
             continue
-        if not (_is_c_name(name) and name.lower() == name):
-            errs.add(e.value_at[kind], f"{path}", f"element names are lower-case C names, got {name!r}")
+        if not (_is_c_name(name) and name.lower() == name and len(name) <= MAX_NAME):
+            errs.add(e.value_at[kind], f"{path}", f"element names are lower-case C names of at most {MAX_NAME} "
+                     f"characters, got {ex.describe(name)}")
             continue
         if name in scope:
             errs.add(e.value_at[kind], path, f"duplicate name (already a {scope[name][0]})")
@@ -503,7 +613,7 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             el.raw[key] = e[key]
             if want == "literal":
                 if not isinstance(e[key], bool):
-                    errs.add(e.value_at[key], f"{path}.{key}", f"expected true or false, got {e[key]!r}")
+                    errs.add(e.value_at[key], f"{path}.{key}", f"expected true or false, got {ex.describe(e[key])}")
                     bad = True
                 el.fields[key] = e[key]
                 continue
@@ -513,6 +623,7 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
                 errs.add(sources.at(e.value_at[key], err.offset), f"{path}.{key}", str(err))
                 bad = True
         if bad:
+            broken.add(name)
             continue
         defaults = {"condition": {"on_lost": True}, "timer": {"on_lost": False, "initial": False},
                     "state": {"on_lost": False, "initial": False}, "hold": {}}.get(kind, {})
@@ -532,6 +643,8 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
     defined = {el.name: el for el in elements}
     for s in states_out:
         el = defined.get(s)
+        if el is None and s in broken:
+            continue
         if el is None:
             errs.add(doc.where, f"elements.{s}", "spec/landd.yaml lists this output state; the vehicle must define it as a state")
         elif el.kind != "state":
@@ -542,8 +655,11 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
         if el.name in conds_out and el.kind != "condition":
             errs.add(el.where, f"elements.{el.name}", "a reported condition must be a 'condition'")
 
-    order = _order(elements, scope, errs, sources)
+    order = _order(elements, scope, errs, sources, broken)
     if order is None:
+        return None
+    _check_expansion(order, errs)
+    if errs.errors:
         return None
     comp = Compiler(scope, f"LANDD_{vname.upper()}")
     # Types: lets first in evaluation order so that a let's type is known where it is used.
@@ -563,6 +679,9 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
                 errs.add(at, f"elements.{el.name}.{key}", str(err))
     if errs.errors:
         return None
+    _check_values(order, scope, errs, sources)
+    if errs.errors:
+        return None
 
     runtime = [el for el in order if el.kind != "let"]
     flags = timers = holds = 0
@@ -577,8 +696,12 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             el.state_bit = states_out.index(el.name)
         if el.kind == "condition" and el.name in conds_out:
             el.report_bit = conds_out.index(el.name)
-    if flags > MAX_FLAGS:
-        errs.add(doc.where, "elements", f"{flags} flag elements; at most {MAX_FLAGS}")
+    for count, limit, what in ((flags, MAX_FLAGS, "flag elements (conditions, timers, states)"),
+                               (timers, MAX_TIMERS, "timers and states (LANDD_MAX_TIMERS)"),
+                               (holds, MAX_HOLDS, "holds and filters (LANDD_MAX_HOLDS)")):
+        if count > limit:
+            errs.add(doc.where, "elements", f"{count} {what}; the core holds at most {limit}")
+    if errs.errors:
         return None
 
     for el in runtime:
@@ -609,6 +732,64 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
                    [el for el in order if el.kind == "let"], flags, timers, holds, params_used, list(chain))
 
 
+def _expanded(node, lets):
+    """(nodes, depth) of node once the lets it reads are written out; lets: name -> (nodes, depth)."""
+    size, depth = 1, 1
+    if node.op == "name" and node.value in lets:
+        return lets[node.value]
+    for a in node.args:
+        s, d = _expanded(a, lets)
+        size, depth = size + s, max(depth, d + 1)
+    return size, depth
+
+
+def _check_expansion(order, errs):
+    """Lets are written out where they are read; refuse what would grow beyond the limits
+    (each let reading the one before twice doubles the size), in evaluation order so that
+    each let is measured once."""
+    lets = {}
+    for el in order:
+        for key, node in el.fields.items():
+            if not isinstance(node, ex.Node):
+                continue
+            size, depth = _expanded(node, lets)
+            if size > MAX_EXPANDED_NODES or depth > MAX_EXPANDED_DEPTH:
+                errs.add(el.field_at.get(key, el.where), f"elements.{el.name}.{key}",
+                         f"with the lets it reads written out, {size} nodes nested {depth} deep; at most "
+                         f"{MAX_EXPANDED_NODES} nodes and {MAX_EXPANDED_DEPTH} levels (read fewer lets, or a hold)")
+                return
+            if el.kind == "let":
+                lets[el.name] = (size, depth)
+
+
+def _check_values(order, scope, errs, sources):
+    """What the spec fixes must be meaningful: no division by a constant zero, no constant
+    beyond a float, and dwell times that are finite, >= 0 and within the core's limit for
+    the default parameters (a dwell the timers clamp would not mean what it says)."""
+    fixed = {n: (e if k == "enum" else e.value) for n, (k, e) in scope.items() if k in ("enum", "const")}
+    defaults = dict(fixed)
+    defaults.update({n: e.default for n, (k, e) in scope.items() if k == "param"})
+    for el in order:
+        for key, node in el.fields.items():
+            if not isinstance(node, ex.Node):
+                continue
+            at = el.field_at.get(key, el.where)
+            try:
+                constant_problems(node, fixed)
+            except ex.ExprError as err:
+                errs.add(sources.at(at, err.offset) if key in el.field_at else at, f"elements.{el.name}.{key}", str(err))
+                continue
+            if key in ("rise", "fall"):
+                v = try_evaluate(node, defaults)
+                if v is not None and not 0 <= v <= MAX_DWELL_S:
+                    errs.add(at, f"elements.{el.name}.{key}",
+                             f"a dwell time in [0, {MAX_DWELL_S}] s, got {v:g} for the default parameters")
+        if el.kind == "let":
+            v = try_evaluate(el.fields["expr"], defaults)
+            if v is not None:
+                defaults[el.name] = v
+
+
 def _filter_as_hold(el):
     """A first-order filter is a hold that reads its own previous value."""
     f = el.fields
@@ -626,7 +807,7 @@ def _filter_as_hold(el):
     el.kind = "hold"
 
 
-def _order(elements, scope, errs, sources):
+def _order(elements, scope, errs, sources, broken=frozenset()):
     """Evaluation order: after what an element reads; before what it reads through prev()."""
     index = {el.name: i for i, el in enumerate(elements)}
     after = {i: set() for i in range(len(elements))}          # i must come after these
@@ -642,6 +823,8 @@ def _order(elements, scope, errs, sources):
             for name, off, via_prev in refs:
                 hit = scope.get(name)
                 at = sources.at(el.field_at[key], off) if key in el.field_at else el.where
+                if hit is None and name in broken:
+                    continue
                 if hit is None:
                     if name.count(".") == 1 and scope.get(name.split(".")[0], ("",))[0] == "signal":
                         errs.add(at, f"elements.{el.name}.{key}",
@@ -699,14 +882,15 @@ def _element_name(e):
     return None, None
 
 
-def _resolve_extends(docs, errs):
+def _resolve_extends(docs, errs, unresolved):
     """`extends: base` starts from base's constants and elements; an element of the same
     name replaces the base's (same kind), others are added. `abstract: true` vehicles are
     only bases. Returns the merged documents by file."""
-    by_name = {d.get("vehicle"): k for k, d in docs.items() if isinstance(d, Map)}
+    by_name = {d.get("vehicle"): k for k, d in docs.items() if isinstance(d, Map) and _is_c_name(d.get("vehicle"))}
     merged = {}
 
     def resolve(key, chain):
+        """chain: the files extending this one, nearest last."""
         if key in merged:
             return merged[key]
         doc = docs[key]
@@ -714,15 +898,25 @@ def _resolve_extends(docs, errs):
         if base_name is None:
             merged[key] = doc
             return doc
-        if base_name not in by_name:
-            errs.add(doc.value_at["extends"], "extends", f"unknown vehicle {base_name!r}")
+        problem = None
+        if not _is_c_name(base_name):
+            problem = f"expected a vehicle name, got {ex.describe(base_name)}"
+        elif base_name not in by_name:
+            problem = f"unknown vehicle {base_name!r}"
+        elif by_name[base_name] in chain + [key]:
+            names = [str(docs[k].get("vehicle")) for k in chain + [key]]
+            problem = f"extends cycle: {' -> '.join(names + [base_name])}"
+        if problem is None and by_name[base_name] in unresolved:
+            problem = ""                # the base's own extends is reported there
+        if problem is not None:
+            if problem:
+                errs.add(doc.value_at["extends"], "extends", problem)
+            unresolved.add(key)         # without its base it lacks what it inherits: no further errors
             merged[key] = doc
             return doc
-        if by_name[base_name] in chain:
-            errs.add(doc.value_at["extends"], "extends", f"extends cycle: {' -> '.join(chain + [base_name])}")
-            merged[key] = doc
-            return doc
-        base = resolve(by_name[base_name], chain + [doc.get("vehicle")])
+        base = resolve(by_name[base_name], chain + [key])
+        if by_name[base_name] in unresolved:
+            unresolved.add(key)
         out = Map(doc)
         out.file, out.where, out.key_at, out.value_at = doc.file, doc.where, dict(doc.key_at), dict(doc.value_at)
         consts = Map(base.get("constants", Map()))
@@ -769,8 +963,8 @@ def _resolve_extends(docs, errs):
 
     for key in sorted(docs):
         if isinstance(docs[key], Map):
-            resolve(key, [docs[key].get("vehicle")])
-    return merged
+            resolve(key, [])
+    return merged, unresolved
 
 
 # ---------------------------------------------------------------------------
@@ -790,18 +984,24 @@ def load_spec(spec_dir):
         scope[s.name] = ("signal", s)
         for member, v in s.values.items():
             scope[f"{s.name}.{member}"] = ("enum", float(v))
+    taken = cnames.check(cnames.claims(params, rules, groups, signals, states_out, conds_out), errs)
     vehicles = []
     # Inputs with errors would make every vehicle and frame that reads them fail too:
     # report the cause only.
     inputs_ok = not errs.errors
-    docs = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs)
+    unresolved = set()
+    docs, _ = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs, unresolved)
     failed = set()
     for key in sorted(docs):
         if docs[key].get("abstract") is True:
             continue
-        v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources)
+        if key in unresolved:
+            failed.add(str(docs[key].get("vehicle")))
+            continue
+        v = _vehicle(key, docs[key], scope, (states_out, conds_out), ck, errs, sources,
+                     _written_names(files) - set(scope))
         if v is None:
-            failed.add(docs[key].get("vehicle"))
+            failed.add(str(docs[key].get("vehicle")))
             continue
         if any(o.name == v.name for o in vehicles):
             errs.add(files[key].value_at["vehicle"], "vehicle", f"duplicate vehicle {v.name!r}")
@@ -813,7 +1013,10 @@ def load_spec(spec_dir):
                  f"unknown vehicle {default_vehicle!r} (defined: {', '.join(v.name for v in vehicles)})")
     frames, node = [], None
     if inputs_ok:
+        n_errors = len(errs.errors)
         frames, node = load_frames(files["frames.yaml"], groups, states_out, conds_out, ck, errs)
+        if len(errs.errors) == n_errors:        # frames.py reports clashes among frames itself
+            cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
     proto = paramproto.load(files["frames.yaml"], params, rules, frames, ck, errs) if inputs_ok else None
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,
