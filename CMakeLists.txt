@@ -32,8 +32,9 @@ if(LANDD_GENERATE)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${landd_spec_files})
   execute_process(
     COMMAND "${Python3_EXECUTABLE}" -c
-      "import sys; sys.path.insert(0, sys.argv[1]); from generator.model import load_spec; print(';'.join(v.name for v in load_spec(sys.argv[2]).vehicles))"
-      "${landd_root}" "${landd_spec}"
+      "import sys; from generator.model import load_spec; print(';'.join(v.name for v in load_spec(sys.argv[1]).vehicles))"
+      "${landd_spec}"
+    WORKING_DIRECTORY "${landd_root}"  # python -c imports from the current folder: the generator's
     OUTPUT_VARIABLE landd_all_vehicles OUTPUT_STRIP_TRAILING_WHITESPACE
     ERROR_VARIABLE landd_spec_error RESULT_VARIABLE landd_rc)
   if(NOT landd_rc EQUAL 0)
