@@ -1,0 +1,29 @@
+/* Facts of QEMU's mps2-an386 board shared by the drivers (hw/arm/mps2.c). */
+#ifndef LANDD_FW_BOARD_H
+#define LANDD_FW_BOARD_H
+
+#include <stdint.h>
+
+#define BOARD_SYSCLK_HZ 25000000u /* SYSCLK: the core, SysTick's processor clock, the APB */
+
+#define NVIC_ISER0 (*(volatile uint32_t *)0xE000E100u)
+#define BOARD_IRQ_UART0_RX 0u
+
+static inline void board_irq_disable(void)
+{
+    __asm volatile("cpsid i" ::: "memory");
+}
+
+static inline void board_irq_enable(void)
+{
+    __asm volatile("cpsie i" ::: "memory");
+}
+
+/* Sleeps until an interrupt is pending; called with interrupts disabled so that one that
+ * arrives between the caller's last check and here still wakes it. */
+static inline void board_wait_for_interrupt(void)
+{
+    __asm volatile("dsb\n\twfi" ::: "memory");
+}
+
+#endif

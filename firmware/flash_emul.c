@@ -1,0 +1,54 @@
+/* Flash semantics on a PSRAM region that survives resets: see flash_emul.h. */
+#include "flash_emul.h"
+
+#include <stdint.h>
+
+extern uint8_t __flash_start[];
+extern uint8_t __flash_page_size[]; /* linker symbols: their addresses are the values */
+
+#define PAGE_SIZE ((size_t)(uintptr_t)__flash_page_size)
+
+static const uint8_t *page(void *ctx, unsigned p)
+{
+    (void)ctx;
+    return __flash_start + (p * PAGE_SIZE);
+}
+
+static int erase(void *ctx, unsigned p)
+{
+    (void)ctx;
+    volatile uint8_t *pg = __flash_start + (p * PAGE_SIZE);
+    for (size_t i = 0; i < PAGE_SIZE; i++) {
+        pg[i] = 0xFFu;
+    }
+    return 0;
+}
+
+static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_t len)
+{
+    (void)ctx;
+    if ((off > PAGE_SIZE) || (len > (PAGE_SIZE - off))) {
+        return -1;
+    }
+    volatile uint8_t *dst = __flash_start + (p * PAGE_SIZE) + off;
+    int rc = 0;
+    for (size_t i = 0; i < len; i++) {
+        dst[i] = (uint8_t)(dst[i] & data[i]);
+        if (dst[i] != data[i]) {
+            rc = -1; /* a bit that was not erased: real flash fails the same way */
+        }
+    }
+    return rc;
+}
+
+static flash_dev_t dev;
+
+const flash_dev_t *flash_emul_dev(void)
+{
+    dev.ctx = NULL;
+    dev.page_size = PAGE_SIZE;
+    dev.page = page;
+    dev.erase = erase;
+    dev.program = program;
+    return &dev;
+}

@@ -1,0 +1,445 @@
+/*
+ * The landd node on QEMU's mps2-an386: the port (node_port.h) over the board's drivers,
+ * and the loop that drives node_loop. Everything a node decides (steps, what to send,
+ * when a disarm is allowed, parameters and the store) is node_loop's; this file only
+ * moves frames and time between the UART and it.
+ *
+ *   send        SLCAN-encode the frame into the UART (only while the channel is open)
+ *   now_us      SysTick, widened to 64 bits (clock_systick.c)
+ *   store       two emulated flash pages (flash_store.c over flash_emul.c)
+ *
+ * The loop: kick the watchdog, hand every complete SLCAN line to its command (frames to
+ * node_loop_frame), node_loop_poll, then sleep until the next interrupt (a received
+ * byte, or SysTick's millisecond tick).
+ *
+ * Replay mode (firmware/README.md): after "!R" as the first command, the clock is the
+ * host's ('@' lines, node_loop_advance to each), the configuration comes from "!V"/"!B"/"!A"
+ * lines before the first clock, there is no store, and every frame sent is preceded by the
+ * time of the step that sent it, so the host can write the same log as build/replay.
+ */
+#include <string.h>
+
+#include "board.h"
+#include "clock_systick.h"
+#include "flash_emul.h"
+#include "flash_store.h"
+#include "landd_gen.h"
+#include "node_loop.h"
+#include "param_blob.h"
+#include "slcan.h"
+#include "uart_cmsdk.h"
+#include "watchdog.h"
+
+#define WDOG_TIMEOUT_US 500000u /* the loop wakes every millisecond: this is a stall */
+#define BYTES_PER_PASS 256u     /* a flood still lets the loop poll and kick */
+
+static node_loop_t loop; /* large: static, as nothing is allocated */
+static landd_t configured, scratch;
+static slcan_rx_t rx;
+
+static struct {
+    bool open, listen_only;
+    bool replay, started;   /* replay mode; its clock has started (node_loop_init ran) */
+    uint64_t clock_us;      /* replay clock */
+    bool stamped;
+    uint64_t stamp_us;      /* last '@' written */
+    uint8_t cfg[PARAM_BLOB_MAX];
+    size_t cfg_len;
+    uint32_t frames, closed, refused, tx, tx_failed, overruns_seen;
+    wdog_reset_t reset;
+} s;
+
+/* ---- output -------------------------------------------------------------------------- */
+
+static void put_dec(char *buf, size_t *p, uint32_t v)
+{
+    char t[10];
+    unsigned n = 0;
+    do {
+        t[n++] = (char)('0' + (v % 10u));
+        v /= 10u;
+    } while (v != 0u);
+    while (n > 0u) {
+        buf[(*p)++] = t[--n];
+    }
+}
+
+static void put_str(char *buf, size_t *p, const char *str)
+{
+    const size_t n = strlen(str);
+    memcpy(buf + *p, str, n);
+    *p += n;
+}
+
+static void reply(const char *str)
+{
+    uart_puts(str);
+}
+
+static void error_line(const char *why)
+{
+    /* "!E why" then BEL: a host that only counts replies sees the BEL, a person the why. */
+    char buf[96];
+    size_t p = 0;
+    put_str(buf, &p, "!E ");
+    const size_t n = strlen(why);
+    const size_t room = sizeof(buf) - p - 2u;
+    memcpy(buf + p, why, (n < room) ? n : room);
+    p += (n < room) ? n : room;
+    buf[p++] = '\r';
+    buf[p++] = '\a';
+    uart_write(buf, p);
+}
+
+static void write_frame(const node_frame_t *f)
+{
+    char buf[SLCAN_FRAME_MAX];
+    const size_t n = slcan_encode_frame(f, buf, sizeof(buf));
+    uart_write(buf, n);
+}
+
+/* ---- the port ------------------------------------------------------------------------ */
+
+static int port_send(void *ctx, const node_frame_t *f)
+{
+    (void)ctx;
+    if (!s.open || s.listen_only) {
+        return -1; /* no bus: node_loop counts it, a disarm stays pending */
+    }
+    if (!s.replay) {
+        write_frame(f);
+    } /* replay: on_event writes it behind the step's time */
+    return 0;
+}
+
+static uint64_t port_now_us(void *ctx)
+{
+    (void)ctx;
+    return s.replay ? s.clock_us : clock_now_us();
+}
+
+static long port_store_load(void *ctx, uint8_t *buf, size_t cap)
+{
+    (void)ctx;
+    return flash_store_load(flash_emul_dev(), buf, cap);
+}
+
+static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
+{
+    (void)ctx;
+    return flash_store_save(flash_emul_dev(), blob, len);
+}
+
+static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
+/* Replay has no store, as build/replay: a log's parameter sets are refused the same way. */
+static const node_port_t replay_port = {NULL, port_send, port_now_us, NULL, NULL};
+
+static void on_event(void *ctx, const node_event_t *e)
+{
+    (void)ctx;
+    char buf[96];
+    size_t p = 0;
+    switch (e->kind) {
+    case NODE_EV_SENT:
+        s.tx++;
+        if (s.replay) {
+            if (!s.stamped || (e->t_us != s.stamp_us)) {
+                buf[0] = '@';
+                slcan_put_hex(buf + 1, e->t_us, 16u);
+                buf[17] = '\r';
+                uart_write(buf, 18u);
+                s.stamped = true;
+                s.stamp_us = e->t_us;
+            }
+            write_frame(e->frame);
+        }
+        break;
+    case NODE_EV_SEND_FAILED:
+        s.tx_failed++;
+        break;
+    case NODE_EV_STORE_LOADED:
+        put_str(buf, &p, "!I store loaded ");
+        put_dec(buf, &p, e->count);
+        put_str(buf, &p, "\r");
+        uart_write(buf, p);
+        break;
+    case NODE_EV_STORE_IGNORED:
+        /* An information line, not an error reply: no command caused it. */
+        put_str(buf, &p, "!I store ignored: ");
+        put_str(buf, &p, (e->why != NULL) ? e->why : "?");
+        put_str(buf, &p, "\r");
+        uart_write(buf, p);
+        break;
+    default:
+        break;
+    }
+}
+
+/* ---- commands ------------------------------------------------------------------------ */
+
+static void configure_default(void)
+{
+    (void)landd_init(&configured, &landd_spec, landd_find_vehicle(&landd_spec, LANDD_DEFAULT_VEHICLE));
+}
+
+static void status_line(void)
+{
+    static const char *const names[SLCAN_BAD_N_CAUSES] = {"", "bad_unknown", "bad_hex", "bad_length",
+                                                          "bad_id", "bad_overlong", "bad_lost"};
+    char buf[320];
+    size_t p = 0;
+    const uart_stats_t u = uart_stats();
+    put_str(buf, &p, "!S lines=");
+    put_dec(buf, &p, rx.lines);
+    put_str(buf, &p, " frames=");
+    put_dec(buf, &p, s.frames);
+    put_str(buf, &p, " closed=");
+    put_dec(buf, &p, s.closed);
+    put_str(buf, &p, " refused=");
+    put_dec(buf, &p, s.refused);
+    for (unsigned i = 1; i < (unsigned)SLCAN_BAD_N_CAUSES; i++) {
+        put_str(buf, &p, " ");
+        put_str(buf, &p, names[i]);
+        put_str(buf, &p, "=");
+        put_dec(buf, &p, rx.bad[i]);
+    }
+    put_str(buf, &p, " rx_bytes=");
+    put_dec(buf, &p, u.rx_bytes);
+    put_str(buf, &p, " uart_overruns=");
+    put_dec(buf, &p, u.overruns);
+    put_str(buf, &p, " tx=");
+    put_dec(buf, &p, s.tx);
+    put_str(buf, &p, " tx_failed=");
+    put_dec(buf, &p, s.tx_failed);
+    put_str(buf, &p, " boots=");
+    put_dec(buf, &p, wdog_boot_count());
+    put_str(buf, &p, " reset=");
+    put_str(buf, &p, wdog_reset_name(s.reset));
+    put_str(buf, &p, "\r");
+    uart_write(buf, p);
+}
+
+/* Replay configuration: only in replay mode, before its clock starts. */
+static bool configuring(void)
+{
+    if (!s.replay || s.started) {
+        s.refused++;
+        error_line("only in replay mode before the first clock");
+        return false;
+    }
+    return true;
+}
+
+static void vendor(const char *t, size_t n)
+{
+    if ((n == 1u) && (t[0] == 'S')) {
+        status_line();
+    } else if ((n == 1u) && (t[0] == 'R')) {
+        if (s.replay || s.open || (s.frames != 0u)) {
+            s.refused++;
+            error_line("replay mode only as the first command");
+            return;
+        }
+        s.replay = true;
+        configure_default();
+        reply("\r");
+    } else if ((n > 1u) && (t[0] == 'V')) {
+        if (!configuring()) {
+            return;
+        }
+        char name[32];
+        const size_t k = ((n - 1u) < (sizeof(name) - 1u)) ? (n - 1u) : (sizeof(name) - 1u);
+        memcpy(name, t + 1, k);
+        name[k] = '\0';
+        const landd_vehicle_t *v = landd_find_vehicle(&landd_spec, name);
+        if ((v == NULL) || (landd_init(&configured, &landd_spec, v) != LANDD_OK)) {
+            s.refused++;
+            error_line("unknown vehicle");
+            return;
+        }
+        s.cfg_len = 0;
+        reply("\r");
+    } else if ((n > 1u) && (t[0] == 'B')) {
+        if (!configuring()) {
+            return;
+        }
+        const size_t bytes = (n - 1u) / 2u;
+        if ((((n - 1u) % 2u) != 0u) || (bytes > (sizeof(s.cfg) - s.cfg_len))) {
+            s.refused++;
+            error_line("blob chunk: odd length or too long");
+            return;
+        }
+        for (size_t i = 0; i < bytes; i++) {
+            uint64_t b = 0;
+            if (!slcan_get_hex(t + 1 + (2u * i), 2u, &b)) {
+                s.refused++;
+                error_line("blob chunk: not hex");
+                return;
+            }
+            s.cfg[s.cfg_len++] = (uint8_t)b;
+        }
+        reply("\r");
+    } else if ((n == 1u) && (t[0] == 'A')) {
+        if (!configuring()) {
+            return;
+        }
+        uint32_t mask = 0;
+        const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &scratch, &mask);
+        s.cfg_len = 0;
+        if (st != PARAM_BLOB_OK) {
+            s.refused++;
+            error_line(param_blob_status_name(st));
+            return;
+        }
+        reply("\r");
+    } else if ((n == 1u) && (t[0] == 'H')) {
+        /* A stalled loop, on request, so that a test can see the watchdog catch one. */
+        if (!s.replay) {
+            s.refused++;
+            error_line("only in replay mode");
+            return;
+        }
+        for (;;) {
+        }
+    } else {
+        s.refused++;
+        error_line("unknown vendor command");
+    }
+}
+
+static void clock_cmd(uint64_t t)
+{
+    if (!s.replay) {
+        s.refused++;
+        error_line("a clock only in replay mode");
+        return;
+    }
+    if (!s.started) {
+        s.clock_us = t;
+        node_loop_init(&loop, &replay_port, &configured, on_event, NULL);
+        s.started = true;
+    } else if (t < s.clock_us) {
+        s.refused++;
+        error_line("time goes backwards");
+        return;
+    } else {
+        s.clock_us = t;
+        node_loop_advance(&loop, t);
+    }
+    reply("\r");
+}
+
+static void frame_cmd(node_frame_t *f)
+{
+    if (!s.open || (s.replay && !s.started)) {
+        s.closed++;
+        reply("\a");
+        return;
+    }
+    s.frames++;
+    f->t_us = s.replay ? s.clock_us : clock_now_us();
+    node_loop_frame(&loop, f);
+    reply(((f->flags & NODE_FRAME_EXT) != 0u) ? "Z\r" : "z\r");
+}
+
+static void line(const char *text, size_t len)
+{
+    slcan_cmd_t c;
+    if (slcan_parse_counted(&rx, text, len, &c) != SLCAN_BAD_NONE) {
+        reply("\a");
+        return;
+    }
+    switch (c.kind) {
+    case SLCAN_CMD_FRAME:
+        frame_cmd(&c.frame);
+        break;
+    case SLCAN_CMD_OPEN:
+    case SLCAN_CMD_LISTEN:
+        if (s.open) {
+            reply("\a");
+        } else {
+            s.open = true;
+            s.listen_only = c.kind == SLCAN_CMD_LISTEN;
+            reply("\r");
+        }
+        break;
+    case SLCAN_CMD_CLOSE:
+        reply(s.open ? "\r" : "\a");
+        s.open = false;
+        break;
+    case SLCAN_CMD_BITRATE:
+        reply(s.open ? "\a" : "\r"); /* a UART link has no bit rate to set */
+        break;
+    case SLCAN_CMD_VERSION:
+        reply("V1013\r");
+        break;
+    case SLCAN_CMD_FW_VERSION:
+        reply("v0100\r");
+        break;
+    case SLCAN_CMD_SERIAL:
+        reply("NLD01\r");
+        break;
+    case SLCAN_CMD_FLAGS: {
+        /* Bit 3, data overrun: bytes the UART lost since the last F. */
+        const uint32_t o = uart_stats().overruns;
+        char buf[4] = {'F', '0', '0', '\r'};
+        slcan_put_hex(buf + 1, (o != s.overruns_seen) ? 0x08u : 0u, 2u);
+        s.overruns_seen = o;
+        uart_write(buf, sizeof(buf));
+        break;
+    }
+    case SLCAN_CMD_TIMESTAMP:
+        reply((c.arg == 0u) ? "\r" : "\a");
+        break;
+    case SLCAN_CMD_CLOCK:
+        clock_cmd(c.clock_us);
+        break;
+    case SLCAN_CMD_VENDOR:
+        vendor(c.text, c.text_len);
+        break;
+    default:
+        reply("\a");
+        break;
+    }
+}
+
+int main(void)
+{
+    s.reset = wdog_reset_reason();
+    clock_init();
+    uart_init();
+    slcan_rx_init(&rx);
+    wdog_start(WDOG_TIMEOUT_US);
+
+    char boot[96];
+    size_t p = 0;
+    put_str(boot, &p, "!BOOT landd-fw " LANDD_GEN_VERSION " reset=");
+    put_str(boot, &p, wdog_reset_name(s.reset));
+    put_str(boot, &p, " boots=");
+    put_dec(boot, &p, wdog_boot_count());
+    put_str(boot, &p, "\r");
+    uart_write(boot, p);
+
+    configure_default();
+    node_loop_init(&loop, &live_port, &configured, on_event, NULL);
+
+    for (;;) {
+        wdog_kick();
+        uint8_t b = 0;
+        for (unsigned i = 0; (i < BYTES_PER_PASS) && uart_getc(&b); i++) {
+            const char *text = NULL;
+            size_t len = 0;
+            if (slcan_rx_byte(&rx, b, &text, &len)) {
+                line(text, len);
+            }
+        }
+        if (!s.replay) {
+            node_loop_poll(&loop);
+        }
+        board_irq_disable();
+        if (uart_rx_empty()) {
+            board_wait_for_interrupt();
+        }
+        board_irq_enable();
+    }
+}

@@ -1,0 +1,57 @@
+# --- firmware --- the landd node on QEMU's mps2-an386 (Cortex-M4F): firmware/, firmware/README.md
+# `make firmware` builds the ELF image (sizes printed), its replay front end build/firmware/replay
+# (same arguments as build/replay; feeds a candump log to the image in QEMU) and the
+# configuration helper it runs. `make test-firmware` runs the host tests of the pure parts
+# (SLCAN, flash store; cmocka), then the QEMU tests (equivalence with build/replay, bad SLCAN
+# input, persistence, watchdog). qemu-system-arm comes from tools/install-deps: without it
+# the QEMU tests fail, they never skip.
+FW_BUILD := $(BUILD)/firmware
+FW_ELF := $(FW_BUILD)/landd-fw.elf
+FW_CROSS_CC ?= $(CROSS_CC)
+FW_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+FW_INC = -Iruntime/core -I$(GEN) -Iruntime/node -Ifirmware
+FW_CFLAGS = $(STRICT) $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-math-errno -ffunction-sections -fdata-sections $(FW_INC)
+FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -Wl,-Map=$(FW_BUILD)/landd-fw.map \
+             -T firmware/mps2_an386.ld
+FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c))
+FW_OWN_SRC := $(sort $(wildcard firmware/*.c))
+FW_OBJ := $(patsubst %.c,$(FW_BUILD)/obj/%.o,$(FW_OWN_SRC) $(FW_NODE_SRC) $(CORE_SRC) $(GEN_SRC))
+FW_HEADERS := $(HEADERS) $(wildcard runtime/node/*.h firmware/*.h)
+FW_HOST_TESTS := $(patsubst tests/firmware/%.c,$(BUILD)/tests/firmware/%,$(sort $(wildcard tests/firmware/test_*.c)))
+.PHONY: firmware test-firmware-host test-firmware
+
+$(FW_BUILD)/obj/%.o: %.c $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(FW_CROSS_CC) $(FW_CFLAGS) -c $< -o $@
+
+$(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
+	$(FW_CROSS_CC) $(FW_LDFLAGS) $(FW_OBJ) -lm -o $@
+
+# The replay front end (Python, over tools/landtools/fwqemu.py) and its configuration
+# helper: the command line's --vehicle/--params/--param through cli_configure, the code
+# build/replay runs, turned into the store blob the firmware applies (param_blob.h).
+$(FW_BUILD)/replay-config: firmware/host/replay_config.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(FW_HEADERS) $(NODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+$(FW_BUILD)/replay: firmware/host/replay.py
+	@mkdir -p $(dir $@)
+	sed 's|@ROOT@|$(abspath .)|' $< > $@
+	chmod +x $@
+
+firmware: $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-config
+	arm-none-eabi-size $(FW_ELF)
+
+# Host tests of the pure parts: the same sources the image is built from.
+$(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c -lcmocka -o $@
+
+test-firmware-host: $(FW_HOST_TESTS)
+	@tests/run-binaries $(FW_HOST_TESTS)
+
+test-firmware: deps
+	$(MAKE) --no-print-directory test-firmware-host
+	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
+	$(PYTHON) -m pytest -q tests/firmware
+# --- end of firmware ---
