@@ -26,6 +26,7 @@
 #include "landd_gen.h"
 #include "node_loop.h"
 #include "param_blob.h"
+#include "replay_source.h"
 #include "slcan.h"
 #include "uart_cmsdk.h"
 #include "watchdog.h"
@@ -40,6 +41,7 @@ static slcan_rx_t rx;
 static struct {
     bool open, listen_only;
     bool replay, started;   /* replay mode; its clock has started (node_loop_init ran) */
+    bool from_memory;       /* the lines come from a replay stream in memory (replay_source.h) */
     uint64_t clock_us;      /* replay clock */
     bool stamped;
     uint64_t stamp_us;      /* last '@' written */
@@ -74,6 +76,15 @@ static void put_str(char *buf, size_t *p, const char *str)
 static void reply(const char *str)
 {
     uart_puts(str);
+}
+
+/* A command's success answer: not sent for a stream from memory, which nobody waits on
+ * (its errors are still sent, and counted by the host). */
+static void ok(const char *str)
+{
+    if (!s.from_memory) {
+        uart_puts(str);
+    }
 }
 
 static void error_line(const char *why)
@@ -242,7 +253,7 @@ static void vendor(const char *t, size_t n)
         }
         s.replay = true;
         configure_default();
-        reply("\r");
+        ok("\r");
     } else if ((n > 1u) && (t[0] == 'V')) {
         if (!configuring()) {
             return;
@@ -258,7 +269,7 @@ static void vendor(const char *t, size_t n)
             return;
         }
         s.cfg_len = 0;
-        reply("\r");
+        ok("\r");
     } else if ((n > 1u) && (t[0] == 'B')) {
         if (!configuring()) {
             return;
@@ -278,7 +289,7 @@ static void vendor(const char *t, size_t n)
             }
             s.cfg[s.cfg_len++] = (uint8_t)b;
         }
-        reply("\r");
+        ok("\r");
     } else if ((n == 1u) && (t[0] == 'A')) {
         if (!configuring()) {
             return;
@@ -291,7 +302,7 @@ static void vendor(const char *t, size_t n)
             error_line(param_blob_status_name(st));
             return;
         }
-        reply("\r");
+        ok("\r");
     } else if ((n == 1u) && (t[0] == 'H')) {
         /* A stalled loop, on request, so that a test can see the watchdog catch one. */
         if (!s.replay) {
@@ -326,7 +337,7 @@ static void clock_cmd(uint64_t t)
         s.clock_us = t;
         node_loop_advance(&loop, t);
     }
-    reply("\r");
+    ok("\r");
 }
 
 static void frame_cmd(node_frame_t *f)
@@ -339,7 +350,7 @@ static void frame_cmd(node_frame_t *f)
     s.frames++;
     f->t_us = s.replay ? s.clock_us : clock_now_us();
     node_loop_frame(&loop, f);
-    reply(((f->flags & NODE_FRAME_EXT) != 0u) ? "Z\r" : "z\r");
+    ok(((f->flags & NODE_FRAME_EXT) != 0u) ? "Z\r" : "z\r");
 }
 
 static void line(const char *text, size_t len)
@@ -360,11 +371,15 @@ static void line(const char *text, size_t len)
         } else {
             s.open = true;
             s.listen_only = c.kind == SLCAN_CMD_LISTEN;
-            reply("\r");
+            ok("\r");
         }
         break;
     case SLCAN_CMD_CLOSE:
-        reply(s.open ? "\r" : "\a");
+        if (s.open) {
+            ok("\r");
+        } else {
+            reply("\a");
+        }
         s.open = false;
         break;
     case SLCAN_CMD_BITRATE:
@@ -403,6 +418,21 @@ static void line(const char *text, size_t len)
     }
 }
 
+/* The next received byte: the replay stream in memory while there is one, then the UART.
+ * The end of the stream is reported (status, then "!END") for the host to stop on. */
+static bool next_byte(uint8_t *b)
+{
+    if (s.from_memory) {
+        if (replay_source_getc(b)) {
+            return true;
+        }
+        s.from_memory = false;
+        status_line();
+        reply("!END\r");
+    }
+    return uart_getc(b);
+}
+
 int main(void)
 {
     s.reset = wdog_reset_reason();
@@ -422,11 +452,12 @@ int main(void)
 
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
+    s.from_memory = replay_source_init();
 
     for (;;) {
         wdog_kick();
         uint8_t b = 0;
-        for (unsigned i = 0; (i < BYTES_PER_PASS) && uart_getc(&b); i++) {
+        for (unsigned i = 0; (i < BYTES_PER_PASS) && next_byte(&b); i++) {
             const char *text = NULL;
             size_t len = 0;
             if (slcan_rx_byte(&rx, b, &text, &len)) {
@@ -437,7 +468,7 @@ int main(void)
             node_loop_poll(&loop);
         }
         board_irq_disable();
-        if (uart_rx_empty()) {
+        if (!s.from_memory && uart_rx_empty()) {
             board_wait_for_interrupt();
         }
         board_irq_enable();

@@ -30,9 +30,10 @@ $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
 # The replay front end (Python, over tools/landtools/fwqemu.py) and its configuration
 # helper: the command line's --vehicle/--params/--param through cli_configure, the code
 # build/replay runs, turned into the store blob the firmware applies (param_blob.h).
-$(FW_BUILD)/replay-config: firmware/host/replay_config.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(FW_HEADERS) $(NODE_HEADERS)
+FW_CONFIG_OBJ := $(BUILD)/runtime/linux/cli.o $(BUILD)/runtime/linux/params_file.o $(BUILD)/runtime/node/param_blob.o
+$(FW_BUILD)/replay-config: firmware/host/replay_config.c $(FW_CONFIG_OBJ) $(BUILD)/liblandd.a $(FW_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node $< $(FW_CONFIG_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 $(FW_BUILD)/replay: firmware/host/replay.py
 	@mkdir -p $(dir $@)

@@ -1,0 +1,147 @@
+"""The landd firmware (build/firmware/landd-fw.elf) in QEMU's mps2-an386, for the firmware's
+replay front end and its tests (and for live tests with python-can's slcan interface).
+
+    with Firmware() as fw:          # QEMU started, boot line seen
+        fw.boot                     # "!BOOT landd-fw 0.1.0 reset=power-on boots=1"
+        fw.send(b"O\\r"); fw.read_token()
+        fw.release()                # frees the serial port for another client...
+        can.Bus(interface="slcan", channel=fw.url)   # ...e.g. python-can: socket://127.0.0.1:PORT
+
+UART0 is QEMU's TCP server on a free loopback port; QEMU waits for the first client, so
+nothing the firmware prints at boot is lost. `-icount shift=0` (the default here) makes the
+guest's time a function of the instructions it ran. QEMU is killed when the block ends.
+"""
+import os
+import shutil
+import socket
+import subprocess
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ELF = os.path.join(ROOT, "build", "firmware", "landd-fw.elf")
+QEMU = "qemu-system-arm"
+ICOUNT = "shift=0"
+
+
+class FirmwareError(RuntimeError):
+    pass
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Firmware:
+    def __init__(self, elf=ELF, icount=True, boot_timeout=20.0, extra=()):
+        self.elf, self.icount, self.boot_timeout = elf, icount, boot_timeout
+        self.extra = list(extra)  # more QEMU arguments (the replay's -device loader)
+        self.proc = self.sock = None
+        self.port = None
+        self.boot = None
+        self._buf = b""
+
+    @property
+    def url(self):
+        return f"socket://127.0.0.1:{self.port}"
+
+    def __enter__(self):
+        self.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+
+    def command(self):
+        cmd = [QEMU, "-M", "mps2-an386", "-display", "none", "-monitor", "none", "-nodefaults",
+               "-serial", f"tcp:127.0.0.1:{self.port},server=on,wait=on,nodelay=on", "-kernel", self.elf] + self.extra
+        if self.icount is True:
+            return cmd + ["-icount", ICOUNT]
+        return cmd + (["-icount", self.icount] if self.icount else [])
+
+    def start(self):
+        if shutil.which(QEMU) is None:
+            raise FirmwareError(f"{QEMU} not found (tools/install-deps installs it)")
+        if not os.path.exists(self.elf):
+            raise FirmwareError(f"{self.elf} missing (make firmware)")
+        for _ in range(5):  # another program may take the port between the probe and QEMU
+            self.port = _free_port()
+            self.proc = subprocess.Popen(self.command(), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                         stderr=subprocess.PIPE)
+            if self._connect():
+                break
+            self.proc.kill()
+            self.proc.wait()
+        else:
+            raise FirmwareError("QEMU did not open its serial port")
+        self.boot = self.wait_boot()
+
+    def _connect(self):
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                return False
+            try:
+                self.sock = socket.create_connection(("127.0.0.1", self.port), timeout=1.0)
+                # One short command at a time: Nagle's delay would cost 40 ms a round trip.
+                self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+                return True
+            except OSError:
+                time.sleep(0.02)
+        return False
+
+    def wait_boot(self, timeout=None):
+        """The next boot line (at start, or after a reset); raises if none comes."""
+        deadline = time.monotonic() + (timeout or self.boot_timeout)
+        while True:
+            tok, _ = self.read_token(deadline - time.monotonic())
+            if tok.startswith(b"!BOOT"):
+                return tok.decode()
+
+    def send(self, data):
+        self.sock.sendall(data)
+
+    def read_token(self, timeout=10.0):
+        """(text, terminator): the next reply or line, split at CR or BEL (b"\\a")."""
+        deadline = time.monotonic() + max(timeout, 0.0)
+        while True:
+            cut = [i for i in (self._buf.find(b"\r"), self._buf.find(b"\a")) if i >= 0]
+            if cut:
+                i = min(cut)
+                tok, term, self._buf = self._buf[:i], self._buf[i:i + 1], self._buf[i + 1:]
+                return tok, term
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise FirmwareError(f"no reply from the firmware in {timeout:.1f} s (have {self._buf[:80]!r})")
+            self.sock.settimeout(left)
+            try:
+                chunk = self.sock.recv(65536)
+            except socket.timeout:
+                continue
+            if not chunk:
+                raise FirmwareError("the firmware's serial port closed (QEMU exited?)")
+            self._buf += chunk
+
+    def status(self, timeout=10.0):
+        """The firmware's counters ("!S" reply) as a dict; other lines before it are dropped."""
+        self.send(b"!S\r")
+        while True:
+            tok, term = self.read_token(timeout)
+            if tok.startswith(b"!S "):
+                return dict(kv.split("=", 1) for kv in tok.decode()[3:].split())
+
+    def release(self):
+        """Closes this side of the serial port so that another client can connect to url."""
+        if self.sock is not None:
+            self.sock.close()
+            self.sock = None
+
+    def stop(self):
+        self.release()
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+        if self.proc is not None:
+            self.proc.wait()
+            self.proc.stderr.close()
+            self.proc = None
