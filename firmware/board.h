@@ -26,4 +26,13 @@ static inline void board_wait_for_interrupt(void)
     __asm volatile("dsb\n\twfi" ::: "memory");
 }
 
+/* A system reset (SYSRESETREQ): what a reset button does; RAM outside the image survives it. */
+static inline void board_reset(void)
+{
+    *(volatile uint32_t *)0xE000ED0Cu = 0x05FA0004u; /* AIRCR: VECTKEY | SYSRESETREQ */
+    __asm volatile("dsb" ::: "memory");
+    for (;;) {
+    }
+}
+
 #endif

@@ -303,6 +303,10 @@ static void vendor(const char *t, size_t n)
             return;
         }
         ok("\r");
+    } else if ((n == 1u) && (t[0] == 'X')) {
+        /* A reset, as the button would: the store must come back from flash (tests). */
+        uart_puts("\r");
+        board_reset();
     } else if ((n == 1u) && (t[0] == 'H')) {
         /* A stalled loop, on request, so that a test can see the watchdog catch one. */
         if (!s.replay) {
@@ -460,8 +464,11 @@ int main(void)
         for (unsigned i = 0; (i < BYTES_PER_PASS) && next_byte(&b); i++) {
             const char *text = NULL;
             size_t len = 0;
-            if (slcan_rx_byte(&rx, b, &text, &len)) {
+            const slcan_rx_result_t r = slcan_rx_byte(&rx, b, &text, &len);
+            if (r == SLCAN_RX_LINE) {
                 line(text, len);
+            } else if (r == SLCAN_RX_DROPPED) {
+                reply("\a"); /* every line is answered, a dropped one too */
             }
         }
         if (!s.replay) {

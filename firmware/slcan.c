@@ -45,38 +45,38 @@ void slcan_rx_init(slcan_rx_t *rx)
     memset(rx, 0, sizeof(*rx));
 }
 
-bool slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, size_t *len)
+slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, size_t *len)
 {
     if ((b == (uint8_t)'\r') || (b == (uint8_t)'\n')) {
         if (rx->discarding != SLCAN_BAD_NONE) {
             rx->bad[rx->discarding]++; /* one count per dropped line, however long */
             rx->discarding = SLCAN_BAD_NONE;
             rx->len = 0;
-            return false;
+            return SLCAN_RX_DROPPED;
         }
         if (rx->len == 0u) {
-            return false; /* an empty line: python-can and slcand send a few to flush */
+            return SLCAN_RX_MORE; /* an empty line: python-can and slcand send a few to flush */
         }
         rx->buf[rx->len] = '\0';
         *line = rx->buf;
         *len = rx->len;
         rx->len = 0;
         rx->lines++;
-        return true;
+        return SLCAN_RX_LINE;
     }
     if (b == SLCAN_LOST_MARK) {
         rx->discarding = SLCAN_BAD_LOST; /* wins over overlong: the line is damaged */
-        return false;
+        return SLCAN_RX_MORE;
     }
     if (rx->discarding != SLCAN_BAD_NONE) {
-        return false;
+        return SLCAN_RX_MORE;
     }
     if (rx->len >= SLCAN_LINE_MAX) {
         rx->discarding = SLCAN_BAD_OVERLONG;
-        return false;
+        return SLCAN_RX_MORE;
     }
     rx->buf[rx->len++] = (char)b;
-    return false;
+    return SLCAN_RX_MORE;
 }
 
 /* t/T/r/R: ID, DLC, data; the whole line must be used. */

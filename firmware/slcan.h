@@ -76,10 +76,15 @@ typedef struct {
 
 void slcan_rx_init(slcan_rx_t *rx);
 
-/* One received byte. Returns true when it completes a line: *line (NUL-terminated, in rx)
- * and *len, valid until the next call. Overlong and damaged lines are counted, never
- * returned. */
-bool slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, size_t *len);
+typedef enum {
+    SLCAN_RX_MORE = 0, /* the line goes on */
+    SLCAN_RX_LINE,     /* a line is complete: *line (NUL-terminated, in rx) and *len, valid
+                          until the next call */
+    SLCAN_RX_DROPPED   /* an overlong or damaged line ended: counted, to be answered BEL */
+} slcan_rx_result_t;
+
+/* One received byte. */
+slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, size_t *len);
 
 /* Parses one complete line (without its CR). Returns NONE and fills cmd, or the cause. */
 slcan_bad_t slcan_parse(const char *line, size_t len, slcan_cmd_t *cmd);

@@ -105,6 +105,8 @@ static void test_vendor_and_clock(void **state)
     assert_memory_equal(c.text, "Vmc", 3);
 }
 
+static unsigned dropped; /* lines feed() saw dropped */
+
 /* Feeds text to rx; returns how many lines came out, the last one in last. */
 static unsigned feed(slcan_rx_t *rx, const char *text, size_t n, char *last)
 {
@@ -112,9 +114,12 @@ static unsigned feed(slcan_rx_t *rx, const char *text, size_t n, char *last)
     for (size_t i = 0; i < n; i++) {
         const char *line = NULL;
         size_t len = 0;
-        if (slcan_rx_byte(rx, (uint8_t)text[i], &line, &len)) {
+        const slcan_rx_result_t r = slcan_rx_byte(rx, (uint8_t)text[i], &line, &len);
+        if (r == SLCAN_RX_LINE) {
             lines++;
             memcpy(last, line, len + 1u);
+        } else if (r == SLCAN_RX_DROPPED) {
+            dropped++;
         }
     }
     return lines;
@@ -145,8 +150,10 @@ static void test_overlong_dropped_whole(void **state)
     memset(longline, '1', sizeof(longline));
     longline[0] = 't';
     assert_int_equal(feed(&rx, longline, sizeof(longline), last), 0);
+    dropped = 0;
     assert_int_equal(feed(&rx, "\r", 1, last), 0); /* its end: counted once, not returned */
     assert_int_equal(rx.bad[SLCAN_BAD_OVERLONG], 1);
+    assert_int_equal(dropped, 1);
     /* A line of exactly SLCAN_LINE_MAX is still a line. */
     char maxline[SLCAN_LINE_MAX + 1];
     memset(maxline, 'B', SLCAN_LINE_MAX);
@@ -167,9 +174,11 @@ static void test_lost_bytes_drop_the_line(void **state)
     char last[SLCAN_LINE_MAX + 1] = "";
     /* "t1001AA" with bytes lost after "t10" (the mark), then "1BB": not a frame of its own. */
     const char text[] = {'t', '1', '0', (char)SLCAN_LOST_MARK, '1', 'B', 'B', '\r', 't', '1', '0', '0', '0', '\r'};
+    dropped = 0;
     assert_int_equal(feed(&rx, text, sizeof(text), last), 1);
     assert_string_equal(last, "t1000");
     assert_int_equal(rx.bad[SLCAN_BAD_LOST], 1);
+    assert_int_equal(dropped, 1);
 }
 
 static void test_counted_parse(void **state)

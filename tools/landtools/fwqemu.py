@@ -131,6 +131,16 @@ class Firmware:
             if tok.startswith(b"!S "):
                 return dict(kv.split("=", 1) for kv in tok.decode()[3:].split())
 
+    def reconnect(self):
+        """Takes the serial port back after release() (the other client must have closed it)."""
+        self.release()
+        self._buf = b""
+        if not self._connect():
+            raise FirmwareError("could not reconnect to the firmware's serial port")
+        # End any line the other client left unfinished (python-can's slcan does), so that
+        # the next command is a line of its own; its BEL, if any, comes before anything else.
+        self.send(b"\r")
+
     def release(self):
         """Closes this side of the serial port so that another client can connect to url."""
         if self.sock is not None:
