@@ -42,6 +42,7 @@ static struct {
     bool open, listen_only;
     bool replay, started;   /* replay mode; its clock has started (node_loop_init ran) */
     bool from_memory;       /* the lines come from a replay stream in memory (replay_source.h) */
+    bool cfg_failed;        /* a replay's configuration was refused: its frames are refused too */
     uint64_t clock_us;      /* replay clock */
     bool stamped;
     uint64_t stamp_us;      /* last '@' written */
@@ -241,6 +242,15 @@ static bool configuring(void)
     return true;
 }
 
+/* A configuration line was refused: the replay would run with another configuration than
+ * asked for, so nothing of it runs (every clock and frame refused, each answered BEL). */
+static void config_refused(const char *why)
+{
+    s.refused++;
+    s.cfg_failed = true;
+    error_line(why);
+}
+
 static void vendor(const char *t, size_t n)
 {
     if ((n == 1u) && (t[0] == 'S')) {
@@ -264,8 +274,7 @@ static void vendor(const char *t, size_t n)
         name[k] = '\0';
         const landd_vehicle_t *v = landd_find_vehicle(&landd_spec, name);
         if ((v == NULL) || (landd_init(&configured, &landd_spec, v) != LANDD_OK)) {
-            s.refused++;
-            error_line("unknown vehicle");
+            config_refused("unknown vehicle");
             return;
         }
         s.cfg_len = 0;
@@ -276,15 +285,13 @@ static void vendor(const char *t, size_t n)
         }
         const size_t bytes = (n - 1u) / 2u;
         if ((((n - 1u) % 2u) != 0u) || (bytes > (sizeof(s.cfg) - s.cfg_len))) {
-            s.refused++;
-            error_line("blob chunk: odd length or too long");
+            config_refused("blob chunk: odd length or too long");
             return;
         }
         for (size_t i = 0; i < bytes; i++) {
             uint64_t b = 0;
             if (!slcan_get_hex(t + 1 + (2u * i), 2u, &b)) {
-                s.refused++;
-                error_line("blob chunk: not hex");
+                config_refused("blob chunk: not hex");
                 return;
             }
             s.cfg[s.cfg_len++] = (uint8_t)b;
@@ -298,8 +305,7 @@ static void vendor(const char *t, size_t n)
         const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &scratch, &mask);
         s.cfg_len = 0;
         if (st != PARAM_BLOB_OK) {
-            s.refused++;
-            error_line(param_blob_status_name(st));
+            config_refused(param_blob_status_name(st));
             return;
         }
         ok("\r");
@@ -324,6 +330,11 @@ static void vendor(const char *t, size_t n)
 
 static void clock_cmd(uint64_t t)
 {
+    if (s.cfg_failed) {
+        s.refused++;
+        reply("\a");
+        return;
+    }
     if (!s.replay) {
         s.refused++;
         error_line("a clock only in replay mode");
@@ -346,7 +357,7 @@ static void clock_cmd(uint64_t t)
 
 static void frame_cmd(node_frame_t *f)
 {
-    if (!s.open || (s.replay && !s.started)) {
+    if (!s.open || (s.replay && !s.started) || s.cfg_failed) {
         s.closed++;
         reply("\a");
         return;

@@ -178,8 +178,10 @@ def main(argv=None):
         if out is not None and out is not sys.stdout:
             out.close()
     if refused:
-        print(f"replay: the firmware refused {len(refused)} line(s): {refused[0]}", file=sys.stderr)
-        status = max(status, 2 if st.get("started") == "0" else 1)
+        # replay-config checked the configuration with build/replay's code: a refusal here
+        # means the firmware and that code disagree (or a line was damaged), not a user error.
+        print(f"replay: the firmware refused {len(refused)} line(s), the first: {refused[0]}", file=sys.stderr)
+        status = 1
     print(f"replay (firmware): vehicle {vehicle}: {frames} frames, {written} sent; firmware: "
           + " ".join(f"{k}={st.get(k)}" for k in ("frames", "tx", "tx_failed", "refused", "reset")), file=sys.stderr)
     return status

@@ -103,7 +103,7 @@ def test_uart_overrun_drops_the_damaged_line():
     """While the firmware is busy with a replay stream from memory it does not read its ring,
     so a flood on the UART overflows it: the bytes lost are counted, the line they were in
     is dropped whole (bad_lost), and the firmware carries on."""
-    from replay import build_stream  # firmware/host/replay.py
+    from replay import build_stream  # firmware/host/replay.py, build/firmware/replay
     import struct
     import tempfile
     log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
