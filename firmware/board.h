@@ -26,6 +26,17 @@ static inline void board_wait_for_interrupt(void)
     __asm volatile("dsb\n\twfi" ::: "memory");
 }
 
+/* Every interrupt off and nothing pending (SysTick stopped): a WFI after this sleeps until
+ * the NMI (the watchdog) or a reset. */
+static inline void board_quiesce(void)
+{
+    board_irq_disable();
+    *(volatile uint32_t *)0xE000E010u = 0u;          /* SYST_CSR: SysTick off */
+    *(volatile uint32_t *)0xE000ED04u = 1u << 25;    /* ICSR: PENDSTCLR */
+    *(volatile uint32_t *)0xE000E180u = 0xFFFFFFFFu; /* NVIC_ICER0 */
+    *(volatile uint32_t *)0xE000E280u = 0xFFFFFFFFu; /* NVIC_ICPR0 */
+}
+
 /* A system reset (SYSRESETREQ): what a reset button does; RAM outside the image survives it. */
 static inline void board_reset(void)
 {

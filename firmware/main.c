@@ -320,7 +320,12 @@ static void vendor(const char *t, size_t n)
             error_line("only in replay mode");
             return;
         }
+        /* Stuck with every interrupt off: no kick, no UART, no SysTick. Sleeping rather than
+         * spinning only saves QEMU the instructions (with -icount a busy second of guest
+         * time is ~25 s here); to the watchdog both are the same stall. */
+        board_quiesce();
         for (;;) {
+            board_wait_for_interrupt();
         }
     } else {
         s.refused++;

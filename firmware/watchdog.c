@@ -90,5 +90,6 @@ void nmi_handler(void)
         NOINIT->record = (uint32_t)WDOG_RESET_WATCHDOG;
     }
     for (;;) {
+        board_wait_for_interrupt(); /* nothing preempts the NMI: this sleeps until the reset */
     }
 }

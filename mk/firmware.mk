@@ -54,5 +54,5 @@ test-firmware-host: $(FW_HOST_TESTS)
 test-firmware: deps
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
-	$(PYTHON) -m pytest -q tests/firmware
+	BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware
 # --- end of firmware ---

@@ -20,18 +20,15 @@ Exit status as build/replay: 0, 1 on a bad input line (or a line the firmware re
 import argparse
 import os
 import re
-import struct
 import subprocess
 import sys
 import tempfile
 
 ROOT = "@ROOT@"
 sys.path.insert(0, os.path.join(ROOT, "tools"))
-from landtools.fwqemu import Firmware, FirmwareError  # noqa: E402
+from landtools.fwqemu import Firmware, FirmwareError, stream_loader  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-STREAM_ADDR = 0x21100000  # firmware/mps2_an386.ld __replay_start
-STREAM_MAX = 0x00F00000 - 8
 RUN_TIMEOUT_S = 600.0
 
 # tools/replay.c parse_line: "(SEC.FRAC) IFACE ID#DATA" (ID: 3 hex standard, more extended).
@@ -96,12 +93,10 @@ def build_stream(vehicle, blob, inputs, err):
 
 def run_firmware(stream, out, iface, elf=None):
     """Runs the stream; returns (frames written, refusals, the firmware's counters)."""
-    with tempfile.NamedTemporaryFile(prefix="landd-replay-", suffix=".bin") as tmp:
-        tmp.write(struct.pack("<4sI", b"LDRP", len(stream)) + stream)
-        tmp.flush()
-        loader = f"loader,file={tmp.name},addr=0x{STREAM_ADDR:08X},force-raw=on"
-        kw = {"elf": elf} if elf else {}
-        with Firmware(extra=["-device", loader], **kw) as fw:
+    with tempfile.TemporaryDirectory(prefix="landd-replay-") as tmp:
+        loader = stream_loader(os.path.join(tmp, "stream.bin"), stream)
+        # The image make built beside this script (whatever BUILD was), unless told otherwise.
+        with Firmware(elf=elf or os.path.join(HERE, "landd-fw.elf"), extra=loader) as fw:
             stamp, written, refused, last_error, status = None, 0, [], None, {}
             while True:
                 tok, term = fw.read_token(RUN_TIMEOUT_S)
@@ -163,9 +158,6 @@ def main(argv=None):
     stream, frames, status = build_stream(vehicle, blob, a.inputs, sys.stderr)
     if stream is None:
         return status
-    if len(stream) > STREAM_MAX:
-        print(f"replay: {len(stream)} bytes of input: more than the firmware's replay area", file=sys.stderr)
-        return 1
     out = None
     try:
         if a.out is not None:

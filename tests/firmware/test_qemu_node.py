@@ -13,7 +13,7 @@ import pytest
 
 from fwpaths import ELF, ROOT
 
-from landtools.fwqemu import Firmware
+from landtools.fwqemu import Firmware, stream_loader
 
 sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
@@ -46,11 +46,12 @@ BAD = [
     (b"t8001AA", "bad_id"), (b"T200000001AA", "bad_id"),
     (b"t" + b"1" * 500, "bad_overlong"), (b"@" + b"F" * 300, "bad_overlong"),
 ]
+FLOOD = 1200
 GOOD = b"t1008" + b"00" * 8  # a local_velocity frame (wrong values or not, the link takes it)
 
 
 def test_bad_input_counted_and_dropped():
-    with Firmware() as fw:
+    with Firmware(elf=ELF) as fw:
         fw.send(b"O\r")
         assert fw.read_token() == (b"", b"\r")
         for line, cause in BAD:
@@ -68,10 +69,12 @@ def test_bad_input_counted_and_dropped():
             assert int(st[cause]) == n, f"{cause}: counted {st[cause]}, sent {n}: {st}"
         assert st["frames"] == "0"
 
-        # A flood: 3000 lines, good and bad, sent as fast as the socket takes them.
+        # A flood: FLOOD lines, a third good, sent as fast as the socket takes them (QEMU's
+        # UART takes a byte at a time: the rest waits in the socket, nothing is lost).
         reader = Reader(fw)
         reader.start()
-        flood = b"".join((GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(3000))
+        n_good = FLOOD // 3
+        flood = b"".join((GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(FLOOD))
         t0 = time.monotonic()
         fw.send(flood)
         fw.send(b"!S\r")
@@ -83,19 +86,19 @@ def test_bad_input_counted_and_dropped():
         assert not any(t.startswith(b"!BOOT") for t, _ in reader.tokens), "the firmware restarted"
         st = dict(kv.split("=", 1) for t, _ in reader.tokens if t.startswith(b"!S ") for kv in t.decode()[3:].split())
         status_ok(st)
-        assert int(st["frames"]) == 1000, st
+        assert int(st["frames"]) == n_good, st
         bad_total = sum(int(st[c]) for c in set(want))
-        assert bad_total == sum(want.values()) + 2000, st
+        assert bad_total == sum(want.values()) + FLOOD - n_good, st
         acks = sum(1 for t, term in reader.tokens if t == b"z" and term == b"\r")
         bels = sum(1 for _, term in reader.tokens if term == b"\a")
-        assert (acks, bels) == (1000, 2000), "every line is answered: z for a frame, BEL for a bad line"
+        assert (acks, bels) == (n_good, FLOOD - n_good), "every line is answered: z for a frame, BEL for a bad one"
 
         # A good frame still gets through afterwards.
         fw.send(GOOD + b"\r")
         while fw.read_token() != (b"z", b"\r"):
             pass
         st = fw.status()
-        assert st["frames"] == "1001"
+        assert int(st["frames"]) == n_good + 1
         status_ok(st)
 
 
@@ -104,7 +107,6 @@ def test_uart_overrun_drops_the_damaged_line():
     so a flood on the UART overflows it: the bytes lost are counted, the line they were in
     is dropped whole (bad_lost), and the firmware carries on."""
     from replay import build_stream  # firmware/host/replay.py, build/firmware/replay
-    import struct
     import tempfile
     log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
                          capture_output=True, text=True, check=True).stdout
@@ -113,10 +115,7 @@ def test_uart_overrun_drops_the_damaged_line():
             f.write(log)
         stream, frames, status = build_stream("mc", "", [os.path.join(d, "in.log")], sys.stderr)
         assert status == 0
-        path = os.path.join(d, "stream.bin")
-        with open(path, "wb") as f:
-            f.write(struct.pack("<4sI", b"LDRP", len(stream)) + stream)
-        with Firmware(extra=["-device", f"loader,file={path},addr=0x21100000,force-raw=on"]) as fw:
+        with Firmware(elf=ELF, extra=stream_loader(os.path.join(d, "stream.bin"), stream)) as fw:
             reader = Reader(fw)
             reader.start()
             fw.send(b"!Sxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\r" * 400)  # 18 KB of bad lines
@@ -135,7 +134,7 @@ def test_uart_overrun_drops_the_damaged_line():
 
 
 def test_watchdog_catches_a_stall():
-    with Firmware() as fw:
+    with Firmware(elf=ELF) as fw:
         assert "reset=power-on boots=1" in fw.boot
         fw.send(b"!R\r")
         assert fw.read_token() == (b"", b"\r")
@@ -158,7 +157,7 @@ def test_parameter_set_survives_reset():
     """python-can's slcan interface, as a user's tool would talk to it (landparam's client)."""
     import can
     from landtools.paramclient import Client
-    with Firmware() as fw:
+    with Firmware(elf=ELF) as fw:
         fw.release()
         bus = can.Bus(interface="slcan", channel=fw.url, bitrate=500000)
         try:

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from fwpaths import FW_REPLAY, REPLAY, ROOT
+from fwpaths import ELF, FW_REPLAY, REPLAY, ROOT
 
 sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
@@ -60,7 +60,7 @@ def test_firmware_refuses_a_bad_configuration(tmp_path):
     log.write_text(GOOD)
     stream, frames, status = m.build_stream("mc", "4C445053" + "00" * 8, [str(log)], sys.stderr)
     with open(tmp_path / "out.log", "w") as out:
-        written, refused, st = m.run_firmware(stream, out, "vcan0")
+        written, refused, st = m.run_firmware(stream, out, "vcan0", ELF)
     assert written == 0
     assert refused[0] != "refused" and len(refused) == 1 + 2 * frames, refused  # the blob, each @ and frame
     assert st["frames"] == "0"

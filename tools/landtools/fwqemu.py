@@ -14,6 +14,7 @@ guest's time a function of the instructions it ran. QEMU is killed when the bloc
 import os
 import shutil
 import socket
+import struct
 import subprocess
 import time
 
@@ -23,8 +24,23 @@ QEMU = "qemu-system-arm"
 ICOUNT = "shift=0"
 
 
+# A replay's SLCAN stream in the board's PSRAM (firmware/replay_source.h, mps2_an386.ld
+# __replay_start, __replay_size): header "LDRP" + length, then the bytes.
+STREAM_ADDR = 0x21100000
+STREAM_MAX = 0x00F00000 - 8
+
+
 class FirmwareError(RuntimeError):
     pass
+
+
+def stream_loader(path, stream):
+    """Writes stream to path as the firmware reads it; returns the QEMU arguments loading it."""
+    if len(stream) > STREAM_MAX:
+        raise FirmwareError(f"{len(stream)} bytes of replay stream: more than the firmware's replay area")
+    with open(path, "wb") as f:
+        f.write(struct.pack("<4sI", b"LDRP", len(stream)) + stream)
+    return ["-device", f"loader,file={path},addr=0x{STREAM_ADDR:08X},force-raw=on"]
 
 
 def _free_port():
