@@ -194,37 +194,41 @@ static void configure_default(void)
     (void)landd_init(&configured, &landd_spec, landd_find_vehicle(&landd_spec, LANDD_DEFAULT_VEHICLE));
 }
 
+typedef struct {
+    const char *name;
+    uint32_t value;
+} counter_t;
+
+static void put_counters(char *buf, size_t *p, const char *prefix, const counter_t *c, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        put_str(buf, p, " ");
+        put_str(buf, p, prefix);
+        put_str(buf, p, c[i].name);
+        put_str(buf, p, "=");
+        put_dec(buf, p, c[i].value);
+    }
+}
+
+/* "!S name=value ...": every counter a test or a person needs to see what was dropped. */
 static void status_line(void)
 {
-    static const char *const names[SLCAN_BAD_N_CAUSES] = {"", "bad_unknown", "bad_hex", "bad_length",
-                                                          "bad_id", "bad_overlong", "bad_lost"};
+    const uart_stats_t u = uart_stats();
+    const counter_t lines[] = {{"lines", rx.lines}, {"frames", s.frames}, {"closed", s.closed},
+                               {"refused", s.refused}};
+    counter_t bad[SLCAN_BAD_N_CAUSES - 1];
+    for (unsigned i = 1; i < (unsigned)SLCAN_BAD_N_CAUSES; i++) {
+        bad[i - 1u].name = slcan_bad_name((slcan_bad_t)i);
+        bad[i - 1u].value = rx.bad[i];
+    }
+    const counter_t link[] = {{"rx_bytes", u.rx_bytes}, {"uart_overruns", u.overruns}, {"tx", s.tx},
+                              {"tx_failed", s.tx_failed}, {"boots", wdog_boot_count()}};
     char buf[320];
     size_t p = 0;
-    const uart_stats_t u = uart_stats();
-    put_str(buf, &p, "!S lines=");
-    put_dec(buf, &p, rx.lines);
-    put_str(buf, &p, " frames=");
-    put_dec(buf, &p, s.frames);
-    put_str(buf, &p, " closed=");
-    put_dec(buf, &p, s.closed);
-    put_str(buf, &p, " refused=");
-    put_dec(buf, &p, s.refused);
-    for (unsigned i = 1; i < (unsigned)SLCAN_BAD_N_CAUSES; i++) {
-        put_str(buf, &p, " ");
-        put_str(buf, &p, names[i]);
-        put_str(buf, &p, "=");
-        put_dec(buf, &p, rx.bad[i]);
-    }
-    put_str(buf, &p, " rx_bytes=");
-    put_dec(buf, &p, u.rx_bytes);
-    put_str(buf, &p, " uart_overruns=");
-    put_dec(buf, &p, u.overruns);
-    put_str(buf, &p, " tx=");
-    put_dec(buf, &p, s.tx);
-    put_str(buf, &p, " tx_failed=");
-    put_dec(buf, &p, s.tx_failed);
-    put_str(buf, &p, " boots=");
-    put_dec(buf, &p, wdog_boot_count());
+    put_str(buf, &p, "!S");
+    put_counters(buf, &p, "", lines, sizeof(lines) / sizeof(lines[0]));
+    put_counters(buf, &p, "bad_", bad, sizeof(bad) / sizeof(bad[0]));
+    put_counters(buf, &p, "", link, sizeof(link) / sizeof(link[0]));
     put_str(buf, &p, " reset=");
     put_str(buf, &p, wdog_reset_name(s.reset));
     put_str(buf, &p, "\r");
