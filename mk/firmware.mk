@@ -1,7 +1,7 @@
 # --- firmware --- the landd node on QEMU's mps2-an386 (Cortex-M4F): firmware/, firmware/README.md
 # `make firmware` builds the ELF image (sizes printed), its replay front end build/firmware/replay
-# (same arguments as build/replay; feeds a candump log to the image in QEMU) and the
-# configuration helper it runs. `make test-firmware` runs the host tests of the pure parts
+# (same arguments as build/replay; feeds a candump log to the image in QEMU) and the host
+# half it runs (replay-prep). `make test-firmware` runs the host tests of the pure parts
 # (SLCAN, flash store; cmocka), then the QEMU tests (equivalence with build/replay, bad SLCAN
 # input, persistence, watchdog). qemu-system-arm comes from tools/install-deps: without it
 # the QEMU tests fail, they never skip.
@@ -27,20 +27,22 @@ $(FW_BUILD)/obj/%.o: %.c $(FW_HEADERS)
 $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
 	$(FW_CROSS_CC) $(FW_LDFLAGS) $(FW_OBJ) -lm -o $@
 
-# The replay front end (Python, over tools/landtools/fwqemu.py) and its configuration
-# helper: the command line's --vehicle/--params/--param through cli_configure, the code
-# build/replay runs, turned into the store blob the firmware applies (param_blob.h).
-FW_CONFIG_OBJ := $(BUILD)/runtime/linux/cli.o $(BUILD)/runtime/linux/params_file.o $(BUILD)/runtime/node/param_blob.o
-$(FW_BUILD)/replay-config: firmware/host/replay_config.c $(FW_CONFIG_OBJ) $(BUILD)/liblandd.a $(FW_HEADERS)
+# The replay front end (Python, over tools/landtools/fwqemu.py) and its host half: the
+# command line through cli_configure and the logs through tools/candump_line.c, the code
+# build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
+FW_PREP_OBJ := $(BUILD)/runtime/linux/cli.o $(BUILD)/runtime/linux/params_file.o $(BUILD)/runtime/node/param_blob.o
+$(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/candump_line.c $(FW_PREP_OBJ) \
+                         $(BUILD)/liblandd.a $(FW_HEADERS) tools/candump_line.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node $< $(FW_CONFIG_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node -Ifirmware -Itools $< firmware/slcan.c tools/candump_line.c \
+	    $(FW_PREP_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 $(FW_BUILD)/replay: firmware/host/replay.py
 	@mkdir -p $(dir $@)
 	sed 's|@ROOT@|$(abspath .)|' $< > $@
 	chmod +x $@
 
-firmware: $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-config
+firmware: $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-prep ## the firmware image for QEMU mps2-an386, its replay front end
 	arm-none-eabi-size $(FW_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.
@@ -48,10 +50,10 @@ $(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c $(FW_HEADER
 	@mkdir -p $(dir $@)
 	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c -lcmocka -o $@
 
-test-firmware-host: $(FW_HOST_TESTS)
+test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN and flash store (cmocka)
 	@tests/run-binaries $(FW_HOST_TESTS)
 
-test-firmware: deps
+test-firmware: deps ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
 	BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware

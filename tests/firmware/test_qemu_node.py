@@ -11,9 +11,9 @@ import time
 
 import pytest
 
-from fwpaths import ELF, ROOT
+from fwpaths import ELF, PREP, ROOT
 
-from landtools.fwqemu import Firmware, stream_loader
+from landtools.fwqemu import Firmware, loader_args
 
 sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
@@ -106,16 +106,17 @@ def test_uart_overrun_drops_the_damaged_line():
     """While the firmware is busy with a replay stream from memory it does not read its ring,
     so a flood on the UART overflows it: the bytes lost are counted, the line they were in
     is dropped whole (bad_lost), and the firmware carries on."""
-    from replay import build_stream  # firmware/host/replay.py, build/firmware/replay
+    from replay import prepare  # firmware/host/replay.py, build/firmware/replay
     import tempfile
     log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
                          capture_output=True, text=True, check=True).stdout
     with tempfile.TemporaryDirectory() as d:
         with open(os.path.join(d, "in.log"), "w") as f:
             f.write(log)
-        stream, frames, status = build_stream("mc", "", [os.path.join(d, "in.log")], sys.stderr)
-        assert status == 0
-        with Firmware(elf=ELF, extra=stream_loader(os.path.join(d, "stream.bin"), stream)) as fw:
+        path = os.path.join(d, "stream.bin")
+        status, frames = prepare(path, [], [os.path.join(d, "in.log")], prep=PREP)
+        assert status == 0 and frames > 0
+        with Firmware(elf=ELF, extra=loader_args(path)) as fw:
             reader = Reader(fw)
             reader.start()
             fw.send(b"!Sxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\r" * 400)  # 18 KB of bad lines

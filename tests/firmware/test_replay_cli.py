@@ -1,6 +1,7 @@
 """build/firmware/replay takes build/replay's arguments and exits as it does: the same
 status for a parameter or usage error (2), a bad input line (1, the rest still replayed),
-a missing input (1); the firmware refuses a configuration the host could not have sent."""
+a missing input (1); the firmware refuses a configuration the host could not have sent.
+The host half is build/replay's own C code (replay-prep), so the messages are its too."""
 import os
 import subprocess
 import sys
@@ -44,7 +45,8 @@ def test_bad_line_still_replays_the_rest(tmp_path):
     log.write_text("this is not a frame\n" + GOOD)
     (ra, oa, ea), (rb, ob, eb) = both([str(log)], tmp_path)
     assert (ra, rb) == (1, 1), (ea, eb)
-    assert "in.log:1: not a candump -l frame line" in eb
+    said = [l for l in ea.splitlines() if ":1: " in l]
+    assert said and said == [l for l in eb.splitlines() if ":1: " in l], (ea, eb)  # the same message
     assert oa == ob and oa, "the frames after the bad line are replayed the same"
 
 
@@ -56,11 +58,13 @@ def test_missing_input(tmp_path):
 def test_firmware_refuses_a_bad_configuration(tmp_path):
     """A blob the firmware's own check refuses (as if damaged on the way): nothing runs."""
     import replay as m  # firmware/host/replay.py, what make installs as build/firmware/replay
-    log = tmp_path / "in.log"
-    log.write_text(GOOD)
-    stream, frames, status = m.build_stream("mc", "4C445053" + "00" * 8, [str(log)], sys.stderr)
+    from landtools.fwqemu import stream_loader
+    frames = [b"@00000000000F4240\r", b"t1058" + b"00" * 8 + b"\r", b"@00000000000F6950\r", b"t1008" + b"00" * 8 + b"\r"]
+    stream = b"!R\r!Vmc\r!B4C445053" + b"00" * 8 + b"\r!A\rO\r" + b"".join(frames)
+    path = tmp_path / "stream.bin"
+    stream_loader(str(path), stream)
     with open(tmp_path / "out.log", "w") as out:
-        written, refused, st = m.run_firmware(stream, out, "vcan0", ELF)
+        written, refused, st = m.run_firmware(str(path), out, "vcan0", ELF)
     assert written == 0
-    assert refused[0] != "refused" and len(refused) == 1 + 2 * frames, refused  # the blob, each @ and frame
+    assert refused[0] != "refused" and len(refused) == 1 + len(frames), refused  # the blob, each @ and frame
     assert st["frames"] == "0"

@@ -34,13 +34,19 @@ class FirmwareError(RuntimeError):
     pass
 
 
+def loader_args(path):
+    """QEMU's arguments that load a stream file (header included) where the firmware looks.
+    build/firmware/replay-prep writes such files."""
+    if os.path.getsize(path) > STREAM_MAX + 8:
+        raise FirmwareError(f"{path}: more than the firmware's replay area ({STREAM_MAX} bytes)")
+    return ["-device", f"loader,file={path},addr=0x{STREAM_ADDR:08X},force-raw=on"]
+
+
 def stream_loader(path, stream):
-    """Writes stream to path as the firmware reads it; returns the QEMU arguments loading it."""
-    if len(stream) > STREAM_MAX:
-        raise FirmwareError(f"{len(stream)} bytes of replay stream: more than the firmware's replay area")
+    """Writes stream (SLCAN lines) to path behind the header; returns loader_args(path)."""
     with open(path, "wb") as f:
         f.write(struct.pack("<4sI", b"LDRP", len(stream)) + stream)
-    return ["-device", f"loader,file={path},addr=0x{STREAM_ADDR:08X},force-raw=on"]
+    return loader_args(path)
 
 
 def _free_port():
