@@ -128,6 +128,13 @@ def test_uart_overrun_drops_the_damaged_line():
             reader.stop = True
             reader.join()
             st = fw.status(timeout=60)
+            flags = []
+            for _ in range(2):  # Lawicel F: bit 3, data overrun, set once, then cleared by the read
+                fw.send(b"F\r")
+                while not (tok := fw.read_token()[0]).startswith(b"F"):
+                    pass
+                flags.append(tok)
+    assert flags == [b"F08", b"F00"], flags
     status_ok(st)
     assert int(st["uart_overruns"]) > 0, f"no overrun happened: the test proved nothing: {st}"
     assert int(st["bad_lost"]) >= 1, st
