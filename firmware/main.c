@@ -4,7 +4,8 @@
  * when a disarm is allowed, parameters and the store) is node_loop's; this file only
  * moves frames and time between the UART and it.
  *
- *   send        SLCAN-encode the frame into the UART (only while the channel is open)
+ *   send        SLCAN-encode the frame into the UART (only while the channel is open; closed
+ *               or listen-only is NODE_PORT_LINK_DOWN)
  *   now_us      SysTick, widened to 64 bits (clock_systick.c)
  *   store       two emulated flash pages (flash_store.c over flash_emul.c)
  *
@@ -116,7 +117,9 @@ static int port_send(void *ctx, const node_frame_t *f)
 {
     (void)ctx;
     if (!s.open || s.listen_only) {
-        return -1; /* no bus: node_loop counts it, a disarm stays pending */
+        /* The channel is closed (or listen-only): the link is down. A periodic frame not sent
+         * then is no fault; a disarm stays pending (node_loop). */
+        return NODE_PORT_LINK_DOWN;
     }
     if (!s.replay) {
         write_frame(f);
