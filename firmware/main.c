@@ -192,6 +192,8 @@ static void on_event(void *ctx, const node_event_t *e)
 
 /* ---- commands ------------------------------------------------------------------------ */
 
+static void frame_cmd(node_frame_t *f);
+
 static void configure_default(void)
 {
     (void)landd_init(&configured, &landd_spec, landd_find_vehicle(&landd_spec, LANDD_DEFAULT_VEHICLE));
@@ -316,6 +318,17 @@ static void vendor(const char *t, size_t n)
             return;
         }
         ok("\r");
+    } else if ((n > 1u) && (t[0] == 'F')) {
+        /* "!F" + a frame line: an error frame the controller reports (SLCAN has none of its
+         * own); the node counts it and takes nothing from it, as from SocketCAN's. */
+        slcan_cmd_t c;
+        if ((slcan_parse(t + 1, n - 1u, &c) != SLCAN_BAD_NONE) || (c.kind != SLCAN_CMD_FRAME)) {
+            s.refused++;
+            error_line("!F takes a frame");
+            return;
+        }
+        c.frame.flags |= (uint8_t)NODE_FRAME_ERR;
+        frame_cmd(&c.frame);
     } else if ((n == 1u) && (t[0] == 'X')) {
         /* A reset, as the button would: the store must come back from flash (tests). */
         uart_puts("\r");

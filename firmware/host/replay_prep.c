@@ -12,7 +12,8 @@
  * backwards ends that log). What the firmware is to read is written to OUT.bin, behind
  * the header firmware/replay_source.h describes: replay mode, the configuration, "O",
  * then every frame SLCAN-encoded by the firmware's own encoder (firmware/slcan.c) behind
- * its time ("@" + 16 hex µs, when it changes). stdout: "frames N".
+ * its time ("@" + 16 hex µs, when it changes), an error frame as "!F" + its line.
+ * stdout: "frames N".
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -144,7 +145,7 @@ int main(int argc, char *argv[])
 
     int status = 0;
     bool started = false;
-    uint64_t last_t = 0, frames = 0, error_frames = 0;
+    uint64_t last_t = 0, frames = 0;
     for (unsigned k = 0; k < n_inputs; k++) {
         struct stat st;
         if ((stat(inputs[k], &st) == 0) && !S_ISREG(st.st_mode)) {
@@ -186,11 +187,12 @@ int main(int argc, char *argv[])
             }
             started = true;
             last_t = f.t_us;
-            if ((f.flags & NODE_FRAME_ERR) != 0u) {
-                error_frames++; /* SLCAN has no error frames: the node would only count it */
-                continue;
-            }
             char buf[SLCAN_FRAME_MAX];
+            if ((f.flags & NODE_FRAME_ERR) != 0u) {
+                /* SLCAN has no error frames: the firmware's "!F" + the frame line. */
+                f.flags &= (uint8_t)~NODE_FRAME_ERR;
+                put_str(out, "!F", &total);
+            }
             put(out, buf, slcan_encode_frame(&f, buf, sizeof(buf)), &total);
             frames++;
         }
@@ -200,10 +202,6 @@ int main(int argc, char *argv[])
     if ((fseek(out, 4, SEEK_SET) != 0) || (fwrite(len_le, 1, 4, out) != 4u) || (fclose(out) != 0)) {
         fprintf(stderr, "replay: %s: could not write the stream\n", stream_path);
         return 1;
-    }
-    if (error_frames > 0u) {
-        fprintf(stderr, "replay: %" PRIu64 " error frames not sent to the firmware (SLCAN cannot carry them)\n",
-                error_frames);
     }
     printf("vehicle %s frames %" PRIu64 "\n", v->name, frames);
     return status;

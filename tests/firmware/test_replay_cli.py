@@ -50,6 +50,18 @@ def test_bad_line_still_replays_the_rest(tmp_path):
     assert oa == ob and oa, "the frames after the bad line are replayed the same"
 
 
+def test_error_frames_reach_the_firmware(tmp_path):
+    """An error frame (CAN_ERR_FLAG) goes over as "!F": the node counts it either way."""
+    log = tmp_path / "in.log"
+    ts = [1_020_000 + 10_000 * i for i in range(120)]
+    log.write_text(GOOD + "".join(f"({t // 1_000_000}.{t % 1_000_000:06d}) vcan0 20000004#0000000000000000\n"
+                                  for t in ts))
+    (ra, oa, ea), (rb, ob, eb) = both([str(log)], tmp_path)
+    assert (ra, rb) == (0, 0), (ea, eb)
+    assert oa == ob and oa, "the same frames, node_health's error count included"
+    assert "frames=122" in eb, eb
+
+
 def test_missing_input(tmp_path):
     (ra, _, _), (rb, _, eb) = both([str(tmp_path / "none.log")], tmp_path)
     assert (ra, rb) == (1, 1), eb
