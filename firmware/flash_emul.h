@@ -8,9 +8,15 @@
 #ifndef LANDD_FW_FLASH_EMUL_H
 #define LANDD_FW_FLASH_EMUL_H
 
+#include <stdint.h>
+
 #include "flash_store.h"
 
 /* The driver for flash_store.c. */
 const flash_dev_t *flash_emul_dev(void);
+
+/* A test's power cut: after ops more byte operations (erase or program) the board resets,
+ * leaving the page as far as it got (vendor line "!T", tests/firmware/test_qemu_node.py). */
+void flash_emul_tear_after(uint32_t ops);
 
 #endif

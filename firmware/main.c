@@ -329,6 +329,16 @@ static void vendor(const char *t, size_t n)
         }
         c.frame.flags |= (uint8_t)NODE_FRAME_ERR;
         frame_cmd(&c.frame);
+    } else if ((n == 9u) && (t[0] == 'T')) {
+        /* "!T" + 8 hex: the next save is cut by a reset after that many byte operations. */
+        uint64_t ops = 0;
+        if (!slcan_get_hex(t + 1, 8u, &ops)) {
+            s.refused++;
+            error_line("!T takes 8 hex digits");
+            return;
+        }
+        flash_emul_tear_after((uint32_t)ops);
+        ok("\r");
     } else if ((n == 1u) && (t[0] == 'X')) {
         /* A reset, as the button would: the store must come back from flash (tests). */
         uart_puts("\r");

@@ -161,22 +161,36 @@ def vehicle_status_disarmed():
     return can.Message(arbitration_id=0x105, is_extended_id=False, data=bytes.fromhex(line.split("#")[1]))
 
 
+class Slcan:
+    """python-can's slcan interface on the firmware's serial port, as a user's tool talks to
+    it, with landparam's client; hands the port back to fw when done."""
+
+    def __init__(self, fw):
+        self.fw = fw
+
+    def __enter__(self):
+        import can
+        from landtools.paramclient import Client
+        self.fw.release()
+        # No 2 s settling pause (python-can waits for a USB adapter to boot): this one is up.
+        self.bus = can.Bus(interface="slcan", channel=self.fw.url, bitrate=500000, sleep_after_open=0)
+        self.bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
+        return Client(self.bus)
+
+    def __exit__(self, *exc):
+        self.bus.shutdown()
+        self.fw.reconnect()
+
+
+PARAM = "COM_DISARM_LAND"
+
+
 def test_parameter_set_survives_reset():
-    """python-can's slcan interface, as a user's tool would talk to it (landparam's client)."""
-    import can
-    from landtools.paramclient import Client
     with Firmware(elf=ELF) as fw:
-        fw.release()
-        bus = can.Bus(interface="slcan", channel=fw.url, bitrate=500000)
-        try:
-            bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
-            c = Client(bus)
-            before = c.get("COM_DISARM_LAND").value
-            r = c.set("COM_DISARM_LAND", before + 3.0)
+        with Slcan(fw) as c:
+            before = c.get(PARAM).value
+            r = c.set(PARAM, before + 3.0)
             assert r.ok and r.value == before + 3.0, r
-        finally:
-            bus.shutdown()
-        fw.reconnect()
         fw.send(b"!X\r")
         boot = fw.wait_boot()
         assert "reset=reset boots=2" in boot, boot
@@ -185,9 +199,38 @@ def test_parameter_set_survives_reset():
             if tok.startswith(b"!I store"):
                 assert tok == b"!I store loaded 1", tok
                 break
-        fw.release()
-        bus = can.Bus(interface="slcan", channel=fw.url, bitrate=500000)
-        try:
-            assert Client(bus).get("COM_DISARM_LAND").value == before + 3.0
-        finally:
-            bus.shutdown()
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == before + 3.0
+
+
+# A save of one parameter: erase a 2 KiB page, program the 32-byte blob, the header's 12
+# bytes, then its 4-byte magic: 2096 byte operations (firmware/flash_store.h).
+SAVE_OPS = 2048 + 32 + 12 + 4
+
+
+@pytest.mark.parametrize("cut", [1024, 2048 + 16, SAVE_OPS - 1, SAVE_OPS])
+def test_torn_save_is_ignored_whole(cut):
+    """A power cut in the middle of the second save (the firmware resets after `cut` flash
+    byte operations): after the restart the first value is in effect, whole; only a save
+    that got to its last byte gives the second."""
+    from landtools.paramclient import ProtocolError
+    with Firmware(elf=ELF) as fw:
+        with Slcan(fw) as c:
+            first = c.get(PARAM).value + 3.0
+            assert c.set(PARAM, first).ok
+        assert fw.ask(b"!T%08X\r" % cut) == (b"", b"\r")
+        with Slcan(fw) as c:
+            try:
+                second = c.set(PARAM, first + 2.0)
+                assert cut >= SAVE_OPS and second.ok, second
+            except ProtocolError:  # no reply: the board reset in the middle of the save
+                assert cut < SAVE_OPS
+        st = fw.status()
+        if cut < SAVE_OPS:
+            assert (st["reset"], st["boots"]) == ("reset", "2"), st
+        else:
+            status_ok(st)
+            fw.send(b"!X\r")
+            fw.wait_boot()
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == (first if cut < SAVE_OPS else first + 2.0)

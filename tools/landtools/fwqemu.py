@@ -145,6 +145,16 @@ class Firmware:
                 raise FirmwareError("the firmware's serial port closed (QEMU exited?)")
             self._buf += chunk
 
+    def ask(self, line, timeout=10.0):
+        """Sends one command line and returns its answer (text, terminator), passing over the
+        node's frames and information lines that come in between. Wait for it before
+        release(): QEMU drops what it had not read yet when the client goes."""
+        self.send(line)
+        while True:
+            tok, term = self.read_token(timeout)
+            if term == b"\a" or not (tok[:1] in (b"t", b"T", b"r", b"R") or tok.startswith(b"!I")):
+                return tok, term
+
     def status(self, timeout=10.0):
         """The firmware's counters ("!S" reply) as a dict; other lines before it are dropped."""
         self.send(b"!S\r")
