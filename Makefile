@@ -45,7 +45,7 @@ check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay,
 	$(MAKE) lint
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
-# or in one VM (tools/with-vcan), never skipped.
+# or in one VM (scripts/with-vcan), never skipped.
 test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, vcan, spin
 	$(MAKE) check-gen
 	$(MAKE) test-generator
@@ -59,10 +59,10 @@ test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, v
 
 demo: deps ## the node on vcan0, fed the built-in scripted flight (natively or in a VM)
 	$(MAKE) node
-	tools/with-vcan tools/landd-demo
+	scripts/with-vcan $(PYTHON) -m landtools.demo
 
 deps: ## install what building and testing needs (Debian and pip packages, only the missing)
-	@tools/install-deps
+	@scripts/install-deps
 
 clean: ## remove build/
 	rm -rf $(BUILD)

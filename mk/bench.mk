@@ -1,6 +1,6 @@
 # Benchmarks (bench/): speed, size and latency against baselines measured in the same run.
 # `make bench` prints one table and writes bench/RESULTS.md; not part of `make test`. The vcan
-# figures run in one tools/with-vcan call (a VM where the kernel lacks vcan).
+# figures run in one scripts/with-vcan call (a VM where the kernel lacks vcan).
 BENCH_BIN := $(BUILD)/bench
 BENCH_NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux -Ibench
 .PHONY: bench bench-bins

@@ -3,7 +3,7 @@
 # (same arguments as build/replay; feeds a candump log to the image in QEMU) and the host
 # half it runs (replay-prep). `make test-firmware` runs the host tests of the pure parts
 # (SLCAN, flash store; cmocka), then the QEMU tests (equivalence with build/replay, bad SLCAN
-# input, persistence, watchdog). qemu-system-arm comes from tools/install-deps: without it
+# input, persistence, watchdog). qemu-system-arm comes from scripts/install-deps: without it
 # the QEMU tests fail, they never skip.
 FW_BUILD := $(BUILD)/firmware
 FW_ELF := $(FW_BUILD)/landd-fw.elf
@@ -27,7 +27,7 @@ $(FW_BUILD)/obj/%.o: %.c $(FW_HEADERS)
 $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
 	$(FW_CROSS_CC) $(FW_LDFLAGS) $(FW_OBJ) -lm -o $@
 
-# The replay front end (Python, over tools/landtools/fwqemu.py) and its host half: the
+# The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_line.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
 FW_PREP_OBJ := $(BUILD)/runtime/linux/cli.o $(BUILD)/runtime/linux/params_file.o $(BUILD)/runtime/node/param_blob.o
@@ -39,7 +39,7 @@ $(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/cand
 
 $(FW_BUILD)/replay: firmware/host/replay.py
 	@mkdir -p $(dir $@)
-	sed 's|@ROOT@|$(abspath .)|' $< > $@
+	cp $< $@
 	chmod +x $@
 
 firmware: $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-prep ## the firmware image for QEMU mps2-an386, its replay front end

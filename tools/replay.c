@@ -1,6 +1,6 @@
 /*
  * replay: the landd node without a bus. Reads input frames from `candump -l` logs (as
- * tools/ulog2can.py writes them), feeds them to the node's own run loop
+ * landtools ulog2can writes them), feeds them to the node's own run loop
  * (runtime/node/node_loop.c, the code build/landd and the firmware run) at the logged
  * times and writes what the node would have sent.
  *

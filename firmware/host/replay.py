@@ -23,9 +23,7 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = "@ROOT@"
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-from landtools.fwqemu import Firmware, FirmwareError, loader_args  # noqa: E402
+from landtools.fwqemu import FirmwareError, run_stream
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RUN_TIMEOUT_S = 600.0
@@ -38,41 +36,6 @@ def prepare(stream_path, config_args, inputs, prep=None):
     words = r.stdout.split()
     frames = int(words[words.index("frames") + 1]) if "frames" in words else 0
     return r.returncode, frames
-
-
-def run_firmware(stream_path, out, iface, elf=None):
-    """Runs the stream; returns (frames written, refusals, the firmware's counters)."""
-    # The image make built beside this script (whatever BUILD was), unless told otherwise.
-    with Firmware(elf=elf or os.path.join(HERE, "landd-fw.elf"), extra=loader_args(stream_path)) as fw:
-        stamp, written, refused, last_error, status = None, 0, [], None, {}
-        while True:
-            tok, term = fw.read_token(RUN_TIMEOUT_S)
-            if term == b"\a":
-                refused.append(last_error or "refused")
-                last_error = None
-            elif tok.startswith(b"@"):
-                stamp = int(tok[1:], 16)
-            elif tok[:1] in (b"t", b"T", b"r", b"R"):
-                written += 1
-                if out is not None:
-                    out.write(candump_line(stamp, iface, tok.decode()) + "\n")
-            elif tok.startswith(b"!E "):
-                last_error = tok[3:].decode(errors="replace")
-            elif tok.startswith(b"!S "):
-                status = dict(kv.split("=", 1) for kv in tok.decode()[3:].split())
-            elif tok == b"!END":
-                return written, refused, status
-            elif tok.startswith(b"!BOOT"):
-                raise FirmwareError(f"the firmware restarted during the replay: {tok.decode()}")
-
-
-def candump_line(t, iface, tok):
-    """An SLCAN frame as tools/replay.c writes it: "(SEC.USEC) IFACE %03X#DATA"."""
-    ext = tok[0] in "TR"
-    n = 8 if ext else 3
-    can_id, dlc = int(tok[1:1 + n], 16), int(tok[1 + n], 16)
-    body = "R" if tok[0] in "rR" else tok[2 + n:2 + n + 2 * dlc]
-    return f"({t // 1_000_000}.{t % 1_000_000:06d}) {iface} {can_id:03X}#{body}"
 
 
 def main(argv=None):
@@ -105,7 +68,9 @@ def main(argv=None):
         try:
             if a.out is not None:
                 out = sys.stdout if a.out == "-" else open(a.out, "w")
-            written, refused, st = run_firmware(stream, out, a.iface, a.elf)
+            # The image make built beside this script (whatever BUILD was), unless told otherwise.
+            written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw.elf"),
+                                              RUN_TIMEOUT_S)
         except (FirmwareError, OSError) as e:
             print(f"replay: {e}", file=sys.stderr)
             return 1

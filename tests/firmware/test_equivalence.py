@@ -10,12 +10,13 @@ import glob
 import json
 import os
 import subprocess
+import sys
 
 import pytest
 
-from fwpaths import FW_REPLAY, LOGS, REPLAY, ROOT
+from fwpaths import FW_REPLAY, LOGS, REPLAY
 
-import flight  # tools/flight.py
+from landtools import flight
 
 LAND_STATE, DISARM = "180", "181"  # gen/landd_frames.h: LANDD_FRAME_LAND_STATE_ID, _DISARM_ID
 
@@ -55,7 +56,7 @@ def test_scripted_flight(tmp_path, name):
     sc = flight.SCENARIOS[name]
     log = tmp_path / f"{name}.in.log"
     with open(log, "w") as f:
-        subprocess.run(["python3", os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", name],
+        subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "--scenario", name],
                        stdout=f, stderr=subprocess.DEVNULL, check=True)
     args = ["--vehicle", sc.vehicle]
     for p in sc.node_params:
@@ -72,8 +73,8 @@ ULOGS = sorted(glob.glob(os.path.join(LOGS, "*.ulg")))
 def test_px4_log(tmp_path, ulog):
     name = os.path.splitext(os.path.basename(ulog))[0]
     out = tmp_path / f"{name}.in.log"
-    run(["python3", os.path.join(ROOT, "tools", "ulog2can.py"), ulog, "-o", str(out), "--params-from-log", "-q"])
+    run([sys.executable, "-m", "landtools", "ulog2can", ulog, "-o", str(out), "--params-from-log", "-q"])
     meta = json.loads(out.with_suffix(".json").read_text())
-    # tools/replay-all: the profile's vehicle and the parameters the converter took from the log.
+    # landtools replay (tools/replay-all before): the profile's vehicle and the parameters the converter took from the log.
     args = ["--vehicle", meta["vehicle"], "--params", str(out.with_suffix(".params"))]
     compare(tmp_path, name, args, out)

@@ -11,11 +11,10 @@ import time
 
 import pytest
 
-from fwpaths import ELF, PREP, ROOT
+from fwpaths import ELF, PREP
 
 from landtools.fwqemu import Firmware, loader_args
 
-sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
 
 def status_ok(st, boots="1", reset="power-on"):
@@ -106,16 +105,15 @@ def test_uart_overrun_drops_the_damaged_line():
     """While the firmware is busy with a replay stream from memory it does not read its ring,
     so a flood on the UART overflows it: the bytes lost are counted, the line they were in
     is dropped whole (bad_lost), and the firmware carries on."""
-    from replay import prepare  # firmware/host/replay.py, build/firmware/replay
     import tempfile
-    log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
-                         capture_output=True, text=True, check=True).stdout
     with tempfile.TemporaryDirectory() as d:
         with open(os.path.join(d, "in.log"), "w") as f:
-            f.write(log)
+            f.write(flight_log("normal"))
         path = os.path.join(d, "stream.bin")
-        status, frames = prepare(path, [], [os.path.join(d, "in.log")], prep=PREP)
-        assert status == 0 and frames > 0
+        r = subprocess.run([PREP, "--stream", path, os.path.join(d, "in.log")], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        frames = int(r.stdout.split()[-1])  # "vehicle mc frames N"
+        assert frames > 0
         with Firmware(elf=ELF, extra=loader_args(path)) as fw:
             reader = Reader(fw)
             reader.start()
@@ -152,12 +150,16 @@ def test_watchdog_catches_a_stall():
         status_ok(fw.status(), boots="2", reset="watchdog")
 
 
+def flight_log(name):
+    """A scripted flight's input frames (candump -l text)."""
+    return subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "--scenario", name],
+                          capture_output=True, text=True, check=True).stdout
+
+
 def vehicle_status_disarmed():
     """The first vehicle_status frame of the scripted flight: on the pad, disarmed."""
     import can
-    log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
-                         capture_output=True, text=True, check=True).stdout
-    line = next(l for l in log.splitlines() if " 105#" in l)
+    line = next(l for l in flight_log("normal").splitlines() if " 105#" in l)
     return can.Message(arbitration_id=0x105, is_extended_id=False, data=bytes.fromhex(line.split("#")[1]))
 
 

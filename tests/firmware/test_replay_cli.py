@@ -2,15 +2,12 @@
 status for a parameter or usage error (2), a bad input line (1, the rest still replayed),
 a missing input (1); the firmware refuses a configuration the host could not have sent.
 The host half is build/replay's own C code (replay-prep), so the messages are its too."""
-import os
 import subprocess
-import sys
 
 import pytest
 
-from fwpaths import ELF, FW_REPLAY, REPLAY, ROOT
+from fwpaths import ELF, FW_REPLAY, REPLAY
 
-sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
 GOOD = "(1.000000) vcan0 105#0000000000000000\n(1.010000) vcan0 100#0000000000000000\n"
 
@@ -69,14 +66,13 @@ def test_missing_input(tmp_path):
 
 def test_firmware_refuses_a_bad_configuration(tmp_path):
     """A blob the firmware's own check refuses (as if damaged on the way): nothing runs."""
-    import replay as m  # firmware/host/replay.py, what make installs as build/firmware/replay
-    from landtools.fwqemu import stream_loader
+    from landtools.fwqemu import run_stream, stream_loader
     frames = [b"@00000000000F4240\r", b"t1058" + b"00" * 8 + b"\r", b"@00000000000F6950\r", b"t1008" + b"00" * 8 + b"\r"]
     stream = b"!R\r!Vmc\r!B4C445053" + b"00" * 8 + b"\r!A\rO\r" + b"".join(frames)
     path = tmp_path / "stream.bin"
     stream_loader(str(path), stream)
     with open(tmp_path / "out.log", "w") as out:
-        written, refused, st = m.run_firmware(str(path), out, "vcan0", ELF)
+        written, refused, st = run_stream(str(path), out, "vcan0", ELF)
     assert written == 0
     assert refused[0] != "refused" and len(refused) == 1 + len(frames), refused  # the blob, each @ and frame
     assert st["frames"] == "0"

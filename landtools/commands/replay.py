@@ -1,0 +1,248 @@
+"""Replay every PX4 log of a folder through landd and compare with PX4's own detector.
+
+  landtools replay [--bus] [--out DIR] [--replay BIN] [--node BIN] LOGS_DIR|LOG.ulg...
+
+For each log: convert it (as landtools ulog2can: input frames, parameters from the log, the
+profile its PX4 version needs), run the offline harness (build/replay: the node's logic
+without a bus), and with --bus also play it through build/landd on vcan0 (scripts/with-vcan:
+natively or in a VM; real time). Compares with vehicle_land_detected, writes a PNG timeline
+per log, and prints one table. Logs of one boot (same autopilot, one after the other in
+boot time) are replayed as one run, the detector's state carried over.
+
+Exit status: 0 when every log ran (the figures are a benchmark, not pass/fail); 1 when a
+log could not be replayed; with --check, 1 also when a target is missed.
+"""
+import argparse
+import glob
+import json
+import os
+import shlex
+import subprocess
+import sys
+
+from .. import candump, checkout, spec as landspec
+from ..codec import Codec
+from ..px4log import agreement, convert, frames, params
+from ..px4log.ulog import Log, boots
+
+# The issue's targets (benchmark): per log, and over all logs.
+TARGET_LANDED = 0.998
+TARGET_MAYBE = 0.998
+TARGET_GC = 0.993
+TARGET_MEDIAN_MS = 20.0
+TARGET_P90_MS = 40.0
+
+
+def find_logs(args):
+    out = []
+    for a in args:
+        if os.path.isdir(a):
+            out.extend(sorted(glob.glob(os.path.join(a, "*.ulg"))))
+        else:
+            out.append(a)
+    return out
+
+
+def run(cmd, **kw):
+    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(shlex.quote(c) for c in cmd)} failed ({r.returncode}):\n{r.stderr}")
+    return r
+
+
+def fmt_pct(x):
+    return "   -  " if x is None else f"{100 * x:6.2f}"
+
+
+def percentile_abs(xs, q):
+    import numpy as np
+    return float(np.percentile(np.abs(xs), q)) if len(xs) else float("nan")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="landtools replay", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("logs", nargs="+")
+    ap.add_argument("--out", help="results folder (default: the checkout's build/replay-results)")
+    ap.add_argument("--replay", help="the offline harness (default: the checkout's build/replay)")
+    ap.add_argument("--node", help="the node for --bus (default: the checkout's build/landd)")
+    ap.add_argument("--bus", action="store_true", help="also replay through build/landd on vcan0 (real time)")
+    ap.add_argument("--bus-tries", type=int, default=3,
+                    help="replays of a log whose playback stalled more than 30 ms in the 1.5 s before a "
+                    "transition (a busy host); the best kept")
+    ap.add_argument("--cadence", choices=("lpos", "fixed", "logged", "ld"), help="override the profiles' cadence")
+    ap.add_argument("--hz", type=float)
+    ap.add_argument("--interp", help="what to interpolate between logged samples: continuous (default), none, "
+                    "or name[:max_gap_s[:max_jump]],...")
+    ap.add_argument("--no-png", action="store_true")
+    ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
+    ap.add_argument("--json", help="write all results here")
+    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
+    a = ap.parse_args(argv)
+    try:
+        a.out = a.out or str(checkout.build("replay-results"))
+        a.replay = a.replay or str(checkout.build("replay"))
+        a.node = a.node or str(checkout.build("landd"))
+        encoders = frames.Encoders(Codec(landspec.load(a.dbc, a.spec)))
+    except FileNotFoundError as e:
+        print(f"landtools replay: {e}", file=sys.stderr)
+        return 2
+    paths = find_logs(a.logs)
+    if not paths:
+        print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
+        return 1
+    os.makedirs(a.out, exist_ok=True)
+    logs = [Log(p) for p in paths]
+    chains = boots(logs)
+    jobs = []   # per chain: [(log, conv, dir)]
+    for chain in chains:
+        job = []
+        for k, L in enumerate(chain):
+            d = os.path.join(a.out, L.name)
+            os.makedirs(d, exist_ok=True)
+            pre = 2.0
+            if k > 0:  # the gap between logs of one boot: the pre-roll must stay inside it
+                pre = min(2.0, (L.start_us - chain[k - 1].last_us) / 2e6)
+            conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre, interp=a.interp)
+            candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
+            conv.write_meta(os.path.join(d, "inputs.json"))
+            params.write_qgc(os.path.join(d, "inputs.params"), conv.params, encoders.codec.spec.params)
+            job.append((L, conv, d))
+        jobs.append(job)
+
+    # Offline: one harness run per chain (state carried over), outputs split per log.
+    results = {}
+    for job in jobs:
+        L0, conv0, d0 = job[0]
+        out_all = os.path.join(d0, "offline-chain.log") if len(job) > 1 else os.path.join(d0, "offline.log")
+        cmd = [a.replay, "--vehicle", conv0.profile.vehicle, "--params", os.path.join(d0, "inputs.params"),
+               "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
+        run(cmd)
+        allf = frames.read_data_frames(out_all)
+        for L, conv, d in job:
+            mine = [f for f in allf if conv.grid.t[0] <= f.t_us <= conv.grid.t[-1]]
+            if len(job) > 1:
+                candump.write_file(os.path.join(d, "offline.log"), mine)
+            tracks = agreement.our_tracks(mine, encoders.codec)
+            res = agreement.compare(L, tracks, t0=conv.grid.start_us, t1=int(conv.grid.t[-1]), name=L.name)
+            results[L.name] = {"log": L, "conv": conv, "dir": d, "offline": res, "offline_tracks": tracks}
+
+    if a.bus:
+        from ..px4log import bus
+        try:
+            bus_results, paces = bus.run_all(jobs, node=a.node, out=a.out, tries=a.bus_tries, codec=encoders.codec,
+                                             offline={n: r["offline_tracks"] for n, r in results.items()})
+        except (RuntimeError, FileNotFoundError) as e:
+            print(f"landtools replay: bus path not run: {e}", file=sys.stderr)
+            bus_results, paces = {}, {}
+        for name, tracks in bus_results.items():
+            r = results[name]
+            r["bus_tracks"] = tracks
+            r["bus_pace"] = paces.get(name)
+            r["bus"] = agreement.compare(r["log"], tracks, t0=r["conv"].grid.start_us, t1=int(r["conv"].grid.t[-1]),
+                                       name=name)
+
+    if not a.no_png:
+        for name, r in results.items():
+            extra = {"bus": r["bus_tracks"]} if "bus_tracks" in r else None
+            agreement.plot(r["log"], r["offline_tracks"], r["offline"], os.path.join(r["dir"], "timeline.png"),
+                         extra_tracks=extra)
+    ok = print_table(results, a.bus, sys.stdout)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
+                           **({"bus": r["bus"].as_dict(), "bus_pace_ms": (r["bus_pace"] or 0) / 1000,
+                               "bus_vs_offline": r.get("bus_vs_offline")} if "bus" in r else {})}
+                       for n, r in results.items()}, f, indent=1)
+    return 1 if (a.check and not ok) else 0
+
+
+def print_table(results, with_bus, out):
+    import numpy as np
+    hdr = (f"{'log':34s} {'PX4':11s} {'profile':12s} {'cad ms':>6s} {'path':7s} | "
+           f"{'landed %':>8s} {'px4/ours/match':>14s} {'med ms':>6s} {'p90 ms':>6s} | "
+           f"{'maybe %':>7s} {'tr':>9s} | {'gc %':>6s} {'tr':>9s} | {'ff %':>6s} {'tr':>5s}")
+    print(hdr, file=out)
+    print("-" * len(hdr), file=out)
+    paths = ["offline"] + (["bus"] if with_bus else [])
+    summary = {p: {"landed": [], "maybe_landed": [], "ground_contact": [], "offs": [], "px4": 0, "matched": 0,
+                   "extra": 0} for p in paths}
+    ok = True
+    for name, r in results.items():
+        m = r["conv"].meta()
+        for p in paths:
+            if p not in r:
+                continue
+            res = r[p]
+            st = res.states
+
+            def tr(s):
+                x = st.get(s)
+                return f"{len(x.px4)}/{len(x.ours)}/{len(x.pairs)}" if x else "-"
+            ld = st["landed"]
+            offs = ld.offsets_ms
+            med = f"{np.median(offs):+6.1f}" if offs else "     -"
+            p90 = f"{percentile_abs(offs, 90):6.1f}" if offs else "     -"
+            print(f"{name[:34]:34s} {str(m['px4_version'])[:11]:11s} {m['profile'][:12]:12s} "
+                  f"{m['period_us'] / 1000:6.2f} {p:7s} | {fmt_pct(ld.agree):>8s} {tr('landed'):>14s} {med} {p90} | "
+                  f"{fmt_pct(st['maybe_landed'].agree):>7s} {tr('maybe_landed'):>9s} | "
+                  f"{fmt_pct(st['ground_contact'].agree):>6s} {tr('ground_contact'):>9s} | "
+                  f"{fmt_pct(st['freefall'].agree if 'freefall' in st else None):>6s} {tr('freefall'):>5s}",
+                  file=out)
+            s = summary[p]
+            for k in ("landed", "maybe_landed", "ground_contact"):
+                s[k].append(st[k].agree)
+            s["offs"].extend(offs)
+            s["px4"] += len(ld.px4)
+            s["matched"] += len(ld.pairs)
+            s["extra"] += len(ld.extra)
+            if ld.agree < TARGET_LANDED or st["maybe_landed"].agree < TARGET_MAYBE or \
+                    st["ground_contact"].agree < TARGET_GC or ld.missed or ld.extra:
+                ok = False
+    print("-" * len(hdr), file=out)
+    for p in paths:
+        s = summary[p]
+        if not s["landed"]:
+            continue
+        offs = np.array(s["offs"])
+        within = float(np.mean(np.abs(offs) <= TARGET_P90_MS)) if len(offs) else float("nan")
+        print(f"{p}: landed agreement mean {100 * np.mean(s['landed']):.2f}% median {100 * np.median(s['landed']):.2f}% "
+              f"min {100 * np.min(s['landed']):.2f}%; maybe landed min {100 * np.min(s['maybe_landed']):.2f}%; "
+              f"ground contact min {100 * np.min(s['ground_contact']):.2f}%", file=out)
+        print(f"{p}: landed transitions: PX4 {s['px4']}, matched {s['matched']}, extra {s['extra']}; offsets "
+              f"median {np.median(offs) if len(offs) else float('nan'):+.1f} ms, "
+              f"{100 * within:.0f}% within {TARGET_P90_MS:.0f} ms, "
+              f"p90 |offset| {percentile_abs(offs, 90):.1f} ms", file=out)
+        if len(offs) and (abs(np.median(offs)) > TARGET_MEDIAN_MS or percentile_abs(offs, 90) > TARGET_P90_MS):
+            ok = False
+    if with_bus:
+        print("bus vs offline (same transitions within one step?):", file=out)
+        for name, r in results.items():
+            if "bus_tracks" not in r:
+                print(f"  {name[:34]:34s} bus path not run", file=out)
+                continue
+            step = r["conv"].grid.period_us
+            res = r["offline"]
+            parts, worst, beyond, unmatched = [], 0.0, 0, 0
+            for s in agreement.STATES:
+                a = r["offline_tracks"][s].changes(res.t0, res.t1)
+                b = r["bus_tracks"][s].changes(res.t0, res.t1)
+                pairs, missed, extra = agreement.match(a, b)
+                d = [abs(tb - ta) for ta, tb, _ in pairs]
+                worst = max([worst] + d)
+                beyond += sum(1 for x in d if x > step + 1000)
+                unmatched += len(missed) + len(extra)
+                parts.append(f"{s} {len(pairs)}/{len(a)}")
+            r["bus_vs_offline"] = {"worst_ms": worst / 1000, "beyond_one_step": beyond, "unmatched": unmatched}
+            verdict = "yes" if beyond == 0 and unmatched == 0 else "NO"
+            pace = r.get("bus_pace")
+            pace_txt = f"; playback up to {pace / 1000:.0f} ms late near transitions" if pace is not None else ""
+            print(f"  {name[:34]:34s} {verdict:3s} worst {worst / 1000:6.1f} ms, {beyond} beyond one step, "
+                  f"{unmatched} unmatched ({', '.join(parts)}){pace_txt}", file=out)
+    print(f"targets (landed >= {100 * TARGET_LANDED:.1f}%, maybe >= {100 * TARGET_MAYBE:.1f}%, "
+          f"gc >= {100 * TARGET_GC:.1f}% on every log, every landed transition matched, none extra, "
+          f"median <= {TARGET_MEDIAN_MS:.0f} ms, 90% within {TARGET_P90_MS:.0f} ms): {'met' if ok else 'NOT met'}",
+          file=out)
+    return ok
+
