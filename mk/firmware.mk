@@ -3,8 +3,8 @@
 # (same arguments as build/replay; feeds a candump log to the image in QEMU) and the host
 # half it runs (replay-prep). `make test-firmware` runs the host tests of the pure parts
 # (SLCAN, flash store; cmocka), then the QEMU tests (equivalence with build/replay, bad SLCAN
-# input, persistence, watchdog). qemu-system-arm comes from scripts/install-deps: without it
-# the QEMU tests fail, they never skip.
+# input, persistence, watchdog). qemu-system-arm comes from scripts/install-deps (its `firmware` list): without
+# it the QEMU tests fail, they never skip.
 FW_BUILD := $(BUILD)/firmware
 FW_ELF := $(FW_BUILD)/landd-fw.elf
 FW_CROSS_CC ?= $(CROSS_CC)
@@ -42,7 +42,9 @@ $(FW_BUILD)/replay: firmware/host/replay.py
 	cp $< $@
 	chmod +x $@
 
-firmware: $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-prep ## the firmware image for QEMU mps2-an386, its replay front end
+firmware: ## the firmware image for QEMU mps2-an386 and its replay front end (sizes printed)
+	@scripts/install-deps cross
+	$(MAKE) --no-print-directory $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-prep
 	arm-none-eabi-size $(FW_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.
@@ -53,7 +55,8 @@ $(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c $(FW_HEADER
 test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN and flash store (cmocka)
 	@tests/run-binaries $(FW_HOST_TESTS)
 
-test-firmware: deps ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU
+test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU
+	@scripts/install-deps firmware
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
 	BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware
