@@ -35,6 +35,7 @@ include mk/hardening.mk
 include mk/vcan.mk
 include mk/bench.mk
 include mk/portable.mk
+include mk/firmware.mk
 
 # The edit loop's tier: host only, no VM, a few minutes.
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
@@ -54,6 +55,7 @@ test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, v
 	$(MAKE) test-cxx
 	$(MAKE) cross
 	$(MAKE) test-cmake
+	$(MAKE) test-firmware
 	$(MAKE) test-e2e
 	$(MAKE) test-tools
 	$(MAKE) test-replay

@@ -1,0 +1,238 @@
+"""The firmware as a node in QEMU, over its SLCAN link (live mode: SysTick time, the flash
+store): bad input is counted and dropped without a reset or a stall, a UART overrun drops
+the damaged line whole, the watchdog catches a stalled loop (and the boot line says so),
+and a parameter set over CAN survives a reset.
+"""
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from fwpaths import ELF, PREP
+
+from landtools.fwqemu import Firmware, loader_args
+
+
+
+def status_ok(st, boots="1", reset="power-on"):
+    assert st["reset"] == reset and st["boots"] == boots, f"the firmware restarted: {st}"
+
+
+class Reader(threading.Thread):
+    """Collects everything the firmware says while a test floods it (so neither side blocks)."""
+
+    def __init__(self, fw):
+        super().__init__(daemon=True)
+        self.fw, self.tokens, self.stop = fw, [], False
+
+    def run(self):
+        while not self.stop:
+            try:
+                self.tokens.append(self.fw.read_token(0.2))
+            except Exception:  # timeout: look at stop again; a closed port ends the thread
+                if self.fw.sock is None:
+                    return
+
+
+# Each bad line, and the cause the firmware must count it under (firmware/slcan.h).
+BAD = [
+    (b"hello", "bad_unknown"), (b"\xff\xfe\x01", "bad_unknown"), (b"Ox", "bad_unknown"), (b"S9", "bad_unknown"),
+    (b"t1239", "bad_length"), (b"t12", "bad_length"), (b"t1002AA", "bad_length"), (b"t1001AABB", "bad_length"),
+    (b"t10G1AA", "bad_hex"), (b"t1001ZZ", "bad_hex"),
+    (b"t8001AA", "bad_id"), (b"T200000001AA", "bad_id"),
+    (b"t" + b"1" * 500, "bad_overlong"), (b"@" + b"F" * 300, "bad_overlong"),
+]
+FLOOD = 1200
+GOOD = b"t1008" + b"00" * 8  # a local_velocity frame (wrong values or not, the link takes it)
+
+
+def test_bad_input_counted_and_dropped():
+    with Firmware(elf=ELF) as fw:
+        fw.send(b"O\r")
+        assert fw.read_token() == (b"", b"\r")
+        for line, cause in BAD:
+            fw.send(line + b"\r")
+            while True:  # the node's own frames may come in between
+                tok, term = fw.read_token()
+                if term == b"\a":
+                    break
+                assert tok[:1] in (b"t", b"!"), f"{line[:20]!r}: unexpected answer {tok!r}"
+        want = {}
+        for _, cause in BAD:
+            want[cause] = want.get(cause, 0) + 1
+        st = fw.status()
+        for cause, n in want.items():
+            assert int(st[cause]) == n, f"{cause}: counted {st[cause]}, sent {n}: {st}"
+        assert st["frames"] == "0"
+
+        # A flood: FLOOD lines, a third good, sent as fast as the socket takes them (QEMU's
+        # UART takes a byte at a time: the rest waits in the socket, nothing is lost).
+        reader = Reader(fw)
+        reader.start()
+        n_good = FLOOD // 3
+        flood = b"".join((GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(FLOOD))
+        t0 = time.monotonic()
+        fw.send(flood)
+        fw.send(b"!S\r")
+        while not any(t.startswith(b"!S ") for t, _ in reader.tokens):
+            assert time.monotonic() - t0 < 120, "the firmware stopped answering during the flood"
+            time.sleep(0.05)
+        reader.stop = True
+        reader.join()
+        assert not any(t.startswith(b"!BOOT") for t, _ in reader.tokens), "the firmware restarted"
+        st = dict(kv.split("=", 1) for t, _ in reader.tokens if t.startswith(b"!S ") for kv in t.decode()[3:].split())
+        status_ok(st)
+        assert int(st["frames"]) == n_good, st
+        bad_total = sum(int(st[c]) for c in set(want))
+        assert bad_total == sum(want.values()) + FLOOD - n_good, st
+        acks = sum(1 for t, term in reader.tokens if t == b"z" and term == b"\r")
+        bels = sum(1 for _, term in reader.tokens if term == b"\a")
+        assert (acks, bels) == (n_good, FLOOD - n_good), "every line is answered: z for a frame, BEL for a bad one"
+
+        # A good frame still gets through afterwards.
+        fw.send(GOOD + b"\r")
+        while fw.read_token() != (b"z", b"\r"):
+            pass
+        st = fw.status()
+        assert int(st["frames"]) == n_good + 1
+        status_ok(st)
+
+
+def test_uart_overrun_drops_the_damaged_line():
+    """While the firmware is busy with a replay stream from memory it does not read its ring,
+    so a flood on the UART overflows it: the bytes lost are counted, the line they were in
+    is dropped whole (bad_lost), and the firmware carries on."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        with open(os.path.join(d, "in.log"), "w") as f:
+            f.write(flight_log("normal"))
+        path = os.path.join(d, "stream.bin")
+        r = subprocess.run([PREP, "--stream", path, os.path.join(d, "in.log")], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        frames = int(r.stdout.split()[-1])  # "vehicle mc frames N"
+        assert frames > 0
+        with Firmware(elf=ELF, extra=loader_args(path)) as fw:
+            reader = Reader(fw)
+            reader.start()
+            fw.send(b"!Sxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\r" * 400)  # 18 KB of bad lines
+            t0 = time.monotonic()
+            while not any(t == b"!END" for t, _ in reader.tokens):
+                assert time.monotonic() - t0 < 60, "the replay stream did not end"
+                time.sleep(0.05)
+            time.sleep(1.0)  # the rest of the flood
+            reader.stop = True
+            reader.join()
+            st = fw.status(timeout=60)
+            flags = []
+            for _ in range(2):  # Lawicel F: bit 3, data overrun, set once, then cleared by the read
+                fw.send(b"F\r")
+                while not (tok := fw.read_token()[0]).startswith(b"F"):
+                    pass
+                flags.append(tok)
+    assert flags == [b"F08", b"F00"], flags
+    status_ok(st)
+    assert int(st["uart_overruns"]) > 0, f"no overrun happened: the test proved nothing: {st}"
+    assert int(st["bad_lost"]) >= 1, st
+    assert int(st["frames"]) == frames, "the replay stream itself lost nothing"
+
+
+def test_watchdog_catches_a_stall():
+    with Firmware(elf=ELF) as fw:
+        assert "reset=power-on boots=1" in fw.boot
+        fw.send(b"!R\r")
+        assert fw.read_token() == (b"", b"\r")
+        fw.send(b"!H\r")  # the loop stops kicking
+        boot = fw.wait_boot(timeout=30)
+        assert "reset=watchdog boots=2" in boot, boot
+        status_ok(fw.status(), boots="2", reset="watchdog")
+
+
+def flight_log(name):
+    """A scripted flight's input frames (candump -l text)."""
+    return subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "--scenario", name],
+                          capture_output=True, text=True, check=True).stdout
+
+
+def vehicle_status_disarmed():
+    """The first vehicle_status frame of the scripted flight: on the pad, disarmed."""
+    import can
+    line = next(l for l in flight_log("normal").splitlines() if " 105#" in l)
+    return can.Message(arbitration_id=0x105, is_extended_id=False, data=bytes.fromhex(line.split("#")[1]))
+
+
+class Slcan:
+    """python-can's slcan interface on the firmware's serial port, as a user's tool talks to
+    it, with landparam's client; hands the port back to fw when done."""
+
+    def __init__(self, fw):
+        self.fw = fw
+
+    def __enter__(self):
+        import can
+        from landtools.paramclient import Client
+        self.fw.release()
+        # No 2 s settling pause (python-can waits for a USB adapter to boot): this one is up.
+        self.bus = can.Bus(interface="slcan", channel=self.fw.url, bitrate=500000, sleep_after_open=0)
+        self.bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
+        return Client(self.bus)
+
+    def __exit__(self, *exc):
+        self.bus.shutdown()
+        self.fw.reconnect()
+
+
+PARAM = "COM_DISARM_LAND"
+
+
+def test_parameter_set_survives_reset():
+    with Firmware(elf=ELF) as fw:
+        with Slcan(fw) as c:
+            before = c.get(PARAM).value
+            r = c.set(PARAM, before + 3.0)
+            assert r.ok and r.value == before + 3.0, r
+        fw.send(b"!X\r")
+        boot = fw.wait_boot()
+        assert "reset=reset boots=2" in boot, boot
+        while True:
+            tok, _ = fw.read_token()
+            if tok.startswith(b"!I store"):
+                assert tok == b"!I store loaded 1", tok
+                break
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == before + 3.0
+
+
+# A save of one parameter: erase a 2 KiB page, program the 32-byte blob, the header's 12
+# bytes, then its 4-byte magic: 2096 byte operations (firmware/flash_store.h).
+SAVE_OPS = 2048 + 32 + 12 + 4
+
+
+@pytest.mark.parametrize("cut", [1024, 2048 + 16, SAVE_OPS - 1, SAVE_OPS])
+def test_torn_save_is_ignored_whole(cut):
+    """A power cut in the middle of the second save (the firmware resets after `cut` flash
+    byte operations): after the restart the first value is in effect, whole; only a save
+    that got to its last byte gives the second."""
+    from landtools.paramclient import ProtocolError
+    with Firmware(elf=ELF) as fw:
+        with Slcan(fw) as c:
+            first = c.get(PARAM).value + 3.0
+            assert c.set(PARAM, first).ok
+        assert fw.ask(b"!T%08X\r" % cut) == (b"", b"\r")
+        with Slcan(fw) as c:
+            try:
+                second = c.set(PARAM, first + 2.0)
+                assert cut >= SAVE_OPS and second.ok, second
+            except ProtocolError:  # no reply: the board reset in the middle of the save
+                assert cut < SAVE_OPS
+        st = fw.status()
+        if cut < SAVE_OPS:
+            assert (st["reset"], st["boots"]) == ("reset", "2"), st
+        else:
+            status_ok(st)
+            fw.send(b"!X\r")
+            fw.wait_boot()
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == (first if cut < SAVE_OPS else first + 2.0)
