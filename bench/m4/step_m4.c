@@ -1,0 +1,239 @@
+/*
+ * The Cortex-M4 step bench (bench/m4/run): the flights of build/bench/m4/flights.c replayed
+ * in QEMU's mps2-an386 under -icount shift=0 (one instruction = 1 ns of virtual time), as
+ * bench/step_bench.c replays them on the host: frames through the node's receive path
+ * (node_handle_frame), a step on each good local_velocity frame and LANDD_NODE_BACKUP_STEP_US
+ * after the last one when none came, each run a fresh detector.
+ *
+ * Pass 1, timed: at every step landd_step() (gen/ mc tables), mc_direct_step() (the
+ * hand-written baseline) and an empty function of the same signature, each between two
+ * reads of SysTick's counter (25 MHz in this QEMU model: one tick per 40 instructions, the
+ * sums over all steps are printed and bench/m4/run divides); the empty call is the
+ * overhead to subtract (the reads, the argument set-up, the call). Outputs are compared on
+ * every step: a mismatch voids the comparison, as in step_bench --impl check.
+ * Pass 2, stack: the same steps again, the 8 KiB below the stack pointer painted before
+ * each call and scanned after it: the deepest word each function overwrote.
+ * Passes 3 and 4, node: a node_t of its own fed the same frames through node_handle_frame()
+ * and node_step() (the node's whole step path: the step, its checks, the frames packed),
+ * timed (3) and stack-probed (4).
+ * Calibration: SysTick ticks of a loop of exactly 2 * CAL_N + 1 instructions.
+ *
+ * Output (semihosting, one line each): "m4: key=value ..."; exit status 1 on a mismatch.
+ */
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "flights.h"
+#include "landd_gen.h"
+#include "mc_direct.h"
+#include "node.h"
+#include "semihost.h"
+
+#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+#define TICK_MASK 0xFFFFFFu
+
+#define PAINT_WORDS 2048u /* 8 KiB of the 16 KiB stack */
+#define PATTERN 0xA5C3E1F0u
+#define CAL_N 100000u
+
+static node_t node;  /* the receive path of passes 1 and 2 */
+static node_t pnode; /* pass 3 */
+static landd_t core;
+static mc_direct_t direct;
+
+static uint64_t ticks_core, ticks_direct, ticks_empty, ticks_node;
+static uint32_t stack_core, stack_direct, stack_node, stack_rx;
+static bool stack_overflow;
+static uint64_t steps, backup_steps, frames, transitions, mismatches, node_steps;
+
+__attribute__((noipa)) static landd_status_t empty_step(landd_t *d, uint64_t t, const landd_inputs_t *in,
+                                                        landd_output_t *o)
+{
+    (void)d;
+    (void)t;
+    (void)in;
+    (void)o;
+    return LANDD_OK;
+}
+
+/* Paints the PAINT_WORDS below sp, runs call, finds the deepest word it changed. */
+#define PROBE(max, call)                                                                                              \
+    do {                                                                                                               \
+        uint32_t *sp_;                                                                                                 \
+        __asm volatile("mov %0, sp" : "=r"(sp_));                                                                      \
+        uint32_t *lo_ = sp_ - PAINT_WORDS;                                                                             \
+        for (volatile uint32_t *p_ = lo_; p_ < sp_; p_++) {                                                            \
+            *p_ = PATTERN;                                                                                             \
+        }                                                                                                              \
+        call;                                                                                                          \
+        volatile uint32_t *q_ = lo_;                                                                                   \
+        while ((q_ < sp_) && (*q_ == PATTERN)) {                                                                       \
+            q_++;                                                                                                      \
+        }                                                                                                              \
+        if (q_ == lo_) {                                                                                               \
+            stack_overflow = true;                                                                                     \
+        }                                                                                                              \
+        const uint32_t d_ = (uint32_t)((uintptr_t)sp_ - (uintptr_t)q_);                                              \
+        if (d_ > (max)) {                                                                                              \
+            (max) = d_;                                                                                                \
+        }                                                                                                              \
+    } while (0)
+
+#define TIMED(acc, call)                                                                                               \
+    do {                                                                                                               \
+        const uint32_t a_ = SYST_CVR;                                                                                  \
+        call;                                                                                                          \
+        const uint32_t b_ = SYST_CVR;                                                                                  \
+        (acc) += (uint64_t)((a_ - b_) & TICK_MASK);                                                                    \
+    } while (0)
+
+typedef enum { PASS_TIMED, PASS_STACK, PASS_NODE, PASS_NODE_STACK } pass_t;
+
+typedef struct {
+    pass_t pass;
+    bool stepped;
+    uint64_t last_step_us;
+    uint32_t last_states;
+} run_t;
+
+static void step(run_t *r, uint64_t t)
+{
+    landd_output_t oc = {0}, od = {0}, oe = {0};
+    if ((r->pass == PASS_NODE) || (r->pass == PASS_NODE_STACK)) {
+        node_tx_t tx[NODE_MAX_TX];
+        unsigned n_tx = 0;
+        if (r->pass == PASS_NODE) {
+            TIMED(ticks_node, (void)node_step(&pnode, t, tx, &n_tx));
+            node_steps++;
+        } else {
+            PROBE(stack_node, (void)node_step(&pnode, t, tx, &n_tx));
+        }
+        r->stepped = true;
+        r->last_step_us = t;
+        return;
+    }
+    if (r->pass == PASS_TIMED) {
+        TIMED(ticks_core, (void)landd_step(&core, t, &node.in, &oc));
+        TIMED(ticks_direct, mc_direct_step(&direct, t, &node.in, &od));
+        TIMED(ticks_empty, (void)empty_step(&core, t, &node.in, &oe));
+        if ((oc.states != od.states) || (oc.conditions != od.conditions) || (oc.lost != od.lost)) {
+            mismatches++;
+        }
+        if (r->stepped && (oc.states != r->last_states)) {
+            transitions++;
+        }
+        steps++;
+    } else {
+        PROBE(stack_core, (void)landd_step(&core, t, &node.in, &oc));
+        PROBE(stack_direct, mc_direct_step(&direct, t, &node.in, &od));
+    }
+    r->last_states = oc.states;
+    r->stepped = true;
+    r->last_step_us = t;
+}
+
+static void run(const bench_run_t *br, pass_t pass)
+{
+    run_t r = {.pass = pass};
+    (void)landd_init(&core, &landd_spec, &landd_vehicle_mc);
+    node_init(&node, &core, 0);
+    node_init(&pnode, &core, 0);
+    mc_direct_init(&direct, core.param);
+    node_t *n = ((pass == PASS_NODE) || (pass == PASS_NODE_STACK)) ? &pnode : &node;
+    const uint64_t t0 = bench_frames[br->first].t_us;
+    for (unsigned i = br->first; i < br->first + br->count; i++) {
+        const bench_frame_t *f = &bench_frames[i];
+        const uint64_t t = f->t_us;
+        for (;;) { /* the backup timer, armed from the first frame until a step happens */
+            const uint64_t due = (r.stepped ? r.last_step_us : t0) + LANDD_NODE_BACKUP_STEP_US;
+            if (t < due) {
+                break;
+            }
+            if (pass == PASS_TIMED) {
+                backup_steps++;
+            }
+            step(&r, due);
+        }
+        bool trigger;
+        if (pass == PASS_STACK) {
+            PROBE(stack_rx, trigger = node_handle_frame(n, f->id, f->flags, f->data, f->len, t));
+        } else {
+            trigger = node_handle_frame(n, f->id, f->flags, f->data, f->len, t);
+        }
+        if (pass == PASS_TIMED) {
+            frames++;
+        }
+        if (trigger) {
+            step(&r, t);
+        }
+    }
+}
+
+static void put(const char *key, uint64_t v)
+{
+    char buf[24];
+    sh_write0(" ");
+    sh_write0(key);
+    sh_write0("=");
+    sh_write0(sh_utoa(v, buf));
+}
+
+int main(void)
+{
+    SYST_RVR = TICK_MASK;
+    SYST_CVR = 0u;
+    SYST_CSR = 0x5u; /* enabled, processor clock, no interrupt */
+
+    uint32_t cal = 0;
+    {
+        const uint32_t a = SYST_CVR;
+        __asm volatile("   mov r0, %0\n"
+                       "1: subs r0, r0, #1\n"
+                       "   bne 1b\n" ::"r"(CAL_N)
+                       : "r0", "cc");
+        const uint32_t b = SYST_CVR;
+        cal = (a - b) & TICK_MASK;
+    }
+    sh_write0("m4: calibration");
+    put("loop_instr", 2u * CAL_N + 1u);
+    put("loop_ticks", cal);
+    sh_write0("\n");
+
+    for (unsigned k = 0; k < bench_n_runs; k++) {
+        const bench_run_t *br = &bench_runs[k];
+        ticks_core = ticks_direct = ticks_empty = ticks_node = 0;
+        stack_core = stack_direct = stack_node = stack_rx = 0;
+        steps = backup_steps = frames = transitions = mismatches = node_steps = 0;
+        stack_overflow = false;
+        run(br, PASS_TIMED);
+        run(br, PASS_STACK);
+        run(br, PASS_NODE);
+        run(br, PASS_NODE_STACK);
+        sh_write0("m4: run=");
+        sh_write0(br->name);
+        put("frames", frames);
+        put("steps", steps);
+        put("backup_steps", backup_steps);
+        put("transitions", transitions);
+        put("mismatches", mismatches);
+        put("ticks_core", ticks_core);
+        put("ticks_direct", ticks_direct);
+        put("ticks_empty", ticks_empty);
+        put("node_steps", node_steps);
+        put("ticks_node", ticks_node);
+        put("stack_core", stack_core);
+        put("stack_direct", stack_direct);
+        put("stack_node_step", stack_node);
+        put("stack_node_rx", stack_rx);
+        put("stack_overflow", stack_overflow ? 1u : 0u);
+        sh_write0("\n");
+        if ((mismatches != 0u) || stack_overflow) {
+            return 1;
+        }
+    }
+    sh_write0("m4: done\n");
+    return 0;
+}

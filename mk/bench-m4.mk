@@ -1,0 +1,51 @@
+# --- bench-m4 --- the Cortex-M4 figures on linked images (bench/m4/, bench/README.md, issue 17 §4)
+# `make bench-m4` builds the size images and the QEMU step image and runs bench/m4/run, which
+# prints its table and writes the M4 section of bench/RESULTS.md; bench/run runs the same
+# section in `make bench`. One vehicle (mc), -Os, the firmware's flags, --gc-sections.
+BM4 := $(BUILD)/bench/m4
+BM4_CC ?= $(CROSS_CC)
+BM4_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+BM4_OMIT := $(foreach v,$(filter-out mc,$(ALL_VEHICLES)),-DLANDD_OMIT_VEHICLE_$(shell echo $(v) | tr a-z A-Z))
+BM4_CFLAGS = $(STRICT) $(BM4_ARCH) -Os -fno-math-errno -ffunction-sections -fdata-sections $(BM4_OMIT) \
+             -Iruntime/core -I$(GEN) -Iruntime/node -Ibench -Ibench/m4
+BM4_LDFLAGS = $(BM4_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T bench/m4/m4.ld
+# Everything a size image may reference: the core, the mc tables, the codecs, the node layer.
+BM4_LIB_SRC := $(CORE_SRC) $(GEN)/landd_spec.c $(GEN)/landd_frames.c $(GEN)/landd_vehicle_mc.c $(sort $(wildcard runtime/node/*.c))
+BM4_LIB_OBJ := $(patsubst %.c,$(BM4)/obj/%.o,$(BM4_LIB_SRC))
+BM4_RT_OBJ := $(BM4)/obj/bench/m4/startup.o $(BM4)/obj/bench/m4/semihost.o
+BM4_LEVELS := 0 1 2 3 4 5
+BM4_SIZE_ELF := $(foreach l,$(BM4_LEVELS),$(BM4)/size-$(l).elf) $(BM4)/size-direct.elf
+# The flights the step image replays (tools/flight.py scenarios of the multicopter).
+BM4_FLIGHTS ?= normal bounce sensor_loss range_out bad_frames
+BM4_STEP_ELF := $(BM4)/step.elf
+.PHONY: bench-m4 bench-m4-bins
+
+$(BM4)/obj/%.o: %.c $(HEADERS) $(wildcard runtime/node/*.h bench/m4/*.h bench/mc_direct.h)
+	@mkdir -p $(dir $@)
+	$(BM4_CC) $(BM4_CFLAGS) -c $< -o $@
+
+$(BM4)/size-%.o: bench/m4/size_main.c $(HEADERS) $(wildcard runtime/node/*.h)
+	@mkdir -p $(dir $@)
+	$(BM4_CC) $(BM4_CFLAGS) $(if $(filter direct,$*),-DSIZE_DIRECT,-DLEVEL=$*) -c $< -o $@
+
+$(BM4)/size-%.elf: $(BM4)/size-%.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4)/obj/bench/mc_direct.o bench/m4/m4.ld
+	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $< $(BM4_RT_OBJ) $(BM4_LIB_OBJ) \
+	    $(if $(filter direct,$*),$(BM4)/obj/bench/mc_direct.o) -lm -o $@
+
+$(BM4)/flights.c: bench/m4/gen_flights.py tools/flight.py
+	@mkdir -p $(dir $@)
+	for s in $(BM4_FLIGHTS); do $(PYTHON) tools/flight.py log --scenario $$s > $(BM4)/$$s.log 2>/dev/null || exit 1; done
+	$(PYTHON) bench/m4/gen_flights.py $@ $(foreach s,$(BM4_FLIGHTS),$(s)=$(BM4)/$(s).log)
+
+$(BM4)/obj/flights.o: $(BM4)/flights.c bench/m4/flights.h
+	@mkdir -p $(dir $@)
+	$(BM4_CC) $(BM4_CFLAGS) -c $< -o $@
+
+$(BM4_STEP_ELF): $(BM4)/obj/bench/m4/step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) bench/m4/m4.ld
+	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
+
+bench-m4-bins: $(BM4_SIZE_ELF) $(BM4_STEP_ELF)
+
+bench-m4: bench-m4-bins
+	$(PYTHON) bench/m4/run
+# --- end of bench-m4 ---
