@@ -44,7 +44,15 @@ $(BM4)/obj/flights.o: $(BM4)/flights.c bench/m4/flights.h
 $(BM4_STEP_ELF): $(BM4)/obj/bench/m4/step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) bench/m4/m4.ld
 	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
 
-bench-m4-bins: $(BM4_SIZE_ELF) $(BM4_STEP_ELF)
+# The same replay built to profile the step (bench/m4/step_m4.c BENCH_PROFILE): QEMU's
+# exec log of it is attributed to functions by bench/m4/run when the step target is missed.
+$(BM4)/profile-step_m4.o: bench/m4/step_m4.c $(HEADERS) $(wildcard runtime/node/*.h bench/m4/*.h bench/mc_direct.h)
+	$(BM4_CC) $(BM4_CFLAGS) -DBENCH_PROFILE -c $< -o $@
+
+$(BM4)/profile.elf: $(BM4)/profile-step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) bench/m4/m4.ld
+	$(BM4_CC) $(BM4_LDFLAGS) $(filter %.o,$^) -lm -o $@
+
+bench-m4-bins: $(BM4_SIZE_ELF) $(BM4_STEP_ELF) $(BM4)/profile.elf
 
 bench-m4: bench-m4-bins
 	$(PYTHON) bench/m4/run

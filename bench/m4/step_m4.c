@@ -90,7 +90,7 @@ __attribute__((noipa)) static landd_status_t empty_step(landd_t *d, uint64_t t, 
         (acc) += (uint64_t)((a_ - b_) & TICK_MASK);                                                                    \
     } while (0)
 
-typedef enum { PASS_TIMED, PASS_STACK, PASS_NODE, PASS_NODE_STACK } pass_t;
+typedef enum { PASS_TIMED, PASS_STACK, PASS_NODE, PASS_NODE_STACK, PASS_COLLECT } pass_t;
 
 typedef struct {
     pass_t pass;
@@ -99,9 +99,28 @@ typedef struct {
     uint32_t last_states;
 } run_t;
 
+#if defined(BENCH_PROFILE)
+#define PROF_MAX 4096u
+static landd_inputs_t prof_in[PROF_MAX];
+static uint64_t prof_t[PROF_MAX];
+static unsigned prof_n;
+#endif
+
 static void step(run_t *r, uint64_t t)
 {
     landd_output_t oc = {0}, od = {0}, oe = {0};
+#if defined(BENCH_PROFILE)
+    if (r->pass == PASS_COLLECT) {
+        if (prof_n < PROF_MAX) {
+            prof_t[prof_n] = t;
+            prof_in[prof_n] = node.in;
+            prof_n++;
+        }
+        r->stepped = true;
+        r->last_step_us = t;
+        return;
+    }
+#endif
     if ((r->pass == PASS_NODE) || (r->pass == PASS_NODE_STACK)) {
         node_tx_t tx[NODE_MAX_TX];
         unsigned n_tx = 0;
@@ -181,6 +200,45 @@ static void put(const char *key, uint64_t v)
     sh_write0(sh_utoa(v, buf));
 }
 
+#if defined(BENCH_PROFILE)
+/* The profile image (bench/m4/run, QEMU -d exec,in_asm): the first flight's step inputs
+ * collected first, then every step of the core, then every step of the hand-written
+ * detector, each in a loop of its own, so that what runs between the first instruction of
+ * prof_core and the first of prof_direct is the core's steps and nothing else. */
+__attribute__((noinline)) static void prof_core(void)
+{
+    landd_output_t o;
+    for (unsigned i = 0; i < prof_n; i++) {
+        (void)landd_step(&core, prof_t[i], &prof_in[i], &o);
+    }
+}
+
+__attribute__((noinline)) static void prof_direct(void)
+{
+    landd_output_t o;
+    for (unsigned i = 0; i < prof_n; i++) {
+        mc_direct_step(&direct, prof_t[i], &prof_in[i], &o);
+    }
+}
+
+__attribute__((noinline)) static void prof_end(void)
+{
+    sh_write0("m4: profile");
+    put("steps", prof_n);
+    sh_write0("\n");
+}
+
+int main(void)
+{
+    run(&bench_runs[0], PASS_COLLECT);
+    (void)landd_init(&core, &landd_spec, &landd_vehicle_mc);
+    mc_direct_init(&direct, core.param);
+    prof_core();
+    prof_direct();
+    prof_end();
+    return (prof_n < PROF_MAX) ? 0 : 1;
+}
+#else
 int main(void)
 {
     SYST_RVR = TICK_MASK;
@@ -237,3 +295,4 @@ int main(void)
     sh_write0("m4: done\n");
     return 0;
 }
+#endif
