@@ -236,7 +236,7 @@ int main(void)
     prof_core();
     prof_direct();
     prof_end();
-    return (prof_n < PROF_MAX) ? 0 : 1;
+    sh_exit((prof_n < PROF_MAX) ? 0 : 1); /* the firmware's reset handler would wait after main */
 }
 #else
 int main(void)
@@ -289,10 +289,10 @@ int main(void)
         put("stack_overflow", stack_overflow ? 1u : 0u);
         sh_write0("\n");
         if ((mismatches != 0u) || stack_overflow) {
-            return 1;
+            sh_exit(1);
         }
     }
     sh_write0("m4: done\n");
-    return 0;
+    sh_exit(0); /* the firmware's reset handler would wait after main */
 }
 #endif
