@@ -6,23 +6,38 @@
 #define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
 #define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
 #define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define SCB_ICSR (*(volatile uint32_t *)0xE000ED04u)
 #define CSR_ENABLE 0x1u
 #define CSR_TICKINT 0x2u
 #define CSR_CLKSOURCE 0x4u /* processor clock */
-#define ICSR_PENDSTSET (1u << 26)
 
 #define TICKS_PER_US (BOARD_SYSCLK_HZ / 1000000u)
 #define PERIOD_US 1000u
 #define RELOAD ((PERIOD_US * TICKS_PER_US) - 1u)
 
-static volatile uint64_t base_us; /* time at the latest reload */
+/* The time itself comes from the CMSDK APB timer 0 (0x40000000, on the APB clock, the same
+ * 25 MHz), free-running down from 0xFFFFFFFF: counting SysTick interrupts lost time in
+ * QEMU, where a late timer callback (the host busy, the UART streaming) merges periods:
+ * the guest's clock ran 8 % slow idle and 20 % slow under a flight's 460 frames a second
+ * (tests/firmware/test_live.py). A counter read on every call has no interrupt to miss; it
+ * wraps every 171 s, and the loop reads it at least every millisecond. */
+#define TIMER0_CTRL (*(volatile uint32_t *)0x40000000u)
+#define TIMER0_VALUE (*(volatile uint32_t *)0x40000004u)
+#define TIMER0_RELOAD (*(volatile uint32_t *)0x40000008u)
+#define TIMER_EN 0x1u
+
+static uint32_t last_raw;   /* TIMER0_VALUE at the previous call */
+static uint64_t elapsed;    /* timer ticks since clock_init */
 
 void systick_handler(void);
 
 void clock_init(void)
 {
-    base_us = 0u;
+    TIMER0_CTRL = 0u;
+    TIMER0_RELOAD = 0xFFFFFFFFu;
+    TIMER0_VALUE = 0xFFFFFFFFu;
+    TIMER0_CTRL = TIMER_EN;
+    last_raw = TIMER0_VALUE;
+    elapsed = 0u;
     SYST_RVR = RELOAD;
     SYST_CVR = 0u;
     SYST_CSR = CSR_ENABLE | CSR_TICKINT | CSR_CLKSOURCE;
@@ -30,25 +45,20 @@ void clock_init(void)
 
 void systick_handler(void)
 {
-    base_us = base_us + PERIOD_US;
+    /* Only wakes the loop (WFI returns). */
 }
 
 uint64_t clock_now_us(void)
 {
-    /* With interrupts off, a reload that happened after the handler last ran shows as a
-     * pending SysTick: count its period here, reading the counter after the flag so that
-     * the pair is consistent (the counter counts down from RELOAD). */
     uint32_t primask;
     __asm volatile("mrs %0, primask" : "=r"(primask));
     board_irq_disable();
-    uint64_t base = base_us;
-    uint32_t cvr = SYST_CVR;
-    if ((SCB_ICSR & ICSR_PENDSTSET) != 0u) {
-        cvr = SYST_CVR;
-        base += PERIOD_US;
-    }
+    const uint32_t raw = TIMER0_VALUE;
+    elapsed += (uint64_t)(uint32_t)(last_raw - raw); /* counts down; modulo 2^32 across a wrap */
+    last_raw = raw;
+    const uint64_t us = elapsed / TICKS_PER_US;
     if (primask == 0u) {
         board_irq_enable(); /* as the caller had it: the loop calls this with interrupts on or off */
     }
-    return base + ((RELOAD - cvr) / TICKS_PER_US);
+    return us;
 }

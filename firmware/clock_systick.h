@@ -1,7 +1,8 @@
 /*
- * The port's microsecond clock: SysTick on the processor clock (25 MHz), interrupting every
- * millisecond; the interrupt widens it to 64 bits, so it never wraps. The interrupt also
- * wakes the main loop at least once a millisecond (backup steps, the watchdog kick).
+ * The port's microsecond clock: the CMSDK APB timer 0 free-running at 25 MHz, widened to
+ * 64 bits on every read, so it never wraps (clock_systick.c says why not SysTick's count).
+ * SysTick interrupts every millisecond only to wake the main loop (backup steps, the
+ * watchdog kick).
  */
 #ifndef LANDD_FW_CLOCK_SYSTICK_H
 #define LANDD_FW_CLOCK_SYSTICK_H
