@@ -393,3 +393,4 @@ test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node
 	    echo "test-bus: plain suite exit $$plain, sanitizer subset exit $$san"; [ $$plain -eq 0 ] && [ $$san -eq 0 ]'
 include mk/firmware.mk
 include mk/bench-m4.mk
+include mk/firmware-live.mk
