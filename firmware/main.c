@@ -5,7 +5,7 @@
  * moves frames and time between the UART and it.
  *
  *   send        SLCAN-encode the frame into the UART (only while the channel is open)
- *   now_us      SysTick, widened to 64 bits (clock_systick.c)
+ *   now_us      the CMSDK timer 0 counter, widened to 64 bits (clock_systick.c)
  *   store       two emulated flash pages (flash_store.c over flash_emul.c)
  *
  * The loop: kick the watchdog, hand every complete SLCAN line to its command (frames to
