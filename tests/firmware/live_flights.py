@@ -2,6 +2,9 @@
 harness and says how time is judged): the vcan scenarios normal landing and disarm, bounce,
 sensor loss and a bad-frame storm, with their expectations and margins.
 
+Also restart while armed (the firmware's reset command in a hover, then a landing) and a
+parameter set over CAN followed by a reset (the stored COM_DISARM_LAND times the disarm).
+
 Not collected by `make test-firmware-live`: on this machine they fail, and not because of
 the node. QEMU's CMSDK UART takes the flight's SLCAN lines (460 frames a second, ~8.3 KB/s)
 more slowly than they are sent; every frame arrives (the node's rx_frames counts them all),
@@ -10,11 +13,13 @@ but up to ~1 s late, so stages, the bounce and the disarm come late on the bus (
 0.93 s; landed left 0.68 s after the bounce, allowed 0.25 s). Run them with
 `make test-firmware-live-flights`.
 """
-import os
-import time  # noqa: F401
+import os  # noqa: F401
+import time
 
 from test_live import (IMMEDIATE, LATE, PERIOD, ROOT, check_counters, check_in_air, check_landing,  # noqa: F401
                        check_link, check_one_disarm, codec, live, window)
+
+import flight  # noqa: E402  (tools/ is on the path through test_live's fwpaths)
 
 
 def test_normal_landing_and_disarm(live, codec):
@@ -89,3 +94,39 @@ def test_bad_frame_storm_changes_nothing_and_is_counted(live, codec):
     check_counters(run, {"rx_frames": sum(sent.values()), "rejected_dlc": sent["dlc"], "rejected_rtr": sent["rtr"],
                          "rejected_range": sent["range"], "rejected_unknown": sent["unknown"],
                          "rejected_invalid": 0})
+
+
+def test_restart_in_the_air_disarms_only_after_a_complete_landing(live, codec):
+    """The firmware reset (!X) in a hover: the restarted node claims no landing in the air
+    and disarms only after a complete landing (vcan: a SIGKILLed node started again)."""
+
+    def restart(run):
+        time.sleep(0.5)
+        live.reset()
+
+    run = live.fly("hover_hold", hooks={"hold": restart})
+    check_link(run, boots="2")
+    t_r = run.marks["reset"]  # Live.fly takes it from live.reset()
+    assert not run.of("disarm", run.res.t0, t_r), "the node disarmed in the air before its reset"
+    check_in_air(run, t_r, run.ev("touchdown"), "restarted node in the air")
+    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3)
+    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"])
+
+
+def test_parameter_set_then_reset_times_the_disarm(live, codec):
+    """COM_DISARM_LAND set over CAN (paramclient, on the same slcan bus) while disarmed, the
+    firmware reset, then the normal flight: the disarm comes the new value after landed."""
+    import can
+    from landtools.paramclient import Client
+    new = codec.defaults["COM_DISARM_LAND"] + 1.5
+    status = next(f for f in flight.build("normal", 1.0, codec).ticks[0].frames if f.id == 0x105)
+    live.bus.send(can.Message(arbitration_id=status.id, is_extended_id=False, data=status.data))  # disarmed
+    r = Client(live.bus).set("COM_DISARM_LAND", new)
+    assert r.ok and r.value == new, r
+    live.reset()
+    time.sleep(1.0)
+    run = live.fly("normal")
+    check_link(run, boots="2")
+    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3)
+    assert run.res.events["disarmed"] - t_l > new + LATE, "the flight ends before the new disarm time"
+    check_one_disarm(run, t_l, new)

@@ -105,6 +105,7 @@ class Live:
         self.bus = None
         self.frames: List[Out] = []
         self._stop = threading.Event()
+        self.marks_reset = None  # when reset() last ran
         self.open_bus()
 
     def open_bus(self):
@@ -134,6 +135,7 @@ class Live:
     def reset(self):
         """The firmware's reset command (!X) on the same serial line, then the channel opened
         again (a reset closes it): what a power cycle of the node in flight looks like."""
+        self.marks_reset = time.time()
         self.bus.serialPortOrig.write(b"\r!X\r")
         time.sleep(0.2)
         self.bus.open()
@@ -142,6 +144,8 @@ class Live:
         sched = flight.build(name, 1.0, self.codec)
         assert not sched.node_params, f"{name} needs node parameters {sched.node_params}"
         run = Run(self.codec, [], flight.PlayResult(0.0, {}))
+        if self.marks_reset is not None:
+            run.marks["reset"] = self.marks_reset
         threads = []
 
         def on_event(ev, _wall):
@@ -158,13 +162,20 @@ class Live:
         # wait (up to 30 s) for a node_status that counts every frame sent, so that a link
         # that cannot keep up shows as that, not as a late landing.
         time.sleep(PERIOD + 0.3)
-        total = sum(res.sent.values())  # no kernel filter: every frame sent reaches the firmware
+        # After a reset the node counts only what came after it: then the link is drained
+        # when rx_frames stops moving across two node_status frames.
+        if self.marks_reset is not None:
+            run.marks["reset"] = self.marks_reset
+        total = None if run.marks.get("reset") else sum(res.sent.values())  # no kernel filter: all reach it
         fid = self.codec.frame_id("node_status")
         deadline = time.monotonic() + 30.0
         while time.monotonic() < deadline:
             st = [f for f in self.frames if f.id == fid and f.t > res.end]
-            if st and st[-1].sig["rx_frames"] == total % (1 << 16):
+            if total is not None and st and st[-1].sig["rx_frames"] == total % (1 << 16):
                 run.caught_up = st[-1].t - res.end
+                break
+            if total is None and len(st) >= 2 and st[-1].sig["rx_frames"] == st[-2].sig["rx_frames"]:
+                run.caught_up = st[-2].t - res.end
                 break
             time.sleep(0.2)
         time.sleep(PERIOD + 0.1)  # one node_status more after it
@@ -250,6 +261,11 @@ def check_link(run, boots="1"):
     # How far behind the link was shows in the timings the tests check; printed for -s.
     print(f"link: every frame counted {run.caught_up:.2f} s after the flight's end (node_status at 1 Hz)")
     st = run.status
+    if run.marks.get("reset"):
+        # What the node counted is every frame the link delivered since the reset (the
+        # firmware's "frames"; lines that came while the channel was still closed are "closed").
+        last = run.of("node_status", run.res.end)[-1].sig["rx_frames"]
+        assert last == int(st["frames"]) % (1 << 16), f"node rx_frames {last}, link {st}"
     bad = {k: v for k, v in st.items() if k.startswith("bad_") and v != "0"}
     assert not bad and st["uart_overruns"] == "0", f"the SLCAN link lost or damaged lines: {st}"
     assert st["boots"] == boots, f"the firmware restarted: {st}"
