@@ -118,7 +118,7 @@ def test_parameter_set_then_reset_times_the_disarm(live, codec):
     firmware reset, then the normal flight: the disarm comes the new value after landed."""
     import can
     from landtools.paramclient import Client
-    new = codec.defaults["COM_DISARM_LAND"] + 1.5
+    new = codec.defaults["COM_DISARM_LAND"] + 1.0  # the normal flight stays armed 4 s after landed
     status = next(f for f in flight.build("normal", 1.0, codec).ticks[0].frames if f.id == 0x105)
     live.bus.send(can.Message(arbitration_id=status.id, is_extended_id=False, data=status.data))  # disarmed
     r = Client(live.bus).set("COM_DISARM_LAND", new)
