@@ -121,7 +121,11 @@ def test_parameter_set_then_reset_times_the_disarm(live, codec):
     new = codec.defaults["COM_DISARM_LAND"] + 1.0  # the normal flight stays armed 4 s after landed
     status = next(f for f in flight.build("normal", 1.0, codec).ticks[0].frames if f.id == 0x105)
     live.bus.send(can.Message(arbitration_id=status.id, is_extended_id=False, data=status.data))  # disarmed
-    r = Client(live.bus).set("COM_DISARM_LAND", new)
+    live.pause_capture()  # the client reads its replies from the same bus
+    try:
+        r = Client(live.bus).set("COM_DISARM_LAND", new)
+    finally:
+        live.resume_capture()
     assert r.ok and r.value == new, r
     live.reset()
     time.sleep(1.0)

@@ -111,13 +111,20 @@ class Live:
     def open_bus(self):
         import can
         self.bus = can.ThreadSafeBus(interface="slcan", channel=self.fw.url, bitrate=500000)
+        self.resume_capture()
+
+    def pause_capture(self):
+        """Stops the capture thread, so that another reader (paramclient) gets every frame."""
+        self._stop.set()
+        self._thread.join(timeout=5)
+
+    def resume_capture(self):
         self._stop.clear()
         self._thread = threading.Thread(target=self._capture, daemon=True)
         self._thread.start()
 
     def close_bus(self):
-        self._stop.set()
-        self._thread.join(timeout=5)
+        self.pause_capture()
         self.bus.shutdown()
         self.bus = None
 
