@@ -4,7 +4,8 @@
  * when a disarm is allowed, parameters and the store) is node_loop's; this file only
  * moves frames and time between the UART and it.
  *
- *   send        SLCAN-encode the frame into the UART (only while the channel is open)
+ *   send        SLCAN-encode the frame into the UART (only while the channel is open; closed
+ *               or listen-only is NODE_PORT_LINK_DOWN)
  *   now_us      the CMSDK timer 0 counter, widened to 64 bits (clock_systick.c)
  *   store       two emulated flash pages (flash_store.c over flash_emul.c)
  *
@@ -116,7 +117,9 @@ static int port_send(void *ctx, const node_frame_t *f)
 {
     (void)ctx;
     if (!s.open || s.listen_only) {
-        return -1; /* no bus: node_loop counts it, a disarm stays pending */
+        /* The channel is closed (or listen-only): the link is down. A periodic frame not sent
+         * then is no fault; a disarm stays pending (node_loop). */
+        return NODE_PORT_LINK_DOWN;
     }
     if (!s.replay) {
         write_frame(f);
@@ -189,42 +192,48 @@ static void on_event(void *ctx, const node_event_t *e)
 
 /* ---- commands ------------------------------------------------------------------------ */
 
+static void frame_cmd(node_frame_t *f);
+
 static void configure_default(void)
 {
     (void)landd_init(&configured, &landd_spec, landd_find_vehicle(&landd_spec, LANDD_DEFAULT_VEHICLE));
 }
 
+typedef struct {
+    const char *name;
+    uint32_t value;
+} counter_t;
+
+static void put_counters(char *buf, size_t *p, const char *prefix, const counter_t *c, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        put_str(buf, p, " ");
+        put_str(buf, p, prefix);
+        put_str(buf, p, c[i].name);
+        put_str(buf, p, "=");
+        put_dec(buf, p, c[i].value);
+    }
+}
+
+/* "!S name=value ...": every counter a test or a person needs to see what was dropped. */
 static void status_line(void)
 {
-    static const char *const names[SLCAN_BAD_N_CAUSES] = {"", "bad_unknown", "bad_hex", "bad_length",
-                                                          "bad_id", "bad_overlong", "bad_lost"};
+    const uart_stats_t u = uart_stats();
+    const counter_t lines[] = {{"lines", rx.lines}, {"frames", s.frames}, {"closed", s.closed},
+                               {"refused", s.refused}};
+    counter_t bad[SLCAN_BAD_N_CAUSES - 1];
+    for (unsigned i = 1; i < (unsigned)SLCAN_BAD_N_CAUSES; i++) {
+        bad[i - 1u].name = slcan_bad_name((slcan_bad_t)i);
+        bad[i - 1u].value = rx.bad[i];
+    }
+    const counter_t link[] = {{"rx_bytes", u.rx_bytes}, {"uart_overruns", u.overruns}, {"tx", s.tx},
+                              {"tx_failed", s.tx_failed}, {"boots", wdog_boot_count()}};
     char buf[320];
     size_t p = 0;
-    const uart_stats_t u = uart_stats();
-    put_str(buf, &p, "!S lines=");
-    put_dec(buf, &p, rx.lines);
-    put_str(buf, &p, " frames=");
-    put_dec(buf, &p, s.frames);
-    put_str(buf, &p, " closed=");
-    put_dec(buf, &p, s.closed);
-    put_str(buf, &p, " refused=");
-    put_dec(buf, &p, s.refused);
-    for (unsigned i = 1; i < (unsigned)SLCAN_BAD_N_CAUSES; i++) {
-        put_str(buf, &p, " ");
-        put_str(buf, &p, names[i]);
-        put_str(buf, &p, "=");
-        put_dec(buf, &p, rx.bad[i]);
-    }
-    put_str(buf, &p, " rx_bytes=");
-    put_dec(buf, &p, u.rx_bytes);
-    put_str(buf, &p, " uart_overruns=");
-    put_dec(buf, &p, u.overruns);
-    put_str(buf, &p, " tx=");
-    put_dec(buf, &p, s.tx);
-    put_str(buf, &p, " tx_failed=");
-    put_dec(buf, &p, s.tx_failed);
-    put_str(buf, &p, " boots=");
-    put_dec(buf, &p, wdog_boot_count());
+    put_str(buf, &p, "!S");
+    put_counters(buf, &p, "", lines, sizeof(lines) / sizeof(lines[0]));
+    put_counters(buf, &p, "bad_", bad, sizeof(bad) / sizeof(bad[0]));
+    put_counters(buf, &p, "", link, sizeof(link) / sizeof(link[0]));
     put_str(buf, &p, " reset=");
     put_str(buf, &p, wdog_reset_name(s.reset));
     put_str(buf, &p, "\r");
@@ -309,6 +318,27 @@ static void vendor(const char *t, size_t n)
             return;
         }
         ok("\r");
+    } else if ((n > 1u) && (t[0] == 'F')) {
+        /* "!F" + a frame line: an error frame the controller reports (SLCAN has none of its
+         * own); the node counts it and takes nothing from it, as from SocketCAN's. */
+        slcan_cmd_t c;
+        if ((slcan_parse(t + 1, n - 1u, &c) != SLCAN_BAD_NONE) || (c.kind != SLCAN_CMD_FRAME)) {
+            s.refused++;
+            error_line("!F takes a frame");
+            return;
+        }
+        c.frame.flags |= (uint8_t)NODE_FRAME_ERR;
+        frame_cmd(&c.frame);
+    } else if ((n == 9u) && (t[0] == 'T')) {
+        /* "!T" + 8 hex: the next save is cut by a reset after that many byte operations. */
+        uint64_t ops = 0;
+        if (!slcan_get_hex(t + 1, 8u, &ops)) {
+            s.refused++;
+            error_line("!T takes 8 hex digits");
+            return;
+        }
+        flash_emul_tear_after((uint32_t)ops);
+        ok("\r");
     } else if ((n == 1u) && (t[0] == 'X')) {
         /* A reset, as the button would: the store must come back from flash (tests). */
         uart_puts("\r");
@@ -320,7 +350,12 @@ static void vendor(const char *t, size_t n)
             error_line("only in replay mode");
             return;
         }
+        /* Stuck with every interrupt off: no kick, no UART, no SysTick. Sleeping rather than
+         * spinning only saves QEMU the instructions (with -icount a busy second of guest
+         * time is ~25 s here); to the watchdog both are the same stall. */
+        board_quiesce();
         for (;;) {
+            board_wait_for_interrupt();
         }
     } else {
         s.refused++;

@@ -11,11 +11,10 @@ import time
 
 import pytest
 
-from fwpaths import ELF, ROOT
+from fwpaths import ELF, PREP
 
-from landtools.fwqemu import Firmware
+from landtools.fwqemu import Firmware, loader_args
 
-sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
 
 def status_ok(st, boots="1", reset="power-on"):
@@ -46,11 +45,12 @@ BAD = [
     (b"t8001AA", "bad_id"), (b"T200000001AA", "bad_id"),
     (b"t" + b"1" * 500, "bad_overlong"), (b"@" + b"F" * 300, "bad_overlong"),
 ]
+FLOOD = 1200
 GOOD = b"t1008" + b"00" * 8  # a local_velocity frame (wrong values or not, the link takes it)
 
 
 def test_bad_input_counted_and_dropped():
-    with Firmware() as fw:
+    with Firmware(elf=ELF) as fw:
         fw.send(b"O\r")
         assert fw.read_token() == (b"", b"\r")
         for line, cause in BAD:
@@ -68,10 +68,12 @@ def test_bad_input_counted_and_dropped():
             assert int(st[cause]) == n, f"{cause}: counted {st[cause]}, sent {n}: {st}"
         assert st["frames"] == "0"
 
-        # A flood: 3000 lines, good and bad, sent as fast as the socket takes them.
+        # A flood: FLOOD lines, a third good, sent as fast as the socket takes them (QEMU's
+        # UART takes a byte at a time: the rest waits in the socket, nothing is lost).
         reader = Reader(fw)
         reader.start()
-        flood = b"".join((GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(3000))
+        n_good = FLOOD // 3
+        flood = b"".join((GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(FLOOD))
         t0 = time.monotonic()
         fw.send(flood)
         fw.send(b"!S\r")
@@ -83,19 +85,19 @@ def test_bad_input_counted_and_dropped():
         assert not any(t.startswith(b"!BOOT") for t, _ in reader.tokens), "the firmware restarted"
         st = dict(kv.split("=", 1) for t, _ in reader.tokens if t.startswith(b"!S ") for kv in t.decode()[3:].split())
         status_ok(st)
-        assert int(st["frames"]) == 1000, st
+        assert int(st["frames"]) == n_good, st
         bad_total = sum(int(st[c]) for c in set(want))
-        assert bad_total == sum(want.values()) + 2000, st
+        assert bad_total == sum(want.values()) + FLOOD - n_good, st
         acks = sum(1 for t, term in reader.tokens if t == b"z" and term == b"\r")
         bels = sum(1 for _, term in reader.tokens if term == b"\a")
-        assert (acks, bels) == (1000, 2000), "every line is answered: z for a frame, BEL for a bad line"
+        assert (acks, bels) == (n_good, FLOOD - n_good), "every line is answered: z for a frame, BEL for a bad one"
 
         # A good frame still gets through afterwards.
         fw.send(GOOD + b"\r")
         while fw.read_token() != (b"z", b"\r"):
             pass
         st = fw.status()
-        assert st["frames"] == "1001"
+        assert int(st["frames"]) == n_good + 1
         status_ok(st)
 
 
@@ -103,20 +105,16 @@ def test_uart_overrun_drops_the_damaged_line():
     """While the firmware is busy with a replay stream from memory it does not read its ring,
     so a flood on the UART overflows it: the bytes lost are counted, the line they were in
     is dropped whole (bad_lost), and the firmware carries on."""
-    from replay import build_stream  # firmware/host/replay.py, build/firmware/replay
-    import struct
     import tempfile
-    log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
-                         capture_output=True, text=True, check=True).stdout
     with tempfile.TemporaryDirectory() as d:
         with open(os.path.join(d, "in.log"), "w") as f:
-            f.write(log)
-        stream, frames, status = build_stream("mc", "", [os.path.join(d, "in.log")], sys.stderr)
-        assert status == 0
+            f.write(flight_log("normal"))
         path = os.path.join(d, "stream.bin")
-        with open(path, "wb") as f:
-            f.write(struct.pack("<4sI", b"LDRP", len(stream)) + stream)
-        with Firmware(extra=["-device", f"loader,file={path},addr=0x21100000,force-raw=on"]) as fw:
+        r = subprocess.run([PREP, "--stream", path, os.path.join(d, "in.log")], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        frames = int(r.stdout.split()[-1])  # "vehicle mc frames N"
+        assert frames > 0
+        with Firmware(elf=ELF, extra=loader_args(path)) as fw:
             reader = Reader(fw)
             reader.start()
             fw.send(b"!Sxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\r" * 400)  # 18 KB of bad lines
@@ -128,6 +126,13 @@ def test_uart_overrun_drops_the_damaged_line():
             reader.stop = True
             reader.join()
             st = fw.status(timeout=60)
+            flags = []
+            for _ in range(2):  # Lawicel F: bit 3, data overrun, set once, then cleared by the read
+                fw.send(b"F\r")
+                while not (tok := fw.read_token()[0]).startswith(b"F"):
+                    pass
+                flags.append(tok)
+    assert flags == [b"F08", b"F00"], flags
     status_ok(st)
     assert int(st["uart_overruns"]) > 0, f"no overrun happened: the test proved nothing: {st}"
     assert int(st["bad_lost"]) >= 1, st
@@ -135,7 +140,7 @@ def test_uart_overrun_drops_the_damaged_line():
 
 
 def test_watchdog_catches_a_stall():
-    with Firmware() as fw:
+    with Firmware(elf=ELF) as fw:
         assert "reset=power-on boots=1" in fw.boot
         fw.send(b"!R\r")
         assert fw.read_token() == (b"", b"\r")
@@ -145,31 +150,49 @@ def test_watchdog_catches_a_stall():
         status_ok(fw.status(), boots="2", reset="watchdog")
 
 
+def flight_log(name):
+    """A scripted flight's input frames (candump -l text)."""
+    return subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "--scenario", name],
+                          capture_output=True, text=True, check=True).stdout
+
+
 def vehicle_status_disarmed():
     """The first vehicle_status frame of the scripted flight: on the pad, disarmed."""
     import can
-    log = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "flight.py"), "log", "--scenario", "normal"],
-                         capture_output=True, text=True, check=True).stdout
-    line = next(l for l in log.splitlines() if " 105#" in l)
+    line = next(l for l in flight_log("normal").splitlines() if " 105#" in l)
     return can.Message(arbitration_id=0x105, is_extended_id=False, data=bytes.fromhex(line.split("#")[1]))
 
 
+class Slcan:
+    """python-can's slcan interface on the firmware's serial port, as a user's tool talks to
+    it, with landparam's client; hands the port back to fw when done."""
+
+    def __init__(self, fw):
+        self.fw = fw
+
+    def __enter__(self):
+        import can
+        from landtools.paramclient import Client
+        self.fw.release()
+        # No 2 s settling pause (python-can waits for a USB adapter to boot): this one is up.
+        self.bus = can.Bus(interface="slcan", channel=self.fw.url, bitrate=500000, sleep_after_open=0)
+        self.bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
+        return Client(self.bus)
+
+    def __exit__(self, *exc):
+        self.bus.shutdown()
+        self.fw.reconnect()
+
+
+PARAM = "COM_DISARM_LAND"
+
+
 def test_parameter_set_survives_reset():
-    """python-can's slcan interface, as a user's tool would talk to it (landparam's client)."""
-    import can
-    from landtools.paramclient import Client
-    with Firmware() as fw:
-        fw.release()
-        bus = can.Bus(interface="slcan", channel=fw.url, bitrate=500000)
-        try:
-            bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
-            c = Client(bus)
-            before = c.get("COM_DISARM_LAND").value
-            r = c.set("COM_DISARM_LAND", before + 3.0)
+    with Firmware(elf=ELF) as fw:
+        with Slcan(fw) as c:
+            before = c.get(PARAM).value
+            r = c.set(PARAM, before + 3.0)
             assert r.ok and r.value == before + 3.0, r
-        finally:
-            bus.shutdown()
-        fw.reconnect()
         fw.send(b"!X\r")
         boot = fw.wait_boot()
         assert "reset=reset boots=2" in boot, boot
@@ -178,9 +201,38 @@ def test_parameter_set_survives_reset():
             if tok.startswith(b"!I store"):
                 assert tok == b"!I store loaded 1", tok
                 break
-        fw.release()
-        bus = can.Bus(interface="slcan", channel=fw.url, bitrate=500000)
-        try:
-            assert Client(bus).get("COM_DISARM_LAND").value == before + 3.0
-        finally:
-            bus.shutdown()
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == before + 3.0
+
+
+# A save of one parameter: erase a 2 KiB page, program the 32-byte blob, the header's 12
+# bytes, then its 4-byte magic: 2096 byte operations (firmware/flash_store.h).
+SAVE_OPS = 2048 + 32 + 12 + 4
+
+
+@pytest.mark.parametrize("cut", [1024, 2048 + 16, SAVE_OPS - 1, SAVE_OPS])
+def test_torn_save_is_ignored_whole(cut):
+    """A power cut in the middle of the second save (the firmware resets after `cut` flash
+    byte operations): after the restart the first value is in effect, whole; only a save
+    that got to its last byte gives the second."""
+    from landtools.paramclient import ProtocolError
+    with Firmware(elf=ELF) as fw:
+        with Slcan(fw) as c:
+            first = c.get(PARAM).value + 3.0
+            assert c.set(PARAM, first).ok
+        assert fw.ask(b"!T%08X\r" % cut) == (b"", b"\r")
+        with Slcan(fw) as c:
+            try:
+                second = c.set(PARAM, first + 2.0)
+                assert cut >= SAVE_OPS and second.ok, second
+            except ProtocolError:  # no reply: the board reset in the middle of the save
+                assert cut < SAVE_OPS
+        st = fw.status()
+        if cut < SAVE_OPS:
+            assert (st["reset"], st["boots"]) == ("reset", "2"), st
+        else:
+            status_ok(st)
+            fw.send(b"!X\r")
+            fw.wait_boot()
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == (first if cut < SAVE_OPS else first + 2.0)

@@ -1,15 +1,13 @@
 """build/firmware/replay takes build/replay's arguments and exits as it does: the same
 status for a parameter or usage error (2), a bad input line (1, the rest still replayed),
-a missing input (1); the firmware refuses a configuration the host could not have sent."""
-import os
+a missing input (1); the firmware refuses a configuration the host could not have sent.
+The host half is build/replay's own C code (replay-prep), so the messages are its too."""
 import subprocess
-import sys
 
 import pytest
 
-from fwpaths import FW_REPLAY, REPLAY, ROOT
+from fwpaths import ELF, FW_REPLAY, REPLAY
 
-sys.path.insert(0, os.path.join(ROOT, "firmware", "host"))
 
 GOOD = "(1.000000) vcan0 105#0000000000000000\n(1.010000) vcan0 100#0000000000000000\n"
 
@@ -44,8 +42,21 @@ def test_bad_line_still_replays_the_rest(tmp_path):
     log.write_text("this is not a frame\n" + GOOD)
     (ra, oa, ea), (rb, ob, eb) = both([str(log)], tmp_path)
     assert (ra, rb) == (1, 1), (ea, eb)
-    assert "in.log:1: not a candump -l frame line" in eb
+    said = [l for l in ea.splitlines() if ":1: " in l]
+    assert said and said == [l for l in eb.splitlines() if ":1: " in l], (ea, eb)  # the same message
     assert oa == ob and oa, "the frames after the bad line are replayed the same"
+
+
+def test_error_frames_reach_the_firmware(tmp_path):
+    """An error frame (CAN_ERR_FLAG) goes over as "!F": the node counts it either way."""
+    log = tmp_path / "in.log"
+    ts = [1_020_000 + 10_000 * i for i in range(120)]
+    log.write_text(GOOD + "".join(f"({t // 1_000_000}.{t % 1_000_000:06d}) vcan0 20000004#0000000000000000\n"
+                                  for t in ts))
+    (ra, oa, ea), (rb, ob, eb) = both([str(log)], tmp_path)
+    assert (ra, rb) == (0, 0), (ea, eb)
+    assert oa == ob and oa, "the same frames, node_health's error count included"
+    assert "frames=122" in eb, eb
 
 
 def test_missing_input(tmp_path):
@@ -55,12 +66,13 @@ def test_missing_input(tmp_path):
 
 def test_firmware_refuses_a_bad_configuration(tmp_path):
     """A blob the firmware's own check refuses (as if damaged on the way): nothing runs."""
-    import replay as m  # firmware/host/replay.py, what make installs as build/firmware/replay
-    log = tmp_path / "in.log"
-    log.write_text(GOOD)
-    stream, frames, status = m.build_stream("mc", "4C445053" + "00" * 8, [str(log)], sys.stderr)
+    from landtools.fwqemu import run_stream, stream_loader
+    frames = [b"@00000000000F4240\r", b"t1058" + b"00" * 8 + b"\r", b"@00000000000F6950\r", b"t1008" + b"00" * 8 + b"\r"]
+    stream = b"!R\r!Vmc\r!B4C445053" + b"00" * 8 + b"\r!A\rO\r" + b"".join(frames)
+    path = tmp_path / "stream.bin"
+    stream_loader(str(path), stream)
     with open(tmp_path / "out.log", "w") as out:
-        written, refused, st = m.run_firmware(stream, out, "vcan0")
+        written, refused, st = run_stream(str(path), out, "vcan0", ELF)
     assert written == 0
-    assert refused[0] != "refused" and len(refused) == 1 + 2 * frames, refused  # the blob, each @ and frame
+    assert refused[0] != "refused" and len(refused) == 1 + len(frames), refused  # the blob, each @ and frame
     assert st["frames"] == "0"

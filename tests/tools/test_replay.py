@@ -1,4 +1,4 @@
-"""compare.py, boot chaining, and the offline harness end to end (tools/replay.c) on
+"""landtools/px4log/agreement.py, boot chaining, and the offline harness end to end (tools/replay.c) on
 synthetic logs. The benchmark on ../shared/logs runs only when those logs and the built
 harness exist (an extra check: nothing here depends on them)."""
 import json
@@ -9,11 +9,13 @@ import sys
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
+from landtools import candump
+from landtools.codec import Codec
+from landtools.frame import Frame
+from landtools.px4log import agreement, convert, params, synth
+from landtools.px4log.ulog import Log, boots
 
-from px4log import compare, convert, frames, params, synth  # noqa: E402
-from px4log.ulog import Log, boots  # noqa: E402
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 REPLAY = os.path.join(ROOT, "build", "replay")
 SHARED_LOGS = os.path.join(os.path.dirname(ROOT), "shared", "logs")
@@ -28,37 +30,37 @@ def have_replay():
     return os.path.exists(REPLAY)
 
 
-# --- compare ---------------------------------------------------------------------------------
+# --- agreement ---------------------------------------------------------------------------------
 def T(pairs):
-    return compare.Track(np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs]))
+    return agreement.Track(np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs]))
 
 
 def test_agreement_holds_values_between_samples():
     px4 = T([(0, 1), (1000, 0), (3000, 1)])
     ours = T([(0, 1), (1100, 0), (3000, 1)])
-    assert compare.agreement(px4, ours, 0, 4000) == pytest.approx(1 - 100 / 4000)
-    assert compare.agreement(px4, px4, 0, 4000) == 1.0
+    assert agreement.agreement(px4, ours, 0, 4000) == pytest.approx(1 - 100 / 4000)
+    assert agreement.agreement(px4, px4, 0, 4000) == 1.0
 
 
 def test_matching_is_one_to_one_same_direction_closest_first():
     px4 = [(1000, 0), (5000, 1)]
     ours = [(990, 0), (1200, 0), (5030, 1), (9000, 0)]
-    pairs, missed, extra = compare.match(px4, ours, window_us=500)
+    pairs, missed, extra = agreement.match(px4, ours, window_us=500)
     assert pairs == [(1000, 990, 0), (5000, 5030, 1)]
     assert missed == [] and extra == [(1200, 0), (9000, 0)]
-    pairs, missed, extra = compare.match([(1000, 1)], [(1010, 0)], window_us=500)
+    pairs, missed, extra = agreement.match([(1000, 1)], [(1010, 0)], window_us=500)
     assert pairs == [] and missed == [(1000, 1)] and extra == [(1010, 0)]
 
 
 def test_our_tracks_from_land_state_frames():
-    codec = frames.Codec(DBC)
-    ls = codec.frames["land_state"]
+    codec = Codec()
+    ls = codec.msg["land_state"]
+
     def frame(t, landed):
-        data = ls.m.encode({"ground_contact": landed, "maybe_landed": landed, "landed": landed, "freefall": 0,
-                            "in_ground_effect": 0, "disarm_request": 0, "conditions": 0, "lost_groups": 0,
-                            "counter": 0})
-        return frames.CanFrame(t, ls.id, bytes(data))
-    tr = compare.our_tracks([frame(0, 1), frame(500, 0), frames.CanFrame(600, 0x100, bytes(8))], codec)
+        data = ls.encode({**{s.name: 0 for s in ls.signals},
+                          "ground_contact": landed, "maybe_landed": landed, "landed": landed})
+        return Frame(ls.frame_id, bytes(data), t)
+    tr = agreement.our_tracks([frame(0, 1), frame(500, 0), Frame(0x100, bytes(8), 600)], codec)
     assert tr["landed"].changes(0, 10_000) == [(500, 0)]
 
 
@@ -85,13 +87,13 @@ def run_offline(tmp_path, style, **kw):
     conv = convert.convert(str(path))
     d = tmp_path / style
     d.mkdir()
-    frames.write_candump(str(d / "in.log"), conv.frames)
+    candump.write_file(str(d / "in.log"), conv.frames)
     params.write_qgc(str(d / "in.params"), conv.params)
     r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "--params", str(d / "in.params"), "-o",
                         str(d / "out.log"), "--csv", str(d / "out.csv"), str(d / "in.log")],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    tracks = compare.read_our_tracks(str(d / "out.log"))
+    tracks = agreement.read_our_tracks(str(d / "out.log"))
     t0 = conv.grid.start_us
     return tl, conv, tracks, t0, d
 
@@ -141,7 +143,7 @@ def test_benchmark_on_shared_logs(tmp_path):
     if not have_replay():
         pytest.skip("build/replay cannot be built here")
     out = tmp_path / "results.json"
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "replay-all"), "--no-png", "--out",
+    r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--no-png", "--out",
                         str(tmp_path), "--json", str(out), SHARED_LOGS], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     res = json.loads(out.read_text())
@@ -158,16 +160,16 @@ def test_benchmark_on_shared_logs(tmp_path):
 
 # --- the bus path's bookkeeping (no bus needed) ----------------------------------------------
 def test_bus_recording_is_mapped_back_to_log_time(tmp_path):
-    from px4log import bus
-    sent = [frames.CanFrame(1_000_000 + 10_000 * k, 0x100, bytes(8)) for k in range(5)]
-    frames.write_candump(str(tmp_path / "in.log"), sent)
+    from landtools.px4log import bus
+    sent = [Frame(0x100, bytes(8), 1_000_000 + 10_000 * k) for k in range(5)]
+    candump.write_file(str(tmp_path / "in.log"), sent)
     wall = 50_000_000
     rec = []
     for k, f in enumerate(sent):
         late = 3000 if k == 3 else 0   # the fourth trigger played 3 ms late
-        rec.append(frames.CanFrame(wall + 10_000 * k + late, 0x100, bytes(8)))
+        rec.append(Frame(0x100, bytes(8), wall + 10_000 * k + late))
         if k == 2:                     # the node answers 400 µs after the third trigger
-            rec.append(frames.CanFrame(wall + 10_000 * k + 400, 0x180, bytes(8)))
+            rec.append(Frame(0x180, bytes(8), wall + 10_000 * k + 400))
     mapped, seen, expected = bus.to_log_time(rec, [str(tmp_path / "in.log")])
     assert (seen, expected) == (5, 5)
     assert [(f.t_us, f.id) for f in mapped] == [(1_020_400, 0x180)]

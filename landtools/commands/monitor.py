@@ -1,0 +1,113 @@
+"""landmon (landtools monitor): live terminal view of a landd node on a CAN bus.
+
+    landtools monitor --iface vcan0            # any python-can interface: --bustype socketcan|pcan|...
+    landtools monitor --iface can0 --once --duration 3   # listen 3 s, print one view, exit (tests, docs)
+    landtools monitor --log capture.log [more.log] [--at T]   # captures instead of a bus (candump -l, .asc, .blf, .trc)
+
+Shows each state and how long it has held, the conditions bitmask as names, the auto-disarm
+countdown (armed and landed: COM_DISARM_LAND minus the time landed), node_status and
+node_health counters, and how fresh each input group is on the bus. Decoding: cantools
+with gen/landd.dbc (landtools/monitor.py)."""
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .. import candump, monitor, spec as landspec
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="landmon", description=__doc__.split("\n\n")[0])
+    src = ap.add_mutually_exclusive_group(required=True)
+    src.add_argument("--iface", help="CAN channel (vcan0, can0, ...)")
+    src.add_argument("--log", type=Path, nargs="+",
+                     help="read captures (candump -l, .asc, .blf, .trc; merged by time) instead of a bus")
+    ap.add_argument("--bustype", default="socketcan", help="python-can interface (default socketcan)")
+    ap.add_argument("--once", action="store_true", help="print one view after --duration and exit")
+    ap.add_argument("--duration", type=float, help="stop after this many seconds (--once: default 2)")
+    ap.add_argument("--at", type=float, help="--log: the view at this log time (s from the first frame)")
+    ap.add_argument("--refresh", type=float, default=0.25, help="screen refresh period in s (default 0.25)")
+    ap.add_argument("--disarm-after", type=float, help="COM_DISARM_LAND the node runs with "
+                    "(default: asked from the node over the parameter protocol, else the spec default)")
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
+    a = ap.parse_args(argv)
+    try:
+        mon = monitor.Monitor(landspec.load(a.dbc, a.spec), a.disarm_after)
+    except FileNotFoundError as e:
+        print(f"landmon: {e}", file=sys.stderr)
+        return 2
+    if a.log:
+        return from_log(mon, a)
+    return from_bus(mon, a)
+
+
+def from_log(mon, a):
+    frames = []
+    for path in a.log:
+        frames += candump.read_file(path)
+    frames.sort(key=lambda fr: fr.t)
+    if not frames:
+        print(f"landmon: {' '.join(map(str, a.log))}: no frames", file=sys.stderr)
+        return 1
+    t0 = frames[0].t
+    end = frames[-1].t - t0 if a.at is None else a.at
+    for fr in frames:
+        if fr.t - t0 > end:
+            break
+        if not fr.rtr:
+            mon.feed(fr.t - t0, fr.id, fr.data)
+    sys.stdout.write(monitor.render(mon.view(end), f"landmon {a.log[0].name}"))
+    return 0
+
+
+def ask_disarm_time(bus, mon):
+    """One get_by_name of COM_DISARM_LAND (parameter protocol); the reply, if the node
+    answers, arrives in the receive loop like any frame. No answer: the spec default."""
+    import can
+    from .. import paramclient
+    db = mon.spec.params_db
+    if db is None:
+        return
+    req = db.get_message_by_name("param_request")
+    data = req.encode(dict(op="get_by_name", seq=0, index=0, check=0,
+                           name_crc=paramclient.name_crc("COM_DISARM_LAND")))
+    try:
+        bus.send(can.Message(arbitration_id=req.frame_id, is_extended_id=False, data=data))
+    except can.CanError:
+        pass                          # a listen-only bus: the default stays
+
+
+def from_bus(mon, a):
+    import can
+    try:
+        bus = can.Bus(interface=a.bustype, channel=a.iface)
+    except Exception as e:                      # python-can raises many kinds; all mean "no bus"
+        print(f"landmon: {a.iface}: {e}", file=sys.stderr)
+        return 1
+    duration = a.duration if a.duration is not None else (2.0 if a.once else None)
+    if a.disarm_after is None:
+        ask_disarm_time(bus, mon)
+    tty = sys.stdout.isatty() and not a.once
+    t0 = time.monotonic()
+    next_draw = t0
+    title = f"landmon {a.iface}"
+    try:
+        while duration is None or time.monotonic() - t0 < duration:
+            msg = bus.recv(timeout=min(a.refresh, 0.1))
+            now = time.monotonic() - t0
+            if msg is not None and not msg.is_error_frame and not msg.is_remote_frame:
+                mon.feed(now, msg.arbitration_id, msg.data)
+            if not a.once and time.monotonic() >= next_draw:
+                text = monitor.render(mon.view(now), title)
+                sys.stdout.write(("\x1b[H\x1b[J" if tty else "") + text + ("" if tty else "\n"))
+                sys.stdout.flush()
+                next_draw += a.refresh
+    except KeyboardInterrupt:
+        pass
+    finally:
+        bus.shutdown()
+    if a.once:
+        sys.stdout.write(monitor.render(mon.view(time.monotonic() - t0), title))
+    return 0
+
