@@ -446,12 +446,22 @@ def _value(v, tau, dur):
     return float(v)
 
 
-def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = None) -> Schedule:
-    """Samples scenario `name` into ticks of encoded frames."""
+def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = None,
+          min_period: float = 0.0) -> Schedule:
+    """Samples scenario `name` into ticks of encoded frames.
+
+    min_period (s, a multiple of TICK_S; 0: none) slows every input whose DBC period is
+    shorter down to it, for a link that cannot carry the full rates (the firmware's SLCAN
+    UART in QEMU: tests/firmware/test_live.py). The node steps on each local_velocity, so
+    its decisions come up to one such period later. The default sends exactly the frames
+    of gen/landd.dbc's periods."""
     if name not in SCENARIOS:
         raise KeyError(f"unknown scenario {name!r} (known: {', '.join(SCENARIOS)})")
     if not speed > 0:
         raise ValueError("speed must be > 0")
+    floor_ticks = int(round(min_period / TICK_S))
+    if min_period < 0 or abs(floor_ticks * TICK_S - min_period) > 1e-9:
+        raise ValueError(f"min_period must be a non-negative multiple of {TICK_S} s")
     codec = codec or Codec()
     sc = SCENARIOS[name]
     prof = sc.make(speed)
@@ -460,7 +470,7 @@ def build(name: str = "normal", speed: float = 1.0, codec: Optional[Codec] = Non
     events: Dict[str, float] = {}
     ends: Dict[str, float] = {}
     counts = {"good": 0, "dlc": 0, "rtr": 0, "unknown": 0, "range": 0}
-    period_ticks = {n: max(1, int(round(codec.period(n) / TICK_S))) for n in SEND_ORDER}
+    period_ticks = {n: max(1, floor_ticks, int(round(codec.period(n) / TICK_S))) for n in SEND_ORDER}
     last_sent: Dict[str, int] = {}
     last_payload: Dict[str, bytes] = {}
     k = 0  # global tick index
