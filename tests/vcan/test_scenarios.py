@@ -69,12 +69,8 @@ from landtools import flight, spec as landspec  # noqa: E402
 from landtools.codec import Codec  # noqa: E402
 from landtools.commands import flight as flight_command  # noqa: E402
 
-EARLY = 0.05  # s: how much earlier than the spec a duration may come out (rounding, 10 ms steps)
-LATE = 0.6  # s: how much later (a slow VM; still well under the shortest distinction tested)
-NODE_CLOCK = 0.06  # s: the same, in the node's clock (steps every 10 ms, backup step 50 ms)
-IMMEDIATE = 0.25  # s: "leaves the state immediately" must beat one stage dwell (0.333 s)
-RELATIVE = 0.3  # s: the same transition in two runs of one flight
-PERIOD = 1.0  # s: land_state heartbeat, node_status and node_health (spec/frames.yaml)
+from expectations import (DISARM_REQUEST_MATCH, EARLY, IMMEDIATE, LATE, LOST_CLEARED, NODE_CLOCK,  # noqa: E402,F401
+                          PERIOD, RELATIVE, TAKEOFF_RAMP, window)
 REPORT = os.environ.get("LANDD_VCAN_REPORT")  # a file to append measurements to
 
 
@@ -83,10 +79,6 @@ def report(test: str, text: str) -> None:
     if REPORT:
         with open(REPORT, "a") as f:
             f.write(f"{test}: {text}\n")
-
-
-def window(nominal: float) -> Tuple[float, float]:
-    return nominal - EARLY, nominal + LATE
 
 
 def between(value: Optional[float], lo: float, hi: float, what: str) -> float:
@@ -498,7 +490,7 @@ def check_one_disarm(run: Run, t_landed: float, delay: float, test: str) -> floa
     # Both ends are the node's frames, and either may leave late: loose here, tight below.
     dt = between(d[0].t - t_landed, delay - IMMEDIATE, delay + LATE, "disarm after landed")
     t_req = run.first("disarm_request", 1, t_landed)
-    between(t_req and abs(t_req - d[0].t), 0.0, 0.1, "land_state disarm_request vs the disarm frame")
+    between(t_req and abs(t_req - d[0].t), 0.0, DISARM_REQUEST_MATCH, "land_state disarm_request vs the disarm frame")
     # landd's own account, in its clock: "disarm sent (landed for X s, ...)".
     node = run.node_at(d[0].t)
     m = re.findall(r"disarm sent \(landed for ([0-9.]+) s", node.stderr)
@@ -517,7 +509,7 @@ def check_takeoff(run: Run, test: str) -> None:
     for f in run.land(t_l, t_to):
         assert f.sig["landed"], f"landed lost on the pad at {f.t - run.t0:.3f} s"
     t_air = run.first("landed", 0, t_to)
-    d = run.since("takeoff", run.decided(t_air, "landed"), 0.0, 0.5 + LATE,
+    d = run.since("takeoff", run.decided(t_air, "landed"), 0.0, TAKEOFF_RAMP + LATE,
                   "landed left after take-off (thrust ramp 0.5 s)")
     report(test, f"take-off: landed left {d:.3f} s after the ramp-up began")
 
@@ -674,7 +666,7 @@ def test_normal_landing(normal_run, codec):
     t = "normal"
     check_takeoff(run, t)
     # Climb, hover, descent: nothing of a landing, in ground effect only while descending.
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "in the air")
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE, run.ev("touchdown"), "in the air")
     st = run.state_at(run.ev("final_descent"))
     assert st and st["in_ground_effect"], "not in ground effect while descending (in_descend and not moving xy)"
     st = run.state_at(run.ev("descent"))
@@ -845,7 +837,7 @@ def test_vtol_back_transition_and_vertical_landing(landd, codec):
     # multicopter thrust condition holds (the lift rotors idle), so only the mode rule
     # keeps maybe landed and landed false.
     assert _phase(sched, "fw_cruise").values["thrust"] <= d["MPC_THR_MIN"]
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("gust"), "VTOL in the air")
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE, run.ev("gust"), "VTOL in the air")
     for f in run.land(run.ev("front_transition"), run.ev("hover2")):
         assert not f.sig["freefall"], f"freefall in the transitions at {f.t - run.t0:.3f} s"
     # On the ground in a gust: the multicopter stages run, but an airspeed over
@@ -871,7 +863,7 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(landd, codec):
     run = fly(landd, codec, "sensor_loss")
     t = "sensor_loss"
     t_loss, t_back = run.ev("velocity_loss"), run.ev("velocity_back")
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "velocity lost in flight")
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE, run.ev("touchdown"), "velocity lost in flight")
     # The node notices after the group's timeout (1 s, spec/inputs.yaml) and keeps stepping
     # on its backup timer: land_state heartbeats go on and say which group is lost.
     bit, timeout = group_bit("local_velocity")
@@ -881,7 +873,7 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(landd, codec):
     early = [f for f in lost if f.t < run.events_after["velocity_loss"] + timeout - EARLY]
     assert not early, f"local_velocity reported lost {early[0].t - t_loss:.3f} s into the dropout (timeout 1 s)"
     assert len(run.land(t_loss, t_back)) >= 2, "land_state heartbeats stopped with the velocity frames"
-    after = [f for f in run.land(t_back + PERIOD + 0.35, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
+    after = [f for f in run.land(t_back + LOST_CLEARED, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
     assert not after, "local_velocity still lost after it came back"
     # Then the flight lands and disarms as usual.
     t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
@@ -1000,7 +992,7 @@ def test_link_down_and_up_mid_flight(landd, codec):
     t_down, t_up = run.marks["down"], run.marks["up"]
     back = run.land(t_up)
     assert back, "no land_state after the link came back"
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "around the link outage")
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE, run.ev("touchdown"), "around the link outage")
     t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
     check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"down {t_up - t_down:.2f} s, first land_state {back[0].t - t_up:.3f} s after up, "
