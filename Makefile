@@ -36,6 +36,8 @@ include mk/vcan.mk
 include mk/bench.mk
 include mk/portable.mk
 include mk/firmware.mk
+include mk/firmware-live.mk
+include mk/bench-m4.mk
 
 # The edit loop's tier: host only, no VM, a few minutes.
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
