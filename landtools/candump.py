@@ -62,9 +62,17 @@ def read_file(path: Union[str, Path], iface: str = "can0") -> List[Frame]:
     return out
 
 
+# candump -l writes seconds with 10 digits.
+MAX_T_US = 10**16 - 1
+
+
 def format_line(t_us: int, iface: str, can_id: int, data: bytes = b"", extended: bool = False, rtr: bool = False,
                 dlc: Optional[int] = None) -> str:
-    """One frame as candump -l writes it (canplayer -I reads it back), without the newline."""
+    """One frame as candump -l writes it (canplayer -I reads it back), without the newline.
+    A time outside 0 .. MAX_T_US is refused (ValueError): candump has no sign, and a reader
+    (strtoull) would take "-1.5" for a time near 2^64 and run its clock there."""
+    if not 0 <= t_us <= MAX_T_US:
+        raise ValueError(f"candump time {t_us} us is outside 0..{MAX_T_US}")
     cid = f"{can_id:08X}" if extended else f"{can_id:03X}"
     body = ("R" + (f"{dlc:X}" if dlc else "")) if rtr else data.hex().upper()
     return f"({t_us // 1_000_000:010d}.{t_us % 1_000_000:06d}) {iface} {cid}#{body}"

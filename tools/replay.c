@@ -104,6 +104,9 @@ static bool parse_line(const char *line, uint64_t *t_us, uint32_t *id, unsigned 
     if (p == NULL) {
         return false;
     }
+    if ((p[1] < '0') || (p[1] > '9')) {
+        return false; /* strtoull would take "-1.5" for a time near 2^64 */
+    }
     char *end = NULL;
     errno = 0;
     const unsigned long long sec = strtoull(p + 1, &end, 10);

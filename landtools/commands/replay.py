@@ -9,8 +9,12 @@ natively or in a VM; real time). Compares with vehicle_land_detected, writes a P
 per log, and prints one table. Logs of one boot (same autopilot, one after the other in
 boot time) are replayed as one run, the detector's state carried over.
 
-Exit status: 0 when every log ran (the figures are a benchmark, not pass/fail); 1 when a
-log could not be replayed; with --check, 1 also when a target is missed.
+A log that lacks what a replay needs (no vehicle_local_position to step on, no
+vehicle_land_detected to compare with, not a readable ULog) gets a one-line reason as its
+row, and the run goes on.
+
+Exit status: 0 when every replayable log ran (the figures are a benchmark, not pass/fail);
+1 when the harness failed on a log; with --check, 1 also when a target is missed.
 """
 import argparse
 import glob
@@ -93,7 +97,15 @@ def main(argv=None):
         print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
         return 1
     os.makedirs(a.out, exist_ok=True)
-    logs = [Log(p) for p in paths]
+    # A log that cannot be replayed or compared gets a one-line reason (its row in the table)
+    # and the run goes on with the others.
+    skipped = {}   # log name -> reason
+    logs = []
+    for p in paths:
+        try:
+            logs.append(Log(p))
+        except Exception as e:  # pyulog raises whatever a damaged file makes it raise
+            skipped[os.path.splitext(os.path.basename(p))[0]] = f"not a readable ULog: {e}"
     chains = boots(logs)
     jobs = []   # per chain: [(log, conv, dir)]
     for chain in chains:
@@ -102,33 +114,55 @@ def main(argv=None):
             d = os.path.join(a.out, L.name)
             os.makedirs(d, exist_ok=True)
             pre = 2.0
-            if k > 0:  # the gap between logs of one boot: the pre-roll must stay inside it
-                pre = min(2.0, (L.start_us - chain[k - 1].last_us) / 2e6)
-            conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre, interp=a.interp)
+            if job:  # the gap between logs of one boot: the pre-roll must stay inside it
+                pre = min(2.0, (L.start_us - job[-1][0].last_us) / 2e6)
+            if L.topic("vehicle_land_detected") is None:
+                skipped[L.name] = "no vehicle_land_detected: nothing to compare with"
+                continue
+            try:
+                conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre,
+                                       interp=a.interp)
+            except ValueError as e:   # the log lacks what the conversion needs
+                skipped[L.name] = str(e).replace(f"{L.path}: ", "")
+                continue
             candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
             conv.write_meta(os.path.join(d, "inputs.json"))
             params.write_qgc(os.path.join(d, "inputs.params"), conv.params, encoders.codec.spec.params)
             job.append((L, conv, d))
-        jobs.append(job)
+        if job:
+            jobs.append(job)
 
     # Offline: one harness run per chain (state carried over), outputs split per log.
     results = {}
+    failed = False
     for job in jobs:
         L0, conv0, d0 = job[0]
         out_all = os.path.join(d0, "offline-chain.log") if len(job) > 1 else os.path.join(d0, "offline.log")
         cmd = [a.replay, "--vehicle", conv0.profile.vehicle, "--params", os.path.join(d0, "inputs.params"),
                "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
-        run(cmd)
+        try:
+            run(cmd, timeout=600)
+        except (RuntimeError, subprocess.TimeoutExpired) as e:
+            for L, _, _ in job:
+                skipped[L.name] = f"offline harness failed: {str(e).splitlines()[0]}"
+            failed = True
+            continue
         allf = frames.read_data_frames(out_all)
         for L, conv, d in job:
             mine = [f for f in allf if conv.grid.t[0] <= f.t_us <= conv.grid.t[-1]]
             if len(job) > 1:
                 candump.write_file(os.path.join(d, "offline.log"), mine)
-            tracks = agreement.our_tracks(mine, encoders.codec)
+            try:
+                tracks = agreement.our_tracks(mine, encoders.codec)
+            except ValueError as e:
+                skipped[L.name] = f"offline harness: {e}"
+                failed = True
+                continue
             res = agreement.compare(L, tracks, t0=conv.grid.start_us, t1=int(conv.grid.t[-1]), name=L.name)
             results[L.name] = {"log": L, "conv": conv, "dir": d, "offline": res, "offline_tracks": tracks}
 
-    if a.bus:
+    jobs = [j for j in jobs if all(L.name in results for L, _, _ in j)]
+    if a.bus and jobs:
         from ..px4log import bus
         try:
             bus_results, paces = bus.run_all(jobs, node=a.node, out=a.out, tries=a.bus_tries, codec=encoders.codec,
@@ -148,17 +182,18 @@ def main(argv=None):
             extra = {"bus": r["bus_tracks"]} if "bus_tracks" in r else None
             agreement.plot(r["log"], r["offline_tracks"], r["offline"], os.path.join(r["dir"], "timeline.png"),
                          extra_tracks=extra)
-    ok = print_table(results, a.bus, sys.stdout)
+    ok = print_table(results, a.bus, sys.stdout, skipped)
     if a.json:
         with open(a.json, "w") as f:
             json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
                            **({"bus": r["bus"].as_dict(), "bus_pace_ms": (r["bus_pace"] or 0) / 1000,
                                "bus_vs_offline": r.get("bus_vs_offline")} if "bus" in r else {})}
-                       for n, r in results.items()}, f, indent=1)
-    return 1 if (a.check and not ok) else 0
+                       for n, r in results.items()} | {n: {"not_replayed": why} for n, why in skipped.items()},
+                      f, indent=1)
+    return 1 if (failed or (a.check and not ok)) else 0
 
 
-def print_table(results, with_bus, out):
+def print_table(results, with_bus, out, skipped=None):
     import numpy as np
     hdr = (f"{'log':34s} {'PX4':11s} {'profile':12s} {'cad ms':>6s} {'path':7s} | "
            f"{'landed %':>8s} {'px4/ours/match':>14s} {'med ms':>6s} {'p90 ms':>6s} | "
@@ -190,6 +225,9 @@ def print_table(results, with_bus, out):
                   f"{fmt_pct(st['ground_contact'].agree):>6s} {tr('ground_contact'):>9s} | "
                   f"{fmt_pct(st['freefall'].agree if 'freefall' in st else None):>6s} {tr('freefall'):>5s}",
                   file=out)
+            if p == "offline":
+                for n in r["conv"].grid.notes:   # e.g. a pre-roll cut short
+                    print(f"{'':34s} note: {n}", file=out)
             s = summary[p]
             for k in ("landed", "maybe_landed", "ground_contact"):
                 s[k].append(st[k].agree)
@@ -200,6 +238,8 @@ def print_table(results, with_bus, out):
             if ld.agree < TARGET_LANDED or st["maybe_landed"].agree < TARGET_MAYBE or \
                     st["ground_contact"].agree < TARGET_GC or ld.missed or ld.extra:
                 ok = False
+    for name, reason in sorted((skipped or {}).items()):
+        print(f"{name[:34]:34s} not replayed: {reason}", file=out)
     print("-" * len(hdr), file=out)
     for p in paths:
         s = summary[p]

@@ -65,6 +65,7 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
     mapping = inputs.map_signals(log, profile, interp)
     notes.extend(mapping.notes)
     grid = inputs.build_grid(log, profile, cadence, fixed_hz, preroll_s)
+    notes.extend(grid.notes)
     groups = encoders.group_signals()
     missing = set(groups) - set(inputs.GROUP_ORDER)
     if missing:

@@ -346,6 +346,7 @@ class Grid:
     period_us: float
     residual: float = 0.0
     start_us: int = 0      # the first step of the log itself (after the pre-roll)
+    notes: list = field(default_factory=list)
 
 
 def build_grid(log, profile, cadence=None, fixed_hz=None, preroll_s=2.0):
@@ -356,6 +357,13 @@ def build_grid(log, profile, cadence=None, fixed_hz=None, preroll_s=2.0):
     g.start_us = int(g.t[0])
     if preroll_s > 0:
         n = int(round(preroll_s * 1e6 / g.period_us))
+        # PX4's clock starts at boot: no step before 0 (a candump time has no sign). A log
+        # whose inputs start sooner after boot than the pre-roll gets a shorter one.
+        fit = int(g.start_us // g.period_us)
+        if fit < n:
+            g.notes.append(f"pre-roll {fit * g.period_us / 1e6:.2f} s, not {preroll_s:g} s: the log's inputs "
+                           f"start {g.start_us / 1e6:.2f} s after boot")
+            n = fit
         pre = g.t[0] - np.round(np.arange(n, 0, -1) * g.period_us).astype(np.int64)
         g.t = np.concatenate([pre, g.t])
     return g

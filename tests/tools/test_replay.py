@@ -138,6 +138,57 @@ def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
     assert 0.0 <= late <= 3 * 0.02
 
 
+def _bare_log(path, topics):
+    from landtools.px4log.ulogwriter import ULogWriter
+    w = ULogWriter(1_000_000)
+    w.info("ver_sw_release", 0x010E00FF, "uint32_t")
+    w.info("sys_name", "PX4")
+    for name, fields, rows in topics:
+        w.topic(name, fields)
+        for r in rows:
+            w.data(name, r)
+    return w.save(str(path))
+
+
+@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
+def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path):
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    synth.flight(str(logs / "good.ulg"), "1.14")
+    ld = [("uint64_t", "timestamp"), ("bool", "landed")]
+    _bare_log(logs / "no_lpos.ulg", [("vehicle_land_detected", ld, [{"timestamp": 2_000_000, "landed": True}])])
+    lp = [("uint64_t", "timestamp"), ("float", "vz")]
+    _bare_log(logs / "no_ld.ulg", [("vehicle_local_position", lp,
+                                    [{"timestamp": 1_000_000 + 10_000 * i, "vz": 0.0} for i in range(50)])])
+    (logs / "junk.ulg").write_bytes(b"not a ulog at all")
+    out = tmp_path / "r.json"
+    r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--no-png", "--out", str(tmp_path / "o"),
+                        "--json", str(out), str(logs)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = {ln.split()[0]: ln for ln in r.stdout.splitlines() if ln.split()}
+    assert "not replayed: no vehicle_local_position" in rows["no_lpos"]
+    assert "not replayed: no vehicle_land_detected" in rows["no_ld"]
+    assert "not replayed: not a readable ULog" in rows["junk"]
+    res = json.loads(out.read_text())
+    # the others did not stop it: the good flight was replayed (its take-off and landing)
+    assert [v for _, v in res["good"]["offline"]["states"]["landed"]["our_transitions"]] == [0, 1]
+    assert set(res) == {"good", "no_lpos", "no_ld", "junk"}
+
+
+def test_harness_refuses_a_negative_time(tmp_path):
+    """A signed time in an input log is an error, not a clock near 2^64 that the backup timer
+    then steps towards for ever."""
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    p = tmp_path / "neg.log"
+    p.write_text("(-000000001.500000) vcan0 100#0000000000000000\n")
+    r = subprocess.run([REPLAY, "--vehicle", "mc", "-o", str(tmp_path / "o.log"), str(p)],
+                       capture_output=True, text=True, timeout=20)
+    assert r.returncode != 0 and "not a candump -l frame line" in r.stderr
+
+
 # --- the benchmark (extra check, only where the shared logs are) -----------------------------------
 @pytest.mark.skipif(not os.path.isdir(SHARED_LOGS), reason="../shared/logs not present")
 def test_benchmark_on_shared_logs(tmp_path):

@@ -183,6 +183,27 @@ def test_fixed_grid_and_preroll(tmp_path):
     assert g.start_us - g.t[0] == 1_000_000
 
 
+def test_preroll_never_starts_before_boot(tmp_path, codec):
+    """Inputs 0.5 s after boot: the pre-roll is cut to what fits, said in a note, and no frame
+    gets a negative time (written as "(-000000001.5...)" a reader took it for ~2^64 s)."""
+    path = tmp_path / "early.ulg"
+    synth.flight(str(path), "1.14", t0_us=500_000)
+    conv = convert.convert(str(path), encoders=codec, preroll_s=2.0)
+    assert conv.grid.t[0] >= 0 and min(f.t_us for f in conv.frames) >= 0
+    assert conv.grid.start_us - conv.grid.t[0] <= 500_000
+    assert conv.grid.start_us - conv.grid.t[0] > 400_000   # what fits is kept
+    assert any(n.startswith("pre-roll 0.") for n in conv.notes), conv.notes
+    candump.write_file(tmp_path / "early.log", conv.frames)  # every time is writable
+
+
+def test_candump_refuses_a_time_it_cannot_write():
+    with pytest.raises(ValueError):
+        candump.format_line(-1, "vcan0", 0x100)
+    with pytest.raises(ValueError):
+        candump.format_line(candump.MAX_T_US + 1, "vcan0", 0x100)
+    assert candump.format_line(0, "vcan0", 0x100, b"\x01") == "(0000000000.000000) vcan0 100#01"
+
+
 # --- frames ----------------------------------------------------------------------------------
 def test_frame_round_trip_and_invalid(codec):
     lv = codec.frames["local_velocity"]
