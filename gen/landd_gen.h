@@ -123,6 +123,12 @@
 #if 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
 #error "vehicle mc exceeds the core's timer or hold capacity"
 #endif
+#if 10 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
+#error "vehicle mc_px4v1_11 exceeds the core's timer or hold capacity"
+#endif
+#if 9 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
+#error "vehicle mc_px4v1_12 exceeds the core's timer or hold capacity"
+#endif
 #if 12 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
 #error "vehicle mc_px4v1_9 exceeds the core's timer or hold capacity"
 #endif
@@ -137,6 +143,8 @@ extern "C" {
 extern const landd_spec_t landd_spec;
 extern const landd_vehicle_t landd_vehicle_fw;
 extern const landd_vehicle_t landd_vehicle_mc;
+extern const landd_vehicle_t landd_vehicle_mc_px4v1_11;
+extern const landd_vehicle_t landd_vehicle_mc_px4v1_12;
 extern const landd_vehicle_t landd_vehicle_mc_px4v1_9;
 extern const landd_vehicle_t landd_vehicle_vtol;
 

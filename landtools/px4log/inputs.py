@@ -205,12 +205,14 @@ def _map_signals(log, profile):
     else:
         notes.append("no acceleration in the log")
 
-    # Thrust: 1.13+ vehicle_thrust_setpoint (-z); before, actuator_controls_0[3], which the
+    # Thrust: 1.14+ vehicle_thrust_setpoint (-z); before, actuator_controls_0[3] (the profile
+    # says; 1.13 logs hold both, its detector read the latter), which the
     # rate controller copies from vehicle_rates_setpoint's thrust in its next cycle: that
     # topic is usually logged 3x faster, so both are merged (the latest of either).
     ts = log.topic("vehicle_thrust_setpoint")
     ac = log.topic("actuator_controls_0")
-    if ts is not None and ts.has("xyz[2]"):
+    if ts is not None and ts.has("xyz[2]") and not (profile.thrust_from_actuator_controls and ac is not None
+                                                      and ac.has("control[3]")):
         sig["thrust"] = Series.of(ts.t, -ts.field("xyz[2]"), "-vehicle_thrust_setpoint.xyz[2]")
     elif ac is not None and ac.has("control[3]"):
         thr = Series.of(ac.t, ac.field("control[3]"), "actuator_controls_0.control[3]")
@@ -257,10 +259,7 @@ def _map_signals(log, profile):
         notes.append("climb-rate control derived from nav_state (vehicle_control_mode not logged)")
 
     # Vertical-velocity setpoint (NED, down positive).
-    if profile.setpoint_max_age > 0:
-        sp = log.first_topic("vehicle_local_position_setpoint", "trajectory_setpoint")
-    else:
-        sp = log.first_topic("trajectory_setpoint", "vehicle_local_position_setpoint")
+    sp = log.first_topic(*profile.setpoint_topics)
     if sp is not None:
         vz = sp.field("velocity[2]", "vz")
         sig["vz_setpoint"] = Series.of(sp.t, vz, f"{sp.name}.{'velocity[2]' if sp.has('velocity[2]') else 'vz'}",

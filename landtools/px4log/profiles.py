@@ -21,14 +21,27 @@ class Profile:
     # releases read trajectory_setpoint and keep the last one.
     setpoint_max_age: float = 0.0
     exclusive_states: bool = False   # PX4 <= 1.10 published exactly one of its states
+    # Where that release's detector read its vertical-velocity setpoint and its thrust: the
+    # topics in order of preference (a log may lack the first).
+    setpoint_topics: tuple = ("trajectory_setpoint", "vehicle_local_position_setpoint")
+    thrust_from_actuator_controls: bool = False   # actuator_controls_0[3] (PX4 <= 1.13)
     note: str = ""
 
 
 PROFILES = (
     Profile("px4-1.14+", "mc", (1, 14, 0), (99, 0, 0), cadence="lpos",
             note="PX4 1.14 and later: the spec's own multicopter semantics"),
+    Profile("px4-1.12..1.13", "mc_px4v1_12", (1, 12, 0), (1, 14, 0), cadence="lpos",
+            thrust_from_actuator_controls=True,
+            note="PX4 1.12 and 1.13: 2 s land phase after maybe landed, |vz| limit from MPC_LAND_SPEED"),
+    Profile("px4-1.11", "mc_px4v1_11", (1, 11, 0), (1, 12, 0), cadence="lpos",
+            setpoint_topics=("vehicle_local_position_setpoint", "trajectory_setpoint"),
+            thrust_from_actuator_controls=True,
+            note="PX4 1.11: as 1.12 with fixed stage times, no range sensor, the position setpoint"),
     Profile("px4-1.8..1.9", "mc_px4v1_9", (1, 8, 0), (1, 10, 0), cadence="fixed", fixed_hz=50.0,
             setpoint_max_age=0.5, exclusive_states=True,
+            setpoint_topics=("vehicle_local_position_setpoint", "trajectory_setpoint"),
+            thrust_from_actuator_controls=True,
             note="PX4 1.8 and 1.9: 50 Hz timer, fixed stage times, exclusive states"),
 )
 
@@ -44,9 +57,9 @@ def choose(version):
     for p in PROFILES:
         if p.since <= key < p.until:
             return p, None
-    # No profile of its own: the nearest in architecture, said loudly. Up to 1.10 PX4 ran its
-    # detector on a 50 Hz timer and published exclusive states (the 1.8..1.9 profile's
-    # world); from 1.11 it steps on every local position and reports every stage (mc's).
+    # No profile of its own (1.10, older than 1.8): the nearest in architecture, said loudly.
+    # Up to 1.10 PX4 ran its detector on a 50 Hz timer and published exclusive states (the
+    # 1.8..1.9 profile's world).
     best = BY_VEHICLE["mc_px4v1_9"] if key < (1, 11, 0) else BY_VEHICLE["mc"]
     return best, f"no profile for PX4 {version}: using the nearest ({best.name}, vehicle {best.vehicle})"
 

@@ -52,7 +52,8 @@ def test_release_word_is_decoded():
 
 @pytest.mark.parametrize("version,vehicle,warn", [
     ((1, 15, 0), "mc", False), ((1, 14, 3), "mc", False), ((1, 9, 0), "mc_px4v1_9", False),
-    ((1, 8, 2), "mc_px4v1_9", False), ((1, 12, 3), "mc", True), ((1, 7, 0), "mc_px4v1_9", True)])
+    ((1, 8, 2), "mc_px4v1_9", False), ((1, 12, 3), "mc_px4v1_12", False), ((1, 13, 3), "mc_px4v1_12", False),
+    ((1, 11, 2), "mc_px4v1_11", False), ((1, 10, 1), "mc_px4v1_9", True), ((1, 7, 0), "mc_px4v1_9", True)])
 def test_profile_follows_the_version(version, vehicle, warn):
     p, w = profiles.choose(Version(*version))
     assert p.vehicle == vehicle
