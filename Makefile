@@ -152,9 +152,11 @@ clean:
 # prints one table; PNG timelines and JSON land in REPLAY_OUT.
 REPLAY_BIN := $(BUILD)/replay
 LOGS ?= ../shared/logs
+# More generations, fixed wing, VTOL (its README's table gives each log's targets).
+LOGS_GEN ?= ../shared/logs-generations
 BUS ?= 1
 REPLAY_OUT ?= $(BUILD)/replay-results
-.PHONY: replay test-tools test-replay
+.PHONY: replay test-tools test-replay test-replay-generations
 
 $(REPLAY_BIN): tools/replay.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
@@ -172,6 +174,14 @@ test-tools: $(REPLAY_BIN)
 test-replay: $(REPLAY_BIN)
 	@if [ -d "$(LOGS)" ]; then $(PYTHON) -m landtools replay --check --out $(REPLAY_OUT) $(LOGS); \
 	else echo "test-replay: no $(LOGS): PX4 log agreement not checked (an optional extra)"; fi
+
+# The same for LOGS_GEN, offline, against the targets its README's table gives per log (landed
+# agreement at least the model's less 0.2 points, every PX4 landed transition); logs without
+# a model figure (fixed wing, VTOL) are listed, not checked.
+test-replay-generations: $(REPLAY_BIN)
+	@if [ -f "$(LOGS_GEN)/README.md" ]; then $(PYTHON) -m landtools replay --no-png --check \
+	    --targets $(LOGS_GEN)/README.md --out $(REPLAY_OUT)/generations $(LOGS_GEN); \
+	else echo "test-replay-generations: no $(LOGS_GEN)/README.md: not checked (an optional extra)"; fi
 # --- end of replay ---
 
 # --- vcan tests and demo --- (tests/vcan/run, landtools/demo.py, landtools/flight.py)

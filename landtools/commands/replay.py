@@ -80,6 +80,8 @@ def main(argv=None):
                     "or name[:max_gap_s[:max_jump]],...")
     ap.add_argument("--no-png", action="store_true")
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
+    ap.add_argument("--targets", help="a logs folder's README whose table gives each log's targets (the "
+                    "'model' landed agreement, the PX4 landed transitions): checked instead of the fixed targets")
     ap.add_argument("--json", help="write all results here")
     ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
     ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
@@ -183,6 +185,8 @@ def main(argv=None):
             agreement.plot(r["log"], r["offline_tracks"], r["offline"], os.path.join(r["dir"], "timeline.png"),
                          extra_tracks=extra)
     ok = print_table(results, a.bus, sys.stdout, skipped)
+    if a.targets:
+        ok = check_targets(results, read_targets(a.targets), sys.stdout, skipped)
     if a.json:
         with open(a.json, "w") as f:
             json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
@@ -286,3 +290,61 @@ def print_table(results, with_bus, out, skipped=None):
           file=out)
     return ok
 
+
+
+# --- per-log targets from a logs folder's README (../shared/logs-generations) -----------------
+MODEL_MARGIN = 0.2   # points: landd's landed agreement may be this far below the model's
+
+
+def read_targets(path):
+    """{log name: {"vehicle", "model": (landed, maybe, gc) % or None, "transitions": int or None}}
+    from the README's table rows (| `file.ulg` | source | hardware | PX4 | what | vehicle |
+    model: landed / maybe / gc % | PX4 landed transitions |)."""
+    import re
+    out = {}
+    with open(path) as f:
+        for line in f:
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) < 8 or not cells[0].startswith("`") or not cells[0].endswith(".ulg`"):
+                continue
+            name = os.path.splitext(cells[0].strip("`"))[0]
+            nums = [float(x) for x in re.findall(r"\d+(?:\.\d+)?", cells[-2])]
+            out[name] = {"vehicle": cells[-3], "model": tuple(nums[:3]) if len(nums) >= 3 else None,
+                         "transitions": int(cells[-1]) if cells[-1].isdigit() else None}
+    return out
+
+
+def check_targets(results, targets, out, skipped=None):
+    """Each log with a model figure: landed agreement >= model - MODEL_MARGIN points and every
+    PX4 landed transition matched, none extra. Logs without a model figure (fixed wing, VTOL)
+    are listed, not checked. Returns whether every checked target is met."""
+    ok = True
+    print(f"targets from the README: landed >= model - {MODEL_MARGIN} points, every PX4 landed transition "
+          f"matched, none extra", file=out)
+    for name in sorted(targets):
+        t = targets[name]
+        if name in (skipped or {}):
+            print(f"  {name[:40]:40s} NOT MET: not replayed ({skipped[name]})", file=out)
+            ok = False
+            continue
+        if name not in results:
+            continue
+        ld = results[name]["offline"].states["landed"]
+        got = 100 * ld.agree
+        if t["model"] is None:
+            print(f"  {name[:40]:40s} not checked ({t['vehicle']}: no model figure); landed {got:.2f} %, "
+                  f"transitions {len(ld.px4)}/{len(ld.ours)}/{len(ld.pairs)}", file=out)
+            continue
+        why = []
+        if got < t["model"][0] - MODEL_MARGIN - 1e-9:
+            why.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}")
+        if ld.missed or ld.extra:
+            why.append(f"landed transitions missed {len(ld.missed)}, extra {len(ld.extra)}")
+        if t["transitions"] is not None and len(ld.px4) != t["transitions"]:
+            why.append(f"{len(ld.px4)} PX4 landed transitions in the compared time, README says {t['transitions']}")
+        ok = ok and not why
+        print(f"  {name[:40]:40s} {'met' if not why else 'NOT MET'}: landed {got:.2f} % (model "
+              f"{t['model'][0]:.2f}), transitions {len(ld.pairs)}/{len(ld.px4)} matched"
+              f"{'; ' + '; '.join(why) if why else ''}", file=out)
+    print(f"README targets: {'met' if ok else 'NOT met'}", file=out)
+    return ok
