@@ -230,3 +230,36 @@ def test_bus_recording_is_mapped_back_to_log_time(tmp_path):
     w = bus.critical_windows([str(tmp_path / "in.log")], [1_040_000], before_us=15_000, after_us=0)
     assert w == [(3, 4)] and bus.pace(rec, [str(tmp_path / "in.log")], w)[0] == 3000
     assert bus.pace(rec[:-1], [str(tmp_path / "in.log")]) == (None, None)  # a trigger lost
+
+
+# --- per-log targets from a logs folder's README ------------------------------------------------
+def test_readme_targets_are_read_and_checked(tmp_path):
+    from landtools.commands import replay
+    readme = tmp_path / "README.md"
+    readme.write_text(
+        "| file | source | hardware | PX4 | what | vehicle | model: landed / maybe / gc % | PX4 landed transitions |\n"
+        "|---|---|---|---|---|---|---|---|\n"
+        "| `a.ulg` | x | FMU | 1.13.1 | hop | mc | 99.69 / 99.71 / 99.71 | 2 |\n"
+        "| `b.ulg` | x | FMU | 1.14.0 | hop | mc | 99.50 / 99.50 / 99.50 | 2 |\n"
+        "| `c.ulg` | x | FMU | 1.13.3 | plane | fw | — | 2 |\n")
+    t = replay.read_targets(str(readme))
+    assert t["a"] == {"vehicle": "mc", "model": (99.69, 99.71, 99.71), "transitions": 2}
+    assert t["c"]["model"] is None and t["c"]["transitions"] == 2
+
+    def result(agree, px4, pairs, missed=(), extra=()):
+        ld = agreement.StateResult("landed", agree, list(px4), [], list(pairs), list(missed), list(extra))
+        return {"offline": agreement.Result("x", 0, 1, {"landed": ld})}
+    tr = [(1, 0), (2, 1)]
+    pairs = [(1, 1, 0), (2, 2, 1)]
+    import io
+    out = io.StringIO()
+    # a: 99.50 >= 99.69 - 0.2 and both matched; c: not checked
+    assert replay.check_targets({"a": result(0.9950, tr, pairs), "c": result(0.5, tr, [])},
+                                {k: t[k] for k in ("a", "c")}, out)
+    assert "not checked (fw" in out.getvalue()
+    # b: 0.01 point too low; a: a landed transition missed
+    assert not replay.check_targets({"b": result(0.9929, tr, pairs)}, {"b": t["b"]}, io.StringIO())
+    assert not replay.check_targets({"a": result(0.9990, tr, pairs[:1], missed=[tr[1]])}, {"a": t["a"]},
+                                    io.StringIO())
+    # a log the README lists that could not be replayed is a miss
+    assert not replay.check_targets({}, {"a": t["a"]}, io.StringIO(), skipped={"a": "no vehicle_local_position"})
