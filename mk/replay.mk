@@ -3,9 +3,11 @@
 # default) the node on vcan0 through scripts/with-vcan, compares with PX4's own detector and
 # prints one table; PNG timelines and JSON land in REPLAY_OUT.
 REPLAY_BIN := $(BUILD)/replay
+# More generations, fixed wing, VTOL (its README's table gives each log's targets).
+LOGS_GEN ?= ../shared/logs-generations
 BUS ?= 1
 REPLAY_OUT ?= $(BUILD)/replay-results
-.PHONY: replay test-replay
+.PHONY: replay test-replay test-replay-generations
 
 $(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
@@ -20,3 +22,12 @@ replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOG
 test-replay: $(REPLAY_BIN) ## offline replay of LOGS against PX4's recorded decisions, with targets
 	@if [ -d "$(LOGS)" ]; then $(PYTHON) -m landtools replay --check --out $(REPLAY_OUT) $(LOGS); \
 	else echo "test-replay: no $(LOGS): PX4 log agreement not checked (an optional extra)"; fi
+
+# The same for LOGS_GEN, offline, against the targets its README's table gives per log (landed
+# agreement at least the model's less 0.2 points, every PX4 landed transition); logs without
+# a model figure (fixed wing, VTOL) are listed, not checked. Not in make test yet: four of its
+# logs miss their targets (docs/replay.md says which and why).
+test-replay-generations: $(REPLAY_BIN) ## ../shared/logs-generations offline against its README's per-log targets
+	@if [ -f "$(LOGS_GEN)/README.md" ]; then $(PYTHON) -m landtools replay --no-png --check \
+	    --targets $(LOGS_GEN)/README.md --out $(REPLAY_OUT)/generations $(LOGS_GEN); \
+	else echo "test-replay-generations: no $(LOGS_GEN)/README.md: not checked (an optional extra)"; fi

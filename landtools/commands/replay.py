@@ -9,8 +9,12 @@ natively or in a VM; real time). Compares with vehicle_land_detected, writes a P
 per log, and prints one table. Logs of one boot (same autopilot, one after the other in
 boot time) are replayed as one run, the detector's state carried over.
 
-Exit status: 0 when every log ran (the figures are a benchmark, not pass/fail); 1 when a
-log could not be replayed; with --check, 1 also when a target is missed.
+A log that lacks what a replay needs (no vehicle_local_position to step on, no
+vehicle_land_detected to compare with, not a readable ULog) gets a one-line reason as its
+row, and the run goes on.
+
+Exit status: 0 when every replayable log ran (the figures are a benchmark, not pass/fail);
+1 when the harness failed on a log; with --check, 1 also when a target is missed.
 """
 import argparse
 import glob
@@ -76,6 +80,8 @@ def main(argv=None):
                     "or name[:max_gap_s[:max_jump]],...")
     ap.add_argument("--no-png", action="store_true")
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
+    ap.add_argument("--targets", help="a logs folder's README whose table gives each log's targets (the "
+                    "'model' landed agreement, the PX4 landed transitions): checked instead of the fixed targets")
     ap.add_argument("--json", help="write all results here")
     ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
     ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
@@ -93,7 +99,15 @@ def main(argv=None):
         print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
         return 1
     os.makedirs(a.out, exist_ok=True)
-    logs = [Log(p) for p in paths]
+    # A log that cannot be replayed or compared gets a one-line reason (its row in the table)
+    # and the run goes on with the others.
+    skipped = {}   # log name -> reason
+    logs = []
+    for p in paths:
+        try:
+            logs.append(Log(p))
+        except Exception as e:  # pyulog raises whatever a damaged file makes it raise
+            skipped[os.path.splitext(os.path.basename(p))[0]] = f"not a readable ULog: {e}"
     chains = boots(logs)
     jobs = []   # per chain: [(log, conv, dir)]
     for chain in chains:
@@ -102,33 +116,55 @@ def main(argv=None):
             d = os.path.join(a.out, L.name)
             os.makedirs(d, exist_ok=True)
             pre = 2.0
-            if k > 0:  # the gap between logs of one boot: the pre-roll must stay inside it
-                pre = min(2.0, (L.start_us - chain[k - 1].last_us) / 2e6)
-            conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre, interp=a.interp)
+            if job:  # the gap between logs of one boot: the pre-roll must stay inside it
+                pre = min(2.0, (L.start_us - job[-1][0].last_us) / 2e6)
+            if L.topic("vehicle_land_detected") is None:
+                skipped[L.name] = "no vehicle_land_detected: nothing to compare with"
+                continue
+            try:
+                conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre,
+                                       interp=a.interp)
+            except ValueError as e:   # the log lacks what the conversion needs
+                skipped[L.name] = str(e).replace(f"{L.path}: ", "")
+                continue
             candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
             conv.write_meta(os.path.join(d, "inputs.json"))
             params.write_qgc(os.path.join(d, "inputs.params"), conv.params, encoders.codec.spec.params)
             job.append((L, conv, d))
-        jobs.append(job)
+        if job:
+            jobs.append(job)
 
     # Offline: one harness run per chain (state carried over), outputs split per log.
     results = {}
+    failed = False
     for job in jobs:
         L0, conv0, d0 = job[0]
         out_all = os.path.join(d0, "offline-chain.log") if len(job) > 1 else os.path.join(d0, "offline.log")
         cmd = [a.replay, "--vehicle", conv0.profile.vehicle, "--params", os.path.join(d0, "inputs.params"),
                "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
-        run(cmd)
+        try:
+            run(cmd, timeout=600)
+        except (RuntimeError, subprocess.TimeoutExpired) as e:
+            for L, _, _ in job:
+                skipped[L.name] = f"offline harness failed: {str(e).splitlines()[0]}"
+            failed = True
+            continue
         allf = frames.read_data_frames(out_all)
         for L, conv, d in job:
             mine = [f for f in allf if conv.grid.t[0] <= f.t_us <= conv.grid.t[-1]]
             if len(job) > 1:
                 candump.write_file(os.path.join(d, "offline.log"), mine)
-            tracks = agreement.our_tracks(mine, encoders.codec)
+            try:
+                tracks = agreement.our_tracks(mine, encoders.codec)
+            except ValueError as e:
+                skipped[L.name] = f"offline harness: {e}"
+                failed = True
+                continue
             res = agreement.compare(L, tracks, t0=conv.grid.start_us, t1=int(conv.grid.t[-1]), name=L.name)
             results[L.name] = {"log": L, "conv": conv, "dir": d, "offline": res, "offline_tracks": tracks}
 
-    if a.bus:
+    jobs = [j for j in jobs if all(L.name in results for L, _, _ in j)]
+    if a.bus and jobs:
         from ..px4log import bus
         try:
             bus_results, paces = bus.run_all(jobs, node=a.node, out=a.out, tries=a.bus_tries, codec=encoders.codec,
@@ -148,17 +184,20 @@ def main(argv=None):
             extra = {"bus": r["bus_tracks"]} if "bus_tracks" in r else None
             agreement.plot(r["log"], r["offline_tracks"], r["offline"], os.path.join(r["dir"], "timeline.png"),
                          extra_tracks=extra)
-    ok = print_table(results, a.bus, sys.stdout)
+    ok = print_table(results, a.bus, sys.stdout, skipped)
+    if a.targets:
+        ok = check_targets(results, read_targets(a.targets), sys.stdout, skipped)
     if a.json:
         with open(a.json, "w") as f:
             json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
                            **({"bus": r["bus"].as_dict(), "bus_pace_ms": (r["bus_pace"] or 0) / 1000,
                                "bus_vs_offline": r.get("bus_vs_offline")} if "bus" in r else {})}
-                       for n, r in results.items()}, f, indent=1)
-    return 1 if (a.check and not ok) else 0
+                       for n, r in results.items()} | {n: {"not_replayed": why} for n, why in skipped.items()},
+                      f, indent=1)
+    return 1 if (failed or (a.check and not ok)) else 0
 
 
-def print_table(results, with_bus, out):
+def print_table(results, with_bus, out, skipped=None):
     import numpy as np
     hdr = (f"{'log':34s} {'PX4':11s} {'profile':12s} {'cad ms':>6s} {'path':7s} | "
            f"{'landed %':>8s} {'px4/ours/match':>14s} {'med ms':>6s} {'p90 ms':>6s} | "
@@ -190,6 +229,9 @@ def print_table(results, with_bus, out):
                   f"{fmt_pct(st['ground_contact'].agree):>6s} {tr('ground_contact'):>9s} | "
                   f"{fmt_pct(st['freefall'].agree if 'freefall' in st else None):>6s} {tr('freefall'):>5s}",
                   file=out)
+            if p == "offline":
+                for n in r["conv"].grid.notes:   # e.g. a pre-roll cut short
+                    print(f"{'':34s} note: {n}", file=out)
             s = summary[p]
             for k in ("landed", "maybe_landed", "ground_contact"):
                 s[k].append(st[k].agree)
@@ -200,6 +242,8 @@ def print_table(results, with_bus, out):
             if ld.agree < TARGET_LANDED or st["maybe_landed"].agree < TARGET_MAYBE or \
                     st["ground_contact"].agree < TARGET_GC or ld.missed or ld.extra:
                 ok = False
+    for name, reason in sorted((skipped or {}).items()):
+        print(f"{name[:34]:34s} not replayed: {reason}", file=out)
     print("-" * len(hdr), file=out)
     for p in paths:
         s = summary[p]
@@ -246,3 +290,61 @@ def print_table(results, with_bus, out):
           file=out)
     return ok
 
+
+
+# --- per-log targets from a logs folder's README (../shared/logs-generations) -----------------
+MODEL_MARGIN = 0.2   # points: landd's landed agreement may be this far below the model's
+
+
+def read_targets(path):
+    """{log name: {"vehicle", "model": (landed, maybe, gc) % or None, "transitions": int or None}}
+    from the README's table rows (| `file.ulg` | source | hardware | PX4 | what | vehicle |
+    model: landed / maybe / gc % | PX4 landed transitions |)."""
+    import re
+    out = {}
+    with open(path) as f:
+        for line in f:
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) < 8 or not cells[0].startswith("`") or not cells[0].endswith(".ulg`"):
+                continue
+            name = os.path.splitext(cells[0].strip("`"))[0]
+            nums = [float(x) for x in re.findall(r"\d+(?:\.\d+)?", cells[-2])]
+            out[name] = {"vehicle": cells[-3], "model": tuple(nums[:3]) if len(nums) >= 3 else None,
+                         "transitions": int(cells[-1]) if cells[-1].isdigit() else None}
+    return out
+
+
+def check_targets(results, targets, out, skipped=None):
+    """Each log with a model figure: landed agreement >= model - MODEL_MARGIN points and every
+    PX4 landed transition matched, none extra. Logs without a model figure (fixed wing, VTOL)
+    are listed, not checked. Returns whether every checked target is met."""
+    ok = True
+    print(f"targets from the README: landed >= model - {MODEL_MARGIN} points, every PX4 landed transition "
+          f"matched, none extra", file=out)
+    for name in sorted(targets):
+        t = targets[name]
+        if name in (skipped or {}):
+            print(f"  {name[:40]:40s} NOT MET: not replayed ({skipped[name]})", file=out)
+            ok = False
+            continue
+        if name not in results:
+            continue
+        ld = results[name]["offline"].states["landed"]
+        got = 100 * ld.agree
+        if t["model"] is None:
+            print(f"  {name[:40]:40s} not checked ({t['vehicle']}: no model figure); landed {got:.2f} %, "
+                  f"transitions {len(ld.px4)}/{len(ld.ours)}/{len(ld.pairs)}", file=out)
+            continue
+        why = []
+        if got < t["model"][0] - MODEL_MARGIN - 1e-9:
+            why.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}")
+        if ld.missed or ld.extra:
+            why.append(f"landed transitions missed {len(ld.missed)}, extra {len(ld.extra)}")
+        if t["transitions"] is not None and len(ld.px4) != t["transitions"]:
+            why.append(f"{len(ld.px4)} PX4 landed transitions in the compared time, README says {t['transitions']}")
+        ok = ok and not why
+        print(f"  {name[:40]:40s} {'met' if not why else 'NOT MET'}: landed {got:.2f} % (model "
+              f"{t['model'][0]:.2f}), transitions {len(ld.pairs)}/{len(ld.px4)} matched"
+              f"{'; ' + '; '.join(why) if why else ''}", file=out)
+    print(f"README targets: {'met' if ok else 'NOT met'}", file=out)
+    return ok

@@ -137,6 +137,56 @@ def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
     assert 0.0 <= late <= 3 * 0.02
 
 
+def _bare_log(path, topics):
+    from landtools.px4log.ulogwriter import ULogWriter
+    w = ULogWriter(1_000_000)
+    w.info("ver_sw_release", 0x010E00FF, "uint32_t")
+    w.info("sys_name", "PX4")
+    for name, fields, rows in topics:
+        w.topic(name, fields)
+        for r in rows:
+            w.data(name, r)
+    return w.save(str(path))
+
+
+@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
+def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path):
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    synth.flight(str(logs / "good.ulg"), "1.14")
+    ld = [("uint64_t", "timestamp"), ("bool", "landed")]
+    _bare_log(logs / "no_lpos.ulg", [("vehicle_land_detected", ld, [{"timestamp": 2_000_000, "landed": True}])])
+    lp = [("uint64_t", "timestamp"), ("float", "vz")]
+    _bare_log(logs / "no_ld.ulg", [("vehicle_local_position", lp,
+                                    [{"timestamp": 1_000_000 + 10_000 * i, "vz": 0.0} for i in range(50)])])
+    (logs / "junk.ulg").write_bytes(b"not a ulog at all")
+    out = tmp_path / "r.json"
+    r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--no-png", "--out", str(tmp_path / "o"),
+                        "--json", str(out), str(logs)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = {ln.split()[0]: ln for ln in r.stdout.splitlines() if ln.split()}
+    assert "not replayed: no vehicle_local_position" in rows["no_lpos"]
+    assert "not replayed: no vehicle_land_detected" in rows["no_ld"]
+    assert "not replayed: not a readable ULog" in rows["junk"]
+    res = json.loads(out.read_text())
+    # the others did not stop it: the good flight was replayed (its take-off and landing)
+    assert [v for _, v in res["good"]["offline"]["states"]["landed"]["our_transitions"]] == [0, 1]
+    assert set(res) == {"good", "no_lpos", "no_ld", "junk"}
+
+
+def test_harness_refuses_a_negative_time(tmp_path):
+    """A signed time in an input log is an error, not a clock near 2^64 that the backup timer
+    then steps towards for ever."""
+    assert have_replay(), "build/replay cannot be built"
+    p = tmp_path / "neg.log"
+    p.write_text("(-000000001.500000) vcan0 100#0000000000000000\n")
+    r = subprocess.run([REPLAY, "--vehicle", "mc", "-o", str(tmp_path / "o.log"), str(p)],
+                       capture_output=True, text=True, timeout=20)
+    assert r.returncode != 0 and f"{p}:1: timestamp" in r.stderr, r.stderr
+
+
 # --- the benchmark (extra check, only where the shared logs are) -----------------------------------
 @pytest.mark.skipif(not os.path.isdir(SHARED_LOGS), reason="../shared/logs not present")
 def test_benchmark_on_shared_logs(tmp_path):
@@ -178,3 +228,36 @@ def test_bus_recording_is_mapped_back_to_log_time(tmp_path):
     w = bus.critical_windows([str(tmp_path / "in.log")], [1_040_000], before_us=15_000, after_us=0)
     assert w == [(3, 4)] and bus.pace(rec, [str(tmp_path / "in.log")], w)[0] == 3000
     assert bus.pace(rec[:-1], [str(tmp_path / "in.log")]) == (None, None)  # a trigger lost
+
+
+# --- per-log targets from a logs folder's README ------------------------------------------------
+def test_readme_targets_are_read_and_checked(tmp_path):
+    from landtools.commands import replay
+    readme = tmp_path / "README.md"
+    readme.write_text(
+        "| file | source | hardware | PX4 | what | vehicle | model: landed / maybe / gc % | PX4 landed transitions |\n"
+        "|---|---|---|---|---|---|---|---|\n"
+        "| `a.ulg` | x | FMU | 1.13.1 | hop | mc | 99.69 / 99.71 / 99.71 | 2 |\n"
+        "| `b.ulg` | x | FMU | 1.14.0 | hop | mc | 99.50 / 99.50 / 99.50 | 2 |\n"
+        "| `c.ulg` | x | FMU | 1.13.3 | plane | fw | — | 2 |\n")
+    t = replay.read_targets(str(readme))
+    assert t["a"] == {"vehicle": "mc", "model": (99.69, 99.71, 99.71), "transitions": 2}
+    assert t["c"]["model"] is None and t["c"]["transitions"] == 2
+
+    def result(agree, px4, pairs, missed=(), extra=()):
+        ld = agreement.StateResult("landed", agree, list(px4), [], list(pairs), list(missed), list(extra))
+        return {"offline": agreement.Result("x", 0, 1, {"landed": ld})}
+    tr = [(1, 0), (2, 1)]
+    pairs = [(1, 1, 0), (2, 2, 1)]
+    import io
+    out = io.StringIO()
+    # a: 99.50 >= 99.69 - 0.2 and both matched; c: not checked
+    assert replay.check_targets({"a": result(0.9950, tr, pairs), "c": result(0.5, tr, [])},
+                                {k: t[k] for k in ("a", "c")}, out)
+    assert "not checked (fw" in out.getvalue()
+    # b: 0.01 point too low; a: a landed transition missed
+    assert not replay.check_targets({"b": result(0.9929, tr, pairs)}, {"b": t["b"]}, io.StringIO())
+    assert not replay.check_targets({"a": result(0.9990, tr, pairs[:1], missed=[tr[1]])}, {"a": t["a"]},
+                                    io.StringIO())
+    # a log the README lists that could not be replayed is a miss
+    assert not replay.check_targets({}, {"a": t["a"]}, io.StringIO(), skipped={"a": "no vehicle_local_position"})

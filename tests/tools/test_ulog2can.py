@@ -52,7 +52,8 @@ def test_release_word_is_decoded():
 
 @pytest.mark.parametrize("version,vehicle,warn", [
     ((1, 15, 0), "mc", False), ((1, 14, 3), "mc", False), ((1, 9, 0), "mc_px4v1_9", False),
-    ((1, 8, 2), "mc_px4v1_9", False), ((1, 12, 3), "mc", True), ((1, 7, 0), "mc_px4v1_9", True)])
+    ((1, 8, 2), "mc_px4v1_9", False), ((1, 12, 3), "mc_px4v1_12", False), ((1, 13, 3), "mc_px4v1_12", False),
+    ((1, 11, 2), "mc_px4v1_11", False), ((1, 10, 1), "mc_px4v1_9", True), ((1, 7, 0), "mc_px4v1_9", True)])
 def test_profile_follows_the_version(version, vehicle, warn):
     p, w = profiles.choose(Version(*version))
     assert p.vehicle == vehicle
@@ -181,6 +182,27 @@ def test_fixed_grid_and_preroll(tmp_path):
     assert g.kind == "fixed" and np.all(np.diff(g.t) == 20000)
     assert g.start_us == log.topic("vehicle_local_position").t[0]
     assert g.start_us - g.t[0] == 1_000_000
+
+
+def test_preroll_never_starts_before_boot(tmp_path, codec):
+    """Inputs 0.5 s after boot: the pre-roll is cut to what fits, said in a note, and no frame
+    gets a negative time (written as "(-000000001.5...)" a reader took it for ~2^64 s)."""
+    path = tmp_path / "early.ulg"
+    synth.flight(str(path), "1.14", t0_us=500_000)
+    conv = convert.convert(str(path), encoders=codec, preroll_s=2.0)
+    assert conv.grid.t[0] >= 0 and min(f.t_us for f in conv.frames) >= 0
+    assert conv.grid.start_us - conv.grid.t[0] <= 500_000
+    assert conv.grid.start_us - conv.grid.t[0] > 400_000   # what fits is kept
+    assert any(n.startswith("pre-roll 0.") for n in conv.notes), conv.notes
+    candump.write_file(tmp_path / "early.log", conv.frames)  # every time is writable
+
+
+def test_candump_refuses_a_time_it_cannot_write():
+    with pytest.raises(ValueError):
+        candump.format_line(-1, "vcan0", 0x100)
+    with pytest.raises(ValueError):
+        candump.format_line(candump.MAX_T_US + 1, "vcan0", 0x100)
+    assert candump.format_line(0, "vcan0", 0x100, b"\x01") == "(0000000000.000000) vcan0 100#01"
 
 
 # --- frames ----------------------------------------------------------------------------------
