@@ -87,7 +87,7 @@ static const landd_field_t fields_vehicle_status[9] = {
 };
 
 /* spec/frames.yaml:94 land_state */
-static const landd_out_field_t out_fields_land_state[9] = {
+static const landd_out_field_t out_fields_land_state[10] = {
     {"ground_contact", {0u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 0u, 0u}, /* spec/frames.yaml:102 state.ground_contact */
     {"maybe_landed", {1u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 1u, 0u}, /* spec/frames.yaml:103 state.maybe_landed */
     {"landed", {2u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 2u, 0u}, /* spec/frames.yaml:104 state.landed */
@@ -96,42 +96,43 @@ static const landd_out_field_t out_fields_land_state[9] = {
     {"disarm_request", {5u, 1u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_STATE, 5u, 0u}, /* spec/frames.yaml:107 state.disarm_request */
     {"conditions", {8u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONDITIONS, 0u, 0u}, /* spec/frames.yaml:108 conditions */
     {"lost_groups", {24u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:109 node.lost_groups */
-    {"counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:110 counter */
+    {"disarm_waits", {40u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 1u, 0u}, /* spec/frames.yaml:110 node.disarm_waits */
+    {"counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:111 counter */
 };
 
-/* spec/frames.yaml:111 disarm */
+/* spec/frames.yaml:112 disarm */
 static const landd_out_field_t out_fields_disarm[2] = {
-    {"reason", {0u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONST, 0u, 1u}, /* spec/frames.yaml:118 const.1 */
-    {"counter", {8u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:119 counter */
+    {"reason", {0u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_CONST, 0u, 1u}, /* spec/frames.yaml:119 const.1 */
+    {"counter", {8u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_COUNTER, 0u, 0u}, /* spec/frames.yaml:120 counter */
 };
 
-/* spec/frames.yaml:120 node_status */
+/* spec/frames.yaml:121 node_status */
 static const landd_out_field_t out_fields_node_status[7] = {
-    {"rx_frames", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 1u, 0u}, /* spec/frames.yaml:128 node.rx_frames */
-    {"rejected_dlc", {16u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 2u, 0u}, /* spec/frames.yaml:129 node.rejected_dlc */
-    {"rejected_unknown", {24u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 3u, 0u}, /* spec/frames.yaml:130 node.rejected_unknown */
-    {"rejected_rtr", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 4u, 0u}, /* spec/frames.yaml:131 node.rejected_rtr */
-    {"rejected_error", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 5u, 0u}, /* spec/frames.yaml:132 node.rejected_error */
-    {"rejected_range", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 6u, 0u}, /* spec/frames.yaml:133 node.rejected_range */
-    {"rejected_invalid", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 7u, 0u}, /* spec/frames.yaml:134 node.rejected_invalid */
+    {"rx_frames", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 2u, 0u}, /* spec/frames.yaml:129 node.rx_frames */
+    {"rejected_dlc", {16u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 3u, 0u}, /* spec/frames.yaml:130 node.rejected_dlc */
+    {"rejected_unknown", {24u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 4u, 0u}, /* spec/frames.yaml:131 node.rejected_unknown */
+    {"rejected_rtr", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 5u, 0u}, /* spec/frames.yaml:132 node.rejected_rtr */
+    {"rejected_error", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 6u, 0u}, /* spec/frames.yaml:133 node.rejected_error */
+    {"rejected_range", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 7u, 0u}, /* spec/frames.yaml:134 node.rejected_range */
+    {"rejected_invalid", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 8u, 0u}, /* spec/frames.yaml:135 node.rejected_invalid */
 };
 
-/* spec/frames.yaml:135 node_health */
+/* spec/frames.yaml:136 node_health */
 static const landd_out_field_t out_fields_node_health[4] = {
-    {"uptime", {0u, 32u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 8u, 0u}, /* spec/frames.yaml:143 node.uptime_s */
-    {"lost_groups", {32u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:144 node.lost_groups */
-    {"bus_errors", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 9u, 0u}, /* spec/frames.yaml:145 node.bus_errors */
-    {"time_faults", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 10u, 0u}, /* spec/frames.yaml:146 node.time_faults */
+    {"uptime", {0u, 32u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 9u, 0u}, /* spec/frames.yaml:144 node.uptime_s */
+    {"lost_groups", {32u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 0u, 0u}, /* spec/frames.yaml:145 node.lost_groups */
+    {"bus_errors", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 10u, 0u}, /* spec/frames.yaml:146 node.bus_errors */
+    {"time_faults", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 11u, 0u}, /* spec/frames.yaml:147 node.time_faults */
 };
 
-/* spec/frames.yaml:147 node_e2e */
+/* spec/frames.yaml:148 node_e2e */
 static const landd_out_field_t out_fields_node_e2e[6] = {
-    {"e2e_accepted", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 11u, 0u}, /* spec/frames.yaml:155 node.e2e_accepted */
-    {"e2e_lost", {16u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 12u, 0u}, /* spec/frames.yaml:156 node.e2e_lost */
-    {"rejected_e2e_crc", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 13u, 0u}, /* spec/frames.yaml:157 node.rejected_e2e_crc */
-    {"rejected_e2e_repeated", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 14u, 0u}, /* spec/frames.yaml:158 node.rejected_e2e_repeated */
-    {"rejected_e2e_sequence", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 15u, 0u}, /* spec/frames.yaml:159 node.rejected_e2e_sequence */
-    {"rejected_e2e_counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 16u, 0u}, /* spec/frames.yaml:160 node.rejected_e2e_counter */
+    {"e2e_accepted", {0u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 12u, 0u}, /* spec/frames.yaml:156 node.e2e_accepted */
+    {"e2e_lost", {16u, 16u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 13u, 0u}, /* spec/frames.yaml:157 node.e2e_lost */
+    {"rejected_e2e_crc", {32u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 14u, 0u}, /* spec/frames.yaml:158 node.rejected_e2e_crc */
+    {"rejected_e2e_repeated", {40u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 15u, 0u}, /* spec/frames.yaml:159 node.rejected_e2e_repeated */
+    {"rejected_e2e_sequence", {48u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 16u, 0u}, /* spec/frames.yaml:160 node.rejected_e2e_sequence */
+    {"rejected_e2e_counter", {56u, 8u, LANDD_LITTLE_ENDIAN}, LANDD_SRC_NODE, 17u, 0u}, /* spec/frames.yaml:161 node.rejected_e2e_counter */
 };
 
 const landd_frame_info_t landd_frames[LANDD_N_FRAMES] = {
@@ -161,28 +162,29 @@ const landd_frame_info_t landd_frames[LANDD_N_FRAMES] = {
      NULL}, /* spec/frames.yaml:77 */
     {"land_state", LANDD_FRAME_LAND_STATE_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_ON_CHANGE, LANDD_FRAME_LAND_STATE_DLC,
      -1, LANDD_FRAME_LAND_STATE_PERIOD_US, 0u,
-     NULL, out_fields_land_state, 9u,
+     NULL, out_fields_land_state, 10u,
      NULL}, /* spec/frames.yaml:94 */
     {"disarm", LANDD_FRAME_DISARM_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_ON_RISING, LANDD_FRAME_DISARM_DLC,
      -1, 0u, LANDD_STATE_DISARM_REQUEST,
      NULL, out_fields_disarm, 2u,
-     NULL}, /* spec/frames.yaml:111 */
+     NULL}, /* spec/frames.yaml:112 */
     {"node_status", LANDD_FRAME_NODE_STATUS_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_PERIODIC, LANDD_FRAME_NODE_STATUS_DLC,
      -1, LANDD_FRAME_NODE_STATUS_PERIOD_US, 0u,
      NULL, out_fields_node_status, 7u,
-     NULL}, /* spec/frames.yaml:120 */
+     NULL}, /* spec/frames.yaml:121 */
     {"node_health", LANDD_FRAME_NODE_HEALTH_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_PERIODIC, LANDD_FRAME_NODE_HEALTH_DLC,
      -1, LANDD_FRAME_NODE_HEALTH_PERIOD_US, 0u,
      NULL, out_fields_node_health, 4u,
-     NULL}, /* spec/frames.yaml:135 */
+     NULL}, /* spec/frames.yaml:136 */
     {"node_e2e", LANDD_FRAME_NODE_E2E_ID, false, false, LANDD_DIR_OUT, LANDD_SEND_PERIODIC, LANDD_FRAME_NODE_E2E_DLC,
      -1, LANDD_FRAME_NODE_E2E_PERIOD_US, 0u,
      NULL, out_fields_node_e2e, 6u,
-     NULL}, /* spec/frames.yaml:147 */
+     NULL}, /* spec/frames.yaml:148 */
 };
 
-const char *const landd_node_counter_names[17] = {
+const char *const landd_node_counter_names[18] = {
     "lost_groups",
+    "disarm_waits",
     "rx_frames",
     "rejected_dlc",
     "rejected_unknown",
@@ -209,6 +211,8 @@ uint32_t *landd_node_counter(landd_node_counters_t *node, unsigned counter)
     switch (counter) {
     case LANDD_NODE_LOST_GROUPS:
         return &node->lost_groups;
+    case LANDD_NODE_DISARM_WAITS:
+        return &node->disarm_waits;
     case LANDD_NODE_RX_FRAMES:
         return &node->rx_frames;
     case LANDD_NODE_REJECTED_DLC:
@@ -251,6 +255,8 @@ static uint32_t node_value(const landd_node_counters_t *node, unsigned counter)
     switch (counter) {
     case LANDD_NODE_LOST_GROUPS:
         return node->lost_groups;
+    case LANDD_NODE_DISARM_WAITS:
+        return node->disarm_waits;
     case LANDD_NODE_RX_FRAMES:
         return node->rx_frames;
     case LANDD_NODE_REJECTED_DLC:
@@ -376,28 +382,28 @@ landd_codec_status_t landd_pack_land_state(const landd_output_t *out, const land
     return pack_output(LANDD_FRAME_LAND_STATE, out, node, counter, data);
 }
 
-/* spec/frames.yaml:111 */
+/* spec/frames.yaml:112 */
 landd_codec_status_t landd_pack_disarm(const landd_output_t *out, const landd_node_counters_t *node,
                                  uint8_t counter, uint8_t data[LANDD_FRAME_DISARM_DLC])
 {
     return pack_output(LANDD_FRAME_DISARM, out, node, counter, data);
 }
 
-/* spec/frames.yaml:120 */
+/* spec/frames.yaml:121 */
 landd_codec_status_t landd_pack_node_status(const landd_output_t *out, const landd_node_counters_t *node,
                                       uint8_t counter, uint8_t data[LANDD_FRAME_NODE_STATUS_DLC])
 {
     return pack_output(LANDD_FRAME_NODE_STATUS, out, node, counter, data);
 }
 
-/* spec/frames.yaml:135 */
+/* spec/frames.yaml:136 */
 landd_codec_status_t landd_pack_node_health(const landd_output_t *out, const landd_node_counters_t *node,
                                       uint8_t counter, uint8_t data[LANDD_FRAME_NODE_HEALTH_DLC])
 {
     return pack_output(LANDD_FRAME_NODE_HEALTH, out, node, counter, data);
 }
 
-/* spec/frames.yaml:147 */
+/* spec/frames.yaml:148 */
 landd_codec_status_t landd_pack_node_e2e(const landd_output_t *out, const landd_node_counters_t *node,
                                    uint8_t counter, uint8_t data[LANDD_FRAME_NODE_E2E_DLC])
 {

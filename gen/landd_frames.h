@@ -101,16 +101,17 @@
 #define LANDD_FIELD_LAND_STATE_DISARM_REQUEST 5
 #define LANDD_FIELD_LAND_STATE_CONDITIONS 6
 #define LANDD_FIELD_LAND_STATE_LOST_GROUPS 7
-#define LANDD_FIELD_LAND_STATE_COUNTER 8
+#define LANDD_FIELD_LAND_STATE_DISARM_WAITS 8
+#define LANDD_FIELD_LAND_STATE_COUNTER 9
 
-#define LANDD_FRAME_DISARM 7 /* out, spec/frames.yaml:111 */
+#define LANDD_FRAME_DISARM 7 /* out, spec/frames.yaml:112 */
 #define LANDD_FRAME_DISARM_ID 0x181u
 #define LANDD_FRAME_DISARM_EXTENDED 0
 #define LANDD_FRAME_DISARM_DLC 2
 #define LANDD_FIELD_DISARM_REASON 0
 #define LANDD_FIELD_DISARM_COUNTER 1
 
-#define LANDD_FRAME_NODE_STATUS 8 /* out, spec/frames.yaml:120 */
+#define LANDD_FRAME_NODE_STATUS 8 /* out, spec/frames.yaml:121 */
 #define LANDD_FRAME_NODE_STATUS_ID 0x182u
 #define LANDD_FRAME_NODE_STATUS_EXTENDED 0
 #define LANDD_FRAME_NODE_STATUS_DLC 8
@@ -123,7 +124,7 @@
 #define LANDD_FIELD_NODE_STATUS_REJECTED_RANGE 5
 #define LANDD_FIELD_NODE_STATUS_REJECTED_INVALID 6
 
-#define LANDD_FRAME_NODE_HEALTH 9 /* out, spec/frames.yaml:135 */
+#define LANDD_FRAME_NODE_HEALTH 9 /* out, spec/frames.yaml:136 */
 #define LANDD_FRAME_NODE_HEALTH_ID 0x183u
 #define LANDD_FRAME_NODE_HEALTH_EXTENDED 0
 #define LANDD_FRAME_NODE_HEALTH_DLC 8
@@ -133,7 +134,7 @@
 #define LANDD_FIELD_NODE_HEALTH_BUS_ERRORS 2
 #define LANDD_FIELD_NODE_HEALTH_TIME_FAULTS 3
 
-#define LANDD_FRAME_NODE_E2E 10 /* out, spec/frames.yaml:147 */
+#define LANDD_FRAME_NODE_E2E 10 /* out, spec/frames.yaml:148 */
 #define LANDD_FRAME_NODE_E2E_ID 0x184u
 #define LANDD_FRAME_NODE_E2E_EXTENDED 0
 #define LANDD_FRAME_NODE_E2E_DLC 8
@@ -152,24 +153,25 @@
 /* Node (spec/frames.yaml node) */
 #define LANDD_NODE_STEP_FRAME LANDD_FRAME_LOCAL_VELOCITY /* the core steps on each arrival */
 #define LANDD_NODE_BACKUP_STEP_US 50000u /* ... and this long after the last one */
-#define LANDD_N_NODE_COUNTERS 17
+#define LANDD_N_NODE_COUNTERS 18
 #define LANDD_NODE_LOST_GROUPS 0
-#define LANDD_NODE_RX_FRAMES 1
-#define LANDD_NODE_REJECTED_DLC 2
-#define LANDD_NODE_REJECTED_UNKNOWN 3
-#define LANDD_NODE_REJECTED_RTR 4
-#define LANDD_NODE_REJECTED_ERROR 5
-#define LANDD_NODE_REJECTED_RANGE 6
-#define LANDD_NODE_REJECTED_INVALID 7
-#define LANDD_NODE_UPTIME_S 8
-#define LANDD_NODE_BUS_ERRORS 9
-#define LANDD_NODE_TIME_FAULTS 10
-#define LANDD_NODE_E2E_ACCEPTED 11
-#define LANDD_NODE_E2E_LOST 12
-#define LANDD_NODE_REJECTED_E2E_CRC 13
-#define LANDD_NODE_REJECTED_E2E_REPEATED 14
-#define LANDD_NODE_REJECTED_E2E_SEQUENCE 15
-#define LANDD_NODE_REJECTED_E2E_COUNTER 16
+#define LANDD_NODE_DISARM_WAITS 1
+#define LANDD_NODE_RX_FRAMES 2
+#define LANDD_NODE_REJECTED_DLC 3
+#define LANDD_NODE_REJECTED_UNKNOWN 4
+#define LANDD_NODE_REJECTED_RTR 5
+#define LANDD_NODE_REJECTED_ERROR 6
+#define LANDD_NODE_REJECTED_RANGE 7
+#define LANDD_NODE_REJECTED_INVALID 8
+#define LANDD_NODE_UPTIME_S 9
+#define LANDD_NODE_BUS_ERRORS 10
+#define LANDD_NODE_TIME_FAULTS 11
+#define LANDD_NODE_E2E_ACCEPTED 12
+#define LANDD_NODE_E2E_LOST 13
+#define LANDD_NODE_REJECTED_E2E_CRC 14
+#define LANDD_NODE_REJECTED_E2E_REPEATED 15
+#define LANDD_NODE_REJECTED_E2E_SEQUENCE 16
+#define LANDD_NODE_REJECTED_E2E_COUNTER 17
 
 #ifdef __cplusplus
 extern "C" {
@@ -179,6 +181,7 @@ extern "C" {
  * Fields are free-running: each frame field wraps modulo 2^length. */
 typedef struct {
     uint32_t lost_groups; /* land_state.lost_groups, node_health.lost_groups */
+    uint32_t disarm_waits; /* land_state.disarm_waits */
     uint32_t rx_frames; /* node_status.rx_frames */
     uint32_t rejected_dlc; /* node_status.rejected_dlc */
     uint32_t rejected_unknown; /* node_status.rejected_unknown */
@@ -198,7 +201,7 @@ typedef struct {
 } landd_node_counters_t;
 
 extern const landd_frame_info_t landd_frames[LANDD_N_FRAMES];
-extern const char *const landd_node_counter_names[17];
+extern const char *const landd_node_counter_names[18];
 
 /* The frame with this identifier (input or output), or -1. */
 int landd_frame_lookup(uint32_t can_id, bool extended);

@@ -47,6 +47,10 @@
 /* Input groups and signals (spec/inputs.yaml) */
 #define LANDD_N_GROUPS 6
 #define LANDD_N_SIGNALS 28
+/* Groups marked `optional: true`, which may be absent (their signals are then lost), and
+ * the others, which the node's take-off rule waits for (runtime/node/node.h). */
+#define LANDD_OPTIONAL_GROUPS 0x0u
+#define LANDD_REQUIRED_GROUPS 0x3Fu
 #define LANDD_GROUP_LOCAL_VELOCITY 0
 #define LANDD_GROUP_LOCAL_VELOCITY_COUNT 7
 #define LANDD_GROUP_DISTANCE 1

@@ -36,6 +36,13 @@ E2E_SIGNALS = ("e2e_counter", "e2e_crc")   # the names the DBC gives the protect
 SOURCES = ("spec/frames.yaml", "spec/inputs.yaml", "spec/landd.yaml")
 LOST_GROUPS = "lost_groups"   # the node field the node sets a bit in for each input group not fresh
 LOST_PREFIX = "lost_"         # its bits' DBC names: lost_<group>
+# Node fields that are a bitmask with one bit per input group: field -> (the DBC name prefix
+# of its bits, what a bit set means). disarm_waits: required groups never received, which
+# the take-off rule (runtime/node/node.h) waits for.
+GROUP_MASKS = {
+    LOST_GROUPS: (LOST_PREFIX, "input group {} lost"),
+    "disarm_waits": ("waits_", "auto-disarm waits for required input group {}: never received"),
+}
 NOT_AVAILABLE = "not_available"   # the DBC value name of an input's invalid_raw
 # DBC node names: landd, and the flight controller that feeds it and reads its outputs.
 DBC_NODE, DBC_PEER = "landd", "flight_controller"
@@ -74,6 +81,7 @@ class Field:
     raw_max: int = 0
     index: int = 0                # row in the frame's C table
     flag_names: list = field(default_factory=list)   # a bitmask: one name per bit, LSB first (DBC: a 1-bit signal each)
+    group_mask: str = ""  # a GROUP_MASKS node field: one bit per input group
     comment: str = ""             # one line for the DBC and frames.md
 
     @property
@@ -259,6 +267,9 @@ class _Loader:
                               f"a period of {period:g} s reaches the group's {frame.group.timeout:g} s timeout: "
                               "the group would be lost between frames")
             frame.description = desc or frame.group.description
+            if frame.group.optional:
+                frame.description = (f"{frame.description} Optional (spec/inputs.yaml): may be absent; its signals "
+                                     "are then lost and auto-disarm does not wait for it.").lstrip()
         elif not self.send(frame, f, path):
             return None
         sm = self.mapping(f, "signals", f"{path}.signals", "a mapping of signal names")
@@ -573,13 +584,14 @@ class _Loader:
                 self.errs.add(s.value_at["length"], f"{spath}.length",
                               f"node counters are uint32_t: at most {NODE_BITS} bits, got {fl.length}")
                 return False
-            if name == LOST_GROUPS:
+            if name in GROUP_MASKS:
                 if fl.length < len(self.groups):
                     self.errs.add(s.value_at["length"], f"{spath}.length",
-                                  f"the lost_groups bitmask needs {len(self.groups)}..{NODE_BITS} bits (one per "
+                                  f"the {name} bitmask needs {len(self.groups)}..{NODE_BITS} bits (one per "
                                   f"spec/inputs.yaml group), got {fl.length}")
                     return False
-                fl.flag_names = [LOST_PREFIX + g for g in self.groups]
+                fl.flag_names = [GROUP_MASKS[name][0] + g for g in self.groups]
+                fl.group_mask = name
             if name not in self.counters:
                 if len(self.counters) >= MAX_NODE_COUNTERS:
                     self.errs.add(at, key, f"at most {MAX_NODE_COUNTERS} node counters")
@@ -631,7 +643,9 @@ class _Loader:
             "state": f"state {self.states[fl.arg] if fl.kind == 'state' else ''} (landd_output_t.states bit {fl.arg})",
             "conditions": "conditions bitmask: " + ", ".join(f"bit {i} {c}" for i, c in enumerate(self.conditions)),
             "counter": f"rolling counter, {wrap}",
-            "node": (("lost input groups bitmask: " + ", ".join(f"bit {i} {g}" for i, g in enumerate(self.groups)))
+            "node": ((("lost input groups" if fl.group_mask == LOST_GROUPS else "auto-disarm waits for groups")
+                      + " bitmask: " + ", ".join(f"bit {i} {g}{' (optional)' if self.groups[g].optional else ''}"
+                                                 for i, g in enumerate(self.groups)))
                      if fl.flag_names else f"node counter {self.counters[fl.arg] if fl.kind == 'node' else ''}, {wrap}"),
             "const": f"constant {fl.arg}",
         }[fl.kind]
@@ -814,8 +828,8 @@ def dbc_signals(frame):
             pos = bit_positions(fl.start, fl.length, fl.order)
             lsb_first = pos if fl.order == "little_endian" else pos[::-1]
             for i, n in enumerate(fl.flag_names):
-                what = (f"condition {n} holds" if fl.kind == "conditions" else
-                        f"input group {n[len(LOST_PREFIX):]} lost")
+                prefix, text = GROUP_MASKS.get(fl.group_mask, ("", ""))
+                what = (f"condition {n} holds" if fl.kind == "conditions" else text.format(n[len(prefix):]))
                 out.append(DbcSignal(n, lsb_first[i], 1, fl.order, False, 1, 0, 0, 1, "",
                                      f"{what} ({fl.name} bit {i}, packed at bits {fl.start}|{fl.length})", []))
             continue

@@ -65,6 +65,7 @@ class Group:
     description: str
     signals: list
     where: tuple
+    optional: bool = False   # may be absent: the node's take-off rule does not wait for it
 
 
 @dataclass
@@ -321,8 +322,12 @@ def _inputs(doc, ck, errs, names):
         if not (_is_c_name(gname) and gname.lower() == gname):
             errs.add(gm.key_at[gname], path, "group names are lower-case C names")
             continue
-        if not ck.keys(g, path, ("timeout", "signals"), ("description",)):
+        if not ck.keys(g, path, ("timeout", "signals"), ("description", "optional")):
             continue
+        optional = g.get("optional", False)
+        if not isinstance(optional, bool):
+            errs.add(g.value_at["optional"], f"{path}.optional", f"expected true or false, got {optional!r}")
+            optional = False
         timeout = ck.number(g, "timeout", path)
         if timeout is not None and not 0 < timeout <= 3600:
             errs.add(g.value_at["timeout"], f"{path}.timeout", f"expected seconds in (0, 3600], got {timeout:g}")
@@ -330,7 +335,8 @@ def _inputs(doc, ck, errs, names):
             errs.add(gm.key_at[gname], path, f"duplicate name (already a {names[gname]})")
             continue
         names[gname] = "group"
-        group = Group(gname, len(groups), timeout or 1.0, ck.text(g, "description", path), [], gm.key_at[gname])
+        group = Group(gname, len(groups), timeout or 1.0, ck.text(g, "description", path), [], gm.key_at[gname],
+                      optional)
         groups.append(group)
         sm = g["signals"]
         if not isinstance(sm, Map) or not sm:

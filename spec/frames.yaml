@@ -107,6 +107,7 @@ frames:
       disarm_request:   {start: 5,  length: 1,  source: state.disarm_request}
       conditions:       {start: 8,  length: 16, source: conditions}
       lost_groups:      {start: 24, length: 16, source: node.lost_groups}
+      disarm_waits:     {start: 40, length: 16, source: node.disarm_waits, description: required input groups never received since start-up (auto-disarm waits for them; spec/inputs.yaml optional)}
       counter:          {start: 56, length: 8,  source: counter}
   disarm:
     direction: out

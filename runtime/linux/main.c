@@ -199,6 +199,21 @@ static void on_step(app_t *a, const node_event_t *e)
         fprintf(stderr, "landd: [%12.6f] disarm request held back by the node: %s\n", t,
                 (n->blocked_by != NULL) ? n->blocked_by : "?");
     }
+    if (n->waits_announce) {
+        char names[256] = "";
+        size_t used = 0;
+        for (unsigned g = 0; g < landd_spec.n_groups; g++) {
+            if ((n->disarm_waits & (1u << g)) != 0u) {
+                const int w = snprintf(names + used, sizeof(names) - used, "%s%s", (used > 0u) ? " " : "",
+                                       landd_spec.groups[g].name);
+                used = ((w > 0) && ((size_t)w < sizeof(names) - used)) ? used + (size_t)w : used;
+            }
+        }
+        fprintf(stderr,
+                "landd: [%12.6f] auto-disarm waits for input group(s) never received: %s "
+                "(no disarm until they come; a group that may be absent is `optional: true` in spec/inputs.yaml)\n",
+                t, names);
+    }
     log_step(a, e->t_us);
     sync_can_fd(a);
     arm_backup(a);

@@ -266,8 +266,9 @@ static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_f
         n->takeoff_seen = false; /* disarmed: the next arming needs a take-off of its own */
     }
     const bool landed = (n->out.states & LANDD_STATE_LANDED) != 0u;
-    const uint32_t all_groups = (uint32_t)((1ULL << landd_spec.n_groups) - 1u);
-    if ((fresh != all_groups) || time_fault) {
+    /* Only the required groups: an optional one (spec/inputs.yaml) may be absent for good. */
+    const uint32_t required = LANDD_REQUIRED_GROUPS;
+    if (((fresh & required) != required) || time_fault) {
         n->fresh_valid = false;
     } else if (!n->fresh_valid) {
         n->fresh_valid = true;
@@ -305,6 +306,15 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
     const uint32_t all_groups = (uint32_t)((1ULL << landd_spec.n_groups) - 1u);
     n->counters.lost_groups = all_groups & ~fresh;
     n->counters.uptime_s = (uint32_t)((now_us >= n->start_us) ? ((now_us - n->start_us) / 1000000u) : 0u);
+    n->disarm_waits = LANDD_REQUIRED_GROUPS & ~n->in.received & all_groups;
+#ifdef LANDD_NODE_DISARM_WAITS
+    n->counters.disarm_waits = n->disarm_waits; /* on the bus where the spec has a field for it */
+#endif
+    n->waits_announce = false;
+    if (!n->waits_checked && (now_us >= n->start_us) && ((now_us - n->start_us) >= NODE_SETTLE_US)) {
+        n->waits_checked = true;
+        n->waits_announce = n->disarm_waits != 0u;
+    }
     track_safety(n, now_us, fresh, time_fault || (st == LANDD_ERR_TIME));
 
     for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {

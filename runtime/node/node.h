@@ -25,8 +25,12 @@
  *     2. COM_DISARM_LAND > 0;
  *     3. landed has been true without a break for COM_DISARM_LAND seconds, timed here;
  *     4. a take-off has been seen since the node started or last saw the vehicle
- *        disarmed: a step with landed false while armed, once every input group has
- *        been fresh without a gap for NODE_SETTLE_US. Landed is false while inputs are
+ *        disarmed: a step with landed false while armed, once every required input group
+ *        (every group not marked `optional: true` in spec/inputs.yaml) has been fresh
+ *        without a gap for NODE_SETTLE_US. A required group never received holds auto-
+ *        disarm off for good: the node reports it in land_state.disarm_waits and, once,
+ *        through waits_announce. An optional group's absence holds nothing back (its
+ *        signals are lost, and the conditions' on_lost decide). Landed is false while inputs are
  *        missing (at start-up, after an outage) and for the whole landing sequence
  *        after they come back; none of that is a flight. NODE_SETTLE_US is longer than
  *        that sequence takes with the default parameters (the multicopter's 8-second
@@ -119,6 +123,15 @@ typedef struct {
     uint64_t fresh_since_us;
     bool disarm_pending;
     bool armed;              /* check 1, as of the latest step */
+    /* Required groups never received (a bit per group): check 4 cannot pass while any is
+     * missing. Sent as node.disarm_waits where spec/frames.yaml has such a field (the
+     * shipped spec: land_state bytes 5-6). waits_announce is true in the one step, the first
+     * NODE_SETTLE_US or more after start, in which the node first judges that mask and finds
+     * it not empty: the moment a port tells its user, once, that auto-disarm is off until
+     * those groups come (or are marked optional in the spec). */
+    uint32_t disarm_waits;
+    bool waits_checked;
+    bool waits_announce;
     const char *blocked_by;  /* why the pending disarm was held in the latest step, or NULL */
 } node_t;
 

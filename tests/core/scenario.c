@@ -66,6 +66,9 @@ void scen_init(scen_t *s, const char *vehicle)
     assert_int_equal(landd_init(&s->d, &landd_spec, v), LANDD_OK);
     landd_inputs_clear(&s->in);
     s->now_us = 1000000u;
+    /* An optional group (spec/inputs.yaml) is absent, as on a vehicle without that sensor:
+     * the shipped detector's tests then see the detector they were written for. */
+    s->silent_groups = LANDD_OPTIONAL_GROUPS;
     scen_hover(s);
 }
 

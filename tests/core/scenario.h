@@ -20,7 +20,8 @@ typedef struct {
     uint32_t silent_groups;       /* groups not written (their frames stopped) */
 } scen_t;
 
-/* A detector for `vehicle` with default parameters, armed and hovering in a height-rate mode. */
+/* A detector for `vehicle` with default parameters, armed and hovering in a height-rate mode;
+ * optional input groups silent (scen_silence(s, g, false) writes one). */
 void scen_init(scen_t *s, const char *vehicle);
 void scen_set(scen_t *s, const char *signal, float value);
 void scen_param(scen_t *s, const char *name, float value); /* fails the test if rejected */

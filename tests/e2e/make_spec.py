@@ -27,6 +27,9 @@ PROTECT = {
 
 
 def variant(frames_doc):
+    # land_state is 8 bytes already: the protection takes bytes 5-6, where the shipped spec
+    # reports disarm_waits (the node keeps the mask all the same: runtime/node/node.h).
+    frames_doc["frames"]["land_state"]["signals"].pop("disarm_waits", None)
     for name, (dlc, crc, counter, nibble, max_delta) in PROTECT.items():
         f = frames_doc["frames"][name]
         f["dlc"] = dlc

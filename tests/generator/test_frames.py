@@ -307,7 +307,8 @@ VARIANT = [
     ("id: 0x101\n    dlc: 3\n", "id: 0x101\n    dlc: 16\n    fd: true\n"),
     (DIST, DIST.replace("start: 0, ", "start: 100,").replace("scale: 0.01,", "scale: 0.01, offset: -10,")),
     ("disarm_request:   {start: 5,  length: 1,  source: state.disarm_request}",
-     "disarm_request:   {start: 47, length: 1,  byte_order: big_endian, source: state.disarm_request}"),
+     # bit 7, byte 0's MSB (bytes 5-6 hold disarm_waits)
+     "disarm_request:   {start: 7,  length: 1,  byte_order: big_endian, source: state.disarm_request}"),
 ]
 
 

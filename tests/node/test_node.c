@@ -114,6 +114,13 @@ static bool feed(rig_t *r, unsigned f)
     return node_handle_frame(&r->n, fi->id, fi->extended ? NODE_FRAME_EXT : 0u, data, fi->dlc, r->now);
 }
 
+/* A frame of an optional input group (spec/inputs.yaml): not sent by these flights, as by a
+ * vehicle without that sensor. */
+static bool optional_frame(unsigned f)
+{
+    return (landd_frames[f].group >= 0) && ((LANDD_OPTIONAL_GROUPS & (1u << landd_frames[f].group)) != 0u);
+}
+
 /* One 10 ms tick: every input frame, the trigger last; no trigger -> the backup step. */
 static void tick(rig_t *r)
 {
@@ -121,7 +128,7 @@ static void tick(rig_t *r)
     bool stepped = false;
     for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
         if ((landd_frames[f].direction == LANDD_DIR_IN) && (f != LANDD_NODE_STEP_FRAME) &&
-            ((r->silent & (1u << f)) == 0u)) {
+            ((r->silent & (1u << f)) == 0u) && !optional_frame(f)) {
             assert_false(feed(r, f));
         }
     }
@@ -204,7 +211,7 @@ static void test_disarm_frame_payload(void **st)
     for (int i = 0; (i < 400) && !found; i++) {
         r->now += TICK_US;
         for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
-            if (landd_frames[f].direction == LANDD_DIR_IN) {
+            if ((landd_frames[f].direction == LANDD_DIR_IN) && !optional_frame(f)) {
                 (void)feed(r, f);
             }
         }
@@ -639,7 +646,7 @@ static void test_land_state_payload_and_counter(void **st)
     fly_and_land(r);
     r->now += TICK_US;
     for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
-        if (landd_frames[f].direction == LANDD_DIR_IN) {
+        if ((landd_frames[f].direction == LANDD_DIR_IN) && !optional_frame(f)) {
             (void)feed(r, f);
         }
     }
@@ -664,11 +671,74 @@ static void test_lost_groups_reported(void **st)
     rig_t *r = &rig;
     rig_init(r);
     run(r, 1.0);
-    assert_int_equal(r->n.counters.lost_groups, 0);
+    /* An optional group these flights do not send is lost, as any absent group is. */
+    assert_int_equal(r->n.counters.lost_groups, LANDD_OPTIONAL_GROUPS);
     r->silent = 1u << LANDD_FRAME_DISTANCE;
     run(r, 1.5);
-    assert_int_equal(r->n.counters.lost_groups, 1u << LANDD_GROUP_DISTANCE);
+    assert_int_equal(r->n.counters.lost_groups, LANDD_OPTIONAL_GROUPS | (1u << LANDD_GROUP_DISTANCE));
     assert_int_equal(r->n.counters.uptime_s, 2);
+}
+
+/* A required group never received: auto-disarm waits for it, says so in land_state's
+ * disarm_waits from the first step, and once (waits_announce) after NODE_SETTLE_US; a
+ * flight and landing then end without a disarm; the group's first frame clears the bit. */
+static void test_required_group_never_received_holds_auto_disarm_and_says_so(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    r->silent = 1u << LANDD_FRAME_DISTANCE;
+    unsigned announced = 0;
+    uint64_t announced_at = 0;
+    const uint64_t start = r->n.start_us;
+    for (int i = 0; i < 1500; i++) { /* 15 s */
+        tick(r);
+        assert_int_equal(r->n.disarm_waits, 1u << LANDD_GROUP_DISTANCE);
+        if (r->n.waits_announce) {
+            announced++;
+            announced_at = r->n.last_step_us;
+        }
+    }
+    assert_int_equal(announced, 1);
+    assert_true(announced_at - start >= NODE_SETTLE_US);
+    assert_true(announced_at - start < NODE_SETTLE_US + 2 * TICK_US);
+    /* On the bus: the land_state field, whose bits the spec lays out. */
+    r->n.next_due_us[LANDD_FRAME_LAND_STATE] = 0;
+    tick(r);
+    const node_tx_t *ls = NULL;
+    for (unsigned k = 0; k < r->n_tx; k++) {
+        ls = (r->tx[k].frame == LANDD_FRAME_LAND_STATE) ? &r->tx[k] : ls;
+    }
+    assert_non_null(ls);
+    const landd_out_field_t *fl = &landd_frames[LANDD_FRAME_LAND_STATE].out_fields[LANDD_FIELD_LAND_STATE_DISARM_WAITS];
+    assert_int_equal(fl->source, LANDD_SRC_NODE);
+    assert_int_equal(fl->arg, LANDD_NODE_DISARM_WAITS);
+    uint64_t raw = 0;
+    assert_true(landd_bits_get(ls->data, ls->len, &fl->bits, &raw));
+    assert_int_equal(raw, 1u << LANDD_GROUP_DISTANCE);
+    fly_and_land(r);
+    run(r, 5.0);
+    assert_true(has(r, LANDD_STATE_DISARM_REQUEST)); /* the core alone would have disarmed */
+    assert_int_equal(r->disarms, 0);
+    assert_false(r->n.takeoff_seen);
+    r->silent = 0u;
+    tick(r);
+    assert_int_equal(r->n.disarm_waits, 0);
+    assert_false(r->n.waits_announce);
+}
+
+static void test_every_required_group_received_nothing_announced(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    for (int i = 0; i < 1200; i++) {
+        tick(r);
+        assert_false(r->n.waits_announce);
+        if (i > 0) {
+            assert_int_equal(r->n.disarm_waits, 0);
+        }
+    }
 }
 
 static void test_condition_names(void **st)
@@ -722,6 +792,8 @@ int main(void)
         cmocka_unit_test(test_periods_do_not_drift_with_late_steps),
         cmocka_unit_test(test_land_state_payload_and_counter),
         cmocka_unit_test(test_lost_groups_reported),
+        cmocka_unit_test(test_required_group_never_received_holds_auto_disarm_and_says_so),
+        cmocka_unit_test(test_every_required_group_received_nothing_announced),
         cmocka_unit_test(test_condition_names),
         cmocka_unit_test(test_every_rx_cause_has_its_own_name),
     };
