@@ -34,6 +34,7 @@ include mk/e2e.mk
 include mk/hardening.mk
 include mk/vcan.mk
 include mk/bench.mk
+include mk/spec-edit.mk
 
 # The edit loop's tier: host only, no VM, a few minutes.
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
@@ -46,11 +47,12 @@ check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay,
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
 # or in one VM (tools/with-vcan), never skipped.
-test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, vcan, spin
+test: deps ## every test (what CI runs): make check, E2E, the spec-edit example, sanitizers, fuzzing, vcan, spin
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
 	$(MAKE) test-e2e
+	$(MAKE) test-spec-edit
 	$(MAKE) test-tools
 	$(MAKE) test-replay
 	$(MAKE) test-hardening-host

@@ -1,0 +1,120 @@
+"""The worked example of docs/adding-a-sensor.md, flown on the offline harness.
+
+tests/spec_edit/wow_edit.py applies the document's edits (a weight-on-wheels switch as the
+optional input group landing_gear, frame 0x106, the condition wow_or_unknown in the
+multicopter's ground contact) to a copy of spec/ in build/spec-edit; `make
+test-spec-edit` regenerates that copy's gen/ and builds its node there (this test runs
+make for what is missing). Then one scripted flight (tools/flight.py "normal", take-off,
+hover, descent, touchdown, 5 s armed on the ground) goes through the edited node's
+build/replay three ways:
+  - switch open throughout the flight: ground contact is held off, so no landing, no disarm;
+  - switch closed on the ground, open in the air: lands and disarms;
+  - no landing_gear frame at all (the group is optional): the same states at the same
+    times, and the same disarm, as the shipped detector (build/replay) on the same log.
+"""
+import csv
+import io
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+import flight  # noqa: E402
+
+BUILD = Path(os.environ.get("BUILD", ROOT / "build"))
+EDIT = BUILD / "spec-edit"
+LANDING_GEAR_ID = 0x106     # the document's frame
+DISARM_ID = 0x181           # spec/frames.yaml disarm
+GC, LANDED = 1 << 0, 1 << 2  # spec/landd.yaml outputs.states order
+
+
+@pytest.fixture(scope="module")
+def replays():
+    make = ["make", "--no-print-directory", f"BUILD={BUILD}"]
+    subprocess.run(make + ["spec-edit-gen", f"{BUILD}/replay"], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(make[:2] + [f"GEN={EDIT}/gen", f"BUILD={EDIT}/build", f"{EDIT}/build/replay"], cwd=ROOT,
+                   check=True, stdout=subprocess.DEVNULL)
+    return BUILD / "replay", EDIT / "build" / "replay"
+
+
+@pytest.fixture(scope="module")
+def flight_log():
+    codec = flight.Codec(EDIT / "gen" / "landd.dbc", EDIT / "spec")
+    assert "landing_gear" in codec.inputs, "the edited spec has no landing_gear frame: wow_edit.py did not apply"
+    return flight.build("normal", 1.0, codec), codec
+
+
+def log_with_switch(sched, codec, wow):
+    """The flight as a candump log; wow(t) -> 0/1 for a landing_gear frame every 100 ms, or
+    None for no such frame."""
+    out = io.StringIO()
+    for k, tk in enumerate(sched.ticks):
+        frames = list(tk.frames)
+        w = wow(tk.t)
+        if w is not None and k % 10 == 0:
+            data = codec.encode("landing_gear", {"wow": w})
+            frames.insert(0, flight.Frame(LANDING_GEAR_ID, data, name="landing_gear"))
+        for j, f in enumerate(frames):
+            out.write(flight.format_log_line(tk.t + j * 1e-6, "vcan0", f) + "\n")
+    return out.getvalue()
+
+
+def replay(binary, log_text, tmp_path, name):
+    src, csv_out, frames_out = tmp_path / f"{name}.log", tmp_path / f"{name}.csv", tmp_path / f"{name}.out"
+    src.write_text(log_text)
+    subprocess.run([str(binary), "--csv", str(csv_out), "-o", str(frames_out), str(src)], check=True)
+    rows = [(int(r["t_us"]), int(r["states"], 0), int(r["conditions"], 0))
+            for r in csv.DictReader(csv_out.read_text().splitlines())]
+    disarms = [line for line in frames_out.read_text().splitlines() if f" {DISARM_ID:03X}#" in line]
+    return rows, disarms
+
+
+def landed_at(rows, after_us):
+    return next((t for t, s, _ in rows if t >= after_us and s & LANDED), None)
+
+
+def test_switch_open_holds_off_ground_contact(replays, flight_log, tmp_path):
+    sched, codec = flight_log
+    _, edited = replays
+    takeoff = sched.events["takeoff"]
+    rows, disarms = replay(edited, log_with_switch(sched, codec, lambda t: 1 if t < takeoff else 0), tmp_path,
+                           "open")
+    # From touchdown until the pilot disarms (the flight's last phase; disarmed is ground
+    # contact whatever the switch says): 5 s armed on the ground, never in ground contact.
+    touchdown, disarmed = int(sched.events["touchdown"] * 1e6), int(sched.events["disarmed"] * 1e6)
+    in_air = [s for t, s, _ in rows if int(takeoff * 1e6) < t < disarmed]
+    assert in_air and not any(s & (GC | LANDED) for s in in_air)
+    state_at_touchdown = [s for t, s, _ in rows if t <= touchdown][-1]
+    assert not state_at_touchdown & GC
+    assert disarms == []
+
+
+def test_switch_closed_lets_ground_contact_through(replays, flight_log, tmp_path):
+    sched, codec = flight_log
+    _, edited = replays
+    takeoff, touchdown = sched.events["takeoff"], sched.events["touchdown"]
+    wow = lambda t: 1 if (t < takeoff or t >= touchdown) else 0  # noqa: E731
+    rows, disarms = replay(edited, log_with_switch(sched, codec, wow), tmp_path, "closed")
+    t_landed = landed_at(rows, int(touchdown * 1e6))
+    assert t_landed is not None and t_landed < sched.events["disarmed"] * 1e6
+    assert not any(s & LANDED for t, s, _ in rows if takeoff * 1e6 < t < touchdown * 1e6)
+    assert len(disarms) == 1
+
+
+def test_switch_absent_behaves_like_the_shipped_detector(replays, flight_log, tmp_path):
+    sched, codec = flight_log
+    shipped, edited = replays
+    text = log_with_switch(sched, codec, lambda t: None)
+    rows_e, disarms_e = replay(edited, text, tmp_path, "absent")
+    rows_s, disarms_s = replay(shipped, text, tmp_path, "shipped")
+    assert [(t, s) for t, s, _ in rows_e] == [(t, s) for t, s, _ in rows_s]
+    assert len(rows_s) > 3 and landed_at(rows_s, int(sched.events["touchdown"] * 1e6)) is not None
+    # The disarm frame's payload (reason, counter) and time are the same.
+    assert disarms_e == disarms_s and len(disarms_s) == 1
+    # The new condition reads "holds" (on_lost: true) all along: the reported bit is set.
+    wow_bit = 1 << 7  # spec/landd.yaml outputs.conditions: wow_or_unknown appended 8th
+    assert all(c & wow_bit for _, _, c in rows_e)
