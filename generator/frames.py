@@ -82,6 +82,7 @@ class Field:
     index: int = 0                # row in the frame's C table
     flag_names: list = field(default_factory=list)   # a bitmask: one name per bit, LSB first (DBC: a 1-bit signal each)
     group_mask: str = ""  # a GROUP_MASKS node field: one bit per input group
+    optional_groups: list = field(default_factory=list)  # with group_mask: the optional ones
     comment: str = ""             # one line for the DBC and frames.md
 
     @property
@@ -592,6 +593,7 @@ class _Loader:
                     return False
                 fl.flag_names = [GROUP_MASKS[name][0] + g for g in self.groups]
                 fl.group_mask = name
+                fl.optional_groups = [g for g in self.groups if self.groups[g].optional]
             if name not in self.counters:
                 if len(self.counters) >= MAX_NODE_COUNTERS:
                     self.errs.add(at, key, f"at most {MAX_NODE_COUNTERS} node counters")
@@ -829,7 +831,10 @@ def dbc_signals(frame):
             lsb_first = pos if fl.order == "little_endian" else pos[::-1]
             for i, n in enumerate(fl.flag_names):
                 prefix, text = GROUP_MASKS.get(fl.group_mask, ("", ""))
-                what = (f"condition {n} holds" if fl.kind == "conditions" else text.format(n[len(prefix):]))
+                g = n[len(prefix):]
+                what = (f"condition {n} holds" if fl.kind == "conditions" else
+                        f"never set: {g} is an optional input group" if (
+                            fl.group_mask != LOST_GROUPS and g in fl.optional_groups) else text.format(g))
                 out.append(DbcSignal(n, lsb_first[i], 1, fl.order, False, 1, 0, 0, 1, "",
                                      f"{what} ({fl.name} bit {i}, packed at bits {fl.start}|{fl.length})", []))
             continue

@@ -118,3 +118,19 @@ def test_switch_absent_behaves_like_the_shipped_detector(replays, flight_log, tm
     # The new condition reads "holds" (on_lost: true) all along: the reported bit is set.
     wow_bit = 1 << 7  # spec/landd.yaml outputs.conditions: wow_or_unknown appended 8th
     assert all(c & wow_bit for _, _, c in rows_e)
+
+
+def test_the_dbc_and_frame_table_show_what_the_document_says(replays):
+    import cantools
+    db = cantools.database.load_file(str(EDIT / "gen" / "landd.dbc"), strict=True)
+    lg = db.get_message_by_frame_id(LANDING_GEAR_ID)
+    assert lg.name == "landing_gear" and lg.length == 1 and lg.senders == ["flight_controller"]
+    assert "Optional (spec/inputs.yaml): may be absent" in lg.comment
+    ls = db.get_message_by_name("land_state")
+    bits = {s.name: s.start for s in ls.signals}
+    assert (bits["wow_or_unknown"], bits["lost_landing_gear"], bits["waits_landing_gear"]) == (15, 30, 46)
+    assert ls.get_signal_by_name("waits_landing_gear").comment.startswith("never set: landing_gear is an optional")
+    assert ls.get_signal_by_name("waits_distance").comment.startswith("auto-disarm waits for required input group")
+    md = (EDIT / "gen" / "frames.md").read_text()
+    assert "| [landing_gear](#landing_gear) | 0x106 | 1 | 100 ms | in (to landd) | - |" in md
+    assert "bit 6 landing_gear (optional)" in md
