@@ -38,6 +38,7 @@ include mk/portable.mk
 include mk/firmware.mk
 include mk/firmware-live.mk
 include mk/bench-m4.mk
+include mk/spec-edit.mk
 
 # The edit loop's tier: host only, no VM, a few minutes.
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
@@ -50,7 +51,7 @@ check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay,
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
 # or in one VM (scripts/with-vcan), never skipped.
-test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, vcan, spin
+test: deps ## every test (what CI runs): make check, E2E, the spec-edit example, sanitizers, fuzzing, vcan, spin
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
@@ -59,6 +60,7 @@ test: deps ## every test (what CI runs): make check, E2E, sanitizers, fuzzing, v
 	$(MAKE) test-cmake
 	$(MAKE) test-firmware
 	$(MAKE) test-e2e
+	$(MAKE) test-spec-edit
 	$(MAKE) test-tools
 	$(MAKE) test-replay
 	$(MAKE) test-hardening-host

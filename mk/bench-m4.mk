@@ -17,7 +17,7 @@ BM4_LIB_OBJ := $(patsubst %.c,$(BM4)/obj/%.o,$(BM4_LIB_SRC))
 BM4_RT_OBJ := $(BM4)/obj/firmware/startup.o $(BM4)/obj/bench/m4/fw_stubs.o $(BM4)/obj/bench/m4/semihost.o
 BM4_LEVELS := 0 1 2 3 4 5
 BM4_SIZE_ELF := $(foreach l,$(BM4_LEVELS),$(BM4)/size-$(l).elf) $(BM4)/size-direct.elf
-# The flights the step image replays (tools/flight.py scenarios of the multicopter).
+# The flights the step image replays (landtools flight scenarios of the multicopter).
 BM4_FLIGHTS ?= normal bounce sensor_loss range_out bad_frames
 BM4_STEP_ELF := $(BM4)/step.elf
 .PHONY: bench-m4 bench-m4-bins

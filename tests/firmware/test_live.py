@@ -3,7 +3,7 @@ judged by the expectations of the vcan scenarios (tests/vcan/test_scenarios.py).
 
 The firmware (build/firmware/landd-fw.elf) runs in qemu-system-arm -M mps2-an386 with its
 UART0 on a loopback TCP port (tools/landtools/fwqemu.py); python-can's slcan interface
-(pyserial's socket:// URL) is the bus: tools/flight.py's player sends the flight on it and a
+(pyserial's socket:// URL) is the bus: landtools/flight.py's player sends the flight on it and a
 thread reads the node's frames from it. No CAN in the kernel is needed, so this runs
 natively.
 
