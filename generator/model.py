@@ -823,7 +823,7 @@ def _order(elements, scope, errs, sources, broken=frozenset()):
             for name, off, via_prev in refs:
                 hit = scope.get(name)
                 at = sources.at(el.field_at[key], off) if key in el.field_at else el.where
-                if hit is None and name in broken:
+                if hit is None and (name in broken or name.split(".")[0] in broken):
                     continue
                 if hit is None:
                     if name.count(".") == 1 and scope.get(name.split(".")[0], ("",))[0] == "signal":
@@ -976,6 +976,8 @@ def load_spec(spec_dir):
     errs.raise_if_any()
     names = {}
     version, default_vehicle, states_out, conds_out = _outputs(files["landd.yaml"], ck, errs)
+    # Every vehicle is checked against the outputs: without them, only their own error.
+    outputs_ok = not errs.errors
     params = _params(files["params.yaml"], ck, errs, names)
     rules = _rules(files["params.yaml"], params, ck, errs, sources)
     groups, signals = _inputs(files["inputs.yaml"], ck, errs, names)
@@ -992,7 +994,7 @@ def load_spec(spec_dir):
     unresolved = set()
     docs, _ = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs, unresolved)
     failed = set()
-    for key in sorted(docs):
+    for key in sorted(docs) if outputs_ok else ():
         if docs[key].get("abstract") is True:
             continue
         if key in unresolved:
