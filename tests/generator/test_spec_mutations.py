@@ -4,7 +4,7 @@ summary, no traceback, gen/ untouched, within seconds) or an output that compile
 -Werror against the real runtime and carries no spec text into code.
 
 A sample of each family runs by default; LANDD_MUTATIONS=all (or a number per family)
-runs more."""
+runs more, LANDD_MUTATION_SEED another sample."""
 import os
 import re
 import shutil
@@ -30,7 +30,8 @@ def _per_family():
     return None if v == "all" else int(v)
 
 
-MUTATIONS = sm.sample(sm.all_mutations(os.path.join(ROOT, "spec")), _per_family())
+MUTATIONS = sm.sample(sm.all_mutations(os.path.join(ROOT, "spec")), _per_family(),
+                      seed=int(os.environ.get("LANDD_MUTATION_SEED", "12")))
 
 
 def _code_only(c_text):
@@ -96,10 +97,11 @@ def mutated(tmp_path):
     return tmp_path
 
 
-def test_every_family_is_sampled():
-    families = {fam.__name__ for fam in sm.FAMILIES}
-    produced = {m.family for m in MUTATIONS}
-    assert len(produced) >= len(families), (families, produced)
+@pytest.mark.parametrize("family", sm.FAMILIES, ids=[f.__name__ for f in sm.FAMILIES])
+def test_every_family_still_finds_its_sites(family):
+    """A family whose sites vanished from the shipped spec would pass by testing nothing."""
+    produced = {m.family for m in family(os.path.join(ROOT, "spec"))}
+    assert produced and produced <= {m.family for m in MUTATIONS}, family.__name__
 
 
 @pytest.mark.parametrize("mutation", MUTATIONS, ids=[m.id for m in MUTATIONS])
