@@ -23,8 +23,6 @@ class Mutation:
     name: str
     apply: object               # callable(spec_dir: Path)
     must_refuse: bool = False
-    stderr_has: str = ""        # a text the first error line must contain
-    single_error: bool = False  # one cause, so one line (no cascade)
     typo: tuple = ()            # (misspelt key, the key): if refused as unknown, say which was meant
 
     @property

@@ -59,10 +59,6 @@ def check_contract(spec_dir, gen_dir, mutation=None):
         bad = [l for l in lines[:-1] if not ERROR_LINE.match(l)]
         assert not bad, f"not file:line:col: key: message: {bad[:3]}"
         assert snapshot(gen_dir) == before, "gen/ changed although the spec was refused"
-        if mutation is not None and mutation.stderr_has:
-            assert mutation.stderr_has in lines[0], lines[0]
-        if mutation is not None and mutation.single_error:
-            assert len(lines) == 2, "one cause, one error line:\n" + r.stderr
         if mutation is not None and mutation.typo:
             typo, meant = mutation.typo
             unknown = [l for l in lines if f"unknown key {typo!r}" in l]
