@@ -26,6 +26,7 @@ MAX_HOLDS = 16
 # that grows with their number.
 MAX_ELEMENTS = 4 * MAX_FLAGS
 MAX_DWELL_S = 3600      # LANDD_MAX_DWELL_S: timers clamp longer dwells
+MAX_SPEC_VERSION = 2**31 - 1    # LANDD_SPEC_VERSION is printed and compared as an int
 # MAVLink's PARAM_VALUE and QGC carry at most 16 characters; a longer name would be saved
 # and then refused at the next start, reverting every tuned value.
 MAX_PARAM_NAME = 16
@@ -495,8 +496,9 @@ def _outputs(doc, ck, errs):
     else:
         lists = [[], []]
     version = doc["spec_version"]
-    if isinstance(version, bool) or not isinstance(version, int) or version < 1:
-        errs.add(doc.value_at["spec_version"], "spec_version", f"expected a positive integer, got {version!r}")
+    if isinstance(version, bool) or not isinstance(version, int) or not 1 <= version <= MAX_SPEC_VERSION:
+        errs.add(doc.value_at["spec_version"], "spec_version",
+                 f"expected an integer 1..{MAX_SPEC_VERSION} (a C int), got {ex.describe(version)}")
         version = 1
     return version, doc["default_vehicle"], lists[0], lists[1]
 
