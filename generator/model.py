@@ -459,8 +459,11 @@ def _inputs(doc, ck, errs, names):
             if "valid_by" in s:
                 pending_valid.append((sig, s, spath))
     by_name = {s.name: s for s in signals}
+    written = {n for g in gm.values() if isinstance(g, Map) and isinstance(g.get("signals"), Map) for n in g["signals"]}
     for sig, s, spath in pending_valid:
         flag = by_name.get(s["valid_by"]) if isinstance(s["valid_by"], str) else None
+        if flag is None and s["valid_by"] in written:
+            continue                # a signal refused for its own fault, reported there
         if flag is None:
             errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {ex.describe(s['valid_by'])}")
         elif flag.type != "bool" or flag.group is not sig.group:
