@@ -26,6 +26,7 @@ MAX_HOLDS = 16
 # that grows with their number.
 MAX_ELEMENTS = 4 * MAX_FLAGS
 MAX_DWELL_S = 3600      # LANDD_MAX_DWELL_S: timers clamp longer dwells
+MAX_SPEC_VERSION = 2**31 - 1    # LANDD_SPEC_VERSION is printed and compared as an int
 # MAVLink's PARAM_VALUE and QGC carry at most 16 characters; a longer name would be saved
 # and then refused at the next start, reverting every tuned value.
 MAX_PARAM_NAME = 16
@@ -464,8 +465,11 @@ def _inputs(doc, ck, errs, names):
             if "valid_by" in s:
                 pending_valid.append((sig, s, spath))
     by_name = {s.name: s for s in signals}
+    written = {n for g in gm.values() if isinstance(g, Map) and isinstance(g.get("signals"), Map) for n in g["signals"]}
     for sig, s, spath in pending_valid:
         flag = by_name.get(s["valid_by"]) if isinstance(s["valid_by"], str) else None
+        if flag is None and s["valid_by"] in written:
+            continue                # a signal refused for its own fault, reported there
         if flag is None:
             errs.add(s.value_at["valid_by"], f"{spath}.valid_by", f"undefined signal {ex.describe(s['valid_by'])}")
         elif flag.type != "bool" or flag.group is not sig.group:
@@ -501,8 +505,9 @@ def _outputs(doc, ck, errs):
     else:
         lists = [[], []]
     version = doc["spec_version"]
-    if isinstance(version, bool) or not isinstance(version, int) or version < 1:
-        errs.add(doc.value_at["spec_version"], "spec_version", f"expected a positive integer, got {version!r}")
+    if isinstance(version, bool) or not isinstance(version, int) or not 1 <= version <= MAX_SPEC_VERSION:
+        errs.add(doc.value_at["spec_version"], "spec_version",
+                 f"expected an integer 1..{MAX_SPEC_VERSION} (a C int), got {ex.describe(version)}")
         version = 1
     return version, doc["default_vehicle"], lists[0], lists[1]
 
@@ -829,7 +834,7 @@ def _order(elements, scope, errs, sources, broken=frozenset()):
             for name, off, via_prev in refs:
                 hit = scope.get(name)
                 at = sources.at(el.field_at[key], off) if key in el.field_at else el.where
-                if hit is None and name in broken:
+                if hit is None and (name in broken or name.split(".")[0] in broken):
                     continue
                 if hit is None:
                     if name.count(".") == 1 and scope.get(name.split(".")[0], ("",))[0] == "signal":
@@ -982,6 +987,8 @@ def load_spec(spec_dir):
     errs.raise_if_any()
     names = {}
     version, default_vehicle, states_out, conds_out = _outputs(files["landd.yaml"], ck, errs)
+    # Every vehicle is checked against the outputs: without them, only their own error.
+    outputs_ok = not errs.errors
     params = _params(files["params.yaml"], ck, errs, names)
     rules = _rules(files["params.yaml"], params, ck, errs, sources)
     groups, signals = _inputs(files["inputs.yaml"], ck, errs, names)
@@ -998,7 +1005,7 @@ def load_spec(spec_dir):
     unresolved = set()
     docs, _ = _resolve_extends({k: d for k, d in files.items() if k.startswith("vehicles")}, errs, unresolved)
     failed = set()
-    for key in sorted(docs):
+    for key in sorted(docs) if outputs_ok else ():
         if docs[key].get("abstract") is True:
             continue
         if key in unresolved:
