@@ -1,15 +1,10 @@
 # --- firmware live --- the firmware in QEMU over python-can's slcan interface, in real time
-# (issue 17 §3 "Live"; no CAN in the kernel: runs natively). test-firmware-live: the harness
-# and that the guest keeps real time (tests/firmware/test_live.py, ~15 s).
-# test-firmware-live-flights: the vcan scenarios flown at it (tests/firmware/live_flights.py,
-# ~2.5 min), which fail on this machine: the emulated UART carries the flight's frames late
-# (see that file).
-.PHONY: test-firmware-live test-firmware-live-flights
-test-firmware-live: deps
+# (issue 17 §3 "Live"; no CAN in the kernel: runs natively): that the guest keeps real time
+# (tests/firmware/test_live.py) and six vcan scenarios flown at it with the vcan tests'
+# expectations (tests/firmware/test_live_flights.py), inputs capped at 25 Hz because the
+# emulated UART carries no more (firmware/README.md). ~3 min.
+.PHONY: test-firmware-live
+test-firmware-live: deps ## the firmware in QEMU over SLCAN in real time: its clock and six live flights
 	$(MAKE) --no-print-directory $(FW_ELF)
-	$(PYTHON) -m pytest -q tests/firmware/test_live.py
-
-test-firmware-live-flights: deps
-	$(MAKE) --no-print-directory $(FW_ELF)
-	$(PYTHON) -m pytest -q tests/firmware/live_flights.py
+	$(PYTHON) -m pytest -q -rA tests/firmware/test_live.py tests/firmware/test_live_flights.py
 # --- end of firmware live ---

@@ -1,10 +1,10 @@
 """Live: scripted flights played at the firmware in QEMU over its SLCAN link, in real time,
-judged by the expectations of the vcan scenarios (tests/vcan/test_scenarios.py).
+judged by the expectations of the vcan scenarios (tests/vcan/expectations.py).
 
 The firmware (build/firmware/landd-fw.elf) runs in qemu-system-arm -M mps2-an386 with its
-UART0 on a loopback TCP port (tools/landtools/fwqemu.py); python-can's slcan interface
-(pyserial's socket:// URL) is the bus: tools/flight.py's player sends the flight on it and a
-thread reads the node's frames from it. No CAN in the kernel is needed, so this runs
+UART0 on a loopback TCP port (landtools/fwqemu.py); python-can's slcan interface
+(pyserial's socket:// URL) is the bus: landtools.flight's player sends the flight on it and
+a thread reads the node's frames from it. No CAN in the kernel is needed, so this runs
 natively.
 
 Time. QEMU runs without -icount, so its virtual clock is the host's, and the firmware's
@@ -13,19 +13,24 @@ guest keeps real time however busy the host is. (Counting SysTick interrupts, as
 firmware first did, lost 8 % idle and 20 % during a flight here; -icount shift=0 and
 shift=auto did not keep real time either, the latter erratically on a loaded machine.)
 
+The link. QEMU's CMSDK UART takes one byte per main-loop iteration (firmware/README.md):
+at the flight's full rates (~460 frames/s, ~10 KB/s of SLCAN) frames reached the node 1-4 s
+late. The live flights therefore cap every input at 25 Hz (MIN_PERIOD; ~135 frames/s), and
+each checks that the link kept up (check_link: every frame sent counted in node_status
+rx_frames, and at no node_status a frame older than LAG_MAX not yet counted).
+tests/firmware/link_capacity.py measures the link (the figures: firmware/README.md).
+
 The expectations are those of the vcan tests, judged the same way on the bus side: a
 duration runs from a phase's first tick (stamped by the player just before and just after
 it went out) to the node's frame, lower bounds against the first stamp, upper against the
-second, with the same EARLY/LATE margins. What the vcan tests read in the Linux node's log
-(its own clock) the firmware does not print: those checks have no counterpart here. Frame
-times are python-can's receive times (the slcan interface stamps a frame as it reads it).
+second, with the same EARLY/LATE margins, the upper ones widened by STEP (one period of
+the capped local_velocity, on which the node steps). What the vcan tests read in the Linux
+node's log (its own clock) the firmware does not print: those checks have no counterpart
+here. Frame times are python-can's receive times (the slcan interface stamps a frame as it
+reads it).
 
-Run with `make test-firmware-live` (mk/firmware-live.mk). This file holds what passes here:
-the guest keeps real time. The flights (normal, bounce, sensor loss, bad-frame storm) are in
-tests/firmware/live_flights.py, `make test-firmware-live-flights`: on this machine (2 shared
-cores, load 7-9) they fail, because QEMU's CMSDK UART takes the SLCAN lines more slowly
-than the flight sends them (~8.3 KB/s): every frame arrives, but up to ~1 s late, so the
-landing stages, the bounce and the disarm come late on the bus.
+Run with `make test-firmware-live` (mk/firmware-live.mk): this file (the harness, and that
+the guest keeps real time) and tests/firmware/test_live_flights.py (the flights).
 """
 import os
 import sys
@@ -40,15 +45,27 @@ from fwpaths import ELF, ROOT
 
 from landtools.fwqemu import Firmware
 
-import flight  # noqa: E402  (tools/ is on the path through fwpaths)
+from landtools import flight
+from landtools.codec import Codec
+
+# The vcan scenarios' margins and timings, from the one module both sets import.
+sys.path.insert(0, os.path.join(ROOT, "tests", "vcan"))
+from expectations import DISARM_REQUEST_MATCH, EARLY, IMMEDIATE, LATE, PERIOD, window  # noqa: E402,F401
 
 ICOUNT = False  # see the docstring: real time, not instruction time
-DBC = os.path.join(ROOT, "gen", "landd.dbc")
-# The margins of tests/vcan/test_scenarios.py (its docstring says why each is what it is).
-EARLY = 0.05
-LATE = 0.6
-IMMEDIATE = 0.25
-PERIOD = 1.0
+# The schedule the live flights use: every input at most at 25 Hz (landtools.flight.build's
+# min_period), ~135 frames/s, ~3 KB/s of SLCAN, where the full rates (~460 frames/s,
+# ~10 KB/s) are more than QEMU's UART carries here (firmware/README.md, "The live tests").
+# The groups' timeouts (spec/inputs.yaml, 0.5-1.0 s) are 12-25 such periods.
+MIN_PERIOD = 0.04
+# The node steps on each local_velocity frame, now every MIN_PERIOD: a decision can come up
+# to one such period later than on vcan (10 ms steps). Every window below widens by that,
+# and only that, above; none below (a decimated input is never sent before its phase).
+STEP = MIN_PERIOD
+# The link kept up: at each node_status of the flight, no frame sent that the node has not
+# counted yet (rx_frames) may be older than this. Measured here at 25 Hz: at most ~0.06 s
+# (firmware/README.md); at the full rates it was 1-4 s.
+LAG_MAX = 0.25
 STATES = ("ground_contact", "maybe_landed", "landed", "freefall", "in_ground_effect", "disarm_request")
 
 
@@ -61,11 +78,12 @@ class Out:
 
 @dataclass
 class Run:
-    codec: flight.Codec
+    codec: Codec
     frames: List[Out]
     res: flight.PlayResult
     marks: Dict[str, float] = field(default_factory=dict)
     caught_up: Optional[float] = None  # s after the flight's end at which the node had read every frame sent
+    lags: List[float] = field(default_factory=list)  # link lag at each node_status in the flight (s)
     status: Dict[str, str] = field(default_factory=dict)  # the firmware's "!S" counters after the flight
 
     def ev(self, name):
@@ -129,7 +147,7 @@ class Live:
         self.bus = None
 
     def _capture(self):
-        outputs = {self.codec.frame_id(n) for n in self.codec.outputs}
+        outputs = {self.codec.frame_id(n) for n in self.codec.spec.output_frames}
         while not self._stop.is_set():
             try:
                 m = self.bus.recv(timeout=0.1)
@@ -147,8 +165,8 @@ class Live:
         time.sleep(0.2)
         self.bus.open()
 
-    def fly(self, name, hooks=None):
-        sched = flight.build(name, 1.0, self.codec)
+    def fly(self, name, hooks=None, min_period=MIN_PERIOD):
+        sched = flight.build(name, 1.0, self.codec, min_period=min_period)
         assert not sched.node_params, f"{name} needs node parameters {sched.node_params}"
         run = Run(self.codec, [], flight.PlayResult(0.0, {}))
         if self.marks_reset is not None:
@@ -188,6 +206,7 @@ class Live:
         time.sleep(PERIOD + 0.1)  # one node_status more after it
         run.res = res
         run.frames = [f for f in self.frames if f.t >= res.t0 - 0.5]
+        run.lags = link_lags(run, sched, self.codec, self.frames)
         self.close_bus()
         self.fw.reconnect()
         run.status = self.fw.status()
@@ -199,9 +218,39 @@ class Live:
         self.fw.stop()
 
 
+def link_lags(run, sched, codec, frames):
+    """The link's lag at each node_status the node sent during the flight: the age of the
+    oldest frame the player had sent (by the schedule) that the node had not counted yet
+    (its rx_frames), 0 if it had counted all. Frames stamped by the player's schedule, the
+    status by its arrival: both make the lag come out larger, never smaller. Up to a reset
+    only (after one the node counts from 0 again, and what reached it while its channel
+    was closed is not counted: that part is checked by the drain after the flight)."""
+    fid = codec.frame_id("node_status")
+    st = [f for f in frames if f.id == fid]
+    before = [f for f in st if f.t < run.res.t0]
+    base = before[-1].sig["rx_frames"] if before else 0
+    t_stop = run.marks.get("reset", float("inf"))
+    if t_stop < run.res.t0:
+        t_stop = float("inf")  # a reset before the flight (the parameter test): base is after it
+    cum, times = [], []
+    n = 0
+    for tk in sched.ticks:
+        n += len(tk.frames)
+        cum.append(n)
+        times.append(run.res.t0 + tk.t)
+    lags = []
+    for f in st:
+        if not (run.res.t0 < f.t < min(run.res.end, t_stop)):
+            continue
+        got = (f.sig["rx_frames"] - base) % (1 << 16)
+        i = next((j for j, c in enumerate(cum) if c > got), None)  # tick of the oldest uncounted frame
+        lags.append(0.0 if i is None or times[i] >= f.t else f.t - times[i])
+    return lags
+
+
 @pytest.fixture(scope="module")
 def codec():
-    return flight.Codec(DBC)
+    return Codec()
 
 
 @pytest.fixture
@@ -211,10 +260,6 @@ def live(codec):
         yield lv
     finally:
         lv.stop()
-
-
-def window(nominal):
-    return nominal - EARLY, nominal + LATE
 
 
 def check_in_air(run, t_from, t_to, why):
@@ -233,9 +278,10 @@ def check_landing(run, touchdown, stage):
     t_gc, t_ml, t_l = (run.first(s, 1, t_td) for s in ("ground_contact", "maybe_landed", "landed"))
     assert None not in (t_gc, t_ml, t_l), f"no complete landing after {touchdown}: {t_gc} {t_ml} {t_l}"
     assert t_gc <= t_ml <= t_l, "stages out of order"
-    run.since(touchdown, t_gc, *window(stage), f"ground contact after {touchdown}")
-    run.since(touchdown, t_ml, *window(2 * stage), f"maybe landed after {touchdown}")
-    run.since(touchdown, t_l, *window(3 * stage), f"landed after {touchdown}")
+    d = [run.since(touchdown, t, *window(k * stage, STEP), f"{what} after {touchdown}")
+         for k, t, what in ((1, t_gc, "ground contact"), (2, t_ml, "maybe landed"), (3, t_l, "landed"))]
+    print(f"{touchdown}: ground contact +{d[0]:.3f} s, maybe landed +{d[1]:.3f} s, landed +{d[2]:.3f} s "
+          f"(spec {stage:.3f}/{2 * stage:.3f}/{3 * stage:.3f}, + {LATE} + step {STEP})")
     return t_l
 
 
@@ -244,10 +290,13 @@ def check_one_disarm(run, t_landed, delay):
     assert len(d) == 1, f"expected one disarm frame, got {len(d)} at " + \
         ", ".join(f"{f.t - run.res.t0:.3f} s" for f in d)
     assert d[0].sig["reason"] == 1, f"disarm reason {d[0].sig['reason']}, expected 1 (landed)"
+    # Both ends are the node's decisions on its steps: the step period widens the upper bound.
     dt = d[0].t - t_landed
-    assert delay - IMMEDIATE <= dt <= delay + LATE, f"disarm {dt:.3f} s after landed, expected {delay} s"
+    assert delay - IMMEDIATE <= dt <= delay + LATE + STEP, f"disarm {dt:.3f} s after landed, expected {delay} s"
+    print(f"disarm {dt:.3f} s after landed (COM_DISARM_LAND {delay:g} s)")
     t_req = run.first("disarm_request", 1, t_landed)
-    assert t_req is not None and abs(t_req - d[0].t) <= 0.1, "land_state disarm_request vs the disarm frame"
+    assert t_req is not None and abs(t_req - d[0].t) <= DISARM_REQUEST_MATCH, \
+        "land_state disarm_request vs the disarm frame"
     return d[0].t
 
 
@@ -265,8 +314,13 @@ def check_link(run, boots="1"):
     """Every line the player sent reached the firmware whole, and it never restarted itself."""
     assert run.caught_up is not None, \
         f"the firmware never counted every frame sent (node_status rx_frames, 30 s after the flight): {run.status}"
-    # How far behind the link was shows in the timings the tests check; printed for -s.
-    print(f"link: every frame counted {run.caught_up:.2f} s after the flight's end (node_status at 1 Hz)")
+    assert run.lags, "no node_status during the flight to measure the link's lag by"
+    worst = max(run.lags)
+    print(f"link: {sum(run.res.sent.values())} frames in {run.res.end - run.res.t0:.1f} s, lag at "
+          f"{len(run.lags)} node_status: max {worst:.3f} s, mean {sum(run.lags) / len(run.lags):.3f} s; "
+          f"player late by at most {run.res.max_lag:.3f} s; every frame counted {run.caught_up:.2f} s after the end")
+    assert worst <= LAG_MAX, \
+        f"the link fell behind: a frame sent {worst:.3f} s before a node_status was not counted in it (max {LAG_MAX} s)"
     st = run.status
     if run.marks.get("reset"):
         # What the node counted is every frame the link delivered since the reset (the

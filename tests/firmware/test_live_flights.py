@@ -1,45 +1,45 @@
 """The live flights against the firmware over SLCAN (tests/firmware/test_live.py has the
 harness and says how time is judged): the vcan scenarios normal landing and disarm, bounce,
-sensor loss and a bad-frame storm, with their expectations and margins.
+sensor loss and a bad-frame storm, with their expectations and margins
+(tests/vcan/expectations.py), and two of the firmware's own: a restart while armed (its
+reset command in a hover, then a landing) and a parameter set over CAN followed by a reset
+(the stored COM_DISARM_LAND times the disarm).
 
-Also restart while armed (the firmware's reset command in a hover, then a landing) and a
-parameter set over CAN followed by a reset (the stored COM_DISARM_LAND times the disarm).
-
-Not collected by `make test-firmware-live`: on this machine they fail, and not because of
-the node. QEMU's CMSDK UART takes the flight's SLCAN lines (460 frames a second, ~8.3 KB/s)
-more slowly than they are sent; every frame arrives (the node's rx_frames counts them all),
-but up to ~1 s late, so stages, the bounce and the disarm come late on the bus (measured
-2026-12-16 at load 7-9 on 2 cores: e.g. ground contact 1.28 s after touchdown, allowed
-0.93 s; landed left 0.68 s after the bounce, allowed 0.25 s). Run them with
-`make test-firmware-live-flights`.
+The flights go out at every input's rate capped at 25 Hz (test_live.MIN_PERIOD): the
+full rates are more than QEMU's UART carries (firmware/README.md). The node then steps
+every 40 ms instead of 10 ms, so each upper bound is the vcan test's plus one step
+(test_live.STEP), and nothing else is widened. Each flight also checks that the link kept
+up: every frame sent counted by the node (node_status rx_frames), none later than
+test_live.LAG_MAX.
 """
-import os  # noqa: F401
+import os
 import time
 
-from test_live import (IMMEDIATE, LATE, PERIOD, ROOT, check_counters, check_in_air, check_landing,  # noqa: F401
-                       check_link, check_one_disarm, codec, live, window)
+from test_live import (EARLY, IMMEDIATE, LATE, MIN_PERIOD, ROOT, STEP, check_counters, check_in_air,  # noqa: F401
+                       check_landing, check_link, check_one_disarm, codec, live)
+from expectations import LOST_CLEARED, PERIOD, TAKEOFF_RAMP
 
-import flight  # noqa: E402  (tools/ is on the path through test_live's fwpaths)
+from landtools import flight
 
 
 def test_normal_landing_and_disarm(live, codec):
     run = live.fly("normal")
     check_link(run)
-    stage = codec.defaults["LNDMC_TRIG_TIME"] / 3
+    stage = codec.spec.defaults["LNDMC_TRIG_TIME"] / 3
     # Landed on the pad, left at take-off. (The vcan test also times landed on the pad, one
     # stage after the flight's first tick, from a node started just before the flight; the
     # firmware here has been up since its boot, before the bus opened, so that time differs.)
     t_l0 = run.first("landed", 1, run.ev("pad"), run.ev("takeoff"))
     assert t_l0 is not None, "not landed on the pad before take-off"
     t_air = run.first("landed", 0, run.ev("takeoff"))
-    run.since("takeoff", t_air, 0.0, 0.5 + LATE, "landed left at take-off")
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "in the air")
+    run.since("takeoff", t_air, 0.0, TAKEOFF_RAMP + LATE + STEP, "landed left at take-off")
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE + STEP, run.ev("touchdown"), "in the air")
     st = run.state_at(run.ev("final_descent"))
     assert st and st["in_ground_effect"], "not in ground effect while descending"
     t_l = check_landing(run, "touchdown", stage)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"])
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"])
     t_off = run.first("disarm_request", 0, run.ev("disarmed"))
-    run.since("disarmed", t_off, 0.0, IMMEDIATE, "disarm_request ends once disarmed")
+    run.since("disarmed", t_off, 0.0, IMMEDIATE + STEP, "disarm_request ends once disarmed")
     assert all(f.sig["landed"] for f in run.land(t_l, run.res.end)), "landed lost on the ground"
     # 1 Hz status frames, and every frame the player sent reached the node as good.
     n = len(run.of("node_status", run.res.t0, run.res.end))
@@ -51,15 +51,15 @@ def test_normal_landing_and_disarm(live, codec):
 def test_bounce_cancels_the_pending_disarm(live, codec):
     run = live.fly("bounce")
     check_link(run)
-    stage = codec.defaults["LNDMC_TRIG_TIME"] / 3
+    stage = codec.spec.defaults["LNDMC_TRIG_TIME"] / 3
     t_l1 = check_landing(run, "touchdown", stage)
     t_b = run.ev("bounce")
-    assert t_b - t_l1 < codec.defaults["COM_DISARM_LAND"] - LATE, "the flight bounced too late to test this"
+    assert t_b - t_l1 < codec.spec.defaults["COM_DISARM_LAND"] - LATE, "the flight bounced too late to test this"
     t_up = run.first("landed", 0, t_b)
-    run.since("bounce", t_up, 0.0, IMMEDIATE, "landed left after the bounce")
+    run.since("bounce", t_up, 0.0, IMMEDIATE + STEP, "landed left after the bounce")
     check_in_air(run, t_up, run.ev("touchdown2"), "after the bounce")
     t_l2 = check_landing(run, "touchdown2", stage)
-    check_one_disarm(run, t_l2, codec.defaults["COM_DISARM_LAND"])
+    check_one_disarm(run, t_l2, codec.spec.defaults["COM_DISARM_LAND"])
 
 
 def test_velocity_loss_in_flight_neither_lands_nor_disarms(live, codec):
@@ -67,7 +67,7 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(live, codec):
     run = live.fly("sensor_loss")
     check_link(run)
     t_loss, t_back = run.ev("velocity_loss"), run.ev("velocity_back")
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "velocity lost in flight")
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE + STEP, run.ev("touchdown"), "velocity lost in flight")
     groups = yaml.safe_load(open(os.path.join(ROOT, "spec", "inputs.yaml")))["groups"]
     bit, timeout = 1 << list(groups).index("local_velocity"), float(groups["local_velocity"]["timeout"])
     lost = [f for f in run.land(t_loss, t_back + 0.05) + run.of("node_health", t_loss, t_back + 0.05)
@@ -76,10 +76,10 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(live, codec):
     early = [f for f in lost if f.t < run.res.events_after["velocity_loss"] + timeout - EARLY]
     assert not early, f"local_velocity reported lost {early[0].t - t_loss:.3f} s into the dropout"
     assert len(run.land(t_loss, t_back)) >= 2, "land_state heartbeats stopped with the velocity frames"
-    after = [f for f in run.land(t_back + PERIOD + 0.35, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
+    after = [f for f in run.land(t_back + LOST_CLEARED + STEP, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
     assert not after, "local_velocity still lost after it came back"
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"])
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"])
 
 
 def test_bad_frame_storm_changes_nothing_and_is_counted(live, codec):
@@ -87,9 +87,9 @@ def test_bad_frame_storm_changes_nothing_and_is_counted(live, codec):
     check_link(run)
     sent = run.res.sent
     assert sum(sent[k] for k in ("dlc", "rtr", "unknown", "range")) > 100, f"too few bad frames sent: {sent}"
-    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "in the air, with bad frames")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"])
+    check_in_air(run, run.ev("takeoff") + TAKEOFF_RAMP + LATE + STEP, run.ev("touchdown"), "in the air, with bad frames")
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"])
     # No kernel filter in front of the firmware: unknown IDs reach it and are counted too.
     check_counters(run, {"rx_frames": sum(sent.values()), "rejected_dlc": sent["dlc"], "rejected_rtr": sent["rtr"],
                          "rejected_range": sent["range"], "rejected_unknown": sent["unknown"],
@@ -109,8 +109,8 @@ def test_restart_in_the_air_disarms_only_after_a_complete_landing(live, codec):
     t_r = run.marks["reset"]  # Live.fly takes it from live.reset()
     assert not run.of("disarm", run.res.t0, t_r), "the node disarmed in the air before its reset"
     check_in_air(run, t_r, run.ev("touchdown"), "restarted node in the air")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"])
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"])
 
 
 def test_parameter_set_then_reset_times_the_disarm(live, codec):
@@ -118,8 +118,8 @@ def test_parameter_set_then_reset_times_the_disarm(live, codec):
     firmware reset, then the normal flight: the disarm comes the new value after landed."""
     import can
     from landtools.paramclient import Client
-    new = codec.defaults["COM_DISARM_LAND"] + 1.0  # the normal flight stays armed 4 s after landed
-    status = next(f for f in flight.build("normal", 1.0, codec).ticks[0].frames if f.id == 0x105)
+    new = codec.spec.defaults["COM_DISARM_LAND"] + 1.0  # the normal flight stays armed 4 s after landed
+    status = next(f for f in flight.build("normal", 1.0, codec, min_period=MIN_PERIOD).ticks[0].frames if f.id == 0x105)
     live.bus.send(can.Message(arbitration_id=status.id, is_extended_id=False, data=status.data))  # disarmed
     live.pause_capture()  # the client reads its replies from the same bus
     try:
@@ -131,6 +131,6 @@ def test_parameter_set_then_reset_times_the_disarm(live, codec):
     time.sleep(1.0)
     run = live.fly("normal")
     check_link(run, boots="2")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3)
     assert run.res.events["disarmed"] - t_l > new + LATE, "the flight ends before the new disarm time"
     check_one_disarm(run, t_l, new)
