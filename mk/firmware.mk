@@ -4,7 +4,8 @@
 # half it runs (replay-prep). `make test-firmware` runs the host tests of the pure parts
 # (SLCAN, flash store; cmocka), then the QEMU tests (equivalence with build/replay, bad SLCAN
 # input, persistence, watchdog). qemu-system-arm comes from scripts/install-deps (its `firmware` list): without
-# it the QEMU tests fail, they never skip.
+# it the QEMU tests fail, they never skip. The live real-time tests are test-firmware-live
+# (mk/firmware-live.mk), not here: ~3.5 min more.
 FW_BUILD := $(BUILD)/firmware
 FW_ELF := $(FW_BUILD)/landd-fw.elf
 FW_CROSS_CC ?= $(CROSS_CC)
@@ -59,5 +60,6 @@ test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, p
 	@scripts/install-deps firmware
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
-	BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware
+	BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware \
+	    --ignore=tests/firmware/test_live.py --ignore=tests/firmware/test_live_flights.py
 # --- end of firmware ---
