@@ -6,18 +6,15 @@ input's period floored at each MIN_PERIOD given (default 0.01 = the full rates, 
 lag at each node_status (test_live.link_lags), and the most the node counted in one
 node_status interval (what the link delivered while it was behind: its capacity).
 
-    python3 tests/firmware/link_capacity.py [MIN_PERIOD ...]
+    make firmware-link-capacity [PERIODS="0.01 0.02"]
+    (= PYTHONPATH=.:tests/firmware:tests/common python3 tests/firmware/link_capacity.py ...)
 
 Not a test (nothing is asserted): the numbers behind test_live.MIN_PERIOD and LAG_MAX,
 quoted in firmware/README.md.
 """
-import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path[:0] = [HERE, os.path.dirname(os.path.dirname(HERE))]  # test_live, and this checkout's landtools
-
-from test_live import Codec, Live  # noqa: E402
+from test_live import Codec, Live
 
 
 def main(argv):

@@ -1,5 +1,5 @@
 """Live: scripted flights played at the firmware in QEMU over its SLCAN link, in real time,
-judged by the expectations of the vcan scenarios (tests/vcan/expectations.py).
+judged by the expectations of the vcan scenarios (tests/common/expectations.py).
 
 The firmware (build/firmware/landd-fw.elf) runs in qemu-system-arm -M mps2-an386 with its
 UART0 on a loopback TCP port (landtools/fwqemu.py); python-can's slcan interface
@@ -18,7 +18,8 @@ at the flight's full rates (~460 frames/s, ~10 KB/s of SLCAN) frames reached the
 late. The live flights therefore cap every input at 25 Hz (MIN_PERIOD; ~135 frames/s), and
 each checks that the link kept up (check_link: every frame sent counted in node_status
 rx_frames, and at no node_status a frame older than LAG_MAX not yet counted).
-tests/firmware/link_capacity.py measures the link (the figures: firmware/README.md).
+tests/firmware/link_capacity.py (make firmware-link-capacity) measures the link (the figures:
+firmware/README.md).
 
 The expectations are those of the vcan tests, judged the same way on the bus side: a
 duration runs from a phase's first tick (stamped by the player just before and just after
@@ -32,8 +33,6 @@ reads it).
 Run with `make test-firmware-live` (mk/firmware-live.mk): this file (the harness, and that
 the guest keeps real time) and tests/firmware/test_live_flights.py (the flights).
 """
-import os
-import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -48,9 +47,9 @@ from landtools.fwqemu import Firmware
 from landtools import flight
 from landtools.codec import Codec
 
-# The vcan scenarios' margins and timings, from the one module both sets import.
-sys.path.insert(0, os.path.join(ROOT, "tests", "vcan"))
-from expectations import DISARM_REQUEST_MATCH, EARLY, IMMEDIATE, LATE, PERIOD, window  # noqa: E402,F401
+# The vcan scenarios' margins and timings, from the one module both sets import
+# (tests/common, on pytest's path by pyproject.toml).
+from expectations import DISARM_REQUEST_MATCH, EARLY, IMMEDIATE, LATE, PERIOD, window  # noqa: F401
 
 ICOUNT = False  # see the docstring: real time, not instruction time
 # The schedule the live flights use: every input at most at 25 Hz (landtools.flight.build's

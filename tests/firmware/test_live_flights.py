@@ -1,7 +1,7 @@
 """The live flights against the firmware over SLCAN (tests/firmware/test_live.py has the
 harness and says how time is judged): the vcan scenarios normal landing and disarm, bounce,
 sensor loss and a bad-frame storm, with their expectations and margins
-(tests/vcan/expectations.py), and two of the firmware's own: a restart while armed (its
+(tests/common/expectations.py), and two of the firmware's own: a restart while armed (its
 reset command in a hover, then a landing) and a parameter set over CAN followed by a reset
 (the stored COM_DISARM_LAND times the disarm).
 

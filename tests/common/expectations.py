@@ -1,7 +1,7 @@
 """The timing expectations of the scenario tests, in one place: tests/vcan/test_scenarios.py
 (the Linux node on vcan0) and tests/firmware/test_live.py (the firmware over SLCAN) both
-judge their flights by these. This module imports nothing of the vcan set-up, so it can be
-imported where vcan0 does not exist. Why each margin is what it is: test_scenarios.py's
+judge their flights by these; pytest finds it through pyproject.toml's pythonpath. It
+imports nothing of the vcan set-up, so it can be imported where vcan0 does not exist. Why each margin is what it is: test_scenarios.py's
 docstring."""
 from typing import Tuple
 
