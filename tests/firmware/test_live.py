@@ -59,7 +59,8 @@ ICOUNT = False  # see the docstring: real time, not instruction time
 MIN_PERIOD = 0.04
 # The node steps on each local_velocity frame, now every MIN_PERIOD: a decision can come up
 # to one such period later than on vcan (10 ms steps). Every window below widens by that,
-# and only that, above; none below (a decimated input is never sent before its phase).
+# and only that, above; none below (a decimated input is never sent before its phase; the
+# one time that runs from an input's last frame, a timeout, is counted from that frame).
 STEP = MIN_PERIOD
 # The link kept up: at each node_status of the flight, no frame sent that the node has not
 # counted yet (rx_frames) may be older than this. Measured here at 25 Hz: at most ~0.06 s
@@ -83,6 +84,7 @@ class Run:
     marks: Dict[str, float] = field(default_factory=dict)
     caught_up: Optional[float] = None  # s after the flight's end at which the node had read every frame sent
     lags: List[float] = field(default_factory=list)  # link lag at each node_status in the flight (s)
+    sched: Optional[flight.Schedule] = None  # what the player sent
     status: Dict[str, str] = field(default_factory=dict)  # the firmware's "!S" counters after the flight
 
     def ev(self, name):
@@ -206,6 +208,7 @@ class Live:
         run.res = res
         run.frames = [f for f in self.frames if f.t >= res.t0 - 0.5]
         run.lags = link_lags(run, sched, self.codec, self.frames)
+        run.sched = sched
         self.close_bus()
         self.fw.reconnect()
         run.status = self.fw.status()

@@ -73,8 +73,16 @@ def test_velocity_loss_in_flight_neither_lands_nor_disarms(live, codec):
     lost = [f for f in run.land(t_loss, t_back + 0.05) + run.of("node_health", t_loss, t_back + 0.05)
             if f.sig["lost_groups"] & bit]
     assert lost, "local_velocity never reported lost during the dropout"
-    early = [f for f in lost if f.t < run.res.events_after["velocity_loss"] + timeout - EARLY]
-    assert not early, f"local_velocity reported lost {early[0].t - t_loss:.3f} s into the dropout"
+    # The timeout runs from the last local_velocity sent: on vcan one 10 ms tick before the
+    # phase (the vcan test counts from the phase), here up to one STEP before it, so this
+    # counts from that frame's scheduled time (it went out then or later, never earlier).
+    fid = codec.frame_id("local_velocity")
+    t_last = run.res.t0 + max(tk.t for tk in run.sched.ticks if tk.t < run.sched.events["velocity_loss"]
+                              and any(f.id == fid for f in tk.frames))
+    early = [f for f in lost if f.t < t_last + timeout - EARLY]
+    assert not early, f"local_velocity reported lost {early[0].t - t_last:.3f} s after its last frame"
+    print(f"local_velocity reported lost {min(f.t for f in lost) - t_last:.3f} s after its last frame "
+          f"(timeout {timeout} s)")
     assert len(run.land(t_loss, t_back)) >= 2, "land_state heartbeats stopped with the velocity frames"
     after = [f for f in run.land(t_back + LOST_CLEARED + STEP, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
     assert not after, "local_velocity still lost after it came back"
