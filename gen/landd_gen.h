@@ -7,8 +7,8 @@
 
 #include "landd.h"
 
-#if LANDD_CORE_ABI != 1
-#error "gen/ was generated for landd core ABI 1: regenerate (make gen) or update runtime/core"
+#if LANDD_CORE_ABI != 2
+#error "gen/ was generated for landd core ABI 2: regenerate (make gen) or update runtime/core"
 #endif
 
 #define LANDD_GEN_VERSION "0.1.0"

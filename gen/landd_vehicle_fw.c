@@ -38,264 +38,259 @@
 #define LANDD_FW_H_LAUNCHED 5u
 #define LANDD_FW_H_FLOWN_SINCE_ARMING 6u
 
+/* What the expressions read: each function has the flags and the mask of good, fresh
+ * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
-#define OK(m) ((d->ok & (m)) == (m))
-#define F(i) ((d->flags & LANDD_BIT(i)) != 0u)
+#define OK(m) ((ok & (m)) == (m))
+#define F(i) ((flags & LANDD_BIT(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
 
-/* spec/vehicles/common.yaml:8 condition disarmed */
-static bool disarmed_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (!(S(LANDD_SIG_ARMED) != 0.0f));
-}
-
-/* spec/vehicles/fw.yaml:29 filter ground_speed_f */
-static bool ground_speed_f_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (OK((LANDD_BIT(LANDD_SIG_V_Z_VALID))));
-}
-static float ground_speed_f_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((!OK((LANDD_BIT(LANDD_SIG_VX)))) || (!OK((LANDD_BIT(LANDD_SIG_VY))))) ? 0.0f : ((LANDD_FW_K_VXY_DECAY * H(LANDD_FW_H_GROUND_SPEED_F, 0.0f)) + (LANDD_FW_K_VXY_GAIN * landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)))));
-}
-
-/* spec/vehicles/fw.yaml:35 filter vertical_speed_f */
-static bool vertical_speed_f_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return OK((LANDD_BIT(LANDD_SIG_VZ)));
-}
-static float vertical_speed_f_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((LANDD_FW_K_VZ_DECAY * H(LANDD_FW_H_VERTICAL_SPEED_F, 0.0f)) + (LANDD_FW_K_VZ_GAIN * fabsf(S(LANDD_SIG_VZ))));
-}
-
-/* spec/vehicles/fw.yaml:40 filter airspeed_f */
-/* when: ground_speed_f_when (the same expression) */
-static float airspeed_f_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!OK((LANDD_BIT(LANDD_SIG_AIRSPEED)))) ? 0.0f : ((LANDD_FW_K_AIRSPEED_DECAY * H(LANDD_FW_H_AIRSPEED_F, 0.0f)) + (LANDD_FW_K_AIRSPEED_GAIN * S(LANDD_SIG_AIRSPEED))));
-}
-
-/* spec/vehicles/fw.yaml:46 filter horizontal_acc_f */
-static bool horizontal_acc_f_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))) && OK((LANDD_BIT(LANDD_SIG_AX)))) && OK((LANDD_BIT(LANDD_SIG_AY))));
-}
-static float horizontal_acc_f_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((LANDD_FW_K_ACC_DECAY * H(LANDD_FW_H_HORIZONTAL_ACC_F, 0.0f)) + (LANDD_FW_K_ACC_GAIN * landd_norm2(S(LANDD_SIG_AX), S(LANDD_SIG_AY))));
-}
-
-/* spec/vehicles/fw.yaml:51 filter rotation_f */
-static bool rotation_f_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))) && OK((LANDD_BIT(LANDD_SIG_WX)))) && OK((LANDD_BIT(LANDD_SIG_WY)))) && OK((LANDD_BIT(LANDD_SIG_WZ))));
-}
-static float rotation_f_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((LANDD_FW_K_ROT_DECAY * H(LANDD_FW_H_ROTATION_F, 0.0f)) + (LANDD_FW_K_ROT_GAIN * landd_norm3(S(LANDD_SIG_WX), S(LANDD_SIG_WY), S(LANDD_SIG_WZ))));
-}
-
-/* spec/vehicles/fw.yaml:57 condition slow_enough */
-static bool slow_enough_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((((H(LANDD_FW_H_AIRSPEED_F, 0.0f) < P(LANDD_PARAM_LNDFW_AIRSPD_MAX)) && (H(LANDD_FW_H_GROUND_SPEED_F, 0.0f) < (((OK((LANDD_BIT(LANDD_SIG_AIRSPEED)))) ? 1.0f : LANDD_FW_K_NO_AIRSPEED_VXY_FACTOR) * P(LANDD_PARAM_LNDFW_VEL_XY_MAX)))) && (H(LANDD_FW_H_VERTICAL_SPEED_F, 0.0f) < P(LANDD_PARAM_LNDFW_VEL_Z_MAX))) && (H(LANDD_FW_H_HORIZONTAL_ACC_F, 0.0f) < P(LANDD_PARAM_LNDFW_XYACC_MAX))) && ((OK((LANDD_BIT(LANDD_SIG_VX))) || (OK((LANDD_BIT(LANDD_SIG_AIRSPEED))))) || (H(LANDD_FW_H_ROTATION_F, 0.0f) < (P(LANDD_PARAM_LNDFW_ROT_MAX) * LANDD_DEG_TO_RAD))));
-}
-
-/* spec/vehicles/fw.yaml:66 timer launch_acceleration */
-static bool launch_acceleration_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_AX) > P(LANDD_PARAM_FW_LAUN_AC_THLD));
-}
+/* spec/vehicles/fw.yaml:66 timer launch_acceleration, rise */
 static float launch_acceleration_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return P(LANDD_PARAM_FW_LAUN_AC_T);
 }
+
+/* spec/vehicles/fw.yaml:66 timer launch_acceleration, fall */
 static float launch_acceleration_fall(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return 0.0f;
 }
 
-/* spec/vehicles/fw.yaml:69 hold launched */
-static bool launched_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_FW_F_LAUNCH_ACCELERATION) || F(LANDD_FW_F_DISARMED));
-}
-static float launched_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((F(LANDD_FW_F_LAUNCH_ACCELERATION) && (!F(LANDD_FW_F_DISARMED))) ? 1.0f : 0.0f);
-}
-
-/* spec/vehicles/fw.yaml:78 state landed */
-static bool landed_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((F(LANDD_FW_F_DISARMED) || ((((P(LANDD_PARAM_FW_LAUN_DETCN_ON) == 1.0f) && (H(LANDD_FW_H_LAUNCHED, 0.0f) == 0.0f))) && F(LANDD_FW_F_LANDED))) || ((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))) ? F(LANDD_FW_F_SLOW_ENOUGH) : F(LANDD_FW_F_LANDED)));
-}
+/* spec/vehicles/fw.yaml:78 state landed, rise */
 static float landed_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return P(LANDD_PARAM_LNDFW_TRIG_TIME);
 }
-/* fall: launch_acceleration_fall (the same expression) */
 
-/* spec/vehicles/common.yaml:14 hold flown_since_arming */
-static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!(S(LANDD_SIG_ARMED) != 0.0f)) || (!F(LANDD_FW_F_LANDED)));
-}
-static float flown_since_arming_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
-}
+/* spec/vehicles/fw.yaml:78 state landed, fall: launch_acceleration_fall (the same expression) */
 
-/* spec/vehicles/common.yaml:18 state disarm_request */
-static bool disarm_request_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_FW_F_LANDED)) && (H(LANDD_FW_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f));
-}
+/* spec/vehicles/common.yaml:18 state disarm_request, rise */
 static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
 }
-/* fall: launch_acceleration_fall (the same expression) */
 
-/* spec/vehicles/fw.yaml:84 state ground_contact */
-static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
+/* spec/vehicles/common.yaml:18 state disarm_request, fall: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:84 state ground_contact, rise: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:84 state ground_contact, fall: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:86 state maybe_landed, rise: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:86 state maybe_landed, fall: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:88 state freefall, rise: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:88 state freefall, fall: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:90 state in_ground_effect, rise: launch_acceleration_fall (the same expression) */
+
+/* spec/vehicles/fw.yaml:90 state in_ground_effect, fall: launch_acceleration_fall (the same expression) */
+
+/* Segment 0: disarmed, ground_speed_f, vertical_speed_f, airspeed_f, horizontal_acc_f, rotation_f, slow_enough; then timer launch_acceleration */
+static bool segment_0(landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    /* spec/vehicles/common.yaml:8 condition disarmed */
+    SET(LANDD_FW_F_DISARMED, (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? (!(S(LANDD_SIG_ARMED) != 0.0f)) : false));
+    /* spec/vehicles/fw.yaml:29 filter ground_speed_f */
+    if (((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))))) {
+        d->hold[LANDD_FW_H_GROUND_SPEED_F] = (((!OK((LANDD_BIT(LANDD_SIG_VX)))) || (!OK((LANDD_BIT(LANDD_SIG_VY))))) ? 0.0f : ((LANDD_FW_K_VXY_DECAY * H(LANDD_FW_H_GROUND_SPEED_F, 0.0f)) + (LANDD_FW_K_VXY_GAIN * landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)))));
+        d->sampled |= 1u << LANDD_FW_H_GROUND_SPEED_F;
+    }
+    /* spec/vehicles/fw.yaml:35 filter vertical_speed_f */
+    if ((OK((LANDD_BIT(LANDD_SIG_VZ))))) {
+        d->hold[LANDD_FW_H_VERTICAL_SPEED_F] = ((LANDD_FW_K_VZ_DECAY * H(LANDD_FW_H_VERTICAL_SPEED_F, 0.0f)) + (LANDD_FW_K_VZ_GAIN * fabsf(S(LANDD_SIG_VZ))));
+        d->sampled |= 1u << LANDD_FW_H_VERTICAL_SPEED_F;
+    }
+    /* spec/vehicles/fw.yaml:40 filter airspeed_f */
+    if (((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))))) {
+        d->hold[LANDD_FW_H_AIRSPEED_F] = ((!OK((LANDD_BIT(LANDD_SIG_AIRSPEED)))) ? 0.0f : ((LANDD_FW_K_AIRSPEED_DECAY * H(LANDD_FW_H_AIRSPEED_F, 0.0f)) + (LANDD_FW_K_AIRSPEED_GAIN * S(LANDD_SIG_AIRSPEED))));
+        d->sampled |= 1u << LANDD_FW_H_AIRSPEED_F;
+    }
+    /* spec/vehicles/fw.yaml:46 filter horizontal_acc_f */
+    if (OK((LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY))) && ((((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))) && OK((LANDD_BIT(LANDD_SIG_AX)))) && OK((LANDD_BIT(LANDD_SIG_AY)))))) {
+        d->hold[LANDD_FW_H_HORIZONTAL_ACC_F] = ((LANDD_FW_K_ACC_DECAY * H(LANDD_FW_H_HORIZONTAL_ACC_F, 0.0f)) + (LANDD_FW_K_ACC_GAIN * landd_norm2(S(LANDD_SIG_AX), S(LANDD_SIG_AY))));
+        d->sampled |= 1u << LANDD_FW_H_HORIZONTAL_ACC_F;
+    }
+    /* spec/vehicles/fw.yaml:51 filter rotation_f */
+    if (OK((LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY) | LANDD_BIT(LANDD_SIG_WZ))) && (((((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))) && OK((LANDD_BIT(LANDD_SIG_WX)))) && OK((LANDD_BIT(LANDD_SIG_WY)))) && OK((LANDD_BIT(LANDD_SIG_WZ)))))) {
+        d->hold[LANDD_FW_H_ROTATION_F] = ((LANDD_FW_K_ROT_DECAY * H(LANDD_FW_H_ROTATION_F, 0.0f)) + (LANDD_FW_K_ROT_GAIN * landd_norm3(S(LANDD_SIG_WX), S(LANDD_SIG_WY), S(LANDD_SIG_WZ))));
+        d->sampled |= 1u << LANDD_FW_H_ROTATION_F;
+    }
+    /* spec/vehicles/fw.yaml:57 condition slow_enough */
+    SET(LANDD_FW_F_SLOW_ENOUGH, (((((H(LANDD_FW_H_AIRSPEED_F, 0.0f) < P(LANDD_PARAM_LNDFW_AIRSPD_MAX)) && (H(LANDD_FW_H_GROUND_SPEED_F, 0.0f) < (((OK((LANDD_BIT(LANDD_SIG_AIRSPEED)))) ? 1.0f : LANDD_FW_K_NO_AIRSPEED_VXY_FACTOR) * P(LANDD_PARAM_LNDFW_VEL_XY_MAX)))) && (H(LANDD_FW_H_VERTICAL_SPEED_F, 0.0f) < P(LANDD_PARAM_LNDFW_VEL_Z_MAX))) && (H(LANDD_FW_H_HORIZONTAL_ACC_F, 0.0f) < P(LANDD_PARAM_LNDFW_XYACC_MAX))) && ((OK((LANDD_BIT(LANDD_SIG_VX))) || (OK((LANDD_BIT(LANDD_SIG_AIRSPEED))))) || (H(LANDD_FW_H_ROTATION_F, 0.0f) < (P(LANDD_PARAM_LNDFW_ROT_MAX) * LANDD_DEG_TO_RAD)))));
+    d->flags = flags;
+    /* spec/vehicles/fw.yaml:66 timer launch_acceleration: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_AX))) ? (S(LANDD_SIG_AX) > P(LANDD_PARAM_FW_LAUN_AC_THLD)) : false);
+}
+
+/* Segment 1: launched; then timer landed */
+static bool segment_1(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    /* spec/vehicles/fw.yaml:69 hold launched */
+    if (((F(LANDD_FW_F_LAUNCH_ACCELERATION) || F(LANDD_FW_F_DISARMED)))) {
+        d->hold[LANDD_FW_H_LAUNCHED] = ((F(LANDD_FW_F_LAUNCH_ACCELERATION) && (!F(LANDD_FW_F_DISARMED))) ? 1.0f : 0.0f);
+        d->sampled |= 1u << LANDD_FW_H_LAUNCHED;
+    }
+    d->flags = flags;
+    /* spec/vehicles/fw.yaml:78 state landed: the request */
+    return ((F(LANDD_FW_F_DISARMED) || ((((P(LANDD_PARAM_FW_LAUN_DETCN_ON) == 1.0f) && (H(LANDD_FW_H_LAUNCHED, 0.0f) == 0.0f))) && F(LANDD_FW_F_LANDED))) || ((OK((LANDD_BIT(LANDD_SIG_V_Z_VALID)))) ? F(LANDD_FW_F_SLOW_ENOUGH) : F(LANDD_FW_F_LANDED)));
+}
+
+/* Segment 2: flown_since_arming; then timer disarm_request */
+static bool segment_2(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    /* spec/vehicles/common.yaml:14 hold flown_since_arming */
+    if (OK((LANDD_BIT(LANDD_SIG_ARMED))) && (((!(S(LANDD_SIG_ARMED) != 0.0f)) || (!F(LANDD_FW_F_LANDED))))) {
+        d->hold[LANDD_FW_H_FLOWN_SINCE_ARMING] = ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
+        d->sampled |= 1u << LANDD_FW_H_FLOWN_SINCE_ARMING;
+    }
+    d->flags = flags;
+    /* spec/vehicles/common.yaml:18 state disarm_request: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_FW_F_LANDED)) && (H(LANDD_FW_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f)) : false);
+}
+
+/* Segment 3: nothing; then timer ground_contact */
+static bool segment_3(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/fw.yaml:84 state ground_contact: the request */
     return false;
 }
-/* rise: launch_acceleration_fall (the same expression) */
-/* fall: launch_acceleration_fall (the same expression) */
 
-/* spec/vehicles/fw.yaml:86 state maybe_landed */
-/* set: ground_contact_set (the same expression) */
-/* rise: launch_acceleration_fall (the same expression) */
-/* fall: launch_acceleration_fall (the same expression) */
+/* Segment 4: nothing; then timer maybe_landed */
+static bool segment_4(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/fw.yaml:86 state maybe_landed: the request */
+    return false;
+}
 
-/* spec/vehicles/fw.yaml:88 state freefall */
-/* set: ground_contact_set (the same expression) */
-/* rise: launch_acceleration_fall (the same expression) */
-/* fall: launch_acceleration_fall (the same expression) */
+/* Segment 5: nothing; then timer freefall */
+static bool segment_5(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/fw.yaml:88 state freefall: the request */
+    return false;
+}
 
-/* spec/vehicles/fw.yaml:90 state in_ground_effect */
-/* set: ground_contact_set (the same expression) */
-/* rise: launch_acceleration_fall (the same expression) */
-/* fall: launch_acceleration_fall (the same expression) */
+/* Segment 6: nothing; then timer in_ground_effect */
+static bool segment_6(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/fw.yaml:90 state in_ground_effect: the request */
+    return false;
+}
 
+static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+{
+    uint32_t st = 0u;
+    uint32_t co = 0u;
+    if (F(LANDD_FW_F_LANDED)) {
+        st |= LANDD_STATE_LANDED;
+    }
+    if (F(LANDD_FW_F_DISARM_REQUEST)) {
+        st |= LANDD_STATE_DISARM_REQUEST;
+    }
+    if (F(LANDD_FW_F_GROUND_CONTACT)) {
+        st |= LANDD_STATE_GROUND_CONTACT;
+    }
+    if (F(LANDD_FW_F_MAYBE_LANDED)) {
+        st |= LANDD_STATE_MAYBE_LANDED;
+    }
+    if (F(LANDD_FW_F_FREEFALL)) {
+        st |= LANDD_STATE_FREEFALL;
+    }
+    if (F(LANDD_FW_F_IN_GROUND_EFFECT)) {
+        st |= LANDD_STATE_IN_GROUND_EFFECT;
+    }
+    *states = st;
+    *conditions = co;
+}
+
+static const landd_segment_t segments[7] = {
+    {segment_0, launch_acceleration_rise, launch_acceleration_fall, LANDD_FW_F_LAUNCH_ACCELERATION, 0u},
+    {segment_1, landed_rise, launch_acceleration_fall, LANDD_FW_F_LANDED, 1u},
+    {segment_2, disarm_request_rise, launch_acceleration_fall, LANDD_FW_F_DISARM_REQUEST, 2u},
+    {segment_3, launch_acceleration_fall, launch_acceleration_fall, LANDD_FW_F_GROUND_CONTACT, 3u},
+    {segment_4, launch_acceleration_fall, launch_acceleration_fall, LANDD_FW_F_MAYBE_LANDED, 4u},
+    {segment_5, launch_acceleration_fall, launch_acceleration_fall, LANDD_FW_F_FREEFALL, 5u},
+    {segment_6, launch_acceleration_fall, launch_acceleration_fall, LANDD_FW_F_IN_GROUND_EFFECT, 6u},
+};
+
+/* Every element, for introspection: kind, flag, slot, state bit, report bit, name. */
 static const landd_element_t elements[16] = {
-    /* spec/vehicles/common.yaml:8 condition disarmed */
-    {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, LANDD_NAME("disarmed")},
-    /* spec/vehicles/fw.yaml:29 filter ground_speed_f */
-    {LANDD_EL_HOLD, 0, 0, -1, -1, false,
-     0u, 0u,
-     ground_speed_f_when, NULL, ground_speed_f_value, NULL, LANDD_NAME("ground_speed_f")},
-    /* spec/vehicles/fw.yaml:35 filter vertical_speed_f */
-    {LANDD_EL_HOLD, 0, 1, -1, -1, false,
-     0u, (LANDD_BIT(LANDD_SIG_VZ)),
-     vertical_speed_f_when, NULL, vertical_speed_f_value, NULL, LANDD_NAME("vertical_speed_f")},
-    /* spec/vehicles/fw.yaml:40 filter airspeed_f */
-    {LANDD_EL_HOLD, 0, 2, -1, -1, false,
-     0u, 0u,
-     ground_speed_f_when, NULL, airspeed_f_value, NULL, LANDD_NAME("airspeed_f")},
-    /* spec/vehicles/fw.yaml:46 filter horizontal_acc_f */
-    {LANDD_EL_HOLD, 0, 3, -1, -1, false,
-     0u, (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY)),
-     horizontal_acc_f_when, NULL, horizontal_acc_f_value, NULL, LANDD_NAME("horizontal_acc_f")},
-    /* spec/vehicles/fw.yaml:51 filter rotation_f */
-    {LANDD_EL_HOLD, 0, 4, -1, -1, false,
-     0u, (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY) | LANDD_BIT(LANDD_SIG_WZ)),
-     rotation_f_when, NULL, rotation_f_value, NULL, LANDD_NAME("rotation_f")},
-    /* spec/vehicles/fw.yaml:57 condition slow_enough */
-    {LANDD_EL_CONDITION, 1, 0, -1, -1, true,
-     0u, 0u,
-     slow_enough_expr, NULL, NULL, NULL, LANDD_NAME("slow_enough")},
-    /* spec/vehicles/fw.yaml:66 timer launch_acceleration */
-    {LANDD_EL_TIMER, 2, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_AX)), 0u,
-     launch_acceleration_set, NULL, launch_acceleration_rise, launch_acceleration_fall, LANDD_NAME("launch_acceleration")},
-    /* spec/vehicles/fw.yaml:69 hold launched */
-    {LANDD_EL_HOLD, 0, 5, -1, -1, false,
-     0u, 0u,
-     launched_when, NULL, launched_value, NULL, LANDD_NAME("launched")},
-    /* spec/vehicles/fw.yaml:78 state landed */
-    {LANDD_EL_TIMER, 3, 1, 2, -1, false,
-     0u, 0u,
-     landed_set, NULL, landed_rise, launch_acceleration_fall, LANDD_NAME("landed")},
-    /* spec/vehicles/common.yaml:14 hold flown_since_arming */
-    {LANDD_EL_HOLD, 0, 6, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
-     flown_since_arming_when, NULL, flown_since_arming_value, NULL, LANDD_NAME("flown_since_arming")},
-    /* spec/vehicles/common.yaml:18 state disarm_request */
-    {LANDD_EL_TIMER, 4, 2, 5, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarm_request_set, NULL, disarm_request_rise, launch_acceleration_fall, LANDD_NAME("disarm_request")},
-    /* spec/vehicles/fw.yaml:84 state ground_contact */
-    {LANDD_EL_TIMER, 5, 3, 0, -1, false,
-     0u, 0u,
-     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("ground_contact")},
-    /* spec/vehicles/fw.yaml:86 state maybe_landed */
-    {LANDD_EL_TIMER, 6, 4, 1, -1, false,
-     0u, 0u,
-     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("maybe_landed")},
-    /* spec/vehicles/fw.yaml:88 state freefall */
-    {LANDD_EL_TIMER, 7, 5, 3, -1, false,
-     0u, 0u,
-     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("freefall")},
-    /* spec/vehicles/fw.yaml:90 state in_ground_effect */
-    {LANDD_EL_TIMER, 8, 6, 4, -1, false,
-     0u, 0u,
-     ground_contact_set, NULL, launch_acceleration_fall, launch_acceleration_fall, LANDD_NAME("in_ground_effect")},
+    {LANDD_EL_CONDITION, 0, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
+    {LANDD_EL_HOLD, -1, 0, -1, -1, LANDD_NAME("ground_speed_f")}, /* spec/vehicles/fw.yaml:29 filter */
+    {LANDD_EL_HOLD, -1, 1, -1, -1, LANDD_NAME("vertical_speed_f")}, /* spec/vehicles/fw.yaml:35 filter */
+    {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("airspeed_f")}, /* spec/vehicles/fw.yaml:40 filter */
+    {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("horizontal_acc_f")}, /* spec/vehicles/fw.yaml:46 filter */
+    {LANDD_EL_HOLD, -1, 4, -1, -1, LANDD_NAME("rotation_f")}, /* spec/vehicles/fw.yaml:51 filter */
+    {LANDD_EL_CONDITION, 1, -1, -1, -1, LANDD_NAME("slow_enough")}, /* spec/vehicles/fw.yaml:57 condition */
+    {LANDD_EL_TIMER, 2, 0, -1, -1, LANDD_NAME("launch_acceleration")}, /* spec/vehicles/fw.yaml:66 timer */
+    {LANDD_EL_HOLD, -1, 5, -1, -1, LANDD_NAME("launched")}, /* spec/vehicles/fw.yaml:69 hold */
+    {LANDD_EL_TIMER, 3, 1, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/fw.yaml:78 state */
+    {LANDD_EL_HOLD, -1, 6, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
+    {LANDD_EL_TIMER, 4, 2, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
+    {LANDD_EL_TIMER, 5, 3, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/fw.yaml:84 state */
+    {LANDD_EL_TIMER, 6, 4, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/fw.yaml:86 state */
+    {LANDD_EL_TIMER, 7, 5, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/fw.yaml:88 state */
+    {LANDD_EL_TIMER, 8, 6, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/fw.yaml:90 state */
 };
 
 const landd_vehicle_t landd_vehicle_fw = {
-    LANDD_NAME("fw"), elements, 16u, 9u, 7u, 7u,
-    0x0000000000000008ULL,
+    LANDD_NAME("fw"), segments, report, elements, 7u, 16u,
+    9u, 7u, 7u, 0x0000000000000008ULL,
 };

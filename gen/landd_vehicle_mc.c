@@ -45,362 +45,322 @@
 #define LANDD_MC_H_DIST_OBSERVABLE 2u
 #define LANDD_MC_H_FLOWN_SINCE_ARMING 3u
 
+/* What the expressions read: each function has the flags and the mask of good, fresh
+ * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
-#define OK(m) ((d->ok & (m)) == (m))
-#define F(i) ((d->flags & LANDD_BIT(i)) != 0u)
+#define OK(m) ((ok & (m)) == (m))
+#define F(i) ((flags & LANDD_BIT(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
 
-/* spec/vehicles/common.yaml:8 condition disarmed */
-static bool disarmed_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (!(S(LANDD_SIG_ARMED) != 0.0f));
-}
-
-/* spec/vehicles/mc.yaml:45 hold hover_estimate */
-static bool hover_estimate_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (P(LANDD_PARAM_MPC_USE_HTE) == 1.0f);
-}
-static float hover_estimate_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return S(LANDD_SIG_HOVER_THRUST);
-}
-
-/* spec/vehicles/mc.yaml:51 timer hte_recent */
-static bool hte_recent_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) && (S(LANDD_SIG_HTE_VALID) != 0.0f));
-}
+/* spec/vehicles/mc.yaml:51 timer hte_recent, rise */
 static float hte_recent_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return 0.0f;
 }
+
+/* spec/vehicles/mc.yaml:51 timer hte_recent, fall */
 static float hte_recent_fall(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return LANDD_MC_K_HTE_RECENT_TIME;
 }
 
-/* spec/vehicles/mc.yaml:55 hold hte_in_use */
-static bool hte_in_use_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!F(LANDD_MC_F_IN_DESCEND)) || F(LANDD_MC_F_HTE_RECENT));
-}
-static float hte_in_use_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_MC_F_HTE_RECENT) ? 1.0f : 0.0f);
-}
-
-/* spec/vehicles/mc.yaml:61 condition low_thrust */
-static bool low_thrust_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_THRUST) <= (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_MC_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * ((H(LANDD_MC_H_HTE_IN_USE, 0.0f) == 1.0f) ? LANDD_MC_K_LOW_THRUST_FRAC_HTE : LANDD_MC_K_LOW_THRUST_FRAC))));
-}
-
-/* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
-static bool no_vertical_movement_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((OK((LANDD_BIT(LANDD_SIG_VZ))) && (fabsf(S(LANDD_SIG_VZ)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f))))) || (OK((LANDD_BIT(LANDD_SIG_Z_DERIV))) && (fabsf(S(LANDD_SIG_Z_DERIV)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f))))));
-}
-
-/* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
-static bool no_horizontal_movement_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)) <= P(LANDD_PARAM_LNDMC_XY_VEL_MAX));
-}
-
-/* spec/vehicles/mc.yaml:70 condition in_descend */
-static bool in_descend_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (S(LANDD_SIG_VZ_SETPOINT) >= (LANDD_MC_K_DESCEND_FACTOR * P(LANDD_PARAM_LNDMC_Z_VEL_MAX))));
-}
-
-/* spec/vehicles/mc.yaml:73 condition descend_intent */
-static bool descend_intent_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return F(LANDD_MC_F_IN_DESCEND);
-}
-static bool descend_intent_only_if(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (!F(LANDD_MC_F_MAYBE_LANDED))) && (!F(LANDD_MC_F_LANDED)));
-}
-
-/* spec/vehicles/mc.yaml:76 hold dist_observable */
-static bool dist_observable_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_DIST_SENSOR_FITTED) != 0.0f);
-}
-static float dist_observable_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 1.0f;
-}
-
-/* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
-static bool close_to_ground_or_skipped_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_DIST_BOTTOM) < LANDD_MC_K_CLOSE_TO_GROUND);
-}
-static bool close_to_ground_or_skipped_only_if(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((H(LANDD_MC_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))));
-}
-
-/* spec/vehicles/mc.yaml:85 state ground_contact */
-static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_MC_F_DISARMED) || ((((F(LANDD_MC_F_CLOSE_TO_GROUND_OR_SKIPPED) && F(LANDD_MC_F_LOW_THRUST)) && F(LANDD_MC_F_DESCEND_INTENT)) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) && F(LANDD_MC_F_NO_VERTICAL_MOVEMENT)));
-}
+/* spec/vehicles/mc.yaml:85 state ground_contact, rise */
 static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_MC_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_MC_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:93 state freefall */
-static bool freefall_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < LANDD_MC_K_FREEFALL_ACC));
-}
+/* spec/vehicles/mc.yaml:85 state ground_contact, fall: hte_recent_rise (the same expression) */
+
+/* spec/vehicles/mc.yaml:93 state freefall, rise */
 static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return LANDD_MC_K_FREEFALL_TIME;
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-static bool minimum_thrust_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_THRUST) <= ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) ? (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_MC_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * LANDD_MC_K_MIN_THRUST_FRAC)) : (P(LANDD_PARAM_MPC_MANTHR_MIN) + LANDD_MC_K_MANUAL_THRUST_MARGIN)));
-}
+/* spec/vehicles/mc.yaml:93 state freefall, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
-static bool minimum_thrust_long_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return F(LANDD_MC_F_MINIMUM_THRUST);
-}
+/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, rise */
 static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return LANDD_MC_K_MIN_THRUST_ONLY_TIME;
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:104 condition no_rotation */
-static bool no_rotation_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (landd_norm2(S(LANDD_SIG_WX), S(LANDD_SIG_WY)) <= ((P(LANDD_PARAM_LNDMC_ROT_MAX) * LANDD_DEG_TO_RAD) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f)));
-}
+/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:108 state maybe_landed */
-static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((F(LANDD_MC_F_DISARMED) || (((F(LANDD_MC_F_MINIMUM_THRUST) && (!F(LANDD_MC_F_FREEFALL))) && F(LANDD_MC_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_MC_F_GROUND_CONTACT) : F(LANDD_MC_F_MINIMUM_THRUST_LONG)))));
-}
-/* rise: ground_contact_rise (the same expression) */
-/* fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc.yaml:108 state maybe_landed, rise: ground_contact_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:116 state landed */
-static bool landed_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((F(LANDD_MC_F_DISARMED) || F(LANDD_MC_F_MAYBE_LANDED)));
-}
-/* rise: ground_contact_rise (the same expression) */
-/* fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc.yaml:108 state maybe_landed, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/common.yaml:14 hold flown_since_arming */
-static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!(S(LANDD_SIG_ARMED) != 0.0f)) || (!F(LANDD_MC_F_LANDED)));
-}
-static float flown_since_arming_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
-}
+/* spec/vehicles/mc.yaml:116 state landed, rise: ground_contact_rise (the same expression) */
 
-/* spec/vehicles/common.yaml:18 state disarm_request */
-static bool disarm_request_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_MC_F_LANDED)) && (H(LANDD_MC_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f));
-}
+/* spec/vehicles/mc.yaml:116 state landed, fall: hte_recent_rise (the same expression) */
+
+/* spec/vehicles/common.yaml:18 state disarm_request, rise */
 static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
-static bool below_ground_effect_height_expr(const landd_t *d, const landd_inputs_t *in)
+/* spec/vehicles/common.yaml:18 state disarm_request, fall: hte_recent_rise (the same expression) */
+
+/* spec/vehicles/mc.yaml:125 state in_ground_effect, rise: hte_recent_rise (the same expression) */
+
+/* spec/vehicles/mc.yaml:125 state in_ground_effect, fall: hte_recent_rise (the same expression) */
+
+/* Segment 0: disarmed, hover_estimate; then timer hte_recent */
+static bool segment_0(landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
     (void)in;
-    return ((P(LANDD_PARAM_LNDMC_ALT_GND) > 0.0f) && (S(LANDD_SIG_DIST_BOTTOM) < P(LANDD_PARAM_LNDMC_ALT_GND)));
-}
-
-/* spec/vehicles/mc.yaml:125 state in_ground_effect */
-static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((F(LANDD_MC_F_IN_DESCEND) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f));
-}
-/* rise: hte_recent_rise (the same expression) */
-/* fall: hte_recent_rise (the same expression) */
-
-static const landd_element_t elements[22] = {
+    (void)ok;
     /* spec/vehicles/common.yaml:8 condition disarmed */
-    {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, LANDD_NAME("disarmed")},
+    SET(LANDD_MC_F_DISARMED, (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? (!(S(LANDD_SIG_ARMED) != 0.0f)) : false));
     /* spec/vehicles/mc.yaml:45 hold hover_estimate */
-    {LANDD_EL_HOLD, 0, 0, -1, -1, false,
-     0u, (LANDD_BIT(LANDD_SIG_HOVER_THRUST)),
-     hover_estimate_when, NULL, hover_estimate_value, NULL, LANDD_NAME("hover_estimate")},
-    /* spec/vehicles/mc.yaml:51 timer hte_recent */
-    {LANDD_EL_TIMER, 1, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_HTE_VALID)), 0u,
-     hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, LANDD_NAME("hte_recent")},
+    if (OK((LANDD_BIT(LANDD_SIG_HOVER_THRUST))) && ((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f))) {
+        d->hold[LANDD_MC_H_HOVER_ESTIMATE] = S(LANDD_SIG_HOVER_THRUST);
+        d->sampled |= 1u << LANDD_MC_H_HOVER_ESTIMATE;
+    }
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:51 timer hte_recent: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_HTE_VALID))) ? ((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) && (S(LANDD_SIG_HTE_VALID) != 0.0f)) : false);
+}
+
+/* Segment 1: hte_in_use, low_thrust, no_vertical_movement, no_horizontal_movement, in_descend, descend_intent, dist_observable, close_to_ground_or_skipped; then timer ground_contact */
+static bool segment_1(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
-    {LANDD_EL_HOLD, 0, 1, -1, -1, false,
-     0u, 0u,
-     hte_in_use_when, NULL, hte_in_use_value, NULL, LANDD_NAME("hte_in_use")},
+    if ((((!F(LANDD_MC_F_IN_DESCEND)) || F(LANDD_MC_F_HTE_RECENT)))) {
+        d->hold[LANDD_MC_H_HTE_IN_USE] = (F(LANDD_MC_F_HTE_RECENT) ? 1.0f : 0.0f);
+        d->sampled |= 1u << LANDD_MC_H_HTE_IN_USE;
+    }
     /* spec/vehicles/mc.yaml:61 condition low_thrust */
-    {LANDD_EL_CONDITION, 2, 0, -1, 0, false,
-     (LANDD_BIT(LANDD_SIG_THRUST)), 0u,
-     low_thrust_expr, NULL, NULL, NULL, LANDD_NAME("low_thrust")},
+    SET(LANDD_MC_F_LOW_THRUST, (OK((LANDD_BIT(LANDD_SIG_THRUST))) ? (S(LANDD_SIG_THRUST) <= (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_MC_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * ((H(LANDD_MC_H_HTE_IN_USE, 0.0f) == 1.0f) ? LANDD_MC_K_LOW_THRUST_FRAC_HTE : LANDD_MC_K_LOW_THRUST_FRAC)))) : false));
     /* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
-    {LANDD_EL_CONDITION, 3, 0, -1, 1, true,
-     0u, 0u,
-     no_vertical_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_vertical_movement")},
+    SET(LANDD_MC_F_NO_VERTICAL_MOVEMENT, ((OK((LANDD_BIT(LANDD_SIG_VZ))) && (fabsf(S(LANDD_SIG_VZ)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f))))) || (OK((LANDD_BIT(LANDD_SIG_Z_DERIV))) && (fabsf(S(LANDD_SIG_Z_DERIV)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f)))))));
     /* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
-    {LANDD_EL_CONDITION, 4, 0, -1, 2, true,
-     (LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY)), 0u,
-     no_horizontal_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_horizontal_movement")},
+    SET(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT, (OK((LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY))) ? (landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)) <= P(LANDD_PARAM_LNDMC_XY_VEL_MAX)) : true));
     /* spec/vehicles/mc.yaml:70 condition in_descend */
-    {LANDD_EL_CONDITION, 5, 0, -1, 5, false,
-     (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT)), 0u,
-     in_descend_expr, NULL, NULL, NULL, LANDD_NAME("in_descend")},
+    SET(LANDD_MC_F_IN_DESCEND, (OK((LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT))) ? ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (S(LANDD_SIG_VZ_SETPOINT) >= (LANDD_MC_K_DESCEND_FACTOR * P(LANDD_PARAM_LNDMC_Z_VEL_MAX)))) : false));
     /* spec/vehicles/mc.yaml:73 condition descend_intent */
-    {LANDD_EL_CONDITION, 6, 0, -1, -1, true,
-     0u, (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)),
-     descend_intent_expr, descend_intent_only_if, NULL, NULL, LANDD_NAME("descend_intent")},
+    SET(LANDD_MC_F_DESCEND_INTENT, (!((!OK((LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL))) || (((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (!F(LANDD_MC_F_MAYBE_LANDED))) && (!F(LANDD_MC_F_LANDED))))) || F(LANDD_MC_F_IN_DESCEND)));
     /* spec/vehicles/mc.yaml:76 hold dist_observable */
-    {LANDD_EL_HOLD, 0, 2, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED)), 0u,
-     dist_observable_when, NULL, dist_observable_value, NULL, LANDD_NAME("dist_observable")},
+    if (OK((LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED))) && ((S(LANDD_SIG_DIST_SENSOR_FITTED) != 0.0f))) {
+        d->hold[LANDD_MC_H_DIST_OBSERVABLE] = 1.0f;
+        d->sampled |= 1u << LANDD_MC_H_DIST_OBSERVABLE;
+    }
     /* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
-    {LANDD_EL_CONDITION, 7, 0, -1, 4, true,
-     (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     close_to_ground_or_skipped_expr, close_to_ground_or_skipped_only_if, NULL, NULL, LANDD_NAME("close_to_ground_or_skipped")},
-    /* spec/vehicles/mc.yaml:85 state ground_contact */
-    {LANDD_EL_TIMER, 8, 1, 0, -1, false,
-     0u, 0u,
-     ground_contact_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("ground_contact")},
-    /* spec/vehicles/mc.yaml:93 state freefall */
-    {LANDD_EL_TIMER, 9, 2, 3, -1, false,
-     (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ)), 0u,
-     freefall_set, NULL, freefall_rise, hte_recent_rise, LANDD_NAME("freefall")},
+    SET(LANDD_MC_F_CLOSE_TO_GROUND_OR_SKIPPED, (!(((H(LANDD_MC_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) || (OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))) ? (S(LANDD_SIG_DIST_BOTTOM) < LANDD_MC_K_CLOSE_TO_GROUND) : true)));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:85 state ground_contact: the request */
+    return (F(LANDD_MC_F_DISARMED) || ((((F(LANDD_MC_F_CLOSE_TO_GROUND_OR_SKIPPED) && F(LANDD_MC_F_LOW_THRUST)) && F(LANDD_MC_F_DESCEND_INTENT)) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) && F(LANDD_MC_F_NO_VERTICAL_MOVEMENT)));
+}
+
+/* Segment 2: nothing; then timer freefall */
+static bool segment_2(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:93 state freefall: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ))) ? ((landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < LANDD_MC_K_FREEFALL_ACC)) : false);
+}
+
+/* Segment 3: minimum_thrust; then timer minimum_thrust_long */
+static bool segment_3(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-    {LANDD_EL_CONDITION, 10, 0, -1, 6, false,
-     (LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)), 0u,
-     minimum_thrust_expr, NULL, NULL, NULL, LANDD_NAME("minimum_thrust")},
-    /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
-    {LANDD_EL_TIMER, 11, 3, -1, -1, false,
-     0u, 0u,
-     minimum_thrust_long_set, NULL, minimum_thrust_long_rise, hte_recent_rise, LANDD_NAME("minimum_thrust_long")},
+    SET(LANDD_MC_F_MINIMUM_THRUST, (OK((LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL))) ? (S(LANDD_SIG_THRUST) <= ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) ? (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_MC_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * LANDD_MC_K_MIN_THRUST_FRAC)) : (P(LANDD_PARAM_MPC_MANTHR_MIN) + LANDD_MC_K_MANUAL_THRUST_MARGIN))) : false));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long: the request */
+    return F(LANDD_MC_F_MINIMUM_THRUST);
+}
+
+/* Segment 4: no_rotation; then timer maybe_landed */
+static bool segment_4(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:104 condition no_rotation */
-    {LANDD_EL_CONDITION, 12, 0, -1, 3, true,
-     (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY)), 0u,
-     no_rotation_expr, NULL, NULL, NULL, LANDD_NAME("no_rotation")},
-    /* spec/vehicles/mc.yaml:108 state maybe_landed */
-    {LANDD_EL_TIMER, 13, 4, 1, -1, false,
-     0u, 0u,
-     maybe_landed_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("maybe_landed")},
-    /* spec/vehicles/mc.yaml:116 state landed */
-    {LANDD_EL_TIMER, 14, 5, 2, -1, false,
-     0u, 0u,
-     landed_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("landed")},
+    SET(LANDD_MC_F_NO_ROTATION, (OK((LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY))) ? (landd_norm2(S(LANDD_SIG_WX), S(LANDD_SIG_WY)) <= ((P(LANDD_PARAM_LNDMC_ROT_MAX) * LANDD_DEG_TO_RAD) * ((F(LANDD_MC_F_LANDED)) ? LANDD_MC_K_WIDEN_FACTOR : 1.0f))) : true));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:108 state maybe_landed: the request */
+    return ((F(LANDD_MC_F_DISARMED) || (((F(LANDD_MC_F_MINIMUM_THRUST) && (!F(LANDD_MC_F_FREEFALL))) && F(LANDD_MC_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_MC_F_GROUND_CONTACT) : F(LANDD_MC_F_MINIMUM_THRUST_LONG)))));
+}
+
+/* Segment 5: nothing; then timer landed */
+static bool segment_5(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:116 state landed: the request */
+    return ((F(LANDD_MC_F_DISARMED) || F(LANDD_MC_F_MAYBE_LANDED)));
+}
+
+/* Segment 6: flown_since_arming; then timer disarm_request */
+static bool segment_6(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
-    {LANDD_EL_HOLD, 0, 3, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
-     flown_since_arming_when, NULL, flown_since_arming_value, NULL, LANDD_NAME("flown_since_arming")},
-    /* spec/vehicles/common.yaml:18 state disarm_request */
-    {LANDD_EL_TIMER, 15, 6, 5, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarm_request_set, NULL, disarm_request_rise, hte_recent_rise, LANDD_NAME("disarm_request")},
+    if (OK((LANDD_BIT(LANDD_SIG_ARMED))) && (((!(S(LANDD_SIG_ARMED) != 0.0f)) || (!F(LANDD_MC_F_LANDED))))) {
+        d->hold[LANDD_MC_H_FLOWN_SINCE_ARMING] = ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
+        d->sampled |= 1u << LANDD_MC_H_FLOWN_SINCE_ARMING;
+    }
+    d->flags = flags;
+    /* spec/vehicles/common.yaml:18 state disarm_request: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_MC_F_LANDED)) && (H(LANDD_MC_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f)) : false);
+}
+
+/* Segment 7: below_ground_effect_height; then timer in_ground_effect */
+static bool segment_7(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
-    {LANDD_EL_CONDITION, 16, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     below_ground_effect_height_expr, NULL, NULL, NULL, LANDD_NAME("below_ground_effect_height")},
-    /* spec/vehicles/mc.yaml:125 state in_ground_effect */
-    {LANDD_EL_TIMER, 17, 7, 4, -1, false,
-     (LANDD_BIT(LANDD_SIG_TAKEOFF_STATE)), 0u,
-     in_ground_effect_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("in_ground_effect")},
+    SET(LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT, (OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))) ? ((P(LANDD_PARAM_LNDMC_ALT_GND) > 0.0f) && (S(LANDD_SIG_DIST_BOTTOM) < P(LANDD_PARAM_LNDMC_ALT_GND))) : false));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:125 state in_ground_effect: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_TAKEOFF_STATE))) ? (((F(LANDD_MC_F_IN_DESCEND) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f)) : false);
+}
+
+static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+{
+    uint32_t st = 0u;
+    uint32_t co = 0u;
+    if (F(LANDD_MC_F_GROUND_CONTACT)) {
+        st |= LANDD_STATE_GROUND_CONTACT;
+    }
+    if (F(LANDD_MC_F_FREEFALL)) {
+        st |= LANDD_STATE_FREEFALL;
+    }
+    if (F(LANDD_MC_F_MAYBE_LANDED)) {
+        st |= LANDD_STATE_MAYBE_LANDED;
+    }
+    if (F(LANDD_MC_F_LANDED)) {
+        st |= LANDD_STATE_LANDED;
+    }
+    if (F(LANDD_MC_F_DISARM_REQUEST)) {
+        st |= LANDD_STATE_DISARM_REQUEST;
+    }
+    if (F(LANDD_MC_F_IN_GROUND_EFFECT)) {
+        st |= LANDD_STATE_IN_GROUND_EFFECT;
+    }
+    if (F(LANDD_MC_F_LOW_THRUST)) {
+        co |= LANDD_COND_LOW_THRUST;
+    }
+    if (F(LANDD_MC_F_NO_VERTICAL_MOVEMENT)) {
+        co |= LANDD_COND_NO_VERTICAL_MOVEMENT;
+    }
+    if (F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) {
+        co |= LANDD_COND_NO_HORIZONTAL_MOVEMENT;
+    }
+    if (F(LANDD_MC_F_IN_DESCEND)) {
+        co |= LANDD_COND_IN_DESCEND;
+    }
+    if (F(LANDD_MC_F_CLOSE_TO_GROUND_OR_SKIPPED)) {
+        co |= LANDD_COND_CLOSE_TO_GROUND_OR_SKIPPED;
+    }
+    if (F(LANDD_MC_F_MINIMUM_THRUST)) {
+        co |= LANDD_COND_MINIMUM_THRUST;
+    }
+    if (F(LANDD_MC_F_NO_ROTATION)) {
+        co |= LANDD_COND_NO_ROTATION;
+    }
+    *states = st;
+    *conditions = co;
+}
+
+static const landd_segment_t segments[8] = {
+    {segment_0, hte_recent_rise, hte_recent_fall, LANDD_MC_F_HTE_RECENT, 0u},
+    {segment_1, ground_contact_rise, hte_recent_rise, LANDD_MC_F_GROUND_CONTACT, 1u},
+    {segment_2, freefall_rise, hte_recent_rise, LANDD_MC_F_FREEFALL, 2u},
+    {segment_3, minimum_thrust_long_rise, hte_recent_rise, LANDD_MC_F_MINIMUM_THRUST_LONG, 3u},
+    {segment_4, ground_contact_rise, hte_recent_rise, LANDD_MC_F_MAYBE_LANDED, 4u},
+    {segment_5, ground_contact_rise, hte_recent_rise, LANDD_MC_F_LANDED, 5u},
+    {segment_6, disarm_request_rise, hte_recent_rise, LANDD_MC_F_DISARM_REQUEST, 6u},
+    {segment_7, hte_recent_rise, hte_recent_rise, LANDD_MC_F_IN_GROUND_EFFECT, 7u},
+};
+
+/* Every element, for introspection: kind, flag, slot, state bit, report bit, name. */
+static const landd_element_t elements[22] = {
+    {LANDD_EL_CONDITION, 0, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
+    {LANDD_EL_HOLD, -1, 0, -1, -1, LANDD_NAME("hover_estimate")}, /* spec/vehicles/mc.yaml:45 hold */
+    {LANDD_EL_TIMER, 1, 0, -1, -1, LANDD_NAME("hte_recent")}, /* spec/vehicles/mc.yaml:51 timer */
+    {LANDD_EL_HOLD, -1, 1, -1, -1, LANDD_NAME("hte_in_use")}, /* spec/vehicles/mc.yaml:55 hold */
+    {LANDD_EL_CONDITION, 2, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc.yaml:61 condition */
+    {LANDD_EL_CONDITION, 3, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc.yaml:66 condition */
+    {LANDD_EL_CONDITION, 4, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc.yaml:68 condition */
+    {LANDD_EL_CONDITION, 5, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc.yaml:70 condition */
+    {LANDD_EL_CONDITION, 6, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
+    {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("dist_observable")}, /* spec/vehicles/mc.yaml:76 hold */
+    {LANDD_EL_CONDITION, 7, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc.yaml:80 condition */
+    {LANDD_EL_TIMER, 8, 1, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc.yaml:85 state */
+    {LANDD_EL_TIMER, 9, 2, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
+    {LANDD_EL_CONDITION, 10, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
+    {LANDD_EL_TIMER, 11, 3, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
+    {LANDD_EL_CONDITION, 12, -1, -1, 3, LANDD_NAME("no_rotation")}, /* spec/vehicles/mc.yaml:104 condition */
+    {LANDD_EL_TIMER, 13, 4, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc.yaml:108 state */
+    {LANDD_EL_TIMER, 14, 5, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc.yaml:116 state */
+    {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
+    {LANDD_EL_TIMER, 15, 6, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
+    {LANDD_EL_CONDITION, 16, -1, -1, -1, LANDD_NAME("below_ground_effect_height")}, /* spec/vehicles/mc.yaml:122 condition */
+    {LANDD_EL_TIMER, 17, 7, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc.yaml:125 state */
 };
 
 const landd_vehicle_t landd_vehicle_mc = {
-    LANDD_NAME("mc"), elements, 22u, 18u, 8u, 4u,
-    0x0000000000006100ULL,
+    LANDD_NAME("mc"), segments, report, elements, 8u, 22u,
+    18u, 8u, 4u, 0x0000000000006100ULL,
 };

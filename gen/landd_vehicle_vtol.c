@@ -51,416 +51,337 @@
 #define LANDD_VTOL_H_AIRSPEED_F 3u
 #define LANDD_VTOL_H_FLOWN_SINCE_ARMING 4u
 
+/* What the expressions read: each function has the flags and the mask of good, fresh
+ * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
-#define OK(m) ((d->ok & (m)) == (m))
-#define F(i) ((d->flags & LANDD_BIT(i)) != 0u)
+#define OK(m) ((ok & (m)) == (m))
+#define F(i) ((flags & LANDD_BIT(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
 
-/* spec/vehicles/common.yaml:8 condition disarmed */
-static bool disarmed_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (!(S(LANDD_SIG_ARMED) != 0.0f));
-}
-
-/* spec/vehicles/mc.yaml:45 hold hover_estimate */
-static bool hover_estimate_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (P(LANDD_PARAM_MPC_USE_HTE) == 1.0f);
-}
-static float hover_estimate_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return S(LANDD_SIG_HOVER_THRUST);
-}
-
-/* spec/vehicles/mc.yaml:51 timer hte_recent */
-static bool hte_recent_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) && (S(LANDD_SIG_HTE_VALID) != 0.0f));
-}
+/* spec/vehicles/mc.yaml:51 timer hte_recent, rise */
 static float hte_recent_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return 0.0f;
 }
+
+/* spec/vehicles/mc.yaml:51 timer hte_recent, fall */
 static float hte_recent_fall(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return LANDD_VTOL_K_HTE_RECENT_TIME;
 }
 
-/* spec/vehicles/mc.yaml:55 hold hte_in_use */
-static bool hte_in_use_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!F(LANDD_VTOL_F_IN_DESCEND)) || F(LANDD_VTOL_F_HTE_RECENT));
-}
-static float hte_in_use_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_VTOL_F_HTE_RECENT) ? 1.0f : 0.0f);
-}
-
-/* spec/vehicles/mc.yaml:61 condition low_thrust */
-static bool low_thrust_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_THRUST) <= (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_VTOL_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * ((H(LANDD_VTOL_H_HTE_IN_USE, 0.0f) == 1.0f) ? LANDD_VTOL_K_LOW_THRUST_FRAC_HTE : LANDD_VTOL_K_LOW_THRUST_FRAC))));
-}
-
-/* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
-static bool no_vertical_movement_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((OK((LANDD_BIT(LANDD_SIG_VZ))) && (fabsf(S(LANDD_SIG_VZ)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_VTOL_F_LANDED)) ? LANDD_VTOL_K_WIDEN_FACTOR : 1.0f))))) || (OK((LANDD_BIT(LANDD_SIG_Z_DERIV))) && (fabsf(S(LANDD_SIG_Z_DERIV)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_VTOL_F_LANDED)) ? LANDD_VTOL_K_WIDEN_FACTOR : 1.0f))))));
-}
-
-/* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
-static bool no_horizontal_movement_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)) <= P(LANDD_PARAM_LNDMC_XY_VEL_MAX));
-}
-
-/* spec/vehicles/mc.yaml:70 condition in_descend */
-static bool in_descend_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (S(LANDD_SIG_VZ_SETPOINT) >= (LANDD_VTOL_K_DESCEND_FACTOR * P(LANDD_PARAM_LNDMC_Z_VEL_MAX))));
-}
-
-/* spec/vehicles/mc.yaml:73 condition descend_intent */
-static bool descend_intent_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return F(LANDD_VTOL_F_IN_DESCEND);
-}
-static bool descend_intent_only_if(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (!F(LANDD_VTOL_F_MAYBE_LANDED))) && (!F(LANDD_VTOL_F_LANDED)));
-}
-
-/* spec/vehicles/mc.yaml:76 hold dist_observable */
-static bool dist_observable_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_DIST_SENSOR_FITTED) != 0.0f);
-}
-static float dist_observable_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return 1.0f;
-}
-
-/* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
-static bool close_to_ground_or_skipped_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_DIST_BOTTOM) < LANDD_VTOL_K_CLOSE_TO_GROUND);
-}
-static bool close_to_ground_or_skipped_only_if(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))));
-}
-
-/* spec/vehicles/mc.yaml:85 state ground_contact */
-static bool ground_contact_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_VTOL_F_DISARMED) || ((((F(LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED) && F(LANDD_VTOL_F_LOW_THRUST)) && F(LANDD_VTOL_F_DESCEND_INTENT)) && F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) && F(LANDD_VTOL_F_NO_VERTICAL_MOVEMENT)));
-}
+/* spec/vehicles/mc.yaml:85 state ground_contact, rise */
 static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_VTOL_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-static bool minimum_thrust_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_THRUST) <= ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) ? (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_VTOL_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * LANDD_VTOL_K_MIN_THRUST_FRAC)) : (P(LANDD_PARAM_MPC_MANTHR_MIN) + LANDD_VTOL_K_MANUAL_THRUST_MARGIN)));
-}
+/* spec/vehicles/mc.yaml:85 state ground_contact, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
-static bool minimum_thrust_long_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return F(LANDD_VTOL_F_MINIMUM_THRUST);
-}
+/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, rise */
 static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return LANDD_VTOL_K_MIN_THRUST_ONLY_TIME;
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:104 condition no_rotation */
-static bool no_rotation_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (landd_norm2(S(LANDD_SIG_WX), S(LANDD_SIG_WY)) <= ((P(LANDD_PARAM_LNDMC_ROT_MAX) * LANDD_DEG_TO_RAD) * ((F(LANDD_VTOL_F_LANDED)) ? LANDD_VTOL_K_WIDEN_FACTOR : 1.0f)));
-}
+/* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
-static bool below_ground_effect_height_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((P(LANDD_PARAM_LNDMC_ALT_GND) > 0.0f) && (S(LANDD_SIG_DIST_BOTTOM) < P(LANDD_PARAM_LNDMC_ALT_GND)));
-}
+/* spec/vehicles/mc.yaml:125 state in_ground_effect, rise: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:125 state in_ground_effect */
-static bool in_ground_effect_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((F(LANDD_VTOL_F_IN_DESCEND) && F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_VTOL_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f));
-}
-/* rise: hte_recent_rise (the same expression) */
-/* fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc.yaml:125 state in_ground_effect, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/vtol.yaml:14 condition fixed_wing_mode */
-static bool fixed_wing_mode_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (S(LANDD_SIG_VEHICLE_TYPE) == 2.0f);
-}
-
-/* spec/vehicles/mc.yaml:93 state freefall */
-static bool freefall_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (((!F(LANDD_VTOL_F_FIXED_WING_MODE)) && (landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < LANDD_VTOL_K_FREEFALL_ACC)));
-}
+/* spec/vehicles/mc.yaml:93 state freefall, rise */
 static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return LANDD_VTOL_K_FREEFALL_TIME;
 }
-/* fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:108 state maybe_landed */
-static bool maybe_landed_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((F(LANDD_VTOL_F_FIXED_WING_MODE) ? F(LANDD_VTOL_F_DISARMED) : (F(LANDD_VTOL_F_DISARMED) || (((F(LANDD_VTOL_F_MINIMUM_THRUST) && (!F(LANDD_VTOL_F_FREEFALL))) && F(LANDD_VTOL_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_VTOL_F_GROUND_CONTACT) : F(LANDD_VTOL_F_MINIMUM_THRUST_LONG))))));
-}
-/* rise: ground_contact_rise (the same expression) */
-/* fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc.yaml:93 state freefall, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/vtol.yaml:17 filter airspeed_f */
-static bool airspeed_f_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return true;
-}
-static float airspeed_f_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!OK((LANDD_BIT(LANDD_SIG_AIRSPEED)))) ? 0.0f : ((LANDD_VTOL_K_AIRSPEED_DECAY * H(LANDD_VTOL_H_AIRSPEED_F, 0.0f)) + (LANDD_VTOL_K_AIRSPEED_GAIN * S(LANDD_SIG_AIRSPEED))));
-}
+/* spec/vehicles/mc.yaml:108 state maybe_landed, rise: ground_contact_rise (the same expression) */
 
-/* spec/vehicles/vtol.yaml:23 condition landed_request_mc */
-static bool landed_request_mc_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_VTOL_F_DISARMED) || F(LANDD_VTOL_F_MAYBE_LANDED));
-}
+/* spec/vehicles/mc.yaml:108 state maybe_landed, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/vtol.yaml:25 condition landed_request_vtol */
-static bool landed_request_vtol_expr(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_VTOL_F_FIXED_WING_MODE) ? F(LANDD_VTOL_F_DISARMED) : (F(LANDD_VTOL_F_LANDED_REQUEST_MC) && (!((!F(LANDD_VTOL_F_LANDED_REQUEST_VTOL)) && (H(LANDD_VTOL_H_AIRSPEED_F, 0.0f) > P(LANDD_PARAM_LNDFW_AIRSPD_MAX))))));
-}
+/* spec/vehicles/mc.yaml:116 state landed, rise: ground_contact_rise (the same expression) */
 
-/* spec/vehicles/mc.yaml:116 state landed */
-static bool landed_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return (F(LANDD_VTOL_F_LANDED_REQUEST_VTOL));
-}
-/* rise: ground_contact_rise (the same expression) */
-/* fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc.yaml:116 state landed, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/common.yaml:14 hold flown_since_arming */
-static bool flown_since_arming_when(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((!(S(LANDD_SIG_ARMED) != 0.0f)) || (!F(LANDD_VTOL_F_LANDED)));
-}
-static float flown_since_arming_value(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
-}
-
-/* spec/vehicles/common.yaml:18 state disarm_request */
-static bool disarm_request_set(const landd_t *d, const landd_inputs_t *in)
-{
-    (void)d;
-    (void)in;
-    return ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_VTOL_F_LANDED)) && (H(LANDD_VTOL_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f));
-}
+/* spec/vehicles/common.yaml:18 state disarm_request, rise */
 static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 {
-    (void)d;
+    const uint64_t ok = d->ok;
+    const uint64_t flags = d->flags;
     (void)in;
+    (void)ok;
+    (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
 }
-/* fall: hte_recent_rise (the same expression) */
 
-static const landd_element_t elements[26] = {
+/* spec/vehicles/common.yaml:18 state disarm_request, fall: hte_recent_rise (the same expression) */
+
+/* Segment 0: disarmed, hover_estimate; then timer hte_recent */
+static bool segment_0(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/common.yaml:8 condition disarmed */
-    {LANDD_EL_CONDITION, 0, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarmed_expr, NULL, NULL, NULL, LANDD_NAME("disarmed")},
+    SET(LANDD_VTOL_F_DISARMED, (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? (!(S(LANDD_SIG_ARMED) != 0.0f)) : false));
     /* spec/vehicles/mc.yaml:45 hold hover_estimate */
-    {LANDD_EL_HOLD, 0, 0, -1, -1, false,
-     0u, (LANDD_BIT(LANDD_SIG_HOVER_THRUST)),
-     hover_estimate_when, NULL, hover_estimate_value, NULL, LANDD_NAME("hover_estimate")},
-    /* spec/vehicles/mc.yaml:51 timer hte_recent */
-    {LANDD_EL_TIMER, 1, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_HTE_VALID)), 0u,
-     hte_recent_set, NULL, hte_recent_rise, hte_recent_fall, LANDD_NAME("hte_recent")},
+    if (OK((LANDD_BIT(LANDD_SIG_HOVER_THRUST))) && ((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f))) {
+        d->hold[LANDD_VTOL_H_HOVER_ESTIMATE] = S(LANDD_SIG_HOVER_THRUST);
+        d->sampled |= 1u << LANDD_VTOL_H_HOVER_ESTIMATE;
+    }
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:51 timer hte_recent: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_HTE_VALID))) ? ((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) && (S(LANDD_SIG_HTE_VALID) != 0.0f)) : false);
+}
+
+/* Segment 1: hte_in_use, low_thrust, no_vertical_movement, no_horizontal_movement, in_descend, descend_intent, dist_observable, close_to_ground_or_skipped; then timer ground_contact */
+static bool segment_1(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
-    {LANDD_EL_HOLD, 0, 1, -1, -1, false,
-     0u, 0u,
-     hte_in_use_when, NULL, hte_in_use_value, NULL, LANDD_NAME("hte_in_use")},
+    if ((((!F(LANDD_VTOL_F_IN_DESCEND)) || F(LANDD_VTOL_F_HTE_RECENT)))) {
+        d->hold[LANDD_VTOL_H_HTE_IN_USE] = (F(LANDD_VTOL_F_HTE_RECENT) ? 1.0f : 0.0f);
+        d->sampled |= 1u << LANDD_VTOL_H_HTE_IN_USE;
+    }
     /* spec/vehicles/mc.yaml:61 condition low_thrust */
-    {LANDD_EL_CONDITION, 2, 0, -1, 0, false,
-     (LANDD_BIT(LANDD_SIG_THRUST)), 0u,
-     low_thrust_expr, NULL, NULL, NULL, LANDD_NAME("low_thrust")},
+    SET(LANDD_VTOL_F_LOW_THRUST, (OK((LANDD_BIT(LANDD_SIG_THRUST))) ? (S(LANDD_SIG_THRUST) <= (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_VTOL_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * ((H(LANDD_VTOL_H_HTE_IN_USE, 0.0f) == 1.0f) ? LANDD_VTOL_K_LOW_THRUST_FRAC_HTE : LANDD_VTOL_K_LOW_THRUST_FRAC)))) : false));
     /* spec/vehicles/mc.yaml:66 condition no_vertical_movement */
-    {LANDD_EL_CONDITION, 3, 0, -1, 1, true,
-     0u, 0u,
-     no_vertical_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_vertical_movement")},
+    SET(LANDD_VTOL_F_NO_VERTICAL_MOVEMENT, ((OK((LANDD_BIT(LANDD_SIG_VZ))) && (fabsf(S(LANDD_SIG_VZ)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_VTOL_F_LANDED)) ? LANDD_VTOL_K_WIDEN_FACTOR : 1.0f))))) || (OK((LANDD_BIT(LANDD_SIG_Z_DERIV))) && (fabsf(S(LANDD_SIG_Z_DERIV)) < ((P(LANDD_PARAM_LNDMC_Z_VEL_MAX) * ((F(LANDD_VTOL_F_LANDED)) ? LANDD_VTOL_K_WIDEN_FACTOR : 1.0f)))))));
     /* spec/vehicles/mc.yaml:68 condition no_horizontal_movement */
-    {LANDD_EL_CONDITION, 4, 0, -1, 2, true,
-     (LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY)), 0u,
-     no_horizontal_movement_expr, NULL, NULL, NULL, LANDD_NAME("no_horizontal_movement")},
+    SET(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT, (OK((LANDD_BIT(LANDD_SIG_VX) | LANDD_BIT(LANDD_SIG_VY))) ? (landd_norm2(S(LANDD_SIG_VX), S(LANDD_SIG_VY)) <= P(LANDD_PARAM_LNDMC_XY_VEL_MAX)) : true));
     /* spec/vehicles/mc.yaml:70 condition in_descend */
-    {LANDD_EL_CONDITION, 5, 0, -1, 5, false,
-     (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT)), 0u,
-     in_descend_expr, NULL, NULL, NULL, LANDD_NAME("in_descend")},
+    SET(LANDD_VTOL_F_IN_DESCEND, (OK((LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL) | LANDD_BIT(LANDD_SIG_VZ_SETPOINT))) ? ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (S(LANDD_SIG_VZ_SETPOINT) >= (LANDD_VTOL_K_DESCEND_FACTOR * P(LANDD_PARAM_LNDMC_Z_VEL_MAX)))) : false));
     /* spec/vehicles/mc.yaml:73 condition descend_intent */
-    {LANDD_EL_CONDITION, 6, 0, -1, -1, true,
-     0u, (LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)),
-     descend_intent_expr, descend_intent_only_if, NULL, NULL, LANDD_NAME("descend_intent")},
+    SET(LANDD_VTOL_F_DESCEND_INTENT, (!((!OK((LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL))) || (((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (!F(LANDD_VTOL_F_MAYBE_LANDED))) && (!F(LANDD_VTOL_F_LANDED))))) || F(LANDD_VTOL_F_IN_DESCEND)));
     /* spec/vehicles/mc.yaml:76 hold dist_observable */
-    {LANDD_EL_HOLD, 0, 2, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED)), 0u,
-     dist_observable_when, NULL, dist_observable_value, NULL, LANDD_NAME("dist_observable")},
+    if (OK((LANDD_BIT(LANDD_SIG_DIST_SENSOR_FITTED))) && ((S(LANDD_SIG_DIST_SENSOR_FITTED) != 0.0f))) {
+        d->hold[LANDD_VTOL_H_DIST_OBSERVABLE] = 1.0f;
+        d->sampled |= 1u << LANDD_VTOL_H_DIST_OBSERVABLE;
+    }
     /* spec/vehicles/mc.yaml:80 condition close_to_ground_or_skipped */
-    {LANDD_EL_CONDITION, 7, 0, -1, 4, true,
-     (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     close_to_ground_or_skipped_expr, close_to_ground_or_skipped_only_if, NULL, NULL, LANDD_NAME("close_to_ground_or_skipped")},
-    /* spec/vehicles/mc.yaml:85 state ground_contact */
-    {LANDD_EL_TIMER, 8, 1, 0, -1, false,
-     0u, 0u,
-     ground_contact_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("ground_contact")},
+    SET(LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED, (!(((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) || (OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))) ? (S(LANDD_SIG_DIST_BOTTOM) < LANDD_VTOL_K_CLOSE_TO_GROUND) : true)));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:85 state ground_contact: the request */
+    return (F(LANDD_VTOL_F_DISARMED) || ((((F(LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED) && F(LANDD_VTOL_F_LOW_THRUST)) && F(LANDD_VTOL_F_DESCEND_INTENT)) && F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) && F(LANDD_VTOL_F_NO_VERTICAL_MOVEMENT)));
+}
+
+/* Segment 2: minimum_thrust; then timer minimum_thrust_long */
+static bool segment_2(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
-    {LANDD_EL_CONDITION, 9, 0, -1, 6, false,
-     (LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL)), 0u,
-     minimum_thrust_expr, NULL, NULL, NULL, LANDD_NAME("minimum_thrust")},
-    /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long */
-    {LANDD_EL_TIMER, 10, 2, -1, -1, false,
-     0u, 0u,
-     minimum_thrust_long_set, NULL, minimum_thrust_long_rise, hte_recent_rise, LANDD_NAME("minimum_thrust_long")},
+    SET(LANDD_VTOL_F_MINIMUM_THRUST, (OK((LANDD_BIT(LANDD_SIG_THRUST) | LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL))) ? (S(LANDD_SIG_THRUST) <= ((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) ? (P(LANDD_PARAM_MPC_THR_MIN) + (((((P(LANDD_PARAM_MPC_USE_HTE) == 1.0f) ? H(LANDD_VTOL_H_HOVER_ESTIMATE, P(LANDD_PARAM_MPC_THR_HOVER)) : P(LANDD_PARAM_MPC_THR_HOVER))) - P(LANDD_PARAM_MPC_THR_MIN)) * LANDD_VTOL_K_MIN_THRUST_FRAC)) : (P(LANDD_PARAM_MPC_MANTHR_MIN) + LANDD_VTOL_K_MANUAL_THRUST_MARGIN))) : false));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long: the request */
+    return F(LANDD_VTOL_F_MINIMUM_THRUST);
+}
+
+/* Segment 3: no_rotation, below_ground_effect_height; then timer in_ground_effect */
+static bool segment_3(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/mc.yaml:104 condition no_rotation */
-    {LANDD_EL_CONDITION, 11, 0, -1, 3, true,
-     (LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY)), 0u,
-     no_rotation_expr, NULL, NULL, NULL, LANDD_NAME("no_rotation")},
+    SET(LANDD_VTOL_F_NO_ROTATION, (OK((LANDD_BIT(LANDD_SIG_WX) | LANDD_BIT(LANDD_SIG_WY))) ? (landd_norm2(S(LANDD_SIG_WX), S(LANDD_SIG_WY)) <= ((P(LANDD_PARAM_LNDMC_ROT_MAX) * LANDD_DEG_TO_RAD) * ((F(LANDD_VTOL_F_LANDED)) ? LANDD_VTOL_K_WIDEN_FACTOR : 1.0f))) : true));
     /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
-    {LANDD_EL_CONDITION, 12, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_DIST_BOTTOM)), 0u,
-     below_ground_effect_height_expr, NULL, NULL, NULL, LANDD_NAME("below_ground_effect_height")},
-    /* spec/vehicles/mc.yaml:125 state in_ground_effect */
-    {LANDD_EL_TIMER, 13, 3, 4, -1, false,
-     (LANDD_BIT(LANDD_SIG_TAKEOFF_STATE)), 0u,
-     in_ground_effect_set, NULL, hte_recent_rise, hte_recent_rise, LANDD_NAME("in_ground_effect")},
+    SET(LANDD_VTOL_F_BELOW_GROUND_EFFECT_HEIGHT, (OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))) ? ((P(LANDD_PARAM_LNDMC_ALT_GND) > 0.0f) && (S(LANDD_SIG_DIST_BOTTOM) < P(LANDD_PARAM_LNDMC_ALT_GND))) : false));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:125 state in_ground_effect: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_TAKEOFF_STATE))) ? (((F(LANDD_VTOL_F_IN_DESCEND) && F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_VTOL_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f)) : false);
+}
+
+/* Segment 4: fixed_wing_mode; then timer freefall */
+static bool segment_4(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/vtol.yaml:14 condition fixed_wing_mode */
-    {LANDD_EL_CONDITION, 14, 0, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_VEHICLE_TYPE)), 0u,
-     fixed_wing_mode_expr, NULL, NULL, NULL, LANDD_NAME("fixed_wing_mode")},
-    /* spec/vehicles/mc.yaml:93 state freefall */
-    {LANDD_EL_TIMER, 15, 4, 3, -1, false,
-     (LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ)), 0u,
-     freefall_set, NULL, freefall_rise, hte_recent_rise, LANDD_NAME("freefall")},
-    /* spec/vehicles/mc.yaml:108 state maybe_landed */
-    {LANDD_EL_TIMER, 16, 5, 1, -1, false,
-     0u, 0u,
-     maybe_landed_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("maybe_landed")},
+    SET(LANDD_VTOL_F_FIXED_WING_MODE, (OK((LANDD_BIT(LANDD_SIG_VEHICLE_TYPE))) ? (S(LANDD_SIG_VEHICLE_TYPE) == 2.0f) : false));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:93 state freefall: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_AX) | LANDD_BIT(LANDD_SIG_AY) | LANDD_BIT(LANDD_SIG_AZ))) ? (((!F(LANDD_VTOL_F_FIXED_WING_MODE)) && (landd_norm3(S(LANDD_SIG_AX), S(LANDD_SIG_AY), S(LANDD_SIG_AZ)) < LANDD_VTOL_K_FREEFALL_ACC))) : false);
+}
+
+/* Segment 5: nothing; then timer maybe_landed */
+static bool segment_5(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:108 state maybe_landed: the request */
+    return ((F(LANDD_VTOL_F_FIXED_WING_MODE) ? F(LANDD_VTOL_F_DISARMED) : (F(LANDD_VTOL_F_DISARMED) || (((F(LANDD_VTOL_F_MINIMUM_THRUST) && (!F(LANDD_VTOL_F_FREEFALL))) && F(LANDD_VTOL_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_VTOL_F_GROUND_CONTACT) : F(LANDD_VTOL_F_MINIMUM_THRUST_LONG))))));
+}
+
+/* Segment 6: airspeed_f, landed_request_mc, landed_request_vtol; then timer landed */
+static bool segment_6(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/vtol.yaml:17 filter airspeed_f */
-    {LANDD_EL_HOLD, 0, 3, -1, -1, false,
-     0u, 0u,
-     airspeed_f_when, NULL, airspeed_f_value, NULL, LANDD_NAME("airspeed_f")},
+    if ((true)) {
+        d->hold[LANDD_VTOL_H_AIRSPEED_F] = ((!OK((LANDD_BIT(LANDD_SIG_AIRSPEED)))) ? 0.0f : ((LANDD_VTOL_K_AIRSPEED_DECAY * H(LANDD_VTOL_H_AIRSPEED_F, 0.0f)) + (LANDD_VTOL_K_AIRSPEED_GAIN * S(LANDD_SIG_AIRSPEED))));
+        d->sampled |= 1u << LANDD_VTOL_H_AIRSPEED_F;
+    }
     /* spec/vehicles/vtol.yaml:23 condition landed_request_mc */
-    {LANDD_EL_CONDITION, 17, 0, -1, -1, true,
-     0u, 0u,
-     landed_request_mc_expr, NULL, NULL, NULL, LANDD_NAME("landed_request_mc")},
+    SET(LANDD_VTOL_F_LANDED_REQUEST_MC, (F(LANDD_VTOL_F_DISARMED) || F(LANDD_VTOL_F_MAYBE_LANDED)));
     /* spec/vehicles/vtol.yaml:25 condition landed_request_vtol */
-    {LANDD_EL_CONDITION, 18, 0, -1, -1, true,
-     0u, 0u,
-     landed_request_vtol_expr, NULL, NULL, NULL, LANDD_NAME("landed_request_vtol")},
-    /* spec/vehicles/mc.yaml:116 state landed */
-    {LANDD_EL_TIMER, 19, 6, 2, -1, false,
-     0u, 0u,
-     landed_set, NULL, ground_contact_rise, hte_recent_rise, LANDD_NAME("landed")},
+    SET(LANDD_VTOL_F_LANDED_REQUEST_VTOL, (F(LANDD_VTOL_F_FIXED_WING_MODE) ? F(LANDD_VTOL_F_DISARMED) : (F(LANDD_VTOL_F_LANDED_REQUEST_MC) && (!((!F(LANDD_VTOL_F_LANDED_REQUEST_VTOL)) && (H(LANDD_VTOL_H_AIRSPEED_F, 0.0f) > P(LANDD_PARAM_LNDFW_AIRSPD_MAX)))))));
+    d->flags = flags;
+    /* spec/vehicles/mc.yaml:116 state landed: the request */
+    return (F(LANDD_VTOL_F_LANDED_REQUEST_VTOL));
+}
+
+/* Segment 7: flown_since_arming; then timer disarm_request */
+static bool segment_7(landd_t *d, const landd_inputs_t *in)
+{
+    const uint64_t ok = d->ok;
+    uint64_t flags = d->flags;
+    (void)in;
+    (void)ok;
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
-    {LANDD_EL_HOLD, 0, 4, -1, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), (LANDD_BIT(LANDD_SIG_ARMED)),
-     flown_since_arming_when, NULL, flown_since_arming_value, NULL, LANDD_NAME("flown_since_arming")},
-    /* spec/vehicles/common.yaml:18 state disarm_request */
-    {LANDD_EL_TIMER, 20, 7, 5, -1, false,
-     (LANDD_BIT(LANDD_SIG_ARMED)), 0u,
-     disarm_request_set, NULL, disarm_request_rise, hte_recent_rise, LANDD_NAME("disarm_request")},
+    if (OK((LANDD_BIT(LANDD_SIG_ARMED))) && (((!(S(LANDD_SIG_ARMED) != 0.0f)) || (!F(LANDD_VTOL_F_LANDED))))) {
+        d->hold[LANDD_VTOL_H_FLOWN_SINCE_ARMING] = ((S(LANDD_SIG_ARMED) != 0.0f) ? 1.0f : 0.0f);
+        d->sampled |= 1u << LANDD_VTOL_H_FLOWN_SINCE_ARMING;
+    }
+    d->flags = flags;
+    /* spec/vehicles/common.yaml:18 state disarm_request: the request */
+    return (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_VTOL_F_LANDED)) && (H(LANDD_VTOL_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f)) : false);
+}
+
+static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+{
+    uint32_t st = 0u;
+    uint32_t co = 0u;
+    if (F(LANDD_VTOL_F_GROUND_CONTACT)) {
+        st |= LANDD_STATE_GROUND_CONTACT;
+    }
+    if (F(LANDD_VTOL_F_IN_GROUND_EFFECT)) {
+        st |= LANDD_STATE_IN_GROUND_EFFECT;
+    }
+    if (F(LANDD_VTOL_F_FREEFALL)) {
+        st |= LANDD_STATE_FREEFALL;
+    }
+    if (F(LANDD_VTOL_F_MAYBE_LANDED)) {
+        st |= LANDD_STATE_MAYBE_LANDED;
+    }
+    if (F(LANDD_VTOL_F_LANDED)) {
+        st |= LANDD_STATE_LANDED;
+    }
+    if (F(LANDD_VTOL_F_DISARM_REQUEST)) {
+        st |= LANDD_STATE_DISARM_REQUEST;
+    }
+    if (F(LANDD_VTOL_F_LOW_THRUST)) {
+        co |= LANDD_COND_LOW_THRUST;
+    }
+    if (F(LANDD_VTOL_F_NO_VERTICAL_MOVEMENT)) {
+        co |= LANDD_COND_NO_VERTICAL_MOVEMENT;
+    }
+    if (F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) {
+        co |= LANDD_COND_NO_HORIZONTAL_MOVEMENT;
+    }
+    if (F(LANDD_VTOL_F_IN_DESCEND)) {
+        co |= LANDD_COND_IN_DESCEND;
+    }
+    if (F(LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED)) {
+        co |= LANDD_COND_CLOSE_TO_GROUND_OR_SKIPPED;
+    }
+    if (F(LANDD_VTOL_F_MINIMUM_THRUST)) {
+        co |= LANDD_COND_MINIMUM_THRUST;
+    }
+    if (F(LANDD_VTOL_F_NO_ROTATION)) {
+        co |= LANDD_COND_NO_ROTATION;
+    }
+    *states = st;
+    *conditions = co;
+}
+
+static const landd_segment_t segments[8] = {
+    {segment_0, hte_recent_rise, hte_recent_fall, LANDD_VTOL_F_HTE_RECENT, 0u},
+    {segment_1, ground_contact_rise, hte_recent_rise, LANDD_VTOL_F_GROUND_CONTACT, 1u},
+    {segment_2, minimum_thrust_long_rise, hte_recent_rise, LANDD_VTOL_F_MINIMUM_THRUST_LONG, 2u},
+    {segment_3, hte_recent_rise, hte_recent_rise, LANDD_VTOL_F_IN_GROUND_EFFECT, 3u},
+    {segment_4, freefall_rise, hte_recent_rise, LANDD_VTOL_F_FREEFALL, 4u},
+    {segment_5, ground_contact_rise, hte_recent_rise, LANDD_VTOL_F_MAYBE_LANDED, 5u},
+    {segment_6, ground_contact_rise, hte_recent_rise, LANDD_VTOL_F_LANDED, 6u},
+    {segment_7, disarm_request_rise, hte_recent_rise, LANDD_VTOL_F_DISARM_REQUEST, 7u},
+};
+
+/* Every element, for introspection: kind, flag, slot, state bit, report bit, name. */
+static const landd_element_t elements[26] = {
+    {LANDD_EL_CONDITION, 0, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
+    {LANDD_EL_HOLD, -1, 0, -1, -1, LANDD_NAME("hover_estimate")}, /* spec/vehicles/mc.yaml:45 hold */
+    {LANDD_EL_TIMER, 1, 0, -1, -1, LANDD_NAME("hte_recent")}, /* spec/vehicles/mc.yaml:51 timer */
+    {LANDD_EL_HOLD, -1, 1, -1, -1, LANDD_NAME("hte_in_use")}, /* spec/vehicles/mc.yaml:55 hold */
+    {LANDD_EL_CONDITION, 2, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc.yaml:61 condition */
+    {LANDD_EL_CONDITION, 3, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc.yaml:66 condition */
+    {LANDD_EL_CONDITION, 4, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc.yaml:68 condition */
+    {LANDD_EL_CONDITION, 5, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc.yaml:70 condition */
+    {LANDD_EL_CONDITION, 6, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
+    {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("dist_observable")}, /* spec/vehicles/mc.yaml:76 hold */
+    {LANDD_EL_CONDITION, 7, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc.yaml:80 condition */
+    {LANDD_EL_TIMER, 8, 1, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc.yaml:85 state */
+    {LANDD_EL_CONDITION, 9, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
+    {LANDD_EL_TIMER, 10, 2, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
+    {LANDD_EL_CONDITION, 11, -1, -1, 3, LANDD_NAME("no_rotation")}, /* spec/vehicles/mc.yaml:104 condition */
+    {LANDD_EL_CONDITION, 12, -1, -1, -1, LANDD_NAME("below_ground_effect_height")}, /* spec/vehicles/mc.yaml:122 condition */
+    {LANDD_EL_TIMER, 13, 3, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc.yaml:125 state */
+    {LANDD_EL_CONDITION, 14, -1, -1, -1, LANDD_NAME("fixed_wing_mode")}, /* spec/vehicles/vtol.yaml:14 condition */
+    {LANDD_EL_TIMER, 15, 4, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
+    {LANDD_EL_TIMER, 16, 5, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc.yaml:108 state */
+    {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("airspeed_f")}, /* spec/vehicles/vtol.yaml:17 filter */
+    {LANDD_EL_CONDITION, 17, -1, -1, -1, LANDD_NAME("landed_request_mc")}, /* spec/vehicles/vtol.yaml:23 condition */
+    {LANDD_EL_CONDITION, 18, -1, -1, -1, LANDD_NAME("landed_request_vtol")}, /* spec/vehicles/vtol.yaml:25 condition */
+    {LANDD_EL_TIMER, 19, 6, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc.yaml:116 state */
+    {LANDD_EL_HOLD, -1, 4, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
+    {LANDD_EL_TIMER, 20, 7, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
 };
 
 const landd_vehicle_t landd_vehicle_vtol = {
-    LANDD_NAME("vtol"), elements, 26u, 21u, 8u, 5u,
-    0x0000000000090100ULL,
+    LANDD_NAME("vtol"), segments, report, elements, 8u, 26u,
+    21u, 8u, 5u, 0x0000000000090100ULL,
 };

@@ -3,4 +3,4 @@
 # Bumped whenever the generated code changes shape; printed in every banner.
 VERSION = "0.1.0"
 # Must equal LANDD_CORE_ABI in runtime/core/landd.h; the generated header #errors otherwise.
-CORE_ABI = 1
+CORE_ABI = 2

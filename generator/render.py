@@ -34,55 +34,76 @@ _RT_KIND = {"condition": "CONDITION", "timer": "TIMER", "state": "TIMER", "hold"
 
 
 class _Fn:
-    def __init__(self, flag):
-        self.flag = flag
+    def __init__(self, key):
+        self.key = key
         self.same_as = None  # another element's function with the same body: this one is not emitted
 
 
+class _Segment:
+    """The conditions and holds up to a timer (run as one generated function), and that timer."""
+    def __init__(self, index):
+        self.name = f"segment_{index}"
+        self.elements = []
+        self.timer = None
+
+
+def _guarded(c, needs, on_lost):
+    """The C value of a flag expression that takes on_lost when a signal it needs is lost."""
+    return c if needs == "0u" else f"(OK({needs}) ? {c} : {on_lost})"
+
+
 def _vehicle_view(v):
-    """Adds what the element table needs: which functions exist and which slot each fills."""
+    """Adds what the tables need: the segments and their C, the dwell functions, the report bits."""
     initial = 0
+    segments = [_Segment(0)]
     for el in v.elements:
         el.rt_kind = _RT_KIND[el.kind]
-        fns = []
+        on_lost = "true" if el.fields.get("on_lost") else "false"
+        el.fns = []
         if el.kind == "condition":
-            fns = [("expr", _Fn(True))] + ([("only_if", _Fn(True))] if "only_if" in el.fields else [])
-            el.rt_test, el.rt_only_if = f"{el.name}_expr", (f"{el.name}_only_if" if "only_if" in el.fields else "NULL")
-            el.rt_value = el.rt_fall = "NULL"
-            el.rt_needs, el.rt_needs_aux = el.needs["expr"], el.needs.get("only_if", "0u")
+            value = _guarded(el.c["expr"], el.needs["expr"], on_lost)
+            if "only_if" in el.fields:   # a condition that does not apply holds
+                applies = el.c["only_if"]
+                if el.needs["only_if"] != "0u":
+                    applies = f"(!OK({el.needs['only_if']}) || {applies})"
+                value = f"(!({applies}) || {value})"
+            el.rt_value = value
+            segments[-1].elements.append(el)
         elif el.kind in ("timer", "state"):
-            fns = [("set", _Fn(True)), ("rise", _Fn(False)), ("fall", _Fn(False))]
-            el.rt_test, el.rt_only_if, el.rt_value, el.rt_fall = (f"{el.name}_set", "NULL", f"{el.name}_rise",
-                                                                  f"{el.name}_fall")
-            el.rt_needs, el.rt_needs_aux = el.needs["set"], "0u"
+            el.rt_request = _guarded(el.c["set"], el.needs["set"], on_lost)
+            el.fns = [_Fn("rise"), _Fn("fall")]
+            el.rt_rise, el.rt_fall = f"{el.name}_rise", f"{el.name}_fall"
             if el.fields.get("initial"):
                 initial |= 1 << el.flag
+            segments[-1].timer = el
+            segments.append(_Segment(len(segments)))
         else:
-            fns = [("when", _Fn(True)), ("value", _Fn(False))]
-            el.rt_test, el.rt_only_if, el.rt_value, el.rt_fall = f"{el.name}_when", "NULL", f"{el.name}_value", "NULL"
-            el.rt_needs, el.rt_needs_aux = el.needs["when"], el.needs["value"]
-        el.fns = fns
+            needs = [m for m in dict.fromkeys((el.needs["when"], el.needs["value"]))
+                     if m != "0u" and f"OK({m})" != el.c["when"]]   # `when: ok(x)` checks x itself
+            el.rt_when = " && ".join([f"OK({m})" for m in needs] + [f"({el.c['when']})"])
+            segments[-1].elements.append(el)
+    if not segments[-1].elements and len(segments) > 1:
+        segments.pop()
     _share_functions(v)
+    v.segments = segments
     v.initial_flags = f"0x{initial:016x}ULL"
+    v.state_flags = [el for el in v.elements if el.state_bit >= 0]
+    v.report_flags = [el for el in v.elements if el.report_bit >= 0]
     return v
 
 
-_RT_SLOT = {"expr": "rt_test", "set": "rt_test", "when": "rt_test", "only_if": "rt_only_if",
-            "rise": "rt_value", "value": "rt_value", "fall": "rt_fall"}
-
-
 def _share_functions(v):
-    """Functions with the same type and body (dwells of 0, the stage dwell every stage uses)
-    are emitted once and the element table points every user at the first: the same code,
-    less flash."""
+    """Dwell functions with the same body (dwells of 0, the stage dwell every stage uses) are
+    emitted once and the segment table points every user at the first: the same code, less
+    flash."""
     first = {}
     for el in v.elements:
-        for key, fn in el.fns:
-            name = f"{el.name}_{key}"
-            owner = first.setdefault((fn.flag, el.c[key]), name)
+        for fn in el.fns:
+            name = f"{el.name}_{fn.key}"
+            owner = first.setdefault(el.c[fn.key], name)
             if owner != name:
                 fn.same_as = owner
-                setattr(el, _RT_SLOT[key], owner)
+                setattr(el, f"rt_{fn.key}", owner)
 
 
 def render(spec):

@@ -139,13 +139,11 @@ static uint64_t fresh_signals(const landd_t *d, uint64_t now_us, const landd_inp
     return mask;
 }
 
-static bool have(uint64_t ok, uint64_t needs) { return (ok & needs) == needs; }
-
 /* PX4's Hysteresis: the flag follows the request once it has been held for the dwell. */
-static bool run_timer(landd_t *d, const landd_element_t *e, bool request, uint64_t now_us,
+static bool run_timer(landd_t *d, const landd_segment_t *t, bool request, uint64_t now_us,
                       const landd_inputs_t *in)
 {
-    const uint64_t bit = LANDD_BIT(e->flag);
+    const uint64_t bit = LANDD_BIT(t->flag);
     const bool state = (d->flags & bit) != 0u;
     if (request == state) {
         d->requested = (d->requested & ~bit) | (state ? bit : 0u);
@@ -153,10 +151,10 @@ static bool run_timer(landd_t *d, const landd_element_t *e, bool request, uint64
     }
     if (((d->requested & bit) != 0u) != request) {
         d->requested = (d->requested & ~bit) | (request ? bit : 0u);
-        d->since_us[e->slot] = now_us;
+        d->since_us[t->slot] = now_us;
     }
-    const uint64_t dwell = landd_dwell_us(request ? e->value(d, in) : e->fall(d, in));
-    return ((now_us - d->since_us[e->slot]) >= dwell) ? request : state;
+    const uint64_t dwell = landd_dwell_us(request ? t->rise(d, in) : t->fall(d, in));
+    return ((now_us - d->since_us[t->slot]) >= dwell) ? request : state;
 }
 
 landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in, landd_output_t *out)
@@ -179,48 +177,20 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
     }
     d->last_now_us = now_us;
     d->stepped = true;
-    /* ok, the element range and the outputs live in locals: the expression functions are
-     * called through pointers, so anything read through d would be reloaded after each. */
-    const uint64_t ok = d->ok;
-    uint32_t states = 0u;
-    uint32_t conditions = 0u;
-    const landd_element_t *e = veh->elements;
-    /* MISRA 18.4 (advisory): a pointer walk over the element table, from its start to
-     * one past its last element (n_elements is the generated table's own length); it
-     * keeps the loop out of d, see the comment above. */
+    const landd_segment_t *s = veh->segments;
+    /* MISRA 18.4 (advisory): a pointer walk over the segment table, from its start to one
+     * past its last segment (n_segments is the generated table's own length). */
     /* cppcheck-suppress misra-c2012-18.4 */
-    const landd_element_t *const end = e + veh->n_elements;
-    for (; e < end; e++) {
-        bool v;
-        if (e->kind == (uint8_t)LANDD_EL_CONDITION) {
-            const bool applies = (e->only_if == NULL) || !have(ok, e->needs_aux) || e->only_if(d, in);
-            v = !applies || (have(ok, e->needs) ? e->test(d, in) : e->on_lost);
-        } else if (e->kind == (uint8_t)LANDD_EL_TIMER) {
-            const bool request = have(ok, e->needs) ? e->test(d, in) : e->on_lost;
-            v = run_timer(d, e, request, now_us, in);
-        } else {
-            if ((e->kind == (uint8_t)LANDD_EL_HOLD) && have(ok, e->needs) && have(ok, e->needs_aux) && e->test(d, in)) {
-                d->hold[e->slot] = e->value(d, in);
-                d->sampled |= (uint32_t)1u << e->slot;
-            }
-            continue;
-        }
-        const uint64_t bit = LANDD_BIT(e->flag);
-        if (v) {
-            d->flags |= bit;
-            if (e->state_bit >= 0) {
-                states |= (uint32_t)1u << (unsigned)e->state_bit;
-            }
-            if (e->report_bit >= 0) {
-                conditions |= (uint32_t)1u << (unsigned)e->report_bit;
-            }
-        } else {
-            d->flags &= ~bit;
+    const landd_segment_t *const end = s + veh->n_segments;
+    for (; s < end; s++) {
+        const bool request = s->run(d, in);
+        if (s->flag != LANDD_NO_TIMER) {
+            const uint64_t bit = LANDD_BIT(s->flag);
+            d->flags = run_timer(d, s, request, now_us, in) ? (d->flags | bit) : (d->flags & ~bit);
         }
     }
-    out->states = states;
-    out->conditions = conditions;
-    out->lost = ~ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
+    veh->report(d->flags, &out->states, &out->conditions);
+    out->lost = ~d->ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
     return status;
 }
 

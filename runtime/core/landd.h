@@ -3,9 +3,9 @@
  *
  * Design notes
  * ------------
- * - The detector is data: gen/ holds, per vehicle, a table of elements generated from
- *   spec/. This file and landd.c are the whole interpreter; they know nothing of
- *   multicopters, only of four element kinds:
+ * - The detector is data: gen/ holds, per vehicle, tables generated from spec/. This file
+ *   and landd.c are the whole interpreter; they know nothing of multicopters, only of
+ *   these element kinds:
  *     condition  a flag computed from an expression; `only_if` false makes it hold;
  *                when a signal it needs is lost it takes its `on_lost` value;
  *     timer      a flag that follows a requested flag after the request held for
@@ -15,6 +15,13 @@
  *     hold       a number sampled whenever `when` holds, else kept (hover thrust, latches);
  *     (lets are inlined by the generator and cost nothing here).
  *   Elements run in the order the generator derived from what each reads, once per step.
+ *   The conditions and holds between two timers are compiled together into one generated
+ *   function, a segment, that also returns the request of the timer that ends it; the
+ *   step runs the vehicle's segments in order and, after each, that timer (landd_segment_t).
+ *   Each element's needs are a constant mask in its segment, checked against the mask of
+ *   good and fresh signals computed once when the step starts: one AND per check.
+ *   The element table (landd_element_t) describes every element for introspection (names,
+ *   kinds, flag and output bits); the step does not walk it.
  * - No malloc, no OS calls, no global mutable state: everything lives in landd_t and
  *   landd_inputs_t, both owned by the caller. Tables are const. Time is injected.
  * - Loss: every signal has a "good" bit (finite, in range, its validity flag set) kept by
@@ -37,7 +44,7 @@ extern "C" {
 #endif
 
 /* Interface version between generated tables and this core; gen/landd_gen.h checks it. */
-#define LANDD_CORE_ABI 1
+#define LANDD_CORE_ABI 2
 
 /* Capacity limits; the generated header refuses tables that exceed them. */
 #ifndef LANDD_MAX_PARAMS
@@ -90,7 +97,6 @@ typedef enum {
 typedef struct landd landd_t;
 typedef struct landd_inputs landd_inputs_t;
 
-typedef bool (*landd_flag_fn)(const landd_t *d, const landd_inputs_t *in);
 typedef float (*landd_num_fn)(const landd_t *d, const landd_inputs_t *in);
 typedef bool (*landd_rule_fn)(const float *param);
 
@@ -129,25 +135,40 @@ typedef struct {
     uint8_t count;
 } landd_group_info_t;
 
+/* One element, for introspection only (a debugger, a node listing): the step runs the
+ * segments below. flag: condition/timer bit in the flags (-1 for a hold); slot: timer or
+ * hold index (-1 for a condition); state_bit/report_bit: landd_output_t bits, or -1. */
 typedef struct {
-    uint8_t kind;      /* landd_kind_t */
-    uint8_t flag;      /* condition/timer: bit in landd_t.flags */
-    uint8_t slot;      /* timer: landd_t.since_us index; hold: landd_t.hold index */
-    int8_t state_bit;  /* bit in landd_output_t.states, or -1 */
-    int8_t report_bit; /* bit in landd_output_t.conditions, or -1 */
-    bool on_lost;      /* condition/timer: value when a needed signal is lost */
-    uint64_t needs;     /* signals needed by test (condition expr, timer set, hold when) */
-    uint64_t needs_aux; /* signals needed by only_if (condition) or value (hold) */
-    landd_flag_fn test;
-    landd_flag_fn only_if; /* condition: NULL when it always applies */
-    landd_num_fn value;    /* hold: sampled value; timer: rise time in s */
-    landd_num_fn fall;     /* timer: fall time in s */
+    uint8_t kind; /* landd_kind_t */
+    int8_t flag;
+    int8_t slot;
+    int8_t state_bit;
+    int8_t report_bit;
     const char *name;
 } landd_element_t;
 
+/* A segment: the generated function that runs, in order, the conditions and holds up to the
+ * next timer and returns that timer's request (already its on_lost value when a signal it
+ * needs is lost); then the interpreter runs the timer. The last segment of a vehicle may end
+ * without a timer (flag LANDD_NO_TIMER; its return value is unused). */
+typedef bool (*landd_segment_fn)(landd_t *d, const landd_inputs_t *in);
+typedef void (*landd_report_fn)(uint64_t flags, uint32_t *states, uint32_t *conditions);
+#define LANDD_NO_TIMER 0xffu
+
+typedef struct {
+    landd_segment_fn run;
+    landd_num_fn rise; /* timer: rise time in s */
+    landd_num_fn fall; /* timer: fall time in s */
+    uint8_t flag;      /* timer: bit in landd_t.flags, or LANDD_NO_TIMER */
+    uint8_t slot;      /* timer: landd_t.since_us index */
+} landd_segment_t;
+
 typedef struct {
     const char *name;
+    const landd_segment_t *segments;
+    landd_report_fn report; /* the output bits (states, reported conditions) of the flags */
     const landd_element_t *elements;
+    uint8_t n_segments;
     uint8_t n_elements;
     uint8_t n_flags;
     uint8_t n_timers;

@@ -38,18 +38,26 @@ def test_no_names_build_leaves_every_name_out(tmp_path, src):
 
 
 def _functions(text):
-    """(return type, body) of every expression function a vehicle file defines."""
-    return re.findall(r"^static (bool|float) \w+\(const landd_t \*d, const landd_inputs_t \*in\)\n\{\n"
-                      r"    \(void\)d;\n    \(void\)in;\n    return (.*);\n\}$", text, re.M)
+    """(return type, body) of every function a vehicle file defines for its tables: the dwell
+    functions and the segments."""
+    return re.findall(r"^static (bool|float) \w+\((?:const )?landd_t \*d, const landd_inputs_t \*in\)\n\{\n"
+                      r"((?:    .*\n)*?)\}$", text, re.M)
 
 
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(ROOT, "gen", "landd_vehicle_*.c"))))
 def test_no_function_body_is_emitted_twice(path):
     text = open(path, encoding="utf-8").read()
     fns = _functions(text)
-    assert len(fns) >= 10, "the pattern no longer matches the template"
-    assert len(set(fns)) == len(fns)
-    # Every shared function the table names is defined in the file.
-    table = text[text.index("static const landd_element_t elements"):]
-    for name in set(re.findall(r"\b(\w+_(?:expr|only_if|set|rise|fall|when|value))\b", table)):
+    segments = re.findall(r"^static bool (segment_\d+)\(", text, re.M)
+    assert len(fns) >= 10 and segments, "the pattern no longer matches the template"
+    # Segments differ by their elements; a dwell function's body is its whole identity.
+    dwells = [f for f in fns if f[0] == "float"]
+    assert len(dwells) + len(segments) == len(fns)
+    assert len(set(dwells)) == len(dwells)
+    # Every function the segment table names is defined in the file, and every segment is in it.
+    table = text[text.index("static const landd_segment_t segments"):text.index("static const landd_element_t")]
+    named = set(re.findall(r"\b(\w+_(?:rise|fall)|segment_\d+)\b", table))
+    assert set(segments) <= named
+    for name in named:
         assert re.search(rf"^static (bool|float) {name}\(", text, re.M), name
+    assert not re.search(r"\b20\d\d-\d\d-\d\d|\d\d:\d\d:\d\d", text), "the file carries a date or time"

@@ -66,8 +66,15 @@ def test_every_table_row_names_its_spec_entry():
     text = open(os.path.join(ROOT, "gen", "landd_vehicle_mc.c"), encoding="utf-8").read()
     table = text[text.index("static const landd_element_t elements"):]
     rows = [l for l in table.split("\n") if l.strip().startswith("{LANDD_EL_")]
-    comments = [l for l in table.split("\n") if re.match(r"\s+/\* spec/vehicles/\w+\.yaml:\d+ \w+ \w+ \*/", l)]
-    assert rows and len(rows) == len(comments)
+    named = [l for l in rows if re.search(r'LANDD_NAME\("(\w+)"\)\}, /\* spec/vehicles/\w+\.yaml:\d+ \w+ \*/$', l)]
+    assert rows and len(rows) == len(named)
+    # The segments name the spec entries they run, in the same order as the element table.
+    segs = re.findall(r"^/\* Segment \d+: (.*); then (?:timer (\w+)|no timer) \*/$", text, re.M)
+    order = []
+    for elements, timer in segs:
+        order += [] if elements == "nothing" else elements.split(", ")
+        order += [timer] if timer else []
+    assert order == [re.search(r'LANDD_NAME\("(\w+)"\)', l).group(1) for l in rows]
     spec = open(os.path.join(ROOT, "gen", "landd_spec.c"), encoding="utf-8").read()
     for l in spec.split("\n"):
         if l.strip().startswith('{"') and "LANDD_PTYPE" in l:
