@@ -117,17 +117,17 @@
 #if LANDD_N_PARAMS > LANDD_MAX_PARAMS || LANDD_N_GROUPS > LANDD_MAX_GROUPS || LANDD_N_SIGNALS > LANDD_MAX_SIGNALS
 #error "spec exceeds the core's capacity limits (runtime/core/landd.h)"
 #endif
-#if 7 > LANDD_MAX_TIMERS || 7 > LANDD_MAX_HOLDS
-#error "vehicle fw exceeds the core's timer or hold capacity"
+#if 9 > LANDD_MAX_FLAGS || 7 > LANDD_MAX_TIMERS || 7 > LANDD_MAX_HOLDS
+#error "vehicle fw exceeds the core's flag, timer or hold capacity"
 #endif
-#if 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
-#error "vehicle mc exceeds the core's timer or hold capacity"
+#if 18 > LANDD_MAX_FLAGS || 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
+#error "vehicle mc exceeds the core's flag, timer or hold capacity"
 #endif
-#if 12 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
-#error "vehicle mc_px4v1_9 exceeds the core's timer or hold capacity"
+#if 22 > LANDD_MAX_FLAGS || 12 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
+#error "vehicle mc_px4v1_9 exceeds the core's flag, timer or hold capacity"
 #endif
-#if 8 > LANDD_MAX_TIMERS || 5 > LANDD_MAX_HOLDS
-#error "vehicle vtol exceeds the core's timer or hold capacity"
+#if 21 > LANDD_MAX_FLAGS || 8 > LANDD_MAX_TIMERS || 5 > LANDD_MAX_HOLDS
+#error "vehicle vtol exceeds the core's flag, timer or hold capacity"
 #endif
 
 #ifdef __cplusplus

@@ -38,43 +38,37 @@
 #define LANDD_FW_H_LAUNCHED 5u
 #define LANDD_FW_H_FLOWN_SINCE_ARMING 6u
 
-/* What the expressions read: each function has the flags and the mask of good, fresh
- * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
+/* What the expressions read: each function has the flags in a local and the mask of good,
+ * fresh signals as an argument (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
 #define OK(m) ((ok & (m)) == (m))
-#define F(i) ((flags & LANDD_BIT(i)) != 0u)
+#define F(i) ((flags & LANDD_FLAG(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
-#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_FLAG(i)) : (flags & ~LANDD_FLAG(i)))
 
 /* spec/vehicles/fw.yaml:66 timer launch_acceleration, rise */
-static float launch_acceleration_rise(const landd_t *d, const landd_inputs_t *in)
+static float launch_acceleration_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return P(LANDD_PARAM_FW_LAUN_AC_T);
 }
 
 /* spec/vehicles/fw.yaml:66 timer launch_acceleration, fall */
-static float launch_acceleration_fall(const landd_t *d, const landd_inputs_t *in)
+static float launch_acceleration_fall(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return 0.0f;
 }
 
 /* spec/vehicles/fw.yaml:78 state landed, rise */
-static float landed_rise(const landd_t *d, const landd_inputs_t *in)
+static float landed_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return P(LANDD_PARAM_LNDFW_TRIG_TIME);
@@ -83,11 +77,9 @@ static float landed_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/fw.yaml:78 state landed, fall: launch_acceleration_fall (the same expression) */
 
 /* spec/vehicles/common.yaml:18 state disarm_request, rise */
-static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
+static float disarm_request_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
@@ -112,10 +104,9 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/fw.yaml:90 state in_ground_effect, fall: launch_acceleration_fall (the same expression) */
 
 /* Segment 0: disarmed, ground_speed_f, vertical_speed_f, airspeed_f, horizontal_acc_f, rotation_f, slow_enough; then timer launch_acceleration */
-static bool segment_0(landd_t *d, const landd_inputs_t *in)
+static bool segment_0(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:8 condition disarmed */
@@ -153,10 +144,9 @@ static bool segment_0(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 1: launched; then timer landed */
-static bool segment_1(landd_t *d, const landd_inputs_t *in)
+static bool segment_1(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/fw.yaml:69 hold launched */
@@ -170,10 +160,9 @@ static bool segment_1(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 2: flown_since_arming; then timer disarm_request */
-static bool segment_2(landd_t *d, const landd_inputs_t *in)
+static bool segment_2(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
@@ -187,10 +176,9 @@ static bool segment_2(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 3: nothing; then timer ground_contact */
-static bool segment_3(landd_t *d, const landd_inputs_t *in)
+static bool segment_3(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -199,10 +187,9 @@ static bool segment_3(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 4: nothing; then timer maybe_landed */
-static bool segment_4(landd_t *d, const landd_inputs_t *in)
+static bool segment_4(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -211,10 +198,9 @@ static bool segment_4(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 5: nothing; then timer freefall */
-static bool segment_5(landd_t *d, const landd_inputs_t *in)
+static bool segment_5(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -223,10 +209,9 @@ static bool segment_5(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 6: nothing; then timer in_ground_effect */
-static bool segment_6(landd_t *d, const landd_inputs_t *in)
+static bool segment_6(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -234,7 +219,7 @@ static bool segment_6(landd_t *d, const landd_inputs_t *in)
     return false;
 }
 
-static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
 {
     uint32_t st = 0u;
     uint32_t co = 0u;
@@ -292,5 +277,5 @@ static const landd_element_t elements[16] = {
 
 const landd_vehicle_t landd_vehicle_fw = {
     LANDD_NAME("fw"), segments, report, elements, 7u, 16u,
-    9u, 7u, 7u, 0x0000000000000008ULL,
+    9u, 7u, 7u, (landd_flags_t)0x0000000000000008ULL,
 };

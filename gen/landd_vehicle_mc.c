@@ -45,43 +45,37 @@
 #define LANDD_MC_H_DIST_OBSERVABLE 2u
 #define LANDD_MC_H_FLOWN_SINCE_ARMING 3u
 
-/* What the expressions read: each function has the flags and the mask of good, fresh
- * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
+/* What the expressions read: each function has the flags in a local and the mask of good,
+ * fresh signals as an argument (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
 #define OK(m) ((ok & (m)) == (m))
-#define F(i) ((flags & LANDD_BIT(i)) != 0u)
+#define F(i) ((flags & LANDD_FLAG(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
-#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_FLAG(i)) : (flags & ~LANDD_FLAG(i)))
 
 /* spec/vehicles/mc.yaml:51 timer hte_recent, rise */
-static float hte_recent_rise(const landd_t *d, const landd_inputs_t *in)
+static float hte_recent_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return 0.0f;
 }
 
 /* spec/vehicles/mc.yaml:51 timer hte_recent, fall */
-static float hte_recent_fall(const landd_t *d, const landd_inputs_t *in)
+static float hte_recent_fall(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_K_HTE_RECENT_TIME;
 }
 
 /* spec/vehicles/mc.yaml:85 state ground_contact, rise */
-static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
+static float ground_contact_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_MC_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_MC_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
@@ -90,11 +84,9 @@ static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc.yaml:85 state ground_contact, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:93 state freefall, rise */
-static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
+static float freefall_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_K_FREEFALL_TIME;
@@ -103,11 +95,9 @@ static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc.yaml:93 state freefall, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, rise */
-static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in)
+static float minimum_thrust_long_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_K_MIN_THRUST_ONLY_TIME;
@@ -124,11 +114,9 @@ static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in
 /* spec/vehicles/mc.yaml:116 state landed, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/common.yaml:18 state disarm_request, rise */
-static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
+static float disarm_request_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
@@ -141,10 +129,9 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc.yaml:125 state in_ground_effect, fall: hte_recent_rise (the same expression) */
 
 /* Segment 0: disarmed, hover_estimate; then timer hte_recent */
-static bool segment_0(landd_t *d, const landd_inputs_t *in)
+static bool segment_0(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:8 condition disarmed */
@@ -160,10 +147,9 @@ static bool segment_0(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 1: hte_in_use, low_thrust, no_vertical_movement, no_horizontal_movement, in_descend, descend_intent, dist_observable, close_to_ground_or_skipped; then timer ground_contact */
-static bool segment_1(landd_t *d, const landd_inputs_t *in)
+static bool segment_1(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
@@ -194,10 +180,9 @@ static bool segment_1(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 2: nothing; then timer freefall */
-static bool segment_2(landd_t *d, const landd_inputs_t *in)
+static bool segment_2(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -206,10 +191,9 @@ static bool segment_2(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 3: minimum_thrust; then timer minimum_thrust_long */
-static bool segment_3(landd_t *d, const landd_inputs_t *in)
+static bool segment_3(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
@@ -220,10 +204,9 @@ static bool segment_3(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 4: no_rotation; then timer maybe_landed */
-static bool segment_4(landd_t *d, const landd_inputs_t *in)
+static bool segment_4(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:104 condition no_rotation */
@@ -234,10 +217,9 @@ static bool segment_4(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 5: nothing; then timer landed */
-static bool segment_5(landd_t *d, const landd_inputs_t *in)
+static bool segment_5(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -246,10 +228,9 @@ static bool segment_5(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 6: flown_since_arming; then timer disarm_request */
-static bool segment_6(landd_t *d, const landd_inputs_t *in)
+static bool segment_6(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
@@ -263,10 +244,9 @@ static bool segment_6(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 7: below_ground_effect_height; then timer in_ground_effect */
-static bool segment_7(landd_t *d, const landd_inputs_t *in)
+static bool segment_7(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
@@ -276,7 +256,7 @@ static bool segment_7(landd_t *d, const landd_inputs_t *in)
     return (OK((LANDD_BIT(LANDD_SIG_TAKEOFF_STATE))) ? (((F(LANDD_MC_F_IN_DESCEND) && F(LANDD_MC_F_NO_HORIZONTAL_MOVEMENT)) || (F(LANDD_MC_F_BELOW_GROUND_EFFECT_HEIGHT) && (S(LANDD_SIG_TAKEOFF_STATE) == 4.0f))) || (S(LANDD_SIG_TAKEOFF_STATE) == 3.0f)) : false);
 }
 
-static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
 {
     uint32_t st = 0u;
     uint32_t co = 0u;
@@ -362,5 +342,5 @@ static const landd_element_t elements[22] = {
 
 const landd_vehicle_t landd_vehicle_mc = {
     LANDD_NAME("mc"), segments, report, elements, 8u, 22u,
-    18u, 8u, 4u, 0x0000000000006100ULL,
+    18u, 8u, 4u, (landd_flags_t)0x0000000000006100ULL,
 };

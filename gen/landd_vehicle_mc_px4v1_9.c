@@ -56,43 +56,37 @@
 #define LANDD_MC_PX4V1_9_H_DIST_OBSERVABLE 2u
 #define LANDD_MC_PX4V1_9_H_FLOWN_SINCE_ARMING 3u
 
-/* What the expressions read: each function has the flags and the mask of good, fresh
- * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
+/* What the expressions read: each function has the flags in a local and the mask of good,
+ * fresh signals as an argument (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
 #define OK(m) ((ok & (m)) == (m))
-#define F(i) ((flags & LANDD_BIT(i)) != 0u)
+#define F(i) ((flags & LANDD_FLAG(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
-#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_FLAG(i)) : (flags & ~LANDD_FLAG(i)))
 
 /* spec/vehicles/mc.yaml:51 timer hte_recent, rise */
-static float hte_recent_rise(const landd_t *d, const landd_inputs_t *in)
+static float hte_recent_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return 0.0f;
 }
 
 /* spec/vehicles/mc.yaml:51 timer hte_recent, fall */
-static float hte_recent_fall(const landd_t *d, const landd_inputs_t *in)
+static float hte_recent_fall(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_HTE_RECENT_TIME;
 }
 
 /* spec/vehicles/mc.yaml:93 state freefall, rise */
-static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
+static float freefall_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_FREEFALL_TIME;
@@ -101,11 +95,9 @@ static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc.yaml:93 state freefall, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, rise */
-static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in)
+static float minimum_thrust_long_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_MIN_THRUST_ONLY_TIME;
@@ -114,11 +106,9 @@ static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in
 /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:43 timer land_phase_over, rise */
-static float land_phase_over_rise(const landd_t *d, const landd_inputs_t *in)
+static float land_phase_over_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_LAND_PHASE_TIME;
@@ -131,11 +121,9 @@ static float land_phase_over_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc_px4v1_9.yaml:96 state in_ground_effect, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:78 timer landed_h, rise */
-static float landed_h_rise(const landd_t *d, const landd_inputs_t *in)
+static float landed_h_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_LANDED_TIME;
@@ -148,11 +136,9 @@ static float landed_h_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc_px4v1_9.yaml:85 state landed, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/common.yaml:18 state disarm_request, rise */
-static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
+static float disarm_request_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
@@ -161,11 +147,9 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/common.yaml:18 state disarm_request, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:72 timer maybe_landed_h, rise */
-static float maybe_landed_h_rise(const landd_t *d, const landd_inputs_t *in)
+static float maybe_landed_h_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_MAYBE_LANDED_TIME;
@@ -178,11 +162,9 @@ static float maybe_landed_h_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc_px4v1_9.yaml:88 state maybe_landed, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc_px4v1_9.yaml:64 timer ground_contact_h, rise */
-static float ground_contact_h_rise(const landd_t *d, const landd_inputs_t *in)
+static float ground_contact_h_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_MC_PX4V1_9_K_GROUND_CONTACT_TIME;
@@ -195,10 +177,9 @@ static float ground_contact_h_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc_px4v1_9.yaml:91 state ground_contact, fall: hte_recent_rise (the same expression) */
 
 /* Segment 0: disarmed, hover_estimate; then timer hte_recent */
-static bool segment_0(landd_t *d, const landd_inputs_t *in)
+static bool segment_0(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:8 condition disarmed */
@@ -214,10 +195,9 @@ static bool segment_0(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 1: hte_in_use, low_thrust, no_horizontal_movement, dist_observable, close_to_ground_or_skipped; then timer freefall */
-static bool segment_1(landd_t *d, const landd_inputs_t *in)
+static bool segment_1(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
@@ -242,10 +222,9 @@ static bool segment_1(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 2: minimum_thrust; then timer minimum_thrust_long */
-static bool segment_2(landd_t *d, const landd_inputs_t *in)
+static bool segment_2(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
@@ -256,10 +235,9 @@ static bool segment_2(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 3: below_ground_effect_height; then timer land_phase_over */
-static bool segment_3(landd_t *d, const landd_inputs_t *in)
+static bool segment_3(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:122 condition below_ground_effect_height */
@@ -270,10 +248,9 @@ static bool segment_3(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 4: no_rotation, no_vertical_movement, in_descend, descend_intent; then timer in_ground_effect */
-static bool segment_4(landd_t *d, const landd_inputs_t *in)
+static bool segment_4(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc_px4v1_9.yaml:70 condition no_rotation */
@@ -290,10 +267,9 @@ static bool segment_4(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 5: nothing; then timer landed_h */
-static bool segment_5(landd_t *d, const landd_inputs_t *in)
+static bool segment_5(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -302,10 +278,9 @@ static bool segment_5(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 6: nothing; then timer landed */
-static bool segment_6(landd_t *d, const landd_inputs_t *in)
+static bool segment_6(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -314,10 +289,9 @@ static bool segment_6(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 7: flown_since_arming; then timer disarm_request */
-static bool segment_7(landd_t *d, const landd_inputs_t *in)
+static bool segment_7(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
@@ -331,10 +305,9 @@ static bool segment_7(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 8: nothing; then timer maybe_landed_h */
-static bool segment_8(landd_t *d, const landd_inputs_t *in)
+static bool segment_8(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -343,10 +316,9 @@ static bool segment_8(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 9: nothing; then timer maybe_landed */
-static bool segment_9(landd_t *d, const landd_inputs_t *in)
+static bool segment_9(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -355,10 +327,9 @@ static bool segment_9(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 10: nothing; then timer ground_contact_h */
-static bool segment_10(landd_t *d, const landd_inputs_t *in)
+static bool segment_10(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -367,10 +338,9 @@ static bool segment_10(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 11: nothing; then timer ground_contact */
-static bool segment_11(landd_t *d, const landd_inputs_t *in)
+static bool segment_11(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -378,7 +348,7 @@ static bool segment_11(landd_t *d, const landd_inputs_t *in)
     return (((F(LANDD_MC_PX4V1_9_F_GROUND_CONTACT_H) && (!F(LANDD_MC_PX4V1_9_F_MAYBE_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_FREEFALL)));
 }
 
-static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
 {
     uint32_t st = 0u;
     uint32_t co = 0u;
@@ -472,5 +442,5 @@ static const landd_element_t elements[26] = {
 
 const landd_vehicle_t landd_vehicle_mc_px4v1_9 = {
     LANDD_NAME("mc_px4v1_9"), segments, report, elements, 12u, 26u,
-    22u, 12u, 4u, 0x0000000000158000ULL,
+    22u, 12u, 4u, (landd_flags_t)0x0000000000158000ULL,
 };

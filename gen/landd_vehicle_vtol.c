@@ -51,43 +51,37 @@
 #define LANDD_VTOL_H_AIRSPEED_F 3u
 #define LANDD_VTOL_H_FLOWN_SINCE_ARMING 4u
 
-/* What the expressions read: each function has the flags and the mask of good, fresh
- * signals in locals (flags, ok); F and OK read those, SET writes a flag. */
+/* What the expressions read: each function has the flags in a local and the mask of good,
+ * fresh signals as an argument (flags, ok); F and OK read those, SET writes a flag. */
 #define P(i) (d->param[(i)])
 #define S(i) (in->value[(i)])
 #define OK(m) ((ok & (m)) == (m))
-#define F(i) ((flags & LANDD_BIT(i)) != 0u)
+#define F(i) ((flags & LANDD_FLAG(i)) != 0u)
 #define H(i, init) (((d->sampled & (1u << (i))) != 0u) ? d->hold[(i)] : (init))
-#define SET(i, v) (flags = (v) ? (flags | LANDD_BIT(i)) : (flags & ~LANDD_BIT(i)))
+#define SET(i, v) (flags = (v) ? (flags | LANDD_FLAG(i)) : (flags & ~LANDD_FLAG(i)))
 
 /* spec/vehicles/mc.yaml:51 timer hte_recent, rise */
-static float hte_recent_rise(const landd_t *d, const landd_inputs_t *in)
+static float hte_recent_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return 0.0f;
 }
 
 /* spec/vehicles/mc.yaml:51 timer hte_recent, fall */
-static float hte_recent_fall(const landd_t *d, const landd_inputs_t *in)
+static float hte_recent_fall(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_VTOL_K_HTE_RECENT_TIME;
 }
 
 /* spec/vehicles/mc.yaml:85 state ground_contact, rise */
-static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
+static float ground_contact_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return (((P(LANDD_PARAM_LNDMC_TRIG_TIME) / 3.0f) * (((H(LANDD_VTOL_H_DIST_OBSERVABLE, 0.0f) == 1.0f) && (!OK((LANDD_BIT(LANDD_SIG_DIST_BOTTOM))))) ? LANDD_VTOL_K_NO_RANGE_DWELL_FACTOR : 1.0f)));
@@ -96,11 +90,9 @@ static float ground_contact_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc.yaml:85 state ground_contact, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:101 timer minimum_thrust_long, rise */
-static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in)
+static float minimum_thrust_long_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_VTOL_K_MIN_THRUST_ONLY_TIME;
@@ -113,11 +105,9 @@ static float minimum_thrust_long_rise(const landd_t *d, const landd_inputs_t *in
 /* spec/vehicles/mc.yaml:125 state in_ground_effect, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:93 state freefall, rise */
-static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
+static float freefall_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return LANDD_VTOL_K_FREEFALL_TIME;
@@ -134,11 +124,9 @@ static float freefall_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/mc.yaml:116 state landed, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/common.yaml:18 state disarm_request, rise */
-static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
+static float disarm_request_rise(const landd_t *d, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    const uint64_t flags = d->flags;
-    (void)in;
+    const landd_flags_t flags = d->flags;
     (void)ok;
     (void)flags;
     return P(LANDD_PARAM_COM_DISARM_LAND);
@@ -147,10 +135,9 @@ static float disarm_request_rise(const landd_t *d, const landd_inputs_t *in)
 /* spec/vehicles/common.yaml:18 state disarm_request, fall: hte_recent_rise (the same expression) */
 
 /* Segment 0: disarmed, hover_estimate; then timer hte_recent */
-static bool segment_0(landd_t *d, const landd_inputs_t *in)
+static bool segment_0(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:8 condition disarmed */
@@ -166,10 +153,9 @@ static bool segment_0(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 1: hte_in_use, low_thrust, no_vertical_movement, no_horizontal_movement, in_descend, descend_intent, dist_observable, close_to_ground_or_skipped; then timer ground_contact */
-static bool segment_1(landd_t *d, const landd_inputs_t *in)
+static bool segment_1(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:55 hold hte_in_use */
@@ -200,10 +186,9 @@ static bool segment_1(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 2: minimum_thrust; then timer minimum_thrust_long */
-static bool segment_2(landd_t *d, const landd_inputs_t *in)
+static bool segment_2(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
@@ -214,10 +199,9 @@ static bool segment_2(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 3: no_rotation, below_ground_effect_height; then timer in_ground_effect */
-static bool segment_3(landd_t *d, const landd_inputs_t *in)
+static bool segment_3(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/mc.yaml:104 condition no_rotation */
@@ -230,10 +214,9 @@ static bool segment_3(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 4: fixed_wing_mode; then timer freefall */
-static bool segment_4(landd_t *d, const landd_inputs_t *in)
+static bool segment_4(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/vtol.yaml:14 condition fixed_wing_mode */
@@ -244,10 +227,9 @@ static bool segment_4(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 5: nothing; then timer maybe_landed */
-static bool segment_5(landd_t *d, const landd_inputs_t *in)
+static bool segment_5(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     d->flags = flags;
@@ -256,10 +238,9 @@ static bool segment_5(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 6: airspeed_f, landed_request_mc, landed_request_vtol; then timer landed */
-static bool segment_6(landd_t *d, const landd_inputs_t *in)
+static bool segment_6(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/vtol.yaml:17 filter airspeed_f */
@@ -277,10 +258,9 @@ static bool segment_6(landd_t *d, const landd_inputs_t *in)
 }
 
 /* Segment 7: flown_since_arming; then timer disarm_request */
-static bool segment_7(landd_t *d, const landd_inputs_t *in)
+static bool segment_7(landd_t *d, const landd_inputs_t *in, uint64_t ok)
 {
-    const uint64_t ok = d->ok;
-    uint64_t flags = d->flags;
+    landd_flags_t flags = d->flags;
     (void)in;
     (void)ok;
     /* spec/vehicles/common.yaml:14 hold flown_since_arming */
@@ -293,7 +273,7 @@ static bool segment_7(landd_t *d, const landd_inputs_t *in)
     return (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_VTOL_F_LANDED)) && (H(LANDD_VTOL_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f)) : false);
 }
 
-static void report(uint64_t flags, uint32_t *states, uint32_t *conditions)
+static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
 {
     uint32_t st = 0u;
     uint32_t co = 0u;
@@ -383,5 +363,5 @@ static const landd_element_t elements[26] = {
 
 const landd_vehicle_t landd_vehicle_vtol = {
     LANDD_NAME("vtol"), segments, report, elements, 8u, 26u,
-    21u, 8u, 5u, 0x0000000000090100ULL,
+    21u, 8u, 5u, (landd_flags_t)0x0000000000090100ULL,
 };

@@ -86,7 +86,7 @@ def _vehicle_view(v):
         segments.pop()
     _share_functions(v)
     v.segments = segments
-    v.initial_flags = f"0x{initial:016x}ULL"
+    v.initial_flags = f"(landd_flags_t)0x{initial:016x}ULL"
     v.state_flags = [el for el in v.elements if el.state_bit >= 0]
     v.report_flags = [el for el in v.elements if el.report_bit >= 0]
     return v
@@ -106,6 +106,19 @@ def _share_functions(v):
                 setattr(el, f"rt_{fn.key}", owner)
 
 
+def limits(spec):
+    """The capacity limits of runtime/core/landd.h fitted to the spec: its counts, and the
+    largest vehicle's (each at least 1: the core declares an array of each)."""
+    def most(attr):
+        return max([getattr(v, attr) for v in spec.vehicles] + [1])
+    return [("PARAMS", max(len(spec.params), 1), "parameters"),
+            ("SIGNALS", max(len(spec.signals), 1), "input signals"),
+            ("GROUPS", max(len(spec.groups), 1), "input groups"),
+            ("FLAGS", most("n_flags"), "conditions and timers of the largest vehicle"),
+            ("TIMERS", most("n_timers"), "timers of the largest vehicle"),
+            ("HOLDS", most("n_holds"), "holds of the largest vehicle")]
+
+
 def render(spec):
     """Returns {relative file name: text}; no file is touched."""
     env = environment()
@@ -113,6 +126,9 @@ def render(spec):
     for r in spec.rules:
         r.check_text = _source_text(r)
     files = {}
+    files["landd_limits.h"] = env.get_template("landd_limits.h.j2").render(
+        sources=["spec/inputs.yaml", "spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],
+        limits=limits(spec), **common)
     files["landd_gen.h"] = env.get_template("landd_gen.h.j2").render(
         sources=["spec/landd.yaml", "spec/params.yaml", "spec/inputs.yaml"], **common)
     files["landd_spec.c"] = env.get_template("landd_spec.c.j2").render(

@@ -126,35 +126,52 @@ landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, 
     return (bad != 0u) ? LANDD_ERR_REJECTED : LANDD_OK;
 }
 
-static uint64_t fresh_signals(const landd_t *d, uint64_t now_us, const landd_inputs_t *in)
+static uint64_t fresh_signals(const landd_spec_t *spec, uint64_t now_us, const landd_inputs_t *in)
 {
     uint64_t mask = 0;
-    for (unsigned g = 0; g < d->spec->n_groups; g++) {
-        const landd_group_info_t *gi = &d->spec->groups[g];
-        const bool seen = (in->received & ((uint32_t)1u << g)) != 0u;
-        if (seen && (in->stamp_us[g] <= now_us) && ((now_us - in->stamp_us[g]) < gi->timeout_us)) {
+    const uint32_t received = in->received;
+    for (unsigned g = 0; g < spec->n_groups; g++) {
+        const landd_group_info_t *gi = &spec->groups[g];
+        const uint64_t stamp = in->stamp_us[g];
+        if (((received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us)) {
             mask |= ((LANDD_BIT(gi->count) - 1u) << gi->first);
         }
     }
     return mask;
 }
 
-/* PX4's Hysteresis: the flag follows the request once it has been held for the dwell. */
-static bool run_timer(landd_t *d, const landd_segment_t *t, bool request, uint64_t now_us,
-                      const landd_inputs_t *in)
+/* PX4's Hysteresis: the flag follows the request once it has been held for the dwell.
+ * *requested is the step's copy of d->requested. */
+static bool run_timer(landd_t *d, const landd_segment_t *t, bool request, uint32_t now32, uint64_t ok,
+                      landd_flags_t *requested)
 {
-    const uint64_t bit = LANDD_BIT(t->flag);
+    const landd_flags_t bit = LANDD_FLAG(t->flag);
     const bool state = (d->flags & bit) != 0u;
     if (request == state) {
-        d->requested = (d->requested & ~bit) | (state ? bit : 0u);
+        *requested = (*requested & ~bit) | (state ? bit : 0u);
         return state;
     }
-    if (((d->requested & bit) != 0u) != request) {
-        d->requested = (d->requested & ~bit) | (request ? bit : 0u);
-        d->since_us[t->slot] = now_us;
+    if (((*requested & bit) != 0u) != request) {
+        *requested = (*requested & ~bit) | (request ? bit : 0u);
+        d->since_us[t->slot] = now32;
     }
-    const uint64_t dwell = landd_dwell_us(request ? t->rise(d, in) : t->fall(d, in));
-    return ((now_us - d->since_us[t->slot]) >= dwell) ? request : state;
+    const uint64_t dwell = landd_dwell_us(request ? t->rise(d, ok) : t->fall(d, ok));
+    return ((uint64_t)(uint32_t)(now32 - d->since_us[t->slot]) >= dwell) ? request : state;
+}
+
+/* Before a step more than LANDD_MAX_STEP_GAP_US after the last: every timer's start moves
+ * so that its elapsed time is what it is, at most LANDD_MAX_DWELL_US (which fires any wait). */
+static void rebase_timers(landd_t *d, uint64_t now_us)
+{
+    const uint64_t gap = now_us - d->last_now_us;
+    const uint32_t last32 = (uint32_t)d->last_now_us;
+    for (unsigned t = 0; t < d->vehicle->n_timers; t++) {
+        uint64_t elapsed = (uint64_t)(uint32_t)(last32 - d->since_us[t]) + gap;
+        if (elapsed > LANDD_MAX_DWELL_US) {
+            elapsed = LANDD_MAX_DWELL_US;
+        }
+        d->since_us[t] = (uint32_t)(now_us - elapsed);
+    }
 }
 
 landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in, landd_output_t *out)
@@ -164,33 +181,39 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
     }
     landd_status_t status = LANDD_OK;
     const landd_vehicle_t *veh = d->vehicle;
+    const uint32_t now32 = (uint32_t)now_us;
+    uint64_t ok = 0u; /* the signals good and fresh in this step: one mask, computed once */
     if (d->stepped && (now_us < d->last_now_us)) {
         /* Distrust this step: nothing is fresh, and pending waits start again from now. */
         d->time_faults++;
         for (unsigned t = 0; t < veh->n_timers; t++) {
-            d->since_us[t] = now_us;
+            d->since_us[t] = now32;
         }
-        d->ok = 0u;
         status = LANDD_ERR_TIME;
     } else {
-        d->ok = in->good & fresh_signals(d, now_us, in);
+        if (d->stepped && ((now_us - d->last_now_us) > LANDD_MAX_STEP_GAP_US)) {
+            rebase_timers(d, now_us);
+        }
+        ok = in->good & fresh_signals(d->spec, now_us, in);
     }
     d->last_now_us = now_us;
     d->stepped = true;
+    landd_flags_t requested = d->requested;
     const landd_segment_t *s = veh->segments;
     /* MISRA 18.4 (advisory): a pointer walk over the segment table, from its start to one
      * past its last segment (n_segments is the generated table's own length). */
     /* cppcheck-suppress misra-c2012-18.4 */
     const landd_segment_t *const end = s + veh->n_segments;
     for (; s < end; s++) {
-        const bool request = s->run(d, in);
+        const bool request = s->run(d, in, ok);
         if (s->flag != LANDD_NO_TIMER) {
-            const uint64_t bit = LANDD_BIT(s->flag);
-            d->flags = run_timer(d, s, request, now_us, in) ? (d->flags | bit) : (d->flags & ~bit);
+            const landd_flags_t bit = LANDD_FLAG(s->flag);
+            d->flags = run_timer(d, s, request, now32, ok, &requested) ? (d->flags | bit) : (d->flags & ~bit);
         }
     }
+    d->requested = requested;
     veh->report(d->flags, &out->states, &out->conditions);
-    out->lost = ~d->ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
+    out->lost = ~ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
     return status;
 }
 

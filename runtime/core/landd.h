@@ -46,29 +46,44 @@ extern "C" {
 /* Interface version between generated tables and this core; gen/landd_gen.h checks it. */
 #define LANDD_CORE_ABI 2
 
-/* Capacity limits; the generated header refuses tables that exceed them. */
-#ifndef LANDD_MAX_PARAMS
-#define LANDD_MAX_PARAMS 32
-#endif
-#ifndef LANDD_MAX_GROUPS
-#define LANDD_MAX_GROUPS 16
-#endif
-#ifndef LANDD_MAX_TIMERS
-#define LANDD_MAX_TIMERS 16
-#endif
-#ifndef LANDD_MAX_HOLDS
-#define LANDD_MAX_HOLDS 16
-#endif
-#define LANDD_MAX_SIGNALS 64 /* one bit each in a uint64_t */
-#define LANDD_MAX_FLAGS 64   /* one bit each in a uint64_t */
+/* Capacity limits: LANDD_MAX_PARAMS, _SIGNALS, _GROUPS (of the spec), _FLAGS, _TIMERS and
+ * _HOLDS (the largest vehicle's), derived from the spec by the generator into
+ * gen/landd_limits.h; they size landd_t and landd_inputs_t. gen/landd_gen.h refuses tables
+ * that exceed them (a build that sets a smaller one with -D does not compile). */
+#include "landd_limits.h"
 
-#if LANDD_MAX_PARAMS > 255 || LANDD_MAX_GROUPS > 32 || LANDD_MAX_TIMERS > 255 || LANDD_MAX_HOLDS > 32
-#error "landd: capacity limits exceed the widths of the index fields"
+#if !defined(LANDD_MAX_PARAMS) || !defined(LANDD_MAX_SIGNALS) || !defined(LANDD_MAX_GROUPS) || \
+    !defined(LANDD_MAX_FLAGS) || !defined(LANDD_MAX_TIMERS) || !defined(LANDD_MAX_HOLDS)
+#error "landd: landd_limits.h must define every LANDD_MAX_ capacity limit"
 #endif
+#if LANDD_MAX_PARAMS > 255 || LANDD_MAX_SIGNALS > 64 || LANDD_MAX_GROUPS > 32 || LANDD_MAX_FLAGS > 64 || \
+    LANDD_MAX_TIMERS > 255 || LANDD_MAX_HOLDS > 32
+#error "landd: capacity limits exceed the widths of the index and mask fields"
+#endif
+#if LANDD_MAX_PARAMS < 1 || LANDD_MAX_SIGNALS < 1 || LANDD_MAX_GROUPS < 1 || LANDD_MAX_FLAGS < 1 || \
+    LANDD_MAX_TIMERS < 1 || LANDD_MAX_HOLDS < 1
+#error "landd: every capacity limit is at least 1 (an array of each is declared)"
+#endif
+
+/* The flags of a detector, one bit per condition and timer: 32 bits when every vehicle fits. */
+#if LANDD_MAX_FLAGS <= 32
+typedef uint32_t landd_flags_t;
+#else
+typedef uint64_t landd_flags_t;
+#endif
+#define LANDD_FLAG(i) ((landd_flags_t)1u << (i))
 
 /* The longest dwell time a timer accepts; longer (or NaN) expressions are clamped to it. */
 #define LANDD_MAX_DWELL_S 3600u
 #define LANDD_MAX_DWELL_US ((uint64_t)LANDD_MAX_DWELL_S * 1000000ULL)
+/* Timers keep their start times as 32-bit microseconds (the low bits of now_us): a pending
+ * wait is always shorter than LANDD_MAX_DWELL_US, so its elapsed time fits as long as two
+ * steps are at most LANDD_MAX_STEP_GAP_US apart; a longer gap first moves every start
+ * forward, keeping each wait's elapsed time (at most the longest dwell) exact. */
+#define LANDD_MAX_STEP_GAP_US (0xffffffffULL - LANDD_MAX_DWELL_US)
+#if (LANDD_MAX_DWELL_S * 1000000ULL) >= 0xffffffffULL
+#error "landd: LANDD_MAX_DWELL_US must fit the 32-bit timer start times"
+#endif
 
 /* Names (of parameters, units, rules, signals, groups, elements, vehicles, states and
  * conditions) serve only the look-ups and logs of a node or a debugger. A build with
@@ -97,7 +112,8 @@ typedef enum {
 typedef struct landd landd_t;
 typedef struct landd_inputs landd_inputs_t;
 
-typedef float (*landd_num_fn)(const landd_t *d, const landd_inputs_t *in);
+/* A dwell time in s; ok: the signals good and fresh in this step (see landd_segment_fn). */
+typedef float (*landd_num_fn)(const landd_t *d, uint64_t ok);
 typedef bool (*landd_rule_fn)(const float *param);
 
 typedef enum { LANDD_PTYPE_FLOAT = 0, LANDD_PTYPE_INT, LANDD_PTYPE_BOOL } landd_param_type_t;
@@ -150,9 +166,10 @@ typedef struct {
 /* A segment: the generated function that runs, in order, the conditions and holds up to the
  * next timer and returns that timer's request (already its on_lost value when a signal it
  * needs is lost); then the interpreter runs the timer. The last segment of a vehicle may end
- * without a timer (flag LANDD_NO_TIMER; its return value is unused). */
-typedef bool (*landd_segment_fn)(landd_t *d, const landd_inputs_t *in);
-typedef void (*landd_report_fn)(uint64_t flags, uint32_t *states, uint32_t *conditions);
+ * without a timer (flag LANDD_NO_TIMER; its return value is unused). ok: the mask of signals
+ * good and fresh in this step, computed once when the step starts. */
+typedef bool (*landd_segment_fn)(landd_t *d, const landd_inputs_t *in, uint64_t ok);
+typedef void (*landd_report_fn)(landd_flags_t flags, uint32_t *states, uint32_t *conditions);
 #define LANDD_NO_TIMER 0xffu
 
 typedef struct {
@@ -173,7 +190,7 @@ typedef struct {
     uint8_t n_flags;
     uint8_t n_timers;
     uint8_t n_holds;
-    uint64_t initial_flags;
+    landd_flags_t initial_flags;
 } landd_vehicle_t;
 
 typedef struct {
@@ -205,16 +222,15 @@ struct landd_inputs {
 
 /* One detector. All fields are private to landd.c; the caller only provides the storage. */
 struct landd {
+    uint64_t last_now_us;
     const landd_spec_t *spec;
     const landd_vehicle_t *vehicle;
     float param[LANDD_MAX_PARAMS];
     float hold[LANDD_MAX_HOLDS];
-    uint64_t since_us[LANDD_MAX_TIMERS]; /* when the pending request of each timer began */
-    uint64_t flags;     /* current value of every condition and timer */
-    uint64_t requested; /* timers: the request being waited on */
-    uint64_t ok;        /* during a step: signals good and fresh */
-    uint32_t sampled;   /* holds: sampled at least once */
-    uint64_t last_now_us;
+    uint32_t since_us[LANDD_MAX_TIMERS]; /* when the pending request of each timer began (low 32 bits) */
+    landd_flags_t flags;     /* current value of every condition and timer */
+    landd_flags_t requested; /* timers: the request being waited on */
+    uint32_t sampled;        /* holds: sampled at least once */
     uint32_t time_faults;
     bool stepped;
 };

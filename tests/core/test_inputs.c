@@ -122,6 +122,41 @@ static void test_time_backwards_never_fires_a_timer_early(void **st)
     assert_true(t >= 0.33);
 }
 
+/* Timers keep 32-bit start times: a wait pending across a gap between two steps longer than
+ * 2^32 us (71 minutes) still sees its whole elapsed time, as it would with 64 bits (the low
+ * 32 bits alone would say 0.1 s here, and ground contact would wait on). */
+static void test_wait_across_a_step_gap_longer_than_32_bits_fires(void **st)
+{
+    (void)st;
+    static const uint64_t gaps[] = {(1ULL << 32) + 1000u, LANDD_MAX_STEP_GAP_US, LANDD_MAX_STEP_GAP_US + 1u};
+    for (size_t i = 0; i < sizeof(gaps) / sizeof(gaps[0]); i++) {
+        scen_t s;
+        scen_init(&s, "mc");
+        scen_step(&s);
+        scen_touchdown(&s);
+        scen_run(&s, 0.1); /* ground contact pending, due after 0.33 s */
+        assert_false(scen_has(&s, LANDD_STATE_GROUND_CONTACT));
+        s.now_us += gaps[i] - SCEN_STEP_US;
+        scen_step(&s);
+        assert_true(scen_has(&s, LANDD_STATE_GROUND_CONTACT));
+    }
+}
+
+/* After such a gap a wait that starts anew still takes its whole dwell. */
+static void test_wait_started_after_a_long_gap_takes_its_dwell(void **st)
+{
+    (void)st;
+    scen_t s;
+    scen_init(&s, "mc");
+    scen_step(&s);
+    scen_hover(&s);
+    scen_run(&s, 1.0);
+    s.now_us += (1ULL << 32) + 5000u;
+    scen_touchdown(&s);
+    const double t = scen_until(&s, LANDD_STATE_GROUND_CONTACT, true, 2.0);
+    assert_true(t >= 0.33 && t < 0.4);
+}
+
 static void test_step_rejects_null(void **st)
 {
     (void)st;
@@ -166,6 +201,8 @@ int main(void)
         cmocka_unit_test(test_group_timeout),
         cmocka_unit_test(test_nothing_received_is_all_lost),
         cmocka_unit_test(test_time_backwards_never_fires_a_timer_early),
+        cmocka_unit_test(test_wait_across_a_step_gap_longer_than_32_bits_fires),
+        cmocka_unit_test(test_wait_started_after_a_long_gap_takes_its_dwell),
         cmocka_unit_test(test_step_rejects_null),
         cmocka_unit_test(test_condition_bits_report_each_condition),
     };

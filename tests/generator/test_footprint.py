@@ -40,7 +40,7 @@ def test_no_names_build_leaves_every_name_out(tmp_path, src):
 def _functions(text):
     """(return type, body) of every function a vehicle file defines for its tables: the dwell
     functions and the segments."""
-    return re.findall(r"^static (bool|float) \w+\((?:const )?landd_t \*d, const landd_inputs_t \*in\)\n\{\n"
+    return re.findall(r"^static (bool|float) \w+\((?:const )?landd_t \*d, [^)]*\)\n\{\n"
                       r"((?:    .*\n)*?)\}$", text, re.M)
 
 
