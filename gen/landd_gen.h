@@ -117,7 +117,7 @@
 #if LANDD_N_PARAMS > LANDD_MAX_PARAMS || LANDD_N_GROUPS > LANDD_MAX_GROUPS || LANDD_N_SIGNALS > LANDD_MAX_SIGNALS
 #error "spec exceeds the core's capacity limits (runtime/core/landd.h)"
 #endif
-#if 9 > LANDD_MAX_FLAGS || 7 > LANDD_MAX_TIMERS || 7 > LANDD_MAX_HOLDS
+#if 16 > LANDD_MAX_FLAGS || 7 > LANDD_MAX_TIMERS || 7 > LANDD_MAX_HOLDS
 #error "vehicle fw exceeds the core's flag, timer or hold capacity"
 #endif
 #if 18 > LANDD_MAX_FLAGS || 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS

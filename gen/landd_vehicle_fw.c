@@ -20,16 +20,17 @@
 #define LANDD_FW_K_ROT_GAIN 0.05f /* Rotation-rate filter */
 #define LANDD_FW_K_NO_AIRSPEED_VXY_FACTOR 0.7f /* Ground-speed limit factor while airspeed is not usable */
 
-/* Flags and holds, in evaluation order */
-#define LANDD_FW_F_DISARMED 0u
-#define LANDD_FW_F_SLOW_ENOUGH 1u
-#define LANDD_FW_F_LAUNCH_ACCELERATION 2u
-#define LANDD_FW_F_LANDED 3u
-#define LANDD_FW_F_DISARM_REQUEST 4u
-#define LANDD_FW_F_GROUND_CONTACT 5u
-#define LANDD_FW_F_MAYBE_LANDED 6u
-#define LANDD_FW_F_FREEFALL 7u
-#define LANDD_FW_F_IN_GROUND_EFFECT 8u
+/* Flags (bits of landd_t.flags: the output states, then the reported conditions, then the
+ * rest) and holds, listed in evaluation order */
+#define LANDD_FW_F_DISARMED 13u
+#define LANDD_FW_F_SLOW_ENOUGH 14u
+#define LANDD_FW_F_LAUNCH_ACCELERATION 15u
+#define LANDD_FW_F_LANDED 2u
+#define LANDD_FW_F_DISARM_REQUEST 5u
+#define LANDD_FW_F_GROUND_CONTACT 0u
+#define LANDD_FW_F_MAYBE_LANDED 1u
+#define LANDD_FW_F_FREEFALL 3u
+#define LANDD_FW_F_IN_GROUND_EFFECT 4u
 #define LANDD_FW_H_GROUND_SPEED_F 0u
 #define LANDD_FW_H_VERTICAL_SPEED_F 1u
 #define LANDD_FW_H_AIRSPEED_F 2u
@@ -219,32 +220,6 @@ static bool segment_6(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     return false;
 }
 
-static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
-{
-    uint32_t st = 0u;
-    uint32_t co = 0u;
-    if (F(LANDD_FW_F_LANDED)) {
-        st |= LANDD_STATE_LANDED;
-    }
-    if (F(LANDD_FW_F_DISARM_REQUEST)) {
-        st |= LANDD_STATE_DISARM_REQUEST;
-    }
-    if (F(LANDD_FW_F_GROUND_CONTACT)) {
-        st |= LANDD_STATE_GROUND_CONTACT;
-    }
-    if (F(LANDD_FW_F_MAYBE_LANDED)) {
-        st |= LANDD_STATE_MAYBE_LANDED;
-    }
-    if (F(LANDD_FW_F_FREEFALL)) {
-        st |= LANDD_STATE_FREEFALL;
-    }
-    if (F(LANDD_FW_F_IN_GROUND_EFFECT)) {
-        st |= LANDD_STATE_IN_GROUND_EFFECT;
-    }
-    *states = st;
-    *conditions = co;
-}
-
 static const landd_segment_t segments[7] = {
     {segment_0, launch_acceleration_rise, launch_acceleration_fall, LANDD_FW_F_LAUNCH_ACCELERATION, 0u},
     {segment_1, landed_rise, launch_acceleration_fall, LANDD_FW_F_LANDED, 1u},
@@ -257,25 +232,25 @@ static const landd_segment_t segments[7] = {
 
 /* Every element, for introspection: kind, flag, slot, state bit, report bit, name. */
 static const landd_element_t elements[16] = {
-    {LANDD_EL_CONDITION, 0, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
+    {LANDD_EL_CONDITION, 13, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
     {LANDD_EL_HOLD, -1, 0, -1, -1, LANDD_NAME("ground_speed_f")}, /* spec/vehicles/fw.yaml:29 filter */
     {LANDD_EL_HOLD, -1, 1, -1, -1, LANDD_NAME("vertical_speed_f")}, /* spec/vehicles/fw.yaml:35 filter */
     {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("airspeed_f")}, /* spec/vehicles/fw.yaml:40 filter */
     {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("horizontal_acc_f")}, /* spec/vehicles/fw.yaml:46 filter */
     {LANDD_EL_HOLD, -1, 4, -1, -1, LANDD_NAME("rotation_f")}, /* spec/vehicles/fw.yaml:51 filter */
-    {LANDD_EL_CONDITION, 1, -1, -1, -1, LANDD_NAME("slow_enough")}, /* spec/vehicles/fw.yaml:57 condition */
-    {LANDD_EL_TIMER, 2, 0, -1, -1, LANDD_NAME("launch_acceleration")}, /* spec/vehicles/fw.yaml:66 timer */
+    {LANDD_EL_CONDITION, 14, -1, -1, -1, LANDD_NAME("slow_enough")}, /* spec/vehicles/fw.yaml:57 condition */
+    {LANDD_EL_TIMER, 15, 0, -1, -1, LANDD_NAME("launch_acceleration")}, /* spec/vehicles/fw.yaml:66 timer */
     {LANDD_EL_HOLD, -1, 5, -1, -1, LANDD_NAME("launched")}, /* spec/vehicles/fw.yaml:69 hold */
-    {LANDD_EL_TIMER, 3, 1, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/fw.yaml:78 state */
+    {LANDD_EL_TIMER, 2, 1, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/fw.yaml:78 state */
     {LANDD_EL_HOLD, -1, 6, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
-    {LANDD_EL_TIMER, 4, 2, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
-    {LANDD_EL_TIMER, 5, 3, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/fw.yaml:84 state */
-    {LANDD_EL_TIMER, 6, 4, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/fw.yaml:86 state */
-    {LANDD_EL_TIMER, 7, 5, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/fw.yaml:88 state */
-    {LANDD_EL_TIMER, 8, 6, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/fw.yaml:90 state */
+    {LANDD_EL_TIMER, 5, 2, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
+    {LANDD_EL_TIMER, 0, 3, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/fw.yaml:84 state */
+    {LANDD_EL_TIMER, 1, 4, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/fw.yaml:86 state */
+    {LANDD_EL_TIMER, 3, 5, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/fw.yaml:88 state */
+    {LANDD_EL_TIMER, 4, 6, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/fw.yaml:90 state */
 };
 
 const landd_vehicle_t landd_vehicle_fw = {
-    LANDD_NAME("fw"), segments, report, elements, 7u, 16u,
-    9u, 7u, 7u, (landd_flags_t)0x0000000000000008ULL,
+    LANDD_NAME("fw"), segments, elements, 7u, 16u,
+    16u, 7u, 7u, (landd_flags_t)0x0000000000000004ULL,
 };

@@ -28,29 +28,30 @@
 #define LANDD_MC_PX4V1_9_K_LAND_SPEED_SHARE 0.9f /* Descend intent needs a down setpoint of this share of MPC_LAND_SPEED */
 #define LANDD_MC_PX4V1_9_K_CLIMB_RATE_SHARE 0.5f /* Vertical-speed limit: at most this share of the descend threshold */
 
-/* Flags and holds, in evaluation order */
-#define LANDD_MC_PX4V1_9_F_DISARMED 0u
-#define LANDD_MC_PX4V1_9_F_HTE_RECENT 1u
-#define LANDD_MC_PX4V1_9_F_LOW_THRUST 2u
-#define LANDD_MC_PX4V1_9_F_NO_HORIZONTAL_MOVEMENT 3u
-#define LANDD_MC_PX4V1_9_F_CLOSE_TO_GROUND_OR_SKIPPED 4u
-#define LANDD_MC_PX4V1_9_F_FREEFALL 5u
-#define LANDD_MC_PX4V1_9_F_MINIMUM_THRUST 6u
-#define LANDD_MC_PX4V1_9_F_MINIMUM_THRUST_LONG 7u
-#define LANDD_MC_PX4V1_9_F_BELOW_GROUND_EFFECT_HEIGHT 8u
-#define LANDD_MC_PX4V1_9_F_LAND_PHASE_OVER 9u
-#define LANDD_MC_PX4V1_9_F_NO_ROTATION 10u
-#define LANDD_MC_PX4V1_9_F_NO_VERTICAL_MOVEMENT 11u
-#define LANDD_MC_PX4V1_9_F_IN_DESCEND 12u
-#define LANDD_MC_PX4V1_9_F_DESCEND_INTENT 13u
-#define LANDD_MC_PX4V1_9_F_IN_GROUND_EFFECT 14u
-#define LANDD_MC_PX4V1_9_F_LANDED_H 15u
-#define LANDD_MC_PX4V1_9_F_LANDED 16u
-#define LANDD_MC_PX4V1_9_F_DISARM_REQUEST 17u
-#define LANDD_MC_PX4V1_9_F_MAYBE_LANDED_H 18u
-#define LANDD_MC_PX4V1_9_F_MAYBE_LANDED 19u
-#define LANDD_MC_PX4V1_9_F_GROUND_CONTACT_H 20u
-#define LANDD_MC_PX4V1_9_F_GROUND_CONTACT 21u
+/* Flags (bits of landd_t.flags: the output states, then the reported conditions, then the
+ * rest) and holds, listed in evaluation order */
+#define LANDD_MC_PX4V1_9_F_DISARMED 13u
+#define LANDD_MC_PX4V1_9_F_HTE_RECENT 14u
+#define LANDD_MC_PX4V1_9_F_LOW_THRUST 6u
+#define LANDD_MC_PX4V1_9_F_NO_HORIZONTAL_MOVEMENT 8u
+#define LANDD_MC_PX4V1_9_F_CLOSE_TO_GROUND_OR_SKIPPED 10u
+#define LANDD_MC_PX4V1_9_F_FREEFALL 3u
+#define LANDD_MC_PX4V1_9_F_MINIMUM_THRUST 12u
+#define LANDD_MC_PX4V1_9_F_MINIMUM_THRUST_LONG 15u
+#define LANDD_MC_PX4V1_9_F_BELOW_GROUND_EFFECT_HEIGHT 16u
+#define LANDD_MC_PX4V1_9_F_LAND_PHASE_OVER 17u
+#define LANDD_MC_PX4V1_9_F_NO_ROTATION 9u
+#define LANDD_MC_PX4V1_9_F_NO_VERTICAL_MOVEMENT 7u
+#define LANDD_MC_PX4V1_9_F_IN_DESCEND 11u
+#define LANDD_MC_PX4V1_9_F_DESCEND_INTENT 18u
+#define LANDD_MC_PX4V1_9_F_IN_GROUND_EFFECT 4u
+#define LANDD_MC_PX4V1_9_F_LANDED_H 19u
+#define LANDD_MC_PX4V1_9_F_LANDED 2u
+#define LANDD_MC_PX4V1_9_F_DISARM_REQUEST 5u
+#define LANDD_MC_PX4V1_9_F_MAYBE_LANDED_H 20u
+#define LANDD_MC_PX4V1_9_F_MAYBE_LANDED 1u
+#define LANDD_MC_PX4V1_9_F_GROUND_CONTACT_H 21u
+#define LANDD_MC_PX4V1_9_F_GROUND_CONTACT 0u
 #define LANDD_MC_PX4V1_9_H_HOVER_ESTIMATE 0u
 #define LANDD_MC_PX4V1_9_H_HTE_IN_USE 1u
 #define LANDD_MC_PX4V1_9_H_DIST_OBSERVABLE 2u
@@ -348,53 +349,6 @@ static bool segment_11(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     return (((F(LANDD_MC_PX4V1_9_F_GROUND_CONTACT_H) && (!F(LANDD_MC_PX4V1_9_F_MAYBE_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_LANDED_H))) && (!F(LANDD_MC_PX4V1_9_F_FREEFALL)));
 }
 
-static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
-{
-    uint32_t st = 0u;
-    uint32_t co = 0u;
-    if (F(LANDD_MC_PX4V1_9_F_FREEFALL)) {
-        st |= LANDD_STATE_FREEFALL;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_IN_GROUND_EFFECT)) {
-        st |= LANDD_STATE_IN_GROUND_EFFECT;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_LANDED)) {
-        st |= LANDD_STATE_LANDED;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_DISARM_REQUEST)) {
-        st |= LANDD_STATE_DISARM_REQUEST;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_MAYBE_LANDED)) {
-        st |= LANDD_STATE_MAYBE_LANDED;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_GROUND_CONTACT)) {
-        st |= LANDD_STATE_GROUND_CONTACT;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_LOW_THRUST)) {
-        co |= LANDD_COND_LOW_THRUST;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_NO_HORIZONTAL_MOVEMENT)) {
-        co |= LANDD_COND_NO_HORIZONTAL_MOVEMENT;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_CLOSE_TO_GROUND_OR_SKIPPED)) {
-        co |= LANDD_COND_CLOSE_TO_GROUND_OR_SKIPPED;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_MINIMUM_THRUST)) {
-        co |= LANDD_COND_MINIMUM_THRUST;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_NO_ROTATION)) {
-        co |= LANDD_COND_NO_ROTATION;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_NO_VERTICAL_MOVEMENT)) {
-        co |= LANDD_COND_NO_VERTICAL_MOVEMENT;
-    }
-    if (F(LANDD_MC_PX4V1_9_F_IN_DESCEND)) {
-        co |= LANDD_COND_IN_DESCEND;
-    }
-    *states = st;
-    *conditions = co;
-}
-
 static const landd_segment_t segments[12] = {
     {segment_0, hte_recent_rise, hte_recent_fall, LANDD_MC_PX4V1_9_F_HTE_RECENT, 0u},
     {segment_1, freefall_rise, hte_recent_rise, LANDD_MC_PX4V1_9_F_FREEFALL, 1u},
@@ -412,35 +366,35 @@ static const landd_segment_t segments[12] = {
 
 /* Every element, for introspection: kind, flag, slot, state bit, report bit, name. */
 static const landd_element_t elements[26] = {
-    {LANDD_EL_CONDITION, 0, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
+    {LANDD_EL_CONDITION, 13, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
     {LANDD_EL_HOLD, -1, 0, -1, -1, LANDD_NAME("hover_estimate")}, /* spec/vehicles/mc.yaml:45 hold */
-    {LANDD_EL_TIMER, 1, 0, -1, -1, LANDD_NAME("hte_recent")}, /* spec/vehicles/mc.yaml:51 timer */
+    {LANDD_EL_TIMER, 14, 0, -1, -1, LANDD_NAME("hte_recent")}, /* spec/vehicles/mc.yaml:51 timer */
     {LANDD_EL_HOLD, -1, 1, -1, -1, LANDD_NAME("hte_in_use")}, /* spec/vehicles/mc.yaml:55 hold */
-    {LANDD_EL_CONDITION, 2, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc_px4v1_9.yaml:50 condition */
-    {LANDD_EL_CONDITION, 3, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc_px4v1_9.yaml:57 condition */
+    {LANDD_EL_CONDITION, 6, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc_px4v1_9.yaml:50 condition */
+    {LANDD_EL_CONDITION, 8, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc_px4v1_9.yaml:57 condition */
     {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("dist_observable")}, /* spec/vehicles/mc.yaml:76 hold */
-    {LANDD_EL_CONDITION, 4, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc_px4v1_9.yaml:62 condition */
-    {LANDD_EL_TIMER, 5, 1, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
-    {LANDD_EL_CONDITION, 6, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
-    {LANDD_EL_TIMER, 7, 2, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
-    {LANDD_EL_CONDITION, 8, -1, -1, -1, LANDD_NAME("below_ground_effect_height")}, /* spec/vehicles/mc.yaml:122 condition */
-    {LANDD_EL_TIMER, 9, 3, -1, -1, LANDD_NAME("land_phase_over")}, /* spec/vehicles/mc_px4v1_9.yaml:43 timer */
-    {LANDD_EL_CONDITION, 10, -1, -1, 3, LANDD_NAME("no_rotation")}, /* spec/vehicles/mc_px4v1_9.yaml:70 condition */
-    {LANDD_EL_CONDITION, 11, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc_px4v1_9.yaml:55 condition */
-    {LANDD_EL_CONDITION, 12, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc_px4v1_9.yaml:59 condition */
-    {LANDD_EL_CONDITION, 13, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
-    {LANDD_EL_TIMER, 14, 4, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc_px4v1_9.yaml:96 state */
-    {LANDD_EL_TIMER, 15, 5, -1, -1, LANDD_NAME("landed_h")}, /* spec/vehicles/mc_px4v1_9.yaml:78 timer */
-    {LANDD_EL_TIMER, 16, 6, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc_px4v1_9.yaml:85 state */
+    {LANDD_EL_CONDITION, 10, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc_px4v1_9.yaml:62 condition */
+    {LANDD_EL_TIMER, 3, 1, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
+    {LANDD_EL_CONDITION, 12, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
+    {LANDD_EL_TIMER, 15, 2, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
+    {LANDD_EL_CONDITION, 16, -1, -1, -1, LANDD_NAME("below_ground_effect_height")}, /* spec/vehicles/mc.yaml:122 condition */
+    {LANDD_EL_TIMER, 17, 3, -1, -1, LANDD_NAME("land_phase_over")}, /* spec/vehicles/mc_px4v1_9.yaml:43 timer */
+    {LANDD_EL_CONDITION, 9, -1, -1, 3, LANDD_NAME("no_rotation")}, /* spec/vehicles/mc_px4v1_9.yaml:70 condition */
+    {LANDD_EL_CONDITION, 7, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc_px4v1_9.yaml:55 condition */
+    {LANDD_EL_CONDITION, 11, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc_px4v1_9.yaml:59 condition */
+    {LANDD_EL_CONDITION, 18, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
+    {LANDD_EL_TIMER, 4, 4, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc_px4v1_9.yaml:96 state */
+    {LANDD_EL_TIMER, 19, 5, -1, -1, LANDD_NAME("landed_h")}, /* spec/vehicles/mc_px4v1_9.yaml:78 timer */
+    {LANDD_EL_TIMER, 2, 6, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc_px4v1_9.yaml:85 state */
     {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
-    {LANDD_EL_TIMER, 17, 7, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
-    {LANDD_EL_TIMER, 18, 8, -1, -1, LANDD_NAME("maybe_landed_h")}, /* spec/vehicles/mc_px4v1_9.yaml:72 timer */
-    {LANDD_EL_TIMER, 19, 9, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc_px4v1_9.yaml:88 state */
-    {LANDD_EL_TIMER, 20, 10, -1, -1, LANDD_NAME("ground_contact_h")}, /* spec/vehicles/mc_px4v1_9.yaml:64 timer */
-    {LANDD_EL_TIMER, 21, 11, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc_px4v1_9.yaml:91 state */
+    {LANDD_EL_TIMER, 5, 7, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
+    {LANDD_EL_TIMER, 20, 8, -1, -1, LANDD_NAME("maybe_landed_h")}, /* spec/vehicles/mc_px4v1_9.yaml:72 timer */
+    {LANDD_EL_TIMER, 1, 9, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc_px4v1_9.yaml:88 state */
+    {LANDD_EL_TIMER, 21, 10, -1, -1, LANDD_NAME("ground_contact_h")}, /* spec/vehicles/mc_px4v1_9.yaml:64 timer */
+    {LANDD_EL_TIMER, 0, 11, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc_px4v1_9.yaml:91 state */
 };
 
 const landd_vehicle_t landd_vehicle_mc_px4v1_9 = {
-    LANDD_NAME("mc_px4v1_9"), segments, report, elements, 12u, 26u,
-    22u, 12u, 4u, (landd_flags_t)0x0000000000158000ULL,
+    LANDD_NAME("mc_px4v1_9"), segments, elements, 12u, 26u,
+    22u, 12u, 4u, (landd_flags_t)0x0000000000380004ULL,
 };

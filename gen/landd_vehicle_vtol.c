@@ -23,28 +23,29 @@
 #define LANDD_VTOL_K_AIRSPEED_DECAY 0.95f /* Airspeed filter: share kept per step */
 #define LANDD_VTOL_K_AIRSPEED_GAIN 0.05f /* Airspeed filter: share of the new sample */
 
-/* Flags and holds, in evaluation order */
-#define LANDD_VTOL_F_DISARMED 0u
-#define LANDD_VTOL_F_HTE_RECENT 1u
-#define LANDD_VTOL_F_LOW_THRUST 2u
-#define LANDD_VTOL_F_NO_VERTICAL_MOVEMENT 3u
-#define LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT 4u
-#define LANDD_VTOL_F_IN_DESCEND 5u
-#define LANDD_VTOL_F_DESCEND_INTENT 6u
-#define LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED 7u
-#define LANDD_VTOL_F_GROUND_CONTACT 8u
-#define LANDD_VTOL_F_MINIMUM_THRUST 9u
-#define LANDD_VTOL_F_MINIMUM_THRUST_LONG 10u
-#define LANDD_VTOL_F_NO_ROTATION 11u
-#define LANDD_VTOL_F_BELOW_GROUND_EFFECT_HEIGHT 12u
-#define LANDD_VTOL_F_IN_GROUND_EFFECT 13u
-#define LANDD_VTOL_F_FIXED_WING_MODE 14u
-#define LANDD_VTOL_F_FREEFALL 15u
-#define LANDD_VTOL_F_MAYBE_LANDED 16u
-#define LANDD_VTOL_F_LANDED_REQUEST_MC 17u
-#define LANDD_VTOL_F_LANDED_REQUEST_VTOL 18u
-#define LANDD_VTOL_F_LANDED 19u
-#define LANDD_VTOL_F_DISARM_REQUEST 20u
+/* Flags (bits of landd_t.flags: the output states, then the reported conditions, then the
+ * rest) and holds, listed in evaluation order */
+#define LANDD_VTOL_F_DISARMED 13u
+#define LANDD_VTOL_F_HTE_RECENT 14u
+#define LANDD_VTOL_F_LOW_THRUST 6u
+#define LANDD_VTOL_F_NO_VERTICAL_MOVEMENT 7u
+#define LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT 8u
+#define LANDD_VTOL_F_IN_DESCEND 11u
+#define LANDD_VTOL_F_DESCEND_INTENT 15u
+#define LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED 10u
+#define LANDD_VTOL_F_GROUND_CONTACT 0u
+#define LANDD_VTOL_F_MINIMUM_THRUST 12u
+#define LANDD_VTOL_F_MINIMUM_THRUST_LONG 16u
+#define LANDD_VTOL_F_NO_ROTATION 9u
+#define LANDD_VTOL_F_BELOW_GROUND_EFFECT_HEIGHT 17u
+#define LANDD_VTOL_F_IN_GROUND_EFFECT 4u
+#define LANDD_VTOL_F_FIXED_WING_MODE 18u
+#define LANDD_VTOL_F_FREEFALL 3u
+#define LANDD_VTOL_F_MAYBE_LANDED 1u
+#define LANDD_VTOL_F_LANDED_REQUEST_MC 19u
+#define LANDD_VTOL_F_LANDED_REQUEST_VTOL 20u
+#define LANDD_VTOL_F_LANDED 2u
+#define LANDD_VTOL_F_DISARM_REQUEST 5u
 #define LANDD_VTOL_H_HOVER_ESTIMATE 0u
 #define LANDD_VTOL_H_HTE_IN_USE 1u
 #define LANDD_VTOL_H_DIST_OBSERVABLE 2u
@@ -273,53 +274,6 @@ static bool segment_7(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     return (OK((LANDD_BIT(LANDD_SIG_ARMED))) ? ((((P(LANDD_PARAM_COM_DISARM_LAND) > 0.0f) && (S(LANDD_SIG_ARMED) != 0.0f)) && F(LANDD_VTOL_F_LANDED)) && (H(LANDD_VTOL_H_FLOWN_SINCE_ARMING, 0.0f) == 1.0f)) : false);
 }
 
-static void report(landd_flags_t flags, uint32_t *states, uint32_t *conditions)
-{
-    uint32_t st = 0u;
-    uint32_t co = 0u;
-    if (F(LANDD_VTOL_F_GROUND_CONTACT)) {
-        st |= LANDD_STATE_GROUND_CONTACT;
-    }
-    if (F(LANDD_VTOL_F_IN_GROUND_EFFECT)) {
-        st |= LANDD_STATE_IN_GROUND_EFFECT;
-    }
-    if (F(LANDD_VTOL_F_FREEFALL)) {
-        st |= LANDD_STATE_FREEFALL;
-    }
-    if (F(LANDD_VTOL_F_MAYBE_LANDED)) {
-        st |= LANDD_STATE_MAYBE_LANDED;
-    }
-    if (F(LANDD_VTOL_F_LANDED)) {
-        st |= LANDD_STATE_LANDED;
-    }
-    if (F(LANDD_VTOL_F_DISARM_REQUEST)) {
-        st |= LANDD_STATE_DISARM_REQUEST;
-    }
-    if (F(LANDD_VTOL_F_LOW_THRUST)) {
-        co |= LANDD_COND_LOW_THRUST;
-    }
-    if (F(LANDD_VTOL_F_NO_VERTICAL_MOVEMENT)) {
-        co |= LANDD_COND_NO_VERTICAL_MOVEMENT;
-    }
-    if (F(LANDD_VTOL_F_NO_HORIZONTAL_MOVEMENT)) {
-        co |= LANDD_COND_NO_HORIZONTAL_MOVEMENT;
-    }
-    if (F(LANDD_VTOL_F_IN_DESCEND)) {
-        co |= LANDD_COND_IN_DESCEND;
-    }
-    if (F(LANDD_VTOL_F_CLOSE_TO_GROUND_OR_SKIPPED)) {
-        co |= LANDD_COND_CLOSE_TO_GROUND_OR_SKIPPED;
-    }
-    if (F(LANDD_VTOL_F_MINIMUM_THRUST)) {
-        co |= LANDD_COND_MINIMUM_THRUST;
-    }
-    if (F(LANDD_VTOL_F_NO_ROTATION)) {
-        co |= LANDD_COND_NO_ROTATION;
-    }
-    *states = st;
-    *conditions = co;
-}
-
 static const landd_segment_t segments[8] = {
     {segment_0, hte_recent_rise, hte_recent_fall, LANDD_VTOL_F_HTE_RECENT, 0u},
     {segment_1, ground_contact_rise, hte_recent_rise, LANDD_VTOL_F_GROUND_CONTACT, 1u},
@@ -333,35 +287,35 @@ static const landd_segment_t segments[8] = {
 
 /* Every element, for introspection: kind, flag, slot, state bit, report bit, name. */
 static const landd_element_t elements[26] = {
-    {LANDD_EL_CONDITION, 0, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
+    {LANDD_EL_CONDITION, 13, -1, -1, -1, LANDD_NAME("disarmed")}, /* spec/vehicles/common.yaml:8 condition */
     {LANDD_EL_HOLD, -1, 0, -1, -1, LANDD_NAME("hover_estimate")}, /* spec/vehicles/mc.yaml:45 hold */
-    {LANDD_EL_TIMER, 1, 0, -1, -1, LANDD_NAME("hte_recent")}, /* spec/vehicles/mc.yaml:51 timer */
+    {LANDD_EL_TIMER, 14, 0, -1, -1, LANDD_NAME("hte_recent")}, /* spec/vehicles/mc.yaml:51 timer */
     {LANDD_EL_HOLD, -1, 1, -1, -1, LANDD_NAME("hte_in_use")}, /* spec/vehicles/mc.yaml:55 hold */
-    {LANDD_EL_CONDITION, 2, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc.yaml:61 condition */
-    {LANDD_EL_CONDITION, 3, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc.yaml:66 condition */
-    {LANDD_EL_CONDITION, 4, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc.yaml:68 condition */
-    {LANDD_EL_CONDITION, 5, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc.yaml:70 condition */
-    {LANDD_EL_CONDITION, 6, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
+    {LANDD_EL_CONDITION, 6, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc.yaml:61 condition */
+    {LANDD_EL_CONDITION, 7, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc.yaml:66 condition */
+    {LANDD_EL_CONDITION, 8, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc.yaml:68 condition */
+    {LANDD_EL_CONDITION, 11, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc.yaml:70 condition */
+    {LANDD_EL_CONDITION, 15, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
     {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("dist_observable")}, /* spec/vehicles/mc.yaml:76 hold */
-    {LANDD_EL_CONDITION, 7, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc.yaml:80 condition */
-    {LANDD_EL_TIMER, 8, 1, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc.yaml:85 state */
-    {LANDD_EL_CONDITION, 9, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
-    {LANDD_EL_TIMER, 10, 2, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
-    {LANDD_EL_CONDITION, 11, -1, -1, 3, LANDD_NAME("no_rotation")}, /* spec/vehicles/mc.yaml:104 condition */
-    {LANDD_EL_CONDITION, 12, -1, -1, -1, LANDD_NAME("below_ground_effect_height")}, /* spec/vehicles/mc.yaml:122 condition */
-    {LANDD_EL_TIMER, 13, 3, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc.yaml:125 state */
-    {LANDD_EL_CONDITION, 14, -1, -1, -1, LANDD_NAME("fixed_wing_mode")}, /* spec/vehicles/vtol.yaml:14 condition */
-    {LANDD_EL_TIMER, 15, 4, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
-    {LANDD_EL_TIMER, 16, 5, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc.yaml:108 state */
+    {LANDD_EL_CONDITION, 10, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc.yaml:80 condition */
+    {LANDD_EL_TIMER, 0, 1, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc.yaml:85 state */
+    {LANDD_EL_CONDITION, 12, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
+    {LANDD_EL_TIMER, 16, 2, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
+    {LANDD_EL_CONDITION, 9, -1, -1, 3, LANDD_NAME("no_rotation")}, /* spec/vehicles/mc.yaml:104 condition */
+    {LANDD_EL_CONDITION, 17, -1, -1, -1, LANDD_NAME("below_ground_effect_height")}, /* spec/vehicles/mc.yaml:122 condition */
+    {LANDD_EL_TIMER, 4, 3, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc.yaml:125 state */
+    {LANDD_EL_CONDITION, 18, -1, -1, -1, LANDD_NAME("fixed_wing_mode")}, /* spec/vehicles/vtol.yaml:14 condition */
+    {LANDD_EL_TIMER, 3, 4, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
+    {LANDD_EL_TIMER, 1, 5, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc.yaml:108 state */
     {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("airspeed_f")}, /* spec/vehicles/vtol.yaml:17 filter */
-    {LANDD_EL_CONDITION, 17, -1, -1, -1, LANDD_NAME("landed_request_mc")}, /* spec/vehicles/vtol.yaml:23 condition */
-    {LANDD_EL_CONDITION, 18, -1, -1, -1, LANDD_NAME("landed_request_vtol")}, /* spec/vehicles/vtol.yaml:25 condition */
-    {LANDD_EL_TIMER, 19, 6, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc.yaml:116 state */
+    {LANDD_EL_CONDITION, 19, -1, -1, -1, LANDD_NAME("landed_request_mc")}, /* spec/vehicles/vtol.yaml:23 condition */
+    {LANDD_EL_CONDITION, 20, -1, -1, -1, LANDD_NAME("landed_request_vtol")}, /* spec/vehicles/vtol.yaml:25 condition */
+    {LANDD_EL_TIMER, 2, 6, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc.yaml:116 state */
     {LANDD_EL_HOLD, -1, 4, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
-    {LANDD_EL_TIMER, 20, 7, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
+    {LANDD_EL_TIMER, 5, 7, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
 };
 
 const landd_vehicle_t landd_vehicle_vtol = {
-    LANDD_NAME("vtol"), segments, report, elements, 8u, 26u,
-    21u, 8u, 5u, (landd_flags_t)0x0000000000090100ULL,
+    LANDD_NAME("vtol"), segments, elements, 8u, 26u,
+    21u, 8u, 5u, (landd_flags_t)0x0000000000000007ULL,
 };

@@ -577,6 +577,16 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources):
             el.state_bit = states_out.index(el.name)
         if el.kind == "condition" and el.name in conds_out:
             el.report_bit = conds_out.index(el.name)
+    # Flag bits: the output states at their bits, then the reported conditions at theirs (so
+    # the step's outputs are two shifts and masks of the flags), then the other flags.
+    flags = len(states_out) + len(conds_out)
+    for el in runtime:
+        if el.state_bit >= 0:
+            el.flag = el.state_bit
+        elif el.report_bit >= 0:
+            el.flag = len(states_out) + el.report_bit
+        elif el.flag >= 0:
+            el.flag, flags = flags, flags + 1
     if flags > MAX_FLAGS:
         errs.add(doc.where, "elements", f"{flags} flag elements; at most {MAX_FLAGS}")
         return None

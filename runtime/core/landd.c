@@ -17,6 +17,8 @@ float landd_norm3(float a, float b, float c) { return sqrtf((a * a) + (b * b) + 
 static bool tables_fit(const landd_spec_t *s, const landd_vehicle_t *v)
 {
     return (s->abi == (uint32_t)LANDD_CORE_ABI) && (s->n_params <= (unsigned)LANDD_MAX_PARAMS) &&
+           (s->n_states <= 32u) && (s->n_conditions <= 32u) &&
+           (((unsigned)s->n_states + (unsigned)s->n_conditions) <= (unsigned)LANDD_MAX_FLAGS) &&
            (s->n_signals <= (unsigned)LANDD_MAX_SIGNALS) && (s->n_groups <= (unsigned)LANDD_MAX_GROUPS) &&
            (v->n_flags <= (unsigned)LANDD_MAX_FLAGS) && (v->n_timers <= (unsigned)LANDD_MAX_TIMERS) &&
            (v->n_holds <= (unsigned)LANDD_MAX_HOLDS);
@@ -212,7 +214,9 @@ landd_status_t landd_step(landd_t *d, uint64_t now_us, const landd_inputs_t *in,
         }
     }
     d->requested = requested;
-    veh->report(d->flags, &out->states, &out->conditions);
+    const uint64_t flags = d->flags;
+    out->states = (uint32_t)(flags & (LANDD_BIT(d->spec->n_states) - 1u));
+    out->conditions = (uint32_t)((flags >> d->spec->n_states) & (LANDD_BIT(d->spec->n_conditions) - 1u));
     out->lost = ~ok & ((d->spec->n_signals >= 64u) ? ~0ULL : (LANDD_BIT(d->spec->n_signals) - 1u));
     return status;
 }

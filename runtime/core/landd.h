@@ -22,6 +22,9 @@
  *   good and fresh signals computed once when the step starts: one AND per check.
  *   The element table (landd_element_t) describes every element for introspection (names,
  *   kinds, flag and output bits); the step does not walk it.
+ * - Flag bits: the generator puts each output state at its landd_output_t.states bit and
+ *   each reported condition at n_states + its conditions bit, the other flags above them;
+ *   a step's outputs are then the flags shifted and masked.
  * - No malloc, no OS calls, no global mutable state: everything lives in landd_t and
  *   landd_inputs_t, both owned by the caller. Tables are const. Time is injected.
  * - Loss: every signal has a "good" bit (finite, in range, its validity flag set) kept by
@@ -169,7 +172,6 @@ typedef struct {
  * without a timer (flag LANDD_NO_TIMER; its return value is unused). ok: the mask of signals
  * good and fresh in this step, computed once when the step starts. */
 typedef bool (*landd_segment_fn)(landd_t *d, const landd_inputs_t *in, uint64_t ok);
-typedef void (*landd_report_fn)(landd_flags_t flags, uint32_t *states, uint32_t *conditions);
 #define LANDD_NO_TIMER 0xffu
 
 typedef struct {
@@ -183,7 +185,6 @@ typedef struct {
 typedef struct {
     const char *name;
     const landd_segment_t *segments;
-    landd_report_fn report; /* the output bits (states, reported conditions) of the flags */
     const landd_element_t *elements;
     uint8_t n_segments;
     uint8_t n_elements;
