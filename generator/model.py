@@ -707,6 +707,16 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources, refused=frozen
             el.state_bit = states_out.index(el.name)
         if el.kind == "condition" and el.name in conds_out:
             el.report_bit = conds_out.index(el.name)
+    # Flag bits: the output states at their bits, then the reported conditions at theirs (so
+    # the step's outputs are two shifts and masks of the flags), then the other flags.
+    flags = len(states_out) + len(conds_out)
+    for el in runtime:
+        if el.state_bit >= 0:
+            el.flag = el.state_bit
+        elif el.report_bit >= 0:
+            el.flag = len(states_out) + el.report_bit
+        elif el.flag >= 0:
+            el.flag, flags = flags, flags + 1
     for count, limit, what in ((flags, MAX_FLAGS, "flag elements (conditions, timers, states)"),
                                (timers, MAX_TIMERS, "timers and states (LANDD_MAX_TIMERS)"),
                                (holds, MAX_HOLDS, "holds and filters (LANDD_MAX_HOLDS)")):

@@ -3,9 +3,9 @@
  *
  * Design notes
  * ------------
- * - The detector is data: gen/ holds, per vehicle, a table of elements generated from
- *   spec/. This file and landd.c are the whole interpreter; they know nothing of
- *   multicopters, only of four element kinds:
+ * - The detector is data: gen/ holds, per vehicle, tables generated from spec/. This file
+ *   and landd.c are the whole interpreter; they know nothing of multicopters, only of
+ *   these element kinds:
  *     condition  a flag computed from an expression; `only_if` false makes it hold;
  *                when a signal it needs is lost it takes its `on_lost` value;
  *     timer      a flag that follows a requested flag after the request held for
@@ -15,6 +15,16 @@
  *     hold       a number sampled whenever `when` holds, else kept (hover thrust, latches);
  *     (lets are inlined by the generator and cost nothing here).
  *   Elements run in the order the generator derived from what each reads, once per step.
+ *   The conditions and holds between two timers are compiled together into one generated
+ *   function, a segment, that also returns the request of the timer that ends it; the
+ *   step runs the vehicle's segments in order and, after each, that timer (landd_segment_t).
+ *   Each element's needs are a constant mask in its segment, checked against the mask of
+ *   good and fresh signals computed once when the step starts: one AND per check.
+ *   The element table (landd_element_t) describes every element for introspection (names,
+ *   kinds, flag and output bits); the step does not walk it.
+ * - Flag bits: the generator puts each output state at its landd_output_t.states bit and
+ *   each reported condition at n_states + its conditions bit, the other flags above them;
+ *   a step's outputs are then the flags shifted and masked.
  * - No malloc, no OS calls, no global mutable state: everything lives in landd_t and
  *   landd_inputs_t, both owned by the caller. Tables are const. Time is injected.
  * - Loss: every signal has a "good" bit (finite, in range, its validity flag set) kept by
@@ -38,31 +48,46 @@ extern "C" {
 #endif
 
 /* Interface version between generated tables and this core; gen/landd_gen.h checks it. */
-#define LANDD_CORE_ABI 1
+#define LANDD_CORE_ABI 2
 
-/* Capacity limits; the generated header refuses tables that exceed them. */
-#ifndef LANDD_MAX_PARAMS
-#define LANDD_MAX_PARAMS 32
-#endif
-#ifndef LANDD_MAX_GROUPS
-#define LANDD_MAX_GROUPS 16
-#endif
-#ifndef LANDD_MAX_TIMERS
-#define LANDD_MAX_TIMERS 16
-#endif
-#ifndef LANDD_MAX_HOLDS
-#define LANDD_MAX_HOLDS 16
-#endif
-#define LANDD_MAX_SIGNALS 64 /* one bit each in a uint64_t */
-#define LANDD_MAX_FLAGS 64   /* one bit each in a uint64_t */
+/* Capacity limits: LANDD_MAX_PARAMS, _SIGNALS, _GROUPS (of the spec), _FLAGS, _TIMERS and
+ * _HOLDS (the largest vehicle's), derived from the spec by the generator into
+ * gen/landd_limits.h; they size landd_t and landd_inputs_t. gen/landd_gen.h refuses tables
+ * that exceed them (a build that sets a smaller one with -D does not compile). */
+#include "landd_limits.h"
 
-#if LANDD_MAX_PARAMS > 255 || LANDD_MAX_GROUPS > 32 || LANDD_MAX_TIMERS > 255 || LANDD_MAX_HOLDS > 32
-#error "landd: capacity limits exceed the widths of the index fields"
+#if !defined(LANDD_MAX_PARAMS) || !defined(LANDD_MAX_SIGNALS) || !defined(LANDD_MAX_GROUPS) || \
+    !defined(LANDD_MAX_FLAGS) || !defined(LANDD_MAX_TIMERS) || !defined(LANDD_MAX_HOLDS)
+#error "landd: landd_limits.h must define every LANDD_MAX_ capacity limit"
 #endif
+#if LANDD_MAX_PARAMS > 255 || LANDD_MAX_SIGNALS > 64 || LANDD_MAX_GROUPS > 32 || LANDD_MAX_FLAGS > 64 || \
+    LANDD_MAX_TIMERS > 255 || LANDD_MAX_HOLDS > 32
+#error "landd: capacity limits exceed the widths of the index and mask fields"
+#endif
+#if LANDD_MAX_PARAMS < 1 || LANDD_MAX_SIGNALS < 1 || LANDD_MAX_GROUPS < 1 || LANDD_MAX_FLAGS < 1 || \
+    LANDD_MAX_TIMERS < 1 || LANDD_MAX_HOLDS < 1
+#error "landd: every capacity limit is at least 1 (an array of each is declared)"
+#endif
+
+/* The flags of a detector, one bit per condition and timer: 32 bits when every vehicle fits. */
+#if LANDD_MAX_FLAGS <= 32
+typedef uint32_t landd_flags_t;
+#else
+typedef uint64_t landd_flags_t;
+#endif
+#define LANDD_FLAG(i) ((landd_flags_t)1u << (i))
 
 /* The longest dwell time a timer accepts; longer (or NaN) expressions are clamped to it. */
 #define LANDD_MAX_DWELL_S 3600u
 #define LANDD_MAX_DWELL_US ((uint64_t)LANDD_MAX_DWELL_S * 1000000ULL)
+/* Timers keep their start times as 32-bit microseconds (the low bits of now_us): a pending
+ * wait is always shorter than LANDD_MAX_DWELL_US, so its elapsed time fits as long as two
+ * steps are at most LANDD_MAX_STEP_GAP_US apart; a longer gap first moves every start
+ * forward, keeping each wait's elapsed time (at most the longest dwell) exact. */
+#define LANDD_MAX_STEP_GAP_US (0xffffffffULL - LANDD_MAX_DWELL_US)
+#if (LANDD_MAX_DWELL_S * 1000000ULL) >= 0xffffffffULL
+#error "landd: LANDD_MAX_DWELL_US must fit the 32-bit timer start times"
+#endif
 
 /* Names (of parameters, units, rules, signals, groups, elements, vehicles, states and
  * conditions) serve only the look-ups and logs of a node or a debugger. A build with
@@ -91,8 +116,8 @@ typedef enum {
 typedef struct landd landd_t;
 typedef struct landd_inputs landd_inputs_t;
 
-typedef bool (*landd_flag_fn)(const landd_t *d, const landd_inputs_t *in);
-typedef float (*landd_num_fn)(const landd_t *d, const landd_inputs_t *in);
+/* A dwell time in s; ok: the signals good and fresh in this step (see landd_segment_fn). */
+typedef float (*landd_num_fn)(const landd_t *d, uint64_t ok);
 typedef bool (*landd_rule_fn)(const float *param);
 
 typedef enum { LANDD_PTYPE_FLOAT = 0, LANDD_PTYPE_INT, LANDD_PTYPE_BOOL } landd_param_type_t;
@@ -130,30 +155,44 @@ typedef struct {
     uint8_t count;
 } landd_group_info_t;
 
+/* One element, for introspection only (a debugger, a node listing): the step runs the
+ * segments below. flag: condition/timer bit in the flags (-1 for a hold); slot: timer or
+ * hold index (-1 for a condition); state_bit/report_bit: landd_output_t bits, or -1. */
 typedef struct {
-    uint8_t kind;      /* landd_kind_t */
-    uint8_t flag;      /* condition/timer: bit in landd_t.flags */
-    uint8_t slot;      /* timer: landd_t.since_us index; hold: landd_t.hold index */
-    int8_t state_bit;  /* bit in landd_output_t.states, or -1 */
-    int8_t report_bit; /* bit in landd_output_t.conditions, or -1 */
-    bool on_lost;      /* condition/timer: value when a needed signal is lost */
-    uint64_t needs;     /* signals needed by test (condition expr, timer set, hold when) */
-    uint64_t needs_aux; /* signals needed by only_if (condition) or value (hold) */
-    landd_flag_fn test;
-    landd_flag_fn only_if; /* condition: NULL when it always applies */
-    landd_num_fn value;    /* hold: sampled value; timer: rise time in s */
-    landd_num_fn fall;     /* timer: fall time in s */
+    uint8_t kind; /* landd_kind_t */
+    int8_t flag;
+    int8_t slot;
+    int8_t state_bit;
+    int8_t report_bit;
     const char *name;
 } landd_element_t;
 
+/* A segment: the generated function that runs, in order, the conditions and holds up to the
+ * next timer and returns that timer's request (already its on_lost value when a signal it
+ * needs is lost); then the interpreter runs the timer. The last segment of a vehicle may end
+ * without a timer (flag LANDD_NO_TIMER; its return value is unused). ok: the mask of signals
+ * good and fresh in this step, computed once when the step starts. */
+typedef bool (*landd_segment_fn)(landd_t *d, const landd_inputs_t *in, uint64_t ok);
+#define LANDD_NO_TIMER 0xffu
+
+typedef struct {
+    landd_segment_fn run;
+    landd_num_fn rise; /* timer: rise time in s */
+    landd_num_fn fall; /* timer: fall time in s */
+    uint8_t flag;      /* timer: bit in landd_t.flags, or LANDD_NO_TIMER */
+    uint8_t slot;      /* timer: landd_t.since_us index */
+} landd_segment_t;
+
 typedef struct {
     const char *name;
+    const landd_segment_t *segments;
     const landd_element_t *elements;
+    uint8_t n_segments;
     uint8_t n_elements;
     uint8_t n_flags;
     uint8_t n_timers;
     uint8_t n_holds;
-    uint64_t initial_flags;
+    landd_flags_t initial_flags;
 } landd_vehicle_t;
 
 typedef struct {
@@ -185,16 +224,15 @@ struct landd_inputs {
 
 /* One detector. All fields are private to landd.c; the caller only provides the storage. */
 struct landd {
+    uint64_t last_now_us;
     const landd_spec_t *spec;
     const landd_vehicle_t *vehicle;
     float param[LANDD_MAX_PARAMS];
     float hold[LANDD_MAX_HOLDS];
-    uint64_t since_us[LANDD_MAX_TIMERS]; /* when the pending request of each timer began */
-    uint64_t flags;     /* current value of every condition and timer */
-    uint64_t requested; /* timers: the request being waited on */
-    uint64_t ok;        /* during a step: signals good and fresh */
-    uint32_t sampled;   /* holds: sampled at least once */
-    uint64_t last_now_us;
+    uint32_t since_us[LANDD_MAX_TIMERS]; /* when the pending request of each timer began (low 32 bits) */
+    landd_flags_t flags;     /* current value of every condition and timer */
+    landd_flags_t requested; /* timers: the request being waited on */
+    uint32_t sampled;        /* holds: sampled at least once */
     uint32_t time_faults;
     bool stepped;
 };
