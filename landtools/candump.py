@@ -8,6 +8,7 @@ the same text.
 Captures of other tools (Vector .asc and .blf, PEAK .trc) are read through python-can's
 can.LogReader by read_file(), into the same frames; only candump logs are written.
 """
+import os
 import re
 from pathlib import Path
 from typing import Iterable, Iterator, List, Optional, TextIO, Union
@@ -88,5 +89,15 @@ def write(out: TextIO, frames: Iterable[Frame]) -> int:
 
 
 def write_file(path: Union[str, Path], frames: Iterable[Frame]) -> int:
-    with open(path, "w") as out:
-        return write(out, frames)
+    """Writes the log whole or not at all: a frame it cannot write (a time out of range)
+    raises before anything is in place of path."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w") as out:
+            n = write(out, frames)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return n

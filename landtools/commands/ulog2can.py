@@ -47,9 +47,18 @@ def main(argv=None):
     except FileNotFoundError as e:
         print(f"landtools ulog2can: {e}", file=sys.stderr)
         return 2
-    conv = convert.convert(a.log, profile=a.profile, cadence=a.cadence, fixed_hz=a.hz,
-                           params_from_log=a.params_from_log, encoders=frames.Encoders(Codec(spec)), iface=a.iface,
-                           preroll_s=a.preroll, interp=a.interp)
+    try:
+        conv = convert.convert(a.log, profile=a.profile, cadence=a.cadence, fixed_hz=a.hz,
+                               params_from_log=a.params_from_log, encoders=frames.Encoders(Codec(spec)),
+                               iface=a.iface, preroll_s=a.preroll, interp=a.interp)
+        if a.output:
+            candump.write_file(a.output, conv.frames)
+    except (ValueError, OSError) as e:
+        # A log that cannot be read, lacks what the conversion needs or holds times no
+        # candump log can: one line, and no output written.
+        why = str(e) if str(e).startswith(a.log) else f"{a.log}: {e}"
+        print(f"landtools ulog2can: {why}", file=sys.stderr)
+        return 1
     m = conv.meta()
     if not a.quiet:
         print(f"{a.log}: PX4 {m['px4_version']} -> profile {m['profile']} (vehicle {m['vehicle']}), "
@@ -58,7 +67,6 @@ def main(argv=None):
         for n in conv.notes:
             print(f"  note: {n}", file=sys.stderr)
     if a.output:
-        candump.write_file(a.output, conv.frames)
         base = os.path.splitext(a.output)[0]
         conv.write_meta(base + ".json")
         if a.params_from_log:

@@ -52,8 +52,10 @@ class Series:
     def of(t, v, source="", max_age_us=0, initial=None):
         """initial None: the first sample's value (the log starts in the middle of a stream
         PX4 had been publishing: what the detector held then is best guessed by it)."""
-        t = np.asarray(t, dtype=np.int64)
-        v = np.asarray(v, dtype=np.float64)
+        t = np.atleast_1d(np.asarray(t, dtype=np.int64))
+        v = np.atleast_1d(np.asarray(v, dtype=np.float64))
+        if v.shape != t.shape:
+            raise ValueError(f"{source or 'a signal'}: {v.size} values for {t.size} times (a damaged log?)")
         order = np.argsort(t, kind="stable")
         t, v = t[order], v[order]
         if initial is None:
@@ -320,11 +322,22 @@ def estimate_period(t_us, lo_us=5000, hi_us=15000):
     return p, best[1]
 
 
+# A gap between two logged local positions longer than this is not filled with estimator
+# steps: every input has long timed out by then (the longest timeout is 1 s), so the node's
+# backup timer has the same to say, and a damaged timestamp cannot ask for 10^12 steps.
+MAX_FILLED_GAP_US = 10_000_000
+# A fixed cadence over more than a day of log is not a flight log (a damaged timestamp).
+MAX_FIXED_STEPS = 24 * 3600 * 100
+
+
 def lpos_grid(t_us, period_us):
     """Every gap between logged publications cut into whole estimator periods."""
     t = np.asarray(t_us, dtype=np.int64)
     out = []
     for a, b in zip(t[:-1], t[1:]):
+        if b - a > MAX_FILLED_GAP_US:
+            out.append(int(a))
+            continue
         n = max(1, int(round((b - a) / period_us)))
         out.extend(int(a + round(j * (b - a) / n)) for j in range(n))
     if len(t):
@@ -335,6 +348,9 @@ def lpos_grid(t_us, period_us):
 def fixed_grid(t0_us, t1_us, hz):
     step = 1e6 / hz
     n = int((t1_us - t0_us) / step) + 1
+    if n > MAX_FIXED_STEPS:
+        raise ValueError(f"local position spans {(t1_us - t0_us) / 3.6e9:.0f} h: more than a flight log "
+                         "holds (damaged timestamps?)")
     return (t0_us + np.round(np.arange(n) * step)).astype(np.int64)
 
 

@@ -1,5 +1,7 @@
 """Reading a ULog: PX4 version, topics and fields, whatever the release called them."""
 import os
+import signal
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,6 +67,37 @@ class Topic:
         return None
 
 
+class UnreadableLog(ValueError):
+    """The file is not a ULog this reader can use (cut, damaged, not a ULog at all)."""
+
+
+class _ReadTooLong(BaseException):
+    """Raised by the alarm: not an Exception, so no handler inside pyulog swallows it."""
+
+
+# pyulog can loop for ever on some damaged definition sections (it seeks back before a
+# message it could not read in full, and reads it again). Reading a real log takes well
+# under a second per MB here; a read that takes far longer is a damaged file.
+READ_S_BASE = 20.0
+READ_S_PER_MB = 2.0
+
+
+def _deadline(path):
+    """Seconds the read of path may take, or None where no alarm can be set (not the main
+    thread, or no SIGALRM)."""
+    if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        return None
+    try:
+        mb = os.path.getsize(path) / 1e6
+    except OSError:
+        mb = 0.0
+    return READ_S_BASE + READ_S_PER_MB * mb
+
+
+def _on_alarm(signum, frame):
+    raise _ReadTooLong()
+
+
 class Log:
     """A ULog file: info, parameters and topics."""
 
@@ -72,7 +105,27 @@ class Log:
         if ulog is None:
             if pyulog is None:
                 raise RuntimeError("pyulog is not installed (pip install pyulog)")
-            ulog = pyulog.ULog(path)
+        limit = _deadline(path) if ulog is None else None
+        old = signal.signal(signal.SIGALRM, _on_alarm) if limit is not None else None
+        try:
+            if limit is not None:
+                signal.setitimer(signal.ITIMER_REAL, limit)
+            self._read(path, ulog)
+        except _ReadTooLong:
+            raise UnreadableLog(f"{path}: not a readable ULog (reading it did not end within {limit:.0f} s: "
+                                "damaged where the reader cannot get past)") from None
+        except MemoryError:
+            raise
+        except Exception as e:  # pyulog raises whatever a damaged file makes it raise
+            why = str(e) or type(e).__name__
+            raise UnreadableLog(f"{path}: not a readable ULog ({type(e).__name__}: {why})") from e
+        finally:
+            if limit is not None:
+                signal.setitimer(signal.ITIMER_REAL, 0)
+                signal.signal(signal.SIGALRM, old)
+
+    def _read(self, path, ulog):
+        ulog = ulog if ulog is not None else pyulog.ULog(path)
         self.path = path
         self.name = os.path.splitext(os.path.basename(path))[0]
         self.u = ulog
