@@ -51,7 +51,7 @@ check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay,
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
 # or in one VM (scripts/with-vcan), never skipped.
-test: deps ## every test (what CI runs): make check, E2E, the spec-edit example, sanitizers, fuzzing, vcan, spin
+test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, sanitizers, fuzzing, vcan, spin
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
@@ -66,6 +66,7 @@ test: deps ## every test (what CI runs): make check, E2E, the spec-edit example,
 	$(MAKE) test-hardening-host
 	$(MAKE) test-bus
 	$(MAKE) verify
+	$(MAKE) test-firmware-live
 
 demo: deps ## the node on vcan0, fed the built-in scripted flight (natively or in a VM)
 	$(MAKE) node
