@@ -103,11 +103,19 @@ def main(argv=None):
     # and the run goes on with the others.
     skipped = {}   # log name -> reason
     logs = []
-    for p in paths:
+
+    def progress(k, name, what):
+        # One line a log and stage on stderr as the run goes (the table comes at the end).
+        print(f"landtools replay: [{k}/{len(paths)}] {name}: {what}", file=sys.stderr, flush=True)
+
+    for k, p in enumerate(paths, 1):
+        name = os.path.splitext(os.path.basename(p))[0]
         try:
             logs.append(Log(p))
+            progress(k, name, "read")
         except Exception as e:  # pyulog raises whatever a damaged file makes it raise
-            skipped[os.path.splitext(os.path.basename(p))[0]] = f"not a readable ULog: {e}"
+            skipped[name] = f"not a readable ULog: {e}"
+            progress(k, name, "not readable")
     chains = boots(logs)
     jobs = []   # per chain: [(log, conv, dir)]
     for chain in chains:
@@ -144,6 +152,8 @@ def main(argv=None):
                "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
         try:
             run(cmd, timeout=600)
+            for L, _, _ in job:
+                progress(paths.index(L.path) + 1 if L.path in paths else "?", L.name, "replayed offline")
         except (RuntimeError, subprocess.TimeoutExpired) as e:
             for L, _, _ in job:
                 skipped[L.name] = f"offline harness failed: {str(e).splitlines()[0]}"

@@ -174,6 +174,10 @@ def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path)
     # the others did not stop it: the good flight was replayed (its take-off and landing)
     assert [v for _, v in res["good"]["offline"]["states"]["landed"]["our_transitions"]] == [0, 1]
     assert set(res) == {"good", "no_lpos", "no_ld", "junk"}
+    # progress as it goes: a line for each log read (or not), and for each one replayed
+    said = [ln for ln in r.stderr.splitlines() if ln.startswith("landtools replay: [")]
+    assert {ln.split("] ")[1].split(":")[0] for ln in said} == {"good", "no_lpos", "no_ld", "junk"}, r.stderr
+    assert any(ln.endswith("good: replayed offline") for ln in said), r.stderr
 
 
 def test_harness_refuses_a_negative_time(tmp_path):
