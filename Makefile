@@ -40,14 +40,16 @@ include mk/firmware-live.mk
 include mk/bench-m4.mk
 include mk/spec-edit.mk
 
-# The edit loop's tier: host only, no VM, a few minutes.
+# The edit loop's tier: host only, no VM, about 3 minutes on 2 cores: everything is built
+# first, then the five suites run two at a time (each prints its own block of output).
+CHECK_SUITES := test-unit test-generator test-tools test-replay lint
+.PHONY: check-suites
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
 	$(MAKE) check-gen
-	$(MAKE) test-generator
-	$(MAKE) test-unit
-	$(MAKE) test-tools
-	$(MAKE) test-replay
-	$(MAKE) lint
+	$(MAKE) unit $(BUILD)/replay $(BUILD)/landd $(CODEC_TOOL)
+	$(MAKE) -k -j2 --output-sync=target check-suites
+
+check-suites: $(CHECK_SUITES)
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
 # or in one VM (scripts/with-vcan), never skipped.

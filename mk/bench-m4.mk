@@ -34,9 +34,9 @@ $(BM4)/size-%.elf: $(BM4)/size-%.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4)/obj/bench
 	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $< $(BM4_RT_OBJ) $(BM4_LIB_OBJ) \
 	    $(if $(filter direct,$*),$(BM4)/obj/bench/mc_direct.o) -lm -o $@
 
-$(BM4)/flights.c: bench/m4/gen_flights.py tools/flight.py
+$(BM4)/flights.c: bench/m4/gen_flights.py landtools/flight.py
 	@mkdir -p $(dir $@)
-	for s in $(BM4_FLIGHTS); do $(PYTHON) tools/flight.py log --scenario $$s > $(BM4)/$$s.log 2>/dev/null || exit 1; done
+	for s in $(BM4_FLIGHTS); do $(PYTHON) -m landtools flight log --scenario $$s > $(BM4)/$$s.log 2>/dev/null || exit 1; done
 	$(PYTHON) bench/m4/gen_flights.py $@ $(foreach s,$(BM4_FLIGHTS),$(s)=$(BM4)/$(s).log)
 
 $(BM4)/obj/flights.o: $(BM4)/flights.c bench/m4/flights.h

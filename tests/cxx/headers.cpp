@@ -7,6 +7,7 @@
 #include "landd_e2e.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
+#include "landd_limits.h"
 #include "landd_param_proto.h"
 #include "node.h"
 #include "node_loop.h"
