@@ -62,7 +62,8 @@ else()
   endforeach()
 endif()
 
-set(landd_gen_headers "${landd_gen}/landd_gen.h" "${landd_gen}/landd_frames.h" "${landd_gen}/landd_param_proto.h")
+set(landd_gen_headers "${landd_gen}/landd_gen.h" "${landd_gen}/landd_frames.h" "${landd_gen}/landd_param_proto.h"
+    "${landd_gen}/landd_limits.h")
 set(landd_gen_sources "${landd_gen}/landd_spec.c" "${landd_gen}/landd_frames.c")
 set(landd_omit_defs "")
 foreach(v IN LISTS landd_all_vehicles)
