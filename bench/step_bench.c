@@ -3,7 +3,7 @@
  *
  *   step_bench --vehicle NAME --impl core|direct|check LOG...
  *
- * Frames go through the node's own receive path (runtime/linux/node.c node_handle_frame:
+ * Frames go through the node's own receive path (runtime/node/node.c node_handle_frame:
  * the same classification and landd_inputs_t as build/landd), and the detector steps
  * where the node steps: on each good local_velocity frame, and LANDD_NODE_BACKUP_STEP_US
  * after the last step when none came. Each LOG is a run of its own (fresh detector).

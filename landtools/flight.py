@@ -20,7 +20,7 @@ faster; phases whose duration landd itself measures (everything on the ground, s
 dropouts, holds a test acts in) always play in real time, so what the node decides does
 not depend on the speed. One more clock is the node's: landd counts a take-off only after
 every input group has been fresh, without a gap, for SETTLE_S seconds
-(runtime/linux/node.h NODE_SETTLE_US), and auto-disarms only after a take-off it counted.
+(runtime/node/node.h NODE_SETTLE_US), and auto-disarms only after a take-off it counted.
 The built-in flights keep at least SETTLE_S + SETTLE_MARGIN_S of uninterrupted inputs
 before the landing they expect a disarm after; at high speeds the time on the pad grows
 to keep that (a vehicle that waits on the pad is realistic, a faster detector is not).
@@ -42,7 +42,7 @@ from .codec import Codec
 from .frame import Frame
 
 TICK_S = 0.01  # the fastest input period (100 Hz); every other period is a multiple of it
-SETTLE_S = 10.0  # runtime/linux/node.h NODE_SETTLE_US; tests/vcan checks the two agree
+SETTLE_S = 10.0  # runtime/node/node.h NODE_SETTLE_US; tests/vcan checks the two agree
 SETTLE_MARGIN_S = 1.5  # head room over SETTLE_S for a slow machine
 SENSOR_HEIGHT_M = 0.10  # the range finder sits this high above the ground when landed
 RANGE_MAX_M = 12.0  # range finder's reach; flights stay well below it
@@ -378,7 +378,7 @@ class Schedule:
 
 class _BadFrames:
     """Bad frames of four kinds, one every 100 ms, each kind in turn, each kind cycling
-    through its targets. The node drops a bad frame whole (runtime/linux/node.h), so none
+    through its targets. The node drops a bad frame whole (runtime/node/node.h), so none
     may change a state; they are counted in node_status."""
 
     UNKNOWN_IDS = ((0x106, False), (0x0FF, False), (0x7FF, False), (0x123, False),

@@ -1,5 +1,5 @@
 /*
- * libFuzzer target: the node's frame handling and stepping (runtime/linux/node.c, the
+ * libFuzzer target: the node's frame handling and stepping (runtime/node/node.c, the
  * code build/landd runs, without its OS part) fed raw CAN frames, as main.c feeds it:
  * every frame to node_handle_frame(), a step on each good trigger frame, and the backup
  * step when none came for LANDD_NODE_BACKUP_STEP_US.

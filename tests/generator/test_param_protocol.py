@@ -1,5 +1,5 @@
 """spec/frames.yaml param_protocol (generator/paramproto.py): its checks, and that the
-generated DBC lays the frames out as runtime/linux/param_proto.c reads them."""
+generated DBC lays the frames out as runtime/node/param_proto.c reads them."""
 import os
 import re
 import struct

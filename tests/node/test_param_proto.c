@@ -1,5 +1,5 @@
 /*
- * The CAN parameter protocol, node side (runtime/linux/param_proto.c): requests packed as
+ * The CAN parameter protocol, node side (runtime/node/param_proto.c): requests packed as
  * landparam packs them, every refusal, get by index and by name, and the disarmed
  * gate built from the node's own vehicle_status input.
  */

@@ -61,8 +61,8 @@ def test_flood_of_invalid_frames_during_the_landing(landd, codec):
     assert t1 > run.ev("touchdown") + 0.5, "the flood ended before the landing was under way"
     # No transition lost or late: the landing and its disarm as without the flood.
     check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "flooded")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     # It kept its rate: the periodic frames stay on their grid through the flood.
     for frame in ("node_status", "node_health"):
         check_steady_rate(run, frame, t0 - 2.0, t1 + 2.0)
@@ -124,8 +124,8 @@ def test_interface_deleted_and_created_again(landd, codec):
     assert rc == 0, f"landd exited with {rc}:\n{node.stderr}"
     assert run.land(t_new), f"no land_state on the new {IFACE}:\n{node.stderr}"
     check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "after the re-creation")
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"{IFACE} gone {t_new - t_del:.2f} s; first land_state {run.land(t_new)[0].t - t_new:.3f} s after")
 
 
@@ -154,6 +154,6 @@ def test_silent_gyro_in_a_hover(landd, codec):
     assert not early, f"angular_rate reported lost {early[0].t - t_loss:.3f} s into the silence ({timeout} s timeout)"
     after = [f for f in run.land(t_back + 1.35, run.ev("touchdown")) if f.sig["lost_groups"] & bit]
     assert not after, "angular_rate still lost after it came back"
-    t_l = check_landing(run, "touchdown", codec.defaults["LNDMC_TRIG_TIME"] / 3, t)
-    check_one_disarm(run, t_l, codec.defaults["COM_DISARM_LAND"], t)
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"lost reported {min(f.t for f in lost) - t_loss:.3f} s into the silence")

@@ -652,10 +652,10 @@ def no_disarm_run(codec, tmp_path_factory):
 
 def test_flights_give_the_node_its_settle_time():
     """flight.py keeps SETTLE_S of uninterrupted inputs before a landing that should end in
-    a disarm; that is only right while the node needs no more (runtime/linux/node.h)."""
-    text = (ROOT / "runtime" / "linux" / "node.h").read_text()
+    a disarm; that is only right while the node needs no more (runtime/node/node.h)."""
+    text = (ROOT / "runtime" / "node" / "node.h").read_text()
     m = re.search(r"#define\s+NODE_SETTLE_US\s+(\d+)", text)
-    assert m, "NODE_SETTLE_US not found in runtime/linux/node.h"
+    assert m, "NODE_SETTLE_US not found in runtime/node/node.h"
     assert int(m.group(1)) <= flight.SETTLE_S * 1e6, \
         f"landd now needs {int(m.group(1)) / 1e6:g} s of inputs before a take-off counts; " \
         f"landtools/flight.py SETTLE_S is {flight.SETTLE_S:g} s"
