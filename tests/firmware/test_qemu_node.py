@@ -122,9 +122,18 @@ def test_uart_overrun_drops_the_damaged_line():
             while not any(t == b"!END" for t, _ in reader.tokens):
                 assert time.monotonic() - t0 < 60, "the replay stream did not end"
                 time.sleep(0.05)
-            time.sleep(1.0)  # the rest of the flood
+            # The rest of the flood comes in after !END and is answered; wait until it stops.
+            seen = -1
+            while seen != len(reader.tokens):
+                assert time.monotonic() - t0 < 120, "the firmware kept talking after the flood"
+                seen = len(reader.tokens)
+                time.sleep(1.0)
             reader.stop = True
             reader.join()
+            # Whether the flood's last bytes were lost depends on timing. If they were, the
+            # firmware drops the next line it gets as damaged (it cannot know whether the
+            # lost bytes held a CR): an empty line takes that part, and gets a BEL for it.
+            fw.send(b"\r")
             st = fw.status(timeout=60)
             flags = []
             for _ in range(2):  # Lawicel F: bit 3, data overrun, set once, then cleared by the read
