@@ -9,9 +9,9 @@ BUS ?= 1
 REPLAY_OUT ?= $(BUILD)/replay-results
 .PHONY: replay test-replay test-replay-generations
 
-$(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
+$(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h tools/candump_file.c tools/candump_file.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Itools $< tools/candump_line.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Itools $< tools/candump_line.c tools/candump_file.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd (BUS=0: offline only)
 	$(PYTHON) -m landtools replay --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json $(if $(filter 1,$(BUS)),--bus) $(LOGS)

@@ -26,7 +26,7 @@
 
 #include <sys/stat.h>
 
-#include "candump_line.h"
+#include "candump_file.h"
 #include "cli.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
@@ -41,7 +41,7 @@ typedef struct {
     FILE *csv;      /* state changes, or NULL */
     FILE *trace;    /* every step, or NULL */
     const char *iface;
-    uint64_t steps, backup_steps, frames, rejected, lines_skipped;
+    uint64_t steps, backup_steps, frames, rejected;
     uint64_t from_us; /* steps before this are run but not written (0: all) */
     uint64_t now_us;  /* the log's time: the port's clock */
 } run_t;
@@ -126,25 +126,6 @@ static bool parse_us(const char *s, uint64_t *out)
         v = (v * 10u) + (uint64_t)(*s - '0');
     }
     *out = v;
-    return true;
-}
-
-/* Reads one line into buf; false at the end. *too_long: the line did not fit (the rest of
- * it has been read and dropped). */
-static bool read_line(FILE *in, char *buf, size_t cap, size_t *len, bool *too_long)
-{
-    *too_long = false;
-    if (fgets(buf, (int)cap, in) == NULL) {
-        return false;
-    }
-    *len = strlen(buf);
-    if ((*len == (cap - 1u)) && (buf[*len - 1u] != '\n')) {
-        *too_long = true;
-        int c;
-        do {
-            c = fgetc(in);
-        } while ((c != '\n') && (c != EOF));
-    }
     return true;
 }
 
@@ -243,59 +224,25 @@ int main(int argc, char *argv[])
     }
 
     const node_port_t port = {.ctx = &r, .send = port_send, .now_us = port_now_us};
-    bool started = false;
-    uint64_t last_t = 0;
-    int status = 0;
+    candump_reader_t rd;
+    candump_reader_init(&rd, "replay");
     for (unsigned k = 0; k < n_inputs; k++) {
-        struct stat st;
-        if ((stat(inputs[k], &st) == 0) && !S_ISREG(st.st_mode)) {
-            fprintf(stderr, "replay: %s: not a regular file\n", inputs[k]);
+        if (!candump_reader_open(&rd, inputs[k])) {
             return 1;
         }
-        FILE *in = fopen(inputs[k], "r");
-        if (in == NULL) {
-            fprintf(stderr, "replay: %s: %s\n", inputs[k], strerror(errno));
-            return 1;
-        }
-        char line[CANDUMP_LINE_MAX + 2u];
-        size_t len = 0;
-        bool too_long = false;
-        unsigned lineno = 0;
-        while (read_line(in, line, sizeof(line), &len, &too_long)) {
-            lineno++;
-            node_frame_t f;
-            const char *why = "line too long for a candump -l frame";
-            const candump_line_t kind = too_long ? CANDUMP_ERROR : candump_parse_line(line, len, &f, &why);
-            if (kind != CANDUMP_FRAME) {
-                if (kind == CANDUMP_ERROR) {
-                    fprintf(stderr, "replay: %s:%u: %s\n", inputs[k], lineno, why);
-                    status = 1;
-                }
-                r.lines_skipped++;
-                continue;
-            }
-            if (!started) {
+        node_frame_t f;
+        while (candump_reader_next(&rd, &f)) {
+            if (r.frames == 0u) {
                 r.now_us = f.t_us;
                 node_loop_init(&loop, &port, &det, on_event, &r);
-                started = true;
-            } else if (f.t_us < last_t) {
-                fprintf(stderr, "replay: %s:%u: time goes backwards (%" PRIu64 " < %" PRIu64 ")\n", inputs[k],
-                        lineno, f.t_us, last_t);
-                status = 1;
-                break;
             }
-            last_t = f.t_us;
             node_loop_advance(&loop, f.t_us);
             r.now_us = f.t_us;
             r.frames++;
             node_loop_frame(&loop, &f);
         }
-        if (ferror(in)) {
-            fprintf(stderr, "replay: %s: read error\n", inputs[k]);
-            status = 1;
-        }
-        fclose(in);
     }
+    const int status = rd.status;
     fprintf(stderr,
             "replay: vehicle %s: %" PRIu64 " frames (%" PRIu64 " rejected), %" PRIu64 " steps (%" PRIu64
             " backup), %u transitions\n",

@@ -7,7 +7,7 @@
  * The configuration goes through cli_configure (same messages, exit status 2); every
  * parameter that then differs from the vehicle's default goes into a store blob
  * (param_blob.h), which the firmware applies with its own checks (the values are float
- * bits: nothing changes on the way). The logs are read with tools/candump_line.c, as
+ * bits: nothing changes on the way). The logs are read with tools/candump_file.c, as
  * build/replay reads them (a bad line is reported and skipped, exit status 1; time going
  * backwards ends that log). What the firmware is to read is written to OUT.bin, behind
  * the header firmware/replay_source.h describes: replay mode, the configuration, "O",
@@ -19,9 +19,8 @@
 #include <inttypes.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
 
-#include "candump_line.h"
+#include "candump_file.h"
 #include "cli.h"
 #include "landd_gen.h"
 #include "param_blob.h"
@@ -59,24 +58,6 @@ static void put_config(FILE *f, const landd_vehicle_t *v, const uint8_t *blob, s
         put_str(f, "!A\r", total);
     }
     put_str(f, "O\r", total);
-}
-
-/* As tools/replay.c: a line longer than the buffer is reported as such, its rest skipped. */
-static bool read_line(FILE *in, char *buf, size_t cap, size_t *len, bool *too_long)
-{
-    *too_long = false;
-    if (fgets(buf, (int)cap, in) == NULL) {
-        return false;
-    }
-    *len = strlen(buf);
-    if ((*len == (cap - 1u)) && (buf[*len - 1u] != '\n')) {
-        *too_long = true;
-        int c;
-        do {
-            c = fgetc(in);
-        } while ((c != '\n') && (c != EOF));
-    }
-    return true;
 }
 
 int main(int argc, char *argv[])
@@ -143,49 +124,21 @@ int main(int argc, char *argv[])
     size_t total = 0;
     put_config(out, v, blob, n_blob, &total);
 
-    int status = 0;
-    bool started = false;
-    uint64_t last_t = 0, frames = 0;
+    candump_reader_t rd;
+    candump_reader_init(&rd, "replay");
+    uint64_t frames = 0, last_t = 0;
     for (unsigned k = 0; k < n_inputs; k++) {
-        struct stat st;
-        if ((stat(inputs[k], &st) == 0) && !S_ISREG(st.st_mode)) {
-            fprintf(stderr, "replay: %s: not a regular file\n", inputs[k]);
+        if (!candump_reader_open(&rd, inputs[k])) {
             return 1;
         }
-        FILE *in = fopen(inputs[k], "r");
-        if (in == NULL) {
-            fprintf(stderr, "replay: %s: %s\n", inputs[k], strerror(errno));
-            return 1;
-        }
-        char line[CANDUMP_LINE_MAX + 2u];
-        size_t len = 0;
-        bool too_long = false;
-        unsigned lineno = 0;
-        while (read_line(in, line, sizeof(line), &len, &too_long)) {
-            lineno++;
-            node_frame_t f;
-            const char *why = "line too long for a candump -l frame";
-            const candump_line_t kind = too_long ? CANDUMP_ERROR : candump_parse_line(line, len, &f, &why);
-            if (kind != CANDUMP_FRAME) {
-                if (kind == CANDUMP_ERROR) {
-                    fprintf(stderr, "replay: %s:%u: %s\n", inputs[k], lineno, why);
-                    status = 1;
-                }
-                continue;
-            }
-            if (started && (f.t_us < last_t)) {
-                fprintf(stderr, "replay: %s:%u: time goes backwards (%" PRIu64 " < %" PRIu64 ")\n", inputs[k],
-                        lineno, f.t_us, last_t);
-                status = 1;
-                break;
-            }
-            if (!started || (f.t_us != last_t)) {
+        node_frame_t f;
+        while (candump_reader_next(&rd, &f)) {
+            if ((frames == 0u) || (f.t_us != last_t)) {
                 char stamp[18] = "@";
                 slcan_put_hex(stamp + 1, f.t_us, 16u);
                 stamp[17] = '\r';
                 put(out, stamp, sizeof(stamp), &total);
             }
-            started = true;
             last_t = f.t_us;
             char buf[SLCAN_FRAME_MAX];
             if ((f.flags & NODE_FRAME_ERR) != 0u) {
@@ -196,8 +149,8 @@ int main(int argc, char *argv[])
             put(out, buf, slcan_encode_frame(&f, buf, sizeof(buf)), &total);
             frames++;
         }
-        fclose(in);
     }
+    const int status = rd.status;
     const uint8_t len_le[4] = {(uint8_t)total, (uint8_t)(total >> 8), (uint8_t)(total >> 16), (uint8_t)(total >> 24)};
     if ((fseek(out, 4, SEEK_SET) != 0) || (fwrite(len_le, 1, 4, out) != 4u) || (fclose(out) != 0)) {
         fprintf(stderr, "replay: %s: could not write the stream\n", stream_path);
