@@ -518,7 +518,7 @@ int main(void)
             }
         }
         if (!s.replay) {
-            node_loop_poll(&loop);
+            (void)node_loop_poll(&loop);
         }
         board_irq_disable();
         if (!s.from_memory && uart_rx_empty()) {

@@ -320,10 +320,7 @@ static void on_timer(app_t *a)
         fprintf(stderr, "landd: %s: link check failed: %s\n", a->can.iface, strerror(-link));
     }
     sync_can_fd(a);
-    const uint64_t before = a->loop.node.last_step_us;
-    const bool stepped = a->loop.node.stepped;
-    node_loop_poll(&a->loop);
-    if ((a->loop.node.stepped == stepped) && (a->loop.node.last_step_us == before)) {
+    if (!node_loop_poll(&a->loop)) {
         arm_backup(a); /* a trigger step came in between: wait from that one */
     }
 }

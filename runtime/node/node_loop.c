@@ -181,12 +181,14 @@ uint64_t node_loop_next_due_us(const node_loop_t *l)
     return (base > (UINT64_MAX - LANDD_NODE_BACKUP_STEP_US)) ? UINT64_MAX : (base + LANDD_NODE_BACKUP_STEP_US);
 }
 
-void node_loop_poll(node_loop_t *l)
+bool node_loop_poll(node_loop_t *l)
 {
     const uint64_t now = l->port->now_us(l->port->ctx);
-    if (now >= node_loop_next_due_us(l)) {
-        step_at(l, now, true);
+    if (now < node_loop_next_due_us(l)) {
+        return false;
     }
+    step_at(l, now, true);
+    return true;
 }
 
 void node_loop_advance(node_loop_t *l, uint64_t t_us)

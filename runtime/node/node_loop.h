@@ -103,8 +103,9 @@ void node_loop_init(node_loop_t *l, const node_port_t *port, const landd_t *conf
  * answers it when it is a parameter request. */
 void node_loop_frame(node_loop_t *l, const node_frame_t *f);
 
-/* The backup step, if it is due at port->now_us(). */
-void node_loop_poll(node_loop_t *l);
+/* The backup step, if it is due at port->now_us(); true when it stepped (a timer-driven
+ * port re-arms from that step, as it does after a trigger step). */
+bool node_loop_poll(node_loop_t *l);
 
 /* When the next backup step is due (port clock), if no trigger frame comes first. */
 uint64_t node_loop_next_due_us(const node_loop_t *l);

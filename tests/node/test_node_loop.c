@@ -166,10 +166,10 @@ static void test_backup_steps_come_when_due_and_advance_runs_them_at_their_times
     start(&no_store, 1000000u);
     assert_int_equal(node_loop_next_due_us(&loop), 1000000u + LANDD_NODE_BACKUP_STEP_US);
     ps.now += LANDD_NODE_BACKUP_STEP_US - 1u;
-    node_loop_poll(&loop);
+    assert_false(node_loop_poll(&loop));
     assert_int_equal(ps.n_steps, 0); /* not yet due */
     ps.now += 1u;
-    node_loop_poll(&loop);
+    assert_true(node_loop_poll(&loop));
     assert_int_equal(ps.n_steps, 1);
     assert_true(ps.step_backup[0]);
     assert_int_equal(ps.step_t[0], 1000000u + LANDD_NODE_BACKUP_STEP_US);
@@ -219,11 +219,11 @@ static void test_link_down_is_no_fault_but_a_failed_send_is(void **st)
     start(&no_store, 0u);
     ps.send_rc = NODE_PORT_LINK_DOWN;
     ps.now = LANDD_NODE_BACKUP_STEP_US;
-    node_loop_poll(&loop);
+    assert_true(node_loop_poll(&loop));
     assert_int_equal(loop.node.counters.bus_errors, 0);
     ps.send_rc = -5;
     ps.now += 2000000u; /* the periodic frames are due again */
-    node_loop_poll(&loop);
+    assert_true(node_loop_poll(&loop));
     assert_true(loop.node.counters.bus_errors > 0u);
 }
 
