@@ -27,6 +27,7 @@ all: gen ## regenerate gen/ from the spec and build the library, the node and th
 include mk/generator.mk
 include mk/core.mk
 include mk/node.mk
+include mk/fixtures.mk
 include mk/linux.mk
 include mk/tools.mk
 include mk/replay.mk

@@ -26,8 +26,11 @@ $(BUILD)/tests/linux/%: tests/linux/%.c $(LINUX_TEST_OBJ) $(BUILD)/liblandd.a $(
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) $< $(LINUX_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
-# Every host cmocka test: core, node, Linux.
-UNIT_BIN := $(CORE_TEST_BIN) $(NODE_TEST_BIN) $(LINUX_TEST_BIN)
+# Every host cmocka test: core, node, Linux. SPEC_UNIT_BIN are built against $(GEN) (so
+# make test-spec-edit runs them on an edited spec); FIXTURE_BIN against the machinery's own
+# fixture spec (mk/fixtures.mk), whatever spec/ holds.
+SPEC_UNIT_BIN := $(filter-out $(patsubst %,$(BUILD)/%,$(FIXTURE_TESTS)),$(CORE_TEST_BIN) $(NODE_TEST_BIN) $(LINUX_TEST_BIN))
+UNIT_BIN := $(SPEC_UNIT_BIN) $(FIXTURE_BIN)
 unit: $(UNIT_BIN) ## build every host cmocka test (tests/core, tests/node, tests/linux)
 
 test-unit: unit ## run every host cmocka test
