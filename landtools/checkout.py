@@ -5,7 +5,12 @@ The package reads the spec and the DBC of the checkout it runs from, never a cop
 own, so a tool can never decode with another spec than the node was built from. Found, in
 order: the folder above the package (a clone, or `pip install -e .`), then the current
 folder and its parents (an installed package used inside a clone). Outside any checkout
-the tools need --spec and --dbc, and say so."""
+the tools need --spec and --dbc, and say so.
+
+LANDD_SPEC, LANDD_GEN and LANDD_BUILD, when set, name another spec/, gen/ and build/ (an
+edited copy's, as make test-spec-edit builds them): the tools then read those, as the
+node under test was built from them. --spec and --dbc still win."""
+import os
 from pathlib import Path
 from typing import Optional
 
@@ -38,14 +43,18 @@ def root() -> Path:
     return r
 
 
+def _folder(env: str, name: str) -> Path:
+    return Path(os.environ[env]) if os.environ.get(env) else root() / name
+
+
 def spec_dir(given: Optional[Path] = None) -> Path:
-    return Path(given) if given is not None else root() / "spec"
+    return Path(given) if given is not None else _folder("LANDD_SPEC", "spec")
 
 
 def dbc(given: Optional[Path] = None) -> Path:
-    return Path(given) if given is not None else root() / "gen" / "landd.dbc"
+    return Path(given) if given is not None else _folder("LANDD_GEN", "gen") / "landd.dbc"
 
 
 def build(name: str) -> Path:
     """build/NAME of the checkout (the node, the replay harness)."""
-    return root() / "build" / name
+    return _folder("LANDD_BUILD", "build") / name

@@ -3,12 +3,14 @@
 # of it (tests/e2e/make_spec.py): its own gen/ in $(E2E_DIR)/gen, and a node and cmocka
 # test built against that in $(E2E_DIR)/build. tests/vcan/test_e2e.py flies that node.
 E2E_DIR := $(BUILD)/e2e
+# The spec the variant is made from (make test-spec-edit: an edited copy's).
+E2E_FROM ?= spec
 E2E_BUILD := $(E2E_DIR)/build
 E2E_MAKE = $(MAKE) --no-print-directory GEN=$(E2E_DIR)/gen BUILD=$(E2E_BUILD)
 .PHONY: e2e-gen e2e-node test-e2e
 
 e2e-gen: ## the E2E variant spec and its gen/ in build/e2e
-	$(PYTHON) tests/e2e/make_spec.py spec $(E2E_DIR)/spec
+	$(PYTHON) tests/e2e/make_spec.py $(E2E_FROM) $(E2E_DIR)/spec
 	$(PYTHON) -m generator --spec $(E2E_DIR)/spec --out $(E2E_DIR)/gen
 
 e2e-node: e2e-gen ## the node and its cmocka test built against the E2E variant

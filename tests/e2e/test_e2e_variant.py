@@ -12,9 +12,11 @@ import pytest
 from landtools import e2e, flight, spec as landspec
 from landtools.codec import Codec
 
+import paths  # tests/common: the checkout's build/, or an edited copy's
+
 ROOT = Path(__file__).resolve().parents[2]
 
-BUILD = Path(os.environ.get("BUILD", ROOT / "build"))
+BUILD = Path(os.environ.get("BUILD") or paths.BUILD)
 VARIANT = BUILD / "e2e"
 
 

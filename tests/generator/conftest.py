@@ -5,6 +5,8 @@ import sys
 
 import pytest
 
+from paths import GEN, SPEC  # tests/common: the checkout's spec/ and gen/, or an edited copy's
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
 
@@ -25,7 +27,8 @@ def snapshot(folder):
 
 @pytest.fixture
 def workspace(tmp_path):
-    """A copy of spec/ and of the committed gen/, to break and regenerate freely."""
-    shutil.copytree(os.path.join(ROOT, "spec"), tmp_path / "spec")
-    shutil.copytree(os.path.join(ROOT, "gen"), tmp_path / "gen")
+    """A copy of spec/ and of the committed gen/ (or of the edited copy's, tests/common/paths.py),
+    to break and regenerate freely."""
+    shutil.copytree(SPEC, tmp_path / "spec")
+    shutil.copytree(GEN, tmp_path / "gen")
     return tmp_path

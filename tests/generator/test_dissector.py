@@ -21,7 +21,9 @@ from landtools import candump, pcap
 from landtools.frame import Frame
 from test_frames import VARIANT, broken_spec, generate  # the variant spec the DBC tests use
 
-GEN = os.path.join(ROOT, "gen")
+import paths  # tests/common: the checkout's spec/, gen/ and build/, or an edited copy's
+
+GEN = str(paths.GEN)
 
 
 def log_frame(t_us, iface, can_id, extended, data):
@@ -43,16 +45,24 @@ def tshark(capture, *args, lua=LUA):
 @pytest.fixture(scope="module")
 def capture(tmp_path_factory):
     d = tmp_path_factory.mktemp("dissector")
-    r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
+    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), f"{paths.BUILD}/replay"], capture_output=True,
+                       text=True)
     assert r.returncode == 0, r.stderr
     inputs, outputs = d / "in.log", d / "out.log"
     with open(inputs, "w") as f:
         subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "--scenario", "range_out"], cwd=ROOT,
                        stdout=f, check=True)
-    subprocess.run([os.path.join(ROOT, "build", "replay"), "-o", str(outputs), str(inputs)], check=True,
+    subprocess.run([str(paths.BUILD / "replay"), "-o", str(outputs), str(inputs)], check=True,
                    capture_output=True)
     with open(inputs) as a, open(outputs) as b:
         frames = list(heapq.merge(candump.read(a), candump.read(b), key=lambda fr: fr.t_us))
+    # A frame the scripted flight does not know (an input frame a user added to the spec, as
+    # make test-spec-edit does): one all-zero frame of it at the end, so that the dissector
+    # is still checked on every frame of the DBC. The shipped spec needs none.
+    sent = {f.id for f in frames}
+    unknown = [m for m in cantools.database.load_file(DBC).messages if m.frame_id not in sent]
+    frames += [Frame(m.frame_id, bytes(m.length), frames[-1].t_us + 1000 * (i + 1), "vcan0", m.is_extended_frame)
+               for i, m in enumerate(unknown)]
     path = d / "capture.pcap"
     with open(path, "wb") as out:
         assert pcap.write(out, frames) == len(frames)
@@ -88,7 +98,7 @@ def variant_spec(tmp_path, kind):
     if kind in ("layout", "wide"):
         return broken_spec(tmp_path, VARIANT if kind == "layout" else WIDE)[0]
     spec = tmp_path / "spec"
-    subprocess.run([sys.executable, os.path.join(ROOT, "tests", "e2e", "make_spec.py"), os.path.join(ROOT, "spec"),
+    subprocess.run([sys.executable, os.path.join(ROOT, "tests", "e2e", "make_spec.py"), str(paths.SPEC),
                     str(spec)], check=True, capture_output=True)
     return spec
 

@@ -14,12 +14,14 @@ from conftest import ROOT, run_generator
 from generator import docs
 from generator.model import load_spec
 
-SPEC = load_spec(os.path.join(ROOT, "spec"))
+import paths  # tests/common: the checkout's spec/ and gen/, or an edited copy's
+
+SPEC = load_spec(str(paths.SPEC))
 VEHICLES = {v.name: v for v in SPEC.vehicles}
 
 
 def gen(name):
-    return open(os.path.join(ROOT, "gen", name), encoding="utf-8").read()
+    return open(paths.GEN / name, encoding="utf-8").read()
 
 
 def test_expand_replaces_whole_let_names_only():
@@ -91,7 +93,7 @@ def test_a_dwell_change_shows_in_the_diagram_diff(workspace):
 @pytest.mark.parametrize("vehicle", sorted(VEHICLES))
 def test_graphviz_renders_every_diagram_deterministically(vehicle, tmp_path):
     assert shutil.which("dot"), "graphviz missing: scripts/install-deps installs it"
-    src = os.path.join(ROOT, "gen", f"landd_{vehicle}.dot")
+    src = os.path.join(paths.GEN, f"landd_{vehicle}.dot")
     outs = []
     for i in range(2):
         r = subprocess.run(["dot", "-Tsvg", src], capture_output=True)

@@ -15,11 +15,15 @@ from pathlib import Path
 
 import cantools
 import pytest
+import yaml
 
 from generator.model import load_spec  # the top folder is on sys.path: run as python3 -m pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-SPEC, GEN = ROOT / "spec", ROOT / "gen"
+from paths import BUILD, GEN, ROOT, SPEC, make_vars  # tests/common: the checkout's, or an edited copy's
+# How many bits the mask fields need: as many as the spec under test has conditions and groups.
+_SPEC_DOCS = {n: yaml.safe_load((SPEC / n).read_text()) for n in ("landd.yaml", "inputs.yaml")}
+N_CONDITIONS = len(_SPEC_DOCS["landd.yaml"]["outputs"]["conditions"])
+N_GROUPS = len(_SPEC_DOCS["inputs.yaml"]["groups"])
 STRICT = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 ERROR_LINE = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):(?P<col>\d+): (?P<key>\S+): (?P<msg>.+)$")
 
@@ -162,9 +166,9 @@ CASES = [
                                    "counter:          {start: 40, length: 9,  source: counter}")],
      ("start: 40, length: 9", "9,"), "frames.land_state.signals.counter.length", "uint8_t"),
     ("conditions field too narrow", [("conditions:       {start: 8,  length: 16", "conditions:       {start: 8,  length: 4")],
-     ("conditions:  ", "4,"), "frames.land_state.signals.conditions.length", "needs 7..32 bits"),
+     ("conditions:  ", "4,"), "frames.land_state.signals.conditions.length", f"needs {N_CONDITIONS}..32 bits"),
     ("lost_groups field too narrow", [("lost_groups:      {start: 24, length: 16", "lost_groups:      {start: 24, length: 5")],
-     ("lost_groups:      {start: 24", "5,"), "frames.land_state.signals.lost_groups.length", "needs 6..32 bits"),
+     ("lost_groups:      {start: 24", "5,"), "frames.land_state.signals.lost_groups.length", f"needs {N_GROUPS}..32 bits"),
     ("bit signal clashes with a signal", [("counter:          {start: 56, length: 8,  source: counter}",
                                            "low_thrust:       {start: 56, length: 8,  source: counter}")],
      ("low_thrust:       {start: 56", "low_thrust"), "frames.land_state.signals.low_thrust",
@@ -344,9 +348,10 @@ def make_tool():
     env_tool = os.environ.get("LANDD_CODEC_TOOL")
     if env_tool:
         return Tool(env_tool)
-    r = subprocess.run(["make", "-s", "build/tests/codec_tool"], cwd=ROOT, capture_output=True, text=True)
+    r = subprocess.run(["make", "-s", *make_vars(), f"{BUILD}/tests/codec_tool"], cwd=ROOT, capture_output=True,
+                       text=True)
     assert r.returncode == 0, r.stdout + r.stderr
-    return Tool(ROOT / "build" / "tests" / "codec_tool")
+    return Tool(BUILD / "tests" / "codec_tool")
 
 
 def build_tool(gen_dir, tmp_path):

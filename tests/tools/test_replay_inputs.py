@@ -8,13 +8,15 @@ import time
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-REPLAY = os.path.join(ROOT, "build", "replay")
+import paths  # tests/common: the checkout's build/, or an edited copy's
+
+REPLAY = str(paths.BUILD / "replay")
 GOOD = "(1700000000.100000) vcan0 105#0011223344556677"
 
 
 @pytest.fixture(scope="module", autouse=True)
 def built():
-    r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
+    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), REPLAY], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
 
 

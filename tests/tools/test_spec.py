@@ -62,3 +62,20 @@ def test_the_checkout_is_found_from_inside_it_and_not_outside(tmp_path):
     assert checkout.find_root(tmp_path) is None
     with pytest.raises(FileNotFoundError, match="--dbc"):
         landspec.load(tmp_path / "none.dbc", root / "spec")
+
+
+def test_landd_spec_gen_build_name_another_copy(tmp_path, monkeypatch):
+    """LANDD_SPEC/LANDD_GEN/LANDD_BUILD (make test-spec-edit) point the tools at an edited
+    copy; --spec and --dbc still win; unset, the checkout's own folders."""
+    root = checkout.root()
+    for var in ("LANDD_SPEC", "LANDD_GEN", "LANDD_BUILD"):
+        monkeypatch.delenv(var, raising=False)
+    assert (checkout.spec_dir(), checkout.dbc(), checkout.build("replay")) == \
+        (root / "spec", root / "gen" / "landd.dbc", root / "build" / "replay")
+    monkeypatch.setenv("LANDD_SPEC", str(tmp_path / "s"))
+    monkeypatch.setenv("LANDD_GEN", str(tmp_path / "g"))
+    monkeypatch.setenv("LANDD_BUILD", str(tmp_path / "b"))
+    assert (checkout.spec_dir(), checkout.dbc(), checkout.build("replay")) == \
+        (tmp_path / "s", tmp_path / "g" / "landd.dbc", tmp_path / "b" / "replay")
+    assert checkout.spec_dir(tmp_path / "given") == tmp_path / "given"
+    assert checkout.dbc(tmp_path / "x.dbc") == tmp_path / "x.dbc"

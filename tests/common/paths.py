@@ -1,0 +1,22 @@
+"""Which spec/, gen/ and build/ the pytest suites test: the checkout's by default, or an
+edited copy's when LANDD_SPEC, LANDD_GEN and LANDD_BUILD name one (make test-spec-edit
+runs the machinery's tests on the worked example's spec that way). The landtools package
+honours the same variables (landtools/checkout.py), so a tool run by a test decodes with
+the spec the node under test was built from. pytest finds this module through
+pyproject.toml's pythonpath."""
+import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SPEC = Path(os.environ.get("LANDD_SPEC") or ROOT / "spec")
+GEN = Path(os.environ.get("LANDD_GEN") or ROOT / "gen")
+BUILD = Path(os.environ.get("LANDD_BUILD") or ROOT / "build")
+# True when the suites run on such a copy: a test whose subject is the shipped spec's
+# text itself (its committed gen/, exact names of the shipped vehicles) is not for it.
+EDITED = SPEC.resolve() != (ROOT / "spec").resolve()
+
+
+def make_vars():
+    """make's GEN= and BUILD= for the folders above (to build what a test needs there);
+    none for the checkout's own, so make builds exactly what `make` alone would."""
+    return [f"GEN={GEN}", f"BUILD={BUILD}"] if EDITED else []
