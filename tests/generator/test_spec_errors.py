@@ -3,10 +3,16 @@ exit, and gen/ byte-for-byte unchanged.
 
 The cases are the corpus in spec_errors/, one small file per case (add a regression by
 adding a file): `file` (under spec/), `replace` (text that occurs once there) and `with`,
+optionally `more`, a list of further {replace, with} in the same file (so that no anchor
+spans two places a user may edit between),
 and `expect`, the first error line exactly. Line numbers in `expect` are written
 relative to the spec, so that an unrelated edit of the spec does not break a case:
 {line} is the first line the edit changed ({line+N}, {line-N} near it), and each name
-under `lines:` is the line where that text starts in the edited file."""
+under `lines:` is the line where that text starts in the edited file. Nor may a case
+spell out what the spec it runs on defines (make test-spec-edit runs the corpus on an
+edited copy, tests/common/paths.py): {groups} is spec/inputs.yaml's input groups, as the
+generator lists them, and {element} the generator's index of the vehicle element the edit
+changed (the elements of the vehicles it `extends` first, then the file's own)."""
 import re
 from pathlib import Path
 
@@ -16,7 +22,7 @@ from conftest import run_generator, snapshot
 
 CORPUS = Path(__file__).with_name("spec_errors")
 CASES = sorted(CORPUS.glob("*.yaml"))
-CASE_KEYS = {"file", "replace", "with", "lines", "expect"}
+CASE_KEYS = {"file", "replace", "with", "more", "lines", "expect"}
 
 
 def _load(path):
@@ -37,8 +43,35 @@ def _apply(spec_dir, file, old, new):
     return before.count("\n") + 1 + next((i for i, (a, b) in enumerate(zip(old.split("\n"), new.split("\n"))) if a != b), 0)
 
 
-def _expected(case, edited_text, changed_line):
+def _groups(spec_dir):
+    import yaml
+    return ", ".join(yaml.safe_load((spec_dir / "inputs.yaml").read_text())["groups"])
+
+
+def _element(spec_dir, file, changed_line):
+    """The index the generator gives the element of vehicle `file` that holds changed_line."""
+    import yaml
+    vehicles = spec_dir / "vehicles"
+    doc = yaml.safe_load((spec_dir / file).read_text())
+    text = (spec_dir / file).read_text().split("\n")
+    # the file's own items of `elements`: lines "  - ..." after "elements:"
+    start = text.index("elements:")
+    own = sum(1 for ln in text[start:changed_line - 1] if ln.startswith("  - ")) - 1
+    base, inherited = doc.get("extends"), 0
+    while base:
+        bdoc = yaml.safe_load((vehicles / f"{base}.yaml").read_text())
+        inherited += len(bdoc.get("elements") or [])
+        base = bdoc.get("extends")
+    return inherited + own
+
+
+def _expected(case, edited_text, changed_line, spec_dir=None):
     lines = {"line": changed_line}
+    if spec_dir is not None and "{groups}" in case["expect"]:
+        return _expected(dict(case, expect=case["expect"].replace("{groups}", _groups(spec_dir))),
+                         edited_text, changed_line, spec_dir)
+    if spec_dir is not None and "{element}" in case["expect"]:
+        lines["element"] = _element(spec_dir, case["file"], changed_line)
     for name, text in (case.get("lines") or {}).items():
         assert edited_text.count(text) == 1, f"lines.{name} must occur once in the edited {case['file']}: {text!r}"
         lines[name] = edited_text[: edited_text.index(text)].count("\n") + 1
@@ -55,7 +88,9 @@ def test_corpus_is_large_enough():
 def _check_case(workspace, path):
     case = _load(path)
     changed_line = _apply(workspace / "spec", case["file"], case["replace"], case["with"])
-    expected = _expected(case, (workspace / "spec" / case["file"]).read_text(), changed_line)
+    for more in case.get("more") or []:      # further edits of the same file, each anchored alone
+        _apply(workspace / "spec", case["file"], more["replace"], more["with"])
+    expected = _expected(case, (workspace / "spec" / case["file"]).read_text(), changed_line, workspace / "spec")
     before = snapshot(workspace / "gen")
     r = run_generator(str(workspace / "spec"), str(workspace / "gen"))
     assert r.returncode != 0

@@ -1,4 +1,4 @@
 file: frames.yaml
 replace: 'group: distance'
 with: 'group: distanse'
-expect: 'spec/frames.yaml:{line}:12: frames.distance.group: unknown input group ''distanse'' (spec/inputs.yaml defines: local_velocity, distance, angular_rate, acceleration, thrust_status, vehicle_status)'
+expect: 'spec/frames.yaml:{line}:12: frames.distance.group: unknown input group ''distanse'' (spec/inputs.yaml defines: {groups})'

@@ -4,4 +4,4 @@ replace: |2
 with: |2
     - condition: no_rotation
       timer: spin
-expect: 'spec/vehicles/mc.yaml:{line-1}:5: elements[22]: expected exactly one of let, condition, timer, state, hold, filter'
+expect: 'spec/vehicles/mc.yaml:{line-1}:5: elements[{element}]: expected exactly one of let, condition, timer, state, hold, filter'
