@@ -136,3 +136,55 @@ def test_the_dbc_and_frame_table_show_what_the_document_says(replays):
     md = (EDIT / "gen" / "frames.md").read_text()
     assert "| [landing_gear](#landing_gear) | 0x106 | 1 | 100 ms | in (to landd) | - |" in md
     assert "bit 6 landing_gear (optional)" in md
+
+
+# ---- the same edit with the group required (wow_edit.py --required) ---------------------
+REQ = BUILD / "spec-edit-required"
+
+
+@pytest.fixture(scope="module")
+def required():
+    """The required variant's replay and codec (make spec-edit-gen made its copy and gen/)."""
+    subprocess.run(["make", "--no-print-directory", f"BUILD={BUILD}", "spec-edit-gen"], cwd=ROOT, check=True,
+                   stdout=subprocess.DEVNULL)
+    subprocess.run(["make", "--no-print-directory", f"GEN={REQ}/gen", f"BUILD={REQ}/build", f"{REQ}/build/replay"],
+                   cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    codec = Codec(landspec.load(REQ / "gen" / "landd.dbc", REQ / "spec"))
+    assert "Optional" not in (codec.spec.db.get_message_by_frame_id(LANDING_GEAR_ID).comment or ""), \
+        "wow_edit.py --required left the group optional"
+    return REQ / "build" / "replay", codec
+
+
+def _monitor_end(codec, tmp_path, log_text, replay_bin, name):
+    """landmon's view of the replayed node's frames at the end of the flight."""
+    from landtools import candump, monitor
+    rows, disarms = replay(replay_bin, log_text, tmp_path, name)
+    m = monitor.Monitor(codec.spec)
+    with open(tmp_path / f"{name}.out") as f:
+        for fr in candump.read(f):
+            m.feed(fr.t_us / 1e6, fr.id, fr.data)
+    return rows, disarms, m.view(rows[-1][0] / 1e6)
+
+
+def test_required_switch_absent_turns_auto_disarm_off_and_says_so(required, tmp_path):
+    binary, codec = required
+    sched = flight.build("normal", 1.0, codec)
+    rows, disarms, view = _monitor_end(codec, tmp_path, log_with_switch(sched, codec, lambda t: None), binary,
+                                       "req-absent")
+    # The detector itself still lands (wow_or_unknown holds while the switch is lost), but
+    # the node never counted a take-off: no disarm frame, and land_state says why.
+    assert landed_at(rows, int(sched.events["touchdown"] * 1e6)) is not None
+    assert disarms == []
+    assert view.disarm_waits == ["landing_gear"]
+    from landtools import monitor
+    assert "auto-disarm waits for: landing_gear (required" in monitor.render(view)
+
+
+def test_required_switch_present_lets_auto_disarm_through(required, tmp_path):
+    binary, codec = required
+    sched = flight.build("normal", 1.0, codec)
+    takeoff, touchdown = sched.events["takeoff"], sched.events["touchdown"]
+    wow = lambda t: 1 if (t < takeoff or t >= touchdown) else 0  # noqa: E731
+    rows, disarms, view = _monitor_end(codec, tmp_path, log_with_switch(sched, codec, wow), binary, "req-present")
+    assert len(disarms) == 1
+    assert view.disarm_waits == []

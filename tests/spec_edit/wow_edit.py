@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The worked example of docs/adding-a-sensor.md, applied to a copy of spec/.
 
-    python3 tests/spec_edit/wow_edit.py SPEC_DIR OUT_DIR
+    python3 tests/spec_edit/wow_edit.py [--required] SPEC_DIR OUT_DIR
 
 Copies SPEC_DIR to OUT_DIR and makes there, as text, exactly the edits the document shows:
 a weight-on-wheels switch as an optional input group (inputs.yaml), its frame 0x106
@@ -9,6 +9,11 @@ a weight-on-wheels switch as an optional input group (inputs.yaml), its frame 0x
 ground contact (vehicles/mc.yaml). Each edit must find its anchor exactly once: if the
 shipped spec moved on, this fails and says which edit no longer applies, rather than
 testing something else.
+
+--required: the same edit with the group required (no `optional: true` line, the
+document's "Optional and required groups"): the switch must then be on the bus for
+auto-disarm, and the harnesses of the shipped detector's checks, which do not send it,
+see a vehicle that never touches down. make test-spec-edit runs the machinery on both.
 """
 import shutil
 import sys
@@ -47,12 +52,17 @@ EDITS = [
 ]
 
 
-def apply(spec: Path, out: Path) -> None:
+OPTIONAL = "    optional: true"
+
+
+def apply(spec: Path, out: Path, required: bool = False) -> None:
     if out.exists():
         shutil.rmtree(out)
     shutil.copytree(spec, out)
     for edit in EDITS:
         name, anchor, text = edit[:3]
+        if required and text is GROUP:
+            text = "".join(ln for ln in GROUP.splitlines(keepends=True) if not ln.startswith(OPTIONAL))
         how = edit[3] if len(edit) > 3 else "after"
         p = out / name
         s = p.read_text()
@@ -73,6 +83,9 @@ def apply(spec: Path, out: Path) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    required = args[:1] == ["--required"]
+    args = args[1:] if required else args
+    if len(args) != 2:
         raise SystemExit(__doc__)
-    apply(Path(sys.argv[1]), Path(sys.argv[2]))
+    apply(Path(args[0]), Path(args[1]), required)
