@@ -34,6 +34,9 @@ class View:
     since: Dict[str, Optional[float]] = field(default_factory=dict)   # s in the current value, None: unknown
     conditions: Dict[str, bool] = field(default_factory=dict)
     lost_groups: List[str] = field(default_factory=list)
+    # required groups the node has not received since it started: its auto-disarm waits for
+    # them (land_state.disarm_waits); None: no land_state, or one without those bits
+    disarm_waits: Optional[List[str]] = None
     armed: Optional[bool] = None
     disarm_after: float = 0.0
     disarm_from_node: bool = False          # COM_DISARM_LAND read from the node, not the spec default
@@ -65,6 +68,7 @@ class Monitor:
         self.changed_at: Dict[str, Optional[float]] = {}
         self.conditions = 0
         self.lost_groups = 0
+        self.disarm_waits: Optional[int] = None
         self.armed: Optional[bool] = None
         self.status: Dict[str, int] = {}
         self.health: Dict[str, int] = {}
@@ -124,6 +128,7 @@ class Monitor:
         masks = packed(v, self.spec.masks)
         self.conditions = masks["conditions"]
         self.lost_groups = masks["lost_groups"]
+        self.disarm_waits = masks.get("disarm_waits")     # a DBC from before the field: not shown
         c = int(v["counter"])
         if self.last_counter is not None:
             self.missed += (c - self.last_counter - 1) % COUNTER_MOD
@@ -140,6 +145,8 @@ class Monitor:
         v.since = {s: (None if t is None else now - t) for s, t in self.changed_at.items()}
         v.conditions = {c: bool(self.conditions >> i & 1) for i, c in enumerate(self.spec.conditions)}
         v.lost_groups = bits(self.lost_groups, self.spec.groups)
+        if self.disarm_waits is not None:
+            v.disarm_waits = bits(self.disarm_waits, self.spec.groups)
         v.armed = self.armed
         if self.armed and self.states.get("landed") and self.disarm_after > 0:
             held = v.since.get("landed")
@@ -188,6 +195,11 @@ def render(v: View, title: str = "landmon") -> str:
     elif v.disarm_in is not None:
         line += f"; disarm in {v.disarm_in:.1f} s"
     out.append(line)
+    if v.disarm_waits:
+        out.append(f"  auto-disarm waits for: {' '.join(v.disarm_waits)} (required, never received since "
+                   "the node started: no disarm until they come)")
+    elif v.disarm_waits is not None:
+        out.append("  auto-disarm waits for: - (every required input group received)")
     if v.disarms_seen:
         out.append(f"  disarm frames seen: {v.disarms_seen} (last at t={v.last_disarm_t:.1f} s)")
     out.append("")

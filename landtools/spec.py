@@ -16,6 +16,7 @@ from typing import Dict, List, Mapping, Optional
 from . import checkout
 
 LOST_PREFIX = "lost_"   # generator/frames.py: the DBC names lost_groups' bits lost_<group>
+WAITS_PREFIX = "waits_"  # ... and disarm_waits' bits waits_<group>
 from .e2e import Config as E2EConfig, configs as e2e_configs
 
 
@@ -62,8 +63,9 @@ class Spec:
     @property
     def masks(self) -> Dict[str, List[str]]:
         """Each bitmask field's DBC bit signals, least significant first (the DBC shows
-        conditions and lost_groups as one named 1-bit signal per bit)."""
-        return {"conditions": list(self.conditions), "lost_groups": [LOST_PREFIX + g for g in self.groups]}
+        conditions, lost_groups and disarm_waits as one named 1-bit signal per bit)."""
+        return {"conditions": list(self.conditions), "lost_groups": [LOST_PREFIX + g for g in self.groups],
+                "disarm_waits": [WAITS_PREFIX + g for g in self.groups]}
 
     @property
     def defaults(self) -> Dict[str, float]:

@@ -11,7 +11,9 @@ from landtools import monitor, spec as landspec
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-CODEC_TOOL = os.path.join(ROOT, "build", "tests", "codec_tool")
+import paths  # tests/common: the checkout's gen/ and build/, or an edited copy's
+
+CODEC_TOOL = str(paths.BUILD / "tests" / "codec_tool")
 SPEC = landspec.load()
 IDS = SPEC.frame_ids
 
@@ -19,7 +21,7 @@ IDS = SPEC.frame_ids
 @pytest.fixture(scope="module")
 def pack():
     if not os.path.exists(CODEC_TOOL):
-        assert subprocess.run(["make", "-s", "-C", ROOT, "build/tests/codec_tool"]).returncode == 0
+        assert subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), CODEC_TOOL]).returncode == 0
 
     def _pack(frame, **values):
         args = [f"{k}={v}" for k, v in values.items()]
@@ -53,6 +55,23 @@ def test_states_conditions_and_lost_groups_by_name(pack):
     assert "conditions holding: low_thrust no_horizontal_movement" in text
     assert "=> maybe_landed, landed" in text
     assert "lost (as landd sees them): distance" in text
+
+
+def test_disarm_waits_names_the_groups_auto_disarm_waits_for(pack):
+    """land_state.disarm_waits (bytes 5-6, packed by the generated C): the required groups
+    never received since the node started, by the spec's names, in bit order."""
+    m = monitor.Monitor(SPEC)
+    assert "auto-disarm waits" not in monitor.render(m.view(0.0))          # no land_state: nothing known
+    first, last = SPEC.groups[0], SPEC.groups[-1]
+    waits = 1 << 0 | 1 << (len(SPEC.groups) - 1)
+    m.feed(1.0, IDS["land_state"], pack("land_state", counter=1, disarm_waits=waits))
+    v = m.view(1.0)
+    assert v.disarm_waits == [first, last]
+    assert f"auto-disarm waits for: {first} {last} (required, never received" in monitor.render(v)
+    m.feed(2.0, IDS["land_state"], pack("land_state", counter=2, disarm_waits=0))
+    v = m.view(2.0)
+    assert v.disarm_waits == []
+    assert "auto-disarm waits for: - (every required input group received)" in monitor.render(v)
 
 
 def test_time_in_state_and_disarm_countdown(pack):
