@@ -19,7 +19,7 @@ $(FIXTURE_DIR)/gen.stamp: $(shell find $(FIXTURE_SPEC) -name '*.yaml') $(wildcar
 # One sub-make builds both binaries (two would race on the fixture's library under -j);
 # it is incremental, so FORCE_FIXTURE only makes it look.
 $(FIXTURE_DIR)/unit.stamp: $(FIXTURE_DIR)/gen.stamp FORCE_FIXTURE
-	$(FIXTURE_MAKE) $(FIXTURE_BIN)
+	+$(FIXTURE_MAKE) $(FIXTURE_BIN)
 	@touch $@
 
 $(FIXTURE_BIN): $(FIXTURE_DIR)/unit.stamp ;
