@@ -26,8 +26,9 @@ def main(argv=None):
     ap.add_argument("-o", "--output", help="candump -l log to write")
     ap.add_argument("--params-from-log", action="store_true", help="take the detector's parameters from the log")
     ap.add_argument("--params-out", help="parameter file to write (default: OUTPUT with .params)")
-    ap.add_argument("--profile", help="profile name or spec vehicle (default: from the log's PX4 version): " +
-                    ", ".join(f"{p.name} ({p.vehicle})" for p in profiles.PROFILES))
+    ap.add_argument("--profile", help="profile name or spec vehicle (default: from the log's PX4 version and "
+                    "vehicle_status): " + ", ".join(f"{p.name} ({p.vehicle})" for p in profiles.PROFILES) +
+                    "; fw, vtol (with the version's cadence and topics)")
     ap.add_argument("--cadence", choices=("lpos", "fixed", "logged", "ld"), help="detector step grid (default: profile's)")
     ap.add_argument("--hz", type=float, help="rate of the fixed cadence (default: the profile's, 50)")
     ap.add_argument("--interp", help="continuous signals interpolated between logged samples: continuous (default), "

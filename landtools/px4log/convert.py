@@ -33,6 +33,8 @@ class Conversion:
             "cadence": self.grid.kind,
             "interpolated": self.interp,
             "period_us": round(self.grid.period_us, 3),
+            "period_from": self.grid.period_source,
+            "period_residual": None if self.grid.residual is None else round(float(self.grid.residual), 4),
             "steps": int(len(self.grid.t)),
             "first_step_us": int(self.grid.start_us),
             "preroll_start_us": int(self.grid.t[0]),
@@ -56,11 +58,14 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
     log = path_or_log if isinstance(path_or_log, Log) else Log(path_or_log)
     notes = []
     if profile is None:
-        profile, warn = profiles.choose(log.version)
+        kind, why = profiles.vehicle_kind(log)
+        profile, warn = profiles.choose(log.version, kind)
         if warn:
             notes.append(warn)
+        if kind != "mc":
+            notes.append(f"{kind} (from {why}): vehicle {profile.vehicle}")
     elif isinstance(profile, str):
-        profile = profiles.lookup(profile)
+        profile = profiles.lookup(profile, log.version)
     encoders = encoders or Encoders()
     mapping = inputs.map_signals(log, profile, interp)
     notes.extend(mapping.notes)

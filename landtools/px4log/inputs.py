@@ -126,7 +126,7 @@ def _valid_or_nan(value, valid):
 # the detector read the latest at each of its steps; between two logged samples that value is
 # best estimated on the line between them (a step of the setpoint is then seen a little
 # early, a ramp on time). Flags, modes, states and the hover-thrust estimate are held.
-CONTINUOUS = ("vx", "vy", "vz", "z_deriv", "wx", "wy", "wz", "ax", "ay", "az", "thrust", "vz_setpoint")
+CONTINUOUS = ("vx", "vy", "vz", "z_deriv", "wx", "wy", "wz", "ax", "ay", "az", "thrust", "vz_setpoint", "airspeed")
 DEFAULT_INTERP = "continuous"
 
 
@@ -168,6 +168,12 @@ def _map_signals(log, profile):
         sig[name] = Series.of(lp.t, lp.field(name, default=np.nan), f"{src}.{name}")
     for name in ("v_xy_valid", "v_z_valid", "z_valid"):
         sig[name] = Series.of(lp.t, lp.field(name, default=0), f"{src}.{name}")
+    if not profile.velocity_flags:
+        vx, vy, vz = (lp.field(n, default=np.nan) for n in ("vx", "vy", "vz"))
+        sig["v_xy_valid"] = Series.of(lp.t, (np.isfinite(vx) & np.isfinite(vy)).astype(float), "isfinite(vx, vy)")
+        sig["v_z_valid"] = Series.of(lp.t, np.isfinite(vz).astype(float), "isfinite(vz)")
+        notes.append("velocity validity as this release's detector judged it: finite (v_xy_valid, v_z_valid "
+                     "not read)")
     sig["dist_bottom"] = Series.of(lp.t, lp.field("dist_bottom", default=np.nan), f"{src}.dist_bottom")
     sig["dist_bottom_valid"] = Series.of(lp.t, lp.field("dist_bottom_valid", default=0), f"{src}.dist_bottom_valid")
     bits = lp.field("dist_bottom_sensor_bitfield")
@@ -198,7 +204,14 @@ def _map_signals(log, profile):
     # Specific force: vehicle_acceleration (1.10+), else sensor_combined (PX4 <= 1.9 read
     # sensor_bias, the same accelerometer less its bias: not logged).
     va = log.topic("vehicle_acceleration")
-    if va is not None and va.has("xyz[0]"):
+    faster_sc = (profile.fastest_acceleration and va is not None and sc is not None and
+                 sc.has("accelerometer_m_s2[0]") and len(sc.t) >= 2 * len(va.t))
+    if faster_sc:
+        for i, n in enumerate(("ax", "ay", "az")):
+            sig[n] = Series.of(sc.t, sc.field(f"accelerometer_m_s2[{i}]"), f"sensor_combined.accelerometer_m_s2[{i}]")
+        notes.append(f"acceleration from sensor_combined ({len(sc.t)} samples), logged faster than "
+                     f"vehicle_acceleration ({len(va.t)}), which PX4 read: no bias correction")
+    elif va is not None and va.has("xyz[0]"):
         for i, n in enumerate(("ax", "ay", "az")):
             sig[n] = Series.of(va.t, va.field(f"xyz[{i}]"), f"vehicle_acceleration.xyz[{i}]")
     elif sc is not None:
@@ -289,37 +302,97 @@ def _map_signals(log, profile):
         sig["in_transition"] = Series.of(vs.t, vs.field("in_transition_mode"), "vehicle_status.in_transition_mode")
     else:
         sig["in_transition"] = Series.constant(0)
-    sig["airspeed"] = Series.constant(np.nan, "none (multicopter replay)")
-    sig["airspeed_valid"] = Series.constant(0.0, "0 (multicopter replay)")
+    _map_airspeed(log, sig, notes)
     return Mapping(sig, notes)
+
+
+# PX4's airspeed_validated stales after this: its fixed-wing and VTOL detectors zero their
+# filtered airspeed when the latest message is older than 1 s (or not finite).
+AIRSPEED_MAX_AGE_US = 1_000_000
+
+
+def _map_airspeed(log, sig, notes):
+    """The airspeed the fixed-wing and VTOL detectors read: airspeed_validated's true airspeed
+    (1.11+), else the raw airspeed topic (older releases read it). Not finite (no sensor, or
+    the validator rejected it: PX4 publishes NaN) or stale: not available, so the spec's
+    filter resets and the ground-speed limit tightens, as PX4 did. The multicopter vehicles
+    do not read it."""
+    av = log.topic("airspeed_validated")
+    raw = log.topic("airspeed")
+    if av is not None and av.has("true_airspeed_m_s"):
+        t, v, src = av.t, av.field("true_airspeed_m_s"), "airspeed_validated.true_airspeed_m_s"
+    elif raw is not None and raw.has("true_airspeed_m_s"):
+        t, v, src = raw.t, raw.field("true_airspeed_m_s"), "airspeed.true_airspeed_m_s"
+    else:
+        sig["airspeed"] = Series.constant(np.nan, "none (no airspeed_validated or airspeed)")
+        sig["airspeed_valid"] = Series.constant(0.0, "0 (no airspeed logged)")
+        return
+    v = np.asarray(v, dtype=np.float64)
+    ok = np.isfinite(v)
+    sig["airspeed"] = Series.of(t, np.where(ok, v, np.nan), src, max_age_us=AIRSPEED_MAX_AGE_US)
+    sig["airspeed_valid"] = Series.of(t, ok.astype(float), f"isfinite({src})", max_age_us=AIRSPEED_MAX_AGE_US)
+    if len(v) and not np.any(ok):
+        notes.append(f"{src} never finite (no airspeed sensor in use): airspeed not available")
 
 
 # ---------------------------------------------------------------------------------------
 def estimate_period(t_us, lo_us=5000, hi_us=15000):
     """The estimator period behind logged publication times: the largest period in
-    [lo, hi] of which (almost) every gap is a whole multiple. Returns (period_us, residual)."""
+    [lo, hi] of which (almost) every gap is a whole multiple. Returns (period_us, residual:
+    the share of gaps that are not).
+
+    A gap is a whole multiple when it is within 300 µs (or 3 % of a period) of one. Some
+    estimators' own period wanders by up to ~1 % (an IMU integrating 5.00 and 5.05 ms
+    intervals in turns), which adds up over the ten periods of a 10 Hz log's gap: when no
+    period fits that way, a gap may be off by 1 % of its length. Never looser first: a 1 %
+    tolerance on a 100 ms gap would let a period 10 % off fit too."""
     t = np.asarray(t_us, dtype=np.int64)
     d = np.diff(t).astype(np.float64)
     d = d[(d > lo_us * 0.5) & (d < 1_000_000)]
     if len(d) == 0:
         return None, None
     ps = np.arange(lo_us, hi_us + 1, 5.0)
-    fits = []
-    for p in ps:
-        k = np.maximum(np.round(d / p), 1)
-        err = np.abs(d - k * p)
-        fits.append(float(np.mean(err <= max(300.0, 0.03 * p))))  # share of gaps that are whole periods
-    fits = np.array(fits)
-    good = np.nonzero(fits >= 0.95)[0]
+    for rel in (0.0, 0.01):
+        def tol(p):
+            return np.maximum(max(300.0, 0.03 * p), rel * d)
+        fits = []
+        for p in ps:
+            k = np.maximum(np.round(d / p), 1)
+            fits.append(float(np.mean(np.abs(d - k * p) <= tol(p))))  # share of gaps that are whole periods
+        fits = np.array(fits)
+        good = np.nonzero(fits >= 0.95)[0]
+        if len(good):
+            break
     i = int(good[-1]) if len(good) else int(np.argmax(fits))
-    best = (float(ps[i]), 1.0 - float(fits[i]))
-    p = best[0]
+    p, residual = float(ps[i]), 1.0 - float(fits[i])
     # Refine: the mean implied period over the gaps that fit.
     k = np.maximum(np.round(d / p), 1)
-    fit = np.abs(d - k * p) <= max(300.0, 0.03 * p)
+    fit = np.abs(d - k * p) <= tol(p)
     if np.any(fit):
         p = float(np.sum(d[fit]) / np.sum(k[fit]))
-    return p, best[1]
+    return p, residual
+
+
+def lpos_period(lp):
+    """The estimator period of a log's vehicle_local_position: from timestamp_sample when
+    logged (1.12+: the estimator's own sample instants, free of the publisher's scheduling
+    jitter, which on some boards moves a 100 ms gap by more than 300 µs and made the
+    publication times fit only half the period), else from the publication times.
+    Returns (period_us, residual, source)."""
+    tried = []
+    if lp.has("timestamp_sample"):
+        ts = lp.field("timestamp_sample").astype(np.int64)
+        ok = ts > 0
+        if np.count_nonzero(ok) > 2:
+            tried.append((*estimate_period(ts[ok]), "timestamp_sample"))
+    tried.append((*estimate_period(lp.t), "timestamp"))
+    tried = [x for x in tried if x[0] is not None]
+    if not tried:
+        return None, None, None
+    for x in tried:            # the first that fits (almost) every gap, timestamp_sample first
+        if x[1] <= 0.05:
+            return x
+    return min(tried, key=lambda x: x[1])
 
 
 # A gap between two logged local positions longer than this is not filled with estimator
@@ -362,6 +435,7 @@ class Grid:
     residual: float = 0.0
     start_us: int = 0      # the first step of the log itself (after the pre-roll)
     notes: list = field(default_factory=list)
+    period_source: str = ""   # lpos: the timestamps the period was estimated from
 
 
 def build_grid(log, profile, cadence=None, fixed_hz=None, preroll_s=2.0):
@@ -388,10 +462,12 @@ def _grid(log, profile, cadence, fixed_hz):
     lp = log.topic("vehicle_local_position")
     kind = cadence or profile.cadence
     if kind == "lpos":
-        p, r = estimate_period(lp.t)
+        p, r, src = lpos_period(lp)
         if p is None:
             raise ValueError(f"{log.path}: cannot estimate the estimator period")
-        return Grid(lpos_grid(lp.t, p), "lpos", p, r)
+        g = Grid(lpos_grid(lp.t, p), "lpos", p, r)
+        g.period_source = src
+        return g
     if kind == "fixed":
         hz = fixed_hz or profile.fixed_hz
         return Grid(fixed_grid(int(lp.t[0]), int(lp.t[-1]), hz), "fixed", 1e6 / hz)

@@ -5,7 +5,9 @@ releases are vehicle files that `extends: mc` and replace what differs); this ta
 says which one a log's PX4 version needs, and how that release fed and stepped its
 detector (cadence), which is not the detector's business but the replay's.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -25,6 +27,15 @@ class Profile:
     # topics in order of preference (a log may lack the first).
     setpoint_topics: tuple = ("trajectory_setpoint", "vehicle_local_position_setpoint")
     thrust_from_actuator_controls: bool = False   # actuator_controls_0[3] (PX4 <= 1.13)
+    # The fixed-wing detector integrates short horizontal-acceleration impulses (a hand launch's
+    # push lasts ~0.1 s): take the specific force from the faster-logged of vehicle_acceleration
+    # and sensor_combined (the same IMU; the latter without the bias correction).
+    fastest_acceleration: bool = False
+    # Whether the detector heeded vehicle_local_position's v_xy_valid / v_z_valid. PX4's
+    # fixed-wing detector before 1.15 filtered vx, vy, vz whenever they were finite (a dead-
+    # reckoned velocity without GPS included); the converter then sends the flags as
+    # "finite", which is what that detector used. 1.15 resets its filters on the flags.
+    velocity_flags: bool = True
     note: str = ""
 
 
@@ -49,8 +60,16 @@ BY_NAME = {p.name: p for p in PROFILES}
 BY_VEHICLE = {p.vehicle: p for p in PROFILES}
 
 
-def choose(version):
-    """The profile for a PX4 version; (profile, warning or None)."""
+def choose(version, kind="mc"):
+    """The profile for a PX4 version and vehicle kind ("mc", "fw", "vtol": vehicle_kind());
+    (profile, warning or None)."""
+    base, warn = _by_version(version)
+    if kind == "mc":
+        return base, warn
+    return for_kind(base, kind, version), warn
+
+
+def _by_version(version):
     if version is None:
         return PROFILES[0], "PX4 version unknown: using the 1.14+ profile"
     key = (version.major, version.minor, version.patch)
@@ -64,7 +83,53 @@ def choose(version):
     return best, f"no profile for PX4 {version}: using the nearest ({best.name}, vehicle {best.vehicle})"
 
 
-def lookup(name_or_vehicle):
+# PX4's land_detector module picks its detector from the vehicle at start: a VTOL
+# (vehicle_status.is_vtol) gets VtolLandDetector, a fixed wing FixedwingLandDetector, else the
+# multicopter one. The spec's fw and vtol vehicles are written from the 1.11-1.14 detectors;
+# the version's profile still says how that release stepped its detector (cadence) and fed
+# it (thrust and setpoint topics, which VTOL's multicopter half reads).
+KIND_VEHICLE = {"fw": "fw", "vtol": "vtol"}
+
+
+def for_kind(base, kind, version=None):
+    if kind not in KIND_VEHICLE:
+        raise ValueError(f"unknown vehicle kind {kind!r} (mc, fw, vtol)")
+    exclusive = base.exclusive_states and kind == "vtol"   # fw publishes landed only either way
+    old_fw = kind == "fw" and version is not None and not version.at_least(1, 15)
+    return replace(base, name=f"{kind} {base.name}", vehicle=KIND_VEHICLE[kind], exclusive_states=exclusive,
+                   fastest_acceleration=kind == "fw", velocity_flags=not old_fw, note=f"{base.note}; {kind}: the spec's {KIND_VEHICLE[kind]} vehicle")
+
+
+# vehicle_status.vehicle_type (1.9+): 1 rotary wing, 2 fixed wing, 3 rover; a VTOL reports
+# its current mode there, so is_vtol decides first. Older logs: is_rotary_wing / is_vtol.
+VEHICLE_TYPE_FIXED_WING = 2
+
+
+def vehicle_kind(log):
+    """"vtol", "fw" or "mc" from the log's vehicle_status (its first messages: PX4 sets the
+    vehicle's kind at boot from the airframe), and the field it was read from."""
+    vs = log.topic("vehicle_status")
+    if vs is None:
+        return "mc", "no vehicle_status: multicopter"
+    vtol = vs.field("is_vtol")
+    if vtol is not None and len(vtol) and np.any(vtol > 0.5):
+        return "vtol", "vehicle_status.is_vtol"
+    vt = vs.field("vehicle_type")
+    if vt is not None and len(vt):
+        # a fixed wing says so from its first message; a VTOL in forward flight was caught above
+        if int(vt[0]) == VEHICLE_TYPE_FIXED_WING:
+            return "fw", "vehicle_status.vehicle_type == FIXED_WING"
+        return "mc", "vehicle_status.vehicle_type"
+    rw = vs.field("is_rotary_wing")
+    if rw is not None and len(rw) and not np.any(rw > 0.5):
+        return "fw", "vehicle_status.is_rotary_wing == 0"
+    return "mc", "vehicle_status"
+
+
+def lookup(name_or_vehicle, version=None):
+    """A profile by name or vehicle; "fw" and "vtol" take the version's profile for the rest."""
+    if name_or_vehicle in KIND_VEHICLE:
+        return for_kind(_by_version(version)[0], name_or_vehicle, version)
     p = BY_NAME.get(name_or_vehicle) or BY_VEHICLE.get(name_or_vehicle)
     if p is None:
         raise KeyError(f"unknown profile {name_or_vehicle!r} (known: "
