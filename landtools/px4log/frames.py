@@ -8,6 +8,17 @@ from .. import candump
 from ..codec import Codec
 
 
+# Signals rounded up to their frame's step instead of to the nearest. Every comparison the
+# spec makes on thrust is `thrust <= limit` (tests/tools/test_replay_kinds.py checks), and
+# PX4 compared the float: with a limit on the step grid (MPC_MANTHR_MIN + 0.01 = 0.0900),
+# v <= limit exactly when ceil(v / step) * step <= limit. To the nearest, 0.090040 went out as
+# 0.0900, "still low" to the node where PX4 had left it (luk8426 log_57: 99 ms late). The
+# frame still carries no more than its step: a bridge on a vehicle may round the same way.
+ROUND_UP = frozenset({"thrust"})
+# A float32 setpoint that is the limit itself reads as up to ~1e-7 above it: not a step up.
+ROUND_UP_SLACK = 1e-3   # of a step
+
+
 class FrameEncoder:
     """Encodes a group's physical values into one frame, as a log conversion must: with
     the signals' facts of landtools.spec, clamping, and memory of the last good value."""
@@ -53,7 +64,8 @@ class FrameEncoder:
                     notes.append(f"{s.name}: not finite, repeated")
                     continue
                 return None, [f"{s.name}: not known yet"]
-            r = int(round((v - s.offset) / s.scale))
+            x = (v - s.offset) / s.scale
+            r = int(math.ceil(x - ROUND_UP_SLACK)) if s.name in ROUND_UP else int(round(x))
             if r < s.raw_lo or r > s.raw_hi:
                 notes.append(f"{s.name}: {v:g} clamped")
                 r = min(max(r, s.raw_lo), s.raw_hi)
