@@ -65,6 +65,7 @@ test: deps ## every test (what CI runs): make check, portable build, firmware (o
 	$(MAKE) test-spec-edit
 	$(MAKE) test-tools
 	$(MAKE) test-replay
+	$(MAKE) test-replay-generations
 	$(MAKE) test-hardening-host
 	$(MAKE) test-bus
 	$(MAKE) verify

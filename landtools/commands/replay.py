@@ -82,6 +82,8 @@ def main(argv=None):
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     ap.add_argument("--targets", help="a logs folder's README whose table gives each log's targets (the "
                     "'model' landed agreement, the PX4 landed transitions): checked instead of the fixed targets")
+    ap.add_argument("--floors", help="with --targets: a YAML file of logs held to a documented floor below their "
+                    "target (tools/replay-floors.yaml: the measured figure, the reason, the plot)")
     ap.add_argument("--json", help="write all results here")
     ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
     ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
@@ -196,7 +198,8 @@ def main(argv=None):
                          extra_tracks=extra)
     ok = print_table(results, a.bus, sys.stdout, skipped)
     if a.targets:
-        ok = check_targets(results, read_targets(a.targets), sys.stdout, skipped)
+        ok = check_targets(results, read_targets(a.targets), sys.stdout, skipped,
+                           read_floors(a.floors) if a.floors else None, a.out)
     if a.json:
         with open(a.json, "w") as f:
             json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
@@ -324,13 +327,35 @@ def read_targets(path):
     return out
 
 
-def check_targets(results, targets, out, skipped=None):
+def read_floors(path):
+    """{log name: {"landed": min %, "missed": max unmatched PX4 landed transitions, "extra":
+    max extra ones, "reason": why, "plot": the PNG the run writes}} (tools/replay-floors.yaml)."""
+    import yaml
+    with open(path) as f:
+        doc = yaml.safe_load(f) or {}
+    out = {}
+    for name, v in doc.items():
+        if not isinstance(v, dict) or "landed" not in v or not str(v.get("reason", "")).strip():
+            raise ValueError(f"{path}: {name}: a floor needs landed (the measured %) and a reason")
+        out[name] = {"landed": float(v["landed"]), "missed": int(v.get("missed", 0)), "extra": int(v.get("extra", 0)),
+                     "reason": " ".join(str(v["reason"]).split()), "plot": v.get("plot", "timeline.png")}
+    return out
+
+
+def check_targets(results, targets, out, skipped=None, floors=None, results_dir=None):
     """Each log with a model figure: landed agreement >= model - MODEL_MARGIN points and every
-    PX4 landed transition matched, none extra. Logs without a model figure (fixed wing, VTOL)
-    are listed, not checked. Returns whether every checked target is met."""
+    PX4 landed transition matched, none extra. Logs without a model figure (fixed wing, VTOL):
+    every PX4 landed transition matched, none extra, their agreement reported. A log in
+    `floors` is held to its documented floor instead where that is lower (a miss explained,
+    not fixed: a regression below the floor still fails); its plot must have been written.
+    Returns whether every checked target is met."""
     ok = True
+    floors = floors or {}
     print(f"targets from the README: landed >= model - {MODEL_MARGIN} points, every PX4 landed transition "
           f"matched, none extra", file=out)
+    for name in sorted(set(floors) - set(targets)):
+        print(f"  {name[:40]:40s} NOT MET: a floor for a log the README does not list", file=out)
+        ok = False
     for name in sorted(targets):
         t = targets[name]
         if name in (skipped or {}):
@@ -341,20 +366,38 @@ def check_targets(results, targets, out, skipped=None):
             continue
         ld = results[name]["offline"].states["landed"]
         got = 100 * ld.agree
-        if t["model"] is None:
-            print(f"  {name[:40]:40s} not checked ({t['vehicle']}: no model figure); landed {got:.2f} %, "
-                  f"transitions {len(ld.px4)}/{len(ld.ours)}/{len(ld.pairs)}", file=out)
-            continue
-        why = []
-        if got < t["model"][0] - MODEL_MARGIN - 1e-9:
-            why.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}")
-        if ld.missed or ld.extra:
+        fl = floors.get(name)
+        why, held = [], []
+        if t["model"] is not None:
+            need = t["model"][0] - MODEL_MARGIN
+            if got < need - 1e-9:
+                if fl is not None and got >= fl["landed"] - 1e-9:
+                    held.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}, held to its floor "
+                                f"{fl['landed']:.2f} %")
+                else:
+                    why.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}" +
+                               (f" and below its floor {fl['landed']:.2f} %" if fl else ""))
+        elif fl is not None and got < fl["landed"] - 1e-9:
+            why.append(f"landed {got:.2f} % below its floor {fl['landed']:.2f} %")
+        missed_ok = fl["missed"] if fl else 0
+        extra_ok = fl["extra"] if fl else 0
+        if len(ld.missed) > missed_ok or len(ld.extra) > extra_ok:
             why.append(f"landed transitions missed {len(ld.missed)}, extra {len(ld.extra)}")
+        elif ld.missed or ld.extra:
+            held.append(f"landed transitions missed {len(ld.missed)}, extra {len(ld.extra)}, held to its floor")
         if t["transitions"] is not None and len(ld.px4) != t["transitions"]:
             why.append(f"{len(ld.px4)} PX4 landed transitions in the compared time, README says {t['transitions']}")
+        if fl is not None:
+            plot = os.path.join(results[name]["dir"], fl["plot"]) if results_dir else fl["plot"]
+            if not os.path.isfile(plot):
+                why.append(f"its floor's plot {plot} was not written")
+            elif held:
+                held.append(f"why: {fl['reason']}; plot {plot}")
         ok = ok and not why
-        print(f"  {name[:40]:40s} {'met' if not why else 'NOT MET'}: landed {got:.2f} % (model "
-              f"{t['model'][0]:.2f}), transitions {len(ld.pairs)}/{len(ld.px4)} matched"
-              f"{'; ' + '; '.join(why) if why else ''}", file=out)
+        model = f"model {t['model'][0]:.2f}" if t["model"] is not None else f"{t['vehicle']}: no model figure"
+        verdict = "NOT MET" if why else ("met at its floor" if held else "met")
+        print(f"  {name[:40]:40s} {verdict}: landed {got:.2f} % ({model}), transitions "
+              f"{len(ld.pairs)}/{len(ld.px4)} matched, {len(ld.extra)} extra"
+              f"{'; ' + '; '.join(why + held) if why or held else ''}", file=out)
     print(f"README targets: {'met' if ok else 'NOT met'}", file=out)
     return ok

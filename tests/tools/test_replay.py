@@ -255,13 +255,56 @@ def test_readme_targets_are_read_and_checked(tmp_path):
     pairs = [(1, 1, 0), (2, 2, 1)]
     import io
     out = io.StringIO()
-    # a: 99.50 >= 99.69 - 0.2 and both matched; c: not checked
-    assert replay.check_targets({"a": result(0.9950, tr, pairs), "c": result(0.5, tr, [])},
+    # a: 99.50 >= 99.69 - 0.2 and both matched; c (fw, no model figure): its transitions only
+    assert replay.check_targets({"a": result(0.9950, tr, pairs), "c": result(0.5, tr, pairs)},
                                 {k: t[k] for k in ("a", "c")}, out)
-    assert "not checked (fw" in out.getvalue()
+    assert "landed 50.00 % (fw: no model figure)" in out.getvalue()
+    assert not replay.check_targets({"c": result(0.999, tr, pairs[:1], missed=[tr[1]])}, {"c": t["c"]},
+                                    io.StringIO())
     # b: 0.01 point too low; a: a landed transition missed
     assert not replay.check_targets({"b": result(0.9929, tr, pairs)}, {"b": t["b"]}, io.StringIO())
     assert not replay.check_targets({"a": result(0.9990, tr, pairs[:1], missed=[tr[1]])}, {"a": t["a"]},
                                     io.StringIO())
     # a log the README lists that could not be replayed is a miss
     assert not replay.check_targets({}, {"a": t["a"]}, io.StringIO(), skipped={"a": "no vehicle_local_position"})
+
+
+def test_floors_hold_an_explained_miss_and_still_fail_a_regression(tmp_path):
+    from landtools.commands import replay
+    import io
+    floors = tmp_path / "floors.yaml"
+    floors.write_text("b:\n  landed: 99.10\n  missed: 1\n  reason: explained\n  plot: timeline.png\n")
+    fl = replay.read_floors(str(floors))
+    assert fl["b"] == {"landed": 99.10, "missed": 1, "extra": 0, "reason": "explained", "plot": "timeline.png"}
+    t = {"b": {"vehicle": "mc", "model": (99.5, 99.5, 99.5), "transitions": 2}}
+    tr = [(1, 0), (2, 1)]
+
+    def result(agree, pairs, missed=(), plot=True):
+        d = tmp_path / ("with" if plot else "without")
+        d.mkdir(exist_ok=True)
+        if plot:
+            (d / "timeline.png").write_bytes(b"png")
+        ld = agreement.StateResult("landed", agree, list(tr), [], list(pairs), list(missed), [])
+        return {"offline": agreement.Result("x", 0, 1, {"landed": ld}), "dir": str(d)}
+    one = [(1, 1, 0)]
+    out = io.StringIO()
+    assert replay.check_targets({"b": result(0.9912, one, [tr[1]])}, t, out, floors=fl, results_dir=str(tmp_path))
+    assert "met at its floor" in out.getvalue() and "explained" in out.getvalue()
+    # below the floor, one more transition missed, or no plot written: fails
+    assert not replay.check_targets({"b": result(0.9905, one, [tr[1]])}, t, io.StringIO(), floors=fl,
+                                    results_dir=str(tmp_path))
+    assert not replay.check_targets({"b": result(0.9912, [], tr)}, t, io.StringIO(), floors=fl,
+                                    results_dir=str(tmp_path))
+    assert not replay.check_targets({"b": result(0.9912, one, [tr[1]], plot=False)}, t, io.StringIO(),
+                                    floors=fl, results_dir=str(tmp_path))
+    # a floor without a reason, or for a log the README does not list, is refused
+    (tmp_path / "bad.yaml").write_text("b:\n  landed: 99\n")
+    with pytest.raises(ValueError):
+        replay.read_floors(str(tmp_path / "bad.yaml"))
+    assert not replay.check_targets({}, {}, io.StringIO(), floors=fl)
+
+
+def test_the_shipped_floors_file_reads():
+    from landtools.commands import replay
+    fl = replay.read_floors(os.path.join(ROOT, "tools", "replay-floors.yaml"))
+    assert fl and all(v["reason"] and v["plot"].endswith(".png") for v in fl.values())

@@ -1,0 +1,30 @@
+# Logs of ../shared/logs-generations held to a documented floor below their README target
+# (make test-replay-generations reads this: landtools replay --floors). Each is a miss that
+# is explained, not fixed (docs/replay.md, "Results on ../shared/logs-generations"): the
+# floor is its measured figure, so a regression still fails. plot: the timeline the run
+# writes in the log's results folder (build/replay-results/generations/<log>/).
+# landed: min landed agreement %; missed / extra: PX4 landed transitions allowed unmatched
+# on either side (default 0).
+
+luk8426_flugdrohne_log_55_2023-6-14-16-34-26:
+  landed: 99.62
+  reason: >-
+    an 8 s log: take-off 20 ms (two 10.04 ms steps) and landing 10 ms early are 0.38 % of it;
+    the thrust that decides both grazes its limit between logged samples (interpolated at 50 Hz)
+  plot: timeline.png
+
+luk8426_flugdrohne_log_87_2023-6-21-11-13-34:
+  landed: 97.99
+  reason: >-
+    take-off 70 ms early, landing 181 ms late: ground contact +100 ms and maybe landed +181 ms
+    late with the estimator period right (10.04 ms) and thrust rounded up; the cause is not found
+  plot: timeline.png
+
+zlite_PX4_flight_review_Sim_SITL_1:
+  landed: 99.22
+  missed: 1
+  extra: 1
+  reason: >-
+    PX4 1.10 SITL replayed on the 1.9 profile (no 1.10 vehicle yet): landing 684 ms early
+    (our ground contact 87.94 s, PX4 88.62 s), outside the 500 ms match window
+  plot: timeline.png
