@@ -127,6 +127,9 @@
 #if 18 > LANDD_MAX_FLAGS || 8 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
 #error "vehicle mc exceeds the core's flag, timer or hold capacity"
 #endif
+#if 22 > LANDD_MAX_FLAGS || 12 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
+#error "vehicle mc_px4v1_10 exceeds the core's flag, timer or hold capacity"
+#endif
 #if 20 > LANDD_MAX_FLAGS || 10 > LANDD_MAX_TIMERS || 4 > LANDD_MAX_HOLDS
 #error "vehicle mc_px4v1_11 exceeds the core's flag, timer or hold capacity"
 #endif
@@ -139,6 +142,9 @@
 #if 21 > LANDD_MAX_FLAGS || 8 > LANDD_MAX_TIMERS || 5 > LANDD_MAX_HOLDS
 #error "vehicle vtol exceeds the core's flag, timer or hold capacity"
 #endif
+#if 23 > LANDD_MAX_FLAGS || 10 > LANDD_MAX_TIMERS || 5 > LANDD_MAX_HOLDS
+#error "vehicle vtol_px4v1_11 exceeds the core's flag, timer or hold capacity"
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -147,10 +153,12 @@ extern "C" {
 extern const landd_spec_t landd_spec;
 extern const landd_vehicle_t landd_vehicle_fw;
 extern const landd_vehicle_t landd_vehicle_mc;
+extern const landd_vehicle_t landd_vehicle_mc_px4v1_10;
 extern const landd_vehicle_t landd_vehicle_mc_px4v1_11;
 extern const landd_vehicle_t landd_vehicle_mc_px4v1_12;
 extern const landd_vehicle_t landd_vehicle_mc_px4v1_9;
 extern const landd_vehicle_t landd_vehicle_vtol;
+extern const landd_vehicle_t landd_vehicle_vtol_px4v1_11;
 
 #ifdef __cplusplus
 }

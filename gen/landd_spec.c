@@ -85,7 +85,7 @@ static const landd_group_info_t groups[LANDD_N_GROUPS] = {
 };
 
 /* A build leaves a vehicle's tables out with -DLANDD_OMIT_VEHICLE_<NAME> (make VEHICLES=...). */
-#if defined(LANDD_OMIT_VEHICLE_FW) && defined(LANDD_OMIT_VEHICLE_MC) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_11) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_12) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_9) && defined(LANDD_OMIT_VEHICLE_VTOL)
+#if defined(LANDD_OMIT_VEHICLE_FW) && defined(LANDD_OMIT_VEHICLE_MC) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_10) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_11) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_12) && defined(LANDD_OMIT_VEHICLE_MC_PX4V1_9) && defined(LANDD_OMIT_VEHICLE_VTOL) && defined(LANDD_OMIT_VEHICLE_VTOL_PX4V1_11)
 #error "every vehicle omitted: keep at least one"
 #endif
 /* Unsized, and every entry whole: cppcheck 2.10 miscounts the #ifndef'd initializers as a
@@ -98,6 +98,9 @@ static const landd_vehicle_t *const vehicles[] = {
 #ifndef LANDD_OMIT_VEHICLE_MC
     &landd_vehicle_mc,
 #endif
+#ifndef LANDD_OMIT_VEHICLE_MC_PX4V1_10
+    &landd_vehicle_mc_px4v1_10,
+#endif
 #ifndef LANDD_OMIT_VEHICLE_MC_PX4V1_11
     &landd_vehicle_mc_px4v1_11,
 #endif
@@ -109,6 +112,9 @@ static const landd_vehicle_t *const vehicles[] = {
 #endif
 #ifndef LANDD_OMIT_VEHICLE_VTOL
     &landd_vehicle_vtol,
+#endif
+#ifndef LANDD_OMIT_VEHICLE_VTOL_PX4V1_11
+    &landd_vehicle_vtol_px4v1_11,
 #endif
 };
 

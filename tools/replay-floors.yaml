@@ -19,12 +19,3 @@ luk8426_flugdrohne_log_87_2023-6-21-11-13-34:
     take-off 70 ms early, landing 181 ms late: ground contact +100 ms and maybe landed +181 ms
     late with the estimator period right (10.04 ms) and thrust rounded up; the cause is not found
   plot: timeline.png
-
-zlite_PX4_flight_review_Sim_SITL_1:
-  landed: 99.22
-  missed: 1
-  extra: 1
-  reason: >-
-    PX4 1.10 SITL replayed on the 1.9 profile (no 1.10 vehicle yet): landing 684 ms early
-    (our ground contact 87.94 s, PX4 88.62 s), outside the 500 ms match window
-  plot: timeline.png

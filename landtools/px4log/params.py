@@ -30,20 +30,22 @@ def from_log(log, profile, spec=None):
     # _update_params), so a log may carry a larger value than the detector used.
     v = log.version
     modern = v is None or v.at_least(1, 13)
-    if profile.vehicle in ("mc", "mc_px4v1_12") and modern and "LNDMC_Z_VEL_MAX" in out and \
+    # (a VTOL's detector is the multicopter's: the same adjustments for its vehicles)
+    if profile.vehicle in ("mc", "mc_px4v1_12", "vtol") and modern and "LNDMC_Z_VEL_MAX" in out and \
             "MPC_LAND_CRWL" in p and "MPC_LAND_SPEED" in p:
         cap = min(float(p["MPC_LAND_CRWL"]), float(p["MPC_LAND_SPEED"])) / 1.2
         if out["LNDMC_Z_VEL_MAX"] > cap + 1e-6:
             notes.append(f"LNDMC_Z_VEL_MAX {out['LNDMC_Z_VEL_MAX']:g} capped to {cap:g} as PX4 does")
             out["LNDMC_Z_VEL_MAX"] = cap
     # PX4 1.11-1.12: LNDMC_Z_VEL_MAX is capped at MPC_LAND_SPEED (1.11's _update_params).
-    if profile.vehicle in ("mc_px4v1_11", "mc_px4v1_12") and not modern and "LNDMC_Z_VEL_MAX" in out and \
+    if profile.vehicle in ("mc_px4v1_11", "mc_px4v1_12", "vtol_px4v1_11") and not modern and "LNDMC_Z_VEL_MAX" in out and \
             "MPC_LAND_SPEED" in p and out["LNDMC_Z_VEL_MAX"] > float(p["MPC_LAND_SPEED"]):
         notes.append(f"LNDMC_Z_VEL_MAX {out['LNDMC_Z_VEL_MAX']:g} capped to MPC_LAND_SPEED as PX4 does")
         out["LNDMC_Z_VEL_MAX"] = float(p["MPC_LAND_SPEED"])
     # Those profiles do not read MPC_LAND_CRWL; landd's rule MPC_LAND_CRWL > LNDMC_Z_VEL_MAX
     # (for its own vehicles) still needs a value that keeps the set consistent.
-    if profile.vehicle in ("mc_px4v1_9", "mc_px4v1_11", "mc_px4v1_12") and "LNDMC_Z_VEL_MAX" in out and \
+    if profile.vehicle in ("mc_px4v1_9", "mc_px4v1_10", "mc_px4v1_11", "mc_px4v1_12", "vtol_px4v1_11") and \
+            "LNDMC_Z_VEL_MAX" in out and \
             out.get("MPC_LAND_CRWL", 0.0) <= out["LNDMC_Z_VEL_MAX"]:
         crwl = min(out["LNDMC_Z_VEL_MAX"] + 0.05, spec["MPC_LAND_CRWL"]["max"])
         notes.append(f"MPC_LAND_CRWL {out.get('MPC_LAND_CRWL', float('nan')):g} -> {crwl:g} (not read by "

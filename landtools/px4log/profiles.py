@@ -22,7 +22,7 @@ class Profile:
     # vehicle_local_position_setpoint and ignores it when older than this (s); later
     # releases read trajectory_setpoint and keep the last one.
     setpoint_max_age: float = 0.0
-    exclusive_states: bool = False   # PX4 <= 1.10 published exactly one of its states
+    exclusive_states: bool = False   # PX4 <= 1.9 published exactly one of its states
     # Where that release's detector read its vertical-velocity setpoint and its thrust: the
     # topics in order of preference (a log may lack the first).
     setpoint_topics: tuple = ("trajectory_setpoint", "vehicle_local_position_setpoint")
@@ -49,6 +49,11 @@ PROFILES = (
             setpoint_topics=("vehicle_local_position_setpoint", "trajectory_setpoint"),
             thrust_from_actuator_controls=True,
             note="PX4 1.11: as 1.12 with fixed stage times, no range sensor, the position setpoint"),
+    Profile("px4-1.10", "mc_px4v1_10", (1, 10, 0), (1, 11, 0), cadence="fixed", fixed_hz=50.0,
+            setpoint_max_age=1.0,
+            setpoint_topics=("vehicle_local_position_setpoint", "trajectory_setpoint"),
+            thrust_from_actuator_controls=True,
+            note="PX4 1.10: as 1.9 with |vz| for vertical movement and every flag published"),
     Profile("px4-1.8..1.9", "mc_px4v1_9", (1, 8, 0), (1, 10, 0), cadence="fixed", fixed_hz=50.0,
             setpoint_max_age=0.5, exclusive_states=True,
             setpoint_topics=("vehicle_local_position_setpoint", "trajectory_setpoint"),
@@ -66,7 +71,8 @@ def choose(version, kind="mc"):
     base, warn = _by_version(version)
     if kind == "mc":
         return base, warn
-    return for_kind(base, kind, version), warn
+    p, kwarn = for_kind(base, kind, version)
+    return p, "; ".join(w for w in (warn, kwarn) if w) or None
 
 
 def _by_version(version):
@@ -76,28 +82,42 @@ def _by_version(version):
     for p in PROFILES:
         if p.since <= key < p.until:
             return p, None
-    # No profile of its own (1.10, older than 1.8): the nearest in architecture, said loudly.
-    # Up to 1.10 PX4 ran its detector on a 50 Hz timer and published exclusive states (the
-    # 1.8..1.9 profile's world).
+    # No profile of its own (older than 1.8): the nearest in architecture, said loudly. Up to
+    # 1.9 PX4 ran its detector on a 50 Hz timer and published exclusive states (the 1.8..1.9
+    # profile's world).
     best = BY_VEHICLE["mc_px4v1_9"] if key < (1, 11, 0) else BY_VEHICLE["mc"]
     return best, f"no profile for PX4 {version}: using the nearest ({best.name}, vehicle {best.vehicle})"
 
 
 # PX4's land_detector module picks its detector from the vehicle at start: a VTOL
 # (vehicle_status.is_vtol) gets VtolLandDetector, a fixed wing FixedwingLandDetector, else the
-# multicopter one. The spec's fw and vtol vehicles are written from the 1.11-1.14 detectors;
-# the version's profile still says how that release stepped its detector (cadence) and fed
-# it (thrust and setpoint topics, which VTOL's multicopter half reads).
-KIND_VEHICLE = {"fw": "fw", "vtol": "vtol"}
+# multicopter one. The version's profile still says how that release stepped its detector
+# (cadence) and fed it (thrust and setpoint topics, which VTOL's multicopter half reads).
+# fw.yaml is the fixed-wing detector of 1.11-1.15 (filters, 2 s; the converter feeds the
+# velocity flags as pre-1.15 read them). PX4's VTOL detector is its multicopter detector plus
+# the VTOL rules: vtol.yaml on 1.14+ (mc), vtol_px4v1_11.yaml on 1.11 (mc_px4v1_11); other
+# releases get vtol, said loudly.
+KINDS = ("fw", "vtol")
+VTOL_BY_BASE = {"mc": "vtol", "mc_px4v1_11": "vtol_px4v1_11"}
 
 
 def for_kind(base, kind, version=None):
-    if kind not in KIND_VEHICLE:
+    """The profile of a fixed wing or VTOL on the release `base` covers; (profile, warning or None)."""
+    if kind not in KINDS:
         raise ValueError(f"unknown vehicle kind {kind!r} (mc, fw, vtol)")
+    warn = None
+    if kind == "fw":
+        vehicle = "fw"
+    else:
+        vehicle = VTOL_BY_BASE.get(base.vehicle, "vtol")
+        if base.vehicle not in VTOL_BY_BASE:
+            warn = (f"no VTOL vehicle for the rules of {base.vehicle}: using vtol (the 1.14+ multicopter "
+                    f"rules in hover)")
     exclusive = base.exclusive_states and kind == "vtol"   # fw publishes landed only either way
     old_fw = kind == "fw" and version is not None and not version.at_least(1, 15)
-    return replace(base, name=f"{kind} {base.name}", vehicle=KIND_VEHICLE[kind], exclusive_states=exclusive,
-                   fastest_acceleration=kind == "fw", velocity_flags=not old_fw, note=f"{base.note}; {kind}: the spec's {KIND_VEHICLE[kind]} vehicle")
+    return replace(base, name=f"{kind} {base.name}", vehicle=vehicle, exclusive_states=exclusive,
+                   fastest_acceleration=kind == "fw", velocity_flags=not old_fw,
+                   note=f"{base.note}; {kind}: the spec's {vehicle} vehicle"), warn
 
 
 # vehicle_status.vehicle_type (1.9+): 1 rotary wing, 2 fixed wing, 3 rover; a VTOL reports
@@ -128,8 +148,11 @@ def vehicle_kind(log):
 
 def lookup(name_or_vehicle, version=None):
     """A profile by name or vehicle; "fw" and "vtol" take the version's profile for the rest."""
-    if name_or_vehicle in KIND_VEHICLE:
-        return for_kind(_by_version(version)[0], name_or_vehicle, version)
+    if name_or_vehicle in KINDS:
+        return for_kind(_by_version(version)[0], name_or_vehicle, version)[0]
+    for base, vtol in VTOL_BY_BASE.items():
+        if name_or_vehicle == vtol:
+            return for_kind(BY_VEHICLE[base], "vtol", version)[0]
     p = BY_NAME.get(name_or_vehicle) or BY_VEHICLE.get(name_or_vehicle)
     if p is None:
         raise KeyError(f"unknown profile {name_or_vehicle!r} (known: "

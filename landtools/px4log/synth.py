@@ -1,12 +1,12 @@
 """Small synthetic PX4 logs (for tests and examples; no real flight in them).
 
-flight(path, style="1.14"|"1.9", ...) writes a ULog of one hop: on the ground disarmed,
+flight(path, style="1.14"|"1.9"|"1.10", ...) writes a ULog of one hop: on the ground disarmed,
 armed, a take-off, a hover, a descent in a height-rate mode, touchdown, idle, disarmed.
 The topics and fields are those of the chosen release (1.14: vehicle_thrust_setpoint,
 vehicle_angular_velocity, vehicle_acceleration, actuator_armed, vehicle_control_mode,
 trajectory_setpoint.velocity[2], takeoff_status; 1.9: actuator_controls_0,
 vehicle_rates_setpoint.thrust_body, vehicle_attitude rates, sensor_combined,
-vehicle_status.arming_state/nav_state, vehicle_local_position_setpoint.vz). The estimator
+vehicle_status.arming_state/nav_state, vehicle_local_position_setpoint.vz; 1.10 the same topics). The estimator
 runs every `period_us`; the log keeps the first local position at least `log_interval`
 (jittered by +-5 %) after the last one kept, as PX4's logger keeps ~10 Hz. vehicle_land_detected holds what `expected` says (times of the landed changes).
 """
@@ -68,7 +68,7 @@ def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.
            expected=None, hover_estimate=0.5, params=None, uuid="000000000000000000000001", seed=1):
     tl = timeline or Timeline()
     w = ULogWriter(t0_us)
-    release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.9": 0x010900FF, "1.8": 0x010802FF}[style]
+    release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.10": 0x010A01FF, "1.9": 0x010900FF, "1.8": 0x010802FF}[style]
     w.info("ver_sw_release", release, "uint32_t")
     w.info("ver_sw", "0123456789abcdef0123456789abcdef01234567")
     w.info("ver_hw", "SYNTHETIC")

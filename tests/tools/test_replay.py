@@ -126,7 +126,7 @@ def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
     assert conv.profile.vehicle == "mc_px4v1_9"
     grid = np.arange(t0, t0 + int(tl.end * 1e6), 10_000)
     on = sum(tracks[s].at(grid) for s in ("landed", "maybe_landed", "ground_contact", "freefall"))
-    assert on.max() <= 1  # PX4 <= 1.10: one state at a time
+    assert on.max() <= 1  # PX4 <= 1.9: one state at a time
     ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
     assert [v for _, v in ch] == [0, 1]
     landing = (ch[1][0] - t0) / 1e6
@@ -134,6 +134,21 @@ def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
     # after 0.35 s, maybe landed 0.25 s and landed 0.3 s later, each read a 50 Hz step after
     # the stage before it rose (PX4 <= 1.10 updated the stages last to first)
     late = landing - (tl.touchdown + 0.35 + 0.25 + 0.3 + 2 * 0.02)
+    assert 0.0 <= late <= 3 * 0.02
+
+
+@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
+def test_offline_replay_of_a_synthetic_1_10_flight_publishes_every_flag(tmp_path):
+    """PX4 1.10 (mc_px4v1_10): 1.9's 50 Hz timer and stage times, every flag published."""
+    if not have_replay():
+        pytest.skip("build/replay cannot be built here")
+    tl, conv, tracks, t0, d = run_offline(tmp_path, "1.10", period_us=4000)
+    assert conv.profile.vehicle == "mc_px4v1_10" and conv.grid.kind == "fixed"
+    end = t0 + int(tl.end * 1e6) - 100_000
+    assert all(tracks[s].at(np.array([end]))[0] == 1 for s in ("landed", "maybe_landed", "ground_contact"))
+    ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
+    assert [v for _, v in ch] == [0, 1]
+    late = (ch[1][0] - t0) / 1e6 - (tl.touchdown + 0.35 + 0.25 + 0.3 + 2 * 0.02)
     assert 0.0 <= late <= 3 * 0.02
 
 

@@ -82,14 +82,16 @@ def test_pre_1_9_fixed_wing_from_is_rotary_wing(tmp_path):
     assert profiles.vehicle_kind(log)[0] == "fw"
 
 
-@pytest.mark.parametrize("version,kind,vehicle,cadence,flags", [
-    ((1, 13, 3), "fw", "fw", "lpos", False), ((1, 15, 0), "fw", "fw", "lpos", True),
-    ((1, 9, 0), "fw", "fw", "fixed", False), ((1, 11, 2), "vtol", "vtol", "lpos", True),
-    ((1, 14, 0), "vtol", "vtol", "lpos", True), ((1, 13, 3), "mc", "mc_px4v1_12", "lpos", True)])
-def test_kind_picks_the_vehicle_version_keeps_cadence_and_topics(version, kind, vehicle, cadence, flags):
-    p, _ = profiles.choose(Version(*version), kind)
+@pytest.mark.parametrize("version,kind,vehicle,cadence,flags,warn", [
+    ((1, 13, 3), "fw", "fw", "lpos", False, False), ((1, 15, 0), "fw", "fw", "lpos", True, False),
+    ((1, 9, 0), "fw", "fw", "fixed", False, False), ((1, 11, 2), "vtol", "vtol_px4v1_11", "lpos", True, False),
+    ((1, 14, 0), "vtol", "vtol", "lpos", True, False), ((1, 13, 3), "vtol", "vtol", "lpos", True, True),
+    ((1, 13, 3), "mc", "mc_px4v1_12", "lpos", True, False)])
+def test_kind_picks_the_vehicle_version_keeps_cadence_and_topics(version, kind, vehicle, cadence, flags, warn):
+    p, w = profiles.choose(Version(*version), kind)
     base, _ = profiles.choose(Version(*version))
     assert p.vehicle == vehicle and p.cadence == cadence and p.velocity_flags == flags
+    assert (w is not None) == warn        # a VTOL on rules without a VTOL vehicle of their own
     assert p.thrust_from_actuator_controls == base.thrust_from_actuator_controls  # VTOL's hover half reads it
     assert p.setpoint_topics == base.setpoint_topics
     assert p.fastest_acceleration == (kind == "fw")
@@ -101,6 +103,8 @@ def test_convert_runs_a_fixed_wing_log_as_fw(tmp_path):
     assert c.profile.vehicle == "fw" and c.meta()["vehicle"] == "fw"
     assert any("fw (from vehicle_status.vehicle_type" in n for n in c.notes)
     assert convert.convert(log, profile="vtol").profile.vehicle == "vtol"   # an explicit choice wins
+    assert convert.convert(log, profile="vtol_px4v1_11").profile.setpoint_topics[0] == \
+        "vehicle_local_position_setpoint"                                   # with its release's topics
 
 
 # --- fixed-wing inputs ------------------------------------------------------------------------

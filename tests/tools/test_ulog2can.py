@@ -53,7 +53,7 @@ def test_release_word_is_decoded():
 @pytest.mark.parametrize("version,vehicle,warn", [
     ((1, 15, 0), "mc", False), ((1, 14, 3), "mc", False), ((1, 9, 0), "mc_px4v1_9", False),
     ((1, 8, 2), "mc_px4v1_9", False), ((1, 12, 3), "mc_px4v1_12", False), ((1, 13, 3), "mc_px4v1_12", False),
-    ((1, 11, 2), "mc_px4v1_11", False), ((1, 10, 1), "mc_px4v1_9", True), ((1, 7, 0), "mc_px4v1_9", True)])
+    ((1, 11, 2), "mc_px4v1_11", False), ((1, 10, 1), "mc_px4v1_10", False), ((1, 7, 0), "mc_px4v1_9", True)])
 def test_profile_follows_the_version(version, vehicle, warn):
     p, w = profiles.choose(Version(*version))
     assert p.vehicle == vehicle
@@ -69,6 +69,8 @@ def test_every_profile_vehicle_is_in_the_spec():
             names.add(yaml.safe_load(fh)["vehicle"])
     for p in profiles.PROFILES:
         assert p.vehicle in names, p
+    for v in list(profiles.VTOL_BY_BASE.values()) + ["fw"]:
+        assert v in names, v
 
 
 # --- topic and field renames -----------------------------------------------------------------
@@ -138,7 +140,7 @@ def test_pre_1_13_sources(tmp_path):
     assert list(armed.at(np.array([1_500_000, 2_500_000]))) == [1, 0]
     assert list(crc.at(np.array([1_500_000, 2_500_000]))) == [0, 1]  # MANUAL, then POSCTL
     assert m.signals["vz_setpoint"].source == "vehicle_local_position_setpoint.vz"
-    # PX4 <= 1.10 ignores a position setpoint older than 0.5 s
+    # PX4 <= 1.9 ignores a position setpoint older than 0.5 s
     assert m.signals["vz_setpoint"].at(np.array([1_400_000]))[0] == pytest.approx(0.9)
     assert math.isnan(m.signals["vz_setpoint"].at(np.array([1_600_000]))[0])
 
