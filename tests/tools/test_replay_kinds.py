@@ -157,6 +157,22 @@ def test_fixed_wing_takes_the_faster_logged_acceleration(tmp_path):
     assert mc.signals["ax"].source == "vehicle_acceleration.xyz[0]"   # what the multicopter read
 
 
+def test_vtol_mode_and_transition_from_vehicle_status(tmp_path):
+    """PX4's VTOL detector reads vehicle_status.vehicle_type (the current mode: fixed wing in
+    forward flight); in_transition_mode goes to in_transition. vtol_vehicle_status is not
+    what the detector read."""
+    rows = [{"timestamp": 1_000_000, "arming_state": 2, "vehicle_type": 1, "is_vtol": True},
+            {"timestamp": 1_500_000, "arming_state": 2, "vehicle_type": 1, "is_vtol": True, "in_transition_mode": True},
+            {"timestamp": 2_000_000, "arming_state": 2, "vehicle_type": 2, "is_vtol": True}]
+    log = write(tmp_path / "vt.ulg", R_1_11_2, [lpos(), ("vehicle_status", STATUS, rows)])
+    p, _ = profiles.choose(log.version, profiles.vehicle_kind(log)[0])
+    assert p.vehicle == "vtol_px4v1_11"
+    m = inputs.map_signals(log, p, interp="none")
+    t = np.array([1_200_000, 1_700_000, 2_500_000])
+    assert list(m.signals["vehicle_type"].at(t)) == [1, 1, 2]
+    assert list(m.signals["in_transition"].at(t)) == [0, 1, 0]
+
+
 # --- the estimator period ---------------------------------------------------------------------
 def test_period_from_timestamp_sample_when_publication_jitters(tmp_path):
     """Publications ~100 ms apart ± 1 ms (a busy board): they fit no period within 300 µs
