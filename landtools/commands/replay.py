@@ -3,11 +3,12 @@
   landtools replay [--bus] [--out DIR] [--replay BIN] [--node BIN] LOGS_DIR|LOG.ulg...
 
 For each log: convert it (as landtools ulog2can: input frames, parameters from the log, the
-profile its PX4 version needs), run the offline harness (build/replay: the node's logic
-without a bus), and with --bus also play it through build/landd on vcan0 (scripts/with-vcan:
-natively or in a VM; real time). Compares with vehicle_land_detected, writes a PNG timeline
-per log, and prints one table. Logs of one boot (same autopilot, one after the other in
-boot time) are replayed as one run, the detector's state carried over.
+profile its PX4 version and vehicle_status need: multicopter, fw, vtol), run the offline
+harness (build/replay: the node's logic without a bus), and with --bus also play it
+through build/landd on vcan0 (scripts/with-vcan: natively or in a VM; real time).
+Compares with vehicle_land_detected, writes a PNG timeline per log, and prints one table.
+Logs of one boot (same autopilot, one after the other in boot time) are replayed as one
+run, the detector's state carried over.
 
 A log that lacks what a replay needs (no vehicle_local_position to step on, no
 vehicle_land_detected to compare with, not a readable ULog) gets a one-line reason as its

@@ -7,7 +7,8 @@
   landtools ulog2can LOG.ulg --play [--iface vcan0] [--speed 1]
       sends the frames on a SocketCAN bus with python-can, at the log's pace (x speed).
 
-The profile (spec vehicle) follows the log's PX4 version (landtools/px4log/profiles.py); the
+The profile (spec vehicle) follows the log's PX4 version and, for a fixed wing or VTOL, its
+vehicle_status (landtools/px4log/profiles.py); the
 cadence is PX4's: every local-position publication rebuilt from the logged ones (1.11+),
 or the detector's 50 Hz timer (1.10 and older).
 """
