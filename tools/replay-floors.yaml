@@ -10,7 +10,8 @@ luk8426_flugdrohne_log_55_2023-6-14-16-34-26:
   landed: 99.62
   reason: >-
     an 8 s log: take-off 20 ms (two 10.04 ms steps) and landing 10 ms early are 0.38 % of it;
-    the thrust that decides both grazes its limit between logged samples (interpolated at 50 Hz)
+    the thrust that decides both crosses its limit between logged samples (25 Hz): held instead
+    of interpolated it gives 100 %, at a cost on three ../shared/logs flights
   plot: timeline.png
 
 luk8426_flugdrohne_log_87_2023-6-21-11-13-34:
