@@ -7,7 +7,8 @@
   landtools ulog2can LOG.ulg --play [--iface vcan0] [--speed 1]
       sends the frames on a SocketCAN bus with python-can, at the log's pace (x speed).
 
-The profile (spec vehicle) follows the log's PX4 version (landtools/px4log/profiles.py); the
+The profile (spec vehicle) follows the log's PX4 version and, for a fixed wing or VTOL, its
+vehicle_status (landtools/px4log/profiles.py); the
 cadence is PX4's: every local-position publication rebuilt from the logged ones (1.11+),
 or the detector's 50 Hz timer (1.10 and older).
 """
@@ -26,8 +27,9 @@ def main(argv=None):
     ap.add_argument("-o", "--output", help="candump -l log to write")
     ap.add_argument("--params-from-log", action="store_true", help="take the detector's parameters from the log")
     ap.add_argument("--params-out", help="parameter file to write (default: OUTPUT with .params)")
-    ap.add_argument("--profile", help="profile name or spec vehicle (default: from the log's PX4 version): " +
-                    ", ".join(f"{p.name} ({p.vehicle})" for p in profiles.PROFILES))
+    ap.add_argument("--profile", help="profile name or spec vehicle (default: from the log's PX4 version and "
+                    "vehicle_status): " + ", ".join(f"{p.name} ({p.vehicle})" for p in profiles.PROFILES) +
+                    "; fw, vtol (with the version's cadence and topics)")
     ap.add_argument("--cadence", choices=("lpos", "fixed", "logged", "ld"), help="detector step grid (default: profile's)")
     ap.add_argument("--hz", type=float, help="rate of the fixed cadence (default: the profile's, 50)")
     ap.add_argument("--interp", help="continuous signals interpolated between logged samples: continuous (default), "
