@@ -20,3 +20,10 @@ def make_vars():
     """make's GEN= and BUILD= for the folders above (to build what a test needs there);
     none for the checkout's own, so make builds exactly what `make` alone would."""
     return [f"GEN={GEN}", f"BUILD={BUILD}"] if EDITED else []
+
+
+def make_target(under_build):
+    """The make target that builds BUILD/under_build: make's rules name the checkout's own
+    as build/..., relative (an absolute path would match no rule on a fresh clone, where
+    the file is not there yet), and an edited copy's by the absolute BUILD= make_vars gives."""
+    return str(BUILD / under_build) if EDITED else f"build/{under_build}"

@@ -45,7 +45,7 @@ def tshark(capture, *args, lua=LUA):
 @pytest.fixture(scope="module")
 def capture(tmp_path_factory):
     d = tmp_path_factory.mktemp("dissector")
-    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), f"{paths.BUILD}/replay"], capture_output=True,
+    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), paths.make_target("replay")], capture_output=True,
                        text=True)
     assert r.returncode == 0, r.stderr
     inputs, outputs = d / "in.log", d / "out.log"

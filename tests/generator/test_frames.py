@@ -19,7 +19,7 @@ import yaml
 
 from generator.model import load_spec  # the top folder is on sys.path: run as python3 -m pytest
 
-from paths import BUILD, GEN, ROOT, SPEC, make_vars  # tests/common: the checkout's, or an edited copy's
+from paths import BUILD, GEN, ROOT, SPEC, make_target, make_vars  # tests/common: the checkout's, or an edited copy's
 # How many bits the mask fields need: as many as the spec under test has conditions and groups.
 _SPEC_DOCS = {n: yaml.safe_load((SPEC / n).read_text()) for n in ("landd.yaml", "inputs.yaml")}
 N_CONDITIONS = len(_SPEC_DOCS["landd.yaml"]["outputs"]["conditions"])
@@ -348,7 +348,7 @@ def make_tool():
     env_tool = os.environ.get("LANDD_CODEC_TOOL")
     if env_tool:
         return Tool(env_tool)
-    r = subprocess.run(["make", "-s", *make_vars(), f"{BUILD}/tests/codec_tool"], cwd=ROOT, capture_output=True,
+    r = subprocess.run(["make", "-s", *make_vars(), make_target("tests/codec_tool")], cwd=ROOT, capture_output=True,
                        text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     return Tool(BUILD / "tests" / "codec_tool")

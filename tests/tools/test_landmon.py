@@ -21,7 +21,7 @@ IDS = SPEC.frame_ids
 @pytest.fixture(scope="module")
 def pack():
     if not os.path.exists(CODEC_TOOL):
-        assert subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), CODEC_TOOL]).returncode == 0
+        assert subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), paths.make_target("tests/codec_tool")]).returncode == 0
 
     def _pack(frame, **values):
         args = [f"{k}={v}" for k, v in values.items()]

@@ -16,7 +16,7 @@ GOOD = "(1700000000.100000) vcan0 105#0011223344556677"
 
 @pytest.fixture(scope="module", autouse=True)
 def built():
-    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), REPLAY], capture_output=True, text=True)
+    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), paths.make_target("replay")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
 
 
