@@ -85,7 +85,18 @@ def main(argv=None):
     ap.add_argument("--json", help="write all results here")
     ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
     ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
+    fl = ap.add_argument_group("fleet replay (landtools/fleet; docs/replay.md): each log on its own, in parallel, "
+                               "resumable; any of these options selects it")
+    fl.add_argument("--jobs", type=int, help="logs replayed at once (0: all cores)")
+    fl.add_argument("--timeout", type=float, default=300.0, help="seconds per log before it is killed (default 300)")
+    fl.add_argument("--no-resume", action="store_true", help="replay every log again, even one whose stored "
+                    "result was made from the same log, spec, parameters, harness and converter")
+    fl.add_argument("--against", metavar="REF", help="also replay under REF (a git revision of spec/, or a params "
+                    "file) and list the flights whose landed or disarm timeline changes")
+    fl.add_argument("--html", metavar="FILE", help="write the results as one self-contained HTML page")
+    fl.add_argument("--dask", metavar="ADDR", help="run on the Dask cluster at ADDR (tcp://host:8786)")
     a = ap.parse_args(argv)
+    fleet = a.jobs is not None or a.dask or a.against or a.html or a.no_resume
     try:
         a.out = a.out or str(checkout.build("replay-results"))
         a.replay = a.replay or str(checkout.build("replay"))
@@ -98,6 +109,20 @@ def main(argv=None):
     if not paths:
         print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
         return 1
+    if fleet:
+        if a.bus or a.check or a.targets:
+            print("landtools replay: --bus, --check and --targets are the sequential path's (one log after "
+                  "another); not with --jobs, --dask, --against, --html or --no-resume", file=sys.stderr)
+            return 2
+        from ..fleet import run as fleet_run
+        a.dbc = str(checkout.dbc(a.dbc))
+        a.spec = str(checkout.spec_dir(a.spec))
+        try:
+            root = str(checkout.root())
+        except checkout.NoCheckout:
+            root = os.getcwd()
+        os.makedirs(a.out, exist_ok=True)
+        return fleet_run.main(a, paths, root)
     os.makedirs(a.out, exist_ok=True)
     # A log that cannot be replayed or compared gets a one-line reason (its row in the table)
     # and the run goes on with the others.

@@ -1,0 +1,49 @@
+"""The fleet run's table on stdout: one row per log, failures with their one-line reason, then
+a summary. Rows are worker.replay_one's dicts."""
+
+
+def generation(row):
+    """The table a row belongs in: its PX4 release (major.minor) and vehicle."""
+    m = row.get("meta") or {}
+    v = str(m.get("px4_version") or "unknown")
+    parts = v.lstrip("v").split(".")
+    rel = ".".join(parts[:2]) if len(parts) >= 2 and parts[0].isdigit() else v
+    return f"PX4 {rel} / {m.get('vehicle') or 'no vehicle'}"
+
+
+def landed(row):
+    return (row.get("offline") or {}).get("states", {}).get("landed")
+
+
+def summary_cells(row):
+    ld = landed(row)
+    if ld is None:
+        return None
+    offs = [m["offset_ms"] for m in ld["matched"]]
+    return {"agree": ld["agree"], "px4": len(ld["px4_transitions"]), "ours": len(ld["our_transitions"]),
+            "matched": len(ld["matched"]), "worst_ms": max((abs(x) for x in offs), default=None)}
+
+
+def print_table(rows, out):
+    hdr = f"{'log':40s} {'generation':24s} {'landed %':>8s} {'px4/ours/match':>14s} {'worst ms':>8s}  status"
+    print(hdr, file=out)
+    print("-" * len(hdr), file=out)
+    agrees = []
+    for name in sorted(rows):
+        r = rows[name]
+        c = summary_cells(r)
+        if "error" in r or c is None:
+            print(f"{name[:40]:40s} {'-':24s} {'-':>8s} {'-':>14s} {'-':>8s}  error: {r.get('error', 'no result')}",
+                  file=out)
+            continue
+        agrees.append(c["agree"])
+        worst = f"{c['worst_ms']:8.1f}" if c["worst_ms"] is not None else f"{'-':>8s}"
+        tr = f"{c['px4']}/{c['ours']}/{c['matched']}"
+        print(f"{name[:40]:40s} {generation(r)[:24]:24s} {100 * c['agree']:8.2f} {tr:>14s} {worst}  "
+              f"{'reused' if r.get('reused') else 'replayed'}", file=out)
+    print("-" * len(hdr), file=out)
+    failed = sum(1 for r in rows.values() if "error" in r)
+    reused = sum(1 for r in rows.values() if r.get("reused"))
+    mean = f"{100 * sum(agrees) / len(agrees):.2f}%" if agrees else "-"
+    print(f"fleet: {len(rows)} logs, {len(rows) - failed} replayed ({reused} reused from a previous run), "
+          f"{failed} failed; landed agreement mean {mean}", file=out)
