@@ -85,7 +85,7 @@ def _replay(path, settings, d, row):
     try:
         L = Log(path)
     except Exception as e:   # pyulog raises whatever a damaged file makes it raise
-        raise RuntimeError(f"not a readable ULog: {one_line(e)}")
+        raise RuntimeError(f"not a readable ULog: {one_line(str(e))}")
     if L.topic("vehicle_land_detected") is None:
         raise RuntimeError("no vehicle_land_detected: nothing to compare with")
     enc = _encoders(settings)
