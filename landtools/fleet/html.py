@@ -8,7 +8,7 @@ import os
 
 from . import regress, table
 
-SORT_JS = """
+SORT_JS = r"""
 function sortBy(th, numeric) {
   const tbl = th.closest('table'), body = tbl.tBodies[0], col = th.cellIndex;
   const dir = th.dataset.dir === 'asc' ? 'desc' : 'asc';
@@ -22,6 +22,16 @@ function sortBy(th, numeric) {
     return dir === 'asc' ? c : -c; });
   for (const r of rows) body.appendChild(r);
 }
+// page.html#sort=agree (or worst, change, log, status; ascending, or descending with a "-"
+// before the name) opens the page sorted, which is also how the browser test checks the sort.
+window.addEventListener('DOMContentLoaded', () => {
+  const m = location.hash.match(/^#sort=(-?)(\w+)$/);
+  if (!m) return;
+  for (const th of document.querySelectorAll('th[data-key=' + m[2] + ']')) {
+    th.dataset.dir = m[1] ? 'asc' : 'desc';   // the click turns it round
+    th.click();
+  }
+});
 """
 
 CSS = """
@@ -49,7 +59,7 @@ def _img(path, cls):
     return f'<img class="{cls}" alt="{H.escape(os.path.basename(path))}" src="{uri}">' if uri else "-"
 
 
-def _row(name, r, changed):
+def _row(name, r, regression):
     c = table.summary_cells(r)
     ch = r.get("change")
     size = "" if ch is None else ("1e9" if ch["size_ms"] is None else f"{ch['size_ms']:.3f}")
@@ -64,18 +74,22 @@ def _row(name, r, changed):
         cells += [f'<td class="num" data-v="{c["agree"]:.6f}">{100 * c["agree"]:.2f}</td>',
                   f'<td>{c["px4"]}/{c["ours"]}/{c["matched"]}</td>',
                   f'<td class="num" data-v="{worst}">{worst_txt}</td>']
-    cells.append(f'<td class="num" data-v="{size or "NaN"}">{H.escape(size_txt)}'
-                 f'{"<br>" + H.escape(regress.describe(ch)) if ch else ""}</td>')
+    if regression:
+        cells.append(f'<td class="num" data-v="{size or "NaN"}">{H.escape(size_txt)}'
+                     f'{"<br>" + H.escape(regress.describe(ch)) if ch else ""}</td>')
     status = f"error: {r['error']}" if "error" in r else ("reused" if r.get("reused") else "replayed")
     cells.append(f'<td>{H.escape(status)}</td>')
     cells.append(f'<td>{_img(r.get("png"), "tl")}</td>')
     return f'<tr class="{cls}" data-log="{H.escape(name)}">' + "".join(cells) + "</tr>"
 
 
-HEAD = ('<thead><tr><th onclick="sortBy(this,false)">log</th><th onclick="sortBy(this,true)">landed agreement %</th>'
-        '<th>PX4/ours/matched landed transitions</th><th onclick="sortBy(this,true)">worst offset ms</th>'
-        '<th onclick="sortBy(this,true)">change</th><th onclick="sortBy(this,false)">status</th>'
-        '<th>timeline</th></tr></thead>')
+def head(regression):
+    return ('<thead><tr><th data-key="log" onclick="sortBy(this,false)">log</th>'
+            '<th data-key="agree" onclick="sortBy(this,true)">landed agreement %</th>'
+            '<th>PX4/ours/matched landed transitions</th>'
+            '<th data-key="worst" onclick="sortBy(this,true)">worst offset ms</th>'
+            + ('<th data-key="change" onclick="sortBy(this,true)">change</th>' if regression else '')
+            + '<th data-key="status" onclick="sortBy(this,false)">status</th><th>timeline</th></tr></thead>')
 
 
 def write(path, rows, changes=None, against=None, title="landd fleet replay"):
@@ -87,7 +101,7 @@ def write(path, rows, changes=None, against=None, title="landd fleet replay"):
     if changes is not None:
         parts.append(f'<h2 id="changed">Changed flights ({len(changes)})</h2>')
         if changes:
-            parts.append('<table class="changes">' + HEAD + "<tbody>")
+            parts.append('<table class="changes">' + head(True) + "<tbody>")
             parts += [_row(n, rows[n], True) for n, _ in changes]
             parts.append("</tbody></table>")
             for n, ch in changes:
@@ -100,10 +114,12 @@ def write(path, rows, changes=None, against=None, title="landd fleet replay"):
     for n in sorted(rows):
         groups.setdefault(table.generation(rows[n]) if "error" not in rows[n] else "not replayed", []).append(n)
     changed = {n for n, _ in (changes or [])}
+    regression = changes is not None
     for g in sorted(groups, key=lambda g: (g == "not replayed", g)):
         names = sorted(groups[g], key=lambda n: (n not in changed, n))   # changed flights first
-        parts.append(f"<h2>{H.escape(g)} ({len(names)})</h2><table class='generation'>" + HEAD + "<tbody>")
-        parts += [_row(n, rows[n], n in changed) for n in names]
+        parts.append(f"<h2>{H.escape(g)} ({len(names)})</h2><table class='generation'>" + head(regression)
+                     + "<tbody>")
+        parts += [_row(n, rows[n], regression) for n in names]
         parts.append("</tbody></table>")
     parts.append("</body></html>")
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
