@@ -53,7 +53,7 @@ check-suites: $(CHECK_SUITES)
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
 # or in one VM (scripts/with-vcan), never skipped.
-test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, sanitizers, fuzzing, vcan, spin
+test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, fleet replay, sanitizers, fuzzing, vcan, spin
 	$(MAKE) check-gen
 	$(MAKE) test-generator
 	$(MAKE) test-unit
@@ -65,6 +65,7 @@ test: deps ## every test (what CI runs): make check, portable build, firmware (o
 	$(MAKE) test-spec-edit
 	$(MAKE) test-tools
 	$(MAKE) test-replay
+	$(MAKE) test-fleet
 	$(MAKE) test-hardening-host
 	$(MAKE) test-bus
 	$(MAKE) verify

@@ -23,6 +23,7 @@ docs-tools: $(BUILD)/replay ## remake docs/landmon.txt and docs/landplot.png
 	$(PYTHON) -m landtools monitor --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
 	$(PYTHON) -m landtools plot $(BUILD)/docs/normal.log -o docs/landplot.png --title "landtools/flight.py normal, through landd"
 
-# tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool).
+# tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool). The fleet
+# replay's tests (a browser, a Dask cluster) are make test-fleet's, outside make check.
 test-tools: $(BUILD)/replay $(CODEC_TOOL) $(BUILD)/landd ## tool tests (pytest): ulog2can, replay, landmon, landplot, candump
-	$(PYTHON) -m pytest -q tests/tools
+	$(PYTHON) -m pytest -q tests/tools --ignore-glob='tests/tools/test_fleet_*'
