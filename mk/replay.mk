@@ -23,7 +23,7 @@ $(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h $(NODE_T
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Itools $< tools/candump_line.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
-replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd (BUS=0: offline only)
+replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd (BUS=0: offline only; JOBS=N: the fleet path)
 	$(PYTHON) -m landtools replay --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json $(if $(filter 1,$(BUS)),--bus) \
 	    $(FLEET_ARGS) $(LOGS)
 

@@ -23,23 +23,20 @@ def _run_rows(paths, s, a, label=""):
     return pool.run_local(paths, s, jobs=a.jobs or None, timeout=a.timeout, on_row=prog.update)
 
 
-def clean(row):
-    """A row as results.json keeps it (the reuse flag and timings are the run's, not the log's)."""
-    return {k: v for k, v in row.items() if k not in ("traceback",)}
-
-
 def main(a, paths, root):
-    s = settings_mod.make(a.out, a.replay, a.dbc, a.spec, cadence=a.cadence, hz=a.hz, interp=a.interp,
-                          no_png=a.no_png and not a.html and not a.against, timeout=a.timeout,
-                          resume=not a.no_resume)
-    rows = _run_rows(paths, s, a, "this tree" if a.against else "")
-    changes, ref_label = None, None
-    if a.against:
+    ref = None
+    if a.against:   # first: a REF that is neither a file nor a revision costs no replay
         try:
             ref = against_mod.reference(a.against, root, a.out)
         except (against_mod.AgainstError, subprocess.CalledProcessError) as e:
             print(f"landtools replay: {e}", file=sys.stderr)
             return 2
+    s = settings_mod.make(a.out, a.replay, a.dbc, a.spec, cadence=a.cadence, hz=a.hz, interp=a.interp,
+                          no_png=a.no_png and not a.against,   # a change's side-by-side needs both PNGs
+                          timeout=a.timeout, resume=not a.no_resume)
+    rows = _run_rows(paths, s, a, "this tree" if a.against else "")
+    changes, ref_label = None, None
+    if ref is not None:
         ref_label = ref.pop("label")
         rs = settings_mod.make(os.path.join(a.out, "against"), ref.get("replay", a.replay), ref.get("dbc", a.dbc),
                                ref.get("spec", a.spec), cadence=a.cadence, hz=a.hz, interp=a.interp,
@@ -60,12 +57,12 @@ def main(a, paths, root):
             json.dump({"against": ref_label, "changed": [{"name": n, **ch} for n, ch in changes]}, f, indent=1)
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({n: clean(r) for n, r in sorted(rows.items())}, f, indent=1, sort_keys=True)
+            json.dump(dict(sorted(rows.items())), f, indent=1, sort_keys=True)
     if a.html:
         from . import html
         html.write(a.html, rows, changes=changes, against=ref_label)
         print(f"landtools replay: report {a.html}", file=sys.stderr)
-    # as the sequential path: a harness that failed or hung is a failure of the run; a log
-    # that cannot be replayed (damaged, nothing to compare with) is only its row
-    bad = [n for n, r in rows.items() if r.get("error", "").startswith(("offline harness", "timed out"))]
+    # as the sequential path: a harness that failed or hung (or a lost Dask task) is a failure
+    # of the run; a log that cannot be replayed (damaged, nothing to compare with) is only its row
+    bad = [n for n, r in rows.items() if r.get("error", "").startswith(("offline harness", "timed out", "dask:"))]
     return 1 if bad else 0

@@ -11,7 +11,6 @@ import json
 import os
 import subprocess
 import time
-import traceback
 
 # Our tracks kept per row: what a regression compares (landed and disarm timelines) and the
 # states the table shows.
@@ -142,9 +141,8 @@ def replay_one(log_path, settings):
         os.makedirs(d, exist_ok=True)
         _replay(log_path, settings, d, row)
     except Exception as e:
-        row["error"] = one_line(e) if not isinstance(e, RuntimeError) else one_line(str(e))
-        if settings.get("debug"):
-            row["traceback"] = traceback.format_exc()
+        # RuntimeError carries our own reason; anything else is named by its type
+        row["error"] = one_line(str(e)) if isinstance(e, RuntimeError) else one_line(e)
     row["reused"] = False
     row["seconds"] = round(time.monotonic() - t_start, 3)
     store(row, settings)
