@@ -11,7 +11,7 @@ OPT ?= -O2 -g
 STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
 CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN)
 LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
-# PX4 logs for the replay checks (optional: without the folder they say so and check nothing).
+# PX4 logs for the replay checks (without the folder they fail; NO_PX4_LOGS=1 leaves them out, loudly).
 LOGS ?= ../shared/logs
 
 # Which vehicles' tables the build holds (all by default); the others are left out.

@@ -5,6 +5,7 @@ Each log is replayed on its own (fresh detector state, unlike the sequential pat
 chains logs of one boot) by worker.replay_one, in parallel; results are
 OUT/<name>/row.json (reused by a later run whose inputs did not change), results.json
 (keyed by log name; a failed log has "error") and the table on stdout."""
+import collections
 import json
 import os
 import subprocess
@@ -12,6 +13,7 @@ import sys
 
 from . import against as against_mod, pool, regress, settings as settings_mod, table
 from .progress import Progress
+from .worker import log_name
 
 
 def _run_rows(paths, s, a, label=""):
@@ -24,6 +26,17 @@ def _run_rows(paths, s, a, label=""):
 
 
 def main(a, paths, root):
+    # Results are kept by log name (OUT/<name>/, results.json): two logs of one name would
+    # overwrite each other's, so such a run is refused before anything is replayed.
+    seen = collections.defaultdict(list)
+    for p in paths:
+        seen[log_name(p)].append(p)
+    twice = {n: ps for n, ps in seen.items() if len(ps) > 1}
+    if twice:
+        for n, ps in sorted(twice.items()):
+            print(f"landtools replay: two logs named {n}: {', '.join(ps)} (their results would overwrite each "
+                  "other's: rename one, or replay them in separate runs)", file=sys.stderr)
+        return 2
     ref = None
     if a.against:   # first: a REF that is neither a file nor a revision costs no replay
         try:

@@ -4,8 +4,11 @@ runs the machinery's tests on the worked example's spec that way). The landtools
 honours the same variables (landtools/checkout.py), so a tool run by a test decodes with
 the spec the node under test was built from. pytest finds this module through
 pyproject.toml's pythonpath."""
+import glob
 import os
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = Path(os.environ.get("LANDD_SPEC") or ROOT / "spec")
@@ -27,3 +30,15 @@ def make_target(under_build):
     as build/..., relative (an absolute path would match no rule on a fresh clone, where
     the file is not there yet), and an edited copy's by the absolute BUILD= make_vars gives."""
     return str(BUILD / under_build) if EDITED else f"build/{under_build}"
+
+
+def px4_logs(folder):
+    """The .ulg files in folder, for a test that checks landd against real PX4 logs. Without
+    them the test fails, saying so (CI has ../shared beside the clone): it is skipped only
+    when NO_PX4_LOGS=1 asks for that (make's NO_PX4_LOGS=1 does the same for make's checks)."""
+    found = sorted(glob.glob(os.path.join(str(folder), "*.ulg")))
+    if found:
+        return found
+    if os.environ.get("NO_PX4_LOGS") == "1":
+        pytest.skip(f"NO_PX4_LOGS=1: no PX4 logs in {folder}, real-log agreement not checked")
+    pytest.fail(f"no PX4 logs in {folder} (LOGS=dir; NO_PX4_LOGS=1 leaves this check out)")

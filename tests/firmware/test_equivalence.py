@@ -15,6 +15,7 @@ import sys
 import pytest
 
 from fwpaths import FW_REPLAY, LOGS, REPLAY
+import paths  # tests/common
 
 from landtools import flight
 
@@ -67,10 +68,10 @@ def test_scripted_flight(tmp_path, name):
 ULOGS = sorted(glob.glob(os.path.join(LOGS, "*.ulg")))
 
 
-@pytest.mark.skipif(not ULOGS, reason=f"no PX4 logs in {LOGS}: the real logs were not checked "
-                    "(the scripted flights were)")
 @pytest.mark.parametrize("ulog", ULOGS or ["none"], ids=os.path.basename)
 def test_px4_log(tmp_path, ulog):
+    if not ULOGS:
+        paths.px4_logs(LOGS)  # fails (or, with NO_PX4_LOGS=1, skips) saying there are none
     name = os.path.splitext(os.path.basename(ulog))[0]
     out = tmp_path / f"{name}.in.log"
     run([sys.executable, "-m", "landtools", "ulog2can", ulog, "-o", str(out), "--params-from-log", "-q"])

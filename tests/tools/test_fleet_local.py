@@ -120,3 +120,14 @@ def test_progress_is_a_bar_on_a_terminal_and_a_line_per_log_elsewhere():
     p.update({"name": "x", "reused": True})
     p.update({"name": "y", "error": "bad"})
     assert out.getvalue().splitlines() == ["landtools replay: [1/2] x: reused", "landtools replay: [2/2] y: error: bad"]
+
+
+def test_two_logs_of_one_name_are_refused_before_anything_runs(logs, tmp_path):
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "b_115.ulg").write_bytes(open(os.path.join(logs, "b_115.ulg"), "rb").read())
+    out = tmp_path / "o"
+    r = F.replay(["--jobs", "2", "--no-png", "--out", str(out), "--json", str(tmp_path / "r.json"), logs, str(other)])
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "two logs named b_115" in r.stderr and str(other / "b_115.ulg") in r.stderr
+    assert not (tmp_path / "r.json").exists() and not any(out.glob("*/row.json")), "nothing half-written"

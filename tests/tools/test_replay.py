@@ -15,6 +15,8 @@ from landtools.frame import Frame
 from landtools.px4log import agreement, convert, params, synth
 from landtools.px4log.ulog import Log, boots
 
+import paths  # tests/common
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 REPLAY = os.path.join(ROOT, "build", "replay")
@@ -22,12 +24,11 @@ SHARED_LOGS = os.path.join(os.path.dirname(ROOT), "shared", "logs")
 DBC = os.path.join(ROOT, "gen", "landd.dbc")
 
 
-def have_replay():
+def need_replay():
+    """Builds build/replay if it is not there (make test builds it first anyway)."""
     if not os.path.exists(REPLAY):
         r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
-        if r.returncode != 0:
-            return False
-    return os.path.exists(REPLAY)
+        assert r.returncode == 0, f"build/replay cannot be built: {r.stderr}"
 
 
 # --- agreement ---------------------------------------------------------------------------------
@@ -98,10 +99,8 @@ def run_offline(tmp_path, style, **kw):
     return tl, conv, tracks, t0, d
 
 
-@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
 def test_offline_replay_of_a_synthetic_1_14_flight(tmp_path):
-    if not have_replay():
-        pytest.skip("build/replay cannot be built here")
+    need_replay()
     tl, conv, tracks, t0, d = run_offline(tmp_path, "1.14")
     ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
     assert [v for _, v in ch] == [0, 1]
@@ -118,10 +117,8 @@ def test_offline_replay_of_a_synthetic_1_14_flight(tmp_path):
     assert lines[0] == "t_us,states,conditions,lost_groups" and len(lines) > 3
 
 
-@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
 def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
-    if not have_replay():
-        pytest.skip("build/replay cannot be built here")
+    need_replay()
     tl, conv, tracks, t0, d = run_offline(tmp_path, "1.9", period_us=4000)
     assert conv.profile.vehicle == "mc_px4v1_9"
     grid = np.arange(t0, t0 + int(tl.end * 1e6), 10_000)
@@ -137,11 +134,9 @@ def test_offline_replay_of_a_synthetic_1_9_flight_is_exclusive(tmp_path):
     assert 0.0 <= late <= 3 * 0.02
 
 
-@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
 def test_offline_replay_of_a_synthetic_1_10_flight_publishes_every_flag(tmp_path):
     """PX4 1.10 (mc_px4v1_10): 1.9's 50 Hz timer and stage times, every flag published."""
-    if not have_replay():
-        pytest.skip("build/replay cannot be built here")
+    need_replay()
     tl, conv, tracks, t0, d = run_offline(tmp_path, "1.10", period_us=4000)
     assert conv.profile.vehicle == "mc_px4v1_10" and conv.grid.kind == "fixed"
     end = t0 + int(tl.end * 1e6) - 100_000
@@ -164,10 +159,8 @@ def _bare_log(path, topics):
     return w.save(str(path))
 
 
-@pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
 def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path):
-    if not have_replay():
-        pytest.skip("build/replay cannot be built here")
+    need_replay()
     logs = tmp_path / "logs"
     logs.mkdir()
     synth.flight(str(logs / "good.ulg"), "1.14")
@@ -198,7 +191,7 @@ def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path)
 def test_harness_refuses_a_negative_time(tmp_path):
     """A signed time in an input log is an error, not a clock near 2^64 that the backup timer
     then steps towards for ever."""
-    assert have_replay(), "build/replay cannot be built"
+    need_replay()
     p = tmp_path / "neg.log"
     p.write_text("(-000000001.500000) vcan0 100#0000000000000000\n")
     r = subprocess.run([REPLAY, "--vehicle", "mc", "-o", str(tmp_path / "o.log"), str(p)],
@@ -207,10 +200,9 @@ def test_harness_refuses_a_negative_time(tmp_path):
 
 
 # --- the benchmark (extra check, only where the shared logs are) -----------------------------------
-@pytest.mark.skipif(not os.path.isdir(SHARED_LOGS), reason="../shared/logs not present")
 def test_benchmark_on_shared_logs(tmp_path):
-    if not have_replay():
-        pytest.skip("build/replay cannot be built here")
+    paths.px4_logs(SHARED_LOGS)
+    need_replay()
     out = tmp_path / "results.json"
     r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--no-png", "--out",
                         str(tmp_path), "--json", str(out), SHARED_LOGS], capture_output=True, text=True)

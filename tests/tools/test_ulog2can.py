@@ -19,7 +19,6 @@ from landtools.px4log.ulogwriter import ULogWriter
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 DBC = os.path.join(ROOT, "gen", "landd.dbc")
-pytestmark = pytest.mark.skipif(not os.path.exists(DBC), reason="gen/landd.dbc not generated")
 
 
 @pytest.fixture(scope="module")
