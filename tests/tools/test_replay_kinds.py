@@ -12,7 +12,7 @@ import pytest
 from landtools import candump
 from landtools.px4log import agreement, convert, frames, inputs, params, profiles
 from landtools.px4log.ulog import Log, Version
-from landtools.px4log.ulogwriter import ULogWriter
+from small_ulog import small_log  # tests/common
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 REPLAY = os.path.join(ROOT, "build", "replay")
@@ -31,16 +31,7 @@ SC = [("uint64_t", "timestamp"), ("float", 3, "gyro_rad"), ("float", 3, "acceler
 
 
 def write(path, release, topics, params_=None):
-    w = ULogWriter(1_000_000)
-    w.info("ver_sw_release", release, "uint32_t")
-    w.info("sys_name", "PX4")
-    for k, v in (params_ or {}).items():
-        w.param(k, v)
-    for name, fields, rows in topics:
-        w.topic(name, fields)
-        for r in rows:
-            w.data(name, r)
-    return Log(w.save(str(path)))
+    return Log(small_log(path, release, topics, params_))
 
 
 def status(vehicle_type, is_vtol=False, t=1_000_000):

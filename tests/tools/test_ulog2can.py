@@ -14,7 +14,7 @@ from landtools import candump
 from landtools.frame import Frame
 from landtools.px4log import convert, frames, inputs, params, profiles, synth
 from landtools.px4log.ulog import Log, Version, parse_release
-from landtools.px4log.ulogwriter import ULogWriter
+from small_ulog import small_log  # tests/common
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -24,22 +24,6 @@ DBC = os.path.join(ROOT, "gen", "landd.dbc")
 @pytest.fixture(scope="module")
 def codec():
     return frames.Encoders()
-
-
-def small_log(path, release=0x010E00FF, topics=(), params_=None, info=None):
-    """topics: [(name, fields, [rows])]."""
-    w = ULogWriter(1_000_000)
-    w.info("ver_sw_release", release, "uint32_t")
-    w.info("sys_name", "PX4")
-    for k, v in (info or {}).items():
-        w.info(k, v)
-    for k, v in (params_ or {}).items():
-        w.param(k, v)
-    for name, fields, rows in topics:
-        w.topic(name, fields)
-        for r in rows:
-            w.data(name, r)
-    return w.save(path)
 
 
 # --- versions and profiles ------------------------------------------------------------------
