@@ -77,7 +77,6 @@ bool candump_reader_next(candump_reader_t *r, node_frame_t *f)
                 fprintf(stderr, "%s: %s:%u: %s\n", r->prog, r->path, r->lineno, why);
                 r->status = 1;
             }
-            r->skipped++;
             continue;
         }
         if (r->started && (f->t_us < r->last_t_us)) {

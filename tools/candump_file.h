@@ -24,7 +24,6 @@ typedef struct {
     unsigned lineno;
     bool started;     /* a frame was read: last_t_us holds */
     uint64_t last_t_us;
-    uint64_t skipped; /* lines that were not frames: blank, comments, bad */
     int status;       /* 0, or 1 once a line was bad or time went backwards */
 } candump_reader_t;
 
