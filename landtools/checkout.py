@@ -58,3 +58,10 @@ def dbc(given: Optional[Path] = None) -> Path:
 def build(name: str) -> Path:
     """build/NAME of the checkout (the node, the replay harness)."""
     return _folder("LANDD_BUILD", "build") / name
+
+
+def make_command(target: Path) -> list:
+    """make building target (a build() path) from the folders the tools read: an edited
+    copy's gen/ into its build/, not the checkout's."""
+    return ["make", "-s", "-C", str(root()), f"BUILD={_folder('LANDD_BUILD', 'build')}",
+            f"GEN={_folder('LANDD_GEN', 'gen')}", str(target)]

@@ -28,9 +28,9 @@ def replayed(frames, node_args):
         raise SystemExit(f"landplot: a log of inputs only is run through build/replay: {e}; "
                          "or plot it as it is with --replay never")
     if not replay.exists():
-        r = subprocess.run(["make", "-s", "-C", str(checkout.root()), "build/replay"])
+        r = subprocess.run(checkout.make_command(replay))
         if r.returncode != 0:
-            raise SystemExit("landplot: build/replay is missing and could not be built")
+            raise SystemExit(f"landplot: {replay} is missing and could not be built")
     with tempfile.TemporaryDirectory() as d:
         log, out = Path(d) / "in.log", Path(d) / "out.log"
         candump.write_file(log, frames)

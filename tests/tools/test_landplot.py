@@ -1,6 +1,7 @@
 """landplot on a log written by landtools/flight.py: the input-only log goes through build/replay
 (the node's logic), and the timeline shows the states where the flight puts them."""
 import io
+import os
 import subprocess
 import sys
 
@@ -30,6 +31,19 @@ def test_png_from_an_input_only_log(normal_log, tmp_path):
     assert "1 disarm(s)" in r.stdout and "land_state frames" in r.stdout
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and 5_000 < len(data) < 150_000
+
+
+def test_under_landd_build_the_replay_is_built_there(normal_log, tmp_path):
+    """An edited copy's tools (LANDD_BUILD, as make test-spec-edit sets it) run that copy's
+    build/replay: when it is missing, landplot builds it there, not in the checkout."""
+    log, _ = normal_log
+    build = tmp_path / "build"
+    env = dict(os.environ, LANDD_BUILD=str(build))
+    r = subprocess.run([*LANDPLOT, str(log), "-o", str(tmp_path / "n.png")], capture_output=True, text=True,
+                       env=env)
+    assert r.returncode == 0, r.stderr
+    assert (build / "replay").is_file(), "landplot did not build the replay harness in LANDD_BUILD"
+    assert "1 disarm(s)" in r.stdout
 
 
 def test_timeline_puts_landing_and_disarm_after_touchdown(normal_log):
