@@ -21,7 +21,7 @@ docs-tools: $(BUILD)/replay ## remake docs/landmon.txt and docs/landplot.png
 	$(PYTHON) -m landtools flight log --scenario normal > $(BUILD)/docs/normal.log
 	$(BUILD)/replay -o $(BUILD)/docs/landd.log $(BUILD)/docs/normal.log
 	$(PYTHON) -m landtools monitor --log $(BUILD)/docs/normal.log $(BUILD)/docs/landd.log --at $(DOCS_T) > docs/landmon.txt
-	$(PYTHON) -m landtools plot $(BUILD)/docs/normal.log -o docs/landplot.png --title "landtools/flight.py normal, through landd"
+	$(PYTHON) -m landtools plot $(BUILD)/docs/normal.log -o docs/landplot.png --title "landtools flight normal, through landd"
 
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool). The fleet
 # replay's tests (a browser, a Dask cluster) are make test-fleet's, outside make check.
