@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .ulog import MissingField
+
 # PX4 takeoff_status.takeoff_state (1.13+): 0 uninitialized, 1 disarmed, 2 spoolup,
 # 3 ready_for_takeoff, 4 rampup, 5 flight. The spec's enum starts at disarmed = 0.
 PX4_TAKEOFF_TO_SPEC = {0: 0, 1: 0, 2: 1, 3: 2, 4: 3, 5: 4}
@@ -52,6 +54,8 @@ class Series:
     def of(t, v, source="", max_age_us=0, initial=None):
         """initial None: the first sample's value (the log starts in the middle of a stream
         PX4 had been publishing: what the detector held then is best guessed by it)."""
+        if v is None:  # Topic.field() found none of the names: a topic logged without it
+            raise MissingField(f"{source or 'a signal'}: the log has the topic but not this field")
         t = np.atleast_1d(np.asarray(t, dtype=np.int64))
         v = np.atleast_1d(np.asarray(v, dtype=np.float64))
         if v.shape != t.shape:
@@ -194,7 +198,7 @@ def _map_signals(log, profile):
     elif att is not None and att.has("rollspeed"):
         for n, f in zip(("wx", "wy", "wz"), ("rollspeed", "pitchspeed", "yawspeed")):
             sig[n] = Series.of(att.t, att.field(f), f"vehicle_attitude.{f}")
-    elif sc is not None:
+    elif sc is not None and sc.has("gyro_rad[0]"):
         for i, n in enumerate(("wx", "wy", "wz")):
             sig[n] = Series.of(sc.t, sc.field(f"gyro_rad[{i}]"), f"sensor_combined.gyro_rad[{i}]")
         notes.append("angular rate from sensor_combined (raw gyro): neither vehicle_angular_velocity nor vehicle_attitude logged")
@@ -214,7 +218,7 @@ def _map_signals(log, profile):
     elif va is not None and va.has("xyz[0]"):
         for i, n in enumerate(("ax", "ay", "az")):
             sig[n] = Series.of(va.t, va.field(f"xyz[{i}]"), f"vehicle_acceleration.xyz[{i}]")
-    elif sc is not None:
+    elif sc is not None and sc.has("accelerometer_m_s2[0]"):
         for i, n in enumerate(("ax", "ay", "az")):
             sig[n] = Series.of(sc.t, sc.field(f"accelerometer_m_s2[{i}]"), f"sensor_combined.accelerometer_m_s2[{i}]")
     else:
@@ -228,15 +232,15 @@ def _map_signals(log, profile):
     ac = log.topic("actuator_controls_0")
     if ts is not None and ts.has("xyz[2]") and not (profile.thrust_from_actuator_controls and ac is not None
                                                       and ac.has("control[3]")):
-        sig["thrust"] = Series.of(ts.t, -ts.field("xyz[2]"), "-vehicle_thrust_setpoint.xyz[2]")
+        sig["thrust"] = Series.of(ts.t, -ts.need("xyz[2]"), "-vehicle_thrust_setpoint.xyz[2]")
     elif ac is not None and ac.has("control[3]"):
-        thr = Series.of(ac.t, ac.field("control[3]"), "actuator_controls_0.control[3]")
+        thr = Series.of(ac.t, ac.need("control[3]"), "actuator_controls_0.control[3]")
         rs = log.topic("vehicle_rates_setpoint")
         extra = None
         if rs is not None and rs.has("thrust"):
-            extra = Series.of(rs.t, rs.field("thrust"), "vehicle_rates_setpoint.thrust")
+            extra = Series.of(rs.t, rs.need("thrust"), "vehicle_rates_setpoint.thrust")
         elif rs is not None and rs.has("thrust_body[2]"):
-            extra = Series.of(rs.t, -rs.field("thrust_body[2]"), "-vehicle_rates_setpoint.thrust_body[2]")
+            extra = Series.of(rs.t, -rs.need("thrust_body[2]"), "-vehicle_rates_setpoint.thrust_body[2]")
         sig["thrust"] = merge(thr, extra) if extra is not None else thr
     else:
         notes.append("no thrust setpoint in the log")
@@ -245,7 +249,7 @@ def _map_signals(log, profile):
     hte = log.topic("hover_thrust_estimate")
     if hte is not None:
         valid = hte.field("valid", default=0)
-        sig["hover_thrust"] = Series.of(hte.t, _valid_or_nan(hte.field("hover_thrust"), valid),
+        sig["hover_thrust"] = Series.of(hte.t, _valid_or_nan(hte.need("hover_thrust"), valid),
                                         "hover_thrust_estimate.hover_thrust", max_age_us=200_000)
         sig["hte_valid"] = Series.of(hte.t, (valid > 0.5).astype(float), "hover_thrust_estimate.valid",
                                      max_age_us=200_000)
@@ -256,9 +260,9 @@ def _map_signals(log, profile):
     vs = log.topic("vehicle_status")
     arm = log.topic("actuator_armed")
     if arm is not None:
-        sig["armed"] = Series.of(arm.t, arm.field("armed"), "actuator_armed.armed")
+        sig["armed"] = Series.of(arm.t, arm.need("armed"), "actuator_armed.armed")
     elif vs is not None:
-        sig["armed"] = Series.of(vs.t, (vs.field("arming_state") == ARMING_STATE_ARMED).astype(float),
+        sig["armed"] = Series.of(vs.t, (vs.need("arming_state") == ARMING_STATE_ARMED).astype(float),
                                  "vehicle_status.arming_state == ARMED")
     else:
         notes.append("no arming state in the log")
@@ -268,7 +272,7 @@ def _map_signals(log, profile):
         sig["climb_rate_control"] = Series.of(cm.t, cm.field("flag_control_climb_rate_enabled"),
                                               "vehicle_control_mode.flag_control_climb_rate_enabled")
     elif vs is not None:
-        nav = vs.field("nav_state").astype(np.int64)
+        nav = vs.need("nav_state").astype(np.int64)
         sig["climb_rate_control"] = Series.of(vs.t, np.isin(nav, list(CLIMB_RATE_NAV_STATES)).astype(float),
                                               "vehicle_status.nav_state in climb-rate modes")
         notes.append("climb-rate control derived from nav_state (vehicle_control_mode not logged)")
@@ -276,7 +280,7 @@ def _map_signals(log, profile):
     # Vertical-velocity setpoint (NED, down positive).
     sp = log.first_topic(*profile.setpoint_topics)
     if sp is not None:
-        vz = sp.field("velocity[2]", "vz")
+        vz = sp.need("velocity[2]", "vz")
         sig["vz_setpoint"] = Series.of(sp.t, vz, f"{sp.name}.{'velocity[2]' if sp.has('velocity[2]') else 'vz'}",
                                        max_age_us=int(profile.setpoint_max_age * 1e6))
     else:
@@ -284,7 +288,7 @@ def _map_signals(log, profile):
 
     to = log.topic("takeoff_status")
     if to is not None:
-        st = to.field("takeoff_state").astype(np.int64)
+        st = to.need("takeoff_state").astype(np.int64)
         sig["takeoff_state"] = Series.of(to.t, [PX4_TAKEOFF_TO_SPEC.get(int(x), 0) for x in st],
                                          "takeoff_status.takeoff_state - 1")
     else:

@@ -66,6 +66,18 @@ class Topic:
             return np.full(len(self.t), float(default))
         return None
 
+    def need(self, *candidates):
+        """field(), for a field the conversion cannot do without once it reads this topic."""
+        v = self.field(*candidates)
+        if v is None:
+            raise MissingField(f"{self.name}.{candidates[0]}: the log has the topic but not this field")
+        return v
+
+
+class MissingField(ValueError):
+    """A topic the converter reads is in the log without a field it needs (not a damaged log:
+    a PX4 build that logged the topic differently)."""
+
 
 class UnreadableLog(ValueError):
     """The file is not a ULog this reader can use (cut, damaged, not a ULog at all)."""

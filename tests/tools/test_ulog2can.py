@@ -128,6 +128,37 @@ def test_pre_1_13_sources(tmp_path):
     assert math.isnan(m.signals["vz_setpoint"].at(np.array([1_600_000]))[0])
 
 
+def test_sensor_combined_without_a_gyro_is_no_angular_rate(tmp_path):
+    """The last fallback for the angular rate is sensor_combined's gyro; a log with that topic
+    but only its accelerometer has no angular rate, which the notes say, and converts."""
+    p = small_log(tmp_path / "g.ulg", topics=[
+        ("vehicle_local_position", LPOS, lpos_rows()),
+        ("sensor_combined", [("uint64_t", "timestamp"), ("float", 3, "accelerometer_m_s2")],
+         [{"timestamp": 1_000_000, "accelerometer_m_s2": [0, 0, -9.8]}]),
+    ])
+    log = Log(str(p))
+    m = inputs.map_signals(log, profiles.choose(log.version)[0], interp="none")
+    assert "wx" not in m.signals and "no angular rate in the log" in m.notes
+    assert m.signals["az"].source == "sensor_combined.accelerometer_m_s2[2]"
+
+
+def test_a_topic_without_a_field_it_needs_is_named(tmp_path):
+    """vehicle_status logged without arming_state (and no actuator_armed): the error names
+    the field, rather than calling a well-formed log damaged."""
+    p = small_log(tmp_path / "a.ulg", topics=[
+        ("vehicle_local_position", LPOS, lpos_rows()),
+        ("vehicle_status", [("uint64_t", "timestamp"), ("uint8_t", "nav_state")],
+         [{"timestamp": 1_000_000, "nav_state": 2}]),
+    ])
+    log = Log(str(p))
+    with pytest.raises(inputs.MissingField, match="vehicle_status.arming_state.*not this field"):
+        inputs.map_signals(log, profiles.choose(log.version)[0], interp="none")
+    r = subprocess.run([sys.executable, "-m", "landtools", "ulog2can", str(p), "-o", str(tmp_path / "a.log")],
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and "arming_state" in r.stderr and "damaged" not in r.stderr, r.stderr
+    assert not (tmp_path / "a.log").exists(), "a failed conversion left an output file"
+
+
 def test_values_before_the_first_sample_are_the_first_sample():
     s = inputs.Series.of([10, 20], [1.0, 2.0])
     assert list(s.at(np.array([0, 10, 15, 25]))) == [1.0, 1.0, 1.0, 2.0]
