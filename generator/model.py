@@ -5,6 +5,7 @@ unless the whole spec is clean.
 """
 import difflib
 import os
+import re
 from dataclasses import dataclass, field
 
 from . import expr as ex
@@ -185,7 +186,7 @@ class _Checker:
             return default
         v = m[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected a number, got {v!r}")
+            self.errs.add(m.value_at[key], f"{path}.{key}", f"expected a number, got {v!r}{_yaml11_hint(v)}")
             return default
         try:
             f = float(v)
@@ -215,6 +216,16 @@ class _Checker:
             self.errs.add(m.value_at[key], f"{path}.{key}", f"expected true or false, got {ex.describe(v)}")
             return default
         return v
+
+
+# YAML 1.1 (PyYAML) takes 1e3 or 5E-1 for text: its floats need a '.' in the mantissa.
+_EXPONENT_WITHOUT_DOT = re.compile(r"^[-+]?[0-9]+[eE][-+]?[0-9]+$")
+
+
+def _yaml11_hint(v):
+    if isinstance(v, str) and _EXPONENT_WITHOUT_DOT.match(v.strip()):
+        return f" (YAML reads a number with an exponent but no '.' as text: write {v.replace('e', '.0e').replace('E', '.0E')})"
+    return ""
 
 
 def _close(a, b):
@@ -748,6 +759,11 @@ def _vehicle(file, doc, global_scope, outputs, ck, errs, sources, refused=frozen
     chain = doc.get("chain", Seq())
     if not isinstance(chain, Seq) or any(defined.get(s) is None or defined[s].kind != "state" for s in chain):
         errs.add(doc.value_at.get("chain", doc.where), "chain", "expected a list of this vehicle's states")
+        return None
+    twice = sorted({s for s in chain if chain.count(s) > 1})
+    if twice:  # "x entered only within x" is a property no state can have (make verify)
+        errs.add(doc.value_at.get("chain", doc.where), "chain",
+                 f"each state at most once: {', '.join(twice)} is listed more than once")
         return None
     return Vehicle(vname, doc.get("description", ""), file, constants, runtime,
                    [el for el in order if el.kind == "let"], flags, timers, holds, params_used, list(chain))

@@ -41,7 +41,13 @@ def _make_loader(file):
         loader.flatten_mapping(node)
         for key_node, value_node in node.value:
             key = loader.construct_object(key_node, deep=True)
-            if not isinstance(key, (str, int, float, bool)) or isinstance(key, bool):
+            if isinstance(key, bool) or key is None:
+                # YAML 1.1 reads on/off/yes/no/true/false/null/~ as values, even as keys
+                text = getattr(key_node, "value", "")
+                raise SpecError(_pos(file, key_node.start_mark), str(text),
+                                f"YAML reads the key {text!r} as {'null' if key is None else str(key).lower()}, not as a name: "
+                                f"quote it ('{text}') or choose another name")
+            if not isinstance(key, (str, int, float)):
                 raise SpecError(_pos(file, key_node.start_mark), str(key), "keys must be plain names")
             key = str(key)
             if key in m:
@@ -120,6 +126,11 @@ def load(path, display_name, text=None):
         mark = e.problem_mark or e.context_mark
         where = _pos(display_name, mark) if mark else (display_name, 0, 0)
         raise SpecError(where, "<yaml>", f"YAML syntax: {e.problem or e.context}") from None
+    except yaml.reader.ReaderError as e:  # a character YAML does not allow: no mark, a position
+        line = text.count("\n", 0, e.position) + 1
+        col = e.position - (text.rfind("\n", 0, e.position) + 1) + 1
+        raise SpecError((display_name, line, col), "<yaml>",
+                        f"YAML: character #x{e.character:04x}: {e.reason}") from None
     except yaml.YAMLError as e:
         raise SpecError((display_name, 0, 0), "<yaml>", f"YAML: {e}") from None
     return data

@@ -24,6 +24,7 @@ class Mutation:
     apply: object               # callable(spec_dir: Path)
     must_refuse: bool = False
     typo: tuple = ()            # (misspelt key, the key): if refused as unknown, say which was meant
+    same_output: bool = False   # must be accepted, generating exactly the shipped gen/
 
     @property
     def id(self):
@@ -299,8 +300,35 @@ def alias_bombs(spec_dir):
         yield Mutation("alias-bomb", path, apply, must_refuse=True)
 
 
+def yaml_1_1(spec_dir):
+    """What YAML 1.1 (PyYAML) reads otherwise than it looks: keys it takes for booleans or
+    null, numbers it takes for text (an exponent without a '.'), characters it refuses,
+    and a file's byte-order mark or CRLF line ends, which must change nothing."""
+    for rel, text, path, k, v in _sites(spec_dir):
+        if k.style or not k.value.isidentifier():
+            continue
+        for new in ("on", "No", "null"):
+            yield Mutation("yaml-1.1-key", f"{path}->{new}", _replace_span(rel, k.start_mark.index, k.end_mark.index, new),
+                           must_refuse=True)
+        if _single_line(v) and v.tag == "tag:yaml.org,2002:float" and not v.style:
+            yield Mutation("yaml-1.1-exponent", path, _replace_span(rel, v.start_mark.index, v.end_mark.index, "5e-1"))
+        if _single_line(v) and not v.style:
+            for ch in ("\x00", "\x07", "\x1b"):
+                yield Mutation("yaml-control-character", f"{path}:{ord(ch):02x}",
+                               _replace_span(rel, v.end_mark.index, v.end_mark.index, ch), must_refuse=True)
+
+    def bom(rel):
+        return lambda d: (Path(d) / rel).write_bytes(b"\xef\xbb\xbf" + (Path(d) / rel).read_bytes())
+
+    def crlf(rel):
+        return lambda d: (Path(d) / rel).write_bytes((Path(d) / rel).read_bytes().replace(b"\n", b"\r\n"))
+    for rel in _files(spec_dir):
+        yield Mutation("yaml-byte-order-mark", rel, bom(rel), same_output=True)
+        yield Mutation("yaml-crlf", rel, crlf(rel), same_output=True)
+
+
 FAMILIES = (wrong_types, key_typos, text_breakers, numbers, dwells, nesting, extends, encodings, files, names,
-            capacity, alias_bombs)
+            capacity, alias_bombs, yaml_1_1)
 
 
 def all_mutations(spec_dir):

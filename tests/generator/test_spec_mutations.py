@@ -53,6 +53,9 @@ def check_contract(spec_dir, gen_dir, mutation=None):
     took = time.monotonic() - start
     assert "Traceback" not in r.stderr, r.stderr[-3000:]
     assert took < TIME_LIMIT_S, f"took {took:.1f} s"
+    if mutation is not None and mutation.same_output:
+        assert r.returncode == 0, "refused a spec that only its encoding changed:\n" + r.stderr[-2000:]
+        assert snapshot(gen_dir) == before, "the same spec in another encoding generated other code"
     if r.returncode != 0:
         lines = r.stderr.splitlines()
         assert lines and SUMMARY.match(lines[-1]), r.stderr[-2000:]
