@@ -42,21 +42,30 @@ static void finish(candump_reader_t *r)
     r->path = NULL;
 }
 
-/* One line into buf; false at the end. *too_long: it did not fit, and its rest was dropped. */
-static bool read_line(FILE *in, char *buf, size_t cap, size_t *len, bool *too_long)
+/* One line into buf (its '\n' kept), false at the end. *too_long: it did not fit, and its
+ * rest was dropped; *nul: it holds a NUL byte, which would cut it short as a C string. */
+static bool read_line(FILE *in, char *buf, size_t cap, size_t *len, bool *too_long, bool *nul)
 {
     *too_long = false;
-    if (fgets(buf, (int)cap, in) == NULL) {
+    *nul = false;
+    size_t n = 0;
+    int c = getc(in);
+    if (c == EOF) {
         return false;
     }
-    *len = strlen(buf);
-    if ((*len == (cap - 1u)) && (buf[*len - 1u] != '\n')) {
-        *too_long = true;
-        int c;
-        do {
-            c = fgetc(in);
-        } while ((c != '\n') && (c != EOF));
+    for (; c != EOF; c = getc(in)) {
+        *nul = *nul || (c == '\0');
+        if (n < (cap - 1u)) {
+            buf[n++] = (char)c;
+        } else {
+            *too_long = true;
+        }
+        if (c == '\n') {
+            break;
+        }
     }
+    buf[n] = '\0';
+    *len = n;
     return true;
 }
 
@@ -68,10 +77,11 @@ bool candump_reader_next(candump_reader_t *r, node_frame_t *f)
     char line[CANDUMP_LINE_MAX + 2u];
     size_t len = 0;
     bool too_long = false;
-    while (read_line(r->in, line, sizeof(line), &len, &too_long)) {
+    bool nul = false;
+    while (read_line(r->in, line, sizeof(line), &len, &too_long, &nul)) {
         r->lineno++;
-        const char *why = "line too long for a candump -l frame";
-        const candump_line_t kind = too_long ? CANDUMP_ERROR : candump_parse_line(line, len, f, &why);
+        const char *why = too_long ? "line too long for a candump -l frame" : "a NUL byte in the line";
+        const candump_line_t kind = (too_long || nul) ? CANDUMP_ERROR : candump_parse_line(line, len, f, &why);
         if (kind != CANDUMP_FRAME) {
             if (kind == CANDUMP_ERROR) {
                 fprintf(stderr, "%s: %s:%u: %s\n", r->prog, r->path, r->lineno, why);

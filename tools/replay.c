@@ -27,6 +27,7 @@
 #include <sys/stat.h>
 
 #include "candump_file.h"
+#include "out_file.h"
 #include "cli.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
@@ -199,36 +200,37 @@ int main(int argc, char *argv[])
         fprintf(stderr, "replay: %s\n", err);
         return CLI_EXIT_USAGE;
     }
-    if (out_path != NULL) {
-        r.out = (strcmp(out_path, "-") == 0) ? stdout : fopen(out_path, "w");
-        if (r.out == NULL) {
-            fprintf(stderr, "replay: %s: %s\n", out_path, strerror(errno));
+    /* Each output replaces its file only when the run is over and all of it was written
+     * (out_file.h): a failure leaves what was there. */
+    static out_file_t outs[3];
+    FILE **streams[] = {&r.out, &r.csv, &r.trace};
+    for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
+        if (outputs[o] == NULL) {
+            continue;
+        }
+        if (!out_file_open(&outs[o], outputs[o], "replay")) {
+            for (size_t k = 0; k < o; k++) {
+                (void)out_file_close(&outs[k], false, "replay");
+            }
             return 1;
         }
+        *streams[o] = outs[o].f;
     }
-    if (trace_path != NULL) {
-        r.trace = (strcmp(trace_path, "-") == 0) ? stdout : fopen(trace_path, "w");
-        if (r.trace == NULL) {
-            fprintf(stderr, "replay: %s: %s\n", trace_path, strerror(errno));
-            return 1;
-        }
+    if (r.trace != NULL) {
         fprintf(r.trace, "t_us,states,conditions,lost_groups,backup\n");
     }
-    if (csv_path != NULL) {
-        r.csv = (strcmp(csv_path, "-") == 0) ? stdout : fopen(csv_path, "w");
-        if (r.csv == NULL) {
-            fprintf(stderr, "replay: %s: %s\n", csv_path, strerror(errno));
-            return 1;
-        }
+    if (r.csv != NULL) {
         fprintf(r.csv, "t_us,states,conditions,lost_groups\n");
     }
 
     const node_port_t port = {.ctx = &r, .send = port_send, .now_us = port_now_us};
     candump_reader_t rd;
     candump_reader_init(&rd, "replay");
-    for (unsigned k = 0; k < n_inputs; k++) {
-        if (!candump_reader_open(&rd, inputs[k])) {
-            return 1;
+    bool opened = true;
+    for (unsigned k = 0; opened && (k < n_inputs); k++) {
+        opened = candump_reader_open(&rd, inputs[k]);
+        if (!opened) {
+            break;
         }
         node_frame_t f;
         while (candump_reader_next(&rd, &f)) {
@@ -242,20 +244,17 @@ int main(int argc, char *argv[])
             node_loop_frame(&loop, &f);
         }
     }
-    const int status = rd.status;
+    int status = opened ? rd.status : 1;
     fprintf(stderr,
             "replay: vehicle %s: %" PRIu64 " frames (%" PRIu64 " rejected), %" PRIu64 " steps (%" PRIu64
             " backup), %u transitions\n",
             loop.node.det.vehicle != NULL ? loop.node.det.vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
             (unsigned)loop.node.transitions);
-    if ((r.out != NULL) && (r.out != stdout)) {
-        fclose(r.out);
-    }
-    if ((r.csv != NULL) && (r.csv != stdout)) {
-        fclose(r.csv);
-    }
-    if ((r.trace != NULL) && (r.trace != stdout)) {
-        fclose(r.trace);
+    for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
+        /* A log that could not be opened is a run not made: nothing replaces the outputs. */
+        if (!out_file_close(&outs[o], opened, "replay")) {
+            status = 1;
+        }
     }
     return status;
 }

@@ -2,6 +2,7 @@
 naming file:line; outputs never overwrite inputs; a timestamp far in the future costs a
 bounded number of steps; bad arguments are usage errors (exit 2), bad lines exit 1."""
 import os
+import signal
 import subprocess
 import time
 
@@ -47,6 +48,7 @@ BAD_LINES = {
     "CAN FD": "(1700000000.100000) vcan0 105##10011",
     "text after RTR": "(1700000000.100000) vcan0 105#Rxyz",
     "binary junk": "(1700000000.100000) vcan0 105#00\x01\x02",
+    "NUL byte": "(1700000000.100000) vcan0 105#00\x0011",  # a C string would end at it: 105#00
     "overlong": "(1700000000.100000) vcan0 105#" + "00" * 400,
 }
 
@@ -112,3 +114,60 @@ def test_a_far_future_timestamp_costs_bounded_steps(tmp_path):
     # at most an hour of backup steps at 50 ms, and one more: not 2e10 of them
     assert steps <= 3600 * 20 + 10, r.stderr
     assert out.stat().st_size < 5_000_000
+
+
+# --- the outputs: replaced whole when the run is over, or left as they were -------------
+
+STEP = "(1700000000.100000) vcan0 100#0000000000000000"  # local_velocity: the node steps and sends
+
+
+def _leftovers(folder):
+    return sorted(p.name for p in folder.iterdir() if p.name.startswith("."))
+
+
+def test_a_write_error_is_an_error(tmp_path):
+    log = tmp_path / "in.log"
+    log.write_text(STEP + "\n")
+    for opt in ("-o", "--csv", "--trace"):
+        r = run(opt, "/dev/full", log)
+        assert r.returncode == 1 and "/dev/full: write: No space left on device" in r.stderr, (opt, r.stderr)
+
+
+def test_a_run_that_fails_leaves_the_outputs_as_they_were(tmp_path):
+    log, out = tmp_path / "in.log", tmp_path / "out.log"
+    log.write_text(STEP + "\n")
+    out.write_text("the last good run\n")
+    r = run("-o", out, "--csv", tmp_path / "new.csv", log, tmp_path / "missing.log")
+    assert r.returncode == 1 and "missing.log" in r.stderr
+    assert out.read_text() == "the last good run\n" and not (tmp_path / "new.csv").exists()
+    assert _leftovers(tmp_path) == []
+    r = run("-o", tmp_path, log)  # a folder
+    assert r.returncode == 1 and _leftovers(tmp_path) == []
+
+
+def test_outputs_replace_the_file_a_link_names(tmp_path):
+    log, real, link = tmp_path / "in.log", tmp_path / "real.log", tmp_path / "link.log"
+    log.write_text(STEP + "\n")
+    real.write_text("old\n")
+    os.symlink(real.name, link)
+    assert run("-o", link, log).returncode == 0
+    assert link.is_symlink() and real.read_text().startswith("(1700000000.")
+    assert _leftovers(tmp_path) == []
+
+
+def test_an_interrupted_run_leaves_the_output_as_it_was(tmp_path):
+    """SIGTERM while it writes: the old file stays, the temporary one goes."""
+    log, out = tmp_path / "in.log", tmp_path / "out.log"
+    log.write_text((STEP + "\n") * 1_000_000)  # ~0.5 s of replay: time to stop it half-way
+    out.write_text("the last good run\n")
+    p = subprocess.Popen([REPLAY, "-o", str(out), str(log)], stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 20
+    while not _leftovers(tmp_path) and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.001)
+    p.send_signal(signal.SIGSTOP)  # half-way, held there
+    assert _leftovers(tmp_path), "the replay finished before it could be interrupted"
+    p.send_signal(signal.SIGTERM)
+    p.send_signal(signal.SIGCONT)
+    assert p.wait(timeout=20) == -signal.SIGTERM
+    assert out.read_text() == "the last good run\n"
+    assert _leftovers(tmp_path) == []
