@@ -8,11 +8,11 @@ the same text.
 Captures of other tools (Vector .asc and .blf, PEAK .trc) are read through python-can's
 can.LogReader by read_file(), into the same frames; only candump logs are written.
 """
-import os
 import re
 from pathlib import Path
 from typing import Iterable, Iterator, List, Optional, TextIO, Union
 
+from . import outfile
 from .frame import Frame
 
 _LINE = re.compile(r"\((\d+)\.(\d{1,6})\)\s+(\S+)\s+([0-9A-Fa-f]{3}|[0-9A-Fa-f]{8})#(R[0-9A-Fa-f]?|[0-9A-Fa-f]*)\s*$")
@@ -91,13 +91,6 @@ def write(out: TextIO, frames: Iterable[Frame]) -> int:
 def write_file(path: Union[str, Path], frames: Iterable[Frame]) -> int:
     """Writes the log whole or not at all: a frame it cannot write (a time out of range)
     raises before anything is in place of path."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "w") as out:
-            n = write(out, frames)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with outfile.replaced(path) as out:
+        n = write(out, frames)
     return n

@@ -18,11 +18,13 @@ Exit status as build/replay: 0, 1 on a bad input line (or a line the firmware re
 QEMU failing), 2 on a usage or parameter error.
 """
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
 import tempfile
 
+from landtools import outfile
 from landtools.fwqemu import FirmwareError, run_stream
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -64,19 +66,16 @@ def main(argv=None):
         status, frames = prepare(stream, config, a.inputs)
         if status not in (0, 1) or not os.path.exists(stream):
             return status or 1
-        out = None
         try:
-            if a.out is not None:
-                out = sys.stdout if a.out == "-" else open(a.out, "w")
-            # The image make built beside this script (whatever BUILD was), unless told otherwise.
-            written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw.elf"),
-                                              RUN_TIMEOUT_S)
+            # The output replaces its file only once the firmware has run the whole stream
+            # (landtools/outfile.py): a failure leaves what was there.
+            with (outfile.replaced(a.out) if a.out is not None else contextlib.nullcontext()) as out:
+                # The image make built beside this script (whatever BUILD was), unless told otherwise.
+                written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw.elf"),
+                                                  RUN_TIMEOUT_S)
         except (FirmwareError, OSError) as e:
             print(f"replay: {e}", file=sys.stderr)
             return 1
-        finally:
-            if out is not None and out is not sys.stdout:
-                out.close()
     if refused:
         # replay-prep checked the configuration with build/replay's code: a refusal here
         # means the firmware and that code disagree (or a line was damaged), not a user error.

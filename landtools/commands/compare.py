@@ -11,7 +11,7 @@ import argparse
 import json
 import sys
 
-from .. import spec as landspec
+from .. import outfile, spec as landspec
 from ..codec import Codec
 from ..px4log import agreement
 from ..px4log.ulog import Log
@@ -64,7 +64,7 @@ def main(argv=None):
             agreement.plot_detail(log, ours, res, a.png.replace(".png", "-zoom.png"), z0, z1,
                                 fields=a.show.split(","), hlines=lines)
     if a.json:
-        with open(a.json, "w") as f:
+        with outfile.replaced(a.json) as f:
             json.dump(res.as_dict(), f, indent=1)
     return 0
 

@@ -25,7 +25,7 @@ import shlex
 import subprocess
 import sys
 
-from .. import candump, checkout, spec as landspec
+from .. import candump, checkout, outfile, spec as landspec
 from ..codec import Codec
 from ..px4log import agreement, convert, frames, params
 from ..px4log.ulog import Log, boots
@@ -227,7 +227,7 @@ def main(argv=None):
         ok = check_targets(results, read_targets(a.targets), sys.stdout, skipped,
                            read_floors(a.floors) if a.floors else None, a.out)
     if a.json:
-        with open(a.json, "w") as f:
+        with outfile.replaced(a.json) as f:
             json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
                            **({"bus": r["bus"].as_dict(), "bus_pace_ms": (r["bus_pace"] or 0) / 1000,
                                "bus_vs_offline": r.get("bus_vs_offline")} if "bus" in r else {})}

@@ -6,6 +6,7 @@ import base64
 import html as H
 import os
 
+from .. import outfile
 from . import regress, table
 
 SORT_JS = r"""
@@ -123,6 +124,6 @@ def write(path, rows, changes=None, against=None, title="landd fleet replay"):
         parts.append("</tbody></table>")
     parts.append("</body></html>")
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w") as f:
+    with outfile.replaced(path) as f:
         f.write("\n".join(parts))
     return path

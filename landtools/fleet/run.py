@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 
+from .. import outfile
 from . import against as against_mod, pool, regress, settings as settings_mod, table
 from .progress import Progress
 from .worker import log_name
@@ -69,7 +70,7 @@ def main(a, paths, root):
         with open(os.path.join(a.out, "regression.json"), "w") as f:
             json.dump({"against": ref_label, "changed": [{"name": n, **ch} for n, ch in changes]}, f, indent=1)
     if a.json:
-        with open(a.json, "w") as f:
+        with outfile.replaced(a.json) as f:
             json.dump(dict(sorted(rows.items())), f, indent=1, sort_keys=True)
     if a.html:
         from . import html

@@ -2,6 +2,7 @@
 import json
 from dataclasses import dataclass, field
 
+from .. import outfile
 from . import inputs, params, profiles
 from ..frame import Frame
 from .frames import Encoders
@@ -49,7 +50,7 @@ class Conversion:
         }
 
     def write_meta(self, path):
-        with open(path, "w") as f:
+        with outfile.replaced(path) as f:
             json.dump(self.meta(), f, indent=1, sort_keys=True)
 
 

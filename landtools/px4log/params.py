@@ -1,5 +1,5 @@
 """The detector's parameters as a log recorded them (--params-from-log)."""
-from .. import spec as landspec
+from .. import outfile, spec as landspec
 
 
 def spec_params():
@@ -60,7 +60,7 @@ def from_log(log, profile, spec=None):
 def write_qgc(path, values, spec=None, vehicle_id=1, component_id=1):
     """A QGroundControl parameter file (what landd --params reads)."""
     spec = spec or spec_params()
-    with open(path, "w") as f:
+    with outfile.replaced(path) as f:
         f.write("# Onboard parameters for Vehicle 1 (landd detector parameters taken from a PX4 log)\n")
         f.write("# Vehicle-Id Component-Id Name Value Type\n")
         for name in sorted(values):
