@@ -16,7 +16,8 @@
  * Output: -o, the node's output frames in `candump -l` format stamped with the step time;
  * --csv, one line per step in which a state changed: t_us,states,conditions,lost_groups
  * (and the first step); --trace, the same for every step (and whether it was a backup step).
- * Exit status 0, 1 on a bad input line, 2 on a usage error.
+ * Each output replaces its file only when the run is over and every byte of it was written
+ * (tools/out_file.h). Exit status 0, 1 on a bad input line or a write error, 2 on a usage error.
  */
 #include <errno.h>
 #include <inttypes.h>
