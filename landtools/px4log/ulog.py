@@ -1,6 +1,7 @@
 """Reading a ULog: PX4 version, topics and fields, whatever the release called them."""
 import os
 import signal
+import stat
 import threading
 from dataclasses import dataclass
 
@@ -117,6 +118,12 @@ class Log:
         if ulog is None:
             if pyulog is None:
                 raise RuntimeError("pyulog is not installed (pip install pyulog)")
+            try:
+                st = os.stat(path)
+            except OSError as e:
+                raise UnreadableLog(f"{path}: {e.strerror}") from None
+            if not stat.S_ISREG(st.st_mode):  # a FIFO would block the read; a folder is no log
+                raise UnreadableLog(f"{path}: not a regular file")
         limit = _deadline(path) if ulog is None else None
         old = signal.signal(signal.SIGALRM, _on_alarm) if limit is not None else None
         try:

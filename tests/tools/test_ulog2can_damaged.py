@@ -3,8 +3,10 @@ log of the test's own (landtools/px4log/synth.py): each is converted, or refused
 one line naming the file and a non-zero exit - never a traceback, never a half-written output.
 The damage comes by family: cuts, flipped bytes, wrong message sizes, unregistered message
 ids, non-UTF-8 format strings, junk appended, an empty file, a text file."""
+import os
 import random
 import struct
+import time
 
 import pytest
 
@@ -93,3 +95,17 @@ def test_the_good_log_converts(good, tmp_path):
     src = tmp_path / "in.ulg"
     src.write_bytes(good)
     assert ulog2can.main([str(src), "-o", str(tmp_path / "out.log"), "-q"]) == 0
+
+
+def test_what_is_no_file_is_refused_at_once(tmp_path, capsys):
+    """A FIFO would block the read for ever (until the read deadline), a folder is no log:
+    each is one line naming it, before anything is read."""
+    fifo, folder = tmp_path / "fifo.ulg", tmp_path / "folder.ulg"
+    os.mkfifo(fifo)
+    folder.mkdir()
+    for path, why in ((fifo, "not a regular file"), (folder, "not a regular file"),
+                      (tmp_path / "absent.ulg", "No such file or directory")):
+        t0 = time.monotonic()
+        assert ulog2can.main([str(path), "-o", str(tmp_path / "out.log"), "-q"]) == 1
+        assert time.monotonic() - t0 < 5, f"{path.name}: not refused at once"
+        assert capsys.readouterr().err.strip() == f"landtools ulog2can: {path}: {why}"
