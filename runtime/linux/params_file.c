@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "param_blob.h"
+
 #define N_FIELDS 5
 
 static bool is_digit(char c) { return (c >= '0') && (c <= '9'); }
@@ -191,16 +193,69 @@ static bool parse_line(const char *p, size_t len, unsigned line, params_file_ent
     return true;
 }
 
+#define CRC_TAG_LEN (sizeof(PARAMS_FILE_CRC_TAG) - 1u)
+
+static int hex_digit(char c)
+{
+    if ((c >= '0') && (c <= '9')) {
+        return c - '0';
+    }
+    if ((c >= 'a') && (c <= 'f')) {
+        return (c - 'a') + 10;
+    }
+    return ((c >= 'A') && (c <= 'F')) ? ((c - 'A') + 10) : -1;
+}
+
+/* The landd-crc32 line: 8 hex digits, the CRC-32 of every byte before the line. */
+static bool check_crc(const char *covered, size_t covered_len, const char *hex, size_t hex_len, unsigned line,
+                      char *err, size_t errlen)
+{
+    uint32_t want = 0;
+    bool ok = hex_len == 8u;
+    for (size_t i = 0; ok && (i < hex_len); i++) {
+        const int d = hex_digit(hex[i]);
+        ok = d >= 0;
+        want = (want << 4) | (uint32_t)((d >= 0) ? d : 0);
+    }
+    if (!ok) {
+        snprintf(err, errlen, "line %u: landd-crc32 takes 8 hex digits, not '%.*s'", line, (int)hex_len, hex);
+        return false;
+    }
+    /* landd writes LF; a copy with CRLF line ends (a Windows editor, git's autocrlf) is
+     * the same file: each CR before an LF is left out of the sum. */
+    uint32_t got = 0;
+    size_t from = 0;
+    for (size_t i = 0; i < covered_len; i++) {
+        if ((covered[i] == '\r') && ((i + 1u) < covered_len) && (covered[i + 1u] == '\n')) {
+            got = param_blob_crc32_add(got, (const uint8_t *)covered + from, i - from);
+            from = i + 1u;
+        }
+    }
+    got = param_blob_crc32_add(got, (const uint8_t *)covered + from, covered_len - from);
+    if (got != want) {
+        snprintf(err, errlen,
+                 "line %u: landd-crc32 %08lx does not match the lines above it (%08lx): the file changed after "
+                 "landd wrote it (damaged; or edited by hand: then delete this line)",
+                 line, (unsigned long)want, (unsigned long)got);
+        return false;
+    }
+    return true;
+}
+
 int params_file_parse(const char *text, size_t len, params_file_fn fn, void *ctx, char *err, size_t errlen)
 {
     if ((text == NULL) && (len > 0u)) {
         snprintf(err, errlen, "no text");
         return -1;
     }
-    size_t pos = 0;
+    /* A byte-order mark, as some Windows editors put at the start of a UTF-8 file. */
+    size_t pos = ((len >= 3u) && (memcmp(text, "\xef\xbb\xbf", 3u) == 0)) ? 3u : 0u;
+    const size_t body = pos;
     unsigned line = 0;
+    unsigned crc_line = 0; /* the landd-crc32 line, once read */
     while (pos < len) {
         line++;
+        const size_t line_start = pos;
         const char *p = text + pos;
         const char *nl = memchr(p, '\n', len - pos);
         if (nl == NULL) {
@@ -222,8 +277,20 @@ int params_file_parse(const char *text, size_t len, params_file_fn fn, void *ctx
         while ((lead < n) && (p[lead] == ' ')) {
             lead++;
         }
+        if ((n >= CRC_TAG_LEN) && (memcmp(p, PARAMS_FILE_CRC_TAG, CRC_TAG_LEN) == 0)) {
+            if (!check_crc(text + body, line_start - body, p + CRC_TAG_LEN, n - CRC_TAG_LEN, line, err, errlen)) {
+                return -1;
+            }
+            crc_line = line;
+            continue;
+        }
         if ((lead == n) || (p[lead] == '#')) {
             continue; /* blank or comment */
+        }
+        if (crc_line != 0u) {
+            snprintf(err, errlen, "line %u: a parameter after the landd-crc32 line %u (two files joined?)", line,
+                     crc_line);
+            return -1;
         }
         params_file_entry_t e;
         if (!parse_line(p, n, line, &e, err, errlen)) {

@@ -8,7 +8,13 @@
  *
  * One parameter a line, five fields separated by single tabs: vehicle id, component id,
  * name, value, MAVLink type (MAV_PARAM_TYPE 1..10: 1-8 integers, 9 REAL32, 10 REAL64).
- * '#' starts a comment line; blank lines are skipped; CRLF line ends are accepted.
+ * '#' starts a comment line; blank lines are skipped; CRLF line ends and a UTF-8
+ * byte-order mark are accepted.
+ *
+ * A file landd wrote (--save-params, params_store.h) ends with "# landd-crc32 HHHHHHHH",
+ * the CRC-32 of every byte before that line. Where the line is, it is checked: a mismatch
+ * (a damaged copy, or one edited by hand: deleting the line accepts the edit) or a
+ * parameter after it is an error. A file without it (QGC's own) is read as it is.
  *
  * The reader is strict on purpose: a parameter file that was cut off (a copy that
  * stopped early, a disk full) or garbled (spaces for tabs, binary junk) must not be
@@ -22,6 +28,8 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+
+#define PARAMS_FILE_CRC_TAG "# landd-crc32 "
 
 /* MAVLink's param_id is 16 characters. */
 #define PARAMS_FILE_NAME_MAX 16

@@ -11,8 +11,8 @@
 #include <unistd.h>
 
 #include "param_blob.h"
+#include "params_file.h" /* PARAMS_FILE_CRC_TAG */
 
-#define CRC_TAG "# landd-crc32 "
 #define MAV_TYPE_INT32 6u
 #define MAV_TYPE_REAL32 9u
 
@@ -45,7 +45,7 @@ size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t 
         }
         used += (size_t)w;
     }
-    w = snprintf(buf + used, len - used, CRC_TAG "%08lx\n", (unsigned long)param_blob_crc32((const uint8_t *)buf, used));
+    w = snprintf(buf + used, len - used, PARAMS_FILE_CRC_TAG "%08lx\n", (unsigned long)param_blob_crc32((const uint8_t *)buf, used));
     if ((w < 0) || ((size_t)w >= (len - used))) {
         return 0;
     }

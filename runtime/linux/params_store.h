@@ -7,8 +7,8 @@
  *
  *     # landd-crc32 1a2b3c4d
  *
- * the CRC-32 (IEEE) of every byte before it, so a copy cut short can be told; QGC and
- * `landd --params` skip it as a comment.
+ * the CRC-32 (IEEE) of every byte before it: `landd --params` checks it (params_file.h),
+ * so a damaged copy is refused rather than applied; QGC skips it as a comment.
  *
  * Both are replaced atomically: the bytes go to a new temporary file in the target's folder,
  * created exclusively (O_EXCL: no existing file or link there is opened or followed),

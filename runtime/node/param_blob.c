@@ -29,9 +29,9 @@ static uint32_t blob_get_u32(const uint8_t *p)
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
-uint32_t param_blob_crc32(const uint8_t *data, size_t len)
+uint32_t param_blob_crc32_add(uint32_t crc32, const uint8_t *data, size_t len)
 {
-    uint32_t crc = 0xFFFFFFFFu;
+    uint32_t crc = ~crc32;
     for (size_t i = 0; i < len; i++) {
         crc ^= data[i];
         for (unsigned k = 0; k < 8u; k++) {
@@ -40,6 +40,8 @@ uint32_t param_blob_crc32(const uint8_t *data, size_t len)
     }
     return ~crc;
 }
+
+uint32_t param_blob_crc32(const uint8_t *data, size_t len) { return param_blob_crc32_add(0u, data, len); }
 
 size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t cap)
 {

@@ -48,7 +48,10 @@ typedef enum {
     PARAM_BLOB_TOO_SMALL  /* encode: buffer too small */
 } param_blob_status_t;
 
+/* CRC-32 (IEEE 802.3) of data[0, len). _add continues one: the CRC of a then b is
+ * param_blob_crc32_add(param_blob_crc32(a), b), and the CRC of nothing is 0. */
 uint32_t param_blob_crc32(const uint8_t *data, size_t len);
+uint32_t param_blob_crc32_add(uint32_t crc32, const uint8_t *data, size_t len);
 
 /* Encodes the parameters in mask (bit i: parameter i) with d's values into buf[0, cap).
  * Returns the length, or 0 when cap is too small. */

@@ -29,6 +29,9 @@
        landd_e2e.c's are the E2E checker's API, called by its users and tests. -->
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_codec.c</fileName></suppress>
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_e2e.c</fileName></suppress>
+  <!-- 8.7: param_blob_crc32_add is the CRC's API for runtime/linux/params_file.c (the
+       landd-crc32 line of a saved file), outside the gated set. -->
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_blob.c</fileName><lineNumber>32</lineNumber></suppress>
   <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
        vehicle's translation unit, and a vehicle that `extends:` another keeps its element
        names, so its static functions' names, by design; no unit sees another's. -->

@@ -8,11 +8,13 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "cli.h"
 #include "landd_gen.h"
+#include "param_blob.h"
 #include "params_file.h"
 
 /* ---- parameter file ----------------------------------------------------------------- */
@@ -107,6 +109,48 @@ static void test_params_file_rejects_truncated_and_garbled_lines(void **st)
     longline[398] = '\n';
     longline[399] = '\0';
     expect_parse_error(longline, "longer than any parameter line");
+}
+
+/* text, then its landd-crc32 line (as params_store_format ends a file) */
+static void with_crc(const char *text, char *out, size_t cap)
+{
+    snprintf(out, cap, "%s# landd-crc32 %08lx\n", text,
+             (unsigned long)param_blob_crc32((const uint8_t *)text, strlen(text)));
+}
+
+static void test_params_file_checks_its_crc_line_and_takes_a_bom(void **st)
+{
+    (void)st;
+    collect_t c;
+    char err[256];
+    char text[512];
+    const char *body = "# Onboard parameters\n1\t1\tCOM_DISARM_LAND\t2\t9\n1\t1\tMPC_USE_HTE\t0\t6\n";
+    with_crc(body, text, sizeof(text));
+    assert_int_equal(parse(text, &c, err), 0);
+    assert_int_equal(c.n, 2);
+    /* one digit changed, still well formed: only the CRC can tell */
+    char edited[512];
+    snprintf(edited, sizeof(edited), "%s", text);
+    strstr(edited, "\t2\t9")[1] = '3';
+    expect_parse_error(edited, "line 4: landd-crc32");
+    expect_parse_error(edited, "does not match the lines above it");
+    /* the same file with CRLF line ends, or a byte-order mark: the same file */
+    char crlf[600] = "";
+    for (const char *q = text; *q != '\0'; q++) {
+        strncat(crlf, (*q == '\n') ? "\r\n" : (char[2]){*q, '\0'}, sizeof(crlf) - strlen(crlf) - 1u);
+    }
+    assert_int_equal(parse(crlf, &c, err), 0);
+    char bom[520];
+    snprintf(bom, sizeof(bom), "\xef\xbb\xbf%s", text);
+    assert_int_equal(parse(bom, &c, err), 0);
+    assert_int_equal(c.n, 2);
+    /* a parameter after it: two files joined */
+    char joined[600];
+    snprintf(joined, sizeof(joined), "%s1\t1\tLNDMC_ROT_MAX\t10\t9\n", text);
+    expect_parse_error(joined, "line 5: a parameter after the landd-crc32 line 4");
+    expect_parse_error("1\t1\tCOM_DISARM_LAND\t2\t9\n# landd-crc32 12345\n", "landd-crc32 takes 8 hex digits");
+    /* without the line (QGC's own files): read as they are */
+    assert_int_equal(parse(body, &c, err), 0);
 }
 
 static void test_parse_number_is_strict(void **st)
@@ -291,6 +335,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_params_file_reads_a_qgc_file),
         cmocka_unit_test(test_params_file_rejects_truncated_and_garbled_lines),
+        cmocka_unit_test(test_params_file_checks_its_crc_line_and_takes_a_bom),
         cmocka_unit_test(test_parse_number_is_strict),
         cmocka_unit_test(test_cli_parses_options),
         cmocka_unit_test(test_cli_parameter_errors_name_the_reason),

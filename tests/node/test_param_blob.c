@@ -143,6 +143,18 @@ static void test_a_refused_value_or_unknown_name_applies_nothing(void **st)
 
 /* A build with -DLANDD_NO_NAMES has NULL names in its tables: no blob can be keyed by them,
  * so none is written (and the node refuses the set) rather than strlen(NULL). */
+/* The standard check value of CRC-32/IEEE, and a sum continued piece by piece. */
+static void test_crc32_is_ieee_and_continues(void **st)
+{
+    (void)st;
+    const uint8_t digits[] = "123456789";
+    assert_int_equal(param_blob_crc32(digits, 9), 0xCBF43926u);
+    assert_int_equal(param_blob_crc32(digits, 0), 0u);
+    for (size_t cut = 0; cut <= 9u; cut++) {
+        assert_int_equal(param_blob_crc32_add(param_blob_crc32(digits, cut), digits + cut, 9u - cut), 0xCBF43926u);
+    }
+}
+
 static void test_tables_without_names_write_no_blob(void **st)
 {
     (void)st;
@@ -168,6 +180,7 @@ int main(void)
         cmocka_unit_test(test_every_truncation_and_every_damaged_bit_is_refused),
         cmocka_unit_test(test_a_refused_value_or_unknown_name_applies_nothing),
         cmocka_unit_test(test_tables_without_names_write_no_blob),
+        cmocka_unit_test(test_crc32_is_ieee_and_continues),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
