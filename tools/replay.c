@@ -195,6 +195,16 @@ int main(int argc, char *argv[])
             }
         }
     }
+    for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
+        for (size_t q = o + 1u; q < (sizeof(outputs) / sizeof(outputs[0])); q++) {
+            if ((outputs[o] != NULL) && (outputs[q] != NULL) && (strcmp(outputs[o], "-") != 0) &&
+                ((strcmp(outputs[o], outputs[q]) == 0) || same_file(outputs[o], outputs[q]))) {
+                fprintf(stderr, "replay: %s is given for two outputs: refused (one would replace the other)\n",
+                        outputs[q]);
+                return CLI_EXIT_USAGE;
+            }
+        }
+    }
     static landd_t det;
     char err[1024];
     if (cli_configure(&opt, &landd_spec, &det, NULL, stderr, err, sizeof(err)) != 0) {

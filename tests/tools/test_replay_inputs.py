@@ -90,6 +90,8 @@ def test_an_output_that_is_an_input_is_refused(tmp_path):
     link = tmp_path / "alias.log"
     os.symlink(log, link)
     assert run("-o", link, log).returncode == 2
+    r = run("-o", tmp_path / "o.log", "--csv", tmp_path / "o.log", log)
+    assert r.returncode == 2 and "given for two outputs" in r.stderr, r.stderr
 
 
 def test_arguments_are_checked(tmp_path):
