@@ -1,4 +1,7 @@
 """YAML loading that keeps the position of every key and value and rejects duplicate keys."""
+import os
+import stat
+
 import yaml
 
 from .errors import SpecError
@@ -100,6 +103,9 @@ def _check_events(text, display_name):
 def read_text(path, display_name):
     """The file's text; a SpecError for what is not a readable UTF-8 file."""
     try:
+        if not stat.S_ISREG(os.stat(path).st_mode) and not os.path.isdir(path):
+            # a FIFO or a device: reading it would block or never end
+            raise SpecError((display_name, 0, 0), "<file>", "expected a file, found a FIFO or a device")
         with open(path, "rb") as f:
             data = f.read()
     except IsADirectoryError:

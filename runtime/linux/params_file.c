@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "param_blob.h"
 
@@ -307,6 +308,12 @@ int params_file_parse(const char *text, size_t len, params_file_fn fn, void *ctx
 
 int params_file_load(const char *path, params_file_fn fn, void *ctx, char *err, size_t errlen)
 {
+    struct stat st;
+    if ((stat(path, &st) == 0) && !S_ISREG(st.st_mode)) {
+        /* A folder is no parameter file, and opening a FIFO would block the start. */
+        snprintf(err, errlen, "%s: not a regular file", path);
+        return -1;
+    }
     FILE *f = fopen(path, "rb");
     if (f == NULL) {
         snprintf(err, errlen, "%s: %s", path, strerror(errno));

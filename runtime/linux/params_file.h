@@ -21,7 +21,7 @@
  * half-applied to a detector that may disarm a vehicle, so every malformed line is an
  * error naming its line number, and the caller applies nothing.
  *
- * No OS calls beyond stdio: unit-testable on any host.
+ * No OS calls beyond stdio and stat(): unit-testable on any host.
  */
 #ifndef LANDD_PARAMS_FILE_H
 #define LANDD_PARAMS_FILE_H

@@ -139,7 +139,8 @@ int params_store_write(const char *path, const void *data, size_t len, char *err
 
 long params_store_read(const char *path, void *buf, size_t cap, char *err, size_t errlen)
 {
-    const int fd = open(path, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    /* O_NONBLOCK: a FIFO put there must not hold the node's start; fstat refuses it next. */
+    const int fd = open(path, O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
     if (fd < 0) {
         if (errno == ENOENT) {
             return 0; /* nothing set over CAN yet */

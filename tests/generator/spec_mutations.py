@@ -236,8 +236,15 @@ def files(spec_dir):
             p.unlink()
             p.mkdir()
         return apply
+    def as_fifo(rel):
+        def apply(d):
+            p = Path(d) / rel
+            p.unlink()
+            os.mkfifo(p)  # reading it would block: the generator must refuse it unread
+        return apply
     for rel in ("landd.yaml", "params.yaml", "inputs.yaml", "frames.yaml", "vehicles/mc.yaml"):
         yield Mutation("file-is-directory", rel, as_dir(rel), must_refuse=True)
+        yield Mutation("file-is-fifo", rel, as_fifo(rel), must_refuse=True)
         yield Mutation("file-missing", rel, lambda d, rel=rel: (Path(d) / rel).unlink(), must_refuse=True)
     yield Mutation("file-empty", "mc", _edit("vehicles/mc.yaml", lambda t: ""), must_refuse=True)
     yield Mutation("file-scalar", "mc", _edit("vehicles/mc.yaml", lambda t: "just text\n"), must_refuse=True)

@@ -215,6 +215,26 @@ static int parse_args(const char *line, cli_options_t *o, char *err)
     return (int)cli_parse(argc, argv, o, err, 256);
 }
 
+/* A FIFO (or a folder) where a file belongs: refused at once, never waited on. */
+static void test_a_fifo_in_place_of_a_file_is_refused_without_blocking(void **st)
+{
+    (void)st;
+    assert_int_equal(mkfifo(path, 0600), 0);
+    uint8_t blob[PARAM_BLOB_MAX];
+    char err[256] = "";
+    alarm(10); /* a blocked open would end the test here, as a failure */
+    assert_int_equal(params_store_read(path, blob, sizeof(blob), err, sizeof(err)), -1);
+    assert_non_null(strstr(err, "not a regular file"));
+    cli_options_t o;
+    char line[320];
+    snprintf(line, sizeof(line), "--params %s --save-params %s.out", path, path);
+    assert_int_equal(parse_args(line, &o, err), CLI_RUN);
+    static landd_t d;
+    assert_int_equal(cli_configure(&o, &landd_spec, &d, NULL, NULL, err, sizeof(err)), -1);
+    alarm(0);
+    assert_non_null(strstr(err, "not a regular file"));
+}
+
 static void test_cli_save_params_needs_no_bus_and_types_must_match(void **st)
 {
     (void)st;
@@ -261,6 +281,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_the_writer_follows_no_link_and_replaces_only_a_file, setup, teardown),
         cmocka_unit_test_setup_teardown(test_a_writer_killed_mid_write_leaves_a_whole_store, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_save_params_needs_no_bus_and_types_must_match, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_a_fifo_in_place_of_a_file_is_refused_without_blocking, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
