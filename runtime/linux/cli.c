@@ -146,6 +146,11 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
         snprintf(err, errlen, "missing --iface (see landd --help)");
         return CLI_ERROR;
     }
+    if ((o->iface != NULL) && (strlen(o->iface) > CLI_IFACE_MAX)) {
+        snprintf(err, errlen, "--iface '%.20s...': a Linux interface name is at most %d characters", o->iface,
+                 CLI_IFACE_MAX);
+        return CLI_ERROR;
+    }
     return CLI_RUN;
 }
 

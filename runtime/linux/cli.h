@@ -21,6 +21,7 @@
 #include "landd.h"
 
 #define CLI_MAX_ASSIGN 64
+#define CLI_IFACE_MAX 15 /* characters in a Linux interface name (IFNAMSIZ less its NUL) */
 #define CLI_EXIT_USAGE 2 /* exit status for any command-line or parameter error */
 
 typedef struct {

@@ -237,6 +237,16 @@ static void expect_config_error(const char *line, const char *want)
     }
 }
 
+static void test_cli_refuses_an_interface_name_linux_cannot_have(void **st)
+{
+    (void)st;
+    cli_options_t o;
+    char err[256];
+    assert_int_equal(parse_args("--iface can_fifteen_char", &o, err), CLI_ERROR);
+    assert_non_null(strstr(err, "at most 15 characters"));
+    assert_int_equal(parse_args("--iface can_fifteen_chr", &o, err), CLI_RUN); /* 15: the most there is */
+}
+
 static void test_cli_parameter_errors_name_the_reason(void **st)
 {
     (void)st;
@@ -338,6 +348,7 @@ int main(void)
         cmocka_unit_test(test_params_file_checks_its_crc_line_and_takes_a_bom),
         cmocka_unit_test(test_parse_number_is_strict),
         cmocka_unit_test(test_cli_parses_options),
+        cmocka_unit_test(test_cli_refuses_an_interface_name_linux_cannot_have),
         cmocka_unit_test(test_cli_parameter_errors_name_the_reason),
         cmocka_unit_test(test_cli_parameters_apply_as_a_set),
         cmocka_unit_test(test_cli_params_file_with_unknown_names_and_overrides),
