@@ -7,9 +7,14 @@
 # and are not run again), then the machinery's pytest files that read spec/, gen/ or build/
 # (SPEC_EDIT_PYTEST), pointed at the copy by LANDD_SPEC/LANDD_GEN/LANDD_BUILD
 # (tests/common/paths.py), and the E2E variant (mk/e2e.mk) made from the copy. Last the example is flown offline (tests/spec_edit/test_wow.py).
+# A third copy, $(SPEC_EDIT_BARO_DIR), holds an edit unlike the example in every part
+# (tests/spec_edit/barometer_edit.py: a required float sensor, a parameter, a vehicle of
+# the user's own): the same machinery runs on it, so that no test passes only on the
+# shipped spec's exact text.
 # spec-diff: what an edit changes, for a reviewer (python3 -m generator.spec_diff).
 SPEC_EDIT_DIR := $(BUILD)/spec-edit
 SPEC_EDIT_REQ_DIR := $(BUILD)/spec-edit-required
+SPEC_EDIT_BARO_DIR := $(BUILD)/spec-edit-barometer
 # The machinery's pytest files whose result depends on the spec they read. Left out, as the
 # same on any spec: the rest of tests/tools (ULog conversion, the package's layout, the
 # docs' pictures of the shipped flight), tests/generator's files that make specs of their
@@ -28,11 +33,13 @@ SPEC_EDIT_J = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j2)
 REF ?= HEAD
 .PHONY: spec-edit-gen test-spec-edit spec-diff
 
-spec-edit-gen: ## the worked example (weight on wheels, optional and required) applied to copies of spec/, and their gen/
+spec-edit-gen: ## the worked example (weight on wheels, optional and required) and a barometer edit applied to copies of spec/, and their gen/
 	$(PYTHON) tests/spec_edit/wow_edit.py spec $(SPEC_EDIT_DIR)/spec
 	$(PYTHON) -m generator --spec $(SPEC_EDIT_DIR)/spec --out $(SPEC_EDIT_DIR)/gen
 	$(PYTHON) tests/spec_edit/wow_edit.py --required spec $(SPEC_EDIT_REQ_DIR)/spec
 	$(PYTHON) -m generator --spec $(SPEC_EDIT_REQ_DIR)/spec --out $(SPEC_EDIT_REQ_DIR)/gen
+	$(PYTHON) tests/spec_edit/barometer_edit.py spec $(SPEC_EDIT_BARO_DIR)/spec
+	$(PYTHON) -m generator --spec $(SPEC_EDIT_BARO_DIR)/spec --out $(SPEC_EDIT_BARO_DIR)/gen
 
 # $(call spec_edit_run,DIR,PYTEST FILES): the machinery on the copy in DIR.
 define spec_edit_run
@@ -45,9 +52,10 @@ define spec_edit_run
 	    $(PYTHON) -m pytest -q $(2)
 endef
 
-test-spec-edit: spec-edit-gen ## the worked example, optional and required: machinery tests on each edited copy, then flown offline
+test-spec-edit: spec-edit-gen ## the worked example (optional, required) and a barometer edit: machinery tests on each edited copy, then flown offline
 	$(call spec_edit_run,$(SPEC_EDIT_DIR),$(SPEC_EDIT_PYTEST))
 	$(call spec_edit_run,$(SPEC_EDIT_REQ_DIR),$(SPEC_EDIT_PYTEST) $(SPEC_EDIT_PYTEST_ONCE))
+	$(call spec_edit_run,$(SPEC_EDIT_BARO_DIR),$(SPEC_EDIT_PYTEST) $(SPEC_EDIT_PYTEST_ONCE))
 	$(PYTHON) -m pytest -q tests/spec_edit
 
 spec-diff: ## what the spec changed since REF (default HEAD), in words: make spec-diff REF=main

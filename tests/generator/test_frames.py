@@ -40,15 +40,29 @@ def generate(spec_dir, out_dir):
                           cwd=ROOT, capture_output=True, text=True)
 
 
-def broken_spec(tmp_path, edits):
-    """spec/ copied with frames.yaml edited; edits are (old, new), each old occurring once."""
+def frame_block(text, name):
+    """(start, end) of frame `name`'s entry in frames.yaml's text, or None. The cases edit
+    and locate within it, so that a frame a user added (make test-spec-edit runs these on
+    an edited copy) cannot make their anchors ambiguous."""
+    m = re.search(rf"^  {re.escape(name)}:\n", text, re.M)
+    if m is None:
+        return None
+    nxt = re.compile(r"^  \S|^\S", re.M).search(text, m.end())
+    return m.start(), (nxt.start() if nxt else len(text))
+
+
+def broken_spec(tmp_path, edits, scope=None):
+    """spec/ copied with frames.yaml edited; edits are (old, new), each old occurring once
+    (within frame `scope` when it is one)."""
     spec = tmp_path / "spec"
     shutil.copytree(SPEC, spec)
     path = spec / "frames.yaml"
     text = path.read_text(encoding="utf-8")
     for old, new in edits:
-        assert text.count(old) == 1, f"edit target not unique in frames.yaml: {old!r}"
-        text = text.replace(old, new)
+        block = frame_block(text, scope) if scope else None
+        a, b = block if block and text.count(old, *block) == 1 else (0, len(text))
+        assert text.count(old, a, b) == 1, f"edit target not unique in frames.yaml: {old!r}"
+        text = text[:a] + text[a:b].replace(old, new) + text[b:]
     path.write_text(text, encoding="utf-8")
     return spec, text
 
@@ -67,9 +81,15 @@ def expect_one_error(tmp_path, spec):
     return m
 
 
-def position(text, line_marker, col_marker=None, line_offset=0):
-    """1-based (line, column) of col_marker in the one line containing line_marker."""
-    hits = [i for i, ln in enumerate(text.split("\n")) if line_marker in ln]
+def position(text, line_marker, col_marker=None, line_offset=0, scope=None):
+    """1-based (line, column) of col_marker in the one line containing line_marker (within
+    frame `scope`, when its entry holds the marker)."""
+    lines = text.split("\n")
+    block = frame_block(text, scope) if scope else None
+    first, last = (0, len(lines)) if block is None else (text.count("\n", 0, block[0]), text.count("\n", 0, block[1]))
+    hits = [i for i in range(first, last) if line_marker in lines[i]]
+    if not hits:
+        hits = [i for i, ln in enumerate(lines) if line_marker in ln]
     assert len(hits) == 1, f"marker not unique: {line_marker!r}"
     line = text.split("\n")[hits[0] + line_offset]
     col = line.index(col_marker) + 1 if col_marker else None
@@ -208,9 +228,10 @@ CASES = [
 
 @pytest.mark.parametrize("name,edits,where,key,fragment", CASES, ids=[c[0] for c in CASES])
 def test_broken_spec(tmp_path, name, edits, where, key, fragment):
-    spec, text = broken_spec(tmp_path, edits)
+    frame = key.split(".")[1] if key.startswith("frames.") else None
+    spec, text = broken_spec(tmp_path, edits, frame)
     m = expect_one_error(tmp_path, spec)
-    line, col = position(text, *where)
+    line, col = position(text, *where, scope=frame)
     assert m["file"] == "spec/frames.yaml"
     assert (int(m["line"]), m["key"]) == (line, key), m.group(0)
     if col is not None:

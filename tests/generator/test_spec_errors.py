@@ -11,8 +11,9 @@ relative to the spec, so that an unrelated edit of the spec does not break a cas
 under `lines:` is the line where that text starts in the edited file. Nor may a case
 spell out what the spec it runs on defines (make test-spec-edit runs the corpus on an
 edited copy, tests/common/paths.py): {groups} is spec/inputs.yaml's input groups, as the
-generator lists them, and {element} the generator's index of the vehicle element the edit
-changed (the elements of the vehicles it `extends` first, then the file's own)."""
+generator lists them, {vehicles} its concrete vehicles, and {element} the generator's index
+of the vehicle element the edit changed (the elements of the vehicles it `extends` first,
+then the file's own)."""
 import re
 from pathlib import Path
 
@@ -48,6 +49,13 @@ def _groups(spec_dir):
     return ", ".join(yaml.safe_load((spec_dir / "inputs.yaml").read_text())["groups"])
 
 
+def _vehicles(spec_dir):
+    """The concrete vehicles, as the generator lists them (by file name, abstract ones left out)."""
+    import yaml
+    docs = [yaml.safe_load(p.read_text()) for p in sorted((spec_dir / "vehicles").glob("*.yaml"))]
+    return ", ".join(str(d["vehicle"]) for d in docs if not d.get("abstract"))
+
+
 def _element(spec_dir, file, changed_line):
     """The index the generator gives the element of vehicle `file` that holds changed_line."""
     import yaml
@@ -69,6 +77,9 @@ def _expected(case, edited_text, changed_line, spec_dir=None):
     lines = {"line": changed_line}
     if spec_dir is not None and "{groups}" in case["expect"]:
         return _expected(dict(case, expect=case["expect"].replace("{groups}", _groups(spec_dir))),
+                         edited_text, changed_line, spec_dir)
+    if spec_dir is not None and "{vehicles}" in case["expect"]:
+        return _expected(dict(case, expect=case["expect"].replace("{vehicles}", _vehicles(spec_dir))),
                          edited_text, changed_line, spec_dir)
     if spec_dir is not None and "{element}" in case["expect"]:
         lines["element"] = _element(spec_dir, case["file"], changed_line)
