@@ -121,6 +121,7 @@ bool out_file_close(out_file_t *o, bool keep, const char *prog)
         return true;
     }
     /* ferror: a write that failed earlier (fflush and fclose only see what is left). */
+    errno = 0;
     bool ok = (fflush(o->f) == 0) && (ferror(o->f) == 0);
     int err = (errno != 0) ? errno : EIO;
     if (o->f == stdout) {
