@@ -103,7 +103,8 @@ def _check_events(text, display_name):
 def read_text(path, display_name):
     """The file's text; a SpecError for what is not a readable UTF-8 file."""
     try:
-        if not stat.S_ISREG(os.stat(path).st_mode) and not os.path.isdir(path):
+        mode = os.stat(path).st_mode
+        if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):  # a folder is reported below, by open
             # a FIFO or a device: reading it would block or never end
             raise SpecError((display_name, 0, 0), "<file>", "expected a file, found a FIFO or a device")
         with open(path, "rb") as f:

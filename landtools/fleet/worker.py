@@ -12,6 +12,8 @@ import os
 import subprocess
 import time
 
+from .. import outfile
+
 # Our tracks kept per row: what a regression compares (landed and disarm timelines) and the
 # states the table shows.
 TIMELINE_STATES = ("landed", "maybe_landed", "ground_contact", "freefall", "disarm_request")
@@ -154,9 +156,7 @@ def store(row, settings):
     d = os.path.join(settings["out"], row["name"])
     try:
         os.makedirs(d, exist_ok=True)
-        tmp = os.path.join(d, f".row.json.{os.getpid()}")
-        with open(tmp, "w") as f:
+        with outfile.replaced(os.path.join(d, "row.json")) as f:
             json.dump(row, f, indent=1, sort_keys=True)
-        os.replace(tmp, os.path.join(d, "row.json"))
     except OSError:
         pass   # the row still goes back to the run; only its reuse is lost
