@@ -32,7 +32,8 @@
  *        through waits_announce. An optional group's absence holds nothing back (its
  *        signals are lost, and the conditions' on_lost decide). Landed is false while inputs are
  *        missing (at start-up, after an outage) and for the whole landing sequence
- *        after they come back; none of that is a flight. NODE_SETTLE_US is longer than
+ *        after they come back; none of that is a flight. A first step that finds every
+ *        group in keeps the spec's initial states (PX4's: landed): no flight either. NODE_SETTLE_US is longer than
  *        that sequence takes with the default parameters (the multicopter's 8-second
  *        rule included), so a vehicle restarted armed on the ground is never taken for
  *        one that flew; the price is that a flight shorter than that after a node

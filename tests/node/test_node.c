@@ -297,6 +297,29 @@ static void test_restart_on_ground_with_inputs_arriving_late_never_disarms(void 
     assert_false(r->n.takeoff_seen);
 }
 
+/* A node restarted on the ground whose first trigger frame finds every group in (the case
+ * CI once met on vcan): like PX4 at boot it keeps its initial states, landed, with no
+ * landing sequence and no blip through not-landed -- and still never disarms, having seen
+ * no take-off. The detector alone, stepped once on the same inputs, agrees. */
+static void test_first_step_with_every_group_in_keeps_the_initial_landed(void **st)
+{
+    (void)st;
+    rig_t *r = &rig;
+    rig_init(r);
+    touchdown(r);
+    landd_t alone = r->n.det; /* the configured detector, before any step */
+    tick(r);                   /* every group, the trigger last: the node's first step */
+    landd_output_t out;
+    assert_int_equal(landd_step(&alone, r->now, &r->n.in, &out), LANDD_OK);
+    assert_int_equal(out.states, r->n.out.states);
+    assert_true(has(r, LANDD_STATE_LANDED));
+    const unsigned transitions = r->n.transitions;
+    run(r, 30.0);
+    assert_int_equal(r->n.transitions, transitions); /* landed throughout */
+    assert_int_equal(r->disarms, 0);
+    assert_false(r->n.takeoff_seen);
+}
+
 static void test_com_disarm_land_minus_one_never_disarms(void **st)
 {
     (void)st;
@@ -776,6 +799,7 @@ int main(void)
         cmocka_unit_test(test_restart_in_air_just_before_landing_holds_the_disarm),
         cmocka_unit_test(test_restart_while_armed_on_ground_never_disarms),
         cmocka_unit_test(test_restart_on_ground_with_inputs_arriving_late_never_disarms),
+        cmocka_unit_test(test_first_step_with_every_group_in_keeps_the_initial_landed),
         cmocka_unit_test(test_com_disarm_land_minus_one_never_disarms),
         cmocka_unit_test(test_com_disarm_land_zero_never_disarms),
         cmocka_unit_test(test_landed_lost_before_disarm_restarts_the_wait),

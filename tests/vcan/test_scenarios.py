@@ -916,7 +916,13 @@ def test_restart_in_the_air_disarms_only_after_a_complete_landing(landd, codec):
 
 def test_restart_on_the_ground_armed_never_disarms(landd, codec):
     """A node restarted while the vehicle sits armed on the ground has seen no take-off:
-    it may report landed but must never disarm (docs/semantics.md, restart safety)."""
+    it may report landed but must never disarm (docs/semantics.md, restart safety).
+
+    Which way it comes to landed depends on its first step, and each way is checked for
+    what it implies. If that step's frame finds every group in, the node keeps its initial
+    states, PX4's landed (as PX4 at boot), and must hold landed from its first frame. If a
+    group is still missing, every state goes false and the node runs a whole landing
+    sequence: one trigger time in its own clock. CI has met both."""
 
     def restart(run):
         time.sleep(1.5)  # landed (~1 s) but the disarm (~3 s) not yet due
@@ -926,31 +932,31 @@ def test_restart_on_the_ground_armed_never_disarms(landd, codec):
         run.marks["restarted"] = run.nodes[-1].t_start
 
     run = fly(landd, codec, "ground_hold", hooks={"touchdown": restart})
-    t_td, t_r = run.ev("touchdown"), run.marks["restarted"]
+    t_td, t_r, t_off = run.ev("touchdown"), run.marks["restarted"], run.ev("disarmed")
     t_l = run.first("landed", 1, t_td, run.marks["killed"])
     assert t_l is not None, "the first node had not landed before it was killed"
     new = run.nodes[-1]
     t_l2 = run.first("landed", 1, t_r)
     assert t_l2 is not None, "the restarted node never reported landed:\n" + new.stderr
-    # Its own landing sequence from nothing, in its own clock: from its first step (the
-    # "initial:" line, which must not be landed) to "landed -> 1", one full trigger time.
-    # The node's clock, not the bus's: CI once saw a landed frame 0.19 s after the
-    # restart on the bus while nothing shows how (docs/semantics.md, restart safety),
-    # and the node's log is what says which sequence it ran.
     first = LOG_INITIAL.search(new.stderr)
     assert first, "the restarted node logged no first step:\n" + new.stderr
-    assert int(first.group(2)) == 0, "the restarted node started landed:\n" + new.stderr
-    landed = [t for t, s, v in node_log(new) if s == "landed" and v == 1]
-    assert landed, "the restarted node logged no landing:\n" + new.stderr
-    trig = codec.spec.defaults["LNDMC_TRIG_TIME"]
-    between(landed[0] - float(first.group(1)), trig - EARLY, 2.5,
-            "restarted node: first step to landed, node clock")
-    between(t_l2 - t_r, 0.0, 2.5, "restarted node: start to landed on the bus")
-    assert run.ev("disarmed") - t_l2 > codec.spec.defaults["COM_DISARM_LAND"] + LATE, "flight too short to tell"
+    t_first = float(first.group(1))
+    if int(first.group(2)) == 1:
+        path = "kept PX4's initial landed (every group in at its first step)"
+        assert run.first("landed", 0, t_r, t_off) is None, \
+            "a land_state frame said not landed between the restart and the disarm:\n" + new.stderr
+        between(t_l2 - t_r, 0.0, 1.0, "restarted node: start to its first land_state (landed) on the bus")
+    else:
+        path = "ran a landing sequence (a group missing at its first step)"
+        rises = [t for t, s, v in node_log(new) if s == "landed" and v == 1]
+        assert rises, "the restarted node logged no landing:\n" + new.stderr
+        trig = codec.spec.defaults["LNDMC_TRIG_TIME"]
+        between(rises[0] - t_first, trig - EARLY, 2.5, "restarted node: first step to landed, node clock")
+        between(t_l2 - t_r, trig - EARLY, 2.5, "restarted node: start to landed on the bus")
+    assert t_off - t_l2 > codec.spec.defaults["COM_DISARM_LAND"] + LATE, "flight too short to tell"
     assert run.disarms() == [], "a disarm frame from a node that never saw a take-off:\n" + new.stderr
-    report("restart_on_ground", f"restarted node landed {t_l2 - t_r:.3f} s after its start on the bus, "
-                                f"{landed[0] - float(first.group(1)):.3f} s after its first step in its clock, "
-                                f"{run.ev('disarmed') - t_l2:.1f} s armed on the ground without a disarm")
+    report("restart_on_ground", f"restarted node {path}: landed {t_l2 - t_r:.3f} s after its start on the bus, "
+                                f"{t_off - t_l2:.1f} s armed on the ground without a disarm")
 
 
 def test_bad_frames_change_nothing_and_are_counted(landd, codec, normal_run):
