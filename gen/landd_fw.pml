@@ -75,7 +75,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
-        :: f_disarmed = false
+        :: ((!s_armed)) -> f_disarmed = false
         fi;
         /* spec/vehicles/fw.yaml:78 timer landed */
         req = (f_disarmed || (a2 && f_landed) || (a3 -> a4 : f_landed));
@@ -85,7 +85,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
         :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a5)
-        :: req = false
+        :: (((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a5)) -> req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
         fall = 0;

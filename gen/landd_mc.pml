@@ -127,12 +127,12 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
-        :: f_disarmed = false
+        :: ((!s_armed)) -> f_disarmed = false
         fi;
         /* spec/vehicles/mc.yaml:70 condition in_descend */
         if
         :: f_in_descend = (s_climb_rate_control && a4)
-        :: f_in_descend = false
+        :: ((s_climb_rate_control && a4)) -> f_in_descend = false
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
         f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
@@ -206,7 +206,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
         :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a18)
-        :: req = false
+        :: (((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a18)) -> req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
         fall = 0;

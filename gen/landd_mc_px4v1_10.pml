@@ -129,7 +129,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
-        :: f_disarmed = false
+        :: ((!s_armed)) -> f_disarmed = false
         fi;
         /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
         f_minimum_thrust = a4;
@@ -151,7 +151,7 @@ active proctype detector() {
         /* spec/vehicles/mc_px4v1_9.yaml:59 condition in_descend */
         if
         :: f_in_descend = (s_climb_rate_control && a10)
-        :: f_in_descend = false
+        :: ((s_climb_rate_control && a10)) -> f_in_descend = false
         fi;
         /* spec/vehicles/mc_px4v1_9.yaml:78 timer landed_h */
         req = (f_disarmed || f_maybe_landed_h);
@@ -174,7 +174,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
         :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a12)
-        :: req = false
+        :: (((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a12)) -> req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
         fall = 0;

@@ -141,7 +141,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
-        :: f_disarmed = false
+        :: ((!s_armed)) -> f_disarmed = false
         fi;
         /* spec/vehicles/mc_px4v1_11.yaml:24 condition close_to_ground_or_skipped */
         f_close_to_ground_or_skipped = true;
@@ -176,7 +176,7 @@ active proctype detector() {
         /* spec/vehicles/mc_px4v1_12.yaml:41 condition in_descend */
         if
         :: f_in_descend = (s_climb_rate_control && a8)
-        :: f_in_descend = false
+        :: ((s_climb_rate_control && a8)) -> f_in_descend = false
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
         f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
@@ -227,7 +227,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
         :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a17)
-        :: req = false
+        :: (((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a17)) -> req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
         fall = 0;

@@ -148,7 +148,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:8 condition disarmed */
         if
         :: f_disarmed = (!s_armed)
-        :: f_disarmed = false
+        :: ((!s_armed)) -> f_disarmed = false
         fi;
         /* spec/vehicles/mc_px4v1_11.yaml:24 condition close_to_ground_or_skipped */
         f_close_to_ground_or_skipped = true;
@@ -170,7 +170,7 @@ active proctype detector() {
         /* spec/vehicles/mc_px4v1_12.yaml:41 condition in_descend */
         if
         :: f_in_descend = (s_climb_rate_control && a7)
-        :: f_in_descend = false
+        :: ((s_climb_rate_control && a7)) -> f_in_descend = false
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
         f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
@@ -192,7 +192,7 @@ active proctype detector() {
         /* spec/vehicles/mc.yaml:93 timer freefall */
         if
         :: req = (((!f_fixed_wing_mode) && a15))
-        :: req = false
+        :: ((((!f_fixed_wing_mode) && a15))) -> req = false
         fi;
         /* d4 (0..1 ticks, one value per step for every timer that uses it, as one
          * expression is one number in C) is chosen where it first matters in the step: a timer
@@ -243,7 +243,7 @@ active proctype detector() {
         /* spec/vehicles/common.yaml:18 timer disarm_request */
         if
         :: req = ((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a19)
-        :: req = false
+        :: (((P_COM_DISARM_LAND > 0) && s_armed && f_landed && a19)) -> req = false
         fi;
         rise = (P_COM_DISARM_LAND > 0 -> P_COM_DISARM_LAND : 0);
         fall = 0;

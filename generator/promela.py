@@ -251,6 +251,13 @@ def build(spec, vehicle):
     return result
 
 
+def _lost_guard(step):
+    """The loss branch is taken only where it gives another value than the expression:
+    where both give the same, spin would search the same successor twice (the same
+    outcomes, so the same proof, at a fraction of the transitions)."""
+    return f"({step['expr']})" if step["on_lost"] == "false" else f"!({step['expr']})"
+
+
 def _build(spec, vehicle, uses, once):
     m = _Model(spec, vehicle)
     m.uses, m.once = uses, once
@@ -274,6 +281,8 @@ def _build(spec, vehicle, uses, once):
                               on_lost="true" if f["on_lost"] else "false",
                               rise=m.dwell(f["rise"], _text), fall=m.dwell(f["fall"], _text),
                               initial="true" if f.get("initial") else "false", where=el.where))
+    for s in steps:
+        s["lost_guard"] = _lost_guard(s)
     steps = _cone(steps, set(vehicle.chain) | {"disarm_request", "landed"})
     kept = {s["name"] for s in steps}
     persistent = set()

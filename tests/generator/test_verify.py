@@ -51,3 +51,19 @@ def test_disarm_with_negative_parameter_is_caught(workspace):
     r = verify(out / "landd_fw.pml")
     assert r.returncode != 0
     assert "P_COM_DISARM_LAND<0" in r.stderr.replace(" ", "")
+
+
+def test_disarm_on_a_lost_input_is_caught(workspace):
+    """The loss branch is searched only where it changes the value: a request that a lost
+    input sets to true must still be found true while disarmed (generator/promela.py)."""
+    text = (workspace / "spec" / "vehicles" / "common.yaml").read_text()
+    block = text[text.index("  - state: disarm_request"):]
+    assert block.count("    on_lost: false\n") == 1
+    (workspace / "spec" / "vehicles" / "common.yaml").write_text(
+        text.replace(block, block.replace("    on_lost: false\n", "    on_lost: true\n")))
+    out = workspace / "out"
+    r = run_generator(str(workspace / "spec"), str(out))
+    assert r.returncode == 0, r.stderr
+    r = verify(out / "landd_fw.pml")
+    assert r.returncode != 0
+    assert "f_disarm_request" in r.stderr
