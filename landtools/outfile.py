@@ -1,17 +1,39 @@
 """Output files the tools write, replaced whole or not at all (as build/replay's outputs,
 tools/out_file.h): the text goes to a new temporary file beside the target, created
 exclusively, and is renamed over it only when the block ends without an exception. An
-error or Ctrl-C leaves what was there, and no temporary file (a SIGTERM, which Python
-does not turn into an exception, leaves the temporary file too, but the target whole). A link to a regular
-file replaces the file it names; "-" is standard output; a device or a FIFO (/dev/null, a
-pipe) is written where it is."""
+error, Ctrl-C or a SIGTERM leaves what was there, and no temporary file. A link to a
+regular file replaces the file it names; "-" is standard output; a device or a FIFO
+(/dev/null, a pipe) is written where it is."""
 import contextlib
 import os
+import signal
 import stat
 import sys
 import tempfile
+import threading
 from pathlib import Path
 from typing import Iterator, TextIO, Union
+
+
+@contextlib.contextmanager
+def _sigterm_as_exit() -> Iterator[None]:
+    """While a file is being replaced, SIGTERM ends the process by SystemExit, so that the
+    temporary file is removed on the way out; Python's default would die on the spot and
+    leave it. Only where SIGTERM has its default (a tool's own handler is kept), and only
+    in the main thread, which alone may set handlers."""
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def on_term(signum, _frame):
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, on_term)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 @contextlib.contextmanager
@@ -31,6 +53,11 @@ def replaced(path: Union[str, Path]) -> Iterator[TextIO]:
         return
     target = os.path.realpath(path)
     folder, name = os.path.split(target)
+    with _sigterm_as_exit():
+        yield from _via_temporary(folder, name, target)
+
+
+def _via_temporary(folder: str, name: str, target: str) -> Iterator[TextIO]:
     fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)  # O_EXCL: nothing there is followed
     try:
         mask = os.umask(0)

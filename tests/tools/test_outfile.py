@@ -1,9 +1,14 @@
 """landtools/outfile.py: the tools' output files are replaced whole or not at all."""
 import os
+import signal
+import subprocess
+import sys
 
 import pytest
 
 from landtools import outfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _hidden(folder):
@@ -57,3 +62,32 @@ def _umask():
     m = os.umask(0)
     os.umask(m)
     return m
+
+
+def test_a_sigterm_while_writing_leaves_what_was_there_and_no_temporary(tmp_path):
+    """Python dies on a SIGTERM without unwinding; while a file is being replaced it exits
+    through SystemExit instead, so the temporary file goes (a fleet timeout, a kill)."""
+    out = tmp_path / "out.json"
+    out.write_text("the last good run\n")
+    writer = ("import sys, time\n"
+              "from landtools import outfile\n"
+              "with outfile.replaced(sys.argv[1]) as f:\n"
+              "    f.write('half'); f.flush(); print('writing', flush=True); time.sleep(60)\n")
+    p = subprocess.Popen([sys.executable, "-c", writer, str(out)], stdout=subprocess.PIPE, text=True,
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": ROOT})
+    try:
+        assert p.stdout.readline() == "writing\n"
+        assert len(_hidden(tmp_path)) == 1, "no temporary file while writing: the test shows nothing"
+        p.send_signal(signal.SIGTERM)
+        assert p.wait(timeout=20) == 128 + signal.SIGTERM
+    finally:
+        p.kill()
+    assert out.read_text() == "the last good run\n"
+    assert _hidden(tmp_path) == []
+
+
+def test_sigterm_has_its_default_again_after_the_block(tmp_path):
+    with outfile.replaced(tmp_path / "a.txt") as f:
+        assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
+        f.write("x")
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
