@@ -283,6 +283,7 @@ def print_table(results, with_bus, out, skipped=None):
                 ok = False
     for name, reason in sorted((skipped or {}).items()):
         print(f"{name[:34]:34s} not replayed: {reason}", file=out)
+        ok = False  # "on every log": a log left out is not a log that met them
     print("-" * len(hdr), file=out)
     for p in paths:
         s = summary[p]
@@ -325,8 +326,8 @@ def print_table(results, with_bus, out, skipped=None):
                   f"{unmatched} unmatched ({', '.join(parts)}){pace_txt}", file=out)
     print(f"targets (landed >= {100 * TARGET_LANDED:.1f}%, maybe >= {100 * TARGET_MAYBE:.1f}%, "
           f"gc >= {100 * TARGET_GC:.1f}% on every log, every landed transition matched, none extra, "
-          f"median <= {TARGET_MEDIAN_MS:.0f} ms, 90% within {TARGET_P90_MS:.0f} ms): {'met' if ok else 'NOT met'}",
-          file=out)
+          f"median <= {TARGET_MEDIAN_MS:.0f} ms, 90% within {TARGET_P90_MS:.0f} ms): {'met' if ok else 'NOT met'}"
+          + (f" ({len(skipped)} of {len(skipped) + len(results)} logs not replayed)" if skipped else ""), file=out)
     return ok
 
 

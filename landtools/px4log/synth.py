@@ -65,7 +65,8 @@ def _vz_sp(t, tl):
 
 
 def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.1, timeline=None,
-           expected=None, hover_estimate=0.5, params=None, uuid="000000000000000000000001", seed=1):
+           expected=None, hover_estimate=0.5, params=None, uuid="000000000000000000000001", seed=1,
+           stages=None):
     tl = timeline or Timeline()
     w = ULogWriter(t0_us)
     release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.10": 0x010A01FF, "1.9": 0x010900FF, "1.8": 0x010802FF}[style]
@@ -180,12 +181,13 @@ def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.
                                              "valid": t > tl.liftoff + 1.0})
         for t in np.arange(0.0, tl.end, 0.2):
             w.data("trajectory_setpoint", {"timestamp": us(t) + 20, "velocity": [0.0, 0.0, _vz_sp(t, tl)]})
-    # vehicle_land_detected: landed as `expected` says (list of (t, landed)), 1 Hz and on change.
+    # vehicle_land_detected: landed as `expected` says (list of (t, landed)), 1 Hz and on change;
+    # ground contact and maybe landed as landed unless `stages` gives their own lists.
     expected = expected if expected is not None else [(0.0, True)]
-    ld_times = sorted(set(list(np.arange(0.0, tl.end, 1.0)) + [t for t, _ in expected]))
+    tracks = {"landed": expected, "ground_contact": expected, "maybe_landed": expected, **(stages or {})}
+    ld_times = sorted(set(list(np.arange(0.0, tl.end, 1.0)) + [t for tr in tracks.values() for t, _ in tr]))
     for t in ld_times:
-        landed = [v for tt, v in expected if tt <= t][-1]
-        w.data("vehicle_land_detected", {"timestamp": us(t) + 100, "freefall": False, "ground_contact": landed,
-                                         "maybe_landed": landed, "landed": landed})
+        now = {k: [v for tt, v in tr if tt <= t][-1] for k, tr in tracks.items()}
+        w.data("vehicle_land_detected", {"timestamp": us(t) + 100, "freefall": False, **now})
     w.save(path)
     return tl

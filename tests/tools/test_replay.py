@@ -188,6 +188,32 @@ def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path)
     assert any(ln.endswith("good: replayed offline") for ln in said), r.stderr
 
 
+def test_check_fails_when_a_log_could_not_be_replayed(tmp_path):
+    """--check holds the targets on every log: a log left out (damaged, missing) fails it,
+    rather than leaving the good ones to pass it alone."""
+    need_replay()
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    cmd = [sys.executable, "-m", "landtools", "replay", "--check", "--no-png", "--out", str(tmp_path / "o")]
+    # A flight that meets the targets alone: its recorded landed is what landd makes of it.
+    synth.flight(str(logs / "good.ulg"), "1.14")
+    js = tmp_path / "first.json"
+    subprocess.run(cmd + ["--json", str(js), str(logs)], capture_output=True, text=True, timeout=300)
+    states = json.loads(js.read_text())["good"]["offline"]["states"]
+    t0_us = 10_000_000  # synth.flight's default start; expected is in seconds from it
+    ours = {s: [(0.0, True)] + [((t - t0_us) / 1e6, bool(v)) for t, v in states[s]["our_transitions"]]
+            for s in ("landed", "maybe_landed", "ground_contact")}
+    synth.flight(str(logs / "good.ulg"), "1.14", expected=ours.pop("landed"), stages=ours)
+    r = subprocess.run(cmd + [str(logs)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "): met" in r.stdout, r.stdout + r.stderr
+    (logs / "junk.ulg").write_bytes(b"not a ulog at all")
+    r = subprocess.run(cmd + [str(logs)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "NOT met (1 of 2 logs not replayed)" in r.stdout, r.stdout
+    r = subprocess.run(cmd + [str(tmp_path / "no-such.ulg")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1 and "not replayed" in r.stdout, r.stdout + r.stderr
+
+
 def test_harness_refuses_a_negative_time(tmp_path):
     """A signed time in an input log is an error, not a clock near 2^64 that the backup timer
     then steps towards for ever."""
