@@ -49,7 +49,8 @@ def read_file(path: Union[str, Path], iface: str = "can0") -> List[Frame]:
     names the channel where the capture gives none."""
     path = Path(path)
     if path.suffix.lower() not in OTHER_FORMATS:
-        with open(path) as f:
+        # Bytes that are not UTF-8 make their line junk, skipped as any other, not an error.
+        with open(path, errors="surrogateescape") as f:
             return list(read(f))
     import can
     out = []

@@ -34,7 +34,25 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         sys.stderr.write(f"landtools: unknown command {name!r}\n" + usage())
         return 2
     module = importlib.import_module(f"landtools.commands.{COMMANDS[name][0]}")
-    return module.main(rest)
+    try:
+        return module.main(rest)
+    except OSError as e:
+        # A file, folder or bus named on the command line that cannot be used: one line
+        # saying which and why, as a command-line tool does, not a traceback.
+        sys.stderr.write(f"landtools {name}: {_os_error(e)}\n")
+        return 1
+    except ValueError as e:
+        from .px4log.ulog import MissingField, UnreadableLog  # numpy: only when needed
+        if not isinstance(e, (MissingField, UnreadableLog)):
+            raise
+        sys.stderr.write(f"landtools {name}: {e}\n")
+        return 1
+
+
+def _os_error(e: OSError) -> str:
+    where = [str(x) for x in (e.filename, e.filename2) if x is not None]
+    why = e.strerror or str(e)
+    return f"{' -> '.join(where)}: {why}" if where else why
 
 
 def monitor() -> int:

@@ -12,7 +12,7 @@ import sys
 import tempfile
 import threading
 from pathlib import Path
-from typing import Iterator, TextIO, Union
+from typing import IO, Iterator, Union
 
 
 @contextlib.contextmanager
@@ -37,33 +37,39 @@ def _sigterm_as_exit() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def replaced(path: Union[str, Path]) -> Iterator[TextIO]:
+def replaced(path: Union[str, Path], binary: bool = False) -> Iterator[IO]:
     path = str(path)
+    mode = "wb" if binary else "w"
     if path == "-":
-        yield sys.stdout
-        sys.stdout.flush()
+        out = sys.stdout.buffer if binary else sys.stdout
+        yield out
+        out.flush()
         return
     try:
         in_place = not stat.S_ISREG(os.stat(path).st_mode)
     except FileNotFoundError:
         in_place = False
     if in_place:
-        with open(path, "w") as f:
+        with open(path, mode) as f:
             yield f
         return
     target = os.path.realpath(path)
     folder, name = os.path.split(target)
     with _sigterm_as_exit():
-        yield from _via_temporary(folder, name, target)
+        yield from _via_temporary(folder, name, target, mode)
 
 
-def _via_temporary(folder: str, name: str, target: str) -> Iterator[TextIO]:
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)  # O_EXCL: nothing there is followed
+def _via_temporary(folder: str, name: str, target: str, mode: str) -> Iterator[IO]:
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)  # O_EXCL: nothing there is followed
+    except OSError as e:
+        # Named by the file asked for, not by the hidden temporary one.
+        raise type(e)(e.errno, e.strerror, target) from None
     try:
         mask = os.umask(0)
         os.umask(mask)
         os.fchmod(fd, 0o666 & ~mask)  # as open() would have made it, not mkstemp's 0600
-        with os.fdopen(fd, "w") as f:
+        with os.fdopen(fd, mode) as f:
             yield f
             f.flush()
             os.fsync(f.fileno())

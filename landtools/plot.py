@@ -1,4 +1,5 @@
 """Timeline -> PNG (matplotlib, no display needed)."""
+from . import outfile
 from .timeline import PANELS, Timeline
 
 COLORS = {"armed": "#d62728", "ground_contact": "#8c564b", "maybe_landed": "#ff7f0e", "landed": "#2ca02c",
@@ -44,5 +45,6 @@ def png(tl: Timeline, path: str, title: str, dpi: int = 72) -> None:
     axes[-1].set_xlabel("time (s from the first frame)", fontsize=8)
     axes[-1].set_xlim(0, max(tl.end, 1e-3))
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi, metadata={"Software": None})
+    with outfile.replaced(path, binary=True) as out:  # a PNG whole or not at all, as every output
+        fig.savefig(out, format="png", dpi=dpi, metadata={"Software": None})
     plt.close(fig)

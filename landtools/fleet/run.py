@@ -67,7 +67,7 @@ def main(a, paths, root):
     table.print_table(rows, sys.stdout)
     if changes is not None:
         regress.print_changes(changes, sys.stdout, ref_label)
-        with open(os.path.join(a.out, "regression.json"), "w") as f:
+        with outfile.replaced(os.path.join(a.out, "regression.json")) as f:
             json.dump({"against": ref_label, "changed": [{"name": n, **ch} for n, ch in changes]}, f, indent=1)
     if a.json:
         with outfile.replaced(a.json) as f:

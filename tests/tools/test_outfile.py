@@ -91,3 +91,18 @@ def test_sigterm_has_its_default_again_after_the_block(tmp_path):
         assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
         f.write("x")
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_a_missing_folder_is_named_by_the_file_asked_for(tmp_path):
+    out = tmp_path / "no-such-folder" / "out.png"
+    with pytest.raises(FileNotFoundError) as e:
+        with outfile.replaced(out, binary=True) as f:
+            f.write(b"x")
+    assert e.value.filename == str(out)
+
+
+def test_binary_output(tmp_path):
+    out = tmp_path / "out.bin"
+    with outfile.replaced(out, binary=True) as f:
+        f.write(b"\x00\xff")
+    assert out.read_bytes() == b"\x00\xff"
