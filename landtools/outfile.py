@@ -56,15 +56,15 @@ def replaced(path: Union[str, Path], binary: bool = False) -> Iterator[IO]:
     target = os.path.realpath(path)
     folder, name = os.path.split(target)
     with _sigterm_as_exit():
-        yield from _via_temporary(folder, name, target, mode)
+        yield from _via_temporary(folder, name, target, mode, path)
 
 
-def _via_temporary(folder: str, name: str, target: str, mode: str) -> Iterator[IO]:
+def _via_temporary(folder: str, name: str, target: str, mode: str, asked: str) -> Iterator[IO]:
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)  # O_EXCL: nothing there is followed
     except OSError as e:
         # Named by the file asked for, not by the hidden temporary one.
-        raise type(e)(e.errno, e.strerror, target) from None
+        raise type(e)(e.errno, e.strerror, asked) from None
     try:
         mask = os.umask(0)
         os.umask(mask)
