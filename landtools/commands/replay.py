@@ -108,6 +108,11 @@ def main(argv=None):
     except FileNotFoundError as e:
         print(f"landtools replay: {e}", file=sys.stderr)
         return 2
+    for out in (a.json, a.html):
+        # Before the replay, not after it: a run of many logs lost for want of a folder.
+        if out and out != "-" and not os.path.isdir(os.path.dirname(os.path.abspath(out))):
+            print(f"landtools replay: {out}: no such folder to write it in", file=sys.stderr)
+            return 2
     paths = find_logs(a.logs)
     if not paths:
         print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)

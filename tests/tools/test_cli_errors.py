@@ -44,3 +44,13 @@ def test_a_bad_file_is_one_clear_line(files, case):
     assert said.format(d=files) in r.stderr, r.stderr
     assert not (files / "p.png").exists() and not (files / "o.log").exists()
     assert not [p for p in os.listdir(files) if p.startswith(".")], "a temporary file left behind"
+
+
+@pytest.mark.parametrize("flag", ["--json", "--html"])
+def test_replay_refuses_an_output_without_a_folder_before_it_starts(files, flag):
+    """A long replay is not run to be lost at the end for want of a folder."""
+    (files / "a.ulg").write_bytes(b"not read: the check comes first")
+    r = landtools("replay", flag, files / "none" / "out", files / "a.ulg", cwd=files)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert f"{files}/none/out: no such folder to write it in" in r.stderr
+    assert "a: read" not in r.stderr, "the replay started"
