@@ -8,12 +8,11 @@ say). Each record is Linux's struct can_frame / canfd_frame: the CAN ID with its
 network byte order, the payload length, the CAN FD flags, two reserved bytes, the payload
 (8 bytes, or 64 for CAN FD)."""
 import argparse
-import heapq
 import struct
 import sys
 from typing import BinaryIO, Iterable
 
-from . import candump
+from . import candump, outfile
 from .frame import Frame
 
 LINKTYPE_CAN_SOCKETCAN = 227
@@ -47,15 +46,17 @@ def main(argv=None):
     ap.add_argument("logs", nargs="+", help="candump -l logs")
     ap.add_argument("-o", "--out", required=True, help="pcap file to write")
     a = ap.parse_args(argv)
-    files = [open(p) for p in a.logs]
     try:
-        with open(a.out, "wb") as out:
-            n = write(out, heapq.merge(*(candump.read(f) for f in files), key=lambda fr: fr.t_us))
-    finally:
-        for f in files:
-            f.close()
+        # Sorted whole (stable): a log a little out of order still comes out in time order.
+        frames = sorted((fr for p in a.logs for fr in candump.read_file(p)), key=lambda fr: fr.t_us)
+        with outfile.replaced(a.out, binary=True) as out:
+            n = write(out, frames)
+    except OSError as e:
+        print(f"landtools.pcap: {e.filename}: {e.strerror}", file=sys.stderr)
+        return 1
     print(f"{a.out}: {n} frames", file=sys.stderr)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
