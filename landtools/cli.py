@@ -39,7 +39,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except OSError as e:
         # A file, folder or bus named on the command line that cannot be used: one line
         # saying which and why, as a command-line tool does, not a traceback.
-        sys.stderr.write(f"landtools {name}: {_os_error(e)}\n")
+        sys.stderr.write(f"landtools {name}: {os_error_text(e)}\n")
         return 1
     except ValueError as e:
         from .px4log.ulog import MissingField, UnreadableLog  # numpy: only when needed
@@ -49,7 +49,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
 
 
-def _os_error(e: OSError) -> str:
+def os_error_text(e: OSError) -> str:
+    """An OSError as a tool says it: the path (or paths) and why."""
     where = [str(x) for x in (e.filename, e.filename2) if x is not None]
     why = e.strerror or str(e)
     return f"{' -> '.join(where)}: {why}" if where else why

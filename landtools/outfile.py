@@ -53,13 +53,13 @@ def replaced(path: Union[str, Path], binary: bool = False) -> Iterator[IO]:
         with open(path, mode) as f:
             yield f
         return
-    target = os.path.realpath(path)
-    folder, name = os.path.split(target)
     with _sigterm_as_exit():
-        yield from _via_temporary(folder, name, target, mode, path)
+        yield from _via_temporary(path, mode)
 
 
-def _via_temporary(folder: str, name: str, target: str, mode: str, asked: str) -> Iterator[IO]:
+def _via_temporary(asked: str, mode: str) -> Iterator[IO]:
+    target = os.path.realpath(asked)
+    folder, name = os.path.split(target)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)  # O_EXCL: nothing there is followed
     except OSError as e:

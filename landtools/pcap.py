@@ -13,6 +13,7 @@ import sys
 from typing import BinaryIO, Iterable
 
 from . import candump, outfile
+from .cli import os_error_text
 from .frame import Frame
 
 LINKTYPE_CAN_SOCKETCAN = 227
@@ -52,7 +53,7 @@ def main(argv=None):
         with outfile.replaced(a.out, binary=True) as out:
             n = write(out, frames)
     except OSError as e:
-        print(f"landtools.pcap: {e.filename}: {e.strerror}", file=sys.stderr)
+        print(f"landtools.pcap: {os_error_text(e)}", file=sys.stderr)
         return 1
     print(f"{a.out}: {n} frames", file=sys.stderr)
     return 0

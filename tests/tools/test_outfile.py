@@ -8,7 +8,9 @@ import pytest
 
 from landtools import outfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import paths  # tests/common
+
+ROOT = str(paths.ROOT)
 
 
 def _hidden(folder):
