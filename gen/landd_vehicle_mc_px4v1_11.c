@@ -115,7 +115,7 @@ static float land_phase_over_rise(const landd_t *d, uint64_t ok)
 
 /* spec/vehicles/mc_px4v1_12.yaml:28 timer land_phase_over, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc_px4v1_11.yaml:26 state ground_contact, rise */
+/* spec/vehicles/mc_px4v1_11.yaml:29 state ground_contact, rise */
 static float ground_contact_rise(const landd_t *d, uint64_t ok)
 {
     const landd_flags_t flags = d->flags;
@@ -124,9 +124,9 @@ static float ground_contact_rise(const landd_t *d, uint64_t ok)
     return LANDD_MC_PX4V1_11_K_GROUND_CONTACT_TIME;
 }
 
-/* spec/vehicles/mc_px4v1_11.yaml:26 state ground_contact, fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc_px4v1_11.yaml:29 state ground_contact, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc_px4v1_11.yaml:30 state maybe_landed, rise */
+/* spec/vehicles/mc_px4v1_11.yaml:33 state maybe_landed, rise */
 static float maybe_landed_rise(const landd_t *d, uint64_t ok)
 {
     const landd_flags_t flags = d->flags;
@@ -135,13 +135,13 @@ static float maybe_landed_rise(const landd_t *d, uint64_t ok)
     return LANDD_MC_PX4V1_11_K_MAYBE_LANDED_TIME;
 }
 
-/* spec/vehicles/mc_px4v1_11.yaml:30 state maybe_landed, fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc_px4v1_11.yaml:33 state maybe_landed, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:125 state in_ground_effect, rise: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/mc.yaml:125 state in_ground_effect, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc_px4v1_11.yaml:39 timer landed_h, rise */
+/* spec/vehicles/mc_px4v1_11.yaml:42 timer landed_h, rise */
 static float landed_h_rise(const landd_t *d, uint64_t ok)
 {
     const landd_flags_t flags = d->flags;
@@ -150,11 +150,11 @@ static float landed_h_rise(const landd_t *d, uint64_t ok)
     return LANDD_MC_PX4V1_11_K_LANDED_TIME;
 }
 
-/* spec/vehicles/mc_px4v1_11.yaml:39 timer landed_h, fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc_px4v1_11.yaml:42 timer landed_h, fall: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc_px4v1_11.yaml:43 state landed, rise: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc_px4v1_11.yaml:46 state landed, rise: hte_recent_rise (the same expression) */
 
-/* spec/vehicles/mc_px4v1_11.yaml:43 state landed, fall: hte_recent_rise (the same expression) */
+/* spec/vehicles/mc_px4v1_11.yaml:46 state landed, fall: hte_recent_rise (the same expression) */
 
 /* spec/vehicles/common.yaml:18 state disarm_request, rise */
 static float disarm_request_rise(const landd_t *d, uint64_t ok)
@@ -205,7 +205,7 @@ static bool segment_1(landd_t *d, const landd_inputs_t *in, uint64_t ok)
         d->hold[LANDD_MC_PX4V1_11_H_DIST_OBSERVABLE] = 1.0f;
         d->sampled |= 1u << LANDD_MC_PX4V1_11_H_DIST_OBSERVABLE;
     }
-    /* spec/vehicles/mc_px4v1_11.yaml:24 condition close_to_ground_or_skipped */
+    /* spec/vehicles/mc_px4v1_11.yaml:27 condition close_to_ground_or_skipped */
     SET(LANDD_MC_PX4V1_11_F_CLOSE_TO_GROUND_OR_SKIPPED, true);
     d->flags = flags;
     /* spec/vehicles/mc.yaml:93 state freefall: the request */
@@ -253,7 +253,7 @@ static bool segment_4(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     /* spec/vehicles/mc.yaml:73 condition descend_intent */
     SET(LANDD_MC_PX4V1_11_F_DESCEND_INTENT, (!((!OK((LANDD_BIT(LANDD_SIG_CLIMB_RATE_CONTROL))) || (((S(LANDD_SIG_CLIMB_RATE_CONTROL) != 0.0f) && (!F(LANDD_MC_PX4V1_11_F_MAYBE_LANDED))) && (!F(LANDD_MC_PX4V1_11_F_LANDED))))) || F(LANDD_MC_PX4V1_11_F_IN_DESCEND)));
     d->flags = flags;
-    /* spec/vehicles/mc_px4v1_11.yaml:26 state ground_contact: the request */
+    /* spec/vehicles/mc_px4v1_11.yaml:29 state ground_contact: the request */
     return (F(LANDD_MC_PX4V1_11_F_DISARMED) || ((((F(LANDD_MC_PX4V1_11_F_CLOSE_TO_GROUND_OR_SKIPPED) && F(LANDD_MC_PX4V1_11_F_LOW_THRUST)) && F(LANDD_MC_PX4V1_11_F_DESCEND_INTENT)) && F(LANDD_MC_PX4V1_11_F_NO_HORIZONTAL_MOVEMENT)) && F(LANDD_MC_PX4V1_11_F_NO_VERTICAL_MOVEMENT)));
 }
 
@@ -264,7 +264,7 @@ static bool segment_5(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     (void)in;
     (void)ok;
     d->flags = flags;
-    /* spec/vehicles/mc_px4v1_11.yaml:30 state maybe_landed: the request */
+    /* spec/vehicles/mc_px4v1_11.yaml:33 state maybe_landed: the request */
     return ((F(LANDD_MC_PX4V1_11_F_DISARMED) || (((F(LANDD_MC_PX4V1_11_F_MINIMUM_THRUST) && (!F(LANDD_MC_PX4V1_11_F_FREEFALL))) && F(LANDD_MC_PX4V1_11_F_NO_ROTATION)) && (OK((LANDD_BIT(LANDD_SIG_VZ))) ? F(LANDD_MC_PX4V1_11_F_GROUND_CONTACT) : F(LANDD_MC_PX4V1_11_F_MINIMUM_THRUST_LONG)))));
 }
 
@@ -286,7 +286,7 @@ static bool segment_7(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     (void)in;
     (void)ok;
     d->flags = flags;
-    /* spec/vehicles/mc_px4v1_11.yaml:39 timer landed_h: the request */
+    /* spec/vehicles/mc_px4v1_11.yaml:42 timer landed_h: the request */
     return ((F(LANDD_MC_PX4V1_11_F_DISARMED) || F(LANDD_MC_PX4V1_11_F_MAYBE_LANDED)));
 }
 
@@ -297,7 +297,7 @@ static bool segment_8(landd_t *d, const landd_inputs_t *in, uint64_t ok)
     (void)in;
     (void)ok;
     d->flags = flags;
-    /* spec/vehicles/mc_px4v1_11.yaml:43 state landed: the request */
+    /* spec/vehicles/mc_px4v1_11.yaml:46 state landed: the request */
     return (F(LANDD_MC_PX4V1_11_F_LANDED_H) && F(LANDD_MC_PX4V1_11_F_MAYBE_LANDED));
 }
 
@@ -339,7 +339,7 @@ static const landd_element_t elements[24] = {
     {LANDD_EL_CONDITION, 6, -1, -1, 0, LANDD_NAME("low_thrust")}, /* spec/vehicles/mc.yaml:61 condition */
     {LANDD_EL_CONDITION, 8, -1, -1, 2, LANDD_NAME("no_horizontal_movement")}, /* spec/vehicles/mc.yaml:68 condition */
     {LANDD_EL_HOLD, -1, 2, -1, -1, LANDD_NAME("dist_observable")}, /* spec/vehicles/mc.yaml:76 hold */
-    {LANDD_EL_CONDITION, 10, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc_px4v1_11.yaml:24 condition */
+    {LANDD_EL_CONDITION, 10, -1, -1, 4, LANDD_NAME("close_to_ground_or_skipped")}, /* spec/vehicles/mc_px4v1_11.yaml:27 condition */
     {LANDD_EL_TIMER, 3, 1, 3, -1, LANDD_NAME("freefall")}, /* spec/vehicles/mc.yaml:93 state */
     {LANDD_EL_CONDITION, 12, -1, -1, 6, LANDD_NAME("minimum_thrust")}, /* spec/vehicles/mc.yaml:98 condition */
     {LANDD_EL_TIMER, 15, 2, -1, -1, LANDD_NAME("minimum_thrust_long")}, /* spec/vehicles/mc.yaml:101 timer */
@@ -349,11 +349,11 @@ static const landd_element_t elements[24] = {
     {LANDD_EL_CONDITION, 7, -1, -1, 1, LANDD_NAME("no_vertical_movement")}, /* spec/vehicles/mc_px4v1_12.yaml:38 condition */
     {LANDD_EL_CONDITION, 11, -1, -1, 5, LANDD_NAME("in_descend")}, /* spec/vehicles/mc_px4v1_12.yaml:41 condition */
     {LANDD_EL_CONDITION, 18, -1, -1, -1, LANDD_NAME("descend_intent")}, /* spec/vehicles/mc.yaml:73 condition */
-    {LANDD_EL_TIMER, 0, 4, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc_px4v1_11.yaml:26 state */
-    {LANDD_EL_TIMER, 1, 5, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc_px4v1_11.yaml:30 state */
+    {LANDD_EL_TIMER, 0, 4, 0, -1, LANDD_NAME("ground_contact")}, /* spec/vehicles/mc_px4v1_11.yaml:29 state */
+    {LANDD_EL_TIMER, 1, 5, 1, -1, LANDD_NAME("maybe_landed")}, /* spec/vehicles/mc_px4v1_11.yaml:33 state */
     {LANDD_EL_TIMER, 4, 6, 4, -1, LANDD_NAME("in_ground_effect")}, /* spec/vehicles/mc.yaml:125 state */
-    {LANDD_EL_TIMER, 19, 7, -1, -1, LANDD_NAME("landed_h")}, /* spec/vehicles/mc_px4v1_11.yaml:39 timer */
-    {LANDD_EL_TIMER, 2, 8, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc_px4v1_11.yaml:43 state */
+    {LANDD_EL_TIMER, 19, 7, -1, -1, LANDD_NAME("landed_h")}, /* spec/vehicles/mc_px4v1_11.yaml:42 timer */
+    {LANDD_EL_TIMER, 2, 8, 2, -1, LANDD_NAME("landed")}, /* spec/vehicles/mc_px4v1_11.yaml:46 state */
     {LANDD_EL_HOLD, -1, 3, -1, -1, LANDD_NAME("flown_since_arming")}, /* spec/vehicles/common.yaml:14 hold */
     {LANDD_EL_TIMER, 5, 9, 5, -1, LANDD_NAME("disarm_request")}, /* spec/vehicles/common.yaml:18 state */
 };

@@ -150,7 +150,7 @@ active proctype detector() {
         :: f_disarmed = (!s_armed)
         :: ((!s_armed)) -> f_disarmed = false
         fi;
-        /* spec/vehicles/mc_px4v1_11.yaml:24 condition close_to_ground_or_skipped */
+        /* spec/vehicles/mc_px4v1_11.yaml:27 condition close_to_ground_or_skipped */
         f_close_to_ground_or_skipped = true;
         /* spec/vehicles/mc.yaml:98 condition minimum_thrust */
         f_minimum_thrust = a3;
@@ -174,7 +174,7 @@ active proctype detector() {
         fi;
         /* spec/vehicles/mc.yaml:73 condition descend_intent */
         f_descend_intent = (!(s_climb_rate_control && (!f_maybe_landed) && (!f_landed)) || f_in_descend);
-        /* spec/vehicles/mc_px4v1_11.yaml:26 timer ground_contact */
+        /* spec/vehicles/mc_px4v1_11.yaml:29 timer ground_contact */
         req = (f_disarmed || (f_close_to_ground_or_skipped && f_descend_intent && a11));
         /* d3 (0..1 ticks, one value per step for every timer that uses it, as one
          * expression is one number in C) is chosen where it first matters in the step: a timer
@@ -205,7 +205,7 @@ active proctype detector() {
         rise = d4;
         fall = 0;
         timer(f_freefall, r_freefall, t_freefall, req, rise, fall);
-        /* spec/vehicles/mc_px4v1_11.yaml:30 timer maybe_landed */
+        /* spec/vehicles/mc_px4v1_11.yaml:33 timer maybe_landed */
         req = ((f_fixed_wing_mode -> f_disarmed : (f_disarmed || (f_minimum_thrust && (!f_freefall) && a16 && (a17 -> f_ground_contact : f_minimum_thrust_long)))));
         /* d5 (0..1 ticks, one value per step for every timer that uses it, as one
          * expression is one number in C) is chosen where it first matters in the step: a timer
@@ -222,7 +222,7 @@ active proctype detector() {
         f_landed_request_mc = (f_disarmed || f_maybe_landed);
         /* spec/vehicles/vtol_px4v1_11.yaml:30 condition landed_request_vtol */
         f_landed_request_vtol = (f_fixed_wing_mode -> f_disarmed : (f_landed_request_mc && (!((!f_landed_request_vtol) && a18))));
-        /* spec/vehicles/mc_px4v1_11.yaml:39 timer landed_h */
+        /* spec/vehicles/mc_px4v1_11.yaml:42 timer landed_h */
         req = (f_landed_request_vtol);
         /* d6 (0..1 ticks, one value per step for every timer that uses it, as one
          * expression is one number in C) is chosen where it first matters in the step: a timer
@@ -235,7 +235,7 @@ active proctype detector() {
         rise = d6;
         fall = 0;
         timer(f_landed_h, r_landed_h, t_landed_h, req, rise, fall);
-        /* spec/vehicles/mc_px4v1_11.yaml:43 timer landed */
+        /* spec/vehicles/mc_px4v1_11.yaml:46 timer landed */
         req = (f_landed_h && f_maybe_landed);
         rise = 0;
         fall = 0;

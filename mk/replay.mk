@@ -47,8 +47,11 @@ test-replay: $(REPLAY_BIN) ## offline replay of LOGS against PX4's recorded deci
 # agreement at least the model's less 0.2 points, every PX4 landed transition; fixed wing and
 # VTOL, without a model figure: every landed transition, agreement reported). Logs whose miss
 # is explained but not fixed are held to the floor REPLAY_FLOORS documents (its measured
-# figure; their timeline PNGs are written). About 15 s; a timeout per run keeps it bounded.
+# figure; their timeline PNGs are written). Then tests/tools/derived_logs.py: logs of that folder
+# with a topic left out (a logger profile that did not log it), each held to its original's
+# agreement. About 30 s; a timeout per run keeps it bounded.
 REPLAY_FLOORS ?= tools/replay-floors.yaml
 test-replay-generations: $(REPLAY_BIN) ## ../shared/logs-generations offline against its README's per-log targets
 	@if $(call need_logs,$(LOGS_GEN)/README.md,test-replay-generations); then timeout 300 $(PYTHON) -m landtools \
-	    replay --check --targets $(LOGS_GEN)/README.md --floors $(REPLAY_FLOORS) --out $(REPLAY_OUT)/generations $(LOGS_GEN); fi
+	    replay --check --targets $(LOGS_GEN)/README.md --floors $(REPLAY_FLOORS) --out $(REPLAY_OUT)/generations $(LOGS_GEN) && \
+	    timeout 300 $(PYTHON) tests/tools/derived_logs.py $(LOGS_GEN) $(REPLAY_OUT)/derived; fi

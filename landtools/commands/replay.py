@@ -276,6 +276,8 @@ def print_table(results, with_bus, out, skipped=None):
             if p == "offline":
                 for n in r["conv"].grid.notes:   # e.g. a pre-roll cut short
                     print(f"{'':34s} note: {n}", file=out)
+                for w in r["conv"].warnings:     # an input the log lacks: the figure's cause
+                    print(f"{'':34s} warning: {w}", file=out)
             s = summary[p]
             for k in ("landed", "maybe_landed", "ground_contact"):
                 s[k].append(st[k].agree)

@@ -1,5 +1,7 @@
 """ULog -> landd input frames (the whole conversion, used by ulog2can.py and replay-all)."""
 import json
+
+import numpy as np
 from dataclasses import dataclass, field
 
 from .. import outfile
@@ -20,6 +22,9 @@ class Conversion:
     sources: dict = field(default_factory=dict)
     skipped: int = 0
     interp: str = ""
+    # Input signals the log could not supply for a large part of the flight: "thrust missing
+    # for 100 % of the flight (...)"; the replay's table and report show them by the row.
+    warnings: list = field(default_factory=list)
 
     def meta(self):
         v = self.log.version
@@ -47,6 +52,7 @@ class Conversion:
             "params": self.params,
             "sources": self.sources,
             "notes": self.notes,
+            "warnings": self.warnings,
         }
 
     def write_meta(self, path):
@@ -76,6 +82,7 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
     missing = set(groups) - set(inputs.GROUP_ORDER)
     if missing:
         notes.append(f"frames the converter does not know (sent as not available): {', '.join(sorted(missing))}")
+    warnings = missing_signals(mapping, grid, groups, encoders.codec.spec)
     raw = inputs.group_frames(mapping, grid, groups)
     frames, skipped, value_notes = [], 0, {}
     last = {}  # group -> (data, t_us) last sent
@@ -103,4 +110,34 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
         pv, pn = params.from_log(log, profile, encoders.codec.spec.params)
         notes.extend(pn)
     return Conversion(log, profile, grid, frames, pv, notes, mapping.describe(), skipped,
-                      interp if interp is not None else inputs.DEFAULT_INTERP)
+                      interp if interp is not None else inputs.DEFAULT_INTERP, warnings)
+
+
+# A signal the log leaves without a value for at least this share of the flight is a warning:
+# its group is lost for that long, and the agreement figure beside it says why.
+MISSING_WARN_SHARE = 0.10
+
+
+def missing_signals(mapping, grid, groups, spec):
+    """Warnings for the input signals without a value (no source in the log, or NaN) for at
+    least MISSING_WARN_SHARE of the flight's steps (the pre-roll left out). A signal with a
+    validity flag is judged only by whether the log has a source for it at all: NaN is then
+    the estimator's own "not valid", not a hole in the log; a validity flag itself is left
+    out (the encoder derives it from its signal where the log has none)."""
+    t = grid.t[grid.t >= grid.start_us]
+    if len(t) == 0:
+        return []
+    out = []
+    for group, names in groups.items():
+        facts = spec.signals.get(group, {})
+        flags = {f.valid_by for f in facts.values() if f.valid_by}
+        for n in names:
+            series = mapping.signals.get(n)
+            sd = facts.get(n)
+            if n in flags or (series is not None and sd is not None and sd.valid_by):
+                continue
+            share = 1.0 if series is None else float(np.mean(np.isnan(series.at(t))))
+            if share >= MISSING_WARN_SHARE:
+                src = "no source in the log" if series is None else series.source
+                out.append(f"{n} ({group}) missing for {100 * share:.0f} % of the flight ({src})")
+    return out

@@ -30,6 +30,11 @@ PX4_TAKEOFF_TO_SPEC = {0: 0, 1: 0, 2: 1, 3: 2, 4: 3, 5: 4}
 # AUTO_PRECLAND 20, ORBIT 21. Not: MANUAL 0, ACRO 10, TERMINATION 13, STAB 15, RATTITUDE 16.
 CLIMB_RATE_NAV_STATES = {1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 14, 17, 18, 19, 20, 21}
 ARMING_STATE_ARMED = 2
+# The vertical-velocity setpoint sent for a descent commanded by acceleration alone (a
+# profile's descent_acceleration_sp): landd's input carries speeds, so such a command is
+# sent as the fastest descent the signal holds (spec/inputs.yaml vz_setpoint max), above
+# any descend threshold.
+DESCENT_COMMANDED_VZ = 20.0
 
 GROUP_ORDER = ("local_velocity", "distance", "angular_rate", "acceleration", "thrust_status", "vehicle_status")
 TRIGGER_GROUP = "local_velocity"
@@ -228,23 +233,7 @@ def _map_signals(log, profile):
     # says; 1.13 logs hold both, its detector read the latter), which the
     # rate controller copies from vehicle_rates_setpoint's thrust in its next cycle: that
     # topic is usually logged 3x faster, so both are merged (the latest of either).
-    ts = log.topic("vehicle_thrust_setpoint")
-    ac = log.topic("actuator_controls_0")
-    if ts is not None and ts.has("xyz[2]") and not (profile.thrust_from_actuator_controls and ac is not None
-                                                      and ac.has("control[3]")):
-        sig["thrust"] = Series.of(ts.t, -ts.need("xyz[2]"), "-vehicle_thrust_setpoint.xyz[2]")
-    elif ac is not None and ac.has("control[3]"):
-        thr = Series.of(ac.t, ac.need("control[3]"), "actuator_controls_0.control[3]")
-        rs = log.topic("vehicle_rates_setpoint")
-        extra = None
-        if rs is not None and rs.has("thrust"):
-            extra = Series.of(rs.t, rs.need("thrust"), "vehicle_rates_setpoint.thrust")
-        elif rs is not None and rs.has("thrust_body[2]"):
-            extra = Series.of(rs.t, -rs.need("thrust_body[2]"), "-vehicle_rates_setpoint.thrust_body[2]")
-        sig["thrust"] = merge(thr, extra) if extra is not None else thr
-    else:
-        notes.append("no thrust setpoint in the log")
-
+    sig["thrust"] = _thrust(log, profile, notes)
     # Hover-thrust estimate (1.11+). A valid estimate counts while messages keep coming.
     hte = log.topic("hover_thrust_estimate")
     if hte is not None:
@@ -280,9 +269,16 @@ def _map_signals(log, profile):
     # Vertical-velocity setpoint (NED, down positive).
     sp = log.first_topic(*profile.setpoint_topics)
     if sp is not None:
-        vz = sp.need("velocity[2]", "vz")
-        sig["vz_setpoint"] = Series.of(sp.t, vz, f"{sp.name}.{'velocity[2]' if sp.has('velocity[2]') else 'vz'}",
-                                       max_age_us=int(profile.setpoint_max_age * 1e6))
+        vz = np.array(sp.need("velocity[2]", "vz"), dtype=np.float64)
+        source = f"{sp.name}.{'velocity[2]' if sp.has('velocity[2]') else 'vz'}"
+        if profile.descent_acceleration_sp > 0:
+            acc = sp.field("acceleration[2]")
+            if acc is not None:
+                down = np.isfinite(acc) & (acc >= profile.descent_acceleration_sp)
+                vz[down] = DESCENT_COMMANDED_VZ
+                source += (f", {DESCENT_COMMANDED_VZ:g} (a commanded descent) where acceleration[2] >= "
+                           f"{profile.descent_acceleration_sp:g}")
+        sig["vz_setpoint"] = Series.of(sp.t, vz, source, max_age_us=int(profile.setpoint_max_age * 1e6))
     else:
         sig["vz_setpoint"] = Series.constant(np.nan, "none (no setpoint logged)")
 
@@ -308,6 +304,51 @@ def _map_signals(log, profile):
         sig["in_transition"] = Series.constant(0)
     _map_airspeed(log, sig, notes)
     return Mapping(sig, notes)
+
+
+def _rates_setpoint_thrust(log):
+    """The collective thrust the rate controller was given (vehicle_rates_setpoint: `thrust`
+    up to 1.9, `thrust_body[2]`, negative up, from 1.10), or None."""
+    rs = log.topic("vehicle_rates_setpoint")
+    if rs is not None and rs.has("thrust"):
+        return Series.of(rs.t, rs.need("thrust"), "vehicle_rates_setpoint.thrust")
+    if rs is not None and rs.has("thrust_body[2]"):
+        return Series.of(rs.t, -rs.need("thrust_body[2]"), "-vehicle_rates_setpoint.thrust_body[2]")
+    return None
+
+
+def _thrust(log, profile, notes):
+    """The thrust the profile's release read, else the next logged topic that carries the same
+    command (said in the notes): PX4's default logger profile did not always log
+    actuator_controls_0 (1.12), and vehicle_rates_setpoint / vehicle_attitude_setpoint hold the
+    thrust the controllers passed down to it."""
+    ts = log.topic("vehicle_thrust_setpoint")
+    ac = log.topic("actuator_controls_0")
+    has_ts = ts is not None and ts.has("xyz[2]")
+    has_ac = ac is not None and ac.has("control[3]")
+    if has_ts and not (profile.thrust_from_actuator_controls and has_ac):
+        if profile.thrust_from_actuator_controls:
+            notes.append("thrust from vehicle_thrust_setpoint: actuator_controls_0, which this release's "
+                         "detector read, is not in the log")
+        return Series.of(ts.t, -ts.need("xyz[2]"), "-vehicle_thrust_setpoint.xyz[2]")
+    rates = _rates_setpoint_thrust(log)
+    if has_ac:
+        thr = Series.of(ac.t, ac.need("control[3]"), "actuator_controls_0.control[3]")
+        return merge(thr, rates) if rates is not None else thr
+    wanted = "actuator_controls_0" if profile.thrust_from_actuator_controls else "vehicle_thrust_setpoint"
+    if rates is not None:
+        notes.append(f"thrust from {rates.source.lstrip('-')}: {wanted}, which this release's detector read, "
+                     "is not in the log")
+        return rates
+    vas = log.topic("vehicle_attitude_setpoint")
+    for f, sign in (("thrust_body[2]", -1.0), ("thrust", 1.0)):
+        if vas is not None and vas.has(f):
+            src = f"{'-' if sign < 0 else ''}vehicle_attitude_setpoint.{f}"
+            notes.append(f"thrust from vehicle_attitude_setpoint.{f}: {wanted}, which this release's detector "
+                         "read, and vehicle_rates_setpoint are not in the log")
+            return Series.of(vas.t, sign * vas.need(f), src)
+    notes.append("no thrust setpoint in the log")
+    return None
 
 
 # PX4's airspeed_validated stales after this: its fixed-wing and VTOL detectors zero their

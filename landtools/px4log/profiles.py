@@ -26,6 +26,11 @@ class Profile:
     # Where that release's detector read its vertical-velocity setpoint and its thrust: the
     # topics in order of preference (a log may lack the first).
     setpoint_topics: tuple = ("trajectory_setpoint", "vehicle_local_position_setpoint")
+    # PX4 1.11's detector also took a setpoint's downward acceleration of at least this
+    # (m/s^2) as a commanded descent (0: not read). Its position controller commands exactly
+    # that (100, with vz NaN) from ground contact on in a landing, to bring the thrust to idle:
+    # without it the descent ends at touchdown and ground contact is lost while settling.
+    descent_acceleration_sp: float = 0.0
     thrust_from_actuator_controls: bool = False   # actuator_controls_0[3] (PX4 <= 1.13)
     # The fixed-wing detector integrates short horizontal-acceleration impulses (a hand launch's
     # push lasts ~0.1 s): take the specific force from the faster-logged of vehicle_acceleration
@@ -47,7 +52,7 @@ PROFILES = (
             note="PX4 1.12 and 1.13: 2 s land phase after maybe landed, |vz| limit from MPC_LAND_SPEED"),
     Profile("px4-1.11", "mc_px4v1_11", (1, 11, 0), (1, 12, 0), cadence="lpos",
             setpoint_topics=("vehicle_local_position_setpoint", "trajectory_setpoint"),
-            thrust_from_actuator_controls=True,
+            thrust_from_actuator_controls=True, descent_acceleration_sp=100.0,
             note="PX4 1.11: as 1.12 with fixed stage times, no range sensor, the position setpoint"),
     Profile("px4-1.10", "mc_px4v1_10", (1, 10, 0), (1, 11, 0), cadence="fixed", fixed_hz=50.0,
             setpoint_max_age=1.0,

@@ -6,7 +6,10 @@ The topics and fields are those of the chosen release (1.14: vehicle_thrust_setp
 vehicle_angular_velocity, vehicle_acceleration, actuator_armed, vehicle_control_mode,
 trajectory_setpoint.velocity[2], takeoff_status; 1.9: actuator_controls_0,
 vehicle_rates_setpoint.thrust_body, vehicle_attitude rates, sensor_combined,
-vehicle_status.arming_state/nav_state, vehicle_local_position_setpoint.vz; 1.10 the same topics). The estimator
+vehicle_status.arming_state/nav_state, vehicle_local_position_setpoint.vz; 1.10 the same topics;
+1.12 the same; 1.11 too, with the setpoint's acceleration[2]: from ground contact on in the
+landing 1.11's position controller published vz NaN and acceleration 100 down).
+`omit` names topics left out of the log (as a logger profile that did not log them). The estimator
 runs every `period_us`; the log keeps the first local position at least `log_interval`
 (jittered by +-5 %) after the last one kept, as PX4's logger keeps ~10 Hz. vehicle_land_detected holds what `expected` says (times of the landed changes).
 """
@@ -64,12 +67,38 @@ def _vz_sp(t, tl):
     return 0.0
 
 
+# PX4's ground contact in the synthetic landing (1.11: no hover-thrust estimate): the thrust
+# ramp passes 0.3 of MPC_THR_MIN..MPC_THR_HOVER 0.3 s after touchdown, held 0.35 s; the position
+# controller's next setpoint after it.
+IDLE_SETPOINT_AFTER_TOUCHDOWN = 0.7
+
+
+class _Omitting:
+    """A ULogWriter that leaves the named topics out."""
+
+    def __init__(self, w, omit):
+        self.w, self.omit = w, set(omit)
+
+    def topic(self, name, fields):
+        if name not in self.omit:
+            self.w.topic(name, fields)
+
+    def data(self, name, values):
+        if name not in self.omit:
+            self.w.data(name, values)
+
+    def __getattr__(self, name):
+        return getattr(self.w, name)
+
+
 def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.1, timeline=None,
            expected=None, hover_estimate=0.5, params=None, uuid="000000000000000000000001", seed=1,
-           stages=None):
+           stages=None, omit=()):
     tl = timeline or Timeline()
-    w = ULogWriter(t0_us)
-    release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.10": 0x010A01FF, "1.9": 0x010900FF, "1.8": 0x010802FF}[style]
+    w = _Omitting(ULogWriter(t0_us), omit)
+    release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.12": 0x010C03FF, "1.11": 0x010B03FF,
+               "1.10": 0x010A01FF, "1.9": 0x010900FF, "1.8": 0x010802FF}[style]
+    setpoint_acc = style == "1.11"
     w.info("ver_sw_release", release, "uint32_t")
     w.info("ver_sw", "0123456789abcdef0123456789abcdef01234567")
     w.info("ver_hw", "SYNTHETIC")
@@ -109,7 +138,8 @@ def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.
                                      ("float", "yawspeed")])
         w.topic("sensor_combined", [("uint64_t", "timestamp"), ("float", 3, "accelerometer_m_s2"),
                                     ("float", 3, "gyro_rad")])
-        w.topic("vehicle_local_position_setpoint", [("uint64_t", "timestamp"), ("float", "vz")])
+        w.topic("vehicle_local_position_setpoint", [("uint64_t", "timestamp"), ("float", "vz")] +
+                ([("float", 3, "acceleration")] if setpoint_acc else []))
         w.topic("vehicle_status", [("uint64_t", "timestamp"), ("uint8_t", "arming_state"), ("uint8_t", "nav_state"),
                                    ("bool", "is_rotary_wing"), ("bool", "in_transition_mode")])
     w.topic("vehicle_land_detected", [("uint64_t", "timestamp"), ("bool", "freefall"), ("bool", "ground_contact"),
@@ -158,7 +188,12 @@ def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.
             w.data("sensor_combined", {"timestamp": us(t), "accelerometer_m_s2": [0.0, 0.0, -9.81],
                                        "gyro_rad": [0.0, 0.0, 0.0]})
         for t in np.arange(0.0, tl.end, 0.1):
-            w.data("vehicle_local_position_setpoint", {"timestamp": us(t) + 50, "vz": _vz_sp(t, tl)})
+            sp = {"timestamp": us(t) + 50, "vz": _vz_sp(t, tl)}
+            if setpoint_acc:
+                idle = tl.touchdown + IDLE_SETPOINT_AFTER_TOUCHDOWN <= t < tl.disarm
+                sp.update({"vz": float("nan"), "acceleration": [float("nan"), float("nan"), 100.0]} if idle else
+                          {"acceleration": [0.0, 0.0, 0.0]})
+            w.data("vehicle_local_position_setpoint", sp)
     # Slow topics: 2 Hz status and on change.
     changes = [tl.arm, tl.disarm]
     times = sorted(set(list(np.arange(0.0, tl.end, 0.5)) + changes))

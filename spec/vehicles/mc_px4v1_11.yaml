@@ -8,8 +8,11 @@
 #   - no range-sensor rules: no close-to-ground check, no x3 dwell;
 #   - descend intent from vehicle_local_position_setpoint's vz (the converter's choice of
 #     topic; the same threshold, 0.9 * MPC_LAND_SPEED). 1.11 also took an acceleration
-#     setpoint of 100 m/s^2 or more down as descent, a value no controller commands in a
-#     landing: not an input of landd.
+#     setpoint of 100 m/s^2 or more down as descent: its position controller publishes
+#     exactly that (vz NaN) from ground contact on in a landing, to bring the thrust to idle,
+#     so ground contact holds through the settling. landd's input is a speed: the converter
+#     sends such a setpoint as the fastest descent vz_setpoint holds (landtools/px4log,
+#     the profile's descent_acceleration_sp).
 # As in 1.12+: stages evaluated ground contact, maybe landed, landed, each flag published.
 vehicle: mc_px4v1_11
 extends: mc_px4v1_12

@@ -341,3 +341,58 @@ def test_the_shipped_floors_file_reads():
     from landtools.commands import replay
     fl = replay.read_floors(os.path.join(ROOT, "tools", "replay-floors.yaml"))
     assert fl and all(v["reason"] and v["plot"].endswith(".png") for v in fl.values())
+
+
+def test_offline_replay_of_a_synthetic_1_11_flight_holds_ground_contact_through_the_idle_setpoint(tmp_path):
+    """PX4 1.11's position controller answers ground contact with a setpoint of vz NaN and a
+    100 m/s^2 downward acceleration, which its detector took as a commanded descent: ground
+    contact must hold through it and the landing run on (without that, ground contact is
+    lost 0.05 s after it rose and landed waits for the disarm)."""
+    need_replay()
+    tl, conv, tracks, t0, d = run_offline(tmp_path, "1.11")
+    assert conv.profile.vehicle == "mc_px4v1_11" and conv.grid.kind == "lpos"
+    assert "acceleration[2] >= 100" in conv.sources["vz_setpoint"]
+    ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
+    assert [v for _, v in ch] == [0, 1]
+    gc = tracks["ground_contact"].changes(t0 + int(tl.descend * 1e6), t0 + int(tl.end * 1e6))
+    assert [v for _, v in gc] == [1]   # found once at touchdown, never lost again
+    # low thrust (0.12 + 0.3 * 0.38 = 0.234) 0.296 s into the thrust ramp after touchdown, then
+    # 1.11's fixed stages: ground contact 0.35 s, maybe landed 0.25 s, landed 0.3 s
+    late = (ch[1][0] - t0) / 1e6 - (tl.touchdown + 0.5 * (0.5 - 0.234) / 0.45 + 0.35 + 0.25 + 0.3)
+    assert -0.02 <= late <= 4 * 0.009
+
+
+def test_a_1_12_log_without_actuator_controls_takes_the_thrust_from_the_rates_setpoint(tmp_path):
+    """PX4 1.12's logger did not always log actuator_controls_0: the thrust comes from the next
+    topic that carries the same command, the conversion says which, and the flight lands."""
+    need_replay()
+    tl, conv, tracks, t0, d = run_offline(tmp_path, "1.12", omit=("actuator_controls_0",))
+    assert conv.profile.vehicle == "mc_px4v1_12"
+    assert conv.sources["thrust"].startswith("-vehicle_rates_setpoint.thrust_body[2]")
+    assert any("actuator_controls_0" in n and "not in the log" in n for n in conv.notes)
+    assert conv.warnings == []
+    ch = tracks["landed"].changes(t0, t0 + int(tl.end * 1e6))
+    assert [v for _, v in ch] == [0, 1]
+    assert tl.touchdown < (ch[1][0] - t0) / 1e6 < tl.touchdown + 1.5
+
+
+def test_an_input_the_log_lacks_is_a_warning_in_the_table_and_inputs_json(tmp_path):
+    """No thrust topic at all: the row's figure comes with "thrust missing for 100 % of the
+    flight", in the table and in inputs.json; a log with every input has no warning."""
+    need_replay()
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    synth.flight(str(logs / "no_thrust.ulg"), "1.12",
+                 omit=("actuator_controls_0", "vehicle_rates_setpoint"))
+    synth.flight(str(logs / "whole.ulg"), "1.12")
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--out", str(out), "--replay", REPLAY,
+                        str(logs)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode in (0, 1), r.stderr
+    lines = r.stdout.splitlines()
+    row = next(i for i, x in enumerate(lines) if x.startswith("no_thrust"))
+    assert "warning: thrust (thrust_status) missing for 100 % of the flight" in lines[row + 1]
+    assert not any("warning:" in x for x in lines[next(i for i, x in enumerate(lines) if x.startswith("whole")):][:2])
+    meta = json.loads((out / "no_thrust" / "inputs.json").read_text())
+    assert any(w.startswith("thrust (thrust_status) missing for 100 %") for w in meta["warnings"])
+    assert json.loads((out / "whole" / "inputs.json").read_text())["warnings"] == []
