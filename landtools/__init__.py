@@ -8,3 +8,5 @@ Every tool reads the spec and the DBC of the landd checkout it runs from through
 loader (landtools/spec.py, found by landtools/checkout.py), encodes and decodes with one
 codec (codec.py), carries one frame type (frame.py) and reads captures with one reader
 (candump.py)."""
+
+__version__ = "0.1.0"

@@ -43,7 +43,7 @@ def write(out: BinaryIO, frames: Iterable[Frame]) -> int:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="landtools pcap", description=__doc__.split("\n\n")[0])
     ap.add_argument("logs", nargs="+", help="candump -l logs")
     ap.add_argument("-o", "--out", required=True, help="pcap file to write")
     a = ap.parse_args(argv)
@@ -53,7 +53,7 @@ def main(argv=None):
         with outfile.replaced(a.out, binary=True) as out:
             n = write(out, frames)
     except OSError as e:
-        print(f"landtools.pcap: {os_error_text(e)}", file=sys.stderr)
+        print(f"landtools pcap: {os_error_text(e)}", file=sys.stderr)
         return 1
     print(f"{a.out}: {n} frames", file=sys.stderr)
     return 0

@@ -5,7 +5,7 @@
 DOT_SRC := $(sort $(wildcard gen/landd_*.dot))
 DIAGRAMS := $(patsubst gen/%.dot,$(BUILD)/diagrams/%.svg,$(DOT_SRC))
 DOCS_T := 17.3
-.PHONY: diagrams docs-tools test-tools
+.PHONY: diagrams docs-tools test-tools test-installed
 
 diagrams: $(DIAGRAMS) ## render gen/landd_<vehicle>.dot to build/diagrams/*.svg
 
@@ -26,4 +26,9 @@ docs-tools: $(BUILD)/replay ## remake docs/landmon.txt and docs/landplot.png
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool). The fleet
 # replay's tests (a browser, a Dask cluster) are make test-fleet's, outside make check.
 test-tools: $(BUILD)/replay $(CODEC_TOOL) $(BUILD)/landd ## tool tests (pytest): ulog2can, replay, landmon, landplot, candump
-	$(PYTHON) -m pytest -q tests/tools --ignore-glob='tests/tools/test_fleet_*'
+	$(PYTHON) -m pytest -q tests/tools --ignore-glob='tests/tools/test_fleet_*' --ignore=tests/tools/test_installed.py
+
+# landtools as a user installs it: a wheel into a fresh venv (dependencies from the
+# registry), README's "The Python tools" commands run outside the clone (~1 min, mostly pip).
+test-installed: ## the wheel in a fresh venv: README's Python-tools commands outside a clone
+	$(PYTHON) -m pytest -q tests/tools/test_installed.py

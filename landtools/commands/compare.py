@@ -11,7 +11,7 @@ import argparse
 import json
 import sys
 
-from .. import outfile, spec as landspec
+from .. import checkout, outfile, spec as landspec
 from ..codec import Codec
 from ..px4log import agreement
 from ..px4log.ulog import Log
@@ -27,7 +27,7 @@ def report(res, out=sys.stdout):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landtools compare", description=__doc__,
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools compare", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")
     ap.add_argument("ours")

@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
+from .. import checkout, outfile
 from ..codec import Codec
 from ..flight import SCENARIOS, build, play, write_log
 from ..spec import load
@@ -19,7 +20,8 @@ def _cmd_list(_args) -> int:
 
 def _cmd_log(args) -> int:
     sched = build(args.scenario, args.speed, Codec(load(args.dbc, args.spec)))
-    n = write_log(sched, sys.stdout, args.iface, args.start)
+    with outfile.replaced(args.output or "-") as out:
+        n = write_log(sched, out, args.iface, args.start)
     print(f"# {args.scenario}: {n} frames, {sched.duration:.2f} s; events (s from start): " +
           ", ".join(f"{e} {t:.2f}" for e, t in sched.events.items()), file=sys.stderr)
     if sched.node_params:
@@ -51,11 +53,11 @@ def _cmd_play(args) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="landtools flight", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools flight", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="the built-in scenarios")
     for name, hlp in (("play", "play a scenario on a SocketCAN interface"),
-                      ("log", "write a scenario as a candump -l log on stdout")):
+                      ("log", "write a scenario as a candump -l log (-o FILE, or standard output)")):
         p = sub.add_parser(name, help=hlp)
         p.add_argument("--scenario", default="normal", choices=sorted(SCENARIOS))
         p.add_argument("--speed", type=float, default=1.0, help="in-air phases X times faster (default 1)")
@@ -68,6 +70,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         else:
             p.add_argument("--iface", default="vcan0", help="interface name written in the log (default vcan0)")
             p.add_argument("--start", type=float, default=0.0, help="timestamp of the first frame (default 0)")
+            p.add_argument("-o", "--output", help="the log to write, whole or not at all (default: standard output)")
     args = ap.parse_args(argv)
     try:
         return {"list": _cmd_list, "log": _cmd_log, "play": _cmd_play}[args.cmd](args)

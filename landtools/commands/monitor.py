@@ -13,11 +13,11 @@ import sys
 import time
 from pathlib import Path
 
-from .. import candump, monitor, spec as landspec
+from .. import checkout, candump, monitor, spec as landspec
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landmon", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landmon", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--iface", help="CAN channel (vcan0, can0, ...)")
     src.add_argument("--log", type=Path, nargs="+",

@@ -12,11 +12,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from .. import paramclient, spec as landspec
+from .. import checkout, paramclient, spec as landspec
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landparam", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landparam", description=__doc__.split("\n\n")[0])
     ap.add_argument("--iface", required=True, help="CAN channel (vcan0, can0, ...)")
     ap.add_argument("--bustype", default="socketcan", help="python-can interface (default socketcan)")
     ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc; "

@@ -23,14 +23,10 @@ LAND_STATE_ID = 0x180
 def replayed(frames, node_args):
     """The node's frames for input-only frames, from the checkout's build/replay."""
     try:
-        replay = checkout.build("replay")
+        replay = checkout.replay_harness()
     except checkout.NoCheckout as e:
         raise SystemExit(f"landplot: a log of inputs only is run through build/replay: {e}; "
                          "or plot it as it is with --replay never")
-    if not replay.exists():
-        r = subprocess.run(checkout.make_command(replay))
-        if r.returncode != 0:
-            raise SystemExit(f"landplot: {replay} is missing and could not be built")
     with tempfile.TemporaryDirectory() as d:
         log, out = Path(d) / "in.log", Path(d) / "out.log"
         candump.write_file(log, frames)
@@ -58,7 +54,7 @@ def capture(bustype, iface, duration):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landplot", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landplot", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("log", type=Path, nargs="?", help="capture: candump -l log, or .asc, .blf, .trc")
     src.add_argument("--iface", help="capture live from this CAN channel instead (with --duration)")

@@ -25,7 +25,7 @@ import shlex
 import subprocess
 import sys
 
-from .. import candump, checkout, outfile, spec as landspec
+from .. import candump, checkout, cli, outfile, spec as landspec
 from ..codec import Codec
 from ..px4log import agreement, convert, frames, params
 from ..px4log.ulog import Log, boots
@@ -65,7 +65,7 @@ def percentile_abs(xs, q):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landtools replay", description=__doc__,
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools replay", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("logs", nargs="+")
     ap.add_argument("--out", help="results folder (default: the checkout's build/replay-results)")
@@ -100,9 +100,14 @@ def main(argv=None):
     fl.add_argument("--dask", metavar="ADDR", help="run on the Dask cluster at ADDR (tcp://host:8786)")
     a = ap.parse_args(argv)
     fleet = a.jobs is not None or a.dask or a.against or a.html or a.no_resume
+    if a.dask:
+        cli.need("distributed", "dask", "--dask")
+    if a.against and not os.path.isfile(a.against):
+        cli.need("jinja2", "against", "--against REV (a spec revision, rendered by the generator)")
+        checkout.clone()      # git and the generator: only a clone has them
     try:
         a.out = a.out or str(checkout.build("replay-results"))
-        a.replay = a.replay or str(checkout.build("replay"))
+        a.replay = a.replay or str(checkout.replay_harness())
         a.node = a.node or str(checkout.build("landd"))
         encoders = frames.Encoders(Codec(landspec.load(a.dbc, a.spec)))
     except FileNotFoundError as e:
@@ -125,10 +130,7 @@ def main(argv=None):
         from ..fleet import run as fleet_run
         a.dbc = str(checkout.dbc(a.dbc))
         a.spec = str(checkout.spec_dir(a.spec))
-        try:
-            root = str(checkout.root())
-        except checkout.NoCheckout:
-            root = os.getcwd()
+        root = str(checkout.find_root() or os.getcwd())
         os.makedirs(a.out, exist_ok=True)
         return fleet_run.main(a, paths, root)
     os.makedirs(a.out, exist_ok=True)

@@ -16,13 +16,13 @@ import argparse
 import os
 import sys
 
-from .. import candump, spec as landspec
+from .. import checkout, candump, spec as landspec
 from ..codec import Codec
 from ..px4log import convert, frames, params, profiles
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="landtools ulog2can", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools ulog2can", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log", help="PX4 ULog file (.ulg)")
     ap.add_argument("-o", "--output", help="candump -l log to write")
     ap.add_argument("--params-from-log", action="store_true", help="take the detector's parameters from the log")

@@ -176,7 +176,7 @@ def run_all(jobs, node, out, player="canplayer", tries=3, max_late_us=30_000, of
     checkout: the node runs inside its scripts/with-vcan."""
     from . import agreement
     from ..codec import Codec
-    root = str(checkout.root())
+    root = str(checkout.clone())
     if not os.path.exists(node):
         raise RuntimeError(f"{node} not built: make node")
     spec = []

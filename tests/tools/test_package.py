@@ -67,14 +67,7 @@ def test_pip_install_into_a_fresh_venv_gives_working_commands(tmp_path):
                            "print(len(fs), len({f.id for f in fs}))", str(log)],
                           cwd=outside, capture_output=True, text=True, check=True).stdout.split()
     assert int(back[0]) > 9000 and int(back[1]) == 6        # ~21 s of the six input frames
-    # ... outside one they say which options to give instead.
-    r = subprocess.run([str(bin_ / "landtools"), "flight", "log"], cwd=outside, capture_output=True, text=True)
-    assert r.returncode == 2 and "--spec" in r.stderr and "--dbc" in r.stderr, r.stderr
-    with open(log, "w") as f:
-        r = subprocess.run([str(bin_ / "landtools"), "flight", "log", "--spec", str(src / "spec"),
-                            "--dbc", str(src / "gen" / "landd.dbc")], cwd=outside, stdout=f, stderr=subprocess.PIPE,
-                           text=True)
-    assert r.returncode == 0 and log.stat().st_size > 100_000, r.stderr
+    # Outside one: tests/tools/test_installed.py (the package's own copy, or LANDD_ROOT).
 
 
 def test_vcan_tests_import_the_package():
