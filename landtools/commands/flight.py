@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .. import checkout, outfile
+from .. import canbus, checkout, outfile
 from ..codec import Codec
 from ..flight import SCENARIOS, build, play, write_log
 from ..spec import load
@@ -30,8 +30,6 @@ def _cmd_log(args) -> int:
 
 
 def _cmd_play(args) -> int:
-    import can
-
     sched = build(args.scenario, args.speed, Codec(load(args.dbc, args.spec)))
     if sched.node_params:
         print(f"note: this scenario is meant for landd {' '.join('--param ' + p for p in sched.node_params)}",
@@ -44,7 +42,7 @@ def _cmd_play(args) -> int:
         if not args.quiet:
             print(f"{wall - t_start[0]:8.3f} s  {name}", flush=True)
 
-    with can.Bus(interface="socketcan", channel=args.iface) as bus:
+    with canbus.open_bus(args) as bus:
         res = play(sched, bus, on_event)
     print(f"{res.end - res.t0:8.3f} s  end: {sum(res.sent.values())} frames sent "
           f"({', '.join(f'{k} {v}' for k, v in res.sent.items() if v)}), {res.send_errors} send errors, "
@@ -65,7 +63,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.add_argument("--spec", type=Path,
                        help="spec folder the DBC was generated from (its e2e: keys say which frames to protect)")
         if name == "play":
-            p.add_argument("--iface", required=True)
+            canbus.add_args(p)
             p.add_argument("--quiet", action="store_true", help="no line per phase")
         else:
             p.add_argument("--iface", default="vcan0", help="interface name written in the log (default vcan0)")

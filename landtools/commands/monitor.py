@@ -13,16 +13,15 @@ import sys
 import time
 from pathlib import Path
 
-from .. import checkout, candump, monitor, spec as landspec
+from .. import canbus, checkout, candump, monitor, spec as landspec
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landmon", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
-    src.add_argument("--iface", help="CAN channel (vcan0, can0, ...)")
     src.add_argument("--log", type=Path, nargs="+",
                      help="read captures (candump -l, .asc, .blf, .trc; merged by time) instead of a bus")
-    ap.add_argument("--bustype", default="socketcan", help="python-can interface (default socketcan)")
+    canbus.add_args(ap, group=src)
     ap.add_argument("--once", action="store_true", help="print one view after --duration and exit")
     ap.add_argument("--duration", type=float, help="stop after this many seconds (--once: default 2)")
     ap.add_argument("--at", type=float, help="--log: the view at this log time (s from the first frame)")
@@ -81,9 +80,9 @@ def ask_disarm_time(bus, mon):
 def from_bus(mon, a):
     import can
     try:
-        bus = can.Bus(interface=a.bustype, channel=a.iface)
+        bus = canbus.open_bus(a)
     except Exception as e:                      # python-can raises many kinds; all mean "no bus"
-        print(f"landmon: {a.iface}: {e}", file=sys.stderr)
+        print(f"landmon: {canbus.describe(a)}: {e}", file=sys.stderr)
         return 1
     duration = a.duration if a.duration is not None else (2.0 if a.once else None)
     if a.disarm_after is None:
@@ -91,7 +90,7 @@ def from_bus(mon, a):
     tty = sys.stdout.isatty() and not a.once
     t0 = time.monotonic()
     next_draw = t0
-    title = f"landmon {a.iface}"
+    title = f"landmon {canbus.describe(a)}"
     try:
         while duration is None or time.monotonic() - t0 < duration:
             msg = bus.recv(timeout=min(a.refresh, 0.1))

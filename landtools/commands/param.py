@@ -12,13 +12,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from .. import checkout, paramclient, spec as landspec
+from .. import canbus, checkout, paramclient, spec as landspec
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landparam", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--iface", required=True, help="CAN channel (vcan0, can0, ...)")
-    ap.add_argument("--bustype", default="socketcan", help="python-can interface (default socketcan)")
+    canbus.add_args(ap)
     ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc; "
                     "landd_params.dbc is read from beside it)")
     ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
@@ -42,9 +41,9 @@ def main(argv=None):
         return 2
     import can
     try:
-        bus = can.Bus(interface=a.bustype, channel=a.iface)
+        bus = canbus.open_bus(a)
     except Exception as e:            # python-can raises many kinds; all mean "no bus"
-        print(f"landparam: {a.iface}: {e}", file=sys.stderr)
+        print(f"landparam: {canbus.describe(a)}: {e}", file=sys.stderr)
         return 3
     try:
         c = paramclient.Client(bus, spec)

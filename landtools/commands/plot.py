@@ -14,7 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .. import candump, checkout, plot, spec as landspec, timeline
+from .. import canbus, candump, checkout, plot, spec as landspec, timeline
 from ..frame import Frame
 
 LAND_STATE_ID = 0x180
@@ -36,11 +36,11 @@ def replayed(frames, node_args):
         return candump.read_file(out)
 
 
-def capture(bustype, iface, duration):
+def capture(a, duration):
     """Frames received for duration seconds, stamped like candump -l (wall clock)."""
     import time
-    import can
-    bus = can.Bus(interface=bustype, channel=iface)
+    bus = canbus.open_bus(a)
+    iface = a.channel
     frames, end = [], time.monotonic() + duration
     try:
         while time.monotonic() < end:
@@ -57,8 +57,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landplot", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("log", type=Path, nargs="?", help="capture: candump -l log, or .asc, .blf, .trc")
-    src.add_argument("--iface", help="capture live from this CAN channel instead (with --duration)")
-    ap.add_argument("--bustype", default="socketcan", help="python-can interface for --iface")
+    canbus.add_args(ap, group=src, channel_help="capture live from this CAN channel instead (with --duration)")
     ap.add_argument("--duration", type=float, default=30.0, help="--iface: seconds to capture (default 30)")
     ap.add_argument("--save-log", type=Path, help="--iface: also write the capture as a candump -l log")
     ap.add_argument("-o", "--out", type=Path, help="PNG to write (default: LOG with .png)")
@@ -75,9 +74,9 @@ def main(argv=None):
     except FileNotFoundError as e:
         print(f"landplot: {e}", file=sys.stderr)
         return 2
-    if a.iface:
-        frames = capture(a.bustype, a.iface, a.duration)
-        a.log = a.save_log or Path(f"landplot-{a.iface}.log")
+    if a.channel:
+        frames = capture(a, a.duration)
+        a.log = a.save_log or Path(f"landplot-{a.channel}.log")
         candump.write_file(a.log, frames)
     else:
         frames = candump.read_file(a.log)

@@ -16,7 +16,7 @@ import argparse
 import os
 import sys
 
-from .. import checkout, candump, spec as landspec
+from .. import canbus, checkout, candump, spec as landspec
 from ..codec import Codec
 from ..px4log import convert, frames, params, profiles
 
@@ -35,7 +35,11 @@ def main(argv=None):
     ap.add_argument("--interp", help="continuous signals interpolated between logged samples: continuous (default), "
                     "none (hold every input), or name[:max_gap_s[:max_jump]],...")
     ap.add_argument("--preroll", type=float, default=2.0, help="s of steps at the log's first inputs before it (default 2)")
-    ap.add_argument("--iface", default="vcan0", help="interface name written into the log / played on")
+    ap.add_argument("-c", "--channel", "--iface", dest="iface", default="vcan0",
+                    help="CAN channel written into the log / played on (default vcan0)")
+    ap.add_argument("-i", "--interface", "--bustype", dest="interface",
+                    help="--play: python-can interface (default: python-can's configuration, else socketcan)")
+    ap.add_argument("-b", "--bitrate", type=int, help="--play: bitrate in bit/s, for interfaces that set it")
     ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
     ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
     ap.add_argument("--play", action="store_true", help="send the frames on --iface with python-can")
@@ -74,7 +78,9 @@ def main(argv=None):
         if a.params_from_log:
             params.write_qgc(a.params_out or base + ".params", conv.params, spec.params)
     if a.play:
-        sent, late = frames.play(conv.frames, channel=a.iface, speed=a.speed)
+        a.channel = a.iface
+        with canbus.open_bus(a) as bus:
+            sent, late = frames.play(conv.frames, speed=a.speed, bus=bus)
         if not a.quiet:
             print(f"played {sent} frames on {a.iface} (worst lateness {late / 1000:.1f} ms)", file=sys.stderr)
     return 0

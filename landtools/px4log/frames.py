@@ -120,7 +120,7 @@ def play(frames, channel="vcan0", speed=1.0, interface="socketcan", bus=None, on
                         break
                     time.sleep(left / 1e6 - 0.0005 if left > 1500 else 0)
                 worst = max(worst, time.perf_counter_ns() // 1000 - due)
-            msg = can.Message(arbitration_id=f.id, data=f.data, is_extended_id=f.id > 0x7FF)
+            msg = can.Message(arbitration_id=f.id, data=f.data, is_extended_id=f.extended)
             for attempt in range(100):
                 try:
                     bus.send(msg, timeout=0.2)
