@@ -59,7 +59,7 @@ static void write_frame(run_t *r, const node_frame_t *f)
     if ((r->out == NULL) || (f->t_us < r->from_us)) {
         return;
     }
-    fprintf(r->out, "(%" PRIu64 ".%06" PRIu64 ") %s %03" PRIX32 "#", f->t_us / 1000000u, f->t_us % 1000000u,
+    fprintf(r->out, "(%010" PRIu64 ".%06" PRIu64 ") %s %03" PRIX32 "#", f->t_us / 1000000u, f->t_us % 1000000u,
             r->iface, f->id);
     for (unsigned i = 0; i < f->len; i++) {
         fprintf(r->out, "%02X", f->data[i]);
@@ -131,6 +131,26 @@ static bool parse_us(const char *s, uint64_t *out)
     return true;
 }
 
+/* "--name VALUE" or "--name=VALUE" (as build/landd takes them): the value, advancing *i
+ * past a separate one; NULL when argv[*i] is not this option. */
+static const char *option_value(const char *name, int argc, char *argv[], int *i)
+{
+    const char *a = argv[*i];
+    const size_t n = strlen(name);
+    const char *v = NULL;
+    if (strncmp(a, name, n) == 0) {
+        if (a[n] == '=') {
+            v = &a[n + 1];
+        } else if ((a[n] == '\0') && ((*i + 1) < argc)) {
+            *i += 1;
+            v = argv[*i];
+        } else {
+            v = NULL;
+        }
+    }
+    return v;
+}
+
 int main(int argc, char *argv[])
 {
     static cli_options_t opt; /* what cli_configure needs: vehicle, params file, --param */
@@ -144,30 +164,31 @@ int main(int argc, char *argv[])
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const bool has_next = (i + 1) < argc;
+        const char *v = NULL;
         if ((strcmp(a, "-h") == 0) || (strcmp(a, "--help") == 0)) {
             usage(stdout);
             return 0;
-        } else if ((strcmp(a, "--vehicle") == 0) && has_next) {
-            opt.vehicle = argv[++i];
-        } else if ((strcmp(a, "--params") == 0) && has_next) {
-            opt.params_file = argv[++i];
-        } else if ((strcmp(a, "--param") == 0) && has_next) {
+        } else if ((v = option_value("--vehicle", argc, argv, &i)) != NULL) {
+            opt.vehicle = v;
+        } else if ((v = option_value("--params", argc, argv, &i)) != NULL) {
+            opt.params_file = v;
+        } else if ((v = option_value("--param", argc, argv, &i)) != NULL) {
             if (opt.n_assign >= CLI_MAX_ASSIGN) {
                 fprintf(stderr, "replay: too many --param\n");
                 return CLI_EXIT_USAGE;
             }
-            opt.assign[opt.n_assign++].text = argv[++i];
+            opt.assign[opt.n_assign++].text = v;
         } else if ((strcmp(a, "-o") == 0) && has_next) {
             out_path = argv[++i];
-        } else if ((strcmp(a, "--csv") == 0) && has_next) {
-            csv_path = argv[++i];
-        } else if ((strcmp(a, "--trace") == 0) && has_next) {
-            trace_path = argv[++i];
-        } else if ((strcmp(a, "--iface") == 0) && has_next) {
-            r.iface = argv[++i];
-        } else if ((strcmp(a, "--from") == 0) && has_next) {
-            if (!parse_us(argv[++i], &r.from_us)) {
-                fprintf(stderr, "replay: --from takes a time in microseconds, not '%s'\n", argv[i]);
+        } else if ((v = option_value("--csv", argc, argv, &i)) != NULL) {
+            csv_path = v;
+        } else if ((v = option_value("--trace", argc, argv, &i)) != NULL) {
+            trace_path = v;
+        } else if ((v = option_value("--iface", argc, argv, &i)) != NULL) {
+            r.iface = v;
+        } else if ((v = option_value("--from", argc, argv, &i)) != NULL) {
+            if (!parse_us(v, &r.from_us)) {
+                fprintf(stderr, "replay: --from takes a time in microseconds, not '%s'\n", v);
                 return CLI_EXIT_USAGE;
             }
         } else if (a[0] == '-' && a[1] != '\0') {
