@@ -89,3 +89,26 @@ def test_every_command_imports_and_answers_help(capsys):
         assert "usage:" in capsys.readouterr().out, name
     assert cli.main(["no-such-command"]) == 2
     assert "unknown command 'no-such-command'" in capsys.readouterr().err
+
+
+def test_version_help_command_and_pcap_subcommand(capsys, tmp_path):
+    import landtools
+    assert cli.main(["--version"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"landtools {landtools.__version__} ") and str(ROOT) in out
+    with pytest.raises(SystemExit) as e:
+        cli.main(["help", "flight"])
+    assert e.value.code == 0 and "landtools flight" in capsys.readouterr().out
+    log = tmp_path / "a.log"
+    log.write_text("(0000000001.000000) vcan0 100#0102\n")
+    assert cli.main(["pcap", str(log), "-o", str(tmp_path / "a.pcap")]) == 0
+    assert (tmp_path / "a.pcap").stat().st_size > 24
+    assert "pcap" in cli.usage() and "LANDD_ROOT" in cli.usage()
+
+
+def test_landd_root_naming_no_clone_is_one_clear_error(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("LANDD_ROOT", str(tmp_path))
+    assert cli.main(["flight", "log", "-o", str(tmp_path / "x.log")]) == 2
+    err = capsys.readouterr().err
+    assert "LANDD_ROOT" in err and str(tmp_path) in err and err.count("\n") == 1
+    assert not (tmp_path / "x.log").exists()
