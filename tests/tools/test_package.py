@@ -67,14 +67,7 @@ def test_pip_install_into_a_fresh_venv_gives_working_commands(tmp_path):
                            "print(len(fs), len({f.id for f in fs}))", str(log)],
                           cwd=outside, capture_output=True, text=True, check=True).stdout.split()
     assert int(back[0]) > 9000 and int(back[1]) == 6        # ~21 s of the six input frames
-    # ... outside one they say which options to give instead.
-    r = subprocess.run([str(bin_ / "landtools"), "flight", "log"], cwd=outside, capture_output=True, text=True)
-    assert r.returncode == 2 and "--spec" in r.stderr and "--dbc" in r.stderr, r.stderr
-    with open(log, "w") as f:
-        r = subprocess.run([str(bin_ / "landtools"), "flight", "log", "--spec", str(src / "spec"),
-                            "--dbc", str(src / "gen" / "landd.dbc")], cwd=outside, stdout=f, stderr=subprocess.PIPE,
-                           text=True)
-    assert r.returncode == 0 and log.stat().st_size > 100_000, r.stderr
+    # Outside one: tests/tools/test_installed.py (the package's own copy, or LANDD_ROOT).
 
 
 def test_vcan_tests_import_the_package():
@@ -96,3 +89,26 @@ def test_every_command_imports_and_answers_help(capsys):
         assert "usage:" in capsys.readouterr().out, name
     assert cli.main(["no-such-command"]) == 2
     assert "unknown command 'no-such-command'" in capsys.readouterr().err
+
+
+def test_version_help_command_and_pcap_subcommand(capsys, tmp_path):
+    import landtools
+    assert cli.main(["--version"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"landtools {landtools.__version__} ") and str(ROOT) in out
+    with pytest.raises(SystemExit) as e:
+        cli.main(["help", "flight"])
+    assert e.value.code == 0 and "landtools flight" in capsys.readouterr().out
+    log = tmp_path / "a.log"
+    log.write_text("(0000000001.000000) vcan0 100#0102\n")
+    assert cli.main(["pcap", str(log), "-o", str(tmp_path / "a.pcap")]) == 0
+    assert (tmp_path / "a.pcap").stat().st_size > 24
+    assert "pcap" in cli.usage() and "LANDD_ROOT" in cli.usage()
+
+
+def test_landd_root_naming_no_clone_is_one_clear_error(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("LANDD_ROOT", str(tmp_path))
+    assert cli.main(["flight", "log", "-o", str(tmp_path / "x.log")]) == 2
+    err = capsys.readouterr().err
+    assert "LANDD_ROOT" in err and str(tmp_path) in err and err.count("\n") == 1
+    assert not (tmp_path / "x.log").exists()
