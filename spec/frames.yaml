@@ -168,7 +168,9 @@ frames:
 # integer, every cross-parameter rule), only while the vehicle is known to be disarmed
 # (a fresh vehicle_status saying so), and only with a parameter store to persist it in
 # (landd --param-store): a set can never make the node disarm, and a value in effect
-# survives a restart. Every request gets one reply: the value in effect, or the refusal.
+# survives a restart. Every request gets one reply: the value in effect, or the refusal;
+# except from a node that cannot transmit (a listen-only link): it serves no request, sets
+# nothing and saves nothing (runtime/node/param_proto.h).
 # Layout (classic CAN, 8 bytes, little endian): request op|seq|index|check|arg (float32
 # value for set, uint32 name CRC for get_by_name); reply op|seq|index|status|value (float32).
 param_protocol:

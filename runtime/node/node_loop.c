@@ -1,6 +1,7 @@
 /* The node's run loop: see node_loop.h. */
 #include "node_loop.h"
 
+#include <limits.h>
 #include <string.h>
 
 #include "param_proto.h"
@@ -70,6 +71,14 @@ static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
 static void param_request(node_loop_t *l, const node_frame_t *f)
 {
     node_t *n = &l->node;
+    if (l->passive) {
+        /* No reply could go out: a set would be applied and saved unacknowledged, and the
+         * requester could not tell it from a lost request (param_proto.h). */
+        node_event_t u = event(NODE_EV_PARAM_UNSERVED, f->t_us);
+        u.param = (f->len > 2u) ? f->data[2] : 0u;
+        emit_event(l, &u);
+        return;
+    }
     uint8_t reply[LANDD_PP_DLC];
     param_proto_set_t set = {0};
     const bool disarmed = param_proto_disarmed(&n->det, &n->in, f->t_us);
@@ -174,6 +183,11 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f)
     }
 }
 
+void node_loop_set_passive(node_loop_t *l, bool passive)
+{
+    l->passive = passive;
+}
+
 uint64_t node_loop_next_due_us(const node_loop_t *l)
 {
     const uint64_t base = l->node.stepped ? l->node.last_step_us : l->armed_from_us;
@@ -191,20 +205,30 @@ bool node_loop_poll(node_loop_t *l)
     return true;
 }
 
-void node_loop_advance(node_loop_t *l, uint64_t t_us)
+bool node_loop_advance_part(node_loop_t *l, uint64_t t_us, unsigned *done, unsigned budget)
 {
-    unsigned steps = 0;
-    uint64_t due = node_loop_next_due_us(l);
-    while ((due <= t_us) && (due != UINT64_MAX)) {
-        if (steps == NODE_ADVANCE_MAX_STEPS) {
+    for (unsigned k = 0; k < budget; k++) {
+        const uint64_t due = node_loop_next_due_us(l);
+        if ((due > t_us) || (due == UINT64_MAX)) {
+            return true;
+        }
+        if (*done >= NODE_ADVANCE_MAX_STEPS) {
             /* The rest of the gap: the node is at rest, so one step at the last due time
              * stands for the ones in between (see node_loop.h). */
             const uint64_t last = due + (((t_us - due) / LANDD_NODE_BACKUP_STEP_US) * LANDD_NODE_BACKUP_STEP_US);
             step_at(l, last, true);
-            break;
+            (*done)++;
+            return true;
         }
         step_at(l, due, true);
-        steps++;
-        due = node_loop_next_due_us(l);
+        (*done)++;
     }
+    const uint64_t due = node_loop_next_due_us(l);
+    return (due > t_us) || (due == UINT64_MAX);
+}
+
+void node_loop_advance(node_loop_t *l, uint64_t t_us)
+{
+    unsigned done = 0;
+    (void)node_loop_advance_part(l, t_us, &done, UINT_MAX);
 }

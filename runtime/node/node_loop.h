@@ -63,6 +63,7 @@ typedef enum {
     NODE_EV_PARAM_REFUSED,     /* a request was refused with status pp_status */
     NODE_EV_STORE_LOADED,      /* start: count parameters came from the store */
     NODE_EV_STORE_IGNORED,     /* start: the store was damaged or unusable (why); none applied */
+    NODE_EV_PARAM_UNSERVED,    /* a request came while the link is passive: not served (param) */
     NODE_EV_N_KINDS
 } node_event_kind_t;
 
@@ -89,6 +90,7 @@ typedef struct {
     void *event_ctx;
     uint64_t armed_from_us; /* the backup timer's base until the first step */
     uint32_t store_mask;    /* parameters set over CAN so far: what the store holds */
+    bool passive;           /* the port's link only listens (node_loop_set_passive) */
     landd_t scratch;        /* a trial copy of the detector for parameter sets */
     uint8_t blob[PARAM_BLOB_MAX];
 } node_loop_t;
@@ -107,11 +109,23 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f);
  * port re-arms from that step, as it does after a trigger step). */
 bool node_loop_poll(node_loop_t *l);
 
+/* The port's link can receive but not transmit (a listen-only channel), or can again. A
+ * passive node serves no parameter request (param_proto.h): each one is reported as
+ * NODE_EV_PARAM_UNSERVED, nothing judged, applied, saved or answered. */
+void node_loop_set_passive(node_loop_t *l, bool passive);
+
 /* When the next backup step is due (port clock), if no trigger frame comes first. */
 uint64_t node_loop_next_due_us(const node_loop_t *l);
 
 /* Offline: runs every backup step due at or before t_us, each at its due time. */
 void node_loop_advance(node_loop_t *l, uint64_t t_us);
+
+/* node_loop_advance() in slices, for a port that must serve its watchdog in between: runs at
+ * most budget of the steps node_loop_advance(l, t_us) would run; *done counts the steps of
+ * this catch-up so far (0 before its first slice). Returns true when none is left. Slices
+ * with the same t_us until true run exactly node_loop_advance(l, t_us)'s steps, with the
+ * same skip after NODE_ADVANCE_MAX_STEPS. */
+bool node_loop_advance_part(node_loop_t *l, uint64_t t_us, unsigned *done, unsigned budget);
 
 #ifdef __cplusplus
 }

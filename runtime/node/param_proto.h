@@ -10,6 +10,12 @@
  * armed vehicle, so a change cannot make the node disarm one (COM_DISARM_LAND lowered
  * while landed, a landed condition widened in flight); the node's own disarm checks
  * (node.h) stay as they are. A set is applied only after the store holds it.
+ *
+ * A passive node serves no request: while the node's link can only listen (a listen-only
+ * channel, node_loop_set_passive), a request is neither judged nor answered, and a set is
+ * neither applied nor saved; the node counts it (NODE_EV_PARAM_UNSERVED). A change nobody
+ * can be told about is not made: to the requester the node is absent (its request times
+ * out), and it can repeat the request once the node transmits again.
  */
 #ifndef LANDD_PARAM_PROTO_H_RUNTIME
 #define LANDD_PARAM_PROTO_H_RUNTIME

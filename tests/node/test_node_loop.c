@@ -31,8 +31,10 @@ typedef struct {
     bool step_backup[MAX_STEPS];
     unsigned n_steps;
     unsigned total_steps;
+    uint64_t step_hash;          /* every step's time and kind, in order */
     node_event_kind_t last_store_event;
     unsigned loaded;
+    unsigned unserved;
 } port_state_t;
 
 static port_state_t ps;
@@ -75,10 +77,15 @@ static void on_event(void *ctx, const node_event_t *e)
 {
     port_state_t *p = ctx;
     p->total_steps += (e->kind == NODE_EV_STEP) ? 1u : 0u;
+    if (e->kind == NODE_EV_STEP) {
+        p->step_hash = (p->step_hash * 1000003u) ^ e->t_us ^ (e->backup ? 1u : 0u);
+    }
     if ((e->kind == NODE_EV_STEP) && (p->n_steps < MAX_STEPS)) {
         p->step_t[p->n_steps] = e->t_us;
         p->step_backup[p->n_steps] = e->backup;
         p->n_steps++;
+    } else if (e->kind == NODE_EV_PARAM_UNSERVED) {
+        p->unserved++;
     } else if ((e->kind == NODE_EV_STORE_LOADED) || (e->kind == NODE_EV_STORE_IGNORED)) {
         p->last_store_event = e->kind;
         p->loaded = e->count;
@@ -192,6 +199,41 @@ static void test_backup_steps_come_when_due_and_advance_runs_them_at_their_times
     assert_true(loop.node.last_step_us > (UINT64_MAX - (2u * LANDD_NODE_BACKUP_STEP_US)));
 }
 
+/* The sliced catch-up (a port that serves its watchdog between slices) runs the very steps
+ * of one node_loop_advance(), the skip after NODE_ADVANCE_MAX_STEPS included, and never more
+ * than its budget in one call. */
+static void test_advance_in_slices_is_advance(void **st)
+{
+    (void)st;
+    const uint64_t gap = (3u * NODE_ADVANCE_MAX_STEPS * (uint64_t)LANDD_NODE_BACKUP_STEP_US) + 12345u;
+    start(&no_store, 1000u);
+    node_loop_advance(&loop, 1000u + gap);
+    const unsigned whole_steps = ps.total_steps;
+    const uint64_t whole_hash = ps.step_hash, whole_last = loop.node.last_step_us;
+    const unsigned whole_sent = ps.n_sent;
+    assert_int_equal(whole_steps, NODE_ADVANCE_MAX_STEPS + 1u);
+
+    memset(&ps, 0, sizeof(ps));
+    start(&no_store, 1000u);
+    unsigned done = 0, calls = 0;
+    bool finished = false;
+    while (!finished) {
+        const unsigned before = ps.total_steps;
+        finished = node_loop_advance_part(&loop, 1000u + gap, &done, 7u);
+        assert_true((ps.total_steps - before) <= 7u);
+        calls++;
+        assert_true(calls <= (NODE_ADVANCE_MAX_STEPS / 7u) + 2u);
+    }
+    assert_int_equal(ps.total_steps, whole_steps);
+    assert_int_equal(done, whole_steps);
+    assert_true(ps.step_hash == whole_hash);
+    assert_true(loop.node.last_step_us == whole_last);
+    assert_int_equal(ps.n_sent, whole_sent);
+    /* Nothing left: another slice runs nothing and says so. */
+    assert_true(node_loop_advance_part(&loop, 1000u + gap, &done, 7u));
+    assert_int_equal(ps.total_steps, whole_steps);
+}
+
 static void test_a_trigger_frame_steps_at_its_stamp_never_before_the_last_step(void **st)
 {
     (void)st;
@@ -244,6 +286,30 @@ static void test_a_set_is_stored_before_it_is_applied(void **st)
     assert_int_equal(ps.loaded, 1);
     assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
     assert_int_equal(loop.store_mask, 1u << LANDD_PARAM_COM_DISARM_LAND);
+}
+
+/* A node whose link only listens serves no request: the set that would be accepted is
+ * neither saved nor applied nor answered, and it is counted; once the link transmits again
+ * the same request is served. */
+static void test_a_passive_node_serves_no_request(void **st)
+{
+    (void)st;
+    start(&with_store, 0u);
+    vehicle_status(false);
+    const unsigned sent = ps.n_sent;
+    node_loop_set_passive(&loop, true);
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    request(LANDD_PP_OP_GET, LANDD_PARAM_COM_DISARM_LAND, 0.0f);
+    assert_int_equal(ps.unserved, 2);
+    assert_int_equal(ps.saves, 0);
+    assert_int_equal(ps.n_sent, sent); /* no reply attempted */
+    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+    assert_int_equal(loop.store_mask, 0);
+    node_loop_set_passive(&loop, false);
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_OK);
+    assert_int_equal(ps.saves, 1);
+    assert_int_equal(ps.unserved, 2);
 }
 
 static void test_a_store_that_fails_refuses_the_set(void **st)
@@ -300,6 +366,8 @@ int main(void)
         cmocka_unit_test_setup(test_a_store_that_fails_refuses_the_set, setup),
         cmocka_unit_test_setup(test_no_store_and_armed_are_refused_without_saving, setup),
         cmocka_unit_test_setup(test_a_damaged_store_is_ignored_whole, setup),
+        cmocka_unit_test_setup(test_advance_in_slices_is_advance, setup),
+        cmocka_unit_test_setup(test_a_passive_node_serves_no_request, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
