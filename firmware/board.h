@@ -8,6 +8,7 @@
 
 #define NVIC_ISER0 (*(volatile uint32_t *)0xE000E100u)
 #define BOARD_IRQ_UART0_RX 0u
+#define BOARD_IRQ_UART0_TX 1u
 
 static inline void board_irq_disable(void)
 {

@@ -11,6 +11,7 @@ extern uint8_t __flash_page_size[]; /* linker symbols: their addresses are the v
 
 #define PAGE_SIZE ((size_t)(uintptr_t)__flash_page_size)
 
+#if LANDD_FW_TEST_HOOKS
 /* A power cut on request (flash_emul_tear_after): the board resets in the middle of a save. */
 static bool tear_armed;
 static uint32_t tear_left;
@@ -30,6 +31,12 @@ void flash_emul_tear_after(uint32_t ops)
     tear_armed = true;
     tear_left = ops;
 }
+#else
+static void byte_op(void)
+{
+    /* the flight image has no power cut on request */
+}
+#endif
 
 static const uint8_t *page(void *ctx, unsigned p)
 {

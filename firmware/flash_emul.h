@@ -15,8 +15,11 @@
 /* The driver for flash_store.c. */
 const flash_dev_t *flash_emul_dev(void);
 
+#if LANDD_FW_TEST_HOOKS
 /* A test's power cut: after ops more byte operations (erase or program) the board resets,
- * leaving the page as far as it got (vendor line "!T", tests/firmware/test_qemu_node.py). */
+ * leaving the page as far as it got (vendor line "!T", tests/firmware/test_qemu_node.py).
+ * The test image only. */
 void flash_emul_tear_after(uint32_t ops);
+#endif
 
 #endif

@@ -11,7 +11,22 @@
  *
  * The loop: kick the watchdog, hand every complete SLCAN line to its command (frames to
  * node_loop_frame), node_loop_poll, then sleep until the next interrupt (a received
- * byte, or SysTick's millisecond tick).
+ * byte, a byte sent, or SysTick's millisecond tick). No pass does unbounded work, whatever
+ * the input: at most BYTES_PER_PASS bytes, at most CATCHUP_STEPS_PER_PASS backup steps of a
+ * replay clock's catch-up, and output never waits for the host (the transmit ring and the
+ * frame queue below).
+ *
+ * Output when the host stops reading (live): text replies that do not fit the UART's
+ * transmit ring are dropped whole and counted (tx_dropped); the node's frames wait in a
+ * queue of TXQ_FRAMES in which a frame replaces a queued one with the same ID (the newest
+ * land state or status wins, counted in tx_replaced; parameter replies queue, one each),
+ * and a frame that finds the queue full is refused (the port's send fails: counted in
+ * tx_failed and in node_health's bus_errors; a disarm stays pending in the node and goes
+ * with the next step that has room).
+ *
+ * Test hooks (LANDD_FW_TEST_HOOKS, the test image landd-fw-test.elf only): "!X" reset, "!T"
+ * power cut, "!H" hang, and replay mode ("!R", its "!V", "!B", "!A" and the '@' clock, the
+ * host's clock and configuration). The flight image (landd-fw.elf) refuses each of them.
  *
  * Replay mode (firmware/README.md): after "!R" as the first command, the clock is the
  * host's ('@' lines, node_loop_advance to each), the configuration comes from "!V"/"!B"/"!A"
@@ -25,19 +40,48 @@
 #include "flash_emul.h"
 #include "flash_store.h"
 #include "landd_gen.h"
+#include "landd_param_proto.h"
 #include "node_loop.h"
 #include "param_blob.h"
+#if LANDD_FW_TEST_HOOKS
 #include "replay_source.h"
+#endif
 #include "slcan.h"
 #include "uart_cmsdk.h"
 #include "watchdog.h"
 
 #define WDOG_TIMEOUT_US 500000u /* the loop wakes every millisecond: this is a stall */
 #define BYTES_PER_PASS 256u     /* a flood still lets the loop poll and kick */
+/* A replay clock far ahead: its catch-up (up to NODE_ADVANCE_MAX_STEPS + 1 backup steps)
+ * runs this many steps a pass, the watchdog kicked between passes, the input waiting. */
+#define CATCHUP_STEPS_PER_PASS 8u
+#define TXQ_FRAMES 8u           /* the node's frames waiting for room in the transmit ring */
+#define STAMP_LEN 18u           /* "@" + 16 hex + CR */
+#define STATUS_MAX 384u
+#define REPLY_MAX 96u
+/* Replay's output is never dropped: input is taken only while the transmit ring has room
+ * for the most that one line or one catch-up pass can write (its steps' times and frames,
+ * a reply, the end-of-stream status). */
+#define STEP_TX_MAX (STAMP_LEN + (NODE_MAX_TX * SLCAN_FRAME_MAX))
+#define REPLAY_TX_RESERVE ((CATCHUP_STEPS_PER_PASS * STEP_TX_MAX) + STATUS_MAX + REPLY_MAX)
+_Static_assert(REPLAY_TX_RESERVE <= UART_TX_RING, "the transmit ring holds a replay pass's output");
+#if LANDD_FW_TEST_HOOKS
+#define IMAGE_KIND "test"
+#else
+#define IMAGE_KIND "flight"
+#endif
 
 static node_loop_t loop; /* large: static, as nothing is allocated */
-static landd_t configured, scratch;
+static landd_t configured;
+#if LANDD_FW_TEST_HOOKS
+static landd_t scratch;
+#endif
 static slcan_rx_t rx;
+
+static struct {
+    node_frame_t f[TXQ_FRAMES];
+    unsigned n;
+} txq;
 
 static struct {
     bool open, listen_only;
@@ -45,11 +89,13 @@ static struct {
     bool from_memory;       /* the lines come from a replay stream in memory (replay_source.h) */
     bool cfg_failed;        /* a replay's configuration was refused: its frames are refused too */
     uint64_t clock_us;      /* replay clock */
+    bool catching_up;       /* a clock line's backup steps are still being run */
+    unsigned catchup_done;  /* steps of it run so far (node_loop_advance_part) */
     bool stamped;
     uint64_t stamp_us;      /* last '@' written */
     uint8_t cfg[PARAM_BLOB_MAX];
     size_t cfg_len;
-    uint32_t frames, closed, refused, tx, tx_failed, overruns_seen;
+    uint32_t frames, closed, refused, tx, tx_failed, tx_replaced, param_unserved, overruns_seen;
     wdog_reset_t reset;
 } s;
 
@@ -77,7 +123,7 @@ static void put_str(char *buf, size_t *p, const char *str)
 
 static void reply(const char *str)
 {
-    uart_puts(str);
+    (void)uart_puts(str); /* no room: dropped and counted by the UART (tx_dropped) */
 }
 
 /* A command's success answer: not sent for a stream from memory, which nobody waits on
@@ -85,7 +131,7 @@ static void reply(const char *str)
 static void ok(const char *str)
 {
     if (!s.from_memory) {
-        uart_puts(str);
+        reply(str);
     }
 }
 
@@ -101,14 +147,49 @@ static void error_line(const char *why)
     p += (n < room) ? n : room;
     buf[p++] = '\r';
     buf[p++] = '\a';
-    uart_write(buf, p);
+    (void)uart_write(buf, p);
 }
 
 static void write_frame(const node_frame_t *f)
 {
     char buf[SLCAN_FRAME_MAX];
     const size_t n = slcan_encode_frame(f, buf, sizeof(buf));
-    uart_write(buf, n);
+    (void)uart_write(buf, n);
+}
+
+/* The queued frames into the transmit ring, oldest first, as far as there is room. */
+static void txq_pump(void)
+{
+    unsigned k = 0;
+    while ((k < txq.n) && (uart_tx_room() >= SLCAN_FRAME_MAX)) {
+        write_frame(&txq.f[k]);
+        k++;
+    }
+    if (k > 0u) {
+        (void)memmove(&txq.f[0], &txq.f[k], (txq.n - k) * sizeof(txq.f[0]));
+        txq.n -= k;
+    }
+}
+
+/* Live output of one frame (the policy at the top of this file). */
+static int txq_put(const node_frame_t *f)
+{
+    if (f->id != LANDD_PP_REPLY_ID) {
+        for (unsigned i = 0; i < txq.n; i++) {
+            if ((txq.f[i].id == f->id) && (txq.f[i].flags == f->flags)) {
+                txq.f[i] = *f;
+                s.tx_replaced++;
+                return 0;
+            }
+        }
+    }
+    if (txq.n == TXQ_FRAMES) {
+        return -1;
+    }
+    txq.f[txq.n] = *f;
+    txq.n++;
+    txq_pump();
+    return 0;
 }
 
 /* ---- the port ------------------------------------------------------------------------ */
@@ -122,7 +203,7 @@ static int port_send(void *ctx, const node_frame_t *f)
         return NODE_PORT_LINK_DOWN;
     }
     if (!s.replay) {
-        write_frame(f);
+        return txq_put(f);
     } /* replay: on_event writes it behind the step's time */
     return 0;
 }
@@ -146,8 +227,10 @@ static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
 }
 
 static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
+#if LANDD_FW_TEST_HOOKS
 /* Replay has no store, as build/replay: a log's parameter sets are refused the same way. */
 static const node_port_t replay_port = {NULL, port_send, port_now_us, NULL, NULL};
+#endif
 
 static void on_event(void *ctx, const node_event_t *e)
 {
@@ -162,7 +245,7 @@ static void on_event(void *ctx, const node_event_t *e)
                 buf[0] = '@';
                 slcan_put_hex(buf + 1, e->t_us, 16u);
                 buf[17] = '\r';
-                uart_write(buf, 18u);
+                (void)uart_write(buf, STAMP_LEN);
                 s.stamped = true;
                 s.stamp_us = e->t_us;
             }
@@ -172,18 +255,21 @@ static void on_event(void *ctx, const node_event_t *e)
     case NODE_EV_SEND_FAILED:
         s.tx_failed++;
         break;
+    case NODE_EV_PARAM_UNSERVED:
+        s.param_unserved++;
+        break;
     case NODE_EV_STORE_LOADED:
         put_str(buf, &p, "!I store loaded ");
         put_dec(buf, &p, e->count);
         put_str(buf, &p, "\r");
-        uart_write(buf, p);
+        (void)uart_write(buf, p);
         break;
     case NODE_EV_STORE_IGNORED:
         /* An information line, not an error reply: no command caused it. */
         put_str(buf, &p, "!I store ignored: ");
         put_str(buf, &p, (e->why != NULL) ? e->why : "?");
         put_str(buf, &p, "\r");
-        uart_write(buf, p);
+        (void)uart_write(buf, p);
         break;
     default:
         break;
@@ -226,9 +312,11 @@ static void status_line(void)
         bad[i - 1u].name = slcan_bad_name((slcan_bad_t)i);
         bad[i - 1u].value = rx.bad[i];
     }
-    const counter_t link[] = {{"rx_bytes", u.rx_bytes}, {"uart_overruns", u.overruns}, {"tx", s.tx},
-                              {"tx_failed", s.tx_failed}, {"boots", wdog_boot_count()}};
-    char buf[320];
+    const counter_t link[] = {{"rx_bytes", u.rx_bytes},       {"uart_overruns", u.overruns},
+                              {"tx", s.tx},                 {"tx_failed", s.tx_failed},
+                              {"tx_replaced", s.tx_replaced}, {"tx_dropped", u.tx_dropped},
+                              {"param_unserved", s.param_unserved}, {"boots", wdog_boot_count()}};
+    char buf[STATUS_MAX];
     size_t p = 0;
     put_str(buf, &p, "!S");
     put_counters(buf, &p, "", lines, sizeof(lines) / sizeof(lines[0]));
@@ -237,9 +325,10 @@ static void status_line(void)
     put_str(buf, &p, " reset=");
     put_str(buf, &p, wdog_reset_name(s.reset));
     put_str(buf, &p, "\r");
-    uart_write(buf, p);
+    (void)uart_write(buf, p);
 }
 
+#if LANDD_FW_TEST_HOOKS
 /* Replay configuration: only in replay mode, before its clock starts. */
 static bool configuring(void)
 {
@@ -260,22 +349,21 @@ static void config_refused(const char *why)
     error_line(why);
 }
 
-static void vendor(const char *t, size_t n)
+/* The test image's own vendor lines; false when t is none of them. */
+static bool test_hook(const char *t, size_t n)
 {
-    if ((n == 1u) && (t[0] == 'S')) {
-        status_line();
-    } else if ((n == 1u) && (t[0] == 'R')) {
+    if ((n == 1u) && (t[0] == 'R')) {
         if (s.replay || s.open || (s.frames != 0u)) {
             s.refused++;
             error_line("replay mode only as the first command");
-            return;
+            return true;
         }
         s.replay = true;
         configure_default();
         ok("\r");
     } else if ((n > 1u) && (t[0] == 'V')) {
         if (!configuring()) {
-            return;
+            return true;
         }
         char name[32];
         const size_t k = ((n - 1u) < (sizeof(name) - 1u)) ? (n - 1u) : (sizeof(name) - 1u);
@@ -284,40 +372,81 @@ static void vendor(const char *t, size_t n)
         const landd_vehicle_t *v = landd_find_vehicle(&landd_spec, name);
         if ((v == NULL) || (landd_init(&configured, &landd_spec, v) != LANDD_OK)) {
             config_refused("unknown vehicle");
-            return;
+            return true;
         }
         s.cfg_len = 0;
         ok("\r");
     } else if ((n > 1u) && (t[0] == 'B')) {
         if (!configuring()) {
-            return;
+            return true;
         }
         const size_t bytes = (n - 1u) / 2u;
         if ((((n - 1u) % 2u) != 0u) || (bytes > (sizeof(s.cfg) - s.cfg_len))) {
             config_refused("blob chunk: odd length or too long");
-            return;
+            return true;
         }
         for (size_t i = 0; i < bytes; i++) {
             uint64_t b = 0;
             if (!slcan_get_hex(t + 1 + (2u * i), 2u, &b)) {
                 config_refused("blob chunk: not hex");
-                return;
+                return true;
             }
             s.cfg[s.cfg_len++] = (uint8_t)b;
         }
         ok("\r");
     } else if ((n == 1u) && (t[0] == 'A')) {
         if (!configuring()) {
-            return;
+            return true;
         }
         uint32_t mask = 0;
         const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &scratch, &mask);
         s.cfg_len = 0;
         if (st != PARAM_BLOB_OK) {
             config_refused(param_blob_status_name(st));
-            return;
+            return true;
         }
         ok("\r");
+    } else if ((n == 9u) && (t[0] == 'T')) {
+        /* "!T" + 8 hex: the next save is cut by a reset after that many byte operations. */
+        uint64_t ops = 0;
+        if (!slcan_get_hex(t + 1, 8u, &ops)) {
+            s.refused++;
+            error_line("!T takes 8 hex digits");
+            return true;
+        }
+        flash_emul_tear_after((uint32_t)ops);
+        ok("\r");
+    } else if ((n == 1u) && (t[0] == 'X')) {
+        /* A reset, as the button would: the store must come back from flash (tests). */
+        reply("\r");
+        while (!uart_tx_idle()) {
+        } /* the reply out first: the test waits for it */
+        board_reset();
+    } else if ((n == 1u) && (t[0] == 'H')) {
+        /* A stalled loop, on request, so that a test can see the watchdog catch one. */
+        if (!s.replay) {
+            s.refused++;
+            error_line("only in replay mode");
+            return true;
+        }
+        /* Stuck with every interrupt off: no kick, no UART, no SysTick. Sleeping rather than
+         * spinning only saves QEMU the instructions (with -icount a busy second of guest
+         * time is ~25 s here); to the watchdog both are the same stall. */
+        board_quiesce();
+        for (;;) {
+            board_wait_for_interrupt();
+        }
+    } else {
+        return false;
+    }
+    return true;
+}
+#endif
+
+static void vendor(const char *t, size_t n)
+{
+    if ((n == 1u) && (t[0] == 'S')) {
+        status_line();
     } else if ((n > 1u) && (t[0] == 'F')) {
         /* "!F" + a frame line: an error frame the controller reports (SLCAN has none of its
          * own); the node counts it and takes nothing from it, as from SocketCAN's. */
@@ -329,40 +458,25 @@ static void vendor(const char *t, size_t n)
         }
         c.frame.flags |= (uint8_t)NODE_FRAME_ERR;
         frame_cmd(&c.frame);
-    } else if ((n == 9u) && (t[0] == 'T')) {
-        /* "!T" + 8 hex: the next save is cut by a reset after that many byte operations. */
-        uint64_t ops = 0;
-        if (!slcan_get_hex(t + 1, 8u, &ops)) {
-            s.refused++;
-            error_line("!T takes 8 hex digits");
-            return;
-        }
-        flash_emul_tear_after((uint32_t)ops);
-        ok("\r");
-    } else if ((n == 1u) && (t[0] == 'X')) {
-        /* A reset, as the button would: the store must come back from flash (tests). */
-        uart_puts("\r");
-        board_reset();
-    } else if ((n == 1u) && (t[0] == 'H')) {
-        /* A stalled loop, on request, so that a test can see the watchdog catch one. */
-        if (!s.replay) {
-            s.refused++;
-            error_line("only in replay mode");
-            return;
-        }
-        /* Stuck with every interrupt off: no kick, no UART, no SysTick. Sleeping rather than
-         * spinning only saves QEMU the instructions (with -icount a busy second of guest
-         * time is ~25 s here); to the watchdog both are the same stall. */
-        board_quiesce();
-        for (;;) {
-            board_wait_for_interrupt();
-        }
-    } else {
+    }
+#if LANDD_FW_TEST_HOOKS
+    else if (test_hook(t, n)) {
+        /* done */
+    }
+#else
+    else if ((n >= 1u) && ((t[0] == 'R') || (t[0] == 'V') || (t[0] == 'B') || (t[0] == 'A') || (t[0] == 'T') ||
+                           (t[0] == 'X') || (t[0] == 'H'))) {
+        s.refused++;
+        error_line("test hook: not in the flight image");
+    }
+#endif
+    else {
         s.refused++;
         error_line("unknown vendor command");
     }
 }
 
+#if LANDD_FW_TEST_HOOKS
 static void clock_cmd(uint64_t t)
 {
     if (s.cfg_failed) {
@@ -378,17 +492,36 @@ static void clock_cmd(uint64_t t)
     if (!s.started) {
         s.clock_us = t;
         node_loop_init(&loop, &replay_port, &configured, on_event, NULL);
+        node_loop_set_passive(&loop, s.listen_only);
         s.started = true;
+        ok("\r");
     } else if (t < s.clock_us) {
         s.refused++;
         error_line("time goes backwards");
-        return;
     } else {
+        /* The backup steps due run in the next passes (catch_up); the reply when they are done. */
         s.clock_us = t;
-        node_loop_advance(&loop, t);
+        s.catching_up = true;
+        s.catchup_done = 0u;
     }
-    ok("\r");
 }
+
+/* One pass's share of a clock line's backup steps. */
+static void catch_up(void)
+{
+    if (node_loop_advance_part(&loop, s.clock_us, &s.catchup_done, CATCHUP_STEPS_PER_PASS)) {
+        s.catching_up = false;
+        ok("\r");
+    }
+}
+#else
+static void clock_cmd(uint64_t t)
+{
+    (void)t;
+    s.refused++;
+    error_line("test hook: not in the flight image");
+}
+#endif
 
 static void frame_cmd(node_frame_t *f)
 {
@@ -421,6 +554,7 @@ static void line(const char *text, size_t len)
         } else {
             s.open = true;
             s.listen_only = c.kind == SLCAN_CMD_LISTEN;
+            node_loop_set_passive(&loop, s.listen_only); /* a listening node serves no request */
             ok("\r");
         }
         break;
@@ -472,6 +606,7 @@ static void line(const char *text, size_t len)
  * The end of the stream is reported (status, then "!END") for the host to stop on. */
 static bool next_byte(uint8_t *b)
 {
+#if LANDD_FW_TEST_HOOKS
     if (s.from_memory) {
         if (replay_source_getc(b)) {
             return true;
@@ -480,7 +615,22 @@ static bool next_byte(uint8_t *b)
         status_line();
         reply("!END\r");
     }
-    return uart_getc(b);
+#endif
+    bool gap = false;
+    if (!uart_getc(b, &gap)) {
+        return false;
+    }
+    if (gap) {
+        slcan_rx_lost(&rx);
+    }
+    return true;
+}
+
+/* Whether the loop may take another input byte now: not during a catch-up, and in replay
+ * not until the transmit ring has room for what it may cause (replay drops no output). */
+static bool may_take_input(void)
+{
+    return !s.catching_up && (!s.replay || (uart_tx_room() >= REPLAY_TX_RESERVE));
 }
 
 int main(void)
@@ -497,17 +647,24 @@ int main(void)
     put_str(boot, &p, wdog_reset_name(s.reset));
     put_str(boot, &p, " boots=");
     put_dec(boot, &p, wdog_boot_count());
-    put_str(boot, &p, "\r");
-    uart_write(boot, p);
+    put_str(boot, &p, " image=" IMAGE_KIND "\r");
+    (void)uart_write(boot, p);
 
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
+#if LANDD_FW_TEST_HOOKS
     s.from_memory = replay_source_init();
+#endif
 
     for (;;) {
         wdog_kick();
+#if LANDD_FW_TEST_HOOKS
+        if (s.catching_up) {
+            catch_up();
+        }
+#endif
         uint8_t b = 0;
-        for (unsigned i = 0; (i < BYTES_PER_PASS) && next_byte(&b); i++) {
+        for (unsigned i = 0; (i < BYTES_PER_PASS) && may_take_input() && next_byte(&b); i++) {
             const char *text = NULL;
             size_t len = 0;
             const slcan_rx_result_t r = slcan_rx_byte(&rx, b, &text, &len);
@@ -515,13 +672,16 @@ int main(void)
                 line(text, len);
             } else if (r == SLCAN_RX_DROPPED) {
                 reply("\a"); /* every line is answered, a dropped one too */
+            } else {
+                /* the line goes on */
             }
         }
         if (!s.replay) {
             (void)node_loop_poll(&loop);
         }
+        txq_pump();
         board_irq_disable();
-        if (!s.from_memory && uart_rx_empty()) {
+        if (!s.from_memory && !s.catching_up && uart_rx_empty()) {
             board_wait_for_interrupt();
         }
         board_irq_enable();

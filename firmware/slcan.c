@@ -64,8 +64,11 @@ slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, si
         rx->lines++;
         return SLCAN_RX_LINE;
     }
-    if (b == SLCAN_LOST_MARK) {
-        rx->discarding = SLCAN_BAD_LOST; /* wins over overlong: the line is damaged */
+    if (b == 0u) {
+        /* The host sent it: a bad line, not a loss (a loss already marked wins). */
+        if (rx->discarding != SLCAN_BAD_LOST) {
+            rx->discarding = SLCAN_BAD_NUL;
+        }
         return SLCAN_RX_MORE;
     }
     if (rx->discarding != SLCAN_BAD_NONE) {
@@ -77,6 +80,11 @@ slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, si
     }
     rx->buf[rx->len++] = (char)b;
     return SLCAN_RX_MORE;
+}
+
+void slcan_rx_lost(slcan_rx_t *rx)
+{
+    rx->discarding = SLCAN_BAD_LOST; /* wins over overlong and NUL: the line is damaged */
 }
 
 /* t/T/r/R: ID, DLC, data; the whole line must be used. */
@@ -216,6 +224,6 @@ size_t slcan_encode_frame(const node_frame_t *f, char *buf, size_t cap)
 const char *slcan_bad_name(slcan_bad_t b)
 {
     static const char *const names[SLCAN_BAD_N_CAUSES] = {"none", "unknown", "hex", "length",
-                                                          "id", "overlong", "lost"};
+                                                          "id", "overlong", "lost", "nul"};
     return ((unsigned)b < (unsigned)SLCAN_BAD_N_CAUSES) ? names[b] : "?";
 }

@@ -16,7 +16,8 @@
  * '!' (replay mode, configuration, status) are handed to the caller as they are.
  * An error is answered with BEL ("\a"). Every line that is not a valid command is
  * dropped and counted under one cause (slcan_bad_t); a line longer than SLCAN_LINE_MAX
- * is dropped whole, however long, and so is a line in which the UART lost a byte.
+ * is dropped whole, however long, and so is a line in which the UART lost a byte
+ * (slcan_rx_lost) or one that holds a NUL byte (no SLCAN line does).
  */
 #ifndef LANDD_FW_SLCAN_H
 #define LANDD_FW_SLCAN_H
@@ -28,7 +29,6 @@
 #include "node_port.h"
 
 #define SLCAN_LINE_MAX 80u /* the longest frame line is 26; vendor lines carry up to 64 hex */
-#define SLCAN_LOST_MARK 0x00u /* the UART driver's "bytes were lost here" (uart_cmsdk.h) */
 
 typedef enum {
     SLCAN_BAD_NONE = 0,
@@ -38,6 +38,7 @@ typedef enum {
     SLCAN_BAD_ID,       /* a standard ID above 0x7FF, an extended one above 0x1FFFFFFF */
     SLCAN_BAD_OVERLONG, /* a line longer than SLCAN_LINE_MAX */
     SLCAN_BAD_LOST,     /* a line in which the UART lost bytes */
+    SLCAN_BAD_NUL,      /* a line with a NUL byte in it: a bad line from the host, no loss */
     SLCAN_BAD_N_CAUSES
 } slcan_bad_t;
 
@@ -85,6 +86,9 @@ typedef enum {
 
 /* One received byte. */
 slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, size_t *len);
+
+/* The UART lost bytes before the next one: the line they fall in is dropped (LOST). */
+void slcan_rx_lost(slcan_rx_t *rx);
 
 /* Parses one complete line (without its CR). Returns NONE and fills cmd, or the cause. */
 slcan_bad_t slcan_parse(const char *line, size_t len, slcan_cmd_t *cmd);

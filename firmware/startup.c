@@ -19,6 +19,7 @@ void nmi_handler(void);
 void hardfault_handler(void);
 void systick_handler(void);
 void uart0_rx_handler(void);
+void uart0_tx_handler(void);
 
 #define CPACR (*(volatile uint32_t *)0xE000ED88u)
 
@@ -52,7 +53,7 @@ void hardfault_handler(void) __attribute__((alias("default_handler")));
 
 typedef void (*vector_t)(void);
 
-/* 16 system exceptions, then the 32 interrupts of the AN386 image (UART0 RX is IRQ 0). */
+/* 16 system exceptions, then the 32 interrupts of the AN386 image (UART0 RX is IRQ 0, TX IRQ 1). */
 __attribute__((section(".vectors"), used)) static const vector_t vectors[16 + 32] = {
     [0] = (vector_t)(uintptr_t)__stack_top,
     [1] = reset_handler,
@@ -66,7 +67,7 @@ __attribute__((section(".vectors"), used)) static const vector_t vectors[16 + 32
     [14] = default_handler, /* PendSV */
     [15] = systick_handler,
     [16 + 0] = uart0_rx_handler,
-    [16 + 1] = default_handler, [16 + 2] = default_handler, [16 + 3] = default_handler,
+    [16 + 1] = uart0_tx_handler, [16 + 2] = default_handler, [16 + 3] = default_handler,
     [16 + 4] = default_handler, [16 + 5] = default_handler, [16 + 6] = default_handler,
     [16 + 7] = default_handler, [16 + 8] = default_handler, [16 + 9] = default_handler,
     [16 + 10] = default_handler, [16 + 11] = default_handler, [16 + 12] = default_handler,

@@ -17,26 +17,35 @@
 #define STATE_RX_OVERRUN 0x8u
 #define CTRL_TX_EN 0x1u
 #define CTRL_RX_EN 0x2u
+#define CTRL_TX_INT_EN 0x4u
 #define CTRL_RX_INT_EN 0x8u
+#define INT_TX 0x1u
 #define INT_RX 0x2u
 
 /* Written by the interrupt only (head, lost, counters), read by the loop; tail the reverse. */
-static volatile uint8_t ring[UART_RX_RING];
+static volatile uint16_t ring[UART_RX_RING];
 static volatile uint32_t head, tail;
 static volatile bool lost;
 static volatile uint32_t rx_bytes, overruns;
 
+/* Transmit ring: the loop writes head (interrupts off), the TX interrupt moves tail. */
+static volatile uint8_t tx_ring[UART_TX_RING];
+static volatile uint32_t tx_head, tx_tail;
+static volatile uint32_t tx_dropped;
+
 void uart0_rx_handler(void);
+void uart0_tx_handler(void);
 
 void uart_init(void)
 {
     head = tail = 0u;
     lost = false;
+    tx_head = tx_tail = 0u;
     /* The divider matters to real hardware only: QEMU's model sends and receives as fast as
      * its character backend does (no baud-rate throttling), which is what replay wants. */
     UART_BAUDDIV = BOARD_SYSCLK_HZ / 115200u;
-    UART_CTRL = CTRL_TX_EN | CTRL_RX_EN | CTRL_RX_INT_EN;
-    NVIC_ISER0 = 1u << BOARD_IRQ_UART0_RX;
+    UART_CTRL = CTRL_TX_EN | CTRL_RX_EN | CTRL_TX_INT_EN | CTRL_RX_INT_EN;
+    NVIC_ISER0 = (1u << BOARD_IRQ_UART0_RX) | (1u << BOARD_IRQ_UART0_TX);
 }
 
 static void push(uint8_t b)
@@ -47,18 +56,10 @@ static void push(uint8_t b)
         overruns++;
         return;
     }
-    if (lost) {
-        if ((h + 1u - tail) >= UART_RX_RING) {
-            overruns++; /* no room for the mark and the byte: this one is lost as well */
-            return;
-        }
-        ring[h % UART_RX_RING] = UART_LOST_MARK;
-        ring[(h + 1u) % UART_RX_RING] = b;
-        head = h + 2u;
-        lost = false;
-        return;
-    }
-    ring[h % UART_RX_RING] = b;
+    /* The gap travels with the first byte after it, out of band: every byte value, NUL
+     * included, is the host's. */
+    ring[h % UART_RX_RING] = (uint16_t)(lost ? (UART_RX_GAP | b) : b);
+    lost = false;
     head = h + 1u;
 }
 
@@ -76,13 +77,15 @@ void uart0_rx_handler(void)
     }
 }
 
-bool uart_getc(uint8_t *b)
+bool uart_getc(uint8_t *b, bool *gap)
 {
     const uint32_t t = tail;
     if (t == head) {
         return false;
     }
-    *b = ring[t % UART_RX_RING];
+    const uint16_t e = ring[t % UART_RX_RING];
+    *b = (uint8_t)e;
+    *gap = (e & UART_RX_GAP) != 0u;
     tail = t + 1u;
     return true;
 }
@@ -92,18 +95,53 @@ bool uart_rx_empty(void)
     return tail == head;
 }
 
-void uart_write(const char *s, size_t n)
+/* Hands the transmitter what it can take now; with interrupts off or from the TX interrupt. */
+static void tx_pump(void)
 {
-    for (size_t i = 0; i < n; i++) {
-        while ((UART_STATE & STATE_TX_FULL) != 0u) {
-        }
-        UART_DATA = (uint8_t)s[i];
+    while ((tx_tail != tx_head) && ((UART_STATE & STATE_TX_FULL) == 0u)) {
+        UART_DATA = tx_ring[tx_tail % UART_TX_RING];
+        tx_tail = tx_tail + 1u;
     }
 }
 
-void uart_puts(const char *s)
+void uart0_tx_handler(void)
 {
-    uart_write(s, strlen(s));
+    UART_INTCLR = INT_TX;
+    tx_pump();
+}
+
+size_t uart_tx_room(void)
+{
+    return UART_TX_RING - (size_t)(tx_head - tx_tail);
+}
+
+bool uart_tx_idle(void)
+{
+    return tx_head == tx_tail;
+}
+
+bool uart_write(const char *s, size_t n)
+{
+    board_irq_disable();
+    const bool fits = n <= uart_tx_room();
+    if (fits) {
+        uint32_t h = tx_head;
+        for (size_t i = 0; i < n; i++) {
+            tx_ring[h % UART_TX_RING] = (uint8_t)s[i];
+            h++;
+        }
+        tx_head = h;
+        tx_pump();
+    } else {
+        tx_dropped++;
+    }
+    board_irq_enable();
+    return fits;
+}
+
+bool uart_puts(const char *s)
+{
+    return uart_write(s, strlen(s));
 }
 
 uart_stats_t uart_stats(void)
@@ -112,6 +150,7 @@ uart_stats_t uart_stats(void)
     board_irq_disable();
     st.rx_bytes = rx_bytes;
     st.overruns = overruns;
+    st.tx_dropped = tx_dropped;
     board_irq_enable();
     return st;
 }

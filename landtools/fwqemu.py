@@ -1,4 +1,5 @@
-"""The landd firmware (build/firmware/landd-fw.elf) in QEMU's mps2-an386, for the firmware's
+"""The landd firmware (build/firmware/landd-fw-test.elf, the image with the test hooks; the
+flight image landd-fw.elf with elf=) in QEMU's mps2-an386, for the firmware's
 replay front end (build/firmware/replay: run_stream) and its tests (and for live tests with
 python-can's slcan interface).
 
@@ -22,7 +23,7 @@ import time
 from .checkout import find_root
 
 _ROOT = find_root()
-ELF = os.path.join(str(_ROOT), "build", "firmware", "landd-fw.elf") if _ROOT else "landd-fw.elf"
+ELF = os.path.join(str(_ROOT), "build", "firmware", "landd-fw-test.elf") if _ROOT else "landd-fw-test.elf"
 QEMU = "qemu-system-arm"
 ICOUNT = "shift=0"
 

@@ -5,7 +5,7 @@
 # emulated UART carries no more (firmware/README.md). ~3 min.
 .PHONY: test-firmware-live
 test-firmware-live: deps ## the firmware in QEMU over SLCAN in real time: its clock and six live flights
-	$(MAKE) --no-print-directory $(FW_ELF)
+	$(MAKE) --no-print-directory $(FW_TEST_ELF)
 	$(PYTHON) -m pytest -q -rA tests/firmware/test_live.py tests/firmware/test_live_flights.py
 
 # The link's capacity (firmware/README.md "The live tests"): the normal flight at each input
@@ -13,6 +13,6 @@ test-firmware-live: deps ## the firmware in QEMU over SLCAN in real time: its cl
 PERIODS ?= 0.01 0.02 0.03 0.04
 .PHONY: firmware-link-capacity
 firmware-link-capacity: deps ## measure how many frames/s the firmware's SLCAN link in QEMU carries
-	$(MAKE) --no-print-directory $(FW_ELF)
+	$(MAKE) --no-print-directory $(FW_TEST_ELF)
 	PYTHONPATH=.:tests/firmware:tests/common $(PYTHON) tests/firmware/link_capacity.py $(PERIODS)
 # --- end of firmware live ---

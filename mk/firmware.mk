@@ -7,26 +7,42 @@
 # it the QEMU tests fail, they never skip. The live real-time tests are test-firmware-live
 # (mk/firmware-live.mk), not here: ~3.5 min more.
 FW_BUILD := $(BUILD)/firmware
+# Two images from the same sources: landd-fw.elf, the flight image, and landd-fw-test.elf,
+# with the test hooks (LANDD_FW_TEST_HOOKS: "!X" reset, "!T" power cut, "!H" hang, replay
+# mode) that the QEMU tests and build/firmware/replay use. The flight image refuses each hook.
 FW_ELF := $(FW_BUILD)/landd-fw.elf
+FW_TEST_ELF := $(FW_BUILD)/landd-fw-test.elf
 FW_CROSS_CC ?= $(CROSS_CC)
 FW_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 FW_INC = -Iruntime/core -I$(GEN) -Iruntime/node -Ifirmware
-FW_CFLAGS = $(STRICT) $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-math-errno -ffunction-sections -fdata-sections $(FW_INC)
-FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -Wl,-Map=$(FW_BUILD)/landd-fw.map \
-             -T firmware/mps2_an386.ld
+# make cross's gates: -Wdouble-promotion here, no double helper in the ELFs (below).
+FW_CFLAGS = $(STRICT) -Wdouble-promotion $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-math-errno -ffunction-sections \
+            -fdata-sections $(FW_INC)
+FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
 FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c))
-FW_OWN_SRC := $(sort $(wildcard firmware/*.c))
-FW_OBJ := $(patsubst %.c,$(FW_BUILD)/obj/%.o,$(FW_OWN_SRC) $(FW_NODE_SRC) $(CORE_SRC) $(GEN_SRC))
+# Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).
+FW_TEST_ONLY_SRC := firmware/replay_source.c
+FW_OWN_SRC := $(filter-out $(FW_TEST_ONLY_SRC),$(sort $(wildcard firmware/*.c)))
+FW_SHARED_OBJ := $(patsubst %.c,$(FW_BUILD)/obj/%.o,$(FW_NODE_SRC) $(CORE_SRC) $(GEN_SRC))
+FW_OBJ := $(patsubst %.c,$(FW_BUILD)/obj/%.o,$(FW_OWN_SRC)) $(FW_SHARED_OBJ)
+FW_TEST_OBJ := $(patsubst %.c,$(FW_BUILD)/obj-test/%.o,$(FW_OWN_SRC) $(FW_TEST_ONLY_SRC)) $(FW_SHARED_OBJ)
 FW_HEADERS := $(HEADERS) $(wildcard runtime/node/*.h firmware/*.h)
 FW_HOST_TESTS := $(patsubst tests/firmware/%.c,$(BUILD)/tests/firmware/%,$(sort $(wildcard tests/firmware/test_*.c)))
-.PHONY: firmware test-firmware-host test-firmware
+.PHONY: firmware firmware-images test-firmware-host test-firmware
 
 $(FW_BUILD)/obj/%.o: %.c $(FW_HEADERS)
 	@mkdir -p $(dir $@)
-	$(FW_CROSS_CC) $(FW_CFLAGS) -c $< -o $@
+	$(FW_CROSS_CC) $(FW_CFLAGS) -DLANDD_FW_TEST_HOOKS=0 -c $< -o $@
+
+$(FW_BUILD)/obj-test/%.o: %.c $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(FW_CROSS_CC) $(FW_CFLAGS) -DLANDD_FW_TEST_HOOKS=1 -c $< -o $@
 
 $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
-	$(FW_CROSS_CC) $(FW_LDFLAGS) $(FW_OBJ) -lm -o $@
+	$(FW_CROSS_CC) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(FW_OBJ) -lm -o $@
+
+$(FW_TEST_ELF): $(FW_TEST_OBJ) firmware/mps2_an386.ld
+	$(FW_CROSS_CC) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(FW_TEST_OBJ) -lm -o $@
 
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
@@ -43,10 +59,13 @@ $(FW_BUILD)/replay: firmware/host/replay.py
 	cp $< $@
 	chmod +x $@
 
-firmware: ## the firmware image for QEMU mps2-an386 and its replay front end (sizes printed)
+firmware: ## the firmware images (flight, test) for QEMU mps2-an386 and the replay front end (sizes printed)
 	@scripts/install-deps cross
-	$(MAKE) --no-print-directory $(FW_ELF) $(FW_BUILD)/replay $(FW_BUILD)/replay-prep
-	arm-none-eabi-size $(FW_ELF)
+	$(MAKE) --no-print-directory firmware-images $(FW_BUILD)/replay $(FW_BUILD)/replay-prep
+
+firmware-images: $(FW_ELF) $(FW_TEST_ELF)
+	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF)
+	$(CROSS_SIZE) $(FW_ELF) $(FW_TEST_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.
 $(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c $(FW_HEADERS)

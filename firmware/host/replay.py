@@ -71,7 +71,7 @@ def main(argv=None):
             # (landtools/outfile.py): a failure leaves what was there.
             with (outfile.replaced(a.out) if a.out is not None else contextlib.nullcontext()) as out:
                 # The image make built beside this script (whatever BUILD was), unless told otherwise.
-                written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw.elf"),
+                written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw-test.elf"),
                                                   RUN_TIMEOUT_S)
         except (FirmwareError, OSError) as e:
             print(f"replay: {e}", file=sys.stderr)

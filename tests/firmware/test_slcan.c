@@ -172,13 +172,39 @@ static void test_lost_bytes_drop_the_line(void **state)
     slcan_rx_t rx;
     slcan_rx_init(&rx);
     char last[SLCAN_LINE_MAX + 1] = "";
-    /* "t1001AA" with bytes lost after "t10" (the mark), then "1BB": not a frame of its own. */
-    const char text[] = {'t', '1', '0', (char)SLCAN_LOST_MARK, '1', 'B', 'B', '\r', 't', '1', '0', '0', '0', '\r'};
+    /* "t1001AA" with bytes lost after "t10", then "1BB": not a frame of its own. */
+    dropped = 0;
+    assert_int_equal(feed(&rx, "t10", 3, last), 0);
+    slcan_rx_lost(&rx);
+    assert_int_equal(feed(&rx, "1BB\rt1000\r", 10, last), 1);
+    assert_string_equal(last, "t1000");
+    assert_int_equal(rx.bad[SLCAN_BAD_LOST], 1);
+    assert_int_equal(rx.bad[SLCAN_BAD_NUL], 0);
+    assert_int_equal(dropped, 1);
+}
+
+/* A NUL from the host is a bad line of its own cause, wherever it sits, never a UART loss;
+ * a loss in the same line still counts as the loss. */
+static void test_nul_is_a_bad_line_not_a_loss(void **state)
+{
+    (void)state;
+    slcan_rx_t rx;
+    slcan_rx_init(&rx);
+    char last[SLCAN_LINE_MAX + 1] = "";
+    const char text[] = {'t', '1', '0', '0', '\0', '\r', '\0', '!', 'S', '\r', '!', 'S', '\0', '\r',
+                         't', '1', '0', '0', '0', '\r'};
     dropped = 0;
     assert_int_equal(feed(&rx, text, sizeof(text), last), 1);
     assert_string_equal(last, "t1000");
+    assert_int_equal(rx.bad[SLCAN_BAD_NUL], 3);
+    assert_int_equal(rx.bad[SLCAN_BAD_LOST], 0);
+    assert_int_equal(dropped, 3);
+    assert_string_equal(slcan_bad_name(SLCAN_BAD_NUL), "nul");
+    assert_int_equal(feed(&rx, "t1", 2, last), 0);
+    slcan_rx_lost(&rx);
+    assert_int_equal(feed(&rx, "\0\r", 2, last), 0);
     assert_int_equal(rx.bad[SLCAN_BAD_LOST], 1);
-    assert_int_equal(dropped, 1);
+    assert_int_equal(rx.bad[SLCAN_BAD_NUL], 3);
 }
 
 static void test_counted_parse(void **state)
@@ -234,6 +260,7 @@ int main(void)
         cmocka_unit_test(test_bad_frames_by_cause),  cmocka_unit_test(test_commands),
         cmocka_unit_test(test_vendor_and_clock),     cmocka_unit_test(test_line_assembly),
         cmocka_unit_test(test_overlong_dropped_whole), cmocka_unit_test(test_lost_bytes_drop_the_line),
+        cmocka_unit_test(test_nul_is_a_bad_line_not_a_loss),
         cmocka_unit_test(test_counted_parse),        cmocka_unit_test(test_encode_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
