@@ -17,12 +17,11 @@
  * frame queue below).
  *
  * Output when the host stops reading (live): text replies that do not fit the UART's
- * transmit ring are dropped whole and counted (tx_dropped); the node's frames wait in a
- * queue of TXQ_FRAMES in which a frame replaces a queued one with the same ID (the newest
- * land state or status wins, counted in tx_replaced; parameter replies queue, one each),
- * and a frame that finds the queue full is refused (the port's send fails: counted in
- * tx_failed and in node_health's bus_errors; a disarm stays pending in the node and goes
- * with the next step that has room).
+ * transmit ring are dropped whole and counted (tx_dropped); the node's frames wait in
+ * tx_queue.h's queue, where the newest frame of an ID wins (tx_replaced; parameter replies
+ * queue, one each), and a frame that finds it full is refused: the port's send fails
+ * (tx_failed, and node_health's bus_errors), so a disarm stays pending in the node and goes
+ * with a later step.
  *
  * Test hooks (LANDD_FW_TEST_HOOKS, the test image landd-fw-test.elf only): "!X" reset, "!T"
  * power cut, "!H" hang, and replay mode ("!R", its "!V", "!B", "!A" and the '@' clock, the
@@ -47,6 +46,7 @@
 #include "replay_source.h"
 #endif
 #include "slcan.h"
+#include "tx_queue.h"
 #include "uart_cmsdk.h"
 #include "watchdog.h"
 
@@ -55,7 +55,6 @@
 /* A replay clock far ahead: its catch-up (up to NODE_ADVANCE_MAX_STEPS + 1 backup steps)
  * runs this many steps a pass, the watchdog kicked between passes, the input waiting. */
 #define CATCHUP_STEPS_PER_PASS 8u
-#define TXQ_FRAMES 8u           /* the node's frames waiting for room in the transmit ring */
 #define STAMP_LEN 18u           /* "@" + 16 hex + CR */
 #define STATUS_MAX 384u
 #define REPLY_MAX 96u
@@ -78,10 +77,7 @@ static landd_t scratch;
 #endif
 static slcan_rx_t rx;
 
-static struct {
-    node_frame_t f[TXQ_FRAMES];
-    unsigned n;
-} txq;
+static tx_queue_t txq;
 
 static struct {
     bool open, listen_only;
@@ -95,7 +91,7 @@ static struct {
     uint64_t stamp_us;      /* last '@' written */
     uint8_t cfg[PARAM_BLOB_MAX];
     size_t cfg_len;
-    uint32_t frames, closed, refused, tx, tx_failed, tx_replaced, param_unserved, overruns_seen;
+    uint32_t frames, closed, refused, tx, tx_failed, param_unserved, overruns_seen;
     wdog_reset_t reset;
 } s;
 
@@ -160,34 +156,18 @@ static void write_frame(const node_frame_t *f)
 /* The queued frames into the transmit ring, oldest first, as far as there is room. */
 static void txq_pump(void)
 {
-    unsigned k = 0;
-    while ((k < txq.n) && (uart_tx_room() >= SLCAN_FRAME_MAX)) {
-        write_frame(&txq.f[k]);
-        k++;
-    }
-    if (k > 0u) {
-        (void)memmove(&txq.f[0], &txq.f[k], (txq.n - k) * sizeof(txq.f[0]));
-        txq.n -= k;
+    while ((tx_queue_head(&txq) != NULL) && (uart_tx_room() >= SLCAN_FRAME_MAX)) {
+        write_frame(tx_queue_head(&txq));
+        tx_queue_pop(&txq);
     }
 }
 
 /* Live output of one frame (the policy at the top of this file). */
 static int txq_put(const node_frame_t *f)
 {
-    if (f->id != LANDD_PP_REPLY_ID) {
-        for (unsigned i = 0; i < txq.n; i++) {
-            if ((txq.f[i].id == f->id) && (txq.f[i].flags == f->flags)) {
-                txq.f[i] = *f;
-                s.tx_replaced++;
-                return 0;
-            }
-        }
-    }
-    if (txq.n == TXQ_FRAMES) {
+    if (tx_queue_put(&txq, f, LANDD_PP_REPLY_ID) == TX_QUEUE_FULL) {
         return -1;
     }
-    txq.f[txq.n] = *f;
-    txq.n++;
     txq_pump();
     return 0;
 }
@@ -314,7 +294,7 @@ static void status_line(void)
     }
     const counter_t link[] = {{"rx_bytes", u.rx_bytes},       {"uart_overruns", u.overruns},
                               {"tx", s.tx},                 {"tx_failed", s.tx_failed},
-                              {"tx_replaced", s.tx_replaced}, {"tx_dropped", u.tx_dropped},
+                              {"tx_replaced", txq.replaced}, {"tx_dropped", u.tx_dropped},
                               {"param_unserved", s.param_unserved}, {"boots", wdog_boot_count()}};
     char buf[STATUS_MAX];
     size_t p = 0;
@@ -639,6 +619,7 @@ int main(void)
     clock_init();
     uart_init();
     slcan_rx_init(&rx);
+    tx_queue_init(&txq);
     wdog_start(WDOG_TIMEOUT_US);
 
     char boot[96];

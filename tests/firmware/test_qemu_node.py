@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from fwpaths import ELF, PREP
+from fwpaths import ELF, FLIGHT_ELF, PREP
 
 from landtools.fwqemu import Firmware, loader_args
 
@@ -245,3 +245,89 @@ def test_torn_save_is_ignored_whole(cut):
             fw.wait_boot()
         with Slcan(fw) as c:
             assert c.get(PARAM).value == (first if cut < SAVE_OPS else first + 2.0)
+
+
+def drain_to_reply(fw, timeout=120.0):
+    """Reads the node's frames until the reply of the last command (an empty token)."""
+    tok = None
+    while tok != b"":
+        tok, term = fw.read_token(timeout)
+        assert not tok.startswith(b"!BOOT"), f"the firmware restarted: {tok!r}"
+    return term
+
+
+def test_a_clock_far_ahead_does_not_starve_the_watchdog():
+    """A replay clock an hour and more ahead means tens of thousands of backup steps: they
+    run a few per loop pass, the watchdog served between. Without -icount the guest's time
+    is the host's, so a catch-up that took the watchdog period in one go would reset it."""
+    with Firmware(elf=ELF, icount=False) as fw:
+        for line in (b"!R\r", b"O\r", b"@0000000000000001\r"):
+            assert fw.ask(line) == (b"", b"\r")
+        for hours in (10, 25):
+            fw.send(b"@%016X\r" % (hours * 3600 * 10**6))
+            assert drain_to_reply(fw) == b"\r"
+        st = fw.status(timeout=60)
+    status_ok(st)
+    assert int(st["tx"]) > 10000, f"the steps did not run: {st}"
+
+
+def set_request(index, value, seq=1):
+    import struct
+    from landtools.paramclient import Client, name_crc
+    names = Client(None).names
+    return struct.pack("<BBBBf", 3, seq, index, name_crc(names[index]) & 0xFF, value)
+
+
+def slcan_frame(msg_id, data):
+    return b"t%03X%d%s\r" % (msg_id, len(data), data.hex().upper().encode())
+
+
+def test_a_listen_only_node_serves_no_parameter_request():
+    """Listen-only (L): a set that would be taken when open is neither applied nor saved
+    (no reply could go out), and it is counted; open (O), the same request is served."""
+    from landtools.paramclient import Client
+    index = Client(None).resolve(PARAM)
+    status = vehicle_status_disarmed()
+    with Firmware(elf=ELF) as fw:
+        with Slcan(fw) as c:
+            before = c.get(PARAM).value
+        fw.send(b"C\rV\r")  # closed, whatever python-can left; in step at V's answer
+        while fw.read_token()[0] != b"V1013":
+            pass
+        assert fw.ask(b"L\r") == (b"", b"\r")
+        assert fw.ask(slcan_frame(status.arbitration_id, bytes(status.data))) == (b"z", b"\r")
+        assert fw.ask(slcan_frame(0x1A0, set_request(index, before + 3.0))) == (b"z", b"\r")
+        st = fw.status()
+        assert st["param_unserved"] == "1", st
+        assert fw.ask(b"C\r") == (b"", b"\r")
+        fw.send(b"!X\r")
+        boot = fw.wait_boot()
+        assert "reset=reset boots=2" in boot, boot
+        with Slcan(fw) as c:
+            assert c.get(PARAM).value == before, "the set made while listening was applied or saved"
+            assert c.set(PARAM, before + 3.0).ok
+            assert c.get(PARAM).value == before + 3.0
+
+
+HOOKS = [b"!X", b"!T00000010", b"!H", b"!R", b"!Vmc", b"!B00", b"!A", b"@0000000000000001"]
+
+
+def test_the_flight_image_refuses_every_test_hook():
+    """landd-fw.elf: each test hook answered "!E test hook..." and BEL, counted, nothing
+    done (no reset, no hang, no replay mode); the test image says it is one (the other tests
+    use its hooks)."""
+    with Firmware(elf=FLIGHT_ELF) as fw:
+        assert fw.boot.endswith("image=flight"), fw.boot
+        for hook in HOOKS:
+            fw.send(hook + b"\r")
+            assert fw.read_token() == (b"!E test hook: not in the flight image", b"\r"), hook
+            assert fw.read_token() == (b"", b"\a"), hook
+        time.sleep(1.5)  # a hang or a reset would show by now (the watchdog's 1 s)
+        st = fw.status()
+        status_ok(st)
+        assert st["refused"] == str(len(HOOKS)), st
+        with Slcan(fw) as c:  # still a node: it serves the parameter protocol
+            assert c.get(PARAM).ok
+    with Firmware(elf=ELF) as fw:
+        assert fw.boot.endswith("image=test"), fw.boot
+
