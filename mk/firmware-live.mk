@@ -6,7 +6,7 @@
 .PHONY: test-firmware-live
 test-firmware-live: deps ## the firmware in QEMU over SLCAN in real time: its clock and six live flights
 	$(MAKE) --no-print-directory $(FW_TEST_ELF)
-	$(PYTHON) -m pytest -q -rA tests/firmware/test_live.py tests/firmware/test_live_flights.py
+	PYTHONPATH=$(CURDIR) $(PYTHON) -m pytest -q -rA tests/firmware/test_live.py tests/firmware/test_live_flights.py
 
 # The link's capacity (firmware/README.md "The live tests"): the normal flight at each input
 # period floor given, its lag and throughput printed; nothing asserted. ~2 min.

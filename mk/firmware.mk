@@ -54,10 +54,12 @@ $(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/cand
 	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node -Ifirmware -Itools $< firmware/slcan.c tools/candump_line.c tools/candump_file.c \
 	    $(FW_PREP_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
+# The clone's root written into it: it runs this clone's landtools, whatever is installed.
 $(FW_BUILD)/replay: firmware/host/replay.py
 	@mkdir -p $(dir $@)
-	cp $< $@
-	chmod +x $@
+	sed 's|^LANDD_ROOT = None$$|LANDD_ROOT = "$(CURDIR)"|' $< > $@.tmp
+	chmod +x $@.tmp
+	mv $@.tmp $@
 
 firmware: ## the firmware images (flight, test) for QEMU mps2-an386 and the replay front end (sizes printed)
 	@scripts/install-deps cross
@@ -79,6 +81,6 @@ test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, p
 	@scripts/install-deps firmware
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
-	BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware \
+	PYTHONPATH=$(CURDIR) BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware \
 	    --ignore=tests/firmware/test_live.py --ignore=tests/firmware/test_live_flights.py
 # --- end of firmware ---
