@@ -32,6 +32,9 @@
   <!-- 8.7: param_blob_crc32_add is the CRC's API for runtime/linux/params_file.c (the
        landd-crc32 line of a saved file), outside the gated set. -->
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_blob.c</fileName><lineNumber>32</lineNumber></suppress>
+  <!-- 8.7: node_loop_set_passive is the port's API (firmware/main.c on a listen-only
+       channel, tests/node), outside the gated set. -->
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/node_loop.c</fileName><lineNumber>208</lineNumber></suppress>
   <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
        vehicle's translation unit, and a vehicle that `extends:` another keeps its element
        names, so its static functions' names, by design; no unit sees another's. -->
