@@ -24,8 +24,13 @@ import subprocess
 import sys
 import tempfile
 
-from landtools import outfile
-from landtools.fwqemu import FirmwareError, run_stream
+# The clone that built this (mk/firmware.mk writes it in): its landtools, not an installed one.
+LANDD_ROOT = None
+if LANDD_ROOT is not None:
+    sys.path.insert(0, LANDD_ROOT)
+
+from landtools import outfile  # noqa: E402
+from landtools.fwqemu import FirmwareError, run_stream  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RUN_TIMEOUT_S = 600.0
@@ -71,7 +76,7 @@ def main(argv=None):
             # (landtools/outfile.py): a failure leaves what was there.
             with (outfile.replaced(a.out) if a.out is not None else contextlib.nullcontext()) as out:
                 # The image make built beside this script (whatever BUILD was), unless told otherwise.
-                written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw.elf"),
+                written, refused, st = run_stream(stream, out, a.iface, a.elf or os.path.join(HERE, "landd-fw-test.elf"),
                                                   RUN_TIMEOUT_S)
         except (FirmwareError, OSError) as e:
             print(f"replay: {e}", file=sys.stderr)
