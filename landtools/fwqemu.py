@@ -20,6 +20,7 @@ import struct
 import subprocess
 import time
 
+from . import candump
 from .checkout import find_root
 
 _ROOT = find_root()
@@ -221,9 +222,10 @@ def run_stream(stream_path, out=None, iface="vcan0", elf=ELF, timeout=600.0):
 
 
 def candump_line(t, iface, tok):
-    """An SLCAN frame line as tools/replay.c writes a frame: "(SEC.USEC) IFACE %03X#DATA"."""
+    """An SLCAN frame line as a candump -l line, as tools/replay.c writes the node's frames."""
     ext = tok[0] in "TR"
     n = 8 if ext else 3
     can_id, dlc = int(tok[1:1 + n], 16), int(tok[1 + n], 16)
-    body = "R" if tok[0] in "rR" else tok[2 + n:2 + n + 2 * dlc]
-    return f"({t // 1_000_000}.{t % 1_000_000:06d}) {iface} {can_id:03X}#{body}"
+    rtr = tok[0] in "rR"
+    data = b"" if rtr else bytes.fromhex(tok[2 + n:2 + n + 2 * dlc])
+    return candump.format_line(t, iface, can_id, data, extended=ext, rtr=rtr)
