@@ -48,7 +48,7 @@ CHECK_SUITES := test-unit test-generator test-tools test-replay lint
 check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay, lint (host only)
 	$(MAKE) check-gen
 	$(MAKE) unit $(BUILD)/replay $(BUILD)/landd $(CODEC_TOOL)
-	$(MAKE) -k -j2 --output-sync=target check-suites
+	$(MAKE) -k -j2 --output-sync=target check-suites PYTEST_TIER='-m "not slow"'
 
 check-suites: $(CHECK_SUITES)
 

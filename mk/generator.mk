@@ -14,4 +14,4 @@ $(CODEC_TOOL): tests/tools/codec_tool.c $(BUILD)/liblandd.a $(HEADERS)
 	$(CC) $(CFLAGS_ALL) $< $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 test-generator: $(CODEC_TOOL) ## generator tests (pytest): output, spec-error corpus, frames, docs
-	$(PYTHON) -m pytest -q tests/generator
+	$(PYTHON) -m pytest -q $(PYTEST_TIER) tests/generator

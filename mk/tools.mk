@@ -26,7 +26,7 @@ docs-tools: $(BUILD)/replay ## remake docs/landmon.txt and docs/landplot.png
 # tests/tools/test_landmon.py decodes frames the generated C packs (codec_tool). The fleet
 # replay's tests (a browser, a Dask cluster) are make test-fleet's, outside make check.
 test-tools: $(BUILD)/replay $(CODEC_TOOL) $(BUILD)/landd ## tool tests (pytest): ulog2can, replay, landmon, landplot, candump
-	$(PYTHON) -m pytest -q tests/tools --ignore-glob='tests/tools/test_fleet_*' --ignore=tests/tools/test_installed.py
+	$(PYTHON) -m pytest -q $(PYTEST_TIER) tests/tools --ignore-glob='tests/tools/test_fleet_*' --ignore=tests/tools/test_installed.py
 
 # landtools as a user installs it: a wheel into a fresh venv (dependencies from the
 # registry), README's "The Python tools" commands run outside the clone (~1 min, mostly pip).

@@ -23,6 +23,9 @@ from test_frames import VARIANT, broken_spec, generate  # the variant spec the D
 
 import paths  # tests/common: the checkout's spec/, gen/ and build/, or an edited copy's
 
+# make check leaves these out (make test runs them): pyproject.toml's `slow` marker.
+pytestmark = pytest.mark.slow
+
 GEN = str(paths.GEN)
 
 

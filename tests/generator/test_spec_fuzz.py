@@ -10,12 +10,16 @@ import os
 import shutil
 from pathlib import Path
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from conftest import ROOT, snapshot
 from test_spec_mutations import ERROR_LINE, SUMMARY, _compiles
 from generator.__main__ import main as generator_main
+
+# make check leaves these out (make test runs them): pyproject.toml's `slow` marker.
+pytestmark = pytest.mark.slow
 
 SPEC = Path(ROOT) / "spec"
 FILES = sorted(p.relative_to(SPEC).as_posix() for p in SPEC.rglob("*.yaml"))

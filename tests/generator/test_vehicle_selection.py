@@ -3,7 +3,12 @@ of the build, and the node then refuses them by name."""
 import os
 import subprocess
 
+import pytest
+
 from conftest import ROOT
+
+# make check leaves these out (make test runs them): pyproject.toml's `slow` marker.
+pytestmark = pytest.mark.slow
 
 
 def _build(tmp_path, vehicles):

@@ -3,7 +3,12 @@ import os
 import shutil
 import subprocess
 
+import pytest
+
 from conftest import ROOT, run_generator
+
+# make check leaves these out (make test runs them): pyproject.toml's `slow` marker.
+pytestmark = pytest.mark.slow
 
 assert shutil.which("spin"), "spin is missing: run scripts/install-deps"
 

@@ -31,6 +31,7 @@ def test_no_file_edits_sys_path_or_loads_a_script_by_hand():
     assert not found, found
 
 
+@pytest.mark.slow  # make check leaves it out; make test runs it
 def test_pip_install_into_a_fresh_venv_gives_working_commands(tmp_path):
     # A copy of the checkout without build/: setuptools writes its build/ and egg-info
     # into the source tree, and that tree is then also what a clean clone has.

@@ -226,6 +226,7 @@ def test_harness_refuses_a_negative_time(tmp_path):
 
 
 # --- the benchmark (extra check, only where the shared logs are) -----------------------------------
+@pytest.mark.slow  # make check leaves it out; make test runs it
 def test_benchmark_on_shared_logs(tmp_path):
     paths.px4_logs(SHARED_LOGS)
     need_replay()

@@ -66,6 +66,7 @@ def damaged(good):
     return cases
 
 
+@pytest.mark.slow  # make check leaves it out; make test runs it
 def test_every_damaged_log_is_converted_or_refused_in_one_line(good, tmp_path, capsys, monkeypatch):
     # One of these (seed 33: flipped bytes) sends pyulog round for ever; the reader's deadline
     # ends it. A small log reads in well under a second, so the deadline is made short here.
