@@ -64,7 +64,8 @@ test: deps ## every test (what CI runs): make check, portable build, firmware (o
 	    d=$$(( $$(date +%s) - s )); echo "make test: $$t took $$d s"; times="$$times $$t=$${d}s"; \
 	done; echo "make test: all $(words $(TEST_STEPS)) steps passed:$$times"
 
-demo: deps ## the node on vcan0, fed the built-in scripted flight (natively or in a VM)
+demo: ## the node on vcan0, fed the built-in scripted flight (natively or in a VM)
+	@scripts/install-deps demo
 	$(MAKE) node
 	scripts/with-vcan $(PYTHON) -m landtools.demo
 
