@@ -3,16 +3,26 @@
     landtools param --iface vcan0 list
     landtools param --iface vcan0 get COM_DISARM_LAND      # or an index: get 10
     landtools param --iface vcan0 set COM_DISARM_LAND 3.5
+    landtools param --iface vcan0 save vehicle.params    # every parameter, a QGroundControl file
+    landtools param --iface vcan0 load vehicle.params    # set each of a QGC file's landd parameters
 
 A set is checked by landd like any parameter change (range, whole numbers, the
 cross-parameter rules), only while the vehicle is disarmed, and kept in landd's
 --param-store file, so it survives a restart. Exit status: 0 done, 1 refused, 2 usage,
-3 no reply. Any python-can interface: --bustype (default socketcan)."""
+3 no reply. Any python-can interface: -i/--interface, -c/--channel (python-can's
+configuration otherwise).
+
+save and load use QGroundControl's .params format (the file build/landd --params reads and
+--save-params writes): load checks the whole file first (as landd --params does: every line
+well formed, each value of its parameter's type, landd's CRC line where there is one) and
+sets nothing from a file that fails; parameters landd does not know (a whole autopilot's
+export) are listed and left out."""
 import argparse
 import sys
 from pathlib import Path
 
 from .. import canbus, checkout, paramclient, spec as landspec
+from ..px4log import params as qgc
 
 
 def main(argv=None):
@@ -28,6 +38,10 @@ def main(argv=None):
     s = sub.add_parser("set", help="set one parameter")
     s.add_argument("param")
     s.add_argument("value")
+    sv = sub.add_parser("save", help="every parameter to a QGroundControl .params file")
+    sv.add_argument("file", type=Path)
+    ld = sub.add_parser("load", help="set the parameters of a QGroundControl .params file")
+    ld.add_argument("file", type=Path)
     a = ap.parse_args(argv)
     if a.cmd == "set":
         try:
@@ -39,7 +53,19 @@ def main(argv=None):
     except FileNotFoundError as e:
         print(f"landparam: {e}", file=sys.stderr)
         return 2
-    import can
+    if a.cmd == "load":
+        # Checked whole before the bus is opened: a damaged file sets nothing.
+        try:
+            values, unknown = qgc.read_qgc(a.file, spec.params)
+        except qgc.ParamsFileError as e:
+            print(f"landparam: {e}", file=sys.stderr)
+            return 2
+        if not values:
+            print(f"landparam: {a.file}: none of landd's parameters in it", file=sys.stderr)
+            return 2
+    if a.cmd == "save" and a.file.parent != Path() and not a.file.parent.is_dir():
+        print(f"landparam: {a.file}: no such folder to write it in", file=sys.stderr)
+        return 2
     try:
         bus = canbus.open_bus(a)
     except Exception as e:            # python-can raises many kinds; all mean "no bus"
@@ -55,6 +81,19 @@ def main(argv=None):
                     return 1
                 print(f"{i:3}  {r.name:18} {paramclient.fmt(r.value)}")
             return 0
+        if a.cmd == "save":
+            got = {}
+            for i in sorted(c.names):
+                r = c.get(str(i))
+                if not r.ok:
+                    print(f"landparam: #{i} {c.names[i]}: {r.status}; {a.file} not written", file=sys.stderr)
+                    return 1
+                got[r.name] = r.value
+            qgc.write_qgc(a.file, got, spec.params)
+            print(f"landparam: {len(got)} parameters saved to {a.file}")
+            return 0
+        if a.cmd == "load":
+            return _load(c, a.file, values, unknown)
         r = c.get(a.param) if a.cmd == "get" else c.set(a.param, value)
         if not r.ok:
             print(f"landparam: {c.explain(r, value if a.cmd == 'set' else None)}", file=sys.stderr)
@@ -70,3 +109,25 @@ def main(argv=None):
     finally:
         bus.shutdown()
 
+
+
+def _load(c, path, values, unknown):
+    """Sets each value of the file (in the spec's order); a refusal is reported and the
+    others still set, so the summary says what the node holds now."""
+    if unknown:
+        print(f"landparam: {path}: {len(unknown)} parameter(s) landd does not know left out "
+              f"({', '.join(unknown[:5])}{', ...' if len(unknown) > 5 else ''})", file=sys.stderr)
+    refused = 0
+    for name in sorted(values, key=lambda n: c.index.get(n, 1 << 30)):
+        if name not in c.index:
+            print(f"landparam: {name}: not a parameter of the node's spec, left out", file=sys.stderr)
+            refused += 1
+            continue
+        r = c.set(name, values[name])
+        if r.ok:
+            print(f"{r.name} = {paramclient.fmt(r.value)}")
+        else:
+            print(f"landparam: {c.explain(r, values[name])}", file=sys.stderr)
+            refused += 1
+    print(f"landparam: {len(values) - refused} of {len(values)} parameters of {path} set", file=sys.stderr)
+    return 1 if refused else 0

@@ -458,7 +458,7 @@ int main(int argc, char *argv[])
         static char text[PARAMS_STORE_TEXT_MAX];
         const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);
         const size_t n = params_store_format(&landd_spec, &app.loop.node.det, all,
-                                             "landd parameters (landd --save-params)", text, sizeof(text));
+                                             app.loop.node.det.vehicle->name, text, sizeof(text));
         if ((n == 0u) || (params_store_write(app.opt.save_params, text, n, err, sizeof(err)) != 0)) {
             fprintf(stderr, "landd: --save-params %s\n", (n == 0u) ? "failed: text too long" : err);
             return 1;

@@ -11,16 +11,21 @@
 #include <unistd.h>
 
 #include "param_blob.h"
+#include "landd_gen.h" /* LANDD_GEN_VERSION */
 #include "params_file.h" /* PARAMS_FILE_CRC_TAG */
 
 #define MAV_TYPE_INT32 6u
 #define MAV_TYPE_REAL32 9u
 
-size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t mask, const char *title, char *buf,
+size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t mask, const char *vehicle, char *buf,
                            size_t len)
 {
     size_t used = 0;
-    int w = snprintf(buf, len, "# %s\n# Vehicle-Id\tComponent-Id\tName\tValue\tType\n", title);
+    /* QGroundControl's own header (its "Save to file"), so the file reads as one of its. */
+    int w = snprintf(buf, len,
+                     "# Onboard parameters for Vehicle %u\n#\n# Stack: landd\n# Vehicle: %s\n# Version: landd %s\n#\n"
+                     "# Vehicle-Id Component-Id Name Value Type\n",
+                     PARAMS_STORE_VEHICLE_ID, vehicle, LANDD_GEN_VERSION);
     if ((w < 0) || ((size_t)w >= len)) {
         return 0;
     }

@@ -30,9 +30,10 @@
 #define PARAMS_STORE_VEHICLE_ID 1u   /* QGC's default system and component id */
 #define PARAMS_STORE_COMPONENT_ID 1u
 
-/* QGC text of the parameters in mask (bit i: parameter i) with d's values, with the CRC
- * line. Returns the length written into buf (< len), or 0 when buf is too small. */
-size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t mask, const char *title,
+/* QGC text of the parameters in mask (bit i: parameter i) with d's values: QGC's header
+ * (vehicle: the spec vehicle's name), the lines, the CRC line. Returns the length written
+ * into buf (< len), or 0 when buf is too small. */
+size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t mask, const char *vehicle,
                            char *buf, size_t len);
 
 /* Atomically replaces path by data[0, len) (see above). 0, or -1 with "PATH: reason". */
