@@ -7,7 +7,10 @@
 
 A log with no land_state frame holds only inputs (landtools flight, landtools ulog2can): it is
 run through build/replay (the node's own logic, no bus) and the node's frames are added,
-so the plot shows what landd would have decided. Decoding: cantools with gen/landd.dbc."""
+so the plot shows what landd would have decided, with the parameters of the .params file
+beside the log (LOG with .params, as ulog2can --params-from-log writes it) when there is
+one, else the spec's defaults; --params FILE or --params none chooses, and the plot says
+which. Decoding: cantools with gen/landd.dbc."""
 import argparse
 import subprocess
 import sys
@@ -34,6 +37,21 @@ def replayed(frames, node_args):
         if r.returncode != 0:
             raise SystemExit(f"landplot: replay failed: {r.stderr.strip()}")
         return candump.read_file(out)
+
+
+def params_for(a):
+    """The .params file the replayed node reads: --params FILE; none for none (also when a
+    --node-arg gives --params itself); else the one beside the log, when there is one."""
+    if a.params is not None:
+        if a.params == "none":
+            return None
+        if not Path(a.params).is_file():
+            raise SystemExit(f"landplot: --params {a.params}: no such file")
+        return Path(a.params)
+    if any(x.startswith("--params") for x in a.node_arg):
+        return None
+    beside = a.log.with_suffix(".params")
+    return beside if beside.is_file() else None
 
 
 def capture(a, duration):
@@ -63,6 +81,8 @@ def main(argv=None):
     ap.add_argument("-o", "--out", type=Path, help="PNG to write (default: LOG with .png)")
     ap.add_argument("--replay", choices=("auto", "always", "never"), default="auto",
                     help="run the inputs through the node (default: when the log has no land_state)")
+    ap.add_argument("--params", help="QGroundControl .params file for the replayed node (default: LOG with "
+                    ".params when there is one, as ulog2can writes it beside its log; none: the spec's defaults)")
     ap.add_argument("--node-arg", action="append", default=[],
                     help="argument for the replayed node, e.g. --node-arg=--param=COM_DISARM_LAND=5")
     ap.add_argument("--title")
@@ -87,7 +107,17 @@ def main(argv=None):
     note = "captured"
     if a.replay == "always" or (a.replay == "auto" and not has_node):
         inputs = [f for f in frames if f.id != LAND_STATE_ID]
-        frames = sorted(inputs + replayed(inputs, a.node_arg), key=lambda f: f.t)
+        node_args, used = list(a.node_arg), params_for(a)
+        if used:
+            node_args = ["--params", str(used), *node_args]
+        if used:
+            what = f"the parameters of {used}" + (" (beside the log; --params FILE or none to choose)"
+                                                  if a.params is None else "")
+        else:
+            what = "--node-arg's --params" if any(x.startswith("--params") for x in a.node_arg) and \
+                a.params is None else "the spec's default parameters"
+        print(f"landplot: replayed with {what}", file=sys.stderr)
+        frames = sorted(inputs + replayed(inputs, node_args), key=lambda f: f.t)
         note = "inputs from the log, states from build/replay"
     tl = timeline.build(frames, spec)
     out = a.out or a.log.with_suffix(".png")

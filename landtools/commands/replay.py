@@ -10,6 +10,11 @@ Compares with vehicle_land_detected, writes a PNG timeline per log, and prints o
 Logs of one boot (same autopilot, one after the other in boot time) are replayed as one
 run, the detector's state carried over.
 
+The detector's parameters are the log's own (as PX4 recorded them), with the values of a
+.params file over them: --params FILE for every log; else LOG.params beside LOG.ulg when
+there is one (what `landtools ulog2can LOG.ulg -o LOG.log --params-from-log` writes, edited or
+not); --params log uses the log's own only. Each log's row says which file was used.
+
 A log that lacks what a replay needs (no vehicle_local_position to step on, no
 vehicle_land_detected to compare with, not a readable ULog) gets a one-line reason as its
 row, and the run goes on.
@@ -48,6 +53,12 @@ def find_logs(args):
     return out
 
 
+def params_beside(log):
+    """LOG.params beside LOG.ulg (ulog2can's, when its output sat beside the log), or None."""
+    p = os.path.splitext(log)[0] + ".params"
+    return p if os.path.isfile(p) else None
+
+
 def run(cmd, **kw):
     r = subprocess.run(cmd, capture_output=True, text=True, **kw)
     if r.returncode != 0:
@@ -68,9 +79,15 @@ def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools replay", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("logs", nargs="+")
-    ap.add_argument("--out", help="results folder (default: the checkout's build/replay-results)")
-    ap.add_argument("--replay", help="the offline harness (default: the checkout's build/replay)")
-    ap.add_argument("--node", help="the node for --bus (default: the checkout's build/landd)")
+    ap.add_argument("--out", help="results folder (default: build/replay-results of the landd clone; installed and "
+                    "outside a clone, ./replay-results)")
+    ap.add_argument("--replay", help="the offline harness (default: build/replay of the landd clone, found as "
+                    "below; installed and outside a clone, compiled from the package's sources into "
+                    "~/.cache/landtools on first use)")
+    ap.add_argument("--params", metavar="FILE|log", help="a QGroundControl .params file whose values replace the "
+                    "log's own, for every log (default: LOG.params beside LOG.ulg when there is one, as ulog2can "
+                    "writes it; log: the log's own parameters only)")
+    ap.add_argument("--node", help="the node for --bus (default: build/landd of the landd clone; --bus needs a clone)")
     ap.add_argument("--bus", action="store_true", help="also replay through build/landd on vcan0 (real time)")
     ap.add_argument("--bus-tries", type=int, default=3,
                     help="replays of a log whose playback stalled more than 30 ms in the 1.5 s before a "
@@ -122,7 +139,20 @@ def main(argv=None):
     if not paths:
         print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
         return 1
+    if a.params not in (None, "log") and not os.path.isfile(a.params):
+        print(f"landtools replay: --params {a.params}: no such file", file=sys.stderr)
+        return 2
     if fleet:
+        beside = [p for p in paths if params_beside(p)]
+        if a.params not in (None, "log"):
+            print("landtools replay: --params FILE is the sequential path's; the fleet path (--jobs, --dask, "
+                  "--html, --no-resume) replays each log with its own parameters (--against FILE compares "
+                  "with a params file)", file=sys.stderr)
+            return 2
+        if beside and a.params is None:
+            print(f"landtools replay: note: the fleet path uses each log's own parameters; "
+                  f"{params_beside(beside[0])}{f' and {len(beside) - 1} more' if len(beside) > 1 else ''} "
+                  "beside the logs not used (the sequential path, without --jobs, uses them)", file=sys.stderr)
         if a.bus or a.check or a.targets:
             print("landtools replay: --bus, --check and --targets are the sequential path's (one log after "
                   "another); not with --jobs, --dask, --against, --html or --no-resume", file=sys.stderr)
@@ -170,9 +200,23 @@ def main(argv=None):
             except ValueError as e:   # the log lacks what the conversion needs
                 skipped[L.name] = str(e).replace(f"{L.path}: ", "")
                 continue
+            used = None if a.params == "log" else (a.params or params_beside(L.path))
+            values = dict(conv.params)
+            if used:
+                try:
+                    over, _ = params.read_qgc(used, encoders.codec.spec.params)
+                except (params.ParamsFileError, OSError) as e:
+                    skipped[L.name] = f"parameters: {cli.os_error_text(e) if isinstance(e, OSError) else e}"
+                    continue
+                values.update(over)
+                conv.notes.append(f"parameters: the log's own, with those of {used} over them")
+            conv.params_file = used
+            progress(paths.index(L.path) + 1 if L.path in paths else "?", L.name,
+                     f"parameters from {used}" if used else "the log's own parameters")
             candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
             conv.write_meta(os.path.join(d, "inputs.json"))
-            params.write_qgc(os.path.join(d, "inputs.params"), conv.params, encoders.codec.spec.params)
+            params.write_qgc(os.path.join(d, "inputs.params"), values, encoders.codec.spec.params,
+                             vehicle=conv.profile.vehicle)
             job.append((L, conv, d))
         if job:
             jobs.append(job)
@@ -276,6 +320,8 @@ def print_table(results, with_bus, out, skipped=None):
                   f"{fmt_pct(st['freefall'].agree if 'freefall' in st else None):>6s} {tr('freefall'):>5s}",
                   file=out)
             if p == "offline":
+                if getattr(r["conv"], "params_file", None):
+                    print(f"{'':34s} note: parameters of {r['conv'].params_file} over the log's own", file=out)
                 for n in r["conv"].grid.notes:   # e.g. a pre-roll cut short
                     print(f"{'':34s} note: {n}", file=out)
                 for w in r["conv"].warnings:     # an input the log lacks: the figure's cause

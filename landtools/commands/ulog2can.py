@@ -76,7 +76,7 @@ def main(argv=None):
         base = os.path.splitext(a.output)[0]
         conv.write_meta(base + ".json")
         if a.params_from_log:
-            params.write_qgc(a.params_out or base + ".params", conv.params, spec.params)
+            params.write_qgc(a.params_out or base + ".params", conv.params, spec.params, vehicle=conv.profile.vehicle)
     if a.play:
         a.channel = a.iface
         with canbus.open_bus(a) as bus:

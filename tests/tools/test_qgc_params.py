@@ -145,3 +145,54 @@ def test_landparam_saves_and_loads_a_qgc_file(node, tmp_path, capsys):
     assert param_cmd.main([*ch, "load", str(tmp_path / "range.params")]) == 1
     assert "COM_DISARM_LAND=99 refused" in capsys.readouterr().err
     assert node.values["COM_DISARM_LAND"] == 4.5
+
+
+def _run(args, cwd):
+    import subprocess
+    import sys
+    import os
+    # From another folder too: this tree's package, not whichever one is installed.
+    return subprocess.run([sys.executable, "-m", "landtools", *args], cwd=ROOT if cwd is None else cwd,
+                          capture_output=True, text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+
+
+def test_landplot_uses_the_params_beside_the_log_unless_told_otherwise(tmp_path):
+    from landtools import flight
+    log = tmp_path / "normal.log"
+    with open(log, "w") as f:
+        flight.write_log(flight.build("normal"), f)
+    r = _run(["plot", str(log), "-o", str(tmp_path / "a.png")], None)
+    assert r.returncode == 0 and "1 disarm(s)" in r.stdout and "spec's default parameters" in r.stderr, r.stderr
+    # ulog2can's .params beside the log: COM_DISARM_LAND -1 never disarms.
+    params.write_qgc(tmp_path / "normal.params", {"COM_DISARM_LAND": -1.0})
+    r = _run(["plot", str(log), "-o", str(tmp_path / "b.png")], None)
+    assert r.returncode == 0 and "0 disarm(s)" in r.stdout, r.stdout + r.stderr
+    assert f"parameters of {tmp_path / 'normal.params'} (beside the log" in r.stderr
+    # An explicit choice wins, and is said.
+    r = _run(["plot", str(log), "-o", str(tmp_path / "c.png"), "--params", "none"], None)
+    assert r.returncode == 0 and "1 disarm(s)" in r.stdout and "spec's default" in r.stderr, r.stderr
+    params.write_qgc(tmp_path / "other.params", {"COM_DISARM_LAND": 2.0})
+    r = _run(["plot", str(log), "-o", str(tmp_path / "d.png"), "--params", str(tmp_path / "other.params")], None)
+    assert r.returncode == 0 and "1 disarm(s)" in r.stdout and "other.params" in r.stderr, r.stderr
+    r = _run(["plot", str(log), "-o", str(tmp_path / "e.png"), "--node-arg=--param=COM_DISARM_LAND=3"], None)
+    # a --param goes over the file beside the log (-1: never) as over any --params
+    assert r.returncode == 0 and "1 disarm(s)" in r.stdout, r.stdout + r.stderr
+
+
+def test_replay_uses_the_params_beside_the_log_unless_told_otherwise(tmp_path):
+    from landtools.px4log import synth
+    synth.flight(str(tmp_path / "my.ulg"))
+    params.write_qgc(tmp_path / "my.params", {"COM_DISARM_LAND": 7.5})
+    r = _run(["replay", str(tmp_path / "my.ulg"), "--out", str(tmp_path / "res"), "--no-png"], tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    used, _ = params.read_qgc(tmp_path / "res" / "my" / "inputs.params")
+    assert used["COM_DISARM_LAND"] == 7.5 and len(used) > 1     # the file's value over the log's own
+    assert f"parameters of {tmp_path / 'my.params'}" in r.stdout and "parameters from" in r.stderr
+    r = _run(["replay", str(tmp_path / "my.ulg"), "--out", str(tmp_path / "res2"), "--no-png", "--params", "log"],
+             tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    used, _ = params.read_qgc(tmp_path / "res2" / "my" / "inputs.params")
+    assert used["COM_DISARM_LAND"] != 7.5 and "my.params" not in r.stdout
+    r = _run(["replay", str(tmp_path / "my.ulg"), "--out", str(tmp_path / "res3"), "--params", "nope.params"],
+             tmp_path)
+    assert r.returncode == 2 and "nope.params" in r.stderr
