@@ -5,8 +5,12 @@ scripted flight, the PX4 log replay), so that what one writes the others read. T
 kept as whole microseconds, as candump writes them, so a log read and written again is
 the same text.
 
-Captures of other tools (Vector .asc and .blf, PEAK .trc) are read through python-can's
-can.LogReader by read_file(), into the same frames; only candump logs are written.
+read_file() and write_file() are the one entry point for every capture format, picked by the
+file's suffix: the formats python-can has (Vector .asc and .blf, PEAK .trc, python-can's .csv,
+ASAM .mf4 with the asammdf package: landtools[mf4]) go through can.LogReader and can.Logger;
+anything else (.log, the default) is a candump -l log. What python-can's formats cannot hold
+is refused rather than dropped (a remote frame in .trc); .asc times are relative to its first
+frame (python-can writes the start at millisecond resolution).
 """
 import re
 from pathlib import Path
@@ -16,8 +20,24 @@ from . import outfile
 from .frame import Frame
 
 _LINE = re.compile(r"\((\d+)\.(\d{1,6})\)\s+(\S+)\s+([0-9A-Fa-f]{3}|[0-9A-Fa-f]{8})#(R[0-9A-Fa-f]?|[0-9A-Fa-f]*)\s*$")
-# Suffixes python-can reads; everything else is taken as a candump -l log.
-OTHER_FORMATS = (".asc", ".blf", ".trc")
+# Suffixes read and written through python-can; everything else is taken as a candump -l log.
+PYTHON_CAN_FORMATS = (".asc", ".blf", ".trc", ".csv", ".mf4")
+OTHER_FORMATS = PYTHON_CAN_FORMATS
+# Formats python-can handles only with another package: suffix -> (module, landtools extra).
+NEEDS = {".mf4": ("asammdf", "mf4")}
+
+
+def _python_can(path: Path) -> bool:
+    """Whether path is one of python-can's formats; raises MissingExtra (one line naming the
+    extra) when its package is missing."""
+    suffix = path.suffix.lower()
+    if suffix not in PYTHON_CAN_FORMATS:
+        return False
+    if suffix in NEEDS:
+        from .cli import need
+        module, extra = NEEDS[suffix]
+        need(module, extra, f"{path}: a {suffix} file")
+    return True
 
 
 def parse(line: str) -> Optional[Frame]:
@@ -48,7 +68,7 @@ def read_file(path: Union[str, Path], iface: str = "can0") -> List[Frame]:
     frames and CAN FD frames left out, as parse() leaves them out of a candump log). iface
     names the channel where the capture gives none."""
     path = Path(path)
-    if path.suffix.lower() not in OTHER_FORMATS:
+    if not _python_can(path):
         # Bytes that are not UTF-8 make their line junk, skipped as any other, not an error.
         with open(path, errors="surrogateescape") as f:
             return list(read(f))
@@ -60,7 +80,7 @@ def read_file(path: Union[str, Path], iface: str = "can0") -> List[Frame]:
                 continue
             ch = str(m.channel) if m.channel not in (None, "") else iface
             out.append(Frame(m.arbitration_id, bytes(m.data), int(round(m.timestamp * 1e6)), ch,
-                             m.is_extended_id, m.is_remote_frame, m.dlc if m.is_remote_frame else None))
+                             m.is_extended_id, m.is_remote_frame, (m.dlc or None) if m.is_remote_frame else None))
     return out
 
 
@@ -90,8 +110,29 @@ def write(out: TextIO, frames: Iterable[Frame]) -> int:
 
 
 def write_file(path: Union[str, Path], frames: Iterable[Frame]) -> int:
-    """Writes the log whole or not at all: a frame it cannot write (a time out of range)
-    raises before anything is in place of path."""
+    """Writes the log in the format its suffix names (candump -l unless it is one of
+    python-can's), whole or not at all: a frame it cannot write (a time out of range, a
+    frame the format cannot hold) raises before anything is in place of path."""
+    if str(path) != "-" and _python_can(Path(path)):
+        return _write_python_can(Path(path), frames)
     with outfile.replaced(path) as out:
         n = write(out, frames)
+    return n
+
+
+def _write_python_can(path: Path, frames: Iterable[Frame]) -> int:
+    import can
+    n = 0
+    with outfile.replaced_path(path) as tmp:
+        with can.Logger(tmp) as w:
+            for f in frames:
+                if f.rtr and path.suffix.lower() == ".trc":
+                    raise ValueError(f"{path}: a .trc file cannot hold the remote frame 0x{f.id:X} "
+                                     "(python-can's TRC writer drops them); write .log, .asc, .blf or .csv")
+                w.on_message_received(can.Message(
+                    timestamp=f.t_us / 1e6, arbitration_id=f.id, is_extended_id=f.extended,
+                    is_remote_frame=f.rtr, dlc=(f.dlc or 0) if f.rtr else len(f.data),
+                    data=b"" if f.rtr else bytes(f.data), channel=f.iface))
+                n += 1
+        outfile.fsync_path(tmp)
     return n

@@ -633,6 +633,15 @@ def format_log_line(t: float, iface: str, f: Frame) -> str:
     return candump.format_line(int(round(t * 1e6)), iface, f.id, f.data, f.extended, f.rtr, f.dlc)
 
 
+def log_frames(sched: Schedule, iface: str = "vcan0", start: float = 0.0):
+    """The schedule's frames with the times write_log gives them (for candump.write_file's
+    other formats)."""
+    import dataclasses
+    for tk in sched.ticks:
+        for j, f in enumerate(tk.frames):
+            yield dataclasses.replace(f, t_us=int(round((start + tk.t + j * 1e-6) * 1e6)), iface=iface)
+
+
 def write_log(sched: Schedule, out, iface: str = "vcan0", start: float = 0.0) -> int:
     """Writes the schedule as a candump -l log; frames of one tick share a timestamp
     plus 1 µs each (candump's own logs are strictly increasing too). Returns frames written."""

@@ -78,3 +78,38 @@ def _via_temporary(asked: str, mode: str) -> Iterator[IO]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def replaced_path(path: Union[str, Path]) -> Iterator[str]:
+    """For a writer that opens its file by name (python-can's can.Logger): a fresh temporary
+    path beside path, with its suffix (the writer picks its format by it), renamed over
+    path when the block ends without an exception, removed otherwise."""
+    asked = str(path)
+    target = os.path.realpath(asked)
+    folder, name = os.path.split(target)
+    with _sigterm_as_exit():
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=os.path.splitext(name)[1], dir=folder)
+        except OSError as e:
+            raise type(e)(e.errno, e.strerror, asked) from None
+        os.close(fd)
+        try:
+            yield tmp
+            mask = os.umask(0)
+            os.umask(mask)
+            os.chmod(tmp, 0o666 & ~mask)
+            os.replace(tmp, target)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
+
+
+def fsync_path(path: str) -> None:
+    """What a writer closed by name is on the disk before it is renamed into place."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)

@@ -5,9 +5,9 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .. import canbus, checkout, outfile
+from .. import canbus, candump, checkout, outfile
 from ..codec import Codec
-from ..flight import SCENARIOS, build, play, write_log
+from ..flight import SCENARIOS, build, log_frames, play, write_log
 from ..spec import load
 
 
@@ -20,8 +20,11 @@ def _cmd_list(_args) -> int:
 
 def _cmd_log(args) -> int:
     sched = build(args.scenario, args.speed, Codec(load(args.dbc, args.spec)))
-    with outfile.replaced(args.output or "-") as out:
-        n = write_log(sched, out, args.iface, args.start)
+    if args.output and Path(args.output).suffix.lower() in candump.PYTHON_CAN_FORMATS:
+        n = candump.write_file(args.output, log_frames(sched, args.iface, args.start))
+    else:
+        with outfile.replaced(args.output or "-") as out:
+            n = write_log(sched, out, args.iface, args.start)
     print(f"# {args.scenario}: {n} frames, {sched.duration:.2f} s; events (s from start): " +
           ", ".join(f"{e} {t:.2f}" for e, t in sched.events.items()), file=sys.stderr)
     if sched.node_params:
@@ -68,7 +71,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         else:
             p.add_argument("--iface", default="vcan0", help="interface name written in the log (default vcan0)")
             p.add_argument("--start", type=float, default=0.0, help="timestamp of the first frame (default 0)")
-            p.add_argument("-o", "--output", help="the log to write, whole or not at all (default: standard output)")
+            p.add_argument("-o", "--output", help="the log to write, whole or not at all (default: standard output): "
+                           "candump -l, or by its suffix .asc, .blf, .trc, .csv, .mf4 through python-can")
     args = ap.parse_args(argv)
     try:
         return {"list": _cmd_list, "log": _cmd_log, "play": _cmd_play}[args.cmd](args)

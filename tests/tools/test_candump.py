@@ -2,8 +2,13 @@
 back to the same text, it reads what candump and canplayer use, and it reads the captures
 of other tools (Vector .asc/.blf) through python-can into the same frames."""
 import io
+import subprocess
+import sys
+
+import pytest
 
 from landtools import candump
+from paths import ROOT
 
 LOG = """(1700000000.123456) vcan0 180#0102030405060708
 (0000000001.000001) can1 12345678#DEAD
@@ -71,3 +76,71 @@ def test_a_candump_log_is_read_by_read_file_whatever_its_name(tmp_path):
     path = tmp_path / "capture.txt"
     path.write_text(LOG)
     assert candump.read_file(path) == list(candump.read(io.StringIO(LOG)))
+
+
+def _flight_frames():
+    from landtools import flight
+    from landtools.frame import Frame
+    frames = list(flight.log_frames(flight.build("normal"), "vcan0", 1_700_000_000.0))[:300]
+    t = frames[-1].t_us
+    return frames + [Frame(0x1A0, b"", t + 10, "vcan0", rtr=True, dlc=4), Frame(0x1A0, b"", t + 20, "vcan0", rtr=True),
+                     Frame(0x1FFFFFFF, b"\x00\xff", t + 30, "vcan0", extended=True),
+                     Frame(0x7FF, b"", t + 40, "vcan0")]
+
+
+def _same(got, want, suffix, exact_times):
+    assert [(f.id, f.extended, f.rtr, f.data, f.dlc) for f in got] == \
+        [(f.id, f.extended, f.rtr, f.data, f.dlc) for f in want], suffix
+    if exact_times:
+        assert [f.t_us for f in got] == [f.t_us for f in want], suffix
+    else:   # .asc: times from its first frame (python-can writes the start to the millisecond)
+        assert [f.t_us - got[0].t_us for f in got] == [f.t_us - want[0].t_us for f in want], suffix
+
+
+def test_python_cans_formats_are_written_by_can_logger_and_read_back(tmp_path):
+    """write_file and read_file pick the format by the suffix: python-can's own through
+    can.Logger / can.LogReader, a candump -l log otherwise."""
+    import can
+    frames = _flight_frames()
+    for suffix in (".asc", ".blf", ".csv"):
+        path = tmp_path / f"out{suffix}"
+        assert candump.write_file(path, frames) == len(frames)
+        with can.LogReader(str(path)) as r:        # a file python-can itself reads, not candump text
+            assert sum(1 for _ in r) == len(frames), suffix
+        _same(candump.read_file(path), frames, suffix, exact_times=suffix != ".asc")
+    # .trc: python-can's writer cannot hold a remote frame; refused, nothing written.
+    with pytest.raises(ValueError, match="remote frame"):
+        candump.write_file(tmp_path / "out.trc", frames)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.asc", "out.blf", "out.csv"]
+    data = [f for f in frames if not f.rtr]
+    candump.write_file(tmp_path / "out.trc", data)
+    _same(candump.read_file(tmp_path / "out.trc"), data, ".trc", exact_times=True)
+    # Anything else stays a candump -l log.
+    candump.write_file(tmp_path / "out.log", frames)
+    assert (tmp_path / "out.log").read_text().startswith("(1700000000.000000) vcan0 ")
+
+
+def test_mf4_needs_asammdf_and_says_so(tmp_path):
+    import importlib.util
+    from landtools import cli
+    frames = _flight_frames()
+    if importlib.util.find_spec("asammdf") is not None:
+        candump.write_file(tmp_path / "out.mf4", frames)
+        _same(candump.read_file(tmp_path / "out.mf4"), frames, ".mf4", exact_times=True)
+        return
+    for call in (lambda: candump.write_file(tmp_path / "out.mf4", frames),
+                 lambda: candump.read_file(tmp_path / "out.mf4")):
+        with pytest.raises(cli.MissingExtra, match=r"landtools\[mf4\]"):
+            call()
+    assert list(tmp_path.iterdir()) == []
+    r = subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "-o", str(tmp_path / "x.mf4")],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "landtools[mf4]" in r.stderr, r.stderr
+
+
+def test_commands_write_the_format_their_output_names(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "-o", str(tmp_path / "n.blf")],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    got = candump.read_file(tmp_path / "n.blf")
+    assert len(got) > 9000 and (tmp_path / "n.blf").read_bytes()[:4] == b"LOGG"   # BLF's signature
