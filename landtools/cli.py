@@ -32,26 +32,40 @@ def usage() -> str:
     return "\n".join(lines) + "\n"
 
 
-def _complete(name: Optional[str]) -> None:
+def _complete(alias: Optional[str] = None) -> Optional[str]:
     """Under argcomplete (_ARGCOMPLETE set by its shell hook): completes the command name,
-    or the command's own options through its own parser. argcomplete prints the
-    candidates and exits; without it installed, nothing happens."""
+    or, once one is typed, that command's own options through its own parser. The words
+    come from the shell's COMP_LINE (argv is empty then). Returns the command whose parser
+    completes (main runs it, and argcomplete prints the candidates and exits at its
+    parse_args), or None; without argcomplete installed, nothing happens. alias: the
+    command a console script is (landmon: monitor), whose line is all its own."""
     if "_ARGCOMPLETE" not in os.environ:
-        return
+        return None
     try:
         import argcomplete
     except ImportError:
-        return
+        return None
     line, point = os.environ.get("COMP_LINE", ""), int(os.environ.get("COMP_POINT", "0"))
     words = line[:point].split()
-    if name is None or (len(words) <= 2 and not line[:point].endswith(" ")):
+    if alias is not None:
+        _complete_with_own_parser(argcomplete)
+        return alias
+    typing_command = len(words) < 2 or (len(words) == 2 and not line[:point].endswith(" "))
+    if typing_command or words[1] not in COMMANDS:
         top = argparse.ArgumentParser(prog="landtools")
         top.add_argument("command", choices=[*COMMANDS, "help"])
         argcomplete.autocomplete(top)
-        return
+        return None
+    name = words[1]
     # The command's own parser sees its line without the command word.
     cut = line.index(name, len(words[0])) + len(name)
     os.environ["COMP_LINE"], os.environ["COMP_POINT"] = line[:len(words[0])] + line[cut:], str(point - cut + len(words[0]))
+    _complete_with_own_parser(argcomplete)
+    return name
+
+
+def _complete_with_own_parser(argcomplete) -> None:
+    """The next parse_args (the command's own parser) completes instead of parsing."""
     original = argparse.ArgumentParser.parse_args
 
     def parse_args(self, *a, **kw):
@@ -73,7 +87,9 @@ def main(argv: Optional[Sequence[str]] = None, name: Optional[str] = None) -> in
     args = list(sys.argv[1:] if argv is None else argv)
     if name is not None:
         args.insert(0, name)
-    _complete(args[0] if args and args[0] in COMMANDS else None)
+    completing = _complete(name)
+    if completing:
+        args = [completing]
     if not args or args[0] in ("-h", "--help"):
         sys.stdout.write(usage())
         return 0 if args else 2

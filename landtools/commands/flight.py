@@ -12,9 +12,11 @@ from ..spec import load
 
 
 def _cmd_list(_args) -> int:
+    # One column as wide as the longest name, so every description starts in the same place.
+    width = max(len(n) for n in SCENARIOS)
     for s in SCENARIOS.values():
         extra = f" [landd {' '.join('--param ' + p for p in s.node_params)}]" if s.node_params else ""
-        print(f"{s.name:15} {s.description}{extra}")
+        print(f"{s.name:{width}}  {s.description}{extra}")
     return 0
 
 
@@ -76,7 +78,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = ap.parse_args(argv)
     try:
         return {"list": _cmd_list, "log": _cmd_log, "play": _cmd_play}[args.cmd](args)
-    except (FileNotFoundError, KeyError, ValueError) as e:
+    except OSError as e:
+        from ..cli import os_error_text
+        print(f"landtools flight: {os_error_text(e)}", file=sys.stderr)
+        return 2 if isinstance(e, checkout.NoCheckout) else 1
+    except (KeyError, ValueError) as e:
         print(f"landtools flight: {e}", file=sys.stderr)
         return 2
 

@@ -33,7 +33,7 @@ import sys
 from .. import candump, checkout, cli, outfile, spec as landspec
 from ..codec import Codec
 from ..px4log import agreement, convert, frames, params
-from ..px4log.ulog import Log, boots
+from ..px4log.ulog import Log, UnreadableLog, boots
 
 # The targets (benchmark): per log, and over all logs.
 TARGET_LANDED = 0.998
@@ -178,6 +178,9 @@ def main(argv=None):
         try:
             logs.append(Log(p))
             progress(k, name, "read")
+        except UnreadableLog as e:   # says "PATH: not a readable ULog (why)": the row names the log
+            skipped[name] = str(e).removeprefix(f"{p}: ")
+            progress(k, name, "not readable")
         except Exception as e:  # pyulog raises whatever a damaged file makes it raise
             skipped[name] = f"not a readable ULog: {e}"
             progress(k, name, "not readable")

@@ -16,7 +16,7 @@ import argparse
 import os
 import sys
 
-from .. import canbus, checkout, candump, spec as landspec
+from .. import canbus, checkout, candump, cli, spec as landspec
 from ..codec import Codec
 from ..px4log import convert, frames, params, profiles
 
@@ -59,7 +59,12 @@ def main(argv=None):
                                iface=a.iface, preroll_s=a.preroll, interp=a.interp)
         if a.output:
             candump.write_file(a.output, conv.frames)
-    except (ValueError, OSError) as e:
+    except OSError as e:
+        # The output named by the output (a missing folder), the log by the log.
+        why = cli.os_error_text(e) if e.filename is not None else f"{a.log}: {e}"
+        print(f"landtools ulog2can: {why}", file=sys.stderr)
+        return 1
+    except ValueError as e:
         # A log that cannot be read, lacks what the conversion needs or holds times no
         # candump log can: one line, and no output written.
         why = str(e) if str(e).startswith(a.log) else f"{a.log}: {e}"
