@@ -34,10 +34,16 @@ def test_everything_is_still_the_deps_target():
     assert package.endswith("[test]") and "virtme-ng" in pip
 
 
+def make_n(target):
+    # Outside make's own environment (make test-tools runs this): the plain dry run's lines.
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    return subprocess.run(["make", "-n", "--no-print-directory", target], cwd=ROOT, capture_output=True, text=True,
+                          env=env).stdout
+
+
 def test_make_demo_installs_through_the_demo_target_and_make_test_through_deps():
-    demo = subprocess.run(["make", "-n", "demo"], cwd=ROOT, capture_output=True, text=True).stdout
+    demo = make_n("demo")
     assert "scripts/install-deps demo" in demo and "scripts/install-deps\n" not in demo
     # (make -n test would run its sub-makes' loop: the rule is read instead)
     assert re.search(r"^test: deps ", (ROOT / "Makefile").read_text(), re.M)
-    deps = subprocess.run(["make", "-n", "deps"], cwd=ROOT, capture_output=True, text=True).stdout
-    assert deps.strip() == "scripts/install-deps"
+    assert make_n("deps").strip() == "scripts/install-deps"

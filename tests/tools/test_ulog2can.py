@@ -293,8 +293,8 @@ def test_cli_writes_candump_meta_and_params(tmp_path):
     meta = json.loads((tmp_path / "s.json").read_text())
     assert meta["vehicle"] == "mc_px4v1_9" and meta["cadence"] == "fixed" and meta["px4_version"] == "1.9.0"
     text = (tmp_path / "s.params").read_text()
-    assert "\tLNDMC_Z_VEL_MAX\t0.5\t9" in text
-    assert "\tMPC_LAND_CRWL\t0.699999988\t9" in text  # no crawl speed before 1.10: MPC_LAND_SPEED
+    assert "\tLNDMC_Z_VEL_MAX\t0.500000000000000000\t9" in text    # QGC's 18 decimals
+    assert "\tMPC_LAND_CRWL\t0.699999988079071045\t9" in text  # no crawl speed before 1.10: MPC_LAND_SPEED
     assert out.read_text().startswith("(")
 
 
