@@ -44,7 +44,7 @@ def write(out: BinaryIO, frames: Iterable[Frame]) -> int:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="landtools pcap", description=__doc__.split("\n\n")[0])
-    ap.add_argument("logs", nargs="+", help="candump -l logs")
+    ap.add_argument("logs", nargs="+", help="captures: candump -l logs, or .asc .blf .trc .csv .mf4 (python-can)")
     ap.add_argument("-o", "--out", required=True, help="pcap file to write")
     a = ap.parse_args(argv)
     try:

@@ -39,8 +39,8 @@ def main(argv=None):
     ap.add_argument("--show", default="vehicle_local_position.z_deriv,vehicle_local_position.vz",
                     help="topic.field,... for the detail plot")
     ap.add_argument("--limit", action="append", default=[], help="VALUE[:LABEL] horizontal line in the detail plot")
-    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
-    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--dbc", help="landd DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
+    ap.add_argument("--spec", help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     a = ap.parse_args(argv)
     try:
         codec = Codec(landspec.load(a.dbc, a.spec))

@@ -64,7 +64,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p = sub.add_parser(name, help=hlp)
         p.add_argument("--scenario", default="normal", choices=sorted(SCENARIOS))
         p.add_argument("--speed", type=float, default=1.0, help="in-air phases X times faster (default 1)")
-        p.add_argument("--dbc", type=Path, help="the DBC to encode with (default: the checkout's gen/landd.dbc)")
+        p.add_argument("--dbc", type=Path, help="the DBC to encode with (default: gen/landd.dbc of the landd clone, else the package's copy)")
         p.add_argument("--spec", type=Path,
                        help="spec folder the DBC was generated from (its e2e: keys say which frames to protect)")
         if name == "play":

@@ -28,8 +28,8 @@ def main(argv=None):
     ap.add_argument("--refresh", type=float, default=0.25, help="screen refresh period in s (default 0.25)")
     ap.add_argument("--disarm-after", type=float, help="COM_DISARM_LAND the node runs with "
                     "(default: asked from the node over the parameter protocol, else the spec default)")
-    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc)")
-    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     a = ap.parse_args(argv)
     try:
         mon = monitor.Monitor(landspec.load(a.dbc, a.spec), a.disarm_after)

@@ -28,9 +28,9 @@ from ..px4log import params as qgc
 def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landparam", description=__doc__.split("\n\n")[0])
     canbus.add_args(ap)
-    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc; "
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: gen/landd.dbc of the landd clone, else the package's copy; "
                     "landd_params.dbc is read from beside it)")
-    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="every parameter and its value")
     g = sub.add_parser("get", help="one parameter, by name or index")

@@ -24,7 +24,7 @@ LAND_STATE_ID = 0x180
 
 
 def replayed(frames, node_args):
-    """The node's frames for input-only frames, from the checkout's build/replay."""
+    """The node's frames for input-only frames, from build/replay (checkout.replay_harness)."""
     try:
         replay = checkout.replay_harness()
     except checkout.NoCheckout as e:
@@ -86,8 +86,8 @@ def main(argv=None):
     ap.add_argument("--node-arg", action="append", default=[],
                     help="argument for the replayed node, e.g. --node-arg=--param=COM_DISARM_LAND=5")
     ap.add_argument("--title")
-    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: the checkout's gen/landd.dbc)")
-    ap.add_argument("--spec", type=Path, help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--dbc", type=Path, help="landd's DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
+    ap.add_argument("--spec", type=Path, help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     a = ap.parse_args(argv)
     try:
         spec = landspec.load(a.dbc, a.spec)

@@ -103,8 +103,8 @@ def main(argv=None):
     ap.add_argument("--floors", help="with --targets: a YAML file of logs held to a documented floor below their "
                     "target (tools/replay-floors.yaml: the measured figure, the reason, the plot)")
     ap.add_argument("--json", help="write all results here")
-    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
-    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--dbc", help="landd DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
+    ap.add_argument("--spec", help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     fl = ap.add_argument_group("fleet replay (landtools/fleet; docs/replay.md): each log on its own, in parallel, "
                                "resumable; any of these options selects it")
     fl.add_argument("--jobs", type=int, help="logs replayed at once (0: all cores)")

@@ -40,8 +40,8 @@ def main(argv=None):
     ap.add_argument("-i", "--interface", "--bustype", dest="interface",
                     help="--play: python-can interface (default: python-can's configuration, else socketcan)")
     ap.add_argument("-b", "--bitrate", type=int, help="--play: bitrate in bit/s, for interfaces that set it")
-    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
-    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--dbc", help="landd DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
+    ap.add_argument("--spec", help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     ap.add_argument("--play", action="store_true", help="send the frames on --iface with python-can")
     ap.add_argument("--speed", type=float, default=1.0, help="replay speed factor (0: as fast as possible)")
     ap.add_argument("-q", "--quiet", action="store_true")
