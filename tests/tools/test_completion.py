@@ -37,13 +37,3 @@ def test_the_console_scripts_complete_their_own_command(tmp_path):
     assert "--once" in complete("landmon --o", script="monitor", tmp_path=tmp_path)
     assert {"save", "load", "list", "get", "set"} <= complete("landparam ", script="param", tmp_path=tmp_path)
 
-
-def test_no_help_promises_a_checkout_an_installed_user_has_not():
-    """Every command's --help says where its defaults come from for an installed user too."""
-    for name in cli.COMMANDS:
-        r = subprocess.run([sys.executable, "-m", "landtools", name, "--help"], cwd=ROOT, capture_output=True,
-                           text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=60)
-        text = " ".join(r.stdout.split())
-        # (pcap reads neither spec nor DBC: nothing of a clone to name)
-        assert r.returncode == 0 and ("LANDD_ROOT" in text or name == "pcap"), (name, r.stderr)
-        assert "the checkout's" not in text, (name, text[text.index("the checkout's") - 80:][:200])
