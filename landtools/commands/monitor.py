@@ -2,7 +2,7 @@
 
     landtools monitor --iface vcan0            # any python-can interface: --bustype socketcan|pcan|...
     landtools monitor --iface can0 --once --duration 3   # listen 3 s, print one view, exit (tests, docs)
-    landtools monitor --log capture.log [more.log] [--at T]   # captures instead of a bus (candump -l, .asc, .blf, .trc)
+    landtools monitor --log capture.log [more.log] [--at T]   # captures instead of a bus (candump -l, .asc, .blf, .trc, .csv, .mf4)
 
 Shows each state and how long it has held, the conditions bitmask as names, the auto-disarm
 countdown (armed and landed: COM_DISARM_LAND minus the time landed), node_status and
@@ -20,7 +20,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landmon", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--log", type=Path, nargs="+",
-                     help="read captures (candump -l, .asc, .blf, .trc; merged by time) instead of a bus")
+                     help="read captures (candump -l, .asc, .blf, .trc, .csv, .mf4; merged by time) instead of a bus")
     canbus.add_args(ap, group=src)
     ap.add_argument("--once", action="store_true", help="print one view after --duration and exit")
     ap.add_argument("--duration", type=float, help="stop after this many seconds (--once: default 2)")

@@ -74,10 +74,11 @@ def capture(a, duration):
 def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landplot", description=__doc__.split("\n\n")[0])
     src = ap.add_mutually_exclusive_group(required=True)
-    src.add_argument("log", type=Path, nargs="?", help="capture: candump -l log, or .asc, .blf, .trc")
+    src.add_argument("log", type=Path, nargs="?", help="capture: candump -l log, or .asc, .blf, .trc, .csv, .mf4")
     canbus.add_args(ap, group=src, channel_help="capture live from this CAN channel instead (with --duration)")
     ap.add_argument("--duration", type=float, default=30.0, help="--iface: seconds to capture (default 30)")
-    ap.add_argument("--save-log", type=Path, help="--iface: also write the capture as a candump -l log")
+    ap.add_argument("--save-log", type=Path, help="--iface: also write the capture (candump -l, or by its suffix "
+                    ".asc .blf .trc .csv .mf4 through python-can)")
     ap.add_argument("-o", "--out", type=Path, help="PNG to write (default: LOG with .png)")
     ap.add_argument("--replay", choices=("auto", "always", "never"), default="auto",
                     help="run the inputs through the node (default: when the log has no land_state)")

@@ -24,7 +24,8 @@ from ..px4log import convert, frames, params, profiles
 def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools ulog2can", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log", help="PX4 ULog file (.ulg)")
-    ap.add_argument("-o", "--output", help="candump -l log to write")
+    ap.add_argument("-o", "--output", help="the log to write: candump -l, or by its suffix .asc .blf .trc .csv .mf4 "
+                    "through python-can")
     ap.add_argument("--params-from-log", action="store_true", help="take the detector's parameters from the log")
     ap.add_argument("--params-out", help="parameter file to write (default: OUTPUT with .params)")
     ap.add_argument("--profile", help="profile name or spec vehicle (default: from the log's PX4 version and "
