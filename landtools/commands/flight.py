@@ -5,23 +5,28 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .. import canbus, checkout, outfile
+from .. import canbus, candump, checkout, outfile
 from ..codec import Codec
-from ..flight import SCENARIOS, build, play, write_log
+from ..flight import SCENARIOS, build, log_frames, play, write_log
 from ..spec import load
 
 
 def _cmd_list(_args) -> int:
+    # One column as wide as the longest name, so every description starts in the same place.
+    width = max(len(n) for n in SCENARIOS)
     for s in SCENARIOS.values():
         extra = f" [landd {' '.join('--param ' + p for p in s.node_params)}]" if s.node_params else ""
-        print(f"{s.name:15} {s.description}{extra}")
+        print(f"{s.name:{width}}  {s.description}{extra}")
     return 0
 
 
 def _cmd_log(args) -> int:
     sched = build(args.scenario, args.speed, Codec(load(args.dbc, args.spec)))
-    with outfile.replaced(args.output or "-") as out:
-        n = write_log(sched, out, args.iface, args.start)
+    if args.output and Path(args.output).suffix.lower() in candump.PYTHON_CAN_FORMATS:
+        n = candump.write_file(args.output, log_frames(sched, args.iface, args.start))
+    else:
+        with outfile.replaced(args.output or "-") as out:
+            n = write_log(sched, out, args.iface, args.start)
     print(f"# {args.scenario}: {n} frames, {sched.duration:.2f} s; events (s from start): " +
           ", ".join(f"{e} {t:.2f}" for e, t in sched.events.items()), file=sys.stderr)
     if sched.node_params:
@@ -59,7 +64,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p = sub.add_parser(name, help=hlp)
         p.add_argument("--scenario", default="normal", choices=sorted(SCENARIOS))
         p.add_argument("--speed", type=float, default=1.0, help="in-air phases X times faster (default 1)")
-        p.add_argument("--dbc", type=Path, help="the DBC to encode with (default: the checkout's gen/landd.dbc)")
+        p.add_argument("--dbc", type=Path, help="the DBC to encode with (default: gen/landd.dbc of the landd clone, else the package's copy)")
         p.add_argument("--spec", type=Path,
                        help="spec folder the DBC was generated from (its e2e: keys say which frames to protect)")
         if name == "play":
@@ -68,11 +73,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         else:
             p.add_argument("--iface", default="vcan0", help="interface name written in the log (default vcan0)")
             p.add_argument("--start", type=float, default=0.0, help="timestamp of the first frame (default 0)")
-            p.add_argument("-o", "--output", help="the log to write, whole or not at all (default: standard output)")
+            p.add_argument("-o", "--output", help="the log to write, whole or not at all (default: standard output): "
+                           "candump -l, or by its suffix .asc, .blf, .trc, .csv, .mf4 through python-can")
     args = ap.parse_args(argv)
     try:
         return {"list": _cmd_list, "log": _cmd_log, "play": _cmd_play}[args.cmd](args)
-    except (FileNotFoundError, KeyError, ValueError) as e:
+    except OSError as e:
+        from ..cli import os_error_text
+        print(f"landtools flight: {os_error_text(e)}", file=sys.stderr)
+        return 2 if isinstance(e, checkout.NoCheckout) else 1
+    except (KeyError, ValueError) as e:
         print(f"landtools flight: {e}", file=sys.stderr)
         return 2
 

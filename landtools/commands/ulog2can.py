@@ -16,7 +16,7 @@ import argparse
 import os
 import sys
 
-from .. import canbus, checkout, candump, spec as landspec
+from .. import canbus, checkout, candump, cli, spec as landspec
 from ..codec import Codec
 from ..px4log import convert, frames, params, profiles
 
@@ -24,7 +24,8 @@ from ..px4log import convert, frames, params, profiles
 def main(argv=None):
     ap = argparse.ArgumentParser(epilog=checkout.HELP, prog="landtools ulog2can", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log", help="PX4 ULog file (.ulg)")
-    ap.add_argument("-o", "--output", help="candump -l log to write")
+    ap.add_argument("-o", "--output", help="the log to write: candump -l, or by its suffix .asc .blf .trc .csv .mf4 "
+                    "through python-can")
     ap.add_argument("--params-from-log", action="store_true", help="take the detector's parameters from the log")
     ap.add_argument("--params-out", help="parameter file to write (default: OUTPUT with .params)")
     ap.add_argument("--profile", help="profile name or spec vehicle (default: from the log's PX4 version and "
@@ -40,8 +41,8 @@ def main(argv=None):
     ap.add_argument("-i", "--interface", "--bustype", dest="interface",
                     help="--play: python-can interface (default: python-can's configuration, else socketcan)")
     ap.add_argument("-b", "--bitrate", type=int, help="--play: bitrate in bit/s, for interfaces that set it")
-    ap.add_argument("--dbc", help="landd DBC (default: the checkout's gen/landd.dbc)")
-    ap.add_argument("--spec", help="the spec folder (default: the checkout's spec/)")
+    ap.add_argument("--dbc", help="landd DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
+    ap.add_argument("--spec", help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     ap.add_argument("--play", action="store_true", help="send the frames on --iface with python-can")
     ap.add_argument("--speed", type=float, default=1.0, help="replay speed factor (0: as fast as possible)")
     ap.add_argument("-q", "--quiet", action="store_true")
@@ -59,7 +60,12 @@ def main(argv=None):
                                iface=a.iface, preroll_s=a.preroll, interp=a.interp)
         if a.output:
             candump.write_file(a.output, conv.frames)
-    except (ValueError, OSError) as e:
+    except OSError as e:
+        # The output named by the output (a missing folder), the log by the log.
+        why = cli.os_error_text(e) if e.filename is not None else f"{a.log}: {e}"
+        print(f"landtools ulog2can: {why}", file=sys.stderr)
+        return 1
+    except ValueError as e:
         # A log that cannot be read, lacks what the conversion needs or holds times no
         # candump log can: one line, and no output written.
         why = str(e) if str(e).startswith(a.log) else f"{a.log}: {e}"
@@ -76,7 +82,7 @@ def main(argv=None):
         base = os.path.splitext(a.output)[0]
         conv.write_meta(base + ".json")
         if a.params_from_log:
-            params.write_qgc(a.params_out or base + ".params", conv.params, spec.params)
+            params.write_qgc(a.params_out or base + ".params", conv.params, spec.params, vehicle=conv.profile.vehicle)
     if a.play:
         a.channel = a.iface
         with canbus.open_bus(a) as bus:
