@@ -18,3 +18,12 @@ bench-bins: $(BUILD)/landd $(BENCH_BIN)/step_bench $(BENCH_BIN)/flood $(BENCH_BI
 bench: deps ## one table of step cost, size, vcan throughput and latency; writes bench/RESULTS.md
 	$(MAKE) bench-bins
 	$(PYTHON) bench/run --logs "$(LOGS)"
+
+# bench/run must keep running (it broke once, unnoticed, when `make cross` grew objects it
+# did not expect): the whole of it but the vcan figures, on the scripted flights only, into
+# a file of the build, checked for every figure's row. Part of `make test`.
+.PHONY: test-bench
+test-bench: deps
+	$(MAKE) bench-bins
+	$(PYTHON) bench/run --no-vcan --logs $(BUILD)/bench/no-real-logs --out $(BUILD)/bench/RESULTS.test.md >/dev/null
+	$(PYTHON) tests/tools/check_bench_results.py $(BUILD)/bench/RESULTS.test.md

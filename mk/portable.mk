@@ -50,7 +50,12 @@ $(BUILD)/cross/selftest/%.o: tests/cross/%.c
 	@mkdir -p $(dir $@)
 	$(CROSS_CC) $(CROSS_FLAGS) -c $< -o $@
 
-.PHONY: cross cross-build cross-selftest test-cxx test-cmake
+.PHONY: cross cross-build cross-selftest cross-sources test-cxx test-cmake
+# What `make cross` compiles, one source a line (bench/run sizes these and only these: the
+# selftest objects under build/cross are the checks' bad examples, not part of landd).
+cross-sources:
+	@printf '%s\n' $(CORE_SRC) $(GEN_SRC) $(PNODE_SRC)
+
 cross: ## Cortex-M4F build of core, tables and node: sizes, no double helper, no static state
 	scripts/install-deps cross
 	$(MAKE) --no-print-directory cross-build
