@@ -150,7 +150,9 @@ static int run_log(bench_t *b, const char *path)
             step(b, due, true);
         }
         b->frames++;
-        if (node_handle_frame(&node, id, flags, data, len, t)) {
+        node_frame_t nf = {t, id, (uint8_t)flags, len, {0}};
+        memcpy(nf.data, data, len);
+        if (node_handle_frame(&node, &nf)) {
             step(b, t, false);
         }
     }

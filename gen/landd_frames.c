@@ -306,10 +306,11 @@ int landd_frame_lookup(uint32_t can_id, bool extended)
 }
 
 landd_codec_status_t landd_frame_unpack(unsigned frame, const uint8_t *data, uint8_t len, float *values,
-                                        uint64_t *bad_mask)
+                                        landd_field_faults_t *faults)
 {
-    if (bad_mask != NULL) {
-        *bad_mask = 0u;
+    if (faults != NULL) {
+        faults->not_available = 0u;
+        faults->out_of_range = 0u;
     }
     if ((frame >= LANDD_N_FRAMES) || (data == NULL) || (values == NULL)) {
         return LANDD_CODEC_ERR_ARG;
@@ -321,7 +322,7 @@ landd_codec_status_t landd_frame_unpack(unsigned frame, const uint8_t *data, uin
     if (len != f->dlc) {
         return LANDD_CODEC_ERR_DLC;
     }
-    return landd_fields_decode(f->fields, f->n_fields, data, len, values, bad_mask);
+    return landd_fields_decode(f->fields, f->n_fields, data, len, values, faults);
 }
 
 landd_codec_status_t landd_frame_pack_input(unsigned frame, const float *values, uint8_t *data)

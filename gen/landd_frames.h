@@ -8,8 +8,8 @@
 #include "landd_codec.h"
 #include "landd_gen.h"
 
-#if LANDD_CODEC_ABI != 2
-#error "gen/ was generated for landd codec ABI 2: regenerate (make gen) or update runtime/core"
+#if LANDD_CODEC_ABI != 3
+#error "gen/ was generated for landd codec ABI 3: regenerate (make gen) or update runtime/core"
 #endif
 
 /* Frames (spec/frames.yaml), indices into landd_frames[] */
@@ -206,11 +206,13 @@ extern const char *const landd_node_counter_names[18];
 /* The frame with this identifier (input or output), or -1. */
 int landd_frame_lookup(uint32_t can_id, bool extended);
 
-/* Input frame -> values[k] = signal first+k of its group, as landd_inputs_write() expects.
- * len != DLC: LANDD_CODEC_ERR_DLC, nothing decoded. Out-of-range or invalid_raw values
- * become NAN with their bit (relative to the group) in *bad_mask: LANDD_CODEC_SOME_BAD. */
+/* Input frame -> values[k] = signal first+k of its group, as landd_inputs_write() expects,
+ * each field decoded once. The one place a received frame's direction and length are checked:
+ * an output frame is LANDD_CODEC_ERR_DIRECTION, len != DLC LANDD_CODEC_ERR_DLC, and then
+ * nothing is decoded. Out-of-range or invalid_raw values become NAN with their bit (relative
+ * to the group) in faults->out_of_range or faults->not_available: LANDD_CODEC_SOME_BAD. */
 landd_codec_status_t landd_frame_unpack(unsigned frame, const uint8_t *data, uint8_t len, float *values,
-                                        uint64_t *bad_mask);
+                                        landd_field_faults_t *faults);
 
 /* values (group order, as unpacked) -> data[0 .. DLC). Rejects NaN (unless the field has an
  * invalid_raw, which then encodes it), infinities and values outside [min, max]; data is

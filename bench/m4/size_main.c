@@ -115,9 +115,10 @@ int main(void)
 #if LEVEL >= 2
     {
         float values[LANDD_N_SIGNALS];
-        uint64_t bad = 0, rejected = 0;
+        uint64_t rejected = 0;
+        landd_field_faults_t why = {0u, 0u};
         const int fr = landd_frame_lookup(size_sink, false);
-        size_sink = (uint32_t)landd_frame_unpack((unsigned)fr, data, 8u, values, &bad);
+        size_sink = (uint32_t)landd_frame_unpack((unsigned)fr, data, 8u, values, &why);
         size_sink = (uint32_t)landd_inputs_write(IN, &landd_spec, size_sink, size_now, values, 8u, &rejected);
         landd_node_counters_t counters = {0};
         size_sink = (uint32_t)landd_frame_pack((unsigned)fr, OUT, &counters, (uint8_t)size_sink, data);
@@ -135,10 +136,14 @@ int main(void)
 #endif
 #if LEVEL == 4
     {
-        node_tx_t tx[NODE_MAX_TX];
+        node_frame_t tx[NODE_MAX_TX];
         unsigned n_tx = 0;
         node_init(&node, DET, size_now);
-        size_sink = node_handle_frame(&node, size_sink, 0u, data, 8u, size_now);
+        node_frame_t f = {size_now, size_sink, 0u, 8u, {0}};
+        for (unsigned i = 0; i < 8u; i++) {
+            f.data[i] = data[i];
+        }
+        size_sink = node_handle_frame(&node, &f);
         size_sink = (uint32_t)node_step(&node, size_now, tx, &n_tx);
         node_tx_failed(&node, &tx[0]);
         node_bus_error(&node);

@@ -122,7 +122,7 @@ static void step(run_t *r, uint64_t t)
     }
 #endif
     if ((r->pass == PASS_NODE) || (r->pass == PASS_NODE_STACK)) {
-        node_tx_t tx[NODE_MAX_TX];
+        node_frame_t tx[NODE_MAX_TX];
         unsigned n_tx = 0;
         if (r->pass == PASS_NODE) {
             TIMED(ticks_node, (void)node_step(&pnode, t, tx, &n_tx));
@@ -176,11 +176,15 @@ static void run(const bench_run_t *br, pass_t pass)
             }
             step(&r, due);
         }
+        node_frame_t nf = {t, f->id, f->flags, f->len, {0}};
+        for (unsigned k = 0; k < f->len; k++) {
+            nf.data[k] = f->data[k];
+        }
         bool trigger;
         if (pass == PASS_STACK) {
-            PROBE(stack_rx, trigger = node_handle_frame(n, f->id, f->flags, f->data, f->len, t));
+            PROBE(stack_rx, trigger = node_handle_frame(n, &nf));
         } else {
-            trigger = node_handle_frame(n, f->id, f->flags, f->data, f->len, t);
+            trigger = node_handle_frame(n, &nf);
         }
         if (pass == PASS_TIMED) {
             frames++;

@@ -168,9 +168,13 @@ landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *d
         return LANDD_CODEC_ERR_ARG;
     }
     const int64_t r = raw_value(f, raw);
-    if ((f->has_invalid && (r == f->invalid_raw)) || (r < f->raw_min) || (r > f->raw_max)) {
+    if (f->has_invalid && (r == f->invalid_raw)) {
         *value = NAN;
-        return LANDD_CODEC_SOME_BAD;
+        return LANDD_CODEC_NOT_AVAILABLE;
+    }
+    if ((r < f->raw_min) || (r > f->raw_max)) {
+        *value = NAN;
+        return LANDD_CODEC_OUT_OF_RANGE;
     }
     float v = ((float)r * f->scale) + f->offset;
     /* raw_min..raw_max decode inside [min, max] exactly; float rounding must not push a
@@ -243,24 +247,29 @@ static bool fields_usable(const landd_field_t *fields, unsigned n, size_t len)
 }
 
 landd_codec_status_t landd_fields_decode(const landd_field_t *fields, unsigned n, const uint8_t *data, size_t len,
-                                         float *values, uint64_t *bad_mask)
+                                         float *values, landd_field_faults_t *faults)
 {
-    if (bad_mask != NULL) {
-        *bad_mask = 0u;
+    landd_field_faults_t why = {0u, 0u};
+    if (faults != NULL) {
+        *faults = why;
     }
     if ((data == NULL) || (values == NULL) || !fields_usable(fields, n, len)) {
         return LANDD_CODEC_ERR_ARG;
     }
-    uint64_t bad = 0u;
     for (unsigned k = 0; k < n; k++) {
-        if (landd_field_decode(&fields[k], data, len, &values[k]) != LANDD_CODEC_OK) {
-            bad |= 1ULL << k;
+        const landd_codec_status_t st = landd_field_decode(&fields[k], data, len, &values[k]);
+        if (st == LANDD_CODEC_NOT_AVAILABLE) {
+            why.not_available |= 1ULL << k;
+        } else if (st != LANDD_CODEC_OK) {
+            why.out_of_range |= 1ULL << k; /* fields_usable made ERR_ARG impossible */
+        } else {
+            /* a good value */
         }
     }
-    if (bad_mask != NULL) {
-        *bad_mask = bad;
+    if (faults != NULL) {
+        *faults = why;
     }
-    return (bad != 0u) ? LANDD_CODEC_SOME_BAD : LANDD_CODEC_OK;
+    return ((why.not_available | why.out_of_range) != 0u) ? LANDD_CODEC_SOME_BAD : LANDD_CODEC_OK;
 }
 
 landd_codec_status_t landd_fields_encode(const landd_field_t *fields, unsigned n, const float *values, uint8_t *data,

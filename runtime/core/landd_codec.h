@@ -31,7 +31,7 @@ extern "C" {
 #endif
 
 /* Interface version between gen/landd_frames.c and this file; gen/landd_frames.h checks it. */
-#define LANDD_CODEC_ABI 2
+#define LANDD_CODEC_ABI 3
 
 #define LANDD_CODEC_MAX_BITS 64u       /* widest raw field: one uint64_t */
 #define LANDD_CODEC_MAX_VALUE_BITS 32u /* widest field decoded to a float (and kept exact in int64_t) */
@@ -45,10 +45,19 @@ typedef enum {
     LANDD_CODEC_ERR_DLC,        /* payload length differs from the frame's DLC: frame rejected */
     LANDD_CODEC_ERR_DIRECTION,  /* unpack/pack_input of an output frame, pack of an input frame */
     LANDD_CODEC_SOME_BAD,       /* decode: some values out of range or invalid_raw; they are NAN
-                                   and flagged in the bad mask, the others are good */
+                                   and flagged in the faults, the others are good */
     LANDD_CODEC_ERR_NOT_FINITE, /* encode: infinity, or NaN for a field without invalid_raw */
-    LANDD_CODEC_ERR_RANGE       /* encode: outside [min, max], or a fraction for a bool/enum */
+    LANDD_CODEC_ERR_RANGE,      /* encode: outside [min, max], or a fraction for a bool/enum */
+    LANDD_CODEC_NOT_AVAILABLE,  /* decode of one field: its invalid_raw ("not available"), NAN */
+    LANDD_CODEC_OUT_OF_RANGE    /* decode of one field: a raw value outside raw_min..raw_max, NAN */
 } landd_codec_status_t;
+
+/* Why the fields of a decoded frame are unusable, one bit per field (bit k: fields[k]); the
+ * two masks are disjoint. Decoding says why once, so no caller reads the raw bits again. */
+typedef struct {
+    uint64_t not_available; /* the raw value is the field's invalid_raw */
+    uint64_t out_of_range;  /* the raw value is outside raw_min..raw_max */
+} landd_field_faults_t;
 
 typedef enum { LANDD_LITTLE_ENDIAN = 0, LANDD_BIG_ENDIAN = 1 } landd_byte_order_t;
 
@@ -132,16 +141,17 @@ bool landd_bits_get(const uint8_t *data, size_t len, const landd_bits_t *b, uint
 bool landd_bits_put(uint8_t *data, size_t len, const landd_bits_t *b, uint64_t raw);
 bool landd_put_saturated(uint8_t *data, size_t len, const landd_bits_t *b, uint64_t value);
 
-/* Physical values. Decode: LANDD_CODEC_SOME_BAD (and *value = NAN) for invalid_raw or a raw
- * outside raw_min..raw_max. Encode: rounds to the nearest raw value, NaN as invalid_raw. */
+/* Physical values. Decode: *value = NAN and LANDD_CODEC_NOT_AVAILABLE for invalid_raw,
+ * LANDD_CODEC_OUT_OF_RANGE for a raw value outside raw_min..raw_max. Encode: rounds to the
+ * nearest raw value, NaN as invalid_raw. */
 landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *data, size_t len, float *value);
 landd_codec_status_t landd_field_encode(const landd_field_t *f, float value, uint8_t *data, size_t len);
 
-/* Whole frames: values[k] belongs to fields[k]. Decode sets *bad_mask (if non-NULL) to the
- * fields that came out NAN; on LANDD_CODEC_ERR_ARG nothing is written. Encode starts from an
- * all-zero payload and writes data only if every value is encodable. */
+/* Whole frames: values[k] belongs to fields[k]. Decode sets *faults (if non-NULL) to the
+ * fields that came out NAN and why; on LANDD_CODEC_ERR_ARG no value is written. Encode starts
+ * from an all-zero payload and writes data only if every value is encodable. */
 landd_codec_status_t landd_fields_decode(const landd_field_t *fields, unsigned n, const uint8_t *data, size_t len,
-                                         float *values, uint64_t *bad_mask);
+                                         float *values, landd_field_faults_t *faults);
 landd_codec_status_t landd_fields_encode(const landd_field_t *fields, unsigned n, const float *values, uint8_t *data,
                                          size_t len);
 

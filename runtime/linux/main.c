@@ -135,15 +135,6 @@ static const char *frame_name(uint32_t id)
     return "?";
 }
 
-static bool is_disarm_frame(uint32_t id)
-{
-    for (unsigned f = 0; f < LANDD_N_FRAMES; f++) {
-        if ((landd_frames[f].id == id) && (landd_frames[f].send == (uint8_t)LANDD_SEND_ON_RISING)) {
-            return true;
-        }
-    }
-    return false;
-}
 
 /* --- the port --- */
 
@@ -152,7 +143,7 @@ static int port_send(void *ctx, const node_frame_t *f)
     app_t *a = ctx;
     int rc = -ENETDOWN;
     if (socketcan_is_open(&a->can)) {
-        rc = socketcan_send(&a->can, f->id, (f->flags & NODE_FRAME_EXT) != 0u, f->data, f->len);
+        rc = socketcan_send(&a->can, f);
     }
     if (rc == 0) {
         return 0;
@@ -233,14 +224,14 @@ static void on_event(void *ctx, const node_event_t *e)
             log_hex("tx", e->frame->id, (e->frame->flags & NODE_FRAME_EXT) != 0u, e->frame->data, e->frame->len,
                     frame_name(e->frame->id), t);
         }
-        if (is_disarm_frame(e->frame->id)) {
+        if (node_is_disarm(e->frame)) {
             fprintf(stderr, "landd: [%12.6f] disarm sent (landed for %.3f s, COM_DISARM_LAND %g s)\n", t,
                     (double)(e->t_us - n->landed_since_us) / 1e6,
                     (double)landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND));
         }
         break;
     case NODE_EV_SEND_FAILED:
-        if (is_disarm_frame(e->frame->id) || (e->frame->id == LANDD_PP_REPLY_ID) || a->opt.verbose) {
+        if (node_is_disarm(e->frame) || (e->frame->id == LANDD_PP_REPLY_ID) || a->opt.verbose) {
             fprintf(stderr, "landd: [%12.6f] send %s failed: %s\n", t, frame_name(e->frame->id),
                     strerror(a->send_errno));
         }
@@ -287,7 +278,7 @@ static void on_can(app_t *a)
     /* Drain what is queued, a bounded batch at a time so the timer and signals are
      * served even on a flooded bus. */
     for (int k = 0; k < 256; k++) {
-        socketcan_frame_t f;
+        node_frame_t f;
         const int rc = socketcan_recv(&a->can, &f);
         if (rc == 0) {
             break;
@@ -299,14 +290,7 @@ static void on_can(app_t *a)
             }
             break;
         }
-        node_frame_t nf;
-        memset(&nf, 0, sizeof(nf));
-        nf.t_us = f.t_us;
-        nf.id = f.id;
-        nf.flags = (uint8_t)(f.flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR));
-        nf.len = (f.len <= 8u) ? f.len : 8u;
-        memcpy(nf.data, f.data, sizeof(nf.data));
-        node_loop_frame(&a->loop, &nf);
+        node_loop_frame(&a->loop, &f);
     }
     sync_can_fd(a);
 }

@@ -181,7 +181,7 @@ static uint64_t frame_time(socketcan_t *s, const struct timeval *tv)
     return t;
 }
 
-int socketcan_recv(socketcan_t *s, socketcan_frame_t *f)
+int socketcan_recv(socketcan_t *s, node_frame_t *f)
 {
     if (s->fd < 0) {
         return -ENETDOWN;
@@ -224,39 +224,37 @@ int socketcan_recv(socketcan_t *s, socketcan_frame_t *f)
     }
     memset(f, 0, sizeof(*f));
     if ((cf.can_id & CAN_ERR_FLAG) != 0u) {
-        f->flags = SOCKETCAN_ERR;
+        f->flags = (uint8_t)NODE_FRAME_ERR;
         f->id = cf.can_id & CAN_ERR_MASK;
     } else if ((cf.can_id & CAN_EFF_FLAG) != 0u) {
-        f->flags = SOCKETCAN_EXT;
+        f->flags = (uint8_t)NODE_FRAME_EXT;
         f->id = cf.can_id & CAN_EFF_MASK;
     } else {
         f->id = cf.can_id & CAN_SFF_MASK;
     }
     if ((cf.can_id & CAN_RTR_FLAG) != 0u) {
-        f->flags |= SOCKETCAN_RTR;
+        f->flags |= (uint8_t)NODE_FRAME_RTR;
     }
-    f->len = cf.len;
-    memcpy(f->data, cf.data, (cf.len <= 8u) ? cf.len : 8u);
-    f->kernel_time = tv != NULL;
+    f->len = (cf.len <= NODE_FRAME_MAX_LEN) ? cf.len : (uint8_t)NODE_FRAME_MAX_LEN;
+    memcpy(f->data, cf.data, f->len);
+    s->kernel_time = tv != NULL;
     f->t_us = frame_time(s, tv);
     return 1;
 }
 
-int socketcan_send(socketcan_t *s, uint32_t id, bool extended, const uint8_t *data, uint8_t len)
+int socketcan_send(socketcan_t *s, const node_frame_t *f)
 {
     if (s->fd < 0) {
         return -ENETDOWN;
     }
-    if ((len > 8u) || ((len > 0u) && (data == NULL))) {
+    if (f->len > NODE_FRAME_MAX_LEN) {
         return -EINVAL;
     }
     struct can_frame cf;
     memset(&cf, 0, sizeof(cf));
-    cf.can_id = extended ? ((id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (id & CAN_SFF_MASK);
-    cf.len = len;
-    if (len > 0u) {
-        memcpy(cf.data, data, len);
-    }
+    cf.can_id = ((f->flags & NODE_FRAME_EXT) != 0u) ? ((f->id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (f->id & CAN_SFF_MASK);
+    cf.len = f->len;
+    memcpy(cf.data, f->data, f->len);
     ssize_t n;
     do {
         n = send(s->fd, &cf, sizeof(cf), MSG_DONTWAIT);

@@ -20,21 +20,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "node_port.h" /* node_frame_t: the one frame type, from this socket to the node and back */
+
 #define SOCKETCAN_MAX_FILTERS 32
-
-/* Frame flags, as the node sees them (independent of <linux/can.h>). */
-#define SOCKETCAN_EXT 0x1u /* 29-bit identifier */
-#define SOCKETCAN_RTR 0x2u /* remote transmission request */
-#define SOCKETCAN_ERR 0x4u /* error frame: id holds the CAN_ERR_* class bits */
-
-typedef struct {
-    uint32_t id; /* without flag bits */
-    unsigned flags;
-    uint8_t len; /* data length code as received (0..8) */
-    uint8_t data[8];
-    uint64_t t_us; /* CLOCK_MONOTONIC, µs */
-    bool kernel_time; /* t_us came from the kernel's receive timestamp */
-} socketcan_frame_t;
 
 typedef struct {
     uint32_t id;
@@ -49,6 +37,7 @@ typedef struct {
     size_t n_filters;
     bool timestamps;     /* SO_TIMESTAMP accepted */
     uint64_t last_t_us;  /* receive times are kept non-decreasing */
+    bool kernel_time;    /* the last frame received was stamped by the kernel (SO_TIMESTAMP) */
     uint32_t reopens;
 } socketcan_t;
 
@@ -62,13 +51,15 @@ void socketcan_close(socketcan_t *s);
 int socketcan_fd(const socketcan_t *s);
 bool socketcan_is_open(const socketcan_t *s);
 
-/* Reads one frame without blocking: 1 with *f filled, 0 when none is queued, or -errno.
+/* Reads one frame without blocking: 1 with *f filled (flags NODE_FRAME_*; for an error frame
+ * id holds the CAN_ERR_* class bits; t_us CLOCK_MONOTONIC), 0 when none is queued, or -errno.
  * -ENETDOWN/-ENODEV mean the interface went away: the socket is already closed. */
-int socketcan_recv(socketcan_t *s, socketcan_frame_t *f);
+int socketcan_recv(socketcan_t *s, node_frame_t *f);
 
-/* Sends one classic frame (len 0..8): 0, or -errno (-ENETDOWN/-ENODEV close the socket,
- * as for recv; -ENOBUFS/-EAGAIN: the transmit queue is full, the frame is dropped). */
-int socketcan_send(socketcan_t *s, uint32_t id, bool extended, const uint8_t *data, uint8_t len);
+/* Sends one classic frame (f->len 0..8; of f->flags only NODE_FRAME_EXT counts): 0, or -errno
+ * (-ENETDOWN/-ENODEV close the socket, as for recv; -ENOBUFS/-EAGAIN: the transmit queue is
+ * full, the frame is dropped). */
+int socketcan_send(socketcan_t *s, const node_frame_t *f);
 
 /* Link watch: returns 1 when the interface is up and the socket open (reopening it if it
  * was closed and the interface came back), 0 while it is down or absent, -errno on

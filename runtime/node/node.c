@@ -57,56 +57,43 @@ static node_rx_t reject(node_t *n, node_rx_t why)
     return why;
 }
 
-/* Decides what an input frame's bad fields mean (see node.h): returns NODE_RX_GOOD when
- * each one is "not available" on a signal its own frame marks invalid (*benign gets
- * those, as signal bits), else the cause that rejects the frame. */
-static node_rx_t judge_bad_fields(const landd_frame_info_t *fi, const uint8_t *data, uint8_t len,
-                                  const float *values, uint64_t bad, uint64_t *benign)
+/* Decides what an input frame's unusable fields mean (see node.h), from why the codec found
+ * each unusable: NODE_RX_GOOD when each one is "not available" on a signal its own frame marks
+ * invalid (*benign gets those, group-relative), else the cause that rejects the frame. */
+static node_rx_t judge_faults(const landd_frame_info_t *fi, const float *values, const landd_field_faults_t *why,
+                              uint64_t *benign)
 {
-    const landd_group_info_t *g = &landd_spec.groups[fi->group];
-    bool range = false;
-    bool invalid = false;
     *benign = 0u;
-    for (unsigned k = 0; k < fi->n_fields; k++) {
-        if ((bad & LANDD_BIT(k)) == 0u) {
-            continue;
-        }
-        const landd_field_t *f = &fi->fields[k];
-        uint64_t raw = 0;
-        (void)landd_bits_get(data, len, &f->bits, &raw);
-        const int64_t r = f->is_signed ? landd_sign_extend(raw, f->bits.length) : (int64_t)raw;
-        if (!f->has_invalid || (r != f->invalid_raw)) {
-            range = true;
-            continue;
+    if (why->out_of_range != 0u) {
+        return NODE_RX_RANGE;
+    }
+    const landd_group_info_t *g = &landd_spec.groups[fi->group];
+    const uint64_t bad = why->not_available;
+    for (uint64_t m = bad; m != 0u; m &= m - 1u) {
+        unsigned k = 0u;
+        while ((m & LANDD_BIT(k)) == 0u) {
+            k++;
         }
         /* "Not available": fine if the signal's validity flag, in this very frame, is a
          * good 0 (the sender says so itself); otherwise the frame contradicts itself. */
-        const unsigned sig = (unsigned)g->first + k;
-        const int vb = (int)landd_spec.signals[sig].valid_by; /* an index or -1, not a character */
+        const int vb = (int)landd_spec.signals[(unsigned)g->first + k].valid_by; /* an index or -1 */
         const bool flag_in_frame = (vb >= (int)g->first) && (vb < ((int)g->first + (int)g->count));
         const unsigned vk = flag_in_frame ? ((unsigned)vb - (unsigned)g->first) : 0u;
-        if (flag_in_frame && ((bad & LANDD_BIT(vk)) == 0u) && (values[vk] == 0.0f)) {
-            *benign |= LANDD_BIT(sig);
-        } else {
-            invalid = true;
+        if (!flag_in_frame || ((bad & LANDD_BIT(vk)) != 0u) || (values[vk] != 0.0f)) {
+            return NODE_RX_INVALID;
         }
+        *benign |= LANDD_BIT(k);
     }
-    if (range) {
-        return NODE_RX_RANGE;
-    }
-    return invalid ? NODE_RX_INVALID : NODE_RX_GOOD;
+    return NODE_RX_GOOD;
 }
 
-/* The end-to-end check of a protected frame whose DLC is right: decide first, then move the
+/* The end-to-end check of a protected frame whose DLC is right (the unpack checked it): decide first, then move the
  * receiver's state only for a frame the decision accepts (landd_e2e.h), so that nothing
  * refused, a replay included, can shift what the next frame must carry. */
 static node_rx_t check_e2e(node_t *n, unsigned frame, const uint8_t *data, uint8_t len)
 {
     const landd_e2e_config_t *cfg = landd_frames[frame].e2e;
     landd_e2e_state_t *st = &n->e2e_rx[frame];
-    if (data == NULL) {
-        return NODE_RX_DLC; /* a protected frame has at least 2 bytes */
-    }
     const landd_e2e_status_t s = landd_e2e_check(cfg, st, data, len);
     switch (s) {
     case LANDD_E2E_OK:
@@ -129,74 +116,72 @@ static node_rx_t check_e2e(node_t *n, unsigned frame, const uint8_t *data, uint8
     }
 }
 
-static node_rx_t classify_and_store(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len,
-                                    uint64_t now_us)
+static node_rx_t classify_and_store(node_t *n, const node_frame_t *rx)
 {
     n->last_frame = -1;
     n->last_bad_mask = 0u;
-    if ((flags & NODE_FRAME_ERR) != 0u) {
+    if ((rx->flags & NODE_FRAME_ERR) != 0u) {
         return reject(n, NODE_RX_ERROR);
     }
-    const int frame = landd_frame_lookup(id, (flags & NODE_FRAME_EXT) != 0u);
+    const int frame = landd_frame_lookup(rx->id, (rx->flags & NODE_FRAME_EXT) != 0u);
     n->last_frame = frame;
-    if ((flags & NODE_FRAME_RTR) != 0u) {
+    if ((rx->flags & NODE_FRAME_RTR) != 0u) {
         return reject(n, NODE_RX_RTR); /* a request, never data, whatever its ID */
     }
-    if ((frame < 0) || (landd_frames[frame].direction != (uint8_t)LANDD_DIR_IN) ||
-        (landd_frames[frame].group < 0)) {
-        /* An output frame's ID coming in (another node, a loop) is not an input either. */
+    if (frame < 0) {
         return reject(n, NODE_RX_UNKNOWN);
     }
-    const landd_frame_info_t *fi = &landd_frames[frame];
-    if (((data == NULL) && (len > 0u)) || (len != fi->dlc)) {
-        return reject(n, NODE_RX_DLC);
-    }
-    if (fi->e2e != NULL) {
-        const node_rx_t e = check_e2e(n, (unsigned)frame, data, len);
-        if (e != NODE_RX_GOOD) {
-            return reject(n, e);
-        }
-    }
+    /* Decoded once, here; the unpack is also where direction and length are checked. Nothing
+     * of it is used before the end-to-end check has passed. */
     float values[LANDD_FRAMES_MAX_VALUES];
-    uint64_t bad = 0u;
-    const landd_codec_status_t cs = landd_frame_unpack((unsigned)frame, data, len, values, &bad);
-    n->last_bad_mask = bad;
+    landd_field_faults_t why = {0u, 0u};
+    const landd_codec_status_t cs = landd_frame_unpack((unsigned)frame, rx->data, rx->len, values, &why);
     if (cs == LANDD_CODEC_ERR_DLC) {
         return reject(n, NODE_RX_DLC);
     }
     if ((cs != LANDD_CODEC_OK) && (cs != LANDD_CODEC_SOME_BAD)) {
+        /* An output frame's ID coming in (another node, a loop) is not an input either. */
         return reject(n, NODE_RX_UNKNOWN);
     }
+    const landd_frame_info_t *fi = &landd_frames[frame];
+    if (fi->e2e != NULL) {
+        const node_rx_t e = check_e2e(n, (unsigned)frame, rx->data, rx->len);
+        if (e != NODE_RX_GOOD) {
+            return reject(n, e);
+        }
+    }
+    n->last_bad_mask = why.not_available | why.out_of_range;
     uint64_t benign = 0u;
     if (cs == LANDD_CODEC_SOME_BAD) {
-        const node_rx_t v = judge_bad_fields(fi, data, len, values, bad, &benign);
+        const node_rx_t v = judge_faults(fi, values, &why, &benign);
         if (v != NODE_RX_GOOD) {
             return reject(n, v);
         }
     }
+    const unsigned first = landd_spec.groups[fi->group].first;
     /* Try the write on a copy: landd_inputs_write applies its own checks (range, bool,
      * enum membership) and marks what it refuses, but it writes as it goes. Only a frame
      * that it takes whole (apart from the benign "not available" fields) is kept. */
     landd_inputs_t trial;
     trial = n->in;
     uint64_t refused = 0u;
-    const landd_status_t st = landd_inputs_write(&trial, &landd_spec, (unsigned)fi->group, now_us, values,
+    const landd_status_t st = landd_inputs_write(&trial, &landd_spec, (unsigned)fi->group, rx->t_us, values,
                                                  fi->n_fields, &refused);
     if ((st != LANDD_OK) && (st != LANDD_ERR_REJECTED)) {
         return reject(n, NODE_RX_UNKNOWN);
     }
-    if ((refused & ~benign) != 0u) {
-        n->last_bad_mask |= (refused & ~benign) >> landd_spec.groups[fi->group].first;
+    if ((refused & ~(benign << first)) != 0u) {
+        n->last_bad_mask |= (refused & ~(benign << first)) >> first;
         return reject(n, NODE_RX_RANGE);
     }
     n->in = trial;
     return NODE_RX_GOOD;
 }
 
-bool node_handle_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t now_us)
+bool node_handle_frame(node_t *n, const node_frame_t *f)
 {
     n->counters.rx_frames++;
-    n->last_rx = classify_and_store(n, id, flags, data, len, now_us);
+    n->last_rx = classify_and_store(n, f);
     return (n->last_rx == NODE_RX_GOOD) && (n->last_frame == (int)LANDD_NODE_STEP_FRAME);
 }
 
@@ -214,10 +199,10 @@ static uint32_t fresh_groups(const node_t *n, uint64_t now_us)
     return mask;
 }
 
-static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
+static bool emit(node_t *n, unsigned frame, uint64_t now_us, node_frame_t *tx, unsigned *n_tx)
 {
     const landd_frame_info_t *fi = &landd_frames[frame];
-    node_tx_t *t = &tx[*n_tx];
+    node_frame_t *t = &tx[*n_tx];
     (void)memset(t, 0, sizeof(*t));
     if (landd_frame_pack(frame, &n->out, &n->counters, n->counter[frame], t->data) != LANDD_CODEC_OK) {
         return false; /* cannot happen with generated tables; never send a half-built frame */
@@ -228,10 +213,10 @@ static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
         }
         n->e2e_tx[frame] = (uint8_t)((n->e2e_tx[frame] + 1u) % LANDD_E2E_COUNTER_MODULO);
     }
+    t->t_us = now_us;
     t->id = fi->id;
-    t->extended = fi->extended;
+    t->flags = fi->extended ? (uint8_t)NODE_FRAME_EXT : 0u;
     t->len = fi->dlc;
-    t->frame = frame;
     n->counter[frame]++;
     (*n_tx)++;
     return true;
@@ -293,7 +278,7 @@ static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_f
     }
 }
 
-landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_tx)
+landd_status_t node_step(node_t *n, uint64_t now_us, node_frame_t *tx, unsigned *n_tx)
 {
     *n_tx = 0;
     const uint32_t before = n->out.states;
@@ -369,7 +354,7 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
         default:
             break;
         }
-        if (send && !emit(n, f, tx, n_tx) && (fi->send == (uint8_t)LANDD_SEND_ON_RISING)) {
+        if (send && !emit(n, f, now_us, tx, n_tx) && (fi->send == (uint8_t)LANDD_SEND_ON_RISING)) {
             n->disarms_sent--; /* not built, so not sent */
             n->disarm_pending = true;
         }
@@ -386,15 +371,21 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
     return st;
 }
 
-void node_tx_failed(node_t *n, const node_tx_t *tx)
+void node_tx_failed(node_t *n, const node_frame_t *tx)
 {
     n->counters.bus_errors++;
-    if ((tx->frame < LANDD_N_FRAMES) && (landd_frames[tx->frame].send == (uint8_t)LANDD_SEND_ON_RISING)) {
+    if (node_is_disarm(tx)) {
         if (n->disarms_sent > 0u) {
             n->disarms_sent--;
         }
         n->disarm_pending = true; /* retried next step, if the request and the checks still hold */
     }
+}
+
+bool node_is_disarm(const node_frame_t *f)
+{
+    const int frame = landd_frame_lookup(f->id, (f->flags & NODE_FRAME_EXT) != 0u);
+    return (frame >= 0) && (landd_frames[frame].send == (uint8_t)LANDD_SEND_ON_RISING);
 }
 
 void node_bus_error(node_t *n) { n->counters.bus_errors++; }

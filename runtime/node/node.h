@@ -52,7 +52,7 @@
 
 #include "landd_frames.h"
 #include "landd_gen.h"
-#include "node_port.h" /* NODE_FRAME_* flags */
+#include "node_port.h" /* node_frame_t, NODE_FRAME_* flags */
 
 #ifdef __cplusplus
 extern "C" {
@@ -79,13 +79,9 @@ typedef enum {
     NODE_RX_N_CAUSES      /* how many there are, not a cause */
 } node_rx_t;
 
-typedef struct {
-    uint32_t id;
-    bool extended;
-    uint8_t len;
-    uint8_t data[8];
-    unsigned frame; /* LANDD_FRAME_* index */
-} node_tx_t;
+#if LANDD_FRAMES_MAX_DLC > NODE_FRAME_MAX_LEN
+#error "spec/frames.yaml has a frame longer than node_frame_t carries (NODE_FRAME_MAX_LEN)"
+#endif
 
 typedef struct {
     /* Detector state and inputs, owned here (main configures det before node_init). */
@@ -139,17 +135,21 @@ typedef struct {
 /* Takes the configured detector (vehicle and parameters set), clears the inputs. */
 void node_init(node_t *n, const landd_t *configured, uint64_t now_us);
 
-/* Classifies, counts and (if good) stores one received frame. Returns true when it is a
- * good frame of the step trigger (LANDD_NODE_STEP_FRAME): the caller then steps. */
-bool node_handle_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t now_us);
+/* Classifies, counts and (if good) stores one received frame, stamped f->t_us. Returns true
+ * when it is a good frame of the step trigger (LANDD_NODE_STEP_FRAME): the caller then steps. */
+bool node_handle_frame(node_t *n, const node_frame_t *f);
 
-/* Steps the detector at now_us and fills tx[0, *n_tx) with the frames to send now
- * (tx must hold NODE_MAX_TX). Returns the core's status (LANDD_ERR_TIME counts a fault). */
-landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_tx);
+/* Steps the detector at now_us and fills tx[0, *n_tx) with the frames to send now, stamped
+ * now_us (tx must hold NODE_MAX_TX). Returns the core's status (LANDD_ERR_TIME counts a fault). */
+landd_status_t node_step(node_t *n, uint64_t now_us, node_frame_t *tx, unsigned *n_tx);
 
 /* The caller could not send tx (bus error): counted; a disarm becomes pending again so
  * that the next step retries it, after the same checks. */
-void node_tx_failed(node_t *n, const node_tx_t *tx);
+void node_tx_failed(node_t *n, const node_frame_t *tx);
+
+/* f is one of the spec's frames sent on a rising state (the disarm): the one output that acts
+ * on the vehicle, kept pending when it cannot be sent and logged by every port. */
+bool node_is_disarm(const node_frame_t *f);
 
 /* An error of the bus layer (receive error, interface down): counted in bus_errors. */
 void node_bus_error(node_t *n);

@@ -38,22 +38,14 @@ static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
     if (n->stepped && (t_us < n->last_step_us)) {
         t_us = n->last_step_us; /* a frame stamped before the backup step that preceded it */
     }
-    node_tx_t tx[NODE_MAX_TX];
+    node_frame_t tx[NODE_MAX_TX];
     unsigned n_tx = 0;
     const landd_status_t st = node_step(n, t_us, tx, &n_tx);
     for (unsigned i = 0; i < n_tx; i++) {
-        node_frame_t f;
-        (void)memset(&f, 0, sizeof(f));
-        f.t_us = t_us;
-        f.id = tx[i].id;
-        f.flags = tx[i].extended ? (uint8_t)NODE_FRAME_EXT : 0u;
-        f.len = tx[i].len;
-        (void)memcpy(f.data, tx[i].data, sizeof(f.data));
-        const int rc = send_frame(l, &f, t_us);
+        const int rc = send_frame(l, &tx[i], t_us);
         /* While the link is down the periodic frames are simply not sent; a disarm is kept
-         * pending and checked again in the next step. */
-        const bool is_disarm = landd_frames[tx[i].frame].send == (uint8_t)LANDD_SEND_ON_RISING;
-        if ((rc != 0) && (is_disarm || (rc != NODE_PORT_LINK_DOWN))) {
+         * pending (node_tx_failed) and checked again in the next step. */
+        if ((rc != 0) && ((rc != NODE_PORT_LINK_DOWN) || node_is_disarm(&tx[i]))) {
             node_tx_failed(n, &tx[i]);
         }
     }
@@ -164,7 +156,7 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f)
         param_request(l, f); /* not an input: not counted by the node */
         return;
     }
-    const bool trigger = node_handle_frame(&l->node, f->id, f->flags, f->data, f->len, f->t_us);
+    const bool trigger = node_handle_frame(&l->node, f);
     node_event_t e = event(NODE_EV_RX, f->t_us);
     e.frame = f;
     e.rx = l->node.last_rx;

@@ -37,19 +37,22 @@
 extern "C" {
 #endif
 
-/* Frame flags (node_frame_t.flags); the values of runtime/linux/socketcan.h as well. */
+/* Frame flags (node_frame_t.flags), defined here once for every layer. */
 #define NODE_FRAME_EXT 0x1u /* 29-bit identifier */
 #define NODE_FRAME_RTR 0x2u /* remote request */
 #define NODE_FRAME_ERR 0x4u /* an error frame the controller reports */
+#define NODE_FRAME_MAX_LEN 8u /* classic CAN payload */
 
 #define NODE_PORT_LINK_DOWN (-2)
 
+/* The one frame type: what a port receives (SocketCAN, SLCAN, a candump log) is handed to
+ * the node as it is, and what the node decides to send (node_step) is what the port sends. */
 typedef struct {
-    uint64_t t_us;   /* receive stamp (port's clock); unused for frames sent */
+    uint64_t t_us;   /* receive stamp (port's clock); for a frame sent, the step's time */
     uint32_t id;
     uint8_t flags;   /* NODE_FRAME_* */
-    uint8_t len;     /* 0..8 */
-    uint8_t data[8];
+    uint8_t len;     /* 0..NODE_FRAME_MAX_LEN */
+    uint8_t data[NODE_FRAME_MAX_LEN];
 } node_frame_t;
 
 typedef struct {

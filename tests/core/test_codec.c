@@ -216,34 +216,37 @@ static void test_decode_invalid_and_out_of_range_are_nan(void **state)
     const landd_field_t f = scaled_field();
     uint8_t d[2] = {0, 255};
     float v = 0.0f;
-    assert_int_equal(landd_field_decode(&f, d, 2, &v), LANDD_CODEC_SOME_BAD);
+    assert_int_equal(landd_field_decode(&f, d, 2, &v), LANDD_CODEC_NOT_AVAILABLE);
     assert_true(isnan(v));
     d[1] = 101; /* one step past max */
-    assert_int_equal(landd_field_decode(&f, d, 2, &v), LANDD_CODEC_SOME_BAD);
+    assert_int_equal(landd_field_decode(&f, d, 2, &v), LANDD_CODEC_OUT_OF_RANGE);
     assert_true(isnan(v));
     d[1] = 100;
     assert_int_equal(landd_field_decode(&f, d, 2, &v), LANDD_CODEC_OK);
     assert_float_equal(v, 40.0f, 1e-6f);
 }
 
-static void test_unpack_invalid_raw_sets_bad_mask(void **state)
+static void test_unpack_says_why_each_field_is_unusable(void **state)
 {
     (void)state;
     float in[LANDD_GROUP_LOCAL_VELOCITY_COUNT] = {1.0f, 2.0f, NAN, -3.0f, 1.0f, 1.0f, 1.0f};
     uint8_t d[LANDD_FRAME_LOCAL_VELOCITY_DLC];
     assert_int_equal(landd_frame_pack_input(LANDD_FRAME_LOCAL_VELOCITY, in, d), LANDD_CODEC_OK);
     float out[LANDD_FRAMES_MAX_VALUES];
-    uint64_t bad = 0;
-    assert_int_equal(landd_frame_unpack(LANDD_FRAME_LOCAL_VELOCITY, d, sizeof(d), out, &bad), LANDD_CODEC_SOME_BAD);
-    assert_int_equal(bad, 1u << LANDD_FIELD_LOCAL_VELOCITY_VZ);
+    landd_field_faults_t why = {0u, 0u};
+    assert_int_equal(landd_frame_unpack(LANDD_FRAME_LOCAL_VELOCITY, d, sizeof(d), out, &why), LANDD_CODEC_SOME_BAD);
+    assert_int_equal(why.not_available, 1u << LANDD_FIELD_LOCAL_VELOCITY_VZ);
+    assert_int_equal(why.out_of_range, 0u);
     assert_true(isnan(out[LANDD_FIELD_LOCAL_VELOCITY_VZ]));
     assert_float_equal(out[LANDD_FIELD_LOCAL_VELOCITY_VX], 1.0f, 0.005f); /* the others still decode */
     assert_float_equal(out[LANDD_FIELD_LOCAL_VELOCITY_Z_DERIV], -3.0f, 0.005f);
     /* vx raw 20000 = 200 m/s: encodable, but outside inputs.yaml's [-100, 100] */
     const landd_bits_t vx = landd_frames[LANDD_FRAME_LOCAL_VELOCITY].fields[LANDD_FIELD_LOCAL_VELOCITY_VX].bits;
     assert_true(landd_bits_put(d, sizeof(d), &vx, 20000u));
-    assert_int_equal(landd_frame_unpack(LANDD_FRAME_LOCAL_VELOCITY, d, sizeof(d), out, &bad), LANDD_CODEC_SOME_BAD);
-    assert_int_equal(bad, (1u << LANDD_FIELD_LOCAL_VELOCITY_VX) | (1u << LANDD_FIELD_LOCAL_VELOCITY_VZ));
+    assert_int_equal(landd_frame_unpack(LANDD_FRAME_LOCAL_VELOCITY, d, sizeof(d), out, &why), LANDD_CODEC_SOME_BAD);
+    assert_int_equal(why.not_available, 1u << LANDD_FIELD_LOCAL_VELOCITY_VZ);
+    assert_int_equal(why.out_of_range, 1u << LANDD_FIELD_LOCAL_VELOCITY_VX);
+    assert_true(isnan(out[LANDD_FIELD_LOCAL_VELOCITY_VX]));
 }
 
 static void test_wrong_dlc_rejected(void **state)
@@ -252,13 +255,13 @@ static void test_wrong_dlc_rejected(void **state)
     uint8_t d[LANDD_FRAMES_MAX_DLC + 1u] = {0};
     float out[LANDD_FRAMES_MAX_VALUES];
     out[0] = 42.0f;
-    uint64_t bad = 99u;
+    landd_field_faults_t bad = {99u, 99u};
     const unsigned fr = LANDD_FRAME_DISTANCE;
     assert_int_equal(landd_frame_unpack(fr, d, LANDD_FRAME_DISTANCE_DLC - 1u, out, &bad), LANDD_CODEC_ERR_DLC);
     assert_int_equal(landd_frame_unpack(fr, d, LANDD_FRAME_DISTANCE_DLC + 1u, out, &bad), LANDD_CODEC_ERR_DLC);
     assert_int_equal(landd_frame_unpack(fr, d, 0u, out, &bad), LANDD_CODEC_ERR_DLC);
     assert_float_equal(out[0], 42.0f, 0.0f); /* nothing decoded */
-    assert_int_equal(bad, 0u);
+    assert_int_equal(bad.not_available | bad.out_of_range, 0u);
     assert_int_equal(landd_frame_unpack(fr, d, LANDD_FRAME_DISTANCE_DLC, out, &bad), LANDD_CODEC_OK);
 }
 
@@ -356,10 +359,10 @@ static void round_trip(unsigned frame, int which)
         in[k] = (which == 0) ? fl->min : (which == 1) ? fl->max : mid;
     }
     uint8_t d[LANDD_FRAMES_MAX_DLC];
-    uint64_t bad = 1u;
+    landd_field_faults_t bad = {1u, 1u};
     assert_int_equal(landd_frame_pack_input(frame, in, d), LANDD_CODEC_OK);
     assert_int_equal(landd_frame_unpack(frame, d, f->dlc, out, &bad), LANDD_CODEC_OK);
-    assert_int_equal(bad, 0u);
+    assert_int_equal(bad.not_available | bad.out_of_range, 0u);
     for (unsigned k = 0; k < f->n_fields; k++) {
         const landd_field_t *fl = &f->fields[k];
         assert_float_equal(out[k], in[k], fabsf(fl->scale) / 2.0f + 1e-6f);
@@ -424,7 +427,7 @@ int main(void)
         cmocka_unit_test(test_decode_keeps_extremes_in_range),
         cmocka_unit_test(test_encode_rejects),
         cmocka_unit_test(test_decode_invalid_and_out_of_range_are_nan),
-        cmocka_unit_test(test_unpack_invalid_raw_sets_bad_mask),
+        cmocka_unit_test(test_unpack_says_why_each_field_is_unusable),
         cmocka_unit_test(test_wrong_dlc_rejected),
         cmocka_unit_test(test_direction_and_arguments),
         cmocka_unit_test(test_lookup),

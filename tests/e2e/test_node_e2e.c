@@ -43,10 +43,31 @@ static void vehicle_status(uint8_t data[8], uint8_t counter, float armed)
     assert_int_equal(landd_e2e_protect(cfg_of(VS), counter, data), LANDD_E2E_OK);
 }
 
+/* One received frame as a port hands it to the node (node_frame_t). */
+static bool rx_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t t_us)
+{
+    node_frame_t f;
+    memset(&f, 0, sizeof(f));
+    f.t_us = t_us;
+    f.id = id;
+    f.flags = (uint8_t)flags;
+    f.len = len;
+    if (data != NULL) {
+        memcpy(f.data, data, (len <= sizeof(f.data)) ? len : sizeof(f.data));
+    }
+    return node_handle_frame(n, &f);
+}
+
+/* The spec's frame index of a frame the node sent. */
+static unsigned tx_index(const node_frame_t *t)
+{
+    return (unsigned)landd_frame_lookup(t->id, (t->flags & NODE_FRAME_EXT) != 0u);
+}
+
 static node_rx_t send(const uint8_t *data, uint8_t len)
 {
     now += 100000u;
-    (void)node_handle_frame(&node, LANDD_FRAME_VEHICLE_STATUS_ID, 0u, data, len, now);
+    (void)rx_frame(&node, LANDD_FRAME_VEHICLE_STATUS_ID, 0u, data, len, now);
     return node.last_rx;
 }
 
@@ -202,7 +223,7 @@ static void test_unprotected_frames_need_no_e2e(void **state)
     float v[LANDD_FRAMES_MAX_VALUES] = {0};
     uint8_t d[8] = {0};
     assert_int_equal(landd_frame_pack_input(lv, v, d), LANDD_CODEC_OK);
-    assert_true(node_handle_frame(&node, fi->id, 0u, d, fi->dlc, now));
+    assert_true(rx_frame(&node, fi->id, 0u, d, fi->dlc, now));
     assert_int_equal(node.counters.e2e_accepted, 0u);
 }
 
@@ -211,7 +232,7 @@ static void test_unprotected_frames_need_no_e2e(void **state)
 static void test_persistent_failure_is_lost_input(void **state)
 {
     (void)state;
-    node_tx_t tx[NODE_MAX_TX];
+    node_frame_t tx[NODE_MAX_TX];
     unsigned n_tx = 0;
     const uint32_t vs_bit = 1u << LANDD_GROUP_VEHICLE_STATUS;
     assert_int_equal(send_vs(0u), NODE_RX_GOOD);
@@ -236,13 +257,13 @@ static void test_outputs_are_protected_in_sequence(void **state)
 {
     (void)state;
     landd_e2e_state_t rx = {0};
-    node_tx_t tx[NODE_MAX_TX];
+    node_frame_t tx[NODE_MAX_TX];
     unsigned n_tx = 0, seen = 0;
     for (unsigned i = 0; i < 40u; i++) {
         now += SEC(1.0); /* a land_state heartbeat each step */
         (void)node_step(&node, now, tx, &n_tx);
         for (unsigned k = 0; k < n_tx; k++) {
-            if (tx[k].frame != LANDD_FRAME_LAND_STATE) {
+            if (tx_index(&tx[k]) != LANDD_FRAME_LAND_STATE) {
                 continue;
             }
             const landd_e2e_status_t s = landd_e2e_check(cfg_of(LANDD_FRAME_LAND_STATE), &rx, tx[k].data, tx[k].len);

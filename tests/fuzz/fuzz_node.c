@@ -51,7 +51,7 @@ typedef struct {
     frame_t latest[LANDD_N_FRAMES];
     uint32_t have_latest;
     fuzz_landed_t landed;
-    node_tx_t tx[NODE_MAX_TX];
+    node_frame_t tx[NODE_MAX_TX];
     unsigned n_tx;
 } world_t;
 
@@ -77,6 +77,27 @@ static void check_counters(world_t *w)
     w->seen = *c;
 }
 
+/* One received frame as a port hands it to the node (node_frame_t). */
+static bool rx_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t t_us)
+{
+    node_frame_t f;
+    memset(&f, 0, sizeof(f));
+    f.t_us = t_us;
+    f.id = id;
+    f.flags = (uint8_t)flags;
+    f.len = len;
+    if (data != NULL) {
+        memcpy(f.data, data, (len <= sizeof(f.data)) ? len : sizeof(f.data));
+    }
+    return node_handle_frame(n, &f);
+}
+
+/* The spec's frame index of a frame the node sent. */
+static unsigned tx_index(const node_frame_t *t)
+{
+    return (unsigned)landd_frame_lookup(t->id, (t->flags & NODE_FRAME_EXT) != 0u);
+}
+
 static void step(world_t *w, uint64_t now_us)
 {
     const int backwards = w->node.stepped && (now_us < w->node.last_step_us);
@@ -86,12 +107,12 @@ static void step(world_t *w, uint64_t now_us)
     const uint32_t s = w->node.out.states;
     const int landed = fuzz_check_states(w->chain, s, &w->landed, now_us, backwards);
     for (unsigned i = 0; i < w->n_tx; i++) {
-        const node_tx_t *t = &w->tx[i];
-        check(t->frame < LANDD_N_FRAMES);
-        const landd_frame_info_t *fi = &landd_frames[t->frame];
+        const node_frame_t *t = &w->tx[i];
+        check(tx_index(t) < LANDD_N_FRAMES);
+        const landd_frame_info_t *fi = &landd_frames[tx_index(t)];
         check(fi->direction == (uint8_t)LANDD_DIR_OUT);
-        check((t->id == fi->id) && (t->len == fi->dlc) && (t->extended == fi->extended));
-        if (t->frame == LANDD_FRAME_DISARM) {
+        check((t->id == fi->id) && (t->len == fi->dlc) && (((t->flags & NODE_FRAME_EXT) != 0u) == fi->extended));
+        if (tx_index(t) == LANDD_FRAME_DISARM) {
             const float delay = landd_get_param(&w->node.det, LANDD_PARAM_COM_DISARM_LAND);
             check(w->node.armed && (delay > 0.0f) && !backwards);
             check(landed && w->landed.valid && ((now_us - w->landed.since_us) >= landd_dwell_us(delay)));
@@ -104,7 +125,7 @@ static void deliver(world_t *w, const frame_t *f)
 {
     static landd_inputs_t before;
     before = w->node.in;
-    const bool trigger = node_handle_frame(&w->node, f->id, f->flags, f->data, f->len, w->now_us);
+    const bool trigger = rx_frame(&w->node, f->id, f->flags, f->data, f->len, w->now_us);
     if (w->node.last_rx == NODE_RX_GOOD) {
         w->good++;
     } else {

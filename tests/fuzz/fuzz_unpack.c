@@ -30,8 +30,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (unsigned k = 0; k < LANDD_CODEC_MAX_FIELDS; k++) {
         values[k] = 12345.0f; /* a canary: what the decoder must not leave behind */
     }
-    uint64_t bad = ~0ULL;
-    const landd_codec_status_t st = landd_frame_unpack(frame, payload, len, values, &bad);
+    landd_field_faults_t why = {~0ULL, ~0ULL};
+    const landd_codec_status_t st = landd_frame_unpack(frame, payload, len, values, &why);
+    const uint64_t bad = why.not_available | why.out_of_range;
+    check((why.not_available & why.out_of_range) == 0u); /* one reason per field */
     if (fi->direction != (uint8_t)LANDD_DIR_IN) {
         check(st == LANDD_CODEC_ERR_DIRECTION);
         return 0;
@@ -49,6 +51,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const float v = values[k];
         const int is_bad = (bad & LANDD_BIT(k)) != 0u;
         check(is_bad == isnan(v));
+        if ((why.not_available & LANDD_BIT(k)) != 0u) {
+            check(f->has_invalid); /* "not available" only where the field has an invalid_raw */
+        }
         if (!is_bad) {
             check(isfinite(v) && (v >= f->min) && (v <= f->max));
             check(!f->integral || (floorf(v) == v));
@@ -58,8 +63,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         uint8_t again[LANDD_CODEC_MAX_LEN] = {0};
         check(landd_frame_pack_input(frame, values, again) == LANDD_CODEC_OK);
         float values2[LANDD_CODEC_MAX_FIELDS];
-        uint64_t bad2 = ~0ULL;
-        check(landd_frame_unpack(frame, again, len, values2, &bad2) == LANDD_CODEC_OK);
+        landd_field_faults_t why2 = {~0ULL, ~0ULL};
+        check(landd_frame_unpack(frame, again, len, values2, &why2) == LANDD_CODEC_OK);
+        check((why2.not_available | why2.out_of_range) == 0u);
         check(memcmp(values, values2, sizeof(float) * fi->n_fields) == 0);
     }
     return 0;

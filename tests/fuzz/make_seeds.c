@@ -171,8 +171,7 @@ int main(int argc, char **argv)
                 }
                 put(&node, 0); /* no delay */
                 float v[LANDD_FRAMES_MAX_VALUES];
-                uint64_t bad = 0;
-                if (landd_frame_unpack(f, r->data, r->len, v, &bad) == LANDD_CODEC_OK) {
+                if (landd_frame_unpack(f, r->data, r->len, v, NULL) == LANDD_CODEC_OK) {
                     put(&core, 0); /* a group write */
                     put(&core, (uint8_t)landd_frames[f].group);
                     for (unsigned k = 0; k < landd_frames[f].n_fields; k++) {

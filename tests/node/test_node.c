@@ -25,7 +25,7 @@ typedef struct {
     uint64_t now;
     float v[LANDD_N_SIGNALS];
     uint32_t silent; /* frames (bit = frame index) not sent */
-    node_tx_t tx[NODE_MAX_TX];
+    node_frame_t tx[NODE_MAX_TX];
     unsigned n_tx;
     /* tallies over the run */
     unsigned sent[LANDD_N_FRAMES];
@@ -34,6 +34,27 @@ typedef struct {
     uint64_t landed_at; /* latest rising edge of landed */
     unsigned fail_next_disarm; /* make the "bus" refuse this many disarm frames */
 } rig_t;
+
+/* One received frame as a port hands it to the node (node_frame_t). */
+static bool rx_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t t_us)
+{
+    node_frame_t f;
+    memset(&f, 0, sizeof(f));
+    f.t_us = t_us;
+    f.id = id;
+    f.flags = (uint8_t)flags;
+    f.len = len;
+    if (data != NULL) {
+        memcpy(f.data, data, (len <= sizeof(f.data)) ? len : sizeof(f.data));
+    }
+    return node_handle_frame(n, &f);
+}
+
+/* The spec's frame index of a frame the node sent. */
+static unsigned tx_index(const node_frame_t *t)
+{
+    return (unsigned)landd_frame_lookup(t->id, (t->flags & NODE_FRAME_EXT) != 0u);
+}
 
 static rig_t rig; /* node_t is large: keep it off the stack */
 
@@ -78,7 +99,7 @@ static void rig_init(rig_t *r) { rig_init_params(r, NULL, 0.0f); }
 static void tally(rig_t *r, uint32_t before)
 {
     for (unsigned i = 0; i < r->n_tx; i++) {
-        const unsigned f = r->tx[i].frame;
+        const unsigned f = tx_index(&r->tx[i]);
         if ((f == LANDD_FRAME_DISARM) && (r->fail_next_disarm > 0u)) {
             r->fail_next_disarm--;
             node_tx_failed(&r->n, &r->tx[i]);
@@ -111,7 +132,7 @@ static bool feed(rig_t *r, unsigned f)
     uint8_t data[8] = {0};
     const unsigned first = landd_spec.groups[fi->group].first;
     assert_int_equal(landd_frame_pack_input(f, &r->v[first], data), LANDD_CODEC_OK);
-    return node_handle_frame(&r->n, fi->id, fi->extended ? NODE_FRAME_EXT : 0u, data, fi->dlc, r->now);
+    return rx_frame(&r->n, fi->id, fi->extended ? NODE_FRAME_EXT : 0u, data, fi->dlc, r->now);
 }
 
 /* A frame of an optional input group (spec/inputs.yaml): not sent by these flights, as by a
@@ -206,7 +227,7 @@ static void test_disarm_frame_payload(void **st)
     rig_t *r = &rig;
     rig_init(r);
     fly_and_land(r);
-    node_tx_t disarm;
+    node_frame_t disarm;
     bool found = false;
     for (int i = 0; (i < 400) && !found; i++) {
         r->now += TICK_US;
@@ -217,7 +238,7 @@ static void test_disarm_frame_payload(void **st)
         }
         node_step(&r->n, r->now, r->tx, &r->n_tx);
         for (unsigned k = 0; k < r->n_tx; k++) {
-            if (r->tx[k].frame == LANDD_FRAME_DISARM) {
+            if (tx_index(&r->tx[k]) == LANDD_FRAME_DISARM) {
                 disarm = r->tx[k];
                 found = true;
             }
@@ -476,39 +497,39 @@ static void test_every_bad_frame_cause_is_counted_and_changes_nothing(void **st)
 
     pack(r, lv, d); /* wrong DLC: the trigger frame one byte short */
     snap(r, &s);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 7, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 7, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_DLC);
     assert_only_counted(r, &s, CNT(rejected_dlc));
 
     snap(r, &s); /* an ID not in the spec */
-    assert_false(node_handle_frame(&r->n, 0x123, 0, d, 8, r->now));
+    assert_false(rx_frame(&r->n, 0x123, 0, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_UNKNOWN);
     assert_only_counted(r, &s, CNT(rejected_unknown));
 
     snap(r, &s); /* the right ID as an extended frame is another frame */
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, NODE_FRAME_EXT, d, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, NODE_FRAME_EXT, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_UNKNOWN);
     assert_only_counted(r, &s, CNT(rejected_unknown));
 
     snap(r, &s); /* one of our own output IDs coming in */
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LAND_STATE_ID, 0, d, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LAND_STATE_ID, 0, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_UNKNOWN);
     assert_only_counted(r, &s, CNT(rejected_unknown));
 
     snap(r, &s); /* a remote request for the trigger frame */
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, NODE_FRAME_RTR, NULL, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, NODE_FRAME_RTR, NULL, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_RTR);
     assert_only_counted(r, &s, CNT(rejected_rtr));
 
     snap(r, &s); /* an error frame (bus-off class) */
-    assert_false(node_handle_frame(&r->n, 0x40, NODE_FRAME_ERR, d, 8, r->now));
+    assert_false(rx_frame(&r->n, 0x40, NODE_FRAME_ERR, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_ERROR);
     assert_only_counted(r, &s, CNT(rejected_error));
 
     pack(r, lv, d); /* vz = 200 m/s: outside [-100, 100] */
     put_raw(d, lv, LANDD_FIELD_LOCAL_VELOCITY_VZ, 20000u);
     snap(r, &s);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_RANGE);
     assert_only_counted(r, &s, CNT(rejected_range));
 
@@ -516,14 +537,14 @@ static void test_every_bad_frame_cause_is_counted_and_changes_nothing(void **st)
     pack(r, vs, d);
     put_raw(d, vs, LANDD_FIELD_VEHICLE_STATUS_TAKEOFF_STATE, 9u);
     snap(r, &s);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_VEHICLE_STATUS_ID, 0, d, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_VEHICLE_STATUS_ID, 0, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_RANGE);
     assert_only_counted(r, &s, CNT(rejected_range));
 
     pack(r, lv, d); /* vx "not available" while the frame says v_xy_valid */
     put_raw(d, lv, LANDD_FIELD_LOCAL_VELOCITY_VX, 0x8000u);
     snap(r, &s);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_INVALID);
     assert_only_counted(r, &s, CNT(rejected_invalid));
 
@@ -531,7 +552,7 @@ static void test_every_bad_frame_cause_is_counted_and_changes_nothing(void **st)
     pack(r, ar, d);
     put_raw(d, ar, LANDD_FIELD_ANGULAR_RATE_WY, 0x8000u);
     snap(r, &s);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_ANGULAR_RATE_ID, 0, d, 6, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_ANGULAR_RATE_ID, 0, d, 6, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_INVALID);
     assert_only_counted(r, &s, CNT(rejected_invalid));
 
@@ -552,7 +573,7 @@ static void test_not_available_with_its_flag_false_is_a_good_frame(void **st)
     pack(r, di, d);
     const landd_node_counters_t before = r->n.counters;
     r->now += TICK_US;
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_DISTANCE_ID, 0, d, LANDD_FRAME_DISTANCE_DLC, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_DISTANCE_ID, 0, d, LANDD_FRAME_DISTANCE_DLC, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_GOOD);
     assert_int_equal(r->n.in.stamp_us[LANDD_GROUP_DISTANCE], r->now); /* written */
     assert_int_equal(r->n.counters.rx_frames, before.rx_frames + 1u);
@@ -562,7 +583,7 @@ static void test_not_available_with_its_flag_false_is_a_good_frame(void **st)
     set(r, "airspeed", NAN);
     set(r, "airspeed_valid", 0.0f);
     pack(r, LANDD_FRAME_VEHICLE_STATUS, d);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_VEHICLE_STATUS_ID, 0, d, 8, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_VEHICLE_STATUS_ID, 0, d, 8, r->now));
     assert_int_equal(r->n.last_rx, NODE_RX_GOOD);
 }
 
@@ -582,7 +603,7 @@ static void test_bad_frames_instead_of_good_ones_change_no_state(void **st)
         uint8_t d[8];
         pack(r, LANDD_FRAME_THRUST_STATUS, d);
         put_raw(d, LANDD_FRAME_THRUST_STATUS, LANDD_FIELD_THRUST_STATUS_THRUST, 20000u);
-        assert_false(node_handle_frame(&r->n, LANDD_FRAME_THRUST_STATUS_ID, 0, d, 5, r->now));
+        assert_false(rx_frame(&r->n, LANDD_FRAME_THRUST_STATUS_ID, 0, d, 5, r->now));
         tick(r);
     }
     assert_int_equal(r->n.counters.rejected_range, 30);
@@ -597,11 +618,11 @@ static void test_only_a_good_trigger_frame_steps(void **st)
     rig_init(r);
     uint8_t d[8];
     pack(r, LANDD_FRAME_LOCAL_VELOCITY, d);
-    assert_true(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
+    assert_true(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 8, r->now));
     pack(r, LANDD_FRAME_THRUST_STATUS, d);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_THRUST_STATUS_ID, 0, d, 5, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_THRUST_STATUS_ID, 0, d, 5, r->now));
     pack(r, LANDD_FRAME_LOCAL_VELOCITY, d);
-    assert_false(node_handle_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 3, r->now));
+    assert_false(rx_frame(&r->n, LANDD_FRAME_LOCAL_VELOCITY_ID, 0, d, 3, r->now));
 }
 
 /* ---- output schedule ---------------------------------------------------------------- */
@@ -676,9 +697,9 @@ static void test_land_state_payload_and_counter(void **st)
     r->n.next_due_us[LANDD_FRAME_LAND_STATE] = 0; /* force the heartbeat now */
     const uint8_t counter = r->n.counter[LANDD_FRAME_LAND_STATE];
     node_step(&r->n, r->now, r->tx, &r->n_tx);
-    const node_tx_t *ls = NULL;
+    const node_frame_t *ls = NULL;
     for (unsigned k = 0; k < r->n_tx; k++) {
-        if (r->tx[k].frame == LANDD_FRAME_LAND_STATE) {
+        if (tx_index(&r->tx[k]) == LANDD_FRAME_LAND_STATE) {
             ls = &r->tx[k];
         }
     }
@@ -728,9 +749,9 @@ static void test_required_group_never_received_holds_auto_disarm_and_says_so(voi
     /* On the bus: the land_state field, whose bits the spec lays out. */
     r->n.next_due_us[LANDD_FRAME_LAND_STATE] = 0;
     tick(r);
-    const node_tx_t *ls = NULL;
+    const node_frame_t *ls = NULL;
     for (unsigned k = 0; k < r->n_tx; k++) {
-        ls = (r->tx[k].frame == LANDD_FRAME_LAND_STATE) ? &r->tx[k] : ls;
+        ls = (tx_index(&r->tx[k]) == LANDD_FRAME_LAND_STATE) ? &r->tx[k] : ls;
     }
     assert_non_null(ls);
     const landd_out_field_t *fl = &landd_frames[LANDD_FRAME_LAND_STATE].out_fields[LANDD_FIELD_LAND_STATE_DISARM_WAITS];

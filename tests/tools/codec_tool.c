@@ -204,8 +204,9 @@ static int unpack(const landd_frame_info_t *f, unsigned frame, const char *hex)
         return 0;
     }
     float values[LANDD_FRAMES_MAX_VALUES];
-    uint64_t bad = 0u;
-    const landd_codec_status_t st = landd_frame_unpack(frame, data, (uint8_t)len, values, &bad);
+    landd_field_faults_t why = {0u, 0u};
+    const landd_codec_status_t st = landd_frame_unpack(frame, data, (uint8_t)len, values, &why);
+    const uint64_t bad = why.not_available | why.out_of_range;
     if ((st != LANDD_CODEC_OK) && (st != LANDD_CODEC_SOME_BAD)) {
         printf("error %s\n", status_name(st));
         return 1;

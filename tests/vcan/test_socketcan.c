@@ -77,10 +77,22 @@ static bool wait_readable(int fd, int ms)
 }
 
 /* The next frame on the node socket, waiting up to WAIT_MS. */
-static void recv_frame(socketcan_frame_t *f)
+static void recv_frame(node_frame_t *f)
 {
     assert_true(wait_readable(socketcan_fd(&sc), WAIT_MS));
     assert_int_equal(socketcan_recv(&sc, f), 1);
+}
+
+/* socketcan_send of one frame built from its parts. */
+static int send_frame(uint32_t id, bool extended, const uint8_t *data, uint8_t len)
+{
+    node_frame_t f;
+    memset(&f, 0, sizeof(f));
+    f.id = id;
+    f.flags = extended ? (uint8_t)NODE_FRAME_EXT : 0u;
+    f.len = len;
+    memcpy(f.data, data, (len <= sizeof(f.data)) ? len : sizeof(f.data));
+    return socketcan_send(&sc, &f);
 }
 
 static void ip_link(const char *state)
@@ -125,7 +137,7 @@ static void test_open_unknown_interface_fails(void **st)
 static void test_receive_times_out_without_frames(void **st)
 {
     (void)st;
-    socketcan_frame_t f;
+    node_frame_t f;
     assert_int_equal(socketcan_recv(&sc, &f), 0); /* nonblocking: nothing queued */
     const uint64_t t0 = socketcan_now_us();
     assert_false(wait_readable(socketcan_fd(&sc), 200));
@@ -146,18 +158,18 @@ static void test_filters_pass_exactly_the_spec_ids(void **st)
     peer_send(peer, 0x1abcdfu | CAN_EFF_FLAG, 8, d);
     const uint64_t before = socketcan_now_us();
     peer_send(peer, LANDD_FRAME_LOCAL_VELOCITY_ID, 8, d);
-    socketcan_frame_t f;
+    node_frame_t f;
     recv_frame(&f);
     assert_int_equal(f.id, LANDD_FRAME_LOCAL_VELOCITY_ID);
     assert_int_equal(f.flags, 0);
     assert_int_equal(f.len, 8);
     assert_memory_equal(f.data, d, 8);
-    assert_true(f.kernel_time);
+    assert_true(sc.kernel_time);
     assert_true(f.t_us >= before - 1000u && f.t_us <= socketcan_now_us());
     peer_send(peer, 0x1abcdeu | CAN_EFF_FLAG, 2, d);
     recv_frame(&f);
     assert_int_equal(f.id, 0x1abcdeu);
-    assert_int_equal(f.flags, SOCKETCAN_EXT);
+    assert_int_equal(f.flags, NODE_FRAME_EXT);
     assert_int_equal(f.len, 2);
     assert_false(wait_readable(socketcan_fd(&sc), 100));
     close(peer);
@@ -167,21 +179,21 @@ static void test_send_reaches_the_bus_and_not_ourselves(void **st)
 {
     (void)st;
     const int peer = peer_open();
-    const uint8_t d[2] = {1, 42};
-    assert_int_equal(socketcan_send(&sc, LANDD_FRAME_DISARM_ID, false, d, 2), 0);
+    const uint8_t d[8] = {1, 42}; /* room for the 9-byte request refused below */
+    assert_int_equal(send_frame(LANDD_FRAME_DISARM_ID, false, d, 2), 0);
     assert_true(wait_readable(peer, WAIT_MS));
     struct can_frame f;
     assert_int_equal(read(peer, &f, sizeof(f)), (ssize_t)sizeof(f));
     assert_int_equal(f.can_id, LANDD_FRAME_DISARM_ID);
     assert_int_equal(f.len, 2);
     assert_int_equal(f.data[1], 42);
-    assert_int_equal(socketcan_send(&sc, 0x1abcdeu, true, d, 2), 0);
+    assert_int_equal(send_frame(0x1abcdeu, true, d, 2), 0);
     assert_true(wait_readable(peer, WAIT_MS));
     assert_int_equal(read(peer, &f, sizeof(f)), (ssize_t)sizeof(f));
     assert_int_equal(f.can_id, 0x1abcdeu | CAN_EFF_FLAG);
-    assert_int_equal(socketcan_send(&sc, 0x100, false, d, 9), -EINVAL);
+    assert_int_equal(send_frame(0x100, false, d, 9), -EINVAL);
     /* Our socket does not hear its own frames (even one with an input ID). */
-    assert_int_equal(socketcan_send(&sc, LANDD_FRAME_LOCAL_VELOCITY_ID, false, d, 2), 0);
+    assert_int_equal(send_frame(LANDD_FRAME_LOCAL_VELOCITY_ID, false, d, 2), 0);
     assert_false(wait_readable(socketcan_fd(&sc), 100));
     close(peer);
 }
@@ -195,27 +207,27 @@ static void test_rtr_error_and_bad_dlc_frames_are_delivered_and_classified(void 
     assert_int_equal(landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
     node_init(&node, &det, socketcan_now_us());
     const uint8_t d[8] = {0};
-    socketcan_frame_t f;
+    node_frame_t f;
 
     peer_send(peer, LANDD_FRAME_LOCAL_VELOCITY_ID | CAN_RTR_FLAG, 8, NULL);
     recv_frame(&f);
-    assert_int_equal(f.flags, SOCKETCAN_RTR);
-    assert_false(node_handle_frame(&node, f.id, f.flags, f.data, f.len, f.t_us));
+    assert_int_equal(f.flags, NODE_FRAME_RTR);
+    assert_false(node_handle_frame(&node, &f));
     assert_int_equal(node.counters.rejected_rtr, 1);
 
     peer_send(peer, LANDD_FRAME_LOCAL_VELOCITY_ID, 3, d);
     recv_frame(&f);
     assert_int_equal(f.len, 3);
-    assert_false(node_handle_frame(&node, f.id, f.flags, f.data, f.len, f.t_us));
+    assert_false(node_handle_frame(&node, &f));
     assert_int_equal(node.counters.rejected_dlc, 1);
 
     /* An error frame as a controller driver reports one (vcan has no controller, but
      * the kernel delivers any frame with CAN_ERR_FLAG through the error filter). */
     peer_send(peer, CAN_ERR_FLAG | CAN_ERR_BUSOFF, CAN_ERR_DLC, d);
     recv_frame(&f);
-    assert_int_equal(f.flags, SOCKETCAN_ERR);
+    assert_int_equal(f.flags, NODE_FRAME_ERR);
     assert_int_equal(f.id, CAN_ERR_BUSOFF);
-    assert_false(node_handle_frame(&node, f.id, f.flags, f.data, f.len, f.t_us));
+    assert_false(node_handle_frame(&node, &f));
     assert_int_equal(node.counters.rejected_error, 1);
 
     /* and a good trigger frame still steps */
@@ -224,7 +236,7 @@ static void test_rtr_error_and_bad_dlc_frames_are_delivered_and_classified(void 
     assert_int_equal(landd_frame_pack_input(LANDD_FRAME_LOCAL_VELOCITY, v, good), LANDD_CODEC_OK);
     peer_send(peer, LANDD_FRAME_LOCAL_VELOCITY_ID, 8, good);
     recv_frame(&f);
-    assert_true(node_handle_frame(&node, f.id, f.flags, f.data, f.len, f.t_us));
+    assert_true(node_handle_frame(&node, &f));
     assert_int_equal(node.counters.rx_frames, 4);
     close(peer);
 }
@@ -233,7 +245,7 @@ static void test_interface_down_is_reported_and_up_reopens(void **st)
 {
     (void)st;
     const uint8_t d[8] = {9, 8, 7, 6, 5, 4, 3, 2};
-    socketcan_frame_t f;
+    node_frame_t f;
     ip_link("down");
     /* The kernel reports ENETDOWN on the bound socket; the layer closes it. */
     (void)wait_readable(socketcan_fd(&sc), WAIT_MS); /* POLLERR wakes it */
@@ -241,7 +253,7 @@ static void test_interface_down_is_reported_and_up_reopens(void **st)
     assert_int_equal(rc, -ENETDOWN);
     assert_false(socketcan_is_open(&sc));
     assert_int_equal(socketcan_fd(&sc), -1);
-    assert_int_equal(socketcan_send(&sc, 0x180, false, d, 8), -ENETDOWN);
+    assert_int_equal(send_frame(0x180, false, d, 8), -ENETDOWN);
     assert_int_equal(socketcan_poll_link(&sc), 0); /* still down */
     assert_int_equal(sc.reopens, 0);
 
@@ -256,7 +268,7 @@ static void test_interface_down_is_reported_and_up_reopens(void **st)
     peer_send(peer, LANDD_FRAME_DISTANCE_ID, 3, d);
     recv_frame(&f);
     assert_int_equal(f.id, LANDD_FRAME_DISTANCE_ID);
-    assert_int_equal(socketcan_send(&sc, LANDD_FRAME_LAND_STATE_ID, false, d, 8), 0);
+    assert_int_equal(send_frame(LANDD_FRAME_LAND_STATE_ID, false, d, 8), 0);
     assert_true(wait_readable(peer, WAIT_MS));
     close(peer);
 }
@@ -285,7 +297,7 @@ static void test_open_while_down_waits_for_the_link(void **st)
     const int peer = peer_open();
     const uint8_t d[8] = {0};
     peer_send(peer, LANDD_FRAME_VEHICLE_STATUS_ID, 8, d);
-    socketcan_frame_t f;
+    node_frame_t f;
     recv_frame(&f);
     assert_int_equal(f.id, LANDD_FRAME_VEHICLE_STATUS_ID);
     close(peer);
