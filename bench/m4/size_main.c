@@ -6,7 +6,7 @@
  * folded away.
  *   LEVEL 0  empty: the startup code and a main that returns (what every row subtracts)
  *   LEVEL 1  core + mc tables: landd_init(mc), landd_step
- *   LEVEL 2  + codecs: frame lookup, unpack, pack, landd_inputs_write (the generated frames)
+ *   LEVEL 2  + codecs: frame lookup, unpack, pack, landd_inputs_write_whole (the generated frames)
  *   LEVEL 3  + E2E: check, update, lost, protect (landd_e2e.c)
  *   LEVEL 4  + node.c: node_init, node_handle_frame, node_step, node_tx_failed, node_bus_error
  *   LEVEL 5  + run loop, parameter protocol and store blob: node_loop_init/frame/poll/next_due
@@ -119,7 +119,7 @@ int main(void)
         landd_field_faults_t why = {0u, 0u};
         const int fr = landd_frame_lookup(size_sink, false);
         size_sink = (uint32_t)landd_frame_unpack((unsigned)fr, data, 8u, values, &why);
-        size_sink = (uint32_t)landd_inputs_write(IN, &landd_spec, size_sink, size_now, values, 8u, &rejected);
+        size_sink = (uint32_t)landd_inputs_write_whole(IN, &landd_spec, size_sink, size_now, values, 8u, why.not_available, &rejected);
         landd_node_counters_t counters = {0};
         size_sink = (uint32_t)landd_frame_pack((unsigned)fr, OUT, &counters, (uint8_t)size_sink, data);
     }

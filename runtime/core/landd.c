@@ -91,29 +91,37 @@ static bool value_acceptable(const landd_signal_info_t *s, float v)
     return (s->type == (uint8_t)LANDD_STYPE_FLOAT) || (floorf(v) == v);
 }
 
-landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
-                                  uint64_t now_us, const float *values, unsigned n, uint64_t *rejected)
+/* The signals of group g whose values a write would reject (signal bits); no state touched. */
+static uint64_t rejected_values(const landd_spec_t *spec, const landd_group_info_t *g, const float *values)
 {
-    if ((in == NULL) || (spec == NULL) || (values == NULL) || (group >= spec->n_groups) ||
-        (n != spec->groups[group].count)) {
-        return LANDD_ERR_ARG;
+    uint64_t bad = 0u;
+    for (unsigned k = 0; k < g->count; k++) {
+        const unsigned i = (unsigned)g->first + k;
+        if (!value_acceptable(&spec->signals[i], values[k])) {
+            bad |= LANDD_BIT(i);
+        }
     }
+    return bad;
+}
+
+/* Stores a checked sample: bad (signal bits) are stored as lost, the rest as good. */
+static void commit_sample(landd_inputs_t *in, const landd_spec_t *spec, unsigned group, uint64_t now_us,
+                          const float *values, uint64_t bad)
+{
     const landd_group_info_t *g = &spec->groups[group];
-    uint64_t bad = 0;
-    for (unsigned k = 0; k < n; k++) {
+    for (unsigned k = 0; k < g->count; k++) {
         const unsigned i = (unsigned)g->first + k;
         const uint64_t bit = LANDD_BIT(i);
-        if (value_acceptable(&spec->signals[i], values[k])) {
+        if ((bad & bit) == 0u) {
             in->value[i] = values[k];
             in->good |= bit;
         } else {
             in->good &= ~bit;
-            bad |= bit;
         }
     }
     /* A signal whose validity flag is false (or rejected) is not good either;
      * the generator only allows flags of the same group, so they were just written. */
-    for (unsigned k = 0; k < n; k++) {
+    for (unsigned k = 0; k < g->count; k++) {
         const unsigned i = (unsigned)g->first + k;
         const int vb = (int)spec->signals[i].valid_by;
         if ((vb >= 0) && (((in->good & LANDD_BIT((unsigned)vb)) == 0u) || (in->value[vb] == 0.0f))) {
@@ -122,24 +130,88 @@ landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, 
     }
     in->stamp_us[group] = now_us;
     in->received |= (uint32_t)1u << group;
+}
+
+static bool write_args_ok(const landd_inputs_t *in, const landd_spec_t *spec, unsigned group, const float *values,
+                          unsigned n)
+{
+    return (in != NULL) && (spec != NULL) && (values != NULL) && (group < spec->n_groups) &&
+           (n == spec->groups[group].count);
+}
+
+landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                  uint64_t now_us, const float *values, unsigned n, uint64_t *rejected)
+{
+    if (!write_args_ok(in, spec, group, values, n)) {
+        return LANDD_ERR_ARG;
+    }
+    const uint64_t bad = rejected_values(spec, &spec->groups[group], values);
+    commit_sample(in, spec, group, now_us, values, bad);
     if (rejected != NULL) {
         *rejected = bad;
     }
     return (bad != 0u) ? LANDD_ERR_REJECTED : LANDD_OK;
 }
 
+landd_status_t landd_inputs_write_whole(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                        uint64_t now_us, const float *values, unsigned n, uint64_t lost_ok,
+                                        uint64_t *rejected)
+{
+    if (!write_args_ok(in, spec, group, values, n)) {
+        return LANDD_ERR_ARG;
+    }
+    const landd_group_info_t *g = &spec->groups[group];
+    const uint64_t bad = rejected_values(spec, g, values);
+    const uint64_t refused = bad & ~(lost_ok << g->first);
+    if (rejected != NULL) {
+        *rejected = refused;
+    }
+    if (refused != 0u) {
+        return LANDD_ERR_REJECTED;
+    }
+    commit_sample(in, spec, group, now_us, values, bad);
+    return LANDD_OK;
+}
+
+/* The one definition of freshness: written, not in the future, younger than the timeout. */
+static bool group_fresh(const landd_group_info_t *gi, const landd_inputs_t *in, unsigned g, uint64_t now_us)
+{
+    const uint64_t stamp = in->stamp_us[g];
+    return ((in->received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us);
+}
+
 static uint64_t fresh_signals(const landd_spec_t *spec, uint64_t now_us, const landd_inputs_t *in)
 {
     uint64_t mask = 0;
-    const uint32_t received = in->received;
     for (unsigned g = 0; g < spec->n_groups; g++) {
         const landd_group_info_t *gi = &spec->groups[g];
-        const uint64_t stamp = in->stamp_us[g];
-        if (((received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us)) {
+        if (group_fresh(gi, in, g, now_us)) {
             mask |= ((LANDD_BIT(gi->count) - 1u) << gi->first);
         }
     }
     return mask;
+}
+
+uint32_t landd_received_groups(const landd_inputs_t *in) { return (in != NULL) ? in->received : 0u; }
+
+uint32_t landd_fresh_groups(const landd_spec_t *spec, const landd_inputs_t *in, uint64_t now_us)
+{
+    uint32_t mask = 0u;
+    for (unsigned g = 0; (spec != NULL) && (in != NULL) && (g < spec->n_groups); g++) {
+        if (group_fresh(&spec->groups[g], in, g, now_us)) {
+            mask |= (uint32_t)1u << g;
+        }
+    }
+    return mask;
+}
+
+bool landd_input_good(const landd_inputs_t *in, unsigned sig, float *value)
+{
+    const bool good = (in != NULL) && (sig < (unsigned)LANDD_MAX_SIGNALS) && ((in->good & LANDD_BIT(sig)) != 0u);
+    if (good && (value != NULL)) {
+        *value = in->value[sig];
+    }
+    return good;
 }
 
 /* PX4's Hysteresis: the flag follows the request once it has been held for the dwell.

@@ -320,6 +320,26 @@ void landd_inputs_clear(landd_inputs_t *in);
 landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
                                   uint64_t now_us, const float *values, unsigned n, uint64_t *rejected);
 
+/* The same sample taken whole or not at all: every value is checked first, and only then is
+ * anything stored, so a refused sample leaves *in exactly as it was (nothing to undo). A
+ * rejected value whose bit (i, relative to the group) is in lost_ok is stored as lost, as
+ * landd_inputs_write does; any other rejected value refuses the whole sample: the return is
+ * LANDD_ERR_REJECTED with *rejected (if non-NULL) the mask of those signals, and nothing is
+ * written. A sample taken returns LANDD_OK (*rejected 0). */
+landd_status_t landd_inputs_write_whole(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                        uint64_t now_us, const float *values, unsigned n, uint64_t lost_ok,
+                                        uint64_t *rejected);
+
+/* What the inputs hold, for the callers that decide with them (the node's disarm checks, the
+ * parameter protocol), through these rather than landd_inputs_t's fields:
+ * the groups (a bit each) written at least once, and of those the ones whose last write is
+ * fresh at now_us (not after it, and younger than the group's timeout): the freshness the
+ * step itself uses, computed by one function; and whether signal sig's latest sample was
+ * acceptable, with its value in *value (left as it is otherwise). */
+uint32_t landd_received_groups(const landd_inputs_t *in);
+uint32_t landd_fresh_groups(const landd_spec_t *spec, const landd_inputs_t *in, uint64_t now_us);
+bool landd_input_good(const landd_inputs_t *in, unsigned sig, float *value);
+
 /* Look-ups by name; -1 when unknown. */
 int landd_find_param(const landd_spec_t *spec, const char *name);
 int landd_find_signal(const landd_spec_t *spec, const char *name);

@@ -158,23 +158,18 @@ static node_rx_t classify_and_store(node_t *n, const node_frame_t *rx)
             return reject(n, v);
         }
     }
-    const unsigned first = landd_spec.groups[fi->group].first;
-    /* Try the write on a copy: landd_inputs_write applies its own checks (range, bool,
-     * enum membership) and marks what it refuses, but it writes as it goes. Only a frame
-     * that it takes whole (apart from the benign "not available" fields) is kept. */
-    landd_inputs_t trial;
-    trial = n->in;
+    /* The core checks the whole sample (range, bool, enum membership) before it stores any of
+     * it: a frame it refuses (apart from the benign "not available" fields) changes nothing. */
     uint64_t refused = 0u;
-    const landd_status_t st = landd_inputs_write(&trial, &landd_spec, (unsigned)fi->group, rx->t_us, values,
-                                                 fi->n_fields, &refused);
-    if ((st != LANDD_OK) && (st != LANDD_ERR_REJECTED)) {
-        return reject(n, NODE_RX_UNKNOWN);
-    }
-    if ((refused & ~(benign << first)) != 0u) {
-        n->last_bad_mask |= (refused & ~(benign << first)) >> first;
+    const landd_status_t st = landd_inputs_write_whole(&n->in, &landd_spec, (unsigned)fi->group, rx->t_us, values,
+                                                       fi->n_fields, benign, &refused);
+    if (st == LANDD_ERR_REJECTED) {
+        n->last_bad_mask |= refused >> landd_spec.groups[fi->group].first;
         return reject(n, NODE_RX_RANGE);
     }
-    n->in = trial;
+    if (st != LANDD_OK) {
+        return reject(n, NODE_RX_UNKNOWN);
+    }
     return NODE_RX_GOOD;
 }
 
@@ -183,20 +178,6 @@ bool node_handle_frame(node_t *n, const node_frame_t *f)
     n->counters.rx_frames++;
     n->last_rx = classify_and_store(n, f);
     return (n->last_rx == NODE_RX_GOOD) && (n->last_frame == (int)LANDD_NODE_STEP_FRAME);
-}
-
-/* Groups written within their timeout, as the core judges freshness. */
-static uint32_t fresh_groups(const node_t *n, uint64_t now_us)
-{
-    uint32_t mask = 0u;
-    for (unsigned g = 0; g < landd_spec.n_groups; g++) {
-        const bool seen = (n->in.received & (1u << g)) != 0u;
-        if (seen && (n->in.stamp_us[g] <= now_us) &&
-            ((now_us - n->in.stamp_us[g]) < landd_spec.groups[g].timeout_us)) {
-            mask |= 1u << g;
-        }
-    }
-    return mask;
 }
 
 static bool emit(node_t *n, unsigned frame, uint64_t now_us, node_frame_t *tx, unsigned *n_tx)
@@ -247,8 +228,9 @@ static const char *disarm_blocker(const node_t *n, uint64_t now_us, bool time_fa
 static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_fault)
 {
     const unsigned vs = LANDD_GROUP_VEHICLE_STATUS;
-    const bool status_ok = ((fresh & (1u << vs)) != 0u) && ((n->in.good & LANDD_BIT(LANDD_SIG_ARMED)) != 0u);
-    n->armed = status_ok && (n->in.value[LANDD_SIG_ARMED] == 1.0f);
+    float armed = 0.0f;
+    const bool status_ok = ((fresh & (1u << vs)) != 0u) && landd_input_good(&n->in, LANDD_SIG_ARMED, &armed);
+    n->armed = status_ok && (armed == 1.0f);
     if (status_ok && !n->armed) {
         n->takeoff_seen = false; /* disarmed: the next arming needs a take-off of its own */
     }
@@ -293,11 +275,11 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_frame_t *tx, unsigned 
     n->changed = first ? 0u : (before ^ n->out.states);
     n->transitions += popcount32(n->changed);
 
-    const uint32_t fresh = fresh_groups(n, now_us);
+    const uint32_t fresh = landd_fresh_groups(&landd_spec, &n->in, now_us);
     const uint32_t all_groups = (uint32_t)((1ULL << landd_spec.n_groups) - 1u);
     n->counters.lost_groups = all_groups & ~fresh;
     n->counters.uptime_s = (uint32_t)((now_us >= n->start_us) ? ((now_us - n->start_us) / 1000000u) : 0u);
-    n->disarm_waits = LANDD_REQUIRED_GROUPS & ~n->in.received & all_groups;
+    n->disarm_waits = LANDD_REQUIRED_GROUPS & ~landd_received_groups(&n->in) & all_groups;
 #ifdef LANDD_NODE_DISARM_WAITS
     n->counters.disarm_waits = n->disarm_waits; /* on the bus where the spec has a field for it */
 #endif

@@ -64,7 +64,7 @@ static void param_request(node_loop_t *l, const node_frame_t *f)
     node_t *n = &l->node;
     uint8_t reply[LANDD_PP_DLC];
     param_proto_set_t set = {0};
-    const bool disarmed = param_proto_disarmed(&n->det, &n->in, f->t_us);
+    const bool disarmed = param_proto_disarmed(&n->in, f->t_us);
     const bool have_store = l->port->store_save != NULL;
     if (param_proto_handle(&n->det, &l->scratch, disarmed, have_store, f->data, f->len, reply, &set) ==
         PARAM_PROTO_SET) {

@@ -24,13 +24,11 @@ static void pp_put_f32(uint8_t *p, float f)
     }
 }
 
-bool param_proto_disarmed(const landd_t *d, const landd_inputs_t *in, uint64_t now_us)
+bool param_proto_disarmed(const landd_inputs_t *in, uint64_t now_us)
 {
-    const unsigned g = LANDD_GROUP_VEHICLE_STATUS;
-    const landd_group_info_t *gi = &d->spec->groups[g];
-    const bool fresh = ((in->received & (1u << g)) != 0u) && (in->stamp_us[g] <= now_us) &&
-                       ((now_us - in->stamp_us[g]) < gi->timeout_us);
-    return fresh && ((in->good & LANDD_BIT(LANDD_SIG_ARMED)) != 0u) && (in->value[LANDD_SIG_ARMED] == 0.0f);
+    float armed = 1.0f;
+    const bool fresh = (landd_fresh_groups(&landd_spec, in, now_us) & (1u << LANDD_GROUP_VEHICLE_STATUS)) != 0u;
+    return fresh && landd_input_good(in, LANDD_SIG_ARMED, &armed) && (armed == 0.0f);
 }
 
 void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t status)

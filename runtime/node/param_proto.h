@@ -34,8 +34,9 @@ typedef struct {
     float value;
 } param_proto_set_t;
 
-/* The vehicle is known to be disarmed at now_us: vehicle_status fresh, armed good and 0. */
-bool param_proto_disarmed(const landd_t *d, const landd_inputs_t *in, uint64_t now_us);
+/* The vehicle is known to be disarmed at now_us: vehicle_status fresh, armed good and 0
+ * (the core's landd_fresh_groups and landd_input_good: the freshness the step uses). */
+bool param_proto_disarmed(const landd_inputs_t *in, uint64_t now_us);
 
 /* Decides one request (data[0, len)); fills reply[LANDD_PP_DLC]. For an accepted set
  * returns PARAM_PROTO_SET with *set filled and the reply already carrying the new value.

@@ -68,6 +68,65 @@ static void test_wrong_count_or_group_rejected(void **st)
     assert_int_equal(in.received, 0);
 }
 
+/* A whole write checks every value before it stores any: a refused sample changes nothing,
+ * not even the values that were good; a rejected value allowed to be lost is stored as lost. */
+static void test_whole_write_is_all_or_nothing(void **st)
+{
+    (void)st;
+    landd_inputs_t in;
+    landd_inputs_clear(&in);
+    write_velocity(&in, 1, 1.0f, 2.0f, 0.5f, 0.4f, 1, 1, 1, NULL);
+    landd_inputs_t before;
+    memcpy(&before, &in, sizeof(in));
+    const float bad[LANDD_GROUP_LOCAL_VELOCITY_COUNT] = {3.0f, 4.0f, 100.5f, NAN, 1, 1, 1};
+    uint64_t rej = 0;
+    assert_int_equal(landd_inputs_write_whole(&in, &landd_spec, LANDD_GROUP_LOCAL_VELOCITY, 2, bad,
+                                              LANDD_GROUP_LOCAL_VELOCITY_COUNT, 0u, &rej),
+                     LANDD_ERR_REJECTED);
+    assert_int_equal(rej, LANDD_BIT(LANDD_SIG_VZ) | LANDD_BIT(LANDD_SIG_Z_DERIV));
+    assert_memory_equal(&in, &before, sizeof(in)); /* nothing stored, not even vx, vy, the stamp */
+    /* z_deriv (NaN) may be lost: still refused, for vz */
+    const uint64_t zd = LANDD_BIT(LANDD_SIG_Z_DERIV - LANDD_SIG_VX);
+    assert_int_equal(landd_inputs_write_whole(&in, &landd_spec, LANDD_GROUP_LOCAL_VELOCITY, 2, bad,
+                                              LANDD_GROUP_LOCAL_VELOCITY_COUNT, zd, &rej),
+                     LANDD_ERR_REJECTED);
+    assert_int_equal(rej, LANDD_BIT(LANDD_SIG_VZ));
+    assert_memory_equal(&in, &before, sizeof(in));
+    /* vz good: taken, z_deriv stored as lost */
+    const float ok[LANDD_GROUP_LOCAL_VELOCITY_COUNT] = {3.0f, 4.0f, 0.5f, NAN, 1, 1, 1};
+    assert_int_equal(landd_inputs_write_whole(&in, &landd_spec, LANDD_GROUP_LOCAL_VELOCITY, 2, ok,
+                                              LANDD_GROUP_LOCAL_VELOCITY_COUNT, zd, &rej),
+                     LANDD_OK);
+    assert_int_equal(rej, 0u);
+    float v = 0.0f;
+    assert_true(landd_input_good(&in, LANDD_SIG_VX, &v));
+    assert_float_equal(v, 3.0f, 0.0f);
+    assert_false(landd_input_good(&in, LANDD_SIG_Z_DERIV, &v));
+    assert_float_equal(v, 3.0f, 0.0f); /* left as it was */
+    assert_int_equal(landd_inputs_write_whole(&in, &landd_spec, LANDD_N_GROUPS, 2, ok, 1u, 0u, NULL), LANDD_ERR_ARG);
+}
+
+/* The groups received and fresh, as the step judges them: written, not in the future, and
+ * younger than the group's timeout. */
+static void test_fresh_and_received_groups(void **st)
+{
+    (void)st;
+    landd_inputs_t in;
+    landd_inputs_clear(&in);
+    const uint32_t vel = 1u << LANDD_GROUP_LOCAL_VELOCITY;
+    assert_int_equal(landd_received_groups(&in), 0u);
+    assert_int_equal(landd_fresh_groups(&landd_spec, &in, 0u), 0u);
+    const uint64_t t = 5000000u;
+    write_velocity(&in, t, 0, 0, 0, 0, 1, 1, 1, NULL);
+    const uint64_t timeout = landd_spec.groups[LANDD_GROUP_LOCAL_VELOCITY].timeout_us;
+    assert_int_equal(landd_received_groups(&in), vel);
+    assert_int_equal(landd_fresh_groups(&landd_spec, &in, t), vel);
+    assert_int_equal(landd_fresh_groups(&landd_spec, &in, t + timeout - 1u), vel);
+    assert_int_equal(landd_fresh_groups(&landd_spec, &in, t + timeout), 0u);
+    assert_int_equal(landd_fresh_groups(&landd_spec, &in, t - 1u), 0u); /* stamped after now */
+    assert_int_equal(landd_received_groups(&in), vel); /* received stays */
+}
+
 /* A group not refreshed within its timeout is lost, and the output says so. */
 static void test_group_timeout(void **st)
 {
@@ -198,6 +257,8 @@ int main(void)
         cmocka_unit_test(test_nan_inf_and_range_rejected),
         cmocka_unit_test(test_validity_flag_false_makes_signal_lost),
         cmocka_unit_test(test_wrong_count_or_group_rejected),
+        cmocka_unit_test(test_whole_write_is_all_or_nothing),
+        cmocka_unit_test(test_fresh_and_received_groups),
         cmocka_unit_test(test_group_timeout),
         cmocka_unit_test(test_nothing_received_is_all_lost),
         cmocka_unit_test(test_time_backwards_never_fires_a_timer_early),

@@ -67,7 +67,7 @@ int main()
     node_loop_poll(&loop); // the backup step: it sends the periodic frames
     expect(sent > 0u, "node_loop_poll sent nothing");
     expect(std::strcmp(node_rx_name(NODE_RX_GOOD), "good") == 0, "node_rx_name");
-    expect(!param_proto_disarmed(&loop.node.det, &loop.node.in, clock_us), "param_proto_disarmed with no input");
+    expect(!param_proto_disarmed(&loop.node.in, clock_us), "param_proto_disarmed with no input");
     if (failures == 0) {
         std::printf("test-cxx: every header compiles as C++17 and links\n");
     }

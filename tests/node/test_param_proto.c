@@ -156,12 +156,12 @@ static void test_disarmed_means_a_fresh_status_saying_so(void **st)
     (void)st;
     landd_inputs_t in;
     landd_inputs_clear(&in);
-    assert_false(param_proto_disarmed(&det, &in, 1000000u)); /* never heard: unknown */
+    assert_false(param_proto_disarmed(&in, 1000000u)); /* never heard: unknown */
     write_status(&in, 1000000u, 0.0f);
-    assert_true(param_proto_disarmed(&det, &in, 1500000u));
-    assert_false(param_proto_disarmed(&det, &in, 2000000u)); /* 1 s old: the group's timeout */
+    assert_true(param_proto_disarmed(&in, 1500000u));
+    assert_false(param_proto_disarmed(&in, 2000000u)); /* 1 s old: the group's timeout */
     write_status(&in, 2000000u, 1.0f);
-    assert_false(param_proto_disarmed(&det, &in, 2100000u)); /* armed */
+    assert_false(param_proto_disarmed(&in, 2100000u)); /* armed */
 }
 
 int main(void)
