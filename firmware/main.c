@@ -36,7 +36,7 @@
 #define BYTES_PER_PASS 256u     /* a flood still lets the loop poll and kick */
 
 static node_loop_t loop; /* large: static, as nothing is allocated */
-static landd_t configured, scratch;
+static landd_t configured; /* the one detector: configured here, run in place by the node loop */
 static slcan_rx_t rx;
 
 static struct {
@@ -311,7 +311,7 @@ static void vendor(const char *t, size_t n)
             return;
         }
         uint32_t mask = 0;
-        const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &scratch, &mask);
+        const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &mask);
         s.cfg_len = 0;
         if (st != PARAM_BLOB_OK) {
             config_refused(param_blob_status_name(st));

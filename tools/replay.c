@@ -259,7 +259,7 @@ int main(int argc, char *argv[])
     fprintf(stderr,
             "replay: vehicle %s: %" PRIu64 " frames (%" PRIu64 " rejected), %" PRIu64 " steps (%" PRIu64
             " backup), %u transitions\n",
-            loop.node.det.vehicle != NULL ? loop.node.det.vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
+            (loop.node.det != NULL) && (loop.node.det->vehicle != NULL) ? loop.node.det->vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
             (unsigned)loop.node.transitions);
     for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
         /* A log that could not be opened is a run not made: nothing replaces the outputs. */

@@ -67,12 +67,14 @@ static landd_output_t out;
 #define OUT (&out)
 #elif LEVEL == 4
 static node_t node;
-#define DET (&node.det)
+static landd_t det; /* the node's detector: the caller's, borrowed by the node */
+#define DET (&det)
 #define IN (&node.in)
 #define OUT (&node.out)
 #else
 static node_loop_t loop;
-#define DET (&loop.node.det)
+static landd_t det; /* the node's detector: the caller's, borrowed by the loop */
+#define DET (&det)
 #define IN (&loop.node.in)
 #define OUT (&loop.node.out)
 

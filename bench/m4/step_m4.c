@@ -41,7 +41,7 @@
 
 static node_t node;  /* the receive path of passes 1 and 2 */
 static node_t pnode; /* pass 3 */
-static landd_t core;
+static landd_t core, pcore;
 static mc_direct_t direct;
 
 static uint64_t ticks_core, ticks_direct, ticks_empty, ticks_node;
@@ -158,8 +158,11 @@ static void run(const bench_run_t *br, pass_t pass)
 {
     run_t r = {.pass = pass};
     (void)landd_init(&core, &landd_spec, &landd_vehicle_mc);
+    /* node only takes the frames in (core steps on its inputs); pnode steps a detector of
+     * its own, configured as core is. */
+    (void)landd_init(&pcore, &landd_spec, &landd_vehicle_mc);
     node_init(&node, &core, 0);
-    node_init(&pnode, &core, 0);
+    node_init(&pnode, &pcore, 0);
     mc_direct_init(&direct, core.param);
     node_t *n = ((pass == PASS_NODE) || (pass == PASS_NODE_STACK)) ? &pnode : &node;
     const uint64_t t0 = bench_frames[br->first].t_us;

@@ -45,12 +45,9 @@ float landd_get_param(const landd_t *d, unsigned id)
     return ((d != NULL) && (d->spec != NULL) && (id < d->spec->n_params)) ? d->param[id] : NAN;
 }
 
-landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule)
+/* One value on its own: finite, in range, whole where the type asks it. */
+static landd_status_t value_ok(const landd_param_info_t *p, float value)
 {
-    if ((d == NULL) || (d->spec == NULL) || (id >= d->spec->n_params)) {
-        return LANDD_ERR_ARG;
-    }
-    const landd_param_info_t *p = &d->spec->params[id];
     if (!is_finite(value)) {
         return LANDD_ERR_NOT_FINITE;
     }
@@ -60,20 +57,73 @@ landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *f
     if ((p->type != (uint8_t)LANDD_PTYPE_FLOAT) && (floorf(value) != value)) {
         return LANDD_ERR_NOT_INTEGER;
     }
-    /* Rules see the candidate set; the live set changes only if every rule holds. */
-    float candidate[LANDD_MAX_PARAMS];
-    (void)memcpy(candidate, d->param, sizeof(candidate));
-    candidate[id] = value;
-    for (unsigned r = 0; r < d->spec->n_rules; r++) {
-        if (!d->spec->rules[r].holds(candidate)) {
+    return LANDD_OK;
+}
+
+/* Every rule on a candidate set. */
+static landd_status_t rules_hold(const landd_spec_t *spec, const float *candidate, unsigned *failed_rule)
+{
+    for (unsigned r = 0; r < spec->n_rules; r++) {
+        if (!spec->rules[r].holds(candidate)) {
             if (failed_rule != NULL) {
                 *failed_rule = r;
             }
             return LANDD_ERR_RULE;
         }
     }
-    d->param[id] = value;
     return LANDD_OK;
+}
+
+landd_status_t landd_check_param(const landd_t *d, unsigned id, float value, unsigned *failed_rule)
+{
+    if ((d == NULL) || (d->spec == NULL) || (id >= d->spec->n_params)) {
+        return LANDD_ERR_ARG;
+    }
+    const landd_status_t st = value_ok(&d->spec->params[id], value);
+    if (st != LANDD_OK) {
+        return st;
+    }
+    /* Rules see the candidate set; the live set is not touched. */
+    float candidate[LANDD_MAX_PARAMS];
+    (void)memcpy(candidate, d->param, sizeof(candidate));
+    candidate[id] = value;
+    return rules_hold(d->spec, candidate, failed_rule);
+}
+
+landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule)
+{
+    const landd_status_t st = landd_check_param(d, id, value, failed_rule);
+    if (st == LANDD_OK) {
+        d->param[id] = value;
+    }
+    return st;
+}
+
+landd_status_t landd_set_params(landd_t *d, const float *values, uint32_t mask, unsigned *failed_rule)
+{
+    if ((d == NULL) || (d->spec == NULL) || (values == NULL)) {
+        return LANDD_ERR_ARG;
+    }
+    const unsigned n = d->spec->n_params;
+    if ((n < 32u) && ((mask >> n) != 0u)) {
+        return LANDD_ERR_ARG; /* a bit for a parameter this spec does not have */
+    }
+    float candidate[LANDD_MAX_PARAMS];
+    (void)memcpy(candidate, d->param, sizeof(candidate));
+    for (unsigned i = 0; (i < n) && (i < 32u); i++) {
+        if ((mask & ((uint32_t)1u << i)) != 0u) {
+            const landd_status_t st = value_ok(&d->spec->params[i], values[i]);
+            if (st != LANDD_OK) {
+                return st;
+            }
+            candidate[i] = values[i];
+        }
+    }
+    const landd_status_t st = rules_hold(d->spec, candidate, failed_rule);
+    if (st == LANDD_OK) {
+        (void)memcpy(d->param, candidate, sizeof(candidate));
+    }
+    return st;
 }
 
 void landd_inputs_clear(landd_inputs_t *in)

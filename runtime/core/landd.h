@@ -249,6 +249,16 @@ landd_status_t landd_init(landd_t *d, const landd_spec_t *spec, const landd_vehi
 /* Checks value (finite, range, integer, rules) and applies it only if all pass.
  * On LANDD_ERR_RULE, *failed_rule (if non-NULL) names the first violated rule. */
 landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule);
+
+/* The same checks, without applying: what landd_set_param would return now. A caller that
+ * must do something first (store the value) decides with it, on the detector itself. */
+landd_status_t landd_check_param(const landd_t *d, unsigned id, float value, unsigned *failed_rule);
+
+/* Sets every parameter i in mask (bit i) to values[i] as one set: each value is checked
+ * (finite, range, integer), then every rule on the whole resulting set, so a rule may hold
+ * only once several values are in. Applied only if all pass; otherwise d is unchanged and the
+ * status is the first failure (*failed_rule as for landd_set_param). */
+landd_status_t landd_set_params(landd_t *d, const float *values, uint32_t mask, unsigned *failed_rule);
 float landd_get_param(const landd_t *d, unsigned id);
 
 /* The bits of a float (IEEE 754 binary32 on every target landd builds for) and back: the

@@ -227,7 +227,7 @@ static void on_event(void *ctx, const node_event_t *e)
         if (node_is_disarm(e->frame)) {
             fprintf(stderr, "landd: [%12.6f] disarm sent (landed for %.3f s, COM_DISARM_LAND %g s)\n", t,
                     (double)(e->t_us - n->landed_since_us) / 1e6,
-                    (double)landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND));
+                    (double)landd_get_param(n->det, LANDD_PARAM_COM_DISARM_LAND));
         }
         break;
     case NODE_EV_SEND_FAILED:
@@ -248,7 +248,7 @@ static void on_event(void *ctx, const node_event_t *e)
         break;
     case NODE_EV_PARAM_SET:
         fprintf(stderr, "landd: [%12.6f] parameter %s = %g (over CAN, stored in %s)\n", t,
-                landd_spec.params[e->param].name, (double)landd_get_param(&n->det, e->param), a->opt.param_store);
+                landd_spec.params[e->param].name, (double)landd_get_param(n->det, e->param), a->opt.param_store);
         break;
     case NODE_EV_PARAM_STORE_FAILED:
         fprintf(stderr, "landd: [%12.6f] parameter %s not set: store: %s\n", t, landd_spec.params[e->param].name,
@@ -371,7 +371,7 @@ static int run(app_t *a)
     }
     a->link_up = (rc == 0);
     fprintf(stderr, "landd: %s (spec %d), vehicle %s, %s%s, %zu input IDs filtered, backup step %u ms%s\n",
-            LANDD_GEN_VERSION, LANDD_SPEC_VERSION, a->loop.node.det.vehicle->name, a->opt.iface,
+            LANDD_GEN_VERSION, LANDD_SPEC_VERSION, a->loop.node.det->vehicle->name, a->opt.iface,
             a->link_up ? "" : " (down: waiting)", n_ids, (unsigned)(LANDD_NODE_BACKUP_STEP_US / 1000u),
             a->can.timestamps ? ", kernel timestamps" : "");
     sync_can_fd(a);
@@ -441,7 +441,7 @@ int main(int argc, char *argv[])
     if (app.opt.save_params != NULL) {
         static char text[PARAMS_STORE_TEXT_MAX];
         const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);
-        const size_t n = params_store_format(&landd_spec, &app.loop.node.det, all,
+        const size_t n = params_store_format(&landd_spec, app.loop.node.det, all,
                                              "landd parameters (landd --save-params)", text, sizeof(text));
         if ((n == 0u) || (params_store_write(app.opt.save_params, text, n, err, sizeof(err)) != 0)) {
             fprintf(stderr, "landd: --save-params %s\n", (n == 0u) ? "failed: text too long" : err);

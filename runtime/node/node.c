@@ -14,10 +14,10 @@ static unsigned popcount32(uint32_t bits)
     return c;
 }
 
-void node_init(node_t *n, const landd_t *configured, uint64_t now_us)
+void node_init(node_t *n, landd_t *det, uint64_t now_us)
 {
     (void)memset(n, 0, sizeof(*n));
-    n->det = *configured;
+    n->det = det;
     landd_inputs_clear(&n->in);
     n->start_us = now_us;
     n->last_frame = -1;
@@ -206,7 +206,7 @@ static bool emit(node_t *n, unsigned frame, uint64_t now_us, node_frame_t *tx, u
 /* The node's own disarm checks (node.h, 1-4); NULL when all pass, else the first failing. */
 static const char *disarm_blocker(const node_t *n, uint64_t now_us, bool time_fault)
 {
-    const float delay_s = landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND);
+    const float delay_s = landd_get_param(n->det, LANDD_PARAM_COM_DISARM_LAND);
     if (!n->armed) {
         return "vehicle not known to be armed";
     }
@@ -266,7 +266,7 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_frame_t *tx, unsigned 
     const uint32_t before = n->out.states;
     const bool first = !n->stepped;
     const bool time_fault = n->stepped && (now_us < n->last_step_us);
-    const landd_status_t st = landd_step(&n->det, now_us, &n->in, &n->out);
+    const landd_status_t st = landd_step(n->det, now_us, &n->in, &n->out);
     if (st == LANDD_ERR_TIME) {
         n->counters.time_faults++;
     }

@@ -84,8 +84,9 @@ typedef enum {
 #endif
 
 typedef struct {
-    /* Detector state and inputs, owned here (main configures det before node_init). */
-    landd_t det;
+    /* The detector: the caller's, configured by it (vehicle, parameters) before node_init and
+     * only borrowed here, never copied; the inputs are the node's own. */
+    landd_t *det;
     landd_inputs_t in;
     landd_output_t out;      /* of the latest step */
     landd_node_counters_t counters;
@@ -132,8 +133,9 @@ typedef struct {
     const char *blocked_by;  /* why the pending disarm was held in the latest step, or NULL */
 } node_t;
 
-/* Takes the configured detector (vehicle and parameters set), clears the inputs. */
-void node_init(node_t *n, const landd_t *configured, uint64_t now_us);
+/* Runs det, the caller's configured detector (vehicle and parameters set), which must outlive
+ * the node; clears the inputs and everything else. */
+void node_init(node_t *n, landd_t *det, uint64_t now_us);
 
 /* Classifies, counts and (if good) stores one received frame, stamped f->t_us. Returns true
  * when it is a good frame of the step trigger (LANDD_NODE_STEP_FRAME): the caller then steps. */

@@ -66,22 +66,18 @@ static void param_request(node_loop_t *l, const node_frame_t *f)
     param_proto_set_t set = {0};
     const bool disarmed = param_proto_disarmed(&n->in, f->t_us);
     const bool have_store = l->port->store_save != NULL;
-    if (param_proto_handle(&n->det, &l->scratch, disarmed, have_store, f->data, f->len, reply, &set) ==
-        PARAM_PROTO_SET) {
+    if (param_proto_handle(n->det, disarmed, have_store, f->data, f->len, reply, &set) == PARAM_PROTO_SET) {
         const uint32_t mask = l->store_mask | (1u << set.index);
-        size_t len = 0;
-        l->scratch = n->det;
-        if (param_proto_commit(&l->scratch, &set)) {
-            len = param_blob_encode(&l->scratch, mask, l->blob, sizeof(l->blob));
-        }
+        /* The store gets the set before the detector does: encoded with the new value. */
+        const size_t len = param_blob_encode_set(n->det, mask, set.index, set.value, l->blob, sizeof(l->blob));
         node_event_t e = event(NODE_EV_PARAM_SET, f->t_us);
         e.param = set.index;
         if ((len == 0u) || (l->port->store_save(l->port->ctx, l->blob, len) != 0)) {
-            param_proto_refuse(&n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
+            param_proto_refuse(n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
             e.kind = NODE_EV_PARAM_STORE_FAILED;
             e.pp_status = LANDD_PP_REFUSED_STORE_FAILED;
         } else {
-            (void)param_proto_commit(&n->det, &set);
+            (void)param_proto_commit(n->det, &set);
             l->store_mask = mask;
         }
         emit_event(l, &e);
@@ -119,7 +115,7 @@ static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
         e.why = "unreadable";
     } else {
         uint32_t mask = 0;
-        const param_blob_status_t st = param_blob_apply(l->blob, (size_t)got, det, &l->scratch, &mask);
+        const param_blob_status_t st = param_blob_apply(l->blob, (size_t)got, det, &mask);
         if (st == PARAM_BLOB_OK) {
             l->store_mask = mask;
             e.kind = NODE_EV_STORE_LOADED;
@@ -133,19 +129,16 @@ static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
     emit_event(l, &e);
 }
 
-void node_loop_init(node_loop_t *l, const node_port_t *port, const landd_t *configured, node_event_fn on_event,
-                    void *event_ctx)
+void node_loop_init(node_loop_t *l, const node_port_t *port, landd_t *det, node_event_fn on_event, void *event_ctx)
 {
     (void)memset(l, 0, sizeof(*l));
     l->port = port;
     l->on_event = on_event;
     l->event_ctx = event_ctx;
     const uint64_t now = port->now_us(port->ctx);
-    /* node.det is the one detector; the store is applied to it before the node starts. */
-    l->node.det = *configured;
-    load_store(l, &l->node.det, now);
-    l->scratch = l->node.det;
-    node_init(&l->node, &l->scratch, now);
+    /* det is the one detector; the store is applied to it before the node starts. */
+    load_store(l, det, now);
+    node_init(&l->node, det, now);
     l->armed_from_us = now;
 }
 

@@ -14,10 +14,11 @@
  *     preceded it steps at that step's time.
  *   - sending: the frames node_step() decides (node.h) go out through port->send in the
  *     order decided; a failed send is counted, and a disarm stays pending (node_tx_failed).
- *   - parameters over CAN (param_proto.h): a set is decided on a copy of the detector, stored
- *     first (the store's blob holds every parameter set over CAN so far, param_blob.h),
- *     applied second, so what is in effect is what a restart loads; the reply goes out last.
- *   - the store at start: node_loop_init() loads it through the port and applies it over the
+ *   - parameters over CAN (param_proto.h): a set is decided by the core's check on the
+ *     detector itself (landd_check_param), stored first (the store's blob holds every
+ *     parameter set over CAN so far, param_blob.h), applied second, so what is in effect is
+ *     what a restart loads; the reply goes out last. No copy of the detector is made.
+ *   - the store at start: node_loop_init() loads it through the port and applies it to the
  *     configured detector as one set, or, when it is damaged or from another build, not at
  *     all (reported through the event hook).
  *
@@ -89,15 +90,14 @@ typedef struct {
     void *event_ctx;
     uint64_t armed_from_us; /* the backup timer's base until the first step */
     uint32_t store_mask;    /* parameters set over CAN so far: what the store holds */
-    landd_t scratch;        /* a trial copy of the detector for parameter sets */
     uint8_t blob[PARAM_BLOB_MAX];
 } node_loop_t;
 
-/* Loads the store through the port (if it has one) over configured, then node_init() at
- * port->now_us(). configured is the detector with its vehicle and parameters set (spec
- * defaults, then the platform's own configuration); it is not changed. */
-void node_loop_init(node_loop_t *l, const node_port_t *port, const landd_t *configured, node_event_fn on_event,
-                    void *event_ctx);
+/* Loads the store through the port (if it has one) into det, then node_init() at
+ * port->now_us(). det is the caller's detector with its vehicle and parameters set (spec
+ * defaults, then the platform's own configuration): the loop runs it in place (the store's
+ * values and later sets over CAN change it), so it must outlive the loop. */
+void node_loop_init(node_loop_t *l, const node_port_t *port, landd_t *det, node_event_fn on_event, void *event_ctx);
 
 /* One received frame, stamped f->t_us. Steps (and sends) when it is a good trigger frame;
  * answers it when it is a parameter request. */

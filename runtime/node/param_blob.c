@@ -45,6 +45,11 @@ uint32_t param_blob_crc32(const uint8_t *data, size_t len) { return param_blob_c
 
 size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t cap)
 {
+    return param_blob_encode_set(d, mask, LANDD_MAX_PARAMS, 0.0f, buf, cap);
+}
+
+size_t param_blob_encode_set(const landd_t *d, uint32_t mask, unsigned id, float value, uint8_t *buf, size_t cap)
+{
     const landd_spec_t *spec = d->spec;
     unsigned count = 0;
     for (unsigned i = 0; i < spec->n_params; i++) {
@@ -80,7 +85,7 @@ size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t c
         for (size_t c = 0u; c < n; c++) {
             buf[at + c] = (uint8_t)name[c]; /* NUL-padded by the memset above, not terminated */
         }
-        const float v = landd_get_param(d, i);
+        const float v = (i == id) ? value : landd_get_param(d, i);
         blob_put_u32(&buf[at + PARAM_BLOB_NAME_LEN], landd_f32_bits(v));
         at += PARAM_BLOB_ENTRY_LEN;
     }
@@ -103,8 +108,7 @@ static int find_name(const landd_spec_t *spec, const uint8_t *field)
     return (n == 0u) ? -1 : landd_find_param(spec, name);
 }
 
-param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d, landd_t *scratch,
-                                     uint32_t *mask)
+param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d, uint32_t *mask)
 {
     if (len < (PARAM_BLOB_HEADER_LEN + PARAM_BLOB_CRC_LEN)) {
         return PARAM_BLOB_TRUNCATED;
@@ -136,29 +140,16 @@ param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d
         seen |= 1u << (unsigned)id;
         ids[k] = (uint8_t)id;
     }
-    /* On a copy, in passes: a rule may hold only once a later value is in. A pass that sets
-     * nothing new ends it; count passes at most are ever needed. */
-    *scratch = *d;
-    uint32_t done = 0;
-    bool progress = true;
-    while (progress) {
-        progress = false;
-        for (size_t k = 0; k < count; k++) {
-            const unsigned id = ids[k];
-            if ((done & (1u << id)) != 0u) {
-                continue;
-            }
-            const uint32_t bits = blob_get_u32(&blob[PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_NAME_LEN]);
-            if (landd_set_param(scratch, id, landd_f32_from_bits(bits), NULL) == LANDD_OK) {
-                done |= 1u << id;
-                progress = true;
-            }
-        }
+    float values[LANDD_MAX_PARAMS];
+    (void)memset(values, 0, sizeof(values)); /* only the entries in seen are read */
+    for (size_t k = 0; k < count; k++) {
+        const uint32_t bits = blob_get_u32(&blob[PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_NAME_LEN]);
+        values[ids[k]] = landd_f32_from_bits(bits);
     }
-    if (done != seen) {
+    /* One set, checked whole by the core on the detector itself: nothing to copy or undo. */
+    if (landd_set_params(d, values, seen, NULL) != LANDD_OK) {
         return PARAM_BLOB_REFUSED;
     }
-    *d = *scratch;
     *mask = seen;
     return PARAM_BLOB_OK;
 }

@@ -57,11 +57,15 @@ uint32_t param_blob_crc32_add(uint32_t crc32, const uint8_t *data, size_t len);
  * Returns the length, or 0 when cap is too small. */
 size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t cap);
 
-/* Applies blob[0, len) to d as one set: every value in, then every rule checked (in passes,
- * as a rule may hold only once a later value is in), on scratch. On success *d becomes the
- * result and *mask the parameters the blob set; on any failure d and *mask are unchanged. */
-param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d, landd_t *scratch,
-                                     uint32_t *mask);
+/* The same with parameter id taken as value (a set being stored before it is applied), so
+ * that the store is written without a trial copy of the detector. */
+size_t param_blob_encode_set(const landd_t *d, uint32_t mask, unsigned id, float value, uint8_t *buf, size_t cap);
+
+/* Applies blob[0, len) to d as one set (landd_set_params: every value in, then every rule
+ * checked on the whole set, as a rule may hold only once a later value is in). On success d
+ * holds the blob's values and *mask the parameters the blob set; on any failure d and *mask
+ * are unchanged. */
+param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d, uint32_t *mask);
 
 /* A short reason for logs ("CRC mismatch: damaged", ...). */
 const char *param_blob_status_name(param_blob_status_t st);

@@ -35,7 +35,7 @@ void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t s
 {
     reply[3] = status;
     const unsigned index = reply[2];
-    pp_put_f32(&reply[4], (index < d->spec->n_params) ? landd_get_param(d, index) : 0.0f);
+    pp_put_f32(&reply[4], (index < (unsigned)LANDD_N_PARAMS) ? landd_get_param(d, index) : 0.0f);
 }
 
 static uint8_t refusal(landd_status_t st, unsigned rule)
@@ -54,9 +54,8 @@ static uint8_t refusal(landd_status_t st, unsigned rule)
     }
 }
 
-param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool disarmed, bool have_store,
-                                        const uint8_t *data, uint8_t len, uint8_t reply[LANDD_PP_DLC],
-                                        param_proto_set_t *set)
+param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
+                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set)
 {
     (void)memset(reply, 0, LANDD_PP_DLC);
     if ((data == NULL) || (len != LANDD_PP_DLC)) {
@@ -69,13 +68,13 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
     unsigned index = data[2];
     if (op == LANDD_PP_OP_GET_BY_NAME) {
         const uint32_t crc = pp_get_u32(&data[4]);
-        index = d->spec->n_params;
-        for (unsigned i = 0; i < d->spec->n_params; i++) {
+        index = (unsigned)LANDD_N_PARAMS;
+        for (unsigned i = 0; i < (unsigned)LANDD_N_PARAMS; i++) {
             if (landd_pp_name_crc[i] == crc) { /* distinct: the generator checks it */
                 index = i;
             }
         }
-        if (index >= d->spec->n_params) {
+        if (index >= (unsigned)LANDD_N_PARAMS) {
             reply[2] = data[2];
             reply[3] = LANDD_PP_REFUSED_UNKNOWN_NAME;
             return PARAM_PROTO_REPLY;
@@ -88,7 +87,7 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
         /* a get or a set by index: index is data[2] */
     }
     reply[2] = (uint8_t)index;
-    if (index >= d->spec->n_params) {
+    if (index >= (unsigned)LANDD_N_PARAMS) {
         reply[3] = LANDD_PP_REFUSED_UNKNOWN_INDEX;
         return PARAM_PROTO_REPLY;
     }
@@ -103,9 +102,8 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
     }
     const float value = pp_get_f32(&data[4]);
     /* The value is judged before the vehicle state, so a tool learns a bad value at once. */
-    *scratch = *d;
     unsigned rule = 0;
-    const landd_status_t st = landd_set_param(scratch, index, value, &rule);
+    const landd_status_t st = landd_check_param(d, index, value, &rule);
     if (st != LANDD_OK) {
         reply[3] = refusal(st, rule);
         return PARAM_PROTO_REPLY;
@@ -119,7 +117,7 @@ param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool
         return PARAM_PROTO_REPLY;
     }
     reply[3] = LANDD_PP_OK;
-    pp_put_f32(&reply[4], landd_get_param(scratch, index));
+    pp_put_f32(&reply[4], value); /* what landd_set_param will store: the value, exactly */
     set->index = index;
     set->value = value;
     return PARAM_PROTO_SET;

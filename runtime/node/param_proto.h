@@ -4,8 +4,8 @@
  * node_loop.c receives the request, persists an accepted set in the parameter store
  * (param_blob.h, through the port) and sends the reply; tests drive it with packed requests.
  *
- * Safety: a set is decided on a copy of the detector with the core's own validation
- * (landd_set_param: finite, range, integer, every cross-parameter rule) and only while the
+ * Safety: a set is decided with the core's own validation, on the detector itself without
+ * changing it (landd_check_param: finite, range, integer, every cross-parameter rule), and only while the
  * latest vehicle_status is fresh, good and says disarmed. Parameters never change under an
  * armed vehicle, so a change cannot make the node disarm one (COM_DISARM_LAND lowered
  * while landed, a landed condition widened in flight); the node's own disarm checks
@@ -40,10 +40,9 @@ bool param_proto_disarmed(const landd_inputs_t *in, uint64_t now_us);
 
 /* Decides one request (data[0, len)); fills reply[LANDD_PP_DLC]. For an accepted set
  * returns PARAM_PROTO_SET with *set filled and the reply already carrying the new value.
- * scratch is the caller's room for the trial copy of d (its content is overwritten). */
-param_proto_action_t param_proto_handle(const landd_t *d, landd_t *scratch, bool disarmed, bool have_store,
-                                        const uint8_t *data, uint8_t len, uint8_t reply[LANDD_PP_DLC],
-                                        param_proto_set_t *set);
+ * d is only read: a set is judged by landd_check_param, no trial copy of the detector. */
+param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
+                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set);
 
 /* Applies an accepted (and persisted) set to d; false if it no longer passes (cannot
  * happen when d did not change since param_proto_handle). */

@@ -89,6 +89,54 @@ static void test_cross_rules_rejected_with_the_rule(void **st)
     assert_int_equal(landd_set_param(&d, LANDD_PARAM_LNDMC_Z_VEL_MAX, 0.5f, NULL), LANDD_OK);
 }
 
+/* landd_check_param answers what landd_set_param would, and changes nothing. */
+static void test_check_param_judges_without_applying(void **st)
+{
+    (void)st;
+    landd_t d = fresh();
+    landd_t before;
+    memcpy(&before, &d, sizeof(before));
+    unsigned rule = 99;
+    assert_int_equal(landd_check_param(&d, LANDD_PARAM_LNDMC_Z_VEL_MAX, 0.3f, &rule), LANDD_ERR_RULE);
+    assert_int_equal(rule, LANDD_RULE_CRAWL_FASTER_THAN_ZVEL);
+    assert_int_equal(landd_check_param(&d, LANDD_PARAM_MPC_USE_HTE, 0.5f, NULL), LANDD_ERR_NOT_INTEGER);
+    assert_int_equal(landd_check_param(&d, LANDD_PARAM_COM_DISARM_LAND, NAN, NULL), LANDD_ERR_NOT_FINITE);
+    assert_int_equal(landd_check_param(&d, LANDD_N_PARAMS, 1.0f, NULL), LANDD_ERR_ARG);
+    assert_int_equal(landd_check_param(&d, LANDD_PARAM_COM_DISARM_LAND, 4.5f, NULL), LANDD_OK);
+    assert_memory_equal(&before, &d, sizeof(before)); /* a pass is not applied either */
+    assert_int_equal(landd_set_param(&d, LANDD_PARAM_COM_DISARM_LAND, 4.5f, NULL), LANDD_OK);
+    assert_true(landd_get_param(&d, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+}
+
+/* landd_set_params: one set, its rules checked on the whole result, all or nothing. */
+static void test_set_params_is_one_set(void **st)
+{
+    (void)st;
+    landd_t d = fresh();
+    landd_t before;
+    memcpy(&before, &d, sizeof(before));
+    float v[LANDD_N_PARAMS] = {0.0f};
+    const uint32_t thr = (1u << LANDD_PARAM_MPC_THR_MIN) | (1u << LANDD_PARAM_MPC_THR_HOVER);
+    /* 0.55 min is above the default hover 0.5: alone it breaks the rule, with hover 0.6 not */
+    v[LANDD_PARAM_MPC_THR_MIN] = 0.55f;
+    v[LANDD_PARAM_MPC_THR_HOVER] = 0.4f;
+    unsigned rule = 99;
+    assert_int_equal(landd_set_params(&d, v, thr, &rule), LANDD_ERR_RULE);
+    assert_int_equal(rule, LANDD_RULE_THR_MIN_BELOW_HOVER);
+    assert_memory_equal(&before, &d, sizeof(before));
+    v[LANDD_PARAM_MPC_USE_HTE] = 0.5f;
+    v[LANDD_PARAM_MPC_THR_HOVER] = 0.6f;
+    assert_int_equal(landd_set_params(&d, v, thr | (1u << LANDD_PARAM_MPC_USE_HTE), NULL), LANDD_ERR_NOT_INTEGER);
+    assert_memory_equal(&before, &d, sizeof(before));
+    assert_int_equal(landd_set_params(&d, v, thr, NULL), LANDD_OK);
+    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_THR_MIN) == 0.55f);
+    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_THR_HOVER) == 0.6f);
+    assert_true(landd_get_param(&d, LANDD_PARAM_MPC_USE_HTE) == landd_get_param(&before, LANDD_PARAM_MPC_USE_HTE));
+#if LANDD_N_PARAMS < 32
+    assert_int_equal(landd_set_params(&d, v, 1u << LANDD_N_PARAMS, NULL), LANDD_ERR_ARG);
+#endif
+}
+
 static void test_lookups(void **st)
 {
     (void)st;
@@ -119,6 +167,8 @@ int main(void)
         cmocka_unit_test(test_ranges_from_the_spec),
         cmocka_unit_test(test_refusals_leave_the_detector_untouched),
         cmocka_unit_test(test_cross_rules_rejected_with_the_rule),
+        cmocka_unit_test(test_check_param_judges_without_applying),
+        cmocka_unit_test(test_set_params_is_one_set),
         cmocka_unit_test(test_lookups),
         cmocka_unit_test(test_init_rejects_bad_arguments),
     };

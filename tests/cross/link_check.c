@@ -80,5 +80,5 @@ int main(void)
     }
     /* The store path as a port's own "save all" would take it. */
     uint8_t blob[PARAM_BLOB_MAX];
-    return (int)param_blob_encode(&loop.node.det, 1u, blob, sizeof(blob));
+    return (int)param_blob_encode(loop.node.det, 1u, blob, sizeof(blob));
 }

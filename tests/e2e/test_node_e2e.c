@@ -81,7 +81,7 @@ static node_rx_t send_vs(uint8_t counter)
 static int setup(void **state)
 {
     (void)state;
-    landd_t det;
+    static landd_t det; /* borrowed by the node: it outlives this function */
     assert_int_equal(landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
     now = SEC(10.0);
     node_init(&node, &det, now);

@@ -113,7 +113,7 @@ static void step(world_t *w, uint64_t now_us)
         check(fi->direction == (uint8_t)LANDD_DIR_OUT);
         check((t->id == fi->id) && (t->len == fi->dlc) && (((t->flags & NODE_FRAME_EXT) != 0u) == fi->extended));
         if (tx_index(t) == LANDD_FRAME_DISARM) {
-            const float delay = landd_get_param(&w->node.det, LANDD_PARAM_COM_DISARM_LAND);
+            const float delay = landd_get_param(w->node.det, LANDD_PARAM_COM_DISARM_LAND);
             check(w->node.armed && (delay > 0.0f) && !backwards);
             check(landed && w->landed.valid && ((now_us - w->landed.since_us) >= landd_dwell_us(delay)));
         }

@@ -68,14 +68,13 @@ static size_t blob_of(const landd_t *d, uint32_t mask, uint8_t *buf, size_t len)
 /* What a start does with the file: read it, apply the blob as node_loop does. */
 static int load(landd_t *d, uint32_t *mask)
 {
-    static landd_t scratch;
     uint8_t blob[PARAM_BLOB_MAX];
     char err[256];
     const long n = params_store_read(path, blob, sizeof(blob), err, sizeof(err));
     if (n <= 0) {
         return (int)n;
     }
-    return (param_blob_apply(blob, (size_t)n, d, &scratch, mask) == PARAM_BLOB_OK) ? 1 : -1;
+    return (param_blob_apply(blob, (size_t)n, d, mask) == PARAM_BLOB_OK) ? 1 : -1;
 }
 
 static unsigned entries_in(const char *folder)

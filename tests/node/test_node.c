@@ -22,6 +22,7 @@
 
 typedef struct {
     node_t n;
+    landd_t det; /* the node's detector: it is borrowed, not copied */
     uint64_t now;
     float v[LANDD_N_SIGNALS];
     uint32_t silent; /* frames (bit = frame index) not sent */
@@ -82,15 +83,15 @@ static void touchdown(rig_t *r)
 static void rig_init_params(rig_t *r, const char *param, float value)
 {
     memset(r, 0, sizeof(*r));
-    landd_t det;
-    assert_int_equal(landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
+    landd_t *det = &r->det;
+    assert_int_equal(landd_init(det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
     if (param != NULL) {
         const int id = landd_find_param(&landd_spec, param);
         assert_true(id >= 0);
-        assert_int_equal(landd_set_param(&det, (unsigned)id, value, NULL), LANDD_OK);
+        assert_int_equal(landd_set_param(det, (unsigned)id, value, NULL), LANDD_OK);
     }
     r->now = SEC(100.0);
-    node_init(&r->n, &det, r->now);
+    node_init(&r->n, det, r->now);
     hover(r);
 }
 
@@ -328,7 +329,7 @@ static void test_first_step_with_every_group_in_keeps_the_initial_landed(void **
     rig_t *r = &rig;
     rig_init(r);
     touchdown(r);
-    landd_t alone = r->n.det; /* the configured detector, before any step */
+    landd_t alone = *r->n.det; /* the configured detector, before any step */
     tick(r);                   /* every group, the trigger last: the node's first step */
     landd_output_t out;
     assert_int_equal(landd_step(&alone, r->now, &r->n.in, &out), LANDD_OK);

@@ -236,13 +236,16 @@ static void test_a_set_is_stored_before_it_is_applied(void **st)
     request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
     assert_int_equal(last_reply()->data[3], LANDD_PP_OK);
     assert_int_equal(ps.saves, 1);
-    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+    assert_true(landd_get_param(loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+    /* The loop runs the caller's detector itself: no copy that could drift from it. */
+    assert_ptr_equal(loop.node.det, &configured);
+    assert_true(landd_get_param(&configured, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
     /* What was stored is what applies at the next start, over the configuration. */
     memset(&loop, 0, sizeof(loop));
     start(&with_store, 0u);
     assert_int_equal(ps.last_store_event, NODE_EV_STORE_LOADED);
     assert_int_equal(ps.loaded, 1);
-    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+    assert_true(landd_get_param(loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
     assert_int_equal(loop.store_mask, 1u << LANDD_PARAM_COM_DISARM_LAND);
 }
 
@@ -254,7 +257,7 @@ static void test_a_store_that_fails_refuses_the_set(void **st)
     ps.save_rc = -1;
     request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
     assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_STORE_FAILED);
-    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+    assert_true(landd_get_param(loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
     assert_int_equal(loop.store_mask, 0);
 }
 
@@ -270,7 +273,7 @@ static void test_no_store_and_armed_are_refused_without_saving(void **st)
     request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f);
     assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_NOT_DISARMED);
     assert_int_equal(ps.saves, 0);
-    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+    assert_true(landd_get_param(loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
 }
 
 static void test_a_damaged_store_is_ignored_whole(void **st)
@@ -283,7 +286,7 @@ static void test_a_damaged_store_is_ignored_whole(void **st)
     ps.store[PARAM_BLOB_HEADER_LEN + 1u] ^= 0x20u;
     start(&with_store, 0u);
     assert_int_equal(ps.last_store_event, NODE_EV_STORE_IGNORED);
-    assert_true(landd_get_param(&loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
+    assert_true(landd_get_param(loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
     assert_int_equal(loop.store_mask, 0);
     ps.store_len = -1; /* unreadable: the same */
     start(&with_store, 0u);

@@ -15,7 +15,6 @@
 
 #define ALL_PARAMS ((uint32_t)((1ULL << LANDD_N_PARAMS) - 1u))
 
-static landd_t scratch;
 
 static void init(landd_t *d) { assert_int_equal(landd_init(d, &landd_spec, landd_spec.vehicles[0]), LANDD_OK); }
 
@@ -41,7 +40,7 @@ static void test_round_trip_keeps_every_value(void **st)
     init(&b);
     uint32_t mask = 0;
     /* MPC_THR_MIN 0.55 is above the default hover 0.5: only a set-wise apply takes it */
-    assert_int_equal(param_blob_apply(blob, n, &b, &scratch, &mask), PARAM_BLOB_OK);
+    assert_int_equal(param_blob_apply(blob, n, &b, &mask), PARAM_BLOB_OK);
     assert_int_equal(mask, ALL_PARAMS);
     for (unsigned i = 0; i < LANDD_N_PARAMS; i++) {
         assert_true(landd_get_param(&a, i) == landd_get_param(&b, i));
@@ -60,7 +59,7 @@ static void test_only_the_masked_parameters_are_kept(void **st)
     assert_int_equal(n, PARAM_BLOB_HEADER_LEN + 2u * PARAM_BLOB_ENTRY_LEN + PARAM_BLOB_CRC_LEN);
     init(&b);
     uint32_t mask = 0;
-    assert_int_equal(param_blob_apply(blob, n, &b, &scratch, &mask), PARAM_BLOB_OK);
+    assert_int_equal(param_blob_apply(blob, n, &b, &mask), PARAM_BLOB_OK);
     assert_int_equal(mask, some);
     assert_true(landd_get_param(&b, LANDD_PARAM_COM_DISARM_LAND) == 7.25f);
     assert_true(landd_get_param(&b, LANDD_PARAM_MPC_THR_HOVER) == 0.5f); /* not in the blob: default */
@@ -77,14 +76,14 @@ static void test_every_truncation_and_every_damaged_bit_is_refused(void **st)
     before = d;
     uint32_t mask = 0xDEADu;
     for (size_t cut = 0; cut < n; cut++) {
-        if (param_blob_apply(blob, cut, &d, &scratch, &mask) == PARAM_BLOB_OK) {
+        if (param_blob_apply(blob, cut, &d, &mask) == PARAM_BLOB_OK) {
             fail_msg("a blob cut to %zu of %zu bytes was taken", cut, n);
         }
     }
     for (size_t i = 0; i < n; i++) {
         for (unsigned bit = 0; bit < 8u; bit++) {
             blob[i] ^= (uint8_t)(1u << bit);
-            if (param_blob_apply(blob, n, &d, &scratch, &mask) == PARAM_BLOB_OK) {
+            if (param_blob_apply(blob, n, &d, &mask) == PARAM_BLOB_OK) {
                 fail_msg("byte %zu bit %u damaged was taken", i, bit);
             }
             blob[i] ^= (uint8_t)(1u << bit);
@@ -92,7 +91,7 @@ static void test_every_truncation_and_every_damaged_bit_is_refused(void **st)
     }
     assert_memory_equal(&d, &before, sizeof(d));
     assert_int_equal(mask, 0xDEADu);
-    assert_int_equal(param_blob_apply(blob, n, &d, &scratch, &mask), PARAM_BLOB_OK);
+    assert_int_equal(param_blob_apply(blob, n, &d, &mask), PARAM_BLOB_OK);
 }
 
 /* A blob with a good CRC whose content this build refuses: nothing of it is applied. */
@@ -129,14 +128,14 @@ static void test_a_refused_value_or_unknown_name_applies_nothing(void **st)
     init(&d);
     before = d;
     uint32_t mask = 0;
-    assert_int_equal(param_blob_apply(blob, n, &d, &scratch, &mask), PARAM_BLOB_REFUSED);
+    assert_int_equal(param_blob_apply(blob, n, &d, &mask), PARAM_BLOB_REFUSED);
     assert_memory_equal(&d, &before, sizeof(d));
     assert_int_equal(mask, 0);
 
     n = param_blob_encode(&a, 1u << LANDD_PARAM_COM_DISARM_LAND, blob, sizeof(blob));
     memcpy(blob + PARAM_BLOB_HEADER_LEN, "COM_DISARM_LANX", 15); /* another build's name */
     reseal(blob, n);
-    assert_int_equal(param_blob_apply(blob, n, &d, &scratch, &mask), PARAM_BLOB_NAME);
+    assert_int_equal(param_blob_apply(blob, n, &d, &mask), PARAM_BLOB_NAME);
     assert_memory_equal(&d, &before, sizeof(d));
     assert_string_equal(param_blob_status_name(PARAM_BLOB_CRC), "CRC mismatch: damaged");
 }

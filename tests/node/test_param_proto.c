@@ -15,7 +15,6 @@
 #include "param_proto.h"
 
 static landd_t det;
-static landd_t scratch; /* param_proto_handle's trial copy */
 
 static void put_u32(uint8_t *p, uint32_t u)
 {
@@ -56,7 +55,7 @@ static uint8_t set(unsigned index, float value, bool disarmed, bool store)
     uint8_t req[LANDD_PP_DLC], rep[LANDD_PP_DLC];
     param_proto_set_t s = {0};
     request(req, LANDD_PP_OP_SET, 9, index, value);
-    if (param_proto_handle(&det, &scratch, disarmed, store, req, LANDD_PP_DLC, rep, &s) == PARAM_PROTO_SET) {
+    if (param_proto_handle(&det, disarmed, store, req, LANDD_PP_DLC, rep, &s) == PARAM_PROTO_SET) {
         assert_int_equal(s.index, index);
         assert_true(param_proto_commit(&det, &s));
         assert_true(reply_value(rep) == landd_get_param(&det, index)); /* the value now in effect */
@@ -72,7 +71,7 @@ static void test_get_by_index_and_by_name(void **st)
     uint8_t req[LANDD_PP_DLC], rep[LANDD_PP_DLC];
     param_proto_set_t s;
     request(req, LANDD_PP_OP_GET, 42, LANDD_PARAM_COM_DISARM_LAND, 0.0f);
-    assert_int_equal(param_proto_handle(&det, &scratch, false, false, req, LANDD_PP_DLC, rep, &s), PARAM_PROTO_REPLY);
+    assert_int_equal(param_proto_handle(&det, false, false, req, LANDD_PP_DLC, rep, &s), PARAM_PROTO_REPLY);
     assert_int_equal(rep[1], 42);
     assert_int_equal(rep[2], LANDD_PARAM_COM_DISARM_LAND);
     assert_int_equal(rep[3], LANDD_PP_OK);
@@ -81,13 +80,13 @@ static void test_get_by_index_and_by_name(void **st)
     memset(req, 0, sizeof(req));
     req[0] = LANDD_PP_OP_GET_BY_NAME;
     put_u32(req + 4, landd_pp_name_crc[LANDD_PARAM_MPC_THR_HOVER]);
-    (void)param_proto_handle(&det, &scratch, false, false, req, LANDD_PP_DLC, rep, &s);
+    (void)param_proto_handle(&det, false, false, req, LANDD_PP_DLC, rep, &s);
     assert_int_equal(rep[3], LANDD_PP_OK);
     assert_int_equal(rep[2], LANDD_PARAM_MPC_THR_HOVER);
     assert_true(reply_value(rep) == 0.5f);
 
     put_u32(req + 4, 0x12345678u);
-    (void)param_proto_handle(&det, &scratch, false, false, req, LANDD_PP_DLC, rep, &s);
+    (void)param_proto_handle(&det, false, false, req, LANDD_PP_DLC, rep, &s);
     assert_int_equal(rep[3], LANDD_PP_REFUSED_UNKNOWN_NAME);
 }
 
@@ -97,17 +96,17 @@ static void test_malformed_requests_are_refused(void **st)
     uint8_t req[LANDD_PP_DLC], rep[LANDD_PP_DLC];
     param_proto_set_t s;
     request(req, LANDD_PP_OP_GET, 1, LANDD_N_PARAMS, 0.0f);
-    (void)param_proto_handle(&det, &scratch, true, true, req, LANDD_PP_DLC, rep, &s);
+    (void)param_proto_handle(&det, true, true, req, LANDD_PP_DLC, rep, &s);
     assert_int_equal(rep[3], LANDD_PP_REFUSED_UNKNOWN_INDEX);
     request(req, LANDD_PP_OP_SET, 1, LANDD_PARAM_COM_DISARM_LAND, 3.0f);
     req[3] ^= 0x01u; /* a tool built from another spec */
-    assert_int_equal(param_proto_handle(&det, &scratch, true, true, req, LANDD_PP_DLC, rep, &s), PARAM_PROTO_REPLY);
+    assert_int_equal(param_proto_handle(&det, true, true, req, LANDD_PP_DLC, rep, &s), PARAM_PROTO_REPLY);
     assert_int_equal(rep[3], LANDD_PP_REFUSED_NAME_CHECK);
     request(req, 0x77, 1, 0, 0.0f);
-    (void)param_proto_handle(&det, &scratch, true, true, req, LANDD_PP_DLC, rep, &s);
+    (void)param_proto_handle(&det, true, true, req, LANDD_PP_DLC, rep, &s);
     assert_int_equal(rep[3], LANDD_PP_REFUSED_BAD_REQUEST);
     request(req, LANDD_PP_OP_GET, 1, 0, 0.0f);
-    (void)param_proto_handle(&det, &scratch, true, true, req, 7, rep, &s);
+    (void)param_proto_handle(&det, true, true, req, 7, rep, &s);
     assert_int_equal(rep[3], LANDD_PP_REFUSED_BAD_REQUEST);
     assert_true(landd_get_param(&det, LANDD_PARAM_COM_DISARM_LAND) == 2.0f);
 }

@@ -203,7 +203,7 @@ static void test_rtr_error_and_bad_dlc_frames_are_delivered_and_classified(void 
     (void)st;
     const int peer = peer_open();
     static node_t node;
-    landd_t det;
+    static landd_t det; /* borrowed by the node */
     assert_int_equal(landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
     node_init(&node, &det, socketcan_now_us());
     const uint8_t d[8] = {0};
