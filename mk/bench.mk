@@ -2,7 +2,7 @@
 # `make bench` prints one table and writes bench/RESULTS.md; not part of `make test`. The vcan
 # figures run in one scripts/with-vcan call (a VM where the kernel lacks vcan).
 BENCH_BIN := $(BUILD)/bench
-BENCH_NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux -Ibench
+BENCH_NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux -Iruntime/host -Ibench
 .PHONY: bench bench-bins
 
 $(BENCH_BIN)/step_bench: bench/step_bench.c bench/mc_direct.c bench/mc_direct.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)

@@ -18,7 +18,7 @@ e2e-node: e2e-gen ## the node and its cmocka test built against the E2E variant
 
 $(BUILD)/tests/test_node_e2e: tests/e2e/test_node_e2e.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iruntime/linux $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/host $< $(NODE_TEST_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
 
 # The cmocka test also under ASan + UBSan, as every unit test is (test-asan).
 test-e2e: e2e-node ## the node's E2E path from the variant spec (cmocka, also ASan; pytest)

@@ -31,11 +31,11 @@ $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
-FW_PREP_OBJ := $(BUILD)/runtime/linux/cli.o $(BUILD)/runtime/linux/params_file.o $(BUILD)/runtime/node/param_blob.o
+FW_PREP_OBJ := $(HOST_OBJ) $(BUILD)/runtime/node/param_blob.o
 $(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/candump_line.c tools/candump_file.c $(FW_PREP_OBJ) \
                          $(BUILD)/liblandd.a $(FW_HEADERS) tools/candump_line.h tools/candump_file.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Iruntime/node -Ifirmware -Itools $< firmware/slcan.c tools/candump_line.c tools/candump_file.c \
+	$(CC) $(CFLAGS_ALL) -Iruntime/host -Iruntime/node -Ifirmware -Itools $< firmware/slcan.c tools/candump_line.c tools/candump_file.c \
 	    $(FW_PREP_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 $(FW_BUILD)/replay: firmware/host/replay.py

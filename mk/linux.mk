@@ -1,14 +1,19 @@
-# The Linux node build/landd (runtime/linux/: SocketCAN, epoll, the command line, files)
-# and its host tests (tests/linux/). -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers)
-# only here, so the portable core and node never see Linux APIs.
-NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux
+# The Linux node build/landd (runtime/linux/: SocketCAN, epoll, the store file) and its
+# host tests (tests/linux/). -D_GNU_SOURCE (signalfd, timerfd, SocketCAN headers) only
+# here, so the portable core and node never see Linux APIs. runtime/host/: what every host
+# program shares (the command line and its configuration, the parameter file): build/landd,
+# build/replay and the firmware's replay-prep.
+HOST_SRC := $(sort $(wildcard runtime/host/*.c))
+HOST_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(HOST_SRC))
+HOST_HEADERS := $(wildcard runtime/host/*.h)
+NODE_CFLAGS = $(CFLAGS_ALL) -D_GNU_SOURCE -Iruntime/linux -Iruntime/host
 NODE_SRC := $(sort $(wildcard runtime/linux/*.c))
 NODE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(NODE_SRC))
-NODE_HEADERS := $(wildcard runtime/linux/*.h) $(PNODE_HEADERS)
-# The node without main.c and socketcan.c: build/replay, and the tests that configure a
-# detector through the command line.
-NODE_TEST_OBJ := $(PNODE_OBJ) $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file)
-LINUX_TEST_OBJ := $(patsubst %,$(BUILD)/runtime/linux/%.o,cli params_file params_store) $(PNODE_OBJ)
+NODE_HEADERS := $(wildcard runtime/linux/*.h) $(HOST_HEADERS) $(PNODE_HEADERS)
+# The node without runtime/linux: build/replay, and the tests that configure a detector
+# through the command line.
+NODE_TEST_OBJ := $(PNODE_OBJ) $(HOST_OBJ)
+LINUX_TEST_OBJ := $(HOST_OBJ) $(BUILD)/runtime/linux/params_store.o $(PNODE_OBJ)
 LINUX_TEST_SRC := $(sort $(wildcard tests/linux/test_*.c))
 LINUX_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(LINUX_TEST_SRC))
 .PHONY: node unit test-unit
@@ -19,8 +24,12 @@ $(BUILD)/runtime/linux/%.o: runtime/linux/%.c $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(NODE_CFLAGS) -c $< -o $@
 
-$(BUILD)/landd: $(NODE_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a
-	$(CC) $(NODE_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+$(BUILD)/runtime/host/%.o: runtime/host/%.c $(HEADERS) $(HOST_HEADERS) $(PNODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Iruntime/host -c $< -o $@
+
+$(BUILD)/landd: $(NODE_OBJ) $(HOST_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a
+	$(CC) $(NODE_OBJ) $(HOST_OBJ) $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 $(BUILD)/tests/linux/%: tests/linux/%.c $(LINUX_TEST_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)

@@ -19,7 +19,7 @@ FLEET_ARGS = --jobs $(or $(JOBS),0) $(if $(AGAINST),--against $(AGAINST)) \
 
 $(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h tools/candump_file.c tools/candump_file.h tools/out_file.c tools/out_file.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Itools $< tools/candump_line.c tools/candump_file.c tools/out_file.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+	$(CC) $(CFLAGS_ALL) -Iruntime/host -Itools $< tools/candump_line.c tools/candump_file.c tools/out_file.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
 replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd, every core (JOBS=N; BUS=1: sequential, also on vcan)
 	$(PYTHON) -m landtools replay --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json \

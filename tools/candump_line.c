@@ -1,6 +1,8 @@
 /* A strict `candump -l` line reader: see candump_line.h. */
 #include "candump_line.h"
 
+#include "hex.h"
+
 #include <stdbool.h>
 #include <stdint.h>
 #include <string.h>
@@ -9,19 +11,6 @@
 #define CAN_EFF_MASK 0x1FFFFFFFu
 #define CAN_SFF_MAX 0x7FFu
 
-static int hex_value(char c)
-{
-    if ((c >= '0') && (c <= '9')) {
-        return c - '0';
-    }
-    if ((c >= 'a') && (c <= 'f')) {
-        return c - 'a' + 10;
-    }
-    if ((c >= 'A') && (c <= 'F')) {
-        return c - 'A' + 10;
-    }
-    return -1;
-}
 
 static bool is_digit(char c) { return (c >= '0') && (c <= '9'); }
 
@@ -91,11 +80,11 @@ candump_line_t candump_parse_line(const char *line, size_t len, node_frame_t *f,
     }
     const size_t id_start = i;
     uint32_t id = 0;
-    while ((i < len) && (hex_value(line[i]) >= 0)) {
+    while ((i < len) && (host_hex_digit(line[i]) >= 0)) {
         if ((i - id_start) == 8u) {
             return fail(why, "identifier longer than 8 hex digits");
         }
-        id = (id << 4) | (uint32_t)hex_value(line[i]);
+        id = (id << 4) | (uint32_t)host_hex_digit(line[i]);
         i++;
     }
     const size_t id_digits = i - id_start;
@@ -134,8 +123,8 @@ candump_line_t candump_parse_line(const char *line, size_t len, node_frame_t *f,
         return (i == len) ? CANDUMP_FRAME : fail(why, "text after the remote request");
     }
     while (i < len) {
-        const int hi = hex_value(line[i]);
-        const int lo = ((i + 1u) < len) ? hex_value(line[i + 1u]) : -1;
+        const int hi = host_hex_digit(line[i]);
+        const int lo = ((i + 1u) < len) ? host_hex_digit(line[i + 1u]) : -1;
         if ((hi < 0) || (lo < 0)) {
             return fail(why, "data is not pairs of hex digits");
         }

@@ -144,19 +144,18 @@ int main(int argc, char *argv[])
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const bool has_next = (i + 1) < argc;
+        char cfg_err[64];
+        const int cfg = cli_config_arg(argc, argv, &i, &opt, "replay", cfg_err, sizeof(cfg_err));
+        if (cfg < 0) {
+            fprintf(stderr, "%s\n", cfg_err);
+            return CLI_EXIT_USAGE;
+        }
+        if (cfg > 0) {
+            continue;
+        }
         if ((strcmp(a, "-h") == 0) || (strcmp(a, "--help") == 0)) {
             usage(stdout);
             return 0;
-        } else if ((strcmp(a, "--vehicle") == 0) && has_next) {
-            opt.vehicle = argv[++i];
-        } else if ((strcmp(a, "--params") == 0) && has_next) {
-            opt.params_file = argv[++i];
-        } else if ((strcmp(a, "--param") == 0) && has_next) {
-            if (opt.n_assign >= CLI_MAX_ASSIGN) {
-                fprintf(stderr, "replay: too many --param\n");
-                return CLI_EXIT_USAGE;
-            }
-            opt.assign[opt.n_assign++].text = argv[++i];
         } else if ((strcmp(a, "-o") == 0) && has_next) {
             out_path = argv[++i];
         } else if ((strcmp(a, "--csv") == 0) && has_next) {

@@ -1,6 +1,6 @@
 /*
- * The Linux node's configuration: the QGroundControl parameter file reader
- * (runtime/linux/params_file.c) and the command line (runtime/linux/cli.c).
+ * The host programs' configuration (runtime/host/): the QGroundControl parameter file reader
+ * (params_file.c), the command line (cli.c) and the one hex-digit parser (hex.c).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "hex.h"
 #include "landd_gen.h"
 #include "param_blob.h"
 #include "params_file.h"
@@ -340,9 +341,56 @@ static void test_cli_params_file_with_unknown_names_and_overrides(void **st)
 }
 
 /* Every cause has a name of its own for the logs, and an unknown value reads "?". */
+/* ---- what the offline host programs share ------------------------------------------ */
+
+static void test_config_arg_takes_vehicle_params_and_param(void **st)
+{
+    (void)st;
+    static cli_options_t o;
+    memset(&o, 0, sizeof(o));
+    char *argv[] = {"replay", "--vehicle", "fw", "--params", "p.params", "--param", "A=1", "-o", "x", "--vehicle"};
+    const int argc = (int)(sizeof(argv) / sizeof(argv[0]));
+    char err[64] = "";
+    int i = 1;
+    assert_int_equal(cli_config_arg(argc, argv, &i, &o, "replay", err, sizeof(err)), 1);
+    assert_int_equal(i, 2);
+    assert_string_equal(o.vehicle, "fw");
+    i = 3;
+    assert_int_equal(cli_config_arg(argc, argv, &i, &o, "replay", err, sizeof(err)), 1);
+    assert_string_equal(o.params_file, "p.params");
+    i = 5;
+    assert_int_equal(cli_config_arg(argc, argv, &i, &o, "replay", err, sizeof(err)), 1);
+    assert_int_equal(o.n_assign, 1);
+    assert_string_equal(o.assign[0].text, "A=1");
+    i = 7; /* not a configuration option: untouched */
+    assert_int_equal(cli_config_arg(argc, argv, &i, &o, "replay", err, sizeof(err)), 0);
+    assert_int_equal(i, 7);
+    i = 9; /* --vehicle without its value: left to the caller */
+    assert_int_equal(cli_config_arg(argc, argv, &i, &o, "replay", err, sizeof(err)), 0);
+    assert_int_equal(i, 9);
+    o.n_assign = CLI_MAX_ASSIGN;
+    i = 5;
+    assert_int_equal(cli_config_arg(argc, argv, &i, &o, "replay-prep", err, sizeof(err)), -1);
+    assert_string_equal(err, "replay-prep: too many --param");
+}
+
+static void test_hex_digit_knows_every_digit_and_nothing_else(void **st)
+{
+    (void)st;
+    for (int c = 0; c < 256; c++) {
+        const char ch = (char)c;
+        const char *p = (c != 0) ? strchr("0123456789abcdef", ch) : NULL;
+        const char *q = (c != 0) ? strchr("0123456789ABCDEF", ch) : NULL;
+        const int want = (p != NULL) ? (int)(p - "0123456789abcdef") : (q != NULL) ? (int)(q - "0123456789ABCDEF") : -1;
+        assert_int_equal(host_hex_digit(ch), want);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_config_arg_takes_vehicle_params_and_param),
+        cmocka_unit_test(test_hex_digit_knows_every_digit_and_nothing_else),
         cmocka_unit_test(test_params_file_reads_a_qgc_file),
         cmocka_unit_test(test_params_file_rejects_truncated_and_garbled_lines),
         cmocka_unit_test(test_params_file_checks_its_crc_line_and_takes_a_bom),

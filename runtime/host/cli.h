@@ -1,5 +1,6 @@
 /*
- * Command line of the landd node:
+ * The command line of the host programs (runtime/host/: what build/landd, build/replay and
+ * the firmware's replay-prep share, none of it Linux-specific). The landd node's:
  *
  *   landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [--param-store FILE]
  *         [--verbose]
@@ -48,6 +49,13 @@ typedef enum {
 } cli_result_t;
 
 cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err, size_t errlen);
+
+/* The configuration options every offline host program takes the same way (build/replay,
+ * replay-prep): argv[*i] "--vehicle NAME", "--params FILE" or "--param NAME=VALUE", each
+ * followed by its value (the last --vehicle or --params wins, --param adds up). Returns 1
+ * when argv[*i] was one (*i then at its value), 0 when it is not (nothing changed), -1 when
+ * --param is given more than CLI_MAX_ASSIGN times (err says so, "PROG: too many --param"). */
+int cli_config_arg(int argc, char *const argv[], int *i, cli_options_t *o, const char *prog, char *err, size_t errlen);
 
 /* The texts for --help and --version. */
 void cli_print_help(FILE *f);

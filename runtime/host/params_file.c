@@ -1,6 +1,8 @@
 /* QGroundControl parameter file reader: see params_file.h for the format and why it is strict. */
 #include "params_file.h"
 
+#include "hex.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -196,17 +198,6 @@ static bool parse_line(const char *p, size_t len, unsigned line, params_file_ent
 
 #define CRC_TAG_LEN (sizeof(PARAMS_FILE_CRC_TAG) - 1u)
 
-static int hex_digit(char c)
-{
-    if ((c >= '0') && (c <= '9')) {
-        return c - '0';
-    }
-    if ((c >= 'a') && (c <= 'f')) {
-        return (c - 'a') + 10;
-    }
-    return ((c >= 'A') && (c <= 'F')) ? ((c - 'A') + 10) : -1;
-}
-
 /* The landd-crc32 line: 8 hex digits, the CRC-32 of every byte before the line. */
 static bool check_crc(const char *covered, size_t covered_len, const char *hex, size_t hex_len, unsigned line,
                       char *err, size_t errlen)
@@ -214,7 +205,7 @@ static bool check_crc(const char *covered, size_t covered_len, const char *hex, 
     uint32_t want = 0;
     bool ok = hex_len == 8u;
     for (size_t i = 0; ok && (i < hex_len); i++) {
-        const int d = hex_digit(hex[i]);
+        const int d = host_hex_digit(hex[i]);
         ok = d >= 0;
         want = (want << 4) | (uint32_t)((d >= 0) ? d : 0);
     }

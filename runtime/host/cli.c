@@ -74,6 +74,31 @@ static const char *option_value(int argc, char *const argv[], int *i, const char
     return argv[*i];
 }
 
+int cli_config_arg(int argc, char *const argv[], int *i, cli_options_t *o, const char *prog, char *err, size_t errlen)
+{
+    const char *a = argv[*i];
+    if ((*i + 1) >= argc) {
+        return 0; /* no value follows: not taken as one (the caller reports it as it does) */
+    }
+    if (strcmp(a, "--vehicle") == 0) {
+        *i += 1;
+        o->vehicle = argv[*i];
+    } else if (strcmp(a, "--params") == 0) {
+        *i += 1;
+        o->params_file = argv[*i];
+    } else if (strcmp(a, "--param") == 0) {
+        if (o->n_assign >= CLI_MAX_ASSIGN) {
+            snprintf(err, errlen, "%s: too many --param", prog);
+            return -1;
+        }
+        *i += 1;
+        o->assign[o->n_assign++].text = argv[*i];
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
 cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err, size_t errlen)
 {
     memset(o, 0, sizeof(*o));
