@@ -49,6 +49,17 @@ static uint32_t stack_core, stack_direct, stack_node, stack_rx;
 static bool stack_overflow;
 static uint64_t steps, backup_steps, frames, transitions, mismatches, node_steps;
 
+/* The intake: node_handle_frame on every frame of the flight (classification, decode, E2E,
+ * the core's whole-sample write), and an empty call of its signature to subtract. */
+static uint64_t ticks_rx, ticks_rx_empty;
+
+__attribute__((noipa)) static bool empty_rx(node_t *n, const node_frame_t *f)
+{
+    (void)n;
+    (void)f;
+    return false;
+}
+
 __attribute__((noipa)) static landd_status_t empty_step(landd_t *d, uint64_t t, const landd_inputs_t *in,
                                                         landd_output_t *o)
 {
@@ -186,6 +197,11 @@ static void run(const bench_run_t *br, pass_t pass)
         bool trigger;
         if (pass == PASS_STACK) {
             PROBE(stack_rx, trigger = node_handle_frame(n, &nf));
+        } else if (pass == PASS_TIMED) {
+            TIMED(ticks_rx, trigger = node_handle_frame(n, &nf));
+            bool none = false;
+            TIMED(ticks_rx_empty, none = empty_rx(n, &nf));
+            (void)none;
         } else {
             trigger = node_handle_frame(n, &nf);
         }
@@ -269,7 +285,7 @@ int main(void)
 
     for (unsigned k = 0; k < bench_n_runs; k++) {
         const bench_run_t *br = &bench_runs[k];
-        ticks_core = ticks_direct = ticks_empty = ticks_node = 0;
+        ticks_core = ticks_direct = ticks_empty = ticks_node = ticks_rx = ticks_rx_empty = 0;
         stack_core = stack_direct = stack_node = stack_rx = 0;
         steps = backup_steps = frames = transitions = mismatches = node_steps = 0;
         stack_overflow = false;
@@ -289,6 +305,8 @@ int main(void)
         put("ticks_empty", ticks_empty);
         put("node_steps", node_steps);
         put("ticks_node", ticks_node);
+        put("ticks_rx", ticks_rx);
+        put("ticks_rx_empty", ticks_rx_empty);
         put("stack_core", stack_core);
         put("stack_direct", stack_direct);
         put("stack_node_step", stack_node);

@@ -223,19 +223,20 @@ landd_status_t landd_inputs_write_whole(landd_inputs_t *in, const landd_spec_t *
     return LANDD_OK;
 }
 
-/* The one definition of freshness: written, not in the future, younger than the timeout. */
-static bool group_fresh(const landd_group_info_t *gi, const landd_inputs_t *in, unsigned g, uint64_t now_us)
+/* The one definition of freshness: written (received, in->received read once by the
+ * caller), not in the future, younger than the timeout. */
+static bool group_fresh(const landd_group_info_t *gi, uint32_t received, uint64_t stamp, unsigned g, uint64_t now_us)
 {
-    const uint64_t stamp = in->stamp_us[g];
-    return ((in->received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us);
+    return ((received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us);
 }
 
 static uint64_t fresh_signals(const landd_spec_t *spec, uint64_t now_us, const landd_inputs_t *in)
 {
     uint64_t mask = 0;
+    const uint32_t received = in->received;
     for (unsigned g = 0; g < spec->n_groups; g++) {
         const landd_group_info_t *gi = &spec->groups[g];
-        if (group_fresh(gi, in, g, now_us)) {
+        if (group_fresh(gi, received, in->stamp_us[g], g, now_us)) {
             mask |= ((LANDD_BIT(gi->count) - 1u) << gi->first);
         }
     }
@@ -247,8 +248,9 @@ uint32_t landd_received_groups(const landd_inputs_t *in) { return (in != NULL) ?
 uint32_t landd_fresh_groups(const landd_spec_t *spec, const landd_inputs_t *in, uint64_t now_us)
 {
     uint32_t mask = 0u;
+    const uint32_t received = (in != NULL) ? in->received : 0u;
     for (unsigned g = 0; (spec != NULL) && (in != NULL) && (g < spec->n_groups); g++) {
-        if (group_fresh(&spec->groups[g], in, g, now_us)) {
+        if (group_fresh(&spec->groups[g], received, in->stamp_us[g], g, now_us)) {
             mask |= (uint32_t)1u << g;
         }
     }

@@ -8,7 +8,8 @@ REQUIRED = {
     "1": ["mc instr/step (flight.py normal", "mc core / hand-written (scripted)"],
     "2": ["flash, core + mc tables (Cortex-M4", "flash, core + mc tables + frame codecs", "RAM per detector"],
     "5": ["generator wall time", "generator determinism"],
-    "M4": ["mc instr/step, Cortex-M4", "flash, core + mc tables (landd_init", "whole node, one vehicle"],
+    "M4": ["mc instr/step, Cortex-M4", "flash, core + mc tables (landd_init", "whole node, one vehicle",
+           "per-frame intake"],
 }
 
 
