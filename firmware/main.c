@@ -71,10 +71,7 @@ _Static_assert(REPLAY_TX_RESERVE <= UART_TX_RING, "the transmit ring holds a rep
 #endif
 
 static node_loop_t loop; /* large: static, as nothing is allocated */
-static landd_t configured;
-#if LANDD_FW_TEST_HOOKS
-static landd_t scratch;
-#endif
+static landd_t configured; /* the one detector: configured here, run in place by the node loop */
 static slcan_rx_t rx;
 
 static tx_queue_t txq;
@@ -379,7 +376,7 @@ static bool test_hook(const char *t, size_t n)
             return true;
         }
         uint32_t mask = 0;
-        const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &scratch, &mask);
+        const param_blob_status_t st = param_blob_apply(s.cfg, s.cfg_len, &configured, &mask);
         s.cfg_len = 0;
         if (st != PARAM_BLOB_OK) {
             config_refused(param_blob_status_name(st));

@@ -131,26 +131,6 @@ static bool parse_us(const char *s, uint64_t *out)
     return true;
 }
 
-/* "--name VALUE" or "--name=VALUE" (as build/landd takes them): the value, advancing *i
- * past a separate one; NULL when argv[*i] is not this option. */
-static const char *option_value(const char *name, int argc, char *argv[], int *i)
-{
-    const char *a = argv[*i];
-    const size_t n = strlen(name);
-    const char *v = NULL;
-    if (strncmp(a, name, n) == 0) {
-        if (a[n] == '=') {
-            v = &a[n + 1];
-        } else if ((a[n] == '\0') && ((*i + 1) < argc)) {
-            *i += 1;
-            v = argv[*i];
-        } else {
-            v = NULL;
-        }
-    }
-    return v;
-}
-
 int main(int argc, char *argv[])
 {
     static cli_options_t opt; /* what cli_configure needs: vehicle, params file, --param */
@@ -165,28 +145,28 @@ int main(int argc, char *argv[])
         const char *a = argv[i];
         const bool has_next = (i + 1) < argc;
         const char *v = NULL;
+        bool matched = false;
+        char cfg_err[64];
+        const int cfg = cli_config_arg(argc, argv, &i, &opt, "replay", cfg_err, sizeof(cfg_err));
+        if (cfg < 0) {
+            fprintf(stderr, "%s\n", cfg_err);
+            return CLI_EXIT_USAGE;
+        }
+        if (cfg > 0) {
+            continue;
+        }
         if ((strcmp(a, "-h") == 0) || (strcmp(a, "--help") == 0)) {
             usage(stdout);
             return 0;
-        } else if ((v = option_value("--vehicle", argc, argv, &i)) != NULL) {
-            opt.vehicle = v;
-        } else if ((v = option_value("--params", argc, argv, &i)) != NULL) {
-            opt.params_file = v;
-        } else if ((v = option_value("--param", argc, argv, &i)) != NULL) {
-            if (opt.n_assign >= CLI_MAX_ASSIGN) {
-                fprintf(stderr, "replay: too many --param\n");
-                return CLI_EXIT_USAGE;
-            }
-            opt.assign[opt.n_assign++].text = v;
         } else if ((strcmp(a, "-o") == 0) && has_next) {
             out_path = argv[++i];
-        } else if ((v = option_value("--csv", argc, argv, &i)) != NULL) {
+        } else if ((v = cli_option_value(argc, argv, &i, "--csv", &matched)) != NULL) {
             csv_path = v;
-        } else if ((v = option_value("--trace", argc, argv, &i)) != NULL) {
+        } else if ((v = cli_option_value(argc, argv, &i, "--trace", &matched)) != NULL) {
             trace_path = v;
-        } else if ((v = option_value("--iface", argc, argv, &i)) != NULL) {
+        } else if ((v = cli_option_value(argc, argv, &i, "--iface", &matched)) != NULL) {
             r.iface = v;
-        } else if ((v = option_value("--from", argc, argv, &i)) != NULL) {
+        } else if ((v = cli_option_value(argc, argv, &i, "--from", &matched)) != NULL) {
             if (!parse_us(v, &r.from_us)) {
                 fprintf(stderr, "replay: --from takes a time in microseconds, not '%s'\n", v);
                 return CLI_EXIT_USAGE;
@@ -280,7 +260,7 @@ int main(int argc, char *argv[])
     fprintf(stderr,
             "replay: vehicle %s: %" PRIu64 " frames (%" PRIu64 " rejected), %" PRIu64 " steps (%" PRIu64
             " backup), %u transitions\n",
-            loop.node.det.vehicle != NULL ? loop.node.det.vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
+            (loop.node.det != NULL) && (loop.node.det->vehicle != NULL) ? loop.node.det->vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
             (unsigned)loop.node.transitions);
     for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
         /* A log that could not be opened is a run not made: nothing replaces the outputs. */

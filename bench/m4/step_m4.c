@@ -41,13 +41,24 @@
 
 static node_t node;  /* the receive path of passes 1 and 2 */
 static node_t pnode; /* pass 3 */
-static landd_t core;
+static landd_t core, pcore;
 static mc_direct_t direct;
 
 static uint64_t ticks_core, ticks_direct, ticks_empty, ticks_node;
 static uint32_t stack_core, stack_direct, stack_node, stack_rx;
 static bool stack_overflow;
 static uint64_t steps, backup_steps, frames, transitions, mismatches, node_steps;
+
+/* The intake: node_handle_frame on every frame of the flight (classification, decode, E2E,
+ * the core's whole-sample write), and an empty call of its signature to subtract. */
+static uint64_t ticks_rx, ticks_rx_empty;
+
+__attribute__((noipa)) static bool empty_rx(node_t *n, const node_frame_t *f)
+{
+    (void)n;
+    (void)f;
+    return false;
+}
 
 __attribute__((noipa)) static landd_status_t empty_step(landd_t *d, uint64_t t, const landd_inputs_t *in,
                                                         landd_output_t *o)
@@ -122,7 +133,7 @@ static void step(run_t *r, uint64_t t)
     }
 #endif
     if ((r->pass == PASS_NODE) || (r->pass == PASS_NODE_STACK)) {
-        node_tx_t tx[NODE_MAX_TX];
+        node_frame_t tx[NODE_MAX_TX];
         unsigned n_tx = 0;
         if (r->pass == PASS_NODE) {
             TIMED(ticks_node, (void)node_step(&pnode, t, tx, &n_tx));
@@ -158,8 +169,11 @@ static void run(const bench_run_t *br, pass_t pass)
 {
     run_t r = {.pass = pass};
     (void)landd_init(&core, &landd_spec, &landd_vehicle_mc);
+    /* node only takes the frames in (core steps on its inputs); pnode steps a detector of
+     * its own, configured as core is. */
+    (void)landd_init(&pcore, &landd_spec, &landd_vehicle_mc);
     node_init(&node, &core, 0);
-    node_init(&pnode, &core, 0);
+    node_init(&pnode, &pcore, 0);
     mc_direct_init(&direct, core.param);
     node_t *n = ((pass == PASS_NODE) || (pass == PASS_NODE_STACK)) ? &pnode : &node;
     const uint64_t t0 = bench_frames[br->first].t_us;
@@ -176,11 +190,20 @@ static void run(const bench_run_t *br, pass_t pass)
             }
             step(&r, due);
         }
+        node_frame_t nf = {t, f->id, f->flags, f->len, {0}};
+        for (unsigned k = 0; k < f->len; k++) {
+            nf.data[k] = f->data[k];
+        }
         bool trigger;
         if (pass == PASS_STACK) {
-            PROBE(stack_rx, trigger = node_handle_frame(n, f->id, f->flags, f->data, f->len, t));
+            PROBE(stack_rx, trigger = node_handle_frame(n, &nf));
+        } else if (pass == PASS_TIMED) {
+            TIMED(ticks_rx, trigger = node_handle_frame(n, &nf));
+            bool none = false;
+            TIMED(ticks_rx_empty, none = empty_rx(n, &nf));
+            (void)none;
         } else {
-            trigger = node_handle_frame(n, f->id, f->flags, f->data, f->len, t);
+            trigger = node_handle_frame(n, &nf);
         }
         if (pass == PASS_TIMED) {
             frames++;
@@ -262,7 +285,7 @@ int main(void)
 
     for (unsigned k = 0; k < bench_n_runs; k++) {
         const bench_run_t *br = &bench_runs[k];
-        ticks_core = ticks_direct = ticks_empty = ticks_node = 0;
+        ticks_core = ticks_direct = ticks_empty = ticks_node = ticks_rx = ticks_rx_empty = 0;
         stack_core = stack_direct = stack_node = stack_rx = 0;
         steps = backup_steps = frames = transitions = mismatches = node_steps = 0;
         stack_overflow = false;
@@ -282,6 +305,8 @@ int main(void)
         put("ticks_empty", ticks_empty);
         put("node_steps", node_steps);
         put("ticks_node", ticks_node);
+        put("ticks_rx", ticks_rx);
+        put("ticks_rx_empty", ticks_rx_empty);
         put("stack_core", stack_core);
         put("stack_direct", stack_direct);
         put("stack_node_step", stack_node);

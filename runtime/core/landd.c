@@ -45,12 +45,9 @@ float landd_get_param(const landd_t *d, unsigned id)
     return ((d != NULL) && (d->spec != NULL) && (id < d->spec->n_params)) ? d->param[id] : NAN;
 }
 
-landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule)
+/* One value on its own: finite, in range, whole where the type asks it. */
+static landd_status_t value_ok(const landd_param_info_t *p, float value)
 {
-    if ((d == NULL) || (d->spec == NULL) || (id >= d->spec->n_params)) {
-        return LANDD_ERR_ARG;
-    }
-    const landd_param_info_t *p = &d->spec->params[id];
     if (!is_finite(value)) {
         return LANDD_ERR_NOT_FINITE;
     }
@@ -60,20 +57,73 @@ landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *f
     if ((p->type != (uint8_t)LANDD_PTYPE_FLOAT) && (floorf(value) != value)) {
         return LANDD_ERR_NOT_INTEGER;
     }
-    /* Rules see the candidate set; the live set changes only if every rule holds. */
-    float candidate[LANDD_MAX_PARAMS];
-    (void)memcpy(candidate, d->param, sizeof(candidate));
-    candidate[id] = value;
-    for (unsigned r = 0; r < d->spec->n_rules; r++) {
-        if (!d->spec->rules[r].holds(candidate)) {
+    return LANDD_OK;
+}
+
+/* Every rule on a candidate set. */
+static landd_status_t rules_hold(const landd_spec_t *spec, const float *candidate, unsigned *failed_rule)
+{
+    for (unsigned r = 0; r < spec->n_rules; r++) {
+        if (!spec->rules[r].holds(candidate)) {
             if (failed_rule != NULL) {
                 *failed_rule = r;
             }
             return LANDD_ERR_RULE;
         }
     }
-    d->param[id] = value;
     return LANDD_OK;
+}
+
+landd_status_t landd_check_param(const landd_t *d, unsigned id, float value, unsigned *failed_rule)
+{
+    if ((d == NULL) || (d->spec == NULL) || (id >= d->spec->n_params)) {
+        return LANDD_ERR_ARG;
+    }
+    const landd_status_t st = value_ok(&d->spec->params[id], value);
+    if (st != LANDD_OK) {
+        return st;
+    }
+    /* Rules see the candidate set; the live set is not touched. */
+    float candidate[LANDD_MAX_PARAMS];
+    (void)memcpy(candidate, d->param, sizeof(candidate));
+    candidate[id] = value;
+    return rules_hold(d->spec, candidate, failed_rule);
+}
+
+landd_status_t landd_set_param(landd_t *d, unsigned id, float value, unsigned *failed_rule)
+{
+    const landd_status_t st = landd_check_param(d, id, value, failed_rule);
+    if (st == LANDD_OK) {
+        d->param[id] = value;
+    }
+    return st;
+}
+
+landd_status_t landd_set_params(landd_t *d, const float *values, uint32_t mask, unsigned *failed_rule)
+{
+    if ((d == NULL) || (d->spec == NULL) || (values == NULL)) {
+        return LANDD_ERR_ARG;
+    }
+    const unsigned n = d->spec->n_params;
+    if ((n < 32u) && ((mask >> n) != 0u)) {
+        return LANDD_ERR_ARG; /* a bit for a parameter this spec does not have */
+    }
+    float candidate[LANDD_MAX_PARAMS];
+    (void)memcpy(candidate, d->param, sizeof(candidate));
+    for (unsigned i = 0; (i < n) && (i < 32u); i++) {
+        if ((mask & ((uint32_t)1u << i)) != 0u) {
+            const landd_status_t st = value_ok(&d->spec->params[i], values[i]);
+            if (st != LANDD_OK) {
+                return st;
+            }
+            candidate[i] = values[i];
+        }
+    }
+    const landd_status_t st = rules_hold(d->spec, candidate, failed_rule);
+    if (st == LANDD_OK) {
+        (void)memcpy(d->param, candidate, sizeof(candidate));
+    }
+    return st;
 }
 
 void landd_inputs_clear(landd_inputs_t *in)
@@ -91,29 +141,37 @@ static bool value_acceptable(const landd_signal_info_t *s, float v)
     return (s->type == (uint8_t)LANDD_STYPE_FLOAT) || (floorf(v) == v);
 }
 
-landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
-                                  uint64_t now_us, const float *values, unsigned n, uint64_t *rejected)
+/* The signals of group g whose values a write would reject (signal bits); no state touched. */
+static uint64_t rejected_values(const landd_spec_t *spec, const landd_group_info_t *g, const float *values)
 {
-    if ((in == NULL) || (spec == NULL) || (values == NULL) || (group >= spec->n_groups) ||
-        (n != spec->groups[group].count)) {
-        return LANDD_ERR_ARG;
+    uint64_t bad = 0u;
+    for (unsigned k = 0; k < g->count; k++) {
+        const unsigned i = (unsigned)g->first + k;
+        if (!value_acceptable(&spec->signals[i], values[k])) {
+            bad |= LANDD_BIT(i);
+        }
     }
+    return bad;
+}
+
+/* Stores a checked sample: bad (signal bits) are stored as lost, the rest as good. */
+static void commit_sample(landd_inputs_t *in, const landd_spec_t *spec, unsigned group, uint64_t now_us,
+                          const float *values, uint64_t bad)
+{
     const landd_group_info_t *g = &spec->groups[group];
-    uint64_t bad = 0;
-    for (unsigned k = 0; k < n; k++) {
+    for (unsigned k = 0; k < g->count; k++) {
         const unsigned i = (unsigned)g->first + k;
         const uint64_t bit = LANDD_BIT(i);
-        if (value_acceptable(&spec->signals[i], values[k])) {
+        if ((bad & bit) == 0u) {
             in->value[i] = values[k];
             in->good |= bit;
         } else {
             in->good &= ~bit;
-            bad |= bit;
         }
     }
     /* A signal whose validity flag is false (or rejected) is not good either;
      * the generator only allows flags of the same group, so they were just written. */
-    for (unsigned k = 0; k < n; k++) {
+    for (unsigned k = 0; k < g->count; k++) {
         const unsigned i = (unsigned)g->first + k;
         const int vb = (int)spec->signals[i].valid_by;
         if ((vb >= 0) && (((in->good & LANDD_BIT((unsigned)vb)) == 0u) || (in->value[vb] == 0.0f))) {
@@ -122,10 +180,54 @@ landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, 
     }
     in->stamp_us[group] = now_us;
     in->received |= (uint32_t)1u << group;
+}
+
+static bool write_args_ok(const landd_inputs_t *in, const landd_spec_t *spec, unsigned group, const float *values,
+                          unsigned n)
+{
+    return (in != NULL) && (spec != NULL) && (values != NULL) && (group < spec->n_groups) &&
+           (n == spec->groups[group].count);
+}
+
+landd_status_t landd_inputs_write(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                  uint64_t now_us, const float *values, unsigned n, uint64_t *rejected)
+{
+    if (!write_args_ok(in, spec, group, values, n)) {
+        return LANDD_ERR_ARG;
+    }
+    const uint64_t bad = rejected_values(spec, &spec->groups[group], values);
+    commit_sample(in, spec, group, now_us, values, bad);
     if (rejected != NULL) {
         *rejected = bad;
     }
     return (bad != 0u) ? LANDD_ERR_REJECTED : LANDD_OK;
+}
+
+landd_status_t landd_inputs_write_whole(landd_inputs_t *in, const landd_spec_t *spec, unsigned group,
+                                        uint64_t now_us, const float *values, unsigned n, uint64_t lost_ok,
+                                        uint64_t *rejected)
+{
+    if (!write_args_ok(in, spec, group, values, n)) {
+        return LANDD_ERR_ARG;
+    }
+    const landd_group_info_t *g = &spec->groups[group];
+    const uint64_t bad = rejected_values(spec, g, values);
+    const uint64_t refused = bad & ~(lost_ok << g->first);
+    if (rejected != NULL) {
+        *rejected = refused;
+    }
+    if (refused != 0u) {
+        return LANDD_ERR_REJECTED;
+    }
+    commit_sample(in, spec, group, now_us, values, bad);
+    return LANDD_OK;
+}
+
+/* The one definition of freshness: written (received, in->received read once by the
+ * caller), not in the future, younger than the timeout. */
+static bool group_fresh(const landd_group_info_t *gi, uint32_t received, uint64_t stamp, unsigned g, uint64_t now_us)
+{
+    return ((received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us);
 }
 
 static uint64_t fresh_signals(const landd_spec_t *spec, uint64_t now_us, const landd_inputs_t *in)
@@ -134,12 +236,34 @@ static uint64_t fresh_signals(const landd_spec_t *spec, uint64_t now_us, const l
     const uint32_t received = in->received;
     for (unsigned g = 0; g < spec->n_groups; g++) {
         const landd_group_info_t *gi = &spec->groups[g];
-        const uint64_t stamp = in->stamp_us[g];
-        if (((received & ((uint32_t)1u << g)) != 0u) && (stamp <= now_us) && ((now_us - stamp) < gi->timeout_us)) {
+        if (group_fresh(gi, received, in->stamp_us[g], g, now_us)) {
             mask |= ((LANDD_BIT(gi->count) - 1u) << gi->first);
         }
     }
     return mask;
+}
+
+uint32_t landd_received_groups(const landd_inputs_t *in) { return (in != NULL) ? in->received : 0u; }
+
+uint32_t landd_fresh_groups(const landd_spec_t *spec, const landd_inputs_t *in, uint64_t now_us)
+{
+    uint32_t mask = 0u;
+    const uint32_t received = (in != NULL) ? in->received : 0u;
+    for (unsigned g = 0; (spec != NULL) && (in != NULL) && (g < spec->n_groups); g++) {
+        if (group_fresh(&spec->groups[g], received, in->stamp_us[g], g, now_us)) {
+            mask |= (uint32_t)1u << g;
+        }
+    }
+    return mask;
+}
+
+bool landd_input_good(const landd_inputs_t *in, unsigned sig, float *value)
+{
+    const bool good = (in != NULL) && (sig < (unsigned)LANDD_MAX_SIGNALS) && ((in->good & LANDD_BIT(sig)) != 0u);
+    if (good && (value != NULL)) {
+        *value = in->value[sig];
+    }
+    return good;
 }
 
 /* PX4's Hysteresis: the flag follows the request once it has been held for the dwell.

@@ -14,10 +14,10 @@ static unsigned popcount32(uint32_t bits)
     return c;
 }
 
-void node_init(node_t *n, const landd_t *configured, uint64_t now_us)
+void node_init(node_t *n, landd_t *det, uint64_t now_us)
 {
     (void)memset(n, 0, sizeof(*n));
-    n->det = *configured;
+    n->det = det;
     landd_inputs_clear(&n->in);
     n->start_us = now_us;
     n->last_frame = -1;
@@ -57,56 +57,43 @@ static node_rx_t reject(node_t *n, node_rx_t why)
     return why;
 }
 
-/* Decides what an input frame's bad fields mean (see node.h): returns NODE_RX_GOOD when
- * each one is "not available" on a signal its own frame marks invalid (*benign gets
- * those, as signal bits), else the cause that rejects the frame. */
-static node_rx_t judge_bad_fields(const landd_frame_info_t *fi, const uint8_t *data, uint8_t len,
-                                  const float *values, uint64_t bad, uint64_t *benign)
+/* Decides what an input frame's unusable fields mean (see node.h), from why the codec found
+ * each unusable: NODE_RX_GOOD when each one is "not available" on a signal its own frame marks
+ * invalid (*benign gets those, group-relative), else the cause that rejects the frame. */
+static node_rx_t judge_faults(const landd_frame_info_t *fi, const float *values, const landd_field_faults_t *why,
+                              uint64_t *benign)
 {
-    const landd_group_info_t *g = &landd_spec.groups[fi->group];
-    bool range = false;
-    bool invalid = false;
     *benign = 0u;
-    for (unsigned k = 0; k < fi->n_fields; k++) {
-        if ((bad & LANDD_BIT(k)) == 0u) {
-            continue;
-        }
-        const landd_field_t *f = &fi->fields[k];
-        uint64_t raw = 0;
-        (void)landd_bits_get(data, len, &f->bits, &raw);
-        const int64_t r = f->is_signed ? landd_sign_extend(raw, f->bits.length) : (int64_t)raw;
-        if (!f->has_invalid || (r != f->invalid_raw)) {
-            range = true;
-            continue;
+    if (why->out_of_range != 0u) {
+        return NODE_RX_RANGE;
+    }
+    const landd_group_info_t *g = &landd_spec.groups[fi->group];
+    const uint64_t bad = why->not_available;
+    for (uint64_t m = bad; m != 0u; m &= m - 1u) {
+        unsigned k = 0u;
+        while ((m & LANDD_BIT(k)) == 0u) {
+            k++;
         }
         /* "Not available": fine if the signal's validity flag, in this very frame, is a
          * good 0 (the sender says so itself); otherwise the frame contradicts itself. */
-        const unsigned sig = (unsigned)g->first + k;
-        const int vb = (int)landd_spec.signals[sig].valid_by; /* an index or -1, not a character */
+        const int vb = (int)landd_spec.signals[(unsigned)g->first + k].valid_by; /* an index or -1 */
         const bool flag_in_frame = (vb >= (int)g->first) && (vb < ((int)g->first + (int)g->count));
         const unsigned vk = flag_in_frame ? ((unsigned)vb - (unsigned)g->first) : 0u;
-        if (flag_in_frame && ((bad & LANDD_BIT(vk)) == 0u) && (values[vk] == 0.0f)) {
-            *benign |= LANDD_BIT(sig);
-        } else {
-            invalid = true;
+        if (!flag_in_frame || ((bad & LANDD_BIT(vk)) != 0u) || (values[vk] != 0.0f)) {
+            return NODE_RX_INVALID;
         }
+        *benign |= LANDD_BIT(k);
     }
-    if (range) {
-        return NODE_RX_RANGE;
-    }
-    return invalid ? NODE_RX_INVALID : NODE_RX_GOOD;
+    return NODE_RX_GOOD;
 }
 
-/* The end-to-end check of a protected frame whose DLC is right: decide first, then move the
+/* The end-to-end check of a protected frame whose DLC is right (the unpack checked it): decide first, then move the
  * receiver's state only for a frame the decision accepts (landd_e2e.h), so that nothing
  * refused, a replay included, can shift what the next frame must carry. */
 static node_rx_t check_e2e(node_t *n, unsigned frame, const uint8_t *data, uint8_t len)
 {
     const landd_e2e_config_t *cfg = landd_frames[frame].e2e;
     landd_e2e_state_t *st = &n->e2e_rx[frame];
-    if (data == NULL) {
-        return NODE_RX_DLC; /* a protected frame has at least 2 bytes */
-    }
     const landd_e2e_status_t s = landd_e2e_check(cfg, st, data, len);
     switch (s) {
     case LANDD_E2E_OK:
@@ -129,95 +116,74 @@ static node_rx_t check_e2e(node_t *n, unsigned frame, const uint8_t *data, uint8
     }
 }
 
-static node_rx_t classify_and_store(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len,
-                                    uint64_t now_us)
+static node_rx_t classify_and_store(node_t *n, const node_frame_t *rx)
 {
     n->last_frame = -1;
     n->last_bad_mask = 0u;
-    if ((flags & NODE_FRAME_ERR) != 0u) {
+    if ((rx->flags & NODE_FRAME_ERR) != 0u) {
         return reject(n, NODE_RX_ERROR);
     }
-    const int frame = landd_frame_lookup(id, (flags & NODE_FRAME_EXT) != 0u);
+    const int frame = landd_frame_lookup(rx->id, (rx->flags & NODE_FRAME_EXT) != 0u);
     n->last_frame = frame;
-    if ((flags & NODE_FRAME_RTR) != 0u) {
+    if ((rx->flags & NODE_FRAME_RTR) != 0u) {
         return reject(n, NODE_RX_RTR); /* a request, never data, whatever its ID */
     }
-    if ((frame < 0) || (landd_frames[frame].direction != (uint8_t)LANDD_DIR_IN) ||
-        (landd_frames[frame].group < 0)) {
-        /* An output frame's ID coming in (another node, a loop) is not an input either. */
+    if (frame < 0) {
         return reject(n, NODE_RX_UNKNOWN);
     }
-    const landd_frame_info_t *fi = &landd_frames[frame];
-    if (((data == NULL) && (len > 0u)) || (len != fi->dlc)) {
-        return reject(n, NODE_RX_DLC);
-    }
-    if (fi->e2e != NULL) {
-        const node_rx_t e = check_e2e(n, (unsigned)frame, data, len);
-        if (e != NODE_RX_GOOD) {
-            return reject(n, e);
-        }
-    }
+    /* Decoded once, here; the unpack is also where direction and length are checked. Nothing
+     * of it is used before the end-to-end check has passed. */
     float values[LANDD_FRAMES_MAX_VALUES];
-    uint64_t bad = 0u;
-    const landd_codec_status_t cs = landd_frame_unpack((unsigned)frame, data, len, values, &bad);
-    n->last_bad_mask = bad;
+    landd_field_faults_t why = {0u, 0u};
+    const landd_codec_status_t cs = landd_frame_unpack((unsigned)frame, rx->data, rx->len, values, &why);
     if (cs == LANDD_CODEC_ERR_DLC) {
         return reject(n, NODE_RX_DLC);
     }
     if ((cs != LANDD_CODEC_OK) && (cs != LANDD_CODEC_SOME_BAD)) {
+        /* An output frame's ID coming in (another node, a loop) is not an input either. */
         return reject(n, NODE_RX_UNKNOWN);
     }
+    const landd_frame_info_t *fi = &landd_frames[frame];
+    if (fi->e2e != NULL) {
+        const node_rx_t e = check_e2e(n, (unsigned)frame, rx->data, rx->len);
+        if (e != NODE_RX_GOOD) {
+            return reject(n, e);
+        }
+    }
+    n->last_bad_mask = why.not_available | why.out_of_range;
     uint64_t benign = 0u;
     if (cs == LANDD_CODEC_SOME_BAD) {
-        const node_rx_t v = judge_bad_fields(fi, data, len, values, bad, &benign);
+        const node_rx_t v = judge_faults(fi, values, &why, &benign);
         if (v != NODE_RX_GOOD) {
             return reject(n, v);
         }
     }
-    /* Try the write on a copy: landd_inputs_write applies its own checks (range, bool,
-     * enum membership) and marks what it refuses, but it writes as it goes. Only a frame
-     * that it takes whole (apart from the benign "not available" fields) is kept. */
-    landd_inputs_t trial;
-    trial = n->in;
+    /* The core checks the whole sample (range, bool, enum membership) before it stores any of
+     * it: a frame it refuses (apart from the benign "not available" fields) changes nothing. */
     uint64_t refused = 0u;
-    const landd_status_t st = landd_inputs_write(&trial, &landd_spec, (unsigned)fi->group, now_us, values,
-                                                 fi->n_fields, &refused);
-    if ((st != LANDD_OK) && (st != LANDD_ERR_REJECTED)) {
-        return reject(n, NODE_RX_UNKNOWN);
-    }
-    if ((refused & ~benign) != 0u) {
-        n->last_bad_mask |= (refused & ~benign) >> landd_spec.groups[fi->group].first;
+    const landd_status_t st = landd_inputs_write_whole(&n->in, &landd_spec, (unsigned)fi->group, rx->t_us, values,
+                                                       fi->n_fields, benign, &refused);
+    if (st == LANDD_ERR_REJECTED) {
+        n->last_bad_mask |= refused >> landd_spec.groups[fi->group].first;
         return reject(n, NODE_RX_RANGE);
     }
-    n->in = trial;
+    if (st != LANDD_OK) {
+        return reject(n, NODE_RX_UNKNOWN);
+    }
     return NODE_RX_GOOD;
 }
 
-bool node_handle_frame(node_t *n, uint32_t id, unsigned flags, const uint8_t *data, uint8_t len, uint64_t now_us)
+bool node_handle_frame(node_t *n, const node_frame_t *f)
 {
     n->counters.rx_frames++;
-    n->last_rx = classify_and_store(n, id, flags, data, len, now_us);
+    n->last_rx = classify_and_store(n, f);
     return (n->last_rx == NODE_RX_GOOD) && (n->last_frame == (int)LANDD_NODE_STEP_FRAME);
 }
 
-/* Groups written within their timeout, as the core judges freshness. */
-static uint32_t fresh_groups(const node_t *n, uint64_t now_us)
-{
-    uint32_t mask = 0u;
-    for (unsigned g = 0; g < landd_spec.n_groups; g++) {
-        const bool seen = (n->in.received & (1u << g)) != 0u;
-        if (seen && (n->in.stamp_us[g] <= now_us) &&
-            ((now_us - n->in.stamp_us[g]) < landd_spec.groups[g].timeout_us)) {
-            mask |= 1u << g;
-        }
-    }
-    return mask;
-}
-
-static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
+static bool emit(node_t *n, unsigned frame, uint64_t now_us, node_frame_t *tx, unsigned *n_tx)
 {
     const landd_frame_info_t *fi = &landd_frames[frame];
-    node_tx_t *t = &tx[*n_tx];
+    node_frame_t *t = &tx[*n_tx];
     (void)memset(t, 0, sizeof(*t));
     if (landd_frame_pack(frame, &n->out, &n->counters, n->counter[frame], t->data) != LANDD_CODEC_OK) {
         return false; /* cannot happen with generated tables; never send a half-built frame */
@@ -228,10 +194,10 @@ static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
         }
         n->e2e_tx[frame] = (uint8_t)((n->e2e_tx[frame] + 1u) % LANDD_E2E_COUNTER_MODULO);
     }
+    t->t_us = now_us;
     t->id = fi->id;
-    t->extended = fi->extended;
+    t->flags = fi->extended ? (uint8_t)NODE_FRAME_EXT : 0u;
     t->len = fi->dlc;
-    t->frame = frame;
     n->counter[frame]++;
     (*n_tx)++;
     return true;
@@ -240,7 +206,7 @@ static bool emit(node_t *n, unsigned frame, node_tx_t *tx, unsigned *n_tx)
 /* The node's own disarm checks (node.h, 1-4); NULL when all pass, else the first failing. */
 static const char *disarm_blocker(const node_t *n, uint64_t now_us, bool time_fault)
 {
-    const float delay_s = landd_get_param(&n->det, LANDD_PARAM_COM_DISARM_LAND);
+    const float delay_s = landd_get_param(n->det, LANDD_PARAM_COM_DISARM_LAND);
     if (!n->armed) {
         return "vehicle not known to be armed";
     }
@@ -262,8 +228,9 @@ static const char *disarm_blocker(const node_t *n, uint64_t now_us, bool time_fa
 static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_fault)
 {
     const unsigned vs = LANDD_GROUP_VEHICLE_STATUS;
-    const bool status_ok = ((fresh & (1u << vs)) != 0u) && ((n->in.good & LANDD_BIT(LANDD_SIG_ARMED)) != 0u);
-    n->armed = status_ok && (n->in.value[LANDD_SIG_ARMED] == 1.0f);
+    float armed = 0.0f;
+    const bool status_ok = ((fresh & (1u << vs)) != 0u) && landd_input_good(&n->in, LANDD_SIG_ARMED, &armed);
+    n->armed = status_ok && (armed == 1.0f);
     if (status_ok && !n->armed) {
         n->takeoff_seen = false; /* disarmed: the next arming needs a take-off of its own */
     }
@@ -293,13 +260,13 @@ static void track_safety(node_t *n, uint64_t now_us, uint32_t fresh, bool time_f
     }
 }
 
-landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_tx)
+landd_status_t node_step(node_t *n, uint64_t now_us, node_frame_t *tx, unsigned *n_tx)
 {
     *n_tx = 0;
     const uint32_t before = n->out.states;
     const bool first = !n->stepped;
     const bool time_fault = n->stepped && (now_us < n->last_step_us);
-    const landd_status_t st = landd_step(&n->det, now_us, &n->in, &n->out);
+    const landd_status_t st = landd_step(n->det, now_us, &n->in, &n->out);
     if (st == LANDD_ERR_TIME) {
         n->counters.time_faults++;
     }
@@ -308,11 +275,11 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
     n->changed = first ? 0u : (before ^ n->out.states);
     n->transitions += popcount32(n->changed);
 
-    const uint32_t fresh = fresh_groups(n, now_us);
+    const uint32_t fresh = landd_fresh_groups(&landd_spec, &n->in, now_us);
     const uint32_t all_groups = (uint32_t)((1ULL << landd_spec.n_groups) - 1u);
     n->counters.lost_groups = all_groups & ~fresh;
     n->counters.uptime_s = (uint32_t)((now_us >= n->start_us) ? ((now_us - n->start_us) / 1000000u) : 0u);
-    n->disarm_waits = LANDD_REQUIRED_GROUPS & ~n->in.received & all_groups;
+    n->disarm_waits = LANDD_REQUIRED_GROUPS & ~landd_received_groups(&n->in) & all_groups;
 #ifdef LANDD_NODE_DISARM_WAITS
     n->counters.disarm_waits = n->disarm_waits; /* on the bus where the spec has a field for it */
 #endif
@@ -369,7 +336,7 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
         default:
             break;
         }
-        if (send && !emit(n, f, tx, n_tx) && (fi->send == (uint8_t)LANDD_SEND_ON_RISING)) {
+        if (send && !emit(n, f, now_us, tx, n_tx) && (fi->send == (uint8_t)LANDD_SEND_ON_RISING)) {
             n->disarms_sent--; /* not built, so not sent */
             n->disarm_pending = true;
         }
@@ -386,15 +353,21 @@ landd_status_t node_step(node_t *n, uint64_t now_us, node_tx_t *tx, unsigned *n_
     return st;
 }
 
-void node_tx_failed(node_t *n, const node_tx_t *tx)
+void node_tx_failed(node_t *n, const node_frame_t *tx)
 {
     n->counters.bus_errors++;
-    if ((tx->frame < LANDD_N_FRAMES) && (landd_frames[tx->frame].send == (uint8_t)LANDD_SEND_ON_RISING)) {
+    if (node_is_disarm(tx)) {
         if (n->disarms_sent > 0u) {
             n->disarms_sent--;
         }
         n->disarm_pending = true; /* retried next step, if the request and the checks still hold */
     }
+}
+
+bool node_is_disarm(const node_frame_t *f)
+{
+    const int frame = landd_frame_lookup(f->id, (f->flags & NODE_FRAME_EXT) != 0u);
+    return (frame >= 0) && (landd_frames[frame].send == (uint8_t)LANDD_SEND_ON_RISING);
 }
 
 void node_bus_error(node_t *n) { n->counters.bus_errors++; }

@@ -50,8 +50,7 @@ void cli_print_version(FILE *f)
     fprintf(f, "landd %s (spec version %d)\n", LANDD_GEN_VERSION, LANDD_SPEC_VERSION);
 }
 
-/* "--name VALUE" or "--name=VALUE": returns the value, advancing *i past it, or NULL. */
-static const char *option_value(int argc, char *const argv[], int *i, const char *name, bool *matched)
+const char *cli_option_value(int argc, char *const argv[], int *i, const char *name, bool *matched)
 {
     const char *a = argv[*i];
     const size_t n = strlen(name);
@@ -72,6 +71,36 @@ static const char *option_value(int argc, char *const argv[], int *i, const char
     }
     *i += 1;
     return argv[*i];
+}
+
+int cli_config_arg(int argc, char *const argv[], int *i, cli_options_t *o, const char *prog, char *err, size_t errlen)
+{
+    static const char *const names[] = {"--vehicle", "--params", "--param"};
+    for (size_t k = 0; k < (sizeof(names) / sizeof(names[0])); k++) {
+        bool matched = false;
+        const int at = *i;
+        const char *v = cli_option_value(argc, argv, i, names[k], &matched);
+        if (!matched) {
+            continue;
+        }
+        if (v == NULL) {
+            *i = at;
+            return 0; /* no value follows: not taken as one (the caller reports it as it does) */
+        }
+        if (k == 0u) {
+            o->vehicle = v;
+        } else if (k == 1u) {
+            o->params_file = v;
+        } else {
+            if (o->n_assign >= CLI_MAX_ASSIGN) {
+                snprintf(err, errlen, "%s: too many --param", prog);
+                return -1;
+            }
+            o->assign[o->n_assign++].text = v;
+        }
+        return 1;
+    }
+    return 0;
 }
 
 cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err, size_t errlen)
@@ -96,7 +125,7 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
         bool known = false;
         for (size_t k = 0; k < (sizeof(valued) / sizeof(valued[0])) && !known; k++) {
             bool matched = false;
-            const char *v = option_value(argc, argv, &i, valued[k], &matched);
+            const char *v = cli_option_value(argc, argv, &i, valued[k], &matched);
             if (!matched) {
                 continue;
             }
