@@ -21,8 +21,11 @@ $(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h tools/ca
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -Iruntime/linux -Itools $< tools/candump_line.c tools/candump_file.c tools/out_file.c $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
+# The folders the target names are made here: on a fresh clone neither REPLAY_OUT nor HTML's
+# folder is there yet, and the tool refuses --json/--html into a missing folder up front.
 replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd, every core (JOBS=N; BUS=1: sequential, also on vcan)
-	$(PYTHON) -m landtools replay --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json \
+	@mkdir -p "$(REPLAY_OUT)" $(if $(HTML),"$(dir $(HTML))")
+	$(PYTHON) -m landtools replay --replay $(REPLAY_BIN) --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json \
 	    $(if $(filter 1,$(BUS)),--bus,$(FLEET_ARGS)) $(LOGS)
 
 # The fleet path on small synthetic logs (~2 min): parallel workers, a row per failed log,

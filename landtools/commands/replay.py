@@ -109,8 +109,10 @@ def main(argv=None):
         print(f"landtools replay: {e}", file=sys.stderr)
         return 2
     for out in (a.json, a.html):
-        # Before the replay, not after it: a run of many logs lost for want of a folder.
-        if out and out != "-" and not os.path.isdir(os.path.dirname(os.path.abspath(out))):
+        # Before the replay, not after it: a run of many logs lost for want of a folder. The
+        # results folder itself is made by the run, so a file in it is not refused.
+        folder = os.path.dirname(os.path.abspath(out)) if out else None
+        if out and out != "-" and not os.path.isdir(folder) and folder != os.path.abspath(a.out):
             print(f"landtools replay: {out}: no such folder to write it in", file=sys.stderr)
             return 2
     paths = find_logs(a.logs)
