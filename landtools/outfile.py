@@ -14,6 +14,8 @@ import threading
 from pathlib import Path
 from typing import IO, Iterator, Union
 
+TMP_LETTERS = 8   # what tempfile.mkstemp adds after the prefix
+
 
 @contextlib.contextmanager
 def _sigterm_as_exit() -> Iterator[None]:
@@ -60,8 +62,15 @@ def replaced(path: Union[str, Path], binary: bool = False) -> Iterator[IO]:
 def _via_temporary(asked: str, mode: str) -> Iterator[IO]:
     target = os.path.realpath(asked)
     folder, name = os.path.split(target)
+    # "." + name + "." + mkstemp's 8 letters must fit in one name: a legal long name is cut
+    # short in the temporary one rather than refused.
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)  # O_EXCL: nothing there is followed
+        name_max = os.pathconf(folder or ".", "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    short = os.fsdecode(os.fsencode(name)[:max(1, name_max - 2 - TMP_LETTERS)])
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{short}.", dir=folder)  # O_EXCL: nothing there is followed
     except OSError as e:
         # Named by the file asked for, not by the hidden temporary one.
         raise type(e)(e.errno, e.strerror, asked) from None

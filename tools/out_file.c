@@ -11,6 +11,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* One file name's limit (NAME_MAX on Linux) and the letters mkostemp replaces. */
+#define OUT_FILE_NAME_MAX 255
+#define OUT_FILE_TMP_LETTERS "XXXXXX"
+
 /* The temporary files in flight, for the signal handler to remove. */
 static out_file_t *volatile open_files[OUT_FILE_MAX];
 
@@ -85,7 +89,10 @@ bool out_file_open(out_file_t *o, const char *path, const char *prog)
     const char *slash = strrchr(o->target, '/');
     const int dir_len = (slash == NULL) ? 0 : (int)(slash - o->target + 1);
     const char *base = o->target + dir_len;
-    if ((size_t)snprintf(o->tmp, sizeof(o->tmp), "%.*s.%s.XXXXXX", dir_len, o->target, base) >= sizeof(o->tmp)) {
+    /* ".name.XXXXXX" must fit in one name: a legal long name is cut short in the temporary one. */
+    const int base_max = OUT_FILE_NAME_MAX - (int)sizeof(".." OUT_FILE_TMP_LETTERS) + 1;
+    if ((size_t)snprintf(o->tmp, sizeof(o->tmp), "%.*s.%.*s." OUT_FILE_TMP_LETTERS, dir_len, o->target, base_max,
+                         base) >= sizeof(o->tmp)) {
         o->tmp[0] = '\0';
         return fail(prog, path, "path", ENAMETOOLONG);
     }

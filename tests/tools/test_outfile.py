@@ -108,3 +108,30 @@ def test_binary_output(tmp_path):
     with outfile.replaced(out, binary=True) as f:
         f.write(b"\x00\xff")
     assert out.read_bytes() == b"\x00\xff"
+
+
+LONGEST = 255   # NAME_MAX: the longest legal file name, in bytes
+
+
+@pytest.mark.parametrize("length", [250, LONGEST])
+def test_a_legal_long_name_is_written(tmp_path, length):
+    """The temporary file beside it is named from it, cut short: not ENAMETOOLONG."""
+    target = tmp_path / ("é" * ((length - 4) // 2) + "x" * ((length - 4) % 2) + ".txt")
+    assert len(os.fsencode(target.name)) == length
+    with outfile.replaced(target) as f:
+        f.write("whole")
+    assert target.read_text() == "whole" and _hidden(tmp_path) == []
+
+
+@pytest.mark.parametrize("length", [250, LONGEST])
+def test_the_harness_writes_a_legal_long_name(tmp_path, length):
+    r = subprocess.run(["make", "-s", "-C", ROOT, *paths.make_vars(), paths.make_target("replay")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    log = tmp_path / "in.log"
+    log.write_text("")
+    out = tmp_path / ("y" * (length - 4) + ".log")
+    r = subprocess.run([str(paths.BUILD / "replay"), "--vehicle", "mc", "-o", str(out), str(log)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert out.exists() and _hidden(tmp_path) == []
