@@ -7,10 +7,14 @@ DIR (default spec/, the working tree), both loaded by the generator, so what is 
 what the generator makes of them: parameters, rules, input groups and signals, CAN frames
 and their layouts, reported states and conditions, each vehicle's constants and elements
 (expressions as written), and each vehicle's state diagram (gen/landd_<vehicle>.dot) edge
-by edge. Prints "no change" when there is none. Exit 0, or 1 when either spec does not load
-(the generator's errors are printed).
+by edge; then every field of the spec's YAML files that changed, as written (file: key path:
+old -> new), so that an edit no summary above knows of (node.backup_step, the parameter
+protocol's IDs, an E2E field...) is never "no change". Prints "no change" when there is none.
+Exit 0, or 1 when either spec does not load (the generator's errors are printed) or REF is not
+a revision whose spec/ can be taken out.
 """
 import argparse
+import os
 import subprocess
 import sys
 import tarfile
@@ -40,14 +44,101 @@ def _load(spec_dir, label):
 
 def _spec_at(ref, into):
     """spec/ at git revision ref, extracted into the folder into."""
+    # A revision never starts with "-" (git check-ref-format): such a REF is refused, not
+    # handed to git as an option; --end-of-options keeps anything else a revision too.
+    if ref.startswith("-"):
+        raise SystemExit(f"spec-diff: {ref!r} is not a git revision (it would be read as an option)")
+    r = subprocess.run(["git", "rev-parse", "--verify", "--quiet", "--end-of-options", f"{ref}^{{commit}}"],
+                       cwd=ROOT, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"spec-diff: {ref!r} is not a git revision")
+    sha = r.stdout.strip()
     try:
-        tar = subprocess.run(["git", "archive", "--format=tar", ref, "spec"], cwd=ROOT, check=True,
+        tar = subprocess.run(["git", "archive", "--format=tar", sha, "spec"], cwd=ROOT, check=True,
                              capture_output=True).stdout
     except subprocess.CalledProcessError as e:
         raise SystemExit(f"spec-diff: git archive {ref} spec: {e.stderr.decode().strip()}")
     with tarfile.open(fileobj=BytesIO(tar)) as t:
-        t.extractall(into, filter="data") if hasattr(tarfile, "data_filter") else t.extractall(into)
+        for m in t.getmembers():
+            # what the data filter refuses, said as one line: a link out of spec/ names a file of
+            # another machine, not of the revision
+            if m.issym():
+                target = os.path.normpath(os.path.join(os.path.dirname(m.name), m.linkname))
+                if os.path.isabs(m.linkname) or not (target == "spec" or target.startswith("spec/")):
+                    raise SystemExit(f"spec-diff: {ref}: {m.name} is a link to {m.linkname}, outside spec/: "
+                                     "the revision's spec cannot be taken out")
+            elif not (m.isfile() or m.isdir() or m.islnk()):
+                raise SystemExit(f"spec-diff: {ref}: {m.name} is not a file or a folder")
+        try:
+            t.extractall(into, filter="data") if hasattr(tarfile, "data_filter") else t.extractall(into)
+        except (tarfile.TarError, OSError) as e:
+            raise SystemExit(f"spec-diff: {ref}: its spec/ cannot be taken out: {e}")
     return Path(into) / "spec"
+
+
+# --- every field as written --------------------------------------------------------------
+def _item_key(item, i, siblings):
+    """How a list item is named in a key path: by its name (`name:`, or the value of its first
+    key, as a vehicle's `- let: widened`) when that is unique in the list, else by index."""
+    def ident(x):
+        if isinstance(x, dict) and x:
+            if isinstance(x.get("name"), (str, int)):
+                return str(x["name"])
+            k, v = next(iter(x.items()))
+            if isinstance(v, (str, int)) and not isinstance(v, bool):
+                return f"{k} {v}"
+        return None
+    me = ident(item)
+    if me is not None and sum(1 for s in siblings if ident(s) == me) == 1:
+        return f"[{me}]"
+    return f"[{i}]"
+
+
+def _leaves(x, path, out):
+    if isinstance(x, dict) and x:
+        for k, v in x.items():
+            _leaves(v, f"{path}.{k}" if path else str(k), out)
+    elif isinstance(x, list) and any(isinstance(v, (dict, list)) for v in x):
+        for i, v in enumerate(x):
+            _leaves(v, path + _item_key(v, i, x), out)
+    else:   # a scalar, or a list of scalars (states, a chain) compared whole
+        out[path] = x
+
+
+def fields_of(docs):
+    """{"file: key.path": value} of every leaf of docs ({file: parsed YAML})."""
+    out = {}
+    for rel, doc in docs.items():
+        leaves = {}
+        _leaves(doc, "", leaves)
+        out.update({f"{rel}: {k}" if k else rel: v for k, v in leaves.items()})
+    return out
+
+
+def fields(spec_dir):
+    """fields_of the spec's YAML files (named relative to the spec folder)."""
+    import yaml
+    root = Path(spec_dir)
+    return fields_of({p.relative_to(root).as_posix(): yaml.safe_load(p.read_text())
+                      for p in sorted(root.rglob("*.yaml"))})
+
+
+def _shown(v):
+    if isinstance(v, list):
+        return "[" + ", ".join(_shown(x) for x in v) + "]"
+    return " ".join(_num(v).split()) if not isinstance(v, str) else " ".join(v.split())
+
+
+def diff_fields(old, new):
+    """Lines for every field that changed between two fields() maps."""
+    lines = []
+    for k in new:
+        if k not in old:
+            lines.append(f"  + {k}: {_shown(new[k])}")
+        elif old[k] != new[k] or type(old[k]) is not type(new[k]):
+            lines.append(f"  ~ {k}: {_shown(old[k])} -> {_shown(new[k])}")
+    lines += [f"  - {k} (removed): was {_shown(old[k])}" for k in old if k not in new]
+    return (["spec fields, as written (file: key path):"] + lines) if lines else []
 
 
 def _num(v):
@@ -173,7 +264,7 @@ def main(argv=None):
         old_dir = args.old or _spec_at(args.ref, tmp)
         old = _load(old_dir, f"old spec ({args.old or args.ref})")
         new = _load(args.spec, f"new spec ({args.spec})")
-    lines = diff(old[0], old[1], new[0], new[1])
+        lines = diff(old[0], old[1], new[0], new[1]) + diff_fields(fields(old_dir), fields(args.spec))
     print(f"spec-diff: {args.old or args.ref} -> {args.spec}")
     print("\n".join(lines) if lines else "no change")
     return 0

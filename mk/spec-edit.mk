@@ -59,4 +59,4 @@ test-spec-edit: spec-edit-gen ## the worked example (optional, required) and a b
 	$(PYTHON) -m pytest -q tests/spec_edit
 
 spec-diff: ## what the spec changed since REF (default HEAD), in words: make spec-diff REF=main
-	$(PYTHON) -m generator.spec_diff $(REF)
+	$(PYTHON) -m generator.spec_diff $(if $(REF),-- '$(REF)')
