@@ -50,6 +50,21 @@ def claims(params, rules, groups, signals, states, conditions, frames=(), node=N
         yield f"LANDD_NODE_{c.upper()}", node.where, f"node.{c}"
 
 
+def vehicle_claims(v, where):
+    """(C identifier, where, key) of the macros a vehicle's own C file defines (LANDD_<VEHICLE>_
+    K_/F_/H_...): they share the namespace of landd_gen.h, which that file includes, so a
+    vehicle named `sig` with a flag `x` meets a signal `f_x` (LANDD_SIG_F_X). Reported at the
+    vehicle's name: the name is what puts its macros there."""
+    p = f"LANDD_{v.name.upper()}"
+    for c in v.constants.values():
+        yield f"{p}_K_{c.name}", where, f"vehicle {v.name}: constant {c.name}"
+    for el in v.elements:
+        if el.flag >= 0:
+            yield f"{p}_F_{el.name.upper()}", where, f"vehicle {v.name}: flag {el.name}"
+        if el.kind == "hold":
+            yield f"{p}_H_{el.name.upper()}", where, f"vehicle {v.name}: hold {el.name}"
+
+
 def check(claimed, errs, taken=None):
     """Reports each identifier claimed twice, or claimed although reserved."""
     taken = dict(taken or {})

@@ -14,11 +14,18 @@
 Names may contain dots (enum members: takeoff_state.flight).
 """
 import re
+import sys
 from dataclasses import dataclass, field
 
 # Nesting (parentheses, arguments, branches, `not`, unary minus) beyond any real rule; the
 # parser recurses, so a limit keeps a pathological spec a clean error, not a stack overflow.
 MAX_DEPTH = 64
+FRAMES_PER_LEVEL = 20   # ternary() to the next ternary() inside parentheses: 16 calls
+# Operations in one expression's tree, one inside the other: `a + b + c ...` is a loop in the
+# parser but a chain as deep as it is long for everything that walks the tree after it (a
+# 1 MB expression would overflow Python's stack); as deep as model.MAX_EXPANDED_DEPTH allows
+# once lets are written out, so nothing that could be generated is refused here.
+MAX_TREE_DEPTH = 150
 # Numbers the C tables can hold: a float's range (FLT_MAX, FLT_MIN in <float.h>).
 FLT_MAX = 3.4028234663852886e38
 FLT_MIN = 1.1754943508222875e-38
@@ -132,7 +139,11 @@ class _Parser:
         left = self.or_()
         if self.at("??"):
             _, _, pos = self.take()
-            return Node("bin", pos, "??", [left, self.coalesce()])
+            self.deeper(pos)   # right-associative: the parser recurses once per "??"
+            try:
+                return Node("bin", pos, "??", [left, self.coalesce()])
+            finally:
+                self.depth -= 1
         return left
 
     def _left_assoc(self, sub, ops):
@@ -222,7 +233,23 @@ def parse(text):
         return Node("bool", 0, text)
     if not isinstance(text, (str, int, float)):
         raise ExprError(0, f"expected an expression, got {describe(text)}")
-    return _Parser(str(text)).parse()
+    # The parser recurses about FRAMES_PER_LEVEL calls per level of nesting: room for
+    # MAX_DEPTH levels above whatever called it (pytest, a deep caller), so that the limit,
+    # not Python's, is what a deeply nested expression meets.
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(old + MAX_DEPTH * FRAMES_PER_LEVEL)
+    try:
+        node = _Parser(str(text)).parse()
+    finally:
+        sys.setrecursionlimit(old)
+    stack = [(node, 1)]
+    while stack:   # iterative: a recursive walk is what the limit protects
+        n, d = stack.pop()
+        if d > MAX_TREE_DEPTH:
+            raise ExprError(n.offset, f"more than {MAX_TREE_DEPTH} operations one inside the other "
+                            "(split the expression with lets)")
+        stack.extend((a, d + 1) for a in n.args)
+    return node
 
 
 def names(node):

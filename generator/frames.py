@@ -176,6 +176,7 @@ class _Loader:
         self.groups = {g.name: g for g in groups}
         self.states, self.conditions = states, conditions
         self.counters, self.users = [], {}
+        self.carrier = {}   # input group -> the frame that carries it
 
     # -- small typed readers ------------------------------------------------
     def integer(self, m, key, path, lo=None, hi=None, what=None):
@@ -263,6 +264,14 @@ class _Loader:
                               f"unknown input group {f['group']!r} (spec/inputs.yaml defines: "
                               f"{', '.join(self.groups) or 'none'})")
                 return None
+            if frame.group.name in self.carrier:
+                # the node keeps one table row per group: a second frame's values would overwrite
+                # the first's, their ages mixed, each frame's counters half of the group's
+                self.errs.add(f.value_at["group"], f"{path}.group",
+                              f"input group {frame.group.name} is already carried by frame "
+                              f"{self.carrier[frame.group.name]}: one input frame per group")
+                return None
+            self.carrier[frame.group.name] = name
             if period >= frame.group.timeout:
                 self.errs.add(f.value_at["period"], f"{path}.period",
                               f"a period of {period:g} s reaches the group's {frame.group.timeout:g} s timeout: "

@@ -20,6 +20,7 @@ from .yamlpos import Map, Seq, load, read_text
 MAX_FLAGS = 64          # flag bits per vehicle (uint64_t)
 MAX_SIGNALS = 64        # signal bits (uint64_t)
 MAX_PARAMS = 32
+MAX_EXACT_INT = 2**24   # the largest whole number a float32 (a parameter's value) holds exactly, and all below
 MAX_GROUPS = 16
 MAX_TIMERS = 16
 MAX_HOLDS = 16
@@ -318,10 +319,17 @@ def _params(doc, ck, errs, names):
             continue
         if not lo <= d <= hi:
             errs.add(p.value_at["default"], f"{path}.default", f"expected a value in [{lo:g}, {hi:g}], got {d:g}")
-        if t != "float" and (d != int(d) or lo != int(lo) or hi != int(hi)):
-            errs.add(p.value_at["default"], f"{path}.default", f"a {t} parameter needs whole numbers")
-        if t == "bool" and (lo, hi) != (0, 1):
-            errs.add(p.value_at["min"], f"{path}.min", "a bool parameter has min 0 and max 1")
+        # each at the key that holds it: a wrong max is not reported at `default`
+        for k, v in (("default", d), ("min", lo), ("max", hi)):
+            if t != "float" and v != int(v):
+                errs.add(p.value_at[k], f"{path}.{k}", f"a {t} parameter needs whole numbers")
+            elif t == "int" and abs(v) > MAX_EXACT_INT:
+                errs.add(p.value_at[k], f"{path}.{k}", f"{v:.0f} is beyond 2^24 = {MAX_EXACT_INT}: parameters are "
+                         "float32 on the node and on the bus, which hold whole numbers exactly only up to there")
+        if t == "bool":
+            for k, v, want in (("min", lo, 0), ("max", hi, 1)):
+                if v != want:
+                    errs.add(p.value_at[k], f"{path}.{k}", "a bool parameter has min 0 and max 1")
         if name in names:
             errs.add(pm.key_at[name], path, f"duplicate name (already a {names[name]})")
             continue
@@ -1055,7 +1063,19 @@ def load_spec(spec_dir):
         n_errors = len(errs.errors)
         frames, node = load_frames(files["frames.yaml"], groups, states_out, conds_out, ck, errs)
         if len(errs.errors) == n_errors:        # frames.py reports clashes among frames itself
-            cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
+            taken = cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
+    for v in vehicles:   # each against the shared names only: two vehicles' files never meet
+        key = next(k for k in docs if str(docs[k].get("vehicle")) == v.name)
+        where = files[key].value_at["vehicle"]
+        for ident, _, what in cnames.vehicle_claims(v, where):
+            if ident in taken and not taken[ident][1].startswith(f"vehicle {v.name}:"):
+                other_where, other = taken[ident]
+                at = f" (line {other_where[1]})" if other_where else ""
+                errs.add(where, "vehicle", f"{v.name!r}: its {what.split(': ', 1)[1]} becomes the C name {ident}, as "
+                         f"{other}{at} does: rename the vehicle")
+                break
+        else:
+            cnames.check(cnames.vehicle_claims(v, where), errs, {})
     proto = paramproto.load(files["frames.yaml"], params, rules, frames, ck, errs) if inputs_ok else None
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,
