@@ -25,7 +25,9 @@ def png(tl: Timeline, path: str, title: str, dpi: int = 72) -> None:
         ax.annotate("disarm frame", (t, len(rows) - 0.4), xytext=(4, 0), textcoords="offset points", fontsize=8)
     ax.set_yticks(range(len(rows)))
     ax.set_yticklabels([n for n, _ in reversed(rows)], fontsize=8)
-    ax.set_title(title, fontsize=10)
+    # a title made from a file name: "$...$" is no mathtext, a control character its escape
+    from .display import shown
+    ax.set_title(shown(title), fontsize=10, parse_math=False)
     ax = axes[1]
     for i, (name, spans) in enumerate(cond_rows):
         y = len(cond_rows) - 1 - i

@@ -32,8 +32,7 @@ replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOG
 # timeouts, resume, --against (a params file, a git revision), --html in headless Chromium,
 # --dask on a LocalCluster. Chromium and dask[distributed] are prerequisites (make deps).
 test-fleet: $(REPLAY_BIN) ## fleet replay: parallel, resume, --against, --html (Chromium), --dask (LocalCluster)
-	$(PYTHON) -m pytest -q tests/tools/test_fleet_local.py tests/tools/test_fleet_regress.py \
-	    tests/tools/test_fleet_html.py tests/tools/test_fleet_dask.py
+	$(PYTHON) -m pytest -q tests/tools/test_fleet_*.py
 
 # Offline (~10 s): the targets of docs/replay.md on the real logs in LOGS. The project's
 # own tests never need them (tests/tools writes its own small ULogs), but these checks do:

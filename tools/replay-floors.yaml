@@ -2,7 +2,7 @@
 # (make test-replay-generations reads this: landtools replay --floors). Each is a miss that
 # is explained, not fixed (docs/replay.md, "Results on ../shared/logs-generations"): the
 # floor is its measured figure, so a regression still fails. plot: the timeline the run
-# writes in the log's results folder (build/replay-results/generations/<log>/).
+# writes in the log's results folder (build/replay-results/generations/logs/<log>/).
 # landed: min landed agreement %; missed / extra: PX4 landed transitions allowed unmatched
 # on either side (default 0).
 

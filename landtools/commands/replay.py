@@ -18,7 +18,6 @@ Exit status: 0 when every replayable log ran (the figures are a benchmark, not p
 1 when the harness failed on a log; with --check, 1 also when a target is missed.
 """
 import argparse
-import glob
 import json
 import os
 import shlex
@@ -26,6 +25,7 @@ import subprocess
 import sys
 
 from .. import candump, checkout, outfile, spec as landspec
+from ..fleet import names
 from ..codec import Codec
 from ..px4log import agreement, convert, frames, params
 from ..px4log.ulog import Log, boots
@@ -39,13 +39,8 @@ TARGET_P90_MS = 40.0
 
 
 def find_logs(args):
-    out = []
-    for a in args:
-        if os.path.isdir(a):
-            out.extend(sorted(glob.glob(os.path.join(a, "*.ulg"))))
-        else:
-            out.append(a)
-    return out
+    """The logs' paths (fleet.names.find: folders walked, any case of .ulg)."""
+    return [p for _, p in names.find(args)]
 
 
 def run(cmd, **kw):
@@ -115,10 +110,20 @@ def main(argv=None):
         if out and out != "-" and not os.path.isdir(folder) and folder != os.path.abspath(a.out):
             print(f"landtools replay: {out}: no such folder to write it in", file=sys.stderr)
             return 2
-    paths = find_logs(a.logs)
-    if not paths:
-        print(f"landtools replay: no .ulg logs in {' '.join(a.logs)}", file=sys.stderr)
+    named = names.unique(names.find(a.logs))
+    if not named:
+        print(f"landtools replay: no .ulg logs in {names.shown(' '.join(a.logs))}", file=sys.stderr)
         return 1
+    # Results are kept by log name (OUT/logs/<name>/, --json): two logs of one name would
+    # overwrite each other's, so such a run is refused before anything is replayed.
+    twice = names.twice(named)
+    for n, ps in sorted(twice.items()):
+        print(f"landtools replay: two logs named {names.shown(n)}: {names.shown(', '.join(ps))} (their results "
+              "would overwrite each other's: rename one, or replay them in separate runs)", file=sys.stderr)
+    if twice:
+        return 2
+    paths = [p for _, p in named]
+    name_of = {p: n for n, p in named}
     if fleet:
         if a.bus or a.check or a.targets:
             print("landtools replay: --bus, --check and --targets are the sequential path's (one log after "
@@ -132,7 +137,7 @@ def main(argv=None):
         except checkout.NoCheckout:
             root = os.getcwd()
         os.makedirs(a.out, exist_ok=True)
-        return fleet_run.main(a, paths, root)
+        return fleet_run.main(a, named, root)
     os.makedirs(a.out, exist_ok=True)
     # A log that cannot be replayed or compared gets a one-line reason (its row in the table)
     # and the run goes on with the others.
@@ -141,12 +146,15 @@ def main(argv=None):
 
     def progress(k, name, what):
         # One line a log and stage on stderr as the run goes (the table comes at the end).
-        print(f"landtools replay: [{k}/{len(paths)}] {name}: {what}", file=sys.stderr, flush=True)
+        print(f"landtools replay: [{k}/{len(paths)}] {names.shown(name)}: {names.shown(what)}", file=sys.stderr,
+              flush=True)
 
     for k, p in enumerate(paths, 1):
-        name = os.path.splitext(os.path.basename(p))[0]
+        name = name_of[p]
         try:
-            logs.append(Log(p))
+            L = Log(p)
+            L.name = name   # its path below the folder given, as the fleet path names it
+            logs.append(L)
             progress(k, name, "read")
         except Exception as e:  # pyulog raises whatever a damaged file makes it raise
             skipped[name] = f"not a readable ULog: {e}"
@@ -156,7 +164,7 @@ def main(argv=None):
     for chain in chains:
         job = []
         for k, L in enumerate(chain):
-            d = os.path.join(a.out, L.name)
+            d = names.folder(a.out, L.name)
             os.makedirs(d, exist_ok=True)
             pre = 2.0
             if job:  # the gap between logs of one boot: the pre-roll must stay inside it
@@ -269,7 +277,7 @@ def print_table(results, with_bus, out, skipped=None):
             offs = ld.offsets_ms
             med = f"{np.median(offs):+6.1f}" if offs else "     -"
             p90 = f"{percentile_abs(offs, 90):6.1f}" if offs else "     -"
-            print(f"{name[:34]:34s} {str(m['px4_version'])[:11]:11s} {m['profile'][:12]:12s} "
+            print(f"{names.shown(name)[:34]:34s} {str(m['px4_version'])[:11]:11s} {m['profile'][:12]:12s} "
                   f"{m['period_us'] / 1000:6.2f} {p:7s} | {fmt_pct(ld.agree):>8s} {tr('landed'):>14s} {med} {p90} | "
                   f"{fmt_pct(st['maybe_landed'].agree):>7s} {tr('maybe_landed'):>9s} | "
                   f"{fmt_pct(st['ground_contact'].agree):>6s} {tr('ground_contact'):>9s} | "
@@ -289,7 +297,7 @@ def print_table(results, with_bus, out, skipped=None):
                     st["ground_contact"].agree < TARGET_GC or ld.missed or ld.extra:
                 ok = False
     for name, reason in sorted((skipped or {}).items()):
-        print(f"{name[:34]:34s} not replayed: {reason}", file=out)
+        print(f"{names.shown(name)[:34]:34s} not replayed: {names.shown(reason)}", file=out)
         ok = False  # "on every log": a log left out is not a log that met them
     print("-" * len(hdr), file=out)
     for p in paths:
@@ -301,17 +309,18 @@ def print_table(results, with_bus, out, skipped=None):
         print(f"{p}: landed agreement mean {100 * np.mean(s['landed']):.2f}% median {100 * np.median(s['landed']):.2f}% "
               f"min {100 * np.min(s['landed']):.2f}%; maybe landed min {100 * np.min(s['maybe_landed']):.2f}%; "
               f"ground contact min {100 * np.min(s['ground_contact']):.2f}%", file=out)
-        print(f"{p}: landed transitions: PX4 {s['px4']}, matched {s['matched']}, extra {s['extra']}; offsets "
-              f"median {np.median(offs) if len(offs) else float('nan'):+.1f} ms, "
-              f"{100 * within:.0f}% within {TARGET_P90_MS:.0f} ms, "
-              f"p90 |offset| {percentile_abs(offs, 90):.1f} ms", file=out)
+        # without a matched transition there is no offset to sum up (not "+nan ms")
+        offsets = (f"offsets median {np.median(offs):+.1f} ms, {100 * within:.0f}% within {TARGET_P90_MS:.0f} ms, "
+                   f"p90 |offset| {percentile_abs(offs, 90):.1f} ms" if len(offs) else "no offsets (none matched)")
+        print(f"{p}: landed transitions: PX4 {s['px4']}, matched {s['matched']}, extra {s['extra']}; {offsets}",
+              file=out)
         if len(offs) and (abs(np.median(offs)) > TARGET_MEDIAN_MS or percentile_abs(offs, 90) > TARGET_P90_MS):
             ok = False
     if with_bus:
         print("bus vs offline (same transitions within one step?):", file=out)
         for name, r in results.items():
             if "bus_tracks" not in r:
-                print(f"  {name[:34]:34s} bus path not run", file=out)
+                print(f"  {names.shown(name)[:34]:34s} bus path not run", file=out)
                 continue
             step = r["conv"].grid.period_us
             res = r["offline"]
@@ -329,7 +338,7 @@ def print_table(results, with_bus, out, skipped=None):
             verdict = "yes" if beyond == 0 and unmatched == 0 else "NO"
             pace = r.get("bus_pace")
             pace_txt = f"; playback up to {pace / 1000:.0f} ms late near transitions" if pace is not None else ""
-            print(f"  {name[:34]:34s} {verdict:3s} worst {worst / 1000:6.1f} ms, {beyond} beyond one step, "
+            print(f"  {names.shown(name)[:34]:34s} {verdict:3s} worst {worst / 1000:6.1f} ms, {beyond} beyond one step, "
                   f"{unmatched} unmatched ({', '.join(parts)}){pace_txt}", file=out)
     print(f"targets (landed >= {100 * TARGET_LANDED:.1f}%, maybe >= {100 * TARGET_MAYBE:.1f}%, "
           f"gc >= {100 * TARGET_GC:.1f}% on every log, every landed transition matched, none extra, "
@@ -388,12 +397,12 @@ def check_targets(results, targets, out, skipped=None, floors=None, results_dir=
     print(f"targets from the README: landed >= model - {MODEL_MARGIN} points, every PX4 landed transition "
           f"matched, none extra", file=out)
     for name in sorted(set(floors) - set(targets)):
-        print(f"  {name[:40]:40s} NOT MET: a floor for a log the README does not list", file=out)
+        print(f"  {names.shown(name)[:40]:40s} NOT MET: a floor for a log the README does not list", file=out)
         ok = False
     for name in sorted(targets):
         t = targets[name]
         if name in (skipped or {}):
-            print(f"  {name[:40]:40s} NOT MET: not replayed ({skipped[name]})", file=out)
+            print(f"  {names.shown(name)[:40]:40s} NOT MET: not replayed ({names.shown(skipped[name])})", file=out)
             ok = False
             continue
         if name not in results:
@@ -430,7 +439,7 @@ def check_targets(results, targets, out, skipped=None, floors=None, results_dir=
         ok = ok and not why
         model = f"model {t['model'][0]:.2f}" if t["model"] is not None else f"{t['vehicle']}: no model figure"
         verdict = "NOT MET" if why else ("met at its floor" if held else "met")
-        print(f"  {name[:40]:40s} {verdict}: landed {got:.2f} % ({model}), transitions "
+        print(f"  {names.shown(name)[:40]:40s} {verdict}: landed {got:.2f} % ({model}), transitions "
               f"{len(ld.pairs)}/{len(ld.px4)} matched, {len(ld.extra)} extra"
               f"{'; ' + '; '.join(why + held) if why or held else ''}", file=out)
     print(f"README targets: {'met' if ok else 'NOT met'}", file=out)

@@ -25,7 +25,9 @@ def reference(ref, root, out):
     """{"label", "replay", "dbc", "spec", "params_file"} of the reference detector."""
     if os.path.isfile(ref):
         return {"label": f"params {os.path.basename(ref)}", "params_file": os.path.abspath(ref)}
-    sha = _run(["git", "rev-parse", "--verify", f"{ref}^{{commit}}"], root,
+    if ref.startswith("-"):   # no revision starts with "-": never handed to git as an option
+        raise AgainstError(f"--against: '{ref}' is neither a file nor a git revision")
+    sha = _run(["git", "rev-parse", "--verify", "--end-of-options", f"{ref}^{{commit}}"], root,
                f"'{ref}' is neither a file nor a git revision: git rev-parse").strip()
     d = os.path.join(out, ".against", sha[:12])
     spec, gen, build = os.path.join(d, "spec"), os.path.join(d, "gen"), os.path.join(d, "build")

@@ -8,6 +8,13 @@ import os
 
 from .. import outfile
 from . import regress, table
+from .names import shown
+
+
+def esc(text):
+    """HTML text of a name or reason: escaped as the table shows it (a byte that is not UTF-8
+    would stop the page being written at all), then as HTML."""
+    return H.escape(shown(text))
 
 SORT_JS = r"""
 function sortBy(th, numeric) {
@@ -57,7 +64,7 @@ def data_uri(path):
 
 def _img(path, cls):
     uri = data_uri(path) if path else None
-    return f'<img class="{cls}" alt="{H.escape(os.path.basename(path))}" src="{uri}">' if uri else "-"
+    return f'<img class="{cls}" alt="{esc(os.path.basename(path))}" src="{uri}">' if uri else "-"
 
 
 def _row(name, r, regression):
@@ -66,7 +73,7 @@ def _row(name, r, regression):
     size = "" if ch is None else ("1e9" if ch["size_ms"] is None else f"{ch['size_ms']:.3f}")
     size_txt = "" if ch is None else ("appeared/vanished" if ch["size_ms"] is None else f"{ch['size_ms']:.1f} ms")
     cls = "error" if "error" in r else ("changed" if ch else "")
-    cells = [f'<td>{H.escape(name)}</td>']
+    cells = [f'<td>{esc(name)}</td>']
     if c is None:
         cells += ['<td class="num" data-v="NaN">-</td>', '<td>-</td>', '<td class="num" data-v="NaN">-</td>']
     else:
@@ -76,12 +83,12 @@ def _row(name, r, regression):
                   f'<td>{c["px4"]}/{c["ours"]}/{c["matched"]}</td>',
                   f'<td class="num" data-v="{worst}">{worst_txt}</td>']
     if regression:
-        cells.append(f'<td class="num" data-v="{size or "NaN"}">{H.escape(size_txt)}'
-                     f'{"<br>" + H.escape(regress.describe(ch)) if ch else ""}</td>')
+        cells.append(f'<td class="num" data-v="{size or "NaN"}">{esc(size_txt)}'
+                     f'{"<br>" + esc(regress.describe(ch)) if ch else ""}</td>')
     status = f"error: {r['error']}" if "error" in r else ("reused" if r.get("reused") else "replayed")
-    cells.append(f'<td>{H.escape(status)}</td>')
+    cells.append(f'<td>{esc(status)}</td>')
     cells.append(f'<td>{_img(r.get("png"), "tl")}</td>')
-    return f'<tr class="{cls}" data-log="{H.escape(name)}">' + "".join(cells) + "</tr>"
+    return f'<tr class="{cls}" data-log="{esc(name)}">' + "".join(cells) + "</tr>"
 
 
 def head(regression):
@@ -94,11 +101,11 @@ def head(regression):
 
 
 def write(path, rows, changes=None, against=None, title="landd fleet replay"):
-    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{H.escape(title)}</title>",
-             f"<style>{CSS}</style><script>{SORT_JS}</script></head><body>", f"<h1>{H.escape(title)}</h1>"]
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{esc(title)}</title>",
+             f"<style>{CSS}</style><script>{SORT_JS}</script></head><body>", f"<h1>{esc(title)}</h1>"]
     failed = sum(1 for r in rows.values() if "error" in r)
     parts.append(f"<p>{len(rows)} logs, {len(rows) - failed} replayed, {failed} failed"
-                 + (f"; compared against {H.escape(against)}" if against else "") + ".</p>")
+                 + (f"; compared against {esc(against)}" if against else "") + ".</p>")
     if changes is not None:
         parts.append(f'<h2 id="changed">Changed flights ({len(changes)})</h2>')
         if changes:
@@ -107,7 +114,7 @@ def write(path, rows, changes=None, against=None, title="landd fleet replay"):
             parts.append("</tbody></table>")
             for n, ch in changes:
                 if ch.get("png"):
-                    parts.append(f"<h3>{H.escape(n)}</h3><p>{H.escape(regress.describe(ch))}</p>"
+                    parts.append(f"<h3>{esc(n)}</h3><p>{esc(regress.describe(ch))}</p>"
                                  + _img(ch["png"], "side"))
         else:
             parts.append("<p>No flight's landed or disarm timeline changed.</p>")
@@ -118,7 +125,7 @@ def write(path, rows, changes=None, against=None, title="landd fleet replay"):
     regression = changes is not None
     for g in sorted(groups, key=lambda g: (g == "not replayed", g)):
         names = sorted(groups[g], key=lambda n: (n not in changed, n))   # changed flights first
-        parts.append(f"<h2>{H.escape(g)} ({len(names)})</h2><table class='generation'>" + head(regression)
+        parts.append(f"<h2>{esc(g)} ({len(names)})</h2><table class='generation'>" + head(regression)
                      + "<tbody>")
         parts += [_row(n, rows[n], regression) for n in names]
         parts.append("</tbody></table>")

@@ -1,5 +1,6 @@
 """Running replay_one over many logs: on this machine (forked workers with a deadline each), or
-on an existing Dask cluster. Both hand back the same rows, keyed by log name.
+on an existing Dask cluster. Both hand back the same rows, keyed by log name; the logs are
+(name, path) pairs (names.find), or paths, each then named by its file name.
 
 Locally each log gets its own forked process (cheap: the parent has imported everything) in
 its own process group, so a log that hangs anywhere — in pyulog, the conversion or the
@@ -17,16 +18,20 @@ from .worker import log_name, replay_one, store
 POLL_S = 0.2
 
 
-def _child(conn, path, settings):
+def _named(logs):
+    return [x if isinstance(x, tuple) else (log_name(x), x) for x in logs]
+
+
+def _child(conn, name, path, settings):
     os.setpgid(0, 0)   # the harness joins this group: one kill ends both
     try:
-        conn.send(replay_one(path, settings))
+        conn.send(replay_one(path, settings, name))
     finally:
         conn.close()
 
 
-def _timeout_row(path, settings, why):
-    row = {"name": log_name(path), "log": os.path.abspath(path), "error": why, "timed_out": True,
+def _timeout_row(name, path, settings, why):
+    row = {"name": name, "log": os.path.abspath(path), "error": why, "timed_out": True,
            "reused": False}
     store(row, settings)
     return row
@@ -41,8 +46,8 @@ def run_local(paths, settings, jobs=None, timeout=None, on_row=None):
     worker._encoders(settings)
     ctx = multiprocessing.get_context("fork")
     jobs = max(1, jobs or os.cpu_count() or 1)
-    todo = list(paths)
-    running = {}   # conn -> (process, path, deadline)
+    todo = _named(paths)
+    running = {}   # conn -> (process, (name, path), deadline)
     rows = {}
 
     def finish(path, row):
@@ -54,7 +59,7 @@ def run_local(paths, settings, jobs=None, timeout=None, on_row=None):
         while todo and len(running) < jobs:
             p = todo.pop(0)
             a, b = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_child, args=(b, p, settings), daemon=True)
+            proc = ctx.Process(target=_child, args=(b, *p, settings), daemon=True)
             proc.start()
             b.close()
             running[a] = (proc, p, time.monotonic() + timeout if timeout else None)
@@ -64,7 +69,7 @@ def run_local(paths, settings, jobs=None, timeout=None, on_row=None):
                 row = conn.recv()
             except (EOFError, OSError):
                 proc.join(5)
-                row = _timeout_row(p, settings, f"worker died (exit {proc.exitcode})")
+                row = _timeout_row(*p, settings, f"worker died (exit {proc.exitcode})")
                 row.pop("timed_out")
             conn.close()
             proc.join()
@@ -79,7 +84,7 @@ def run_local(paths, settings, jobs=None, timeout=None, on_row=None):
                 proc.join()
                 conn.close()
                 del running[conn]
-                finish(p, _timeout_row(p, settings, f"timed out: over {timeout:g} s"))
+                finish(p, _timeout_row(*p, settings, f"timed out: over {timeout:g} s"))
     return rows
 
 
@@ -90,15 +95,16 @@ def run_dask(paths, settings, address, on_row=None):
     from distributed import Client, as_completed
     rows = {}
     with Client(address) as client:
-        paths = list(paths)
-        futs = client.map(replay_one, paths, settings=settings, pure=False)
-        path_of = {f.key: p for f, p in zip(futs, paths)}
+        logs = _named(paths)
+        # keyword arguments of map go to every task alike: the names go by position
+        futs = client.map(replay_one, [p for _, p in logs], [settings] * len(logs), [n for n, _ in logs], pure=False)
+        path_of = {f.key: p for f, p in zip(futs, logs)}
         for fut in as_completed(futs):
             try:
                 row = fut.result()
             except Exception as e:   # the worker itself was lost
-                p = path_of[fut.key]
-                row = {"name": log_name(p), "log": os.path.abspath(p), "reused": False,
+                n, p = path_of[fut.key]
+                row = {"name": n, "log": os.path.abspath(p), "reused": False,
                        "error": f"dask: {type(e).__name__}: {e}".splitlines()[0]}
             rows[row["name"]] = row
             if on_row:

@@ -3,6 +3,8 @@ finished log (what a CI log or a pipe can keep)."""
 import sys
 import time
 
+from .names import shown
+
 
 class Progress:
     def __init__(self, total, stream=None, tty=None):
@@ -14,12 +16,13 @@ class Progress:
     def update(self, row):
         self.done += 1
         self.failed += "error" in row
-        self.reused += bool(row.get("reused"))
+        self.reused += bool(row.get("reused")) and "error" not in row   # a stored failure is a failure
         if self.tty:
-            self._bar(row["name"])
+            self._bar(shown(row["name"]))
         else:
             what = ("reused" if row.get("reused") else "replayed") if "error" not in row else f"error: {row['error']}"
-            print(f"landtools replay: [{self.done}/{self.total}] {row['name']}: {what}", file=self.stream, flush=True)
+            print(f"landtools replay: [{self.done}/{self.total}] {shown(row['name'])}: {shown(what)}", file=self.stream,
+                  flush=True)
 
     def _bar(self, name):
         width = 30

@@ -4,6 +4,7 @@ timelines changed, by how much, the largest change first."""
 import os
 
 from ..px4log import agreement
+from .names import shown
 
 COMPARED = ("landed", "disarm_request")
 PAIR_WINDOW_US = 60_000_000   # one transition of each side is the same event when this close
@@ -68,7 +69,7 @@ def side_by_side(ref_png, new_png, path, ref_label, new_label):
     fig, axs = plt.subplots(1, 2, figsize=(20, 5.5))
     for ax, png, label in zip(axs, (ref_png, new_png), (ref_label, new_label)):
         ax.imshow(mpimg.imread(png))
-        ax.set_title(label)
+        ax.set_title(shown(label), parse_math=False)   # a "$" in a name or REF is no TeX
         ax.axis("off")
     fig.tight_layout()
     os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -82,4 +83,4 @@ def print_changes(changes, out, ref_label):
           file=out)
     for name, ch in changes:
         size = "appeared/vanished" if ch["size_ms"] is None else f"{ch['size_ms']:.1f} ms"
-        print(f"  {name[:40]:40s} {size:>18s}  {describe(ch)}", file=out)
+        print(f"  {shown(name)[:40]:40s} {size:>18s}  {shown(describe(ch))}", file=out)

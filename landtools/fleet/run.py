@@ -3,18 +3,16 @@ the fleet path of landtools replay (commands/replay.py hands its parsed options 
 
 Each log is replayed on its own (fresh detector state, unlike the sequential path, which
 chains logs of one boot) by worker.replay_one, in parallel; results are
-OUT/<name>/row.json (reused by a later run whose inputs did not change), results.json
+OUT/logs/<name>/row.json (reused by a later run whose inputs did not change), results.json
 (keyed by log name; a failed log has "error") and the table on stdout."""
-import collections
 import json
 import os
 import subprocess
 import sys
 
 from .. import outfile
-from . import against as against_mod, pool, regress, settings as settings_mod, table
+from . import against as against_mod, names, pool, regress, settings as settings_mod, table
 from .progress import Progress
-from .worker import log_name
 
 
 def _run_rows(paths, s, a, label=""):
@@ -27,17 +25,7 @@ def _run_rows(paths, s, a, label=""):
 
 
 def main(a, paths, root):
-    # Results are kept by log name (OUT/<name>/, results.json): two logs of one name would
-    # overwrite each other's, so such a run is refused before anything is replayed.
-    seen = collections.defaultdict(list)
-    for p in paths:
-        seen[log_name(p)].append(p)
-    twice = {n: ps for n, ps in seen.items() if len(ps) > 1}
-    if twice:
-        for n, ps in sorted(twice.items()):
-            print(f"landtools replay: two logs named {n}: {', '.join(ps)} (their results would overwrite each "
-                  "other's: rename one, or replay them in separate runs)", file=sys.stderr)
-        return 2
+    """paths: the run's (name, path) pairs (names.find), no name twice."""
     ref = None
     if a.against:   # first: a REF that is neither a file nor a revision costs no replay
         try:
@@ -62,7 +50,8 @@ def main(a, paths, root):
             rows[name]["change"] = ch
             n, r = rows[name], ref_rows[name]
             if n.get("png") and r.get("png"):
-                ch["png"] = regress.side_by_side(r["png"], n["png"], os.path.join(a.out, name, "change.png"),
+                ch["png"] = regress.side_by_side(r["png"], n["png"], os.path.join(names.folder(a.out, name),
+                                                                                  "change.png"),
                                                  f"reference: {ref_label}", "this tree")
     table.print_table(rows, sys.stdout)
     if changes is not None:

@@ -1,5 +1,7 @@
 """The fleet run's table on stdout: one row per log, failures with their one-line reason, then
-a summary. Rows are worker.replay_one's dicts."""
+a summary. Rows are worker.replay_one's dicts. Names and reasons are shown escaped
+(names.shown): a log's name may hold a newline or a terminal escape."""
+from .names import shown
 
 
 def generation(row):
@@ -33,17 +35,18 @@ def print_table(rows, out):
         r = rows[name]
         c = summary_cells(r)
         if "error" in r or c is None:
-            print(f"{name[:40]:40s} {'-':24s} {'-':>8s} {'-':>14s} {'-':>8s}  error: {r.get('error', 'no result')}",
-                  file=out)
+            print(f"{shown(name)[:40]:40s} {'-':24s} {'-':>8s} {'-':>14s} {'-':>8s}  "
+                  f"error: {shown(r.get('error', 'no result'))}", file=out)
             continue
         agrees.append(c["agree"])
         worst = f"{c['worst_ms']:8.1f}" if c["worst_ms"] is not None else f"{'-':>8s}"
         tr = f"{c['px4']}/{c['ours']}/{c['matched']}"
-        print(f"{name[:40]:40s} {generation(r)[:24]:24s} {100 * c['agree']:8.2f} {tr:>14s} {worst}  "
+        print(f"{shown(name)[:40]:40s} {shown(generation(r))[:24]:24s} {100 * c['agree']:8.2f} {tr:>14s} {worst}  "
               f"{'reused' if r.get('reused') else 'replayed'}", file=out)
     print("-" * len(hdr), file=out)
     failed = sum(1 for r in rows.values() if "error" in r)
-    reused = sum(1 for r in rows.values() if r.get("reused"))
+    # a stored failure reused is a failure, counted once, there
+    reused = sum(1 for r in rows.values() if r.get("reused") and "error" not in r)
     mean = f"{100 * sum(agrees) / len(agrees):.2f}%" if agrees else "-"
     print(f"fleet: {len(rows)} logs, {len(rows) - failed} replayed ({reused} reused from a previous run), "
           f"{failed} failed; landed agreement mean {mean}", file=out)

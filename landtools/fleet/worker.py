@@ -4,7 +4,8 @@ A row is a plain dict (JSON and pickle safe, so the same function runs in a fork
 worker or on a Dask worker): the log's conversion facts, the offline comparison with PX4's
 vehicle_land_detected, our transitions (landed, disarm request...), the PNG, the cache key,
 or {"error": "<one line>"} when any step failed. Results are also stored as
-OUT/<name>/row.json; a later run whose key for the log is the same reuses that row.
+OUT/logs/<name>/row.json (names.folder); a later run whose key for the log is the same reuses
+that row, when it is whole (a row damaged since is replayed again).
 """
 import hashlib
 import json
@@ -13,6 +14,7 @@ import subprocess
 import time
 
 from .. import outfile
+from . import names
 
 # Our tracks kept per row: what a regression compares (landed and disarm timelines) and the
 # states the table shows.
@@ -23,7 +25,8 @@ _ENCODERS = {}    # (dbc, spec) -> frames.Encoders, once per worker process
 
 
 def log_name(path):
-    return os.path.splitext(os.path.basename(path))[0]
+    """A log given by itself is named by its file name, less the extension."""
+    return names.find([path])[0][0]
 
 
 def one_line(e):
@@ -122,12 +125,43 @@ def _replay(path, settings, d, row):
         row["png"] = png
 
 
-def replay_one(log_path, settings):
-    """Replay one log (or reuse its stored row); never raises."""
+def _is_list_of(x, kind, n=None):
+    return isinstance(x, list) and all(isinstance(v, kind) and (n is None or len(v) == n) for v in x)
+
+
+def _whole(old, name, key):
+    """Whether a stored row is one replay_one made for this log under these settings, in
+    the layout the table, the page and a regression read: a row edited, cut or replaced
+    since (null, a list, a field of another type) is not reused but replayed again."""
+    if not isinstance(old, dict) or old.get("key") != key or old.get("name") != name or old.get("timed_out"):
+        return False
+    if "error" in old:
+        return isinstance(old["error"], str)
+    num = (int, float)
+    offline, timeline = old.get("offline"), old.get("timeline")
+    if not isinstance(old.get("meta"), dict) or not isinstance(offline, dict) or not isinstance(timeline, dict):
+        return False
+    if not all(_is_list_of(v, list, 2) and all(_is_list_of(p, int) for p in v) for v in timeline.values()):
+        return False
+    states = offline.get("states")
+    if not isinstance(states, dict) or not all(isinstance(v, dict) for v in states.values()):
+        return False
+    ld = states.get("landed")
+    if ld is not None and not (isinstance(ld.get("agree"), num) and _is_list_of(ld.get("px4_transitions"), list)
+                               and _is_list_of(ld.get("our_transitions"), list)
+                               and _is_list_of(ld.get("matched"), dict)
+                               and all(isinstance(m.get("offset_ms"), num) for m in ld["matched"])):
+        return False
+    return old.get("png") is None or (isinstance(old["png"], str) and os.path.isfile(old["png"]))
+
+
+def replay_one(log_path, settings, name=None):
+    """Replay one log (or reuse its stored row); never raises. name: the log's name in the
+    run (names.find: its path below the folder given), by default its file name."""
     t_start = time.monotonic()
-    name = log_name(log_path)
+    name = name if name is not None else log_name(log_path)
     row = {"name": name, "log": os.path.abspath(log_path)}
-    d = os.path.join(settings["out"], name)
+    d = names.folder(settings["out"], name)
     try:
         row["key"] = key = cache_key(log_path, settings)
         stored = os.path.join(d, "row.json")
@@ -135,7 +169,7 @@ def replay_one(log_path, settings):
             try:
                 with open(stored) as f:
                     old = json.load(f)
-                if old.get("key") == key and not old.get("timed_out"):
+                if _whole(old, name, key):
                     old["reused"] = True
                     return old
             except (OSError, ValueError):
@@ -152,8 +186,8 @@ def replay_one(log_path, settings):
 
 
 def store(row, settings):
-    """OUT/<name>/row.json, written whole (a rename) so that a killed run leaves no half row."""
-    d = os.path.join(settings["out"], row["name"])
+    """OUT/logs/<name>/row.json, written whole (a rename) so that a killed run leaves no half row."""
+    d = names.folder(settings["out"], row["name"])
     try:
         os.makedirs(d, exist_ok=True)
         with outfile.replaced(os.path.join(d, "row.json")) as f:

@@ -211,7 +211,10 @@ def plot(log, ours, result, path, title=None, extra_tracks=None):
     axs.set_yticklabels([r[0] for r in rows], fontsize=8)
     axs.set_xlabel(f"s since {t0 / 1e6:.3f} (log time)")
     summary = "  ".join(f"{s} {100 * result.states[s].agree:.2f}%" for s in names)
-    fig.suptitle(title or f"{result.name}: {summary}", fontsize=10)
+    # the log's name as it is: "$...$" in it is no mathtext, and a byte that is not UTF-8
+    # or a control character is shown as its escape rather than failing the plot
+    from ..display import shown
+    fig.suptitle(shown(title or f"{result.name}: {summary}"), fontsize=10, parse_math=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -256,7 +259,8 @@ def plot_detail(log, ours, result, path, t_from, t_to, fields=("vehicle_local_po
     axs.set_yticks([len(rows) - 1 - i + 0.35 for i in range(len(rows))])
     axs.set_yticklabels([r[0] for r in rows], fontsize=8)
     axs.set_xlabel(f"s since {t0 / 1e6:.3f} (log time)")
-    fig.suptitle(f"{result.name}: {t_from:.2f}..{t_to:.2f} s", fontsize=10)
+    from ..display import shown
+    fig.suptitle(shown(f"{result.name}: {t_from:.2f}..{t_to:.2f} s"), fontsize=10, parse_math=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -23,7 +23,7 @@ def test_rows_on_a_local_cluster_are_those_of_the_local_run(tmp_path):
             assert F.without_timings(a[n]) == F.without_timings(b[n]), n
         for n in F.GOOD:   # the workers wrote each log's PNG and row where the run said
             assert os.path.getsize(b[n]["png"]) > 10_000 and b[n]["png"].startswith(str(tmp_path / "dask"))
-            assert os.path.exists(tmp_path / "dask" / n / "row.json")
+            assert os.path.exists(tmp_path / "dask" / "logs" / n / "row.json")
         # and resume works there too: a second run reuses every row
         r = F.replay(["--dask", cluster.scheduler_address, "--out", str(tmp_path / "dask"), "--json",
                       str(tmp_path / "dask.json"), logs])

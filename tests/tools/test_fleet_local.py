@@ -130,4 +130,4 @@ def test_two_logs_of_one_name_are_refused_before_anything_runs(logs, tmp_path):
     r = F.replay(["--jobs", "2", "--no-png", "--out", str(out), "--json", str(tmp_path / "r.json"), logs, str(other)])
     assert r.returncode == 2, r.stdout + r.stderr
     assert "two logs named b_115" in r.stderr and str(other / "b_115.ulg") in r.stderr
-    assert not (tmp_path / "r.json").exists() and not any(out.glob("*/row.json")), "nothing half-written"
+    assert not (tmp_path / "r.json").exists() and not any(out.glob("logs/*/row.json")), "nothing half-written"

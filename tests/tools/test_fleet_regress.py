@@ -51,7 +51,7 @@ def test_against_a_git_revision_builds_its_harness_and_the_same_spec_changes_not
     # the reference's rows are those of this tree, log for log
     mine = F.results(tmp_path / "r.json")
     for n in F.GOOD:
-        ref = json.loads((out / "against" / n / "row.json").read_text())
+        ref = json.loads((out / "against" / "logs" / n / "row.json").read_text())
         assert ref["timeline"] == mine[n]["timeline"] and ref["offline"] == mine[n]["offline"], n
 
 
@@ -82,3 +82,11 @@ def test_diff_sorts_by_size_with_appeared_or_vanished_transitions_first():
     assert dict(ch)["a"]["size_ms"] == 20.0
     assert dict(ch)["d"]["added"] == [{"state": "landed", "to": 1, "new_us": 5_000_000}]
     assert "timed out" in regress.describe(dict(ch)["e"])
+
+
+@pytest.mark.parametrize("ref", ["-x", "--output=x.tar", "--git-dir=/nonexistent"])
+def test_a_reference_that_looks_like_an_option_is_not_given_to_git(tmp_path, ref):
+    from landtools.fleet import against
+    with pytest.raises(against.AgainstError, match="neither a file nor a git revision"):
+        against.reference(ref, F.ROOT, str(tmp_path))
+    assert not os.path.exists(os.path.join(F.ROOT, "x.tar"))
