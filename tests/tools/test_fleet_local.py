@@ -93,7 +93,7 @@ def test_a_hanging_harness_is_killed_at_the_timeout_and_the_run_goes_on(logs, tm
 
 def test_a_log_hung_before_the_harness_is_killed_too(logs, tmp_path, monkeypatch):
     """A hang in the conversion (no subprocess to time out): the worker process is killed."""
-    def fake(path, s):
+    def fake(path, s, name=None):
         if "b_115" in path:
             time.sleep(600)
         return {"name": os.path.splitext(os.path.basename(path))[0], "reused": False}
