@@ -93,7 +93,7 @@ def test_a_hanging_harness_is_killed_at_the_timeout_and_the_run_goes_on(logs, tm
 
 def test_a_log_hung_before_the_harness_is_killed_too(logs, tmp_path, monkeypatch):
     """A hang in the conversion (no subprocess to time out): the worker process is killed."""
-    def fake(path, s):
+    def fake(path, s, name=None):
         if "b_115" in path:
             time.sleep(600)
         return {"name": os.path.splitext(os.path.basename(path))[0], "reused": False}
@@ -130,4 +130,4 @@ def test_two_logs_of_one_name_are_refused_before_anything_runs(logs, tmp_path):
     r = F.replay(["--jobs", "2", "--no-png", "--out", str(out), "--json", str(tmp_path / "r.json"), logs, str(other)])
     assert r.returncode == 2, r.stdout + r.stderr
     assert "two logs named b_115" in r.stderr and str(other / "b_115.ulg") in r.stderr
-    assert not (tmp_path / "r.json").exists() and not any(out.glob("*/row.json")), "nothing half-written"
+    assert not (tmp_path / "r.json").exists() and not any(out.glob("logs/*/row.json")), "nothing half-written"
