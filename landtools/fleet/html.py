@@ -49,7 +49,7 @@ th, td { border: 1px solid #bbb; padding: 3px 8px; text-align: left; vertical-al
 th { background: #e8eef7; cursor: pointer; user-select: none; }
 th[data-dir=asc]::after { content: " \\25B2"; } th[data-dir=desc]::after { content: " \\25BC"; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
-tr.error td { background: #fde8e8; } tr.changed td { background: #fff6d8; }
+tr.error td { background: #fde8e8; } tr.changed td { background: #fff6d8; } .warn { color: #a04000; }
 img.tl { width: 480px; } img.side { width: 1000px; }
 """
 
@@ -86,7 +86,8 @@ def _row(name, r, regression):
         cells.append(f'<td class="num" data-v="{size or "NaN"}">{esc(size_txt)}'
                      f'{"<br>" + esc(regress.describe(ch)) if ch else ""}</td>')
     status = f"error: {r['error']}" if "error" in r else ("reused" if r.get("reused") else "replayed")
-    cells.append(f'<td>{esc(status)}</td>')
+    cells.append(f'<td>{esc(status)}' + "".join(f'<br><span class="warn">warning: {esc(w)}</span>'
+                                                 for w in table.warnings(r)) + '</td>')
     cells.append(f'<td>{_img(r.get("png"), "tl")}</td>')
     return f'<tr class="{cls}" data-log="{esc(name)}">' + "".join(cells) + "</tr>"
 

@@ -17,6 +17,12 @@ def landed(row):
     return (row.get("offline") or {}).get("states", {}).get("landed")
 
 
+def warnings(row):
+    """The conversion's warnings (inputs the log left empty for much of the flight)."""
+    w = (row.get("meta") or {}).get("warnings")
+    return [x for x in w if isinstance(x, str)] if isinstance(w, list) else []
+
+
 def summary_cells(row):
     ld = landed(row)
     if ld is None:
@@ -43,6 +49,8 @@ def print_table(rows, out):
         tr = f"{c['px4']}/{c['ours']}/{c['matched']}"
         print(f"{shown(name)[:40]:40s} {shown(generation(r))[:24]:24s} {100 * c['agree']:8.2f} {tr:>14s} {worst}  "
               f"{'reused' if r.get('reused') else 'replayed'}", file=out)
+        for w in warnings(r):   # an input the log lacks: the figure's cause, beside it
+            print(f"{'':40s} warning: {shown(w)}", file=out)
     print("-" * len(hdr), file=out)
     failed = sum(1 for r in rows.values() if "error" in r)
     # a stored failure reused is a failure, counted once, there

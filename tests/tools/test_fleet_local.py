@@ -131,3 +131,23 @@ def test_two_logs_of_one_name_are_refused_before_anything_runs(logs, tmp_path):
     assert r.returncode == 2, r.stdout + r.stderr
     assert "two logs named b_115" in r.stderr and str(other / "b_115.ulg") in r.stderr
     assert not (tmp_path / "r.json").exists() and not any(out.glob("logs/*/row.json")), "nothing half-written"
+
+
+def test_an_input_the_log_lacks_is_a_warning_beside_its_row(tmp_path):
+    """The fleet table and page say why a row's figure is what it is: a log without any thrust
+    topic gets "thrust ... missing for 100 % of the flight" under its row, a whole log none."""
+    from landtools.px4log import synth
+    d = tmp_path / "logs"
+    d.mkdir()
+    synth.flight(str(d / "no_thrust.ulg"), "1.12", omit=("actuator_controls_0", "vehicle_rates_setpoint"))
+    synth.flight(str(d / "whole.ulg"), "1.12", uuid="W1")
+    html = tmp_path / "fleet.html"
+    r = F.replay(["--jobs", "2", "--no-png", "--out", str(tmp_path / "o"), "--html", str(html), str(d)])
+    assert r.returncode == 0, r.stdout + r.stderr
+    lines = r.stdout.splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("no_thrust"))
+    assert "warning: thrust (thrust_status) missing for 100 % of the flight" in lines[i + 1]
+    j = next(k for k, ln in enumerate(lines) if ln.startswith("whole"))
+    assert "warning:" not in lines[j + 1]
+    page = html.read_text()
+    assert page.count("warning: thrust (thrust_status) missing for 100 %") == 1

@@ -394,6 +394,6 @@ def test_an_input_the_log_lacks_is_a_warning_in_the_table_and_inputs_json(tmp_pa
     row = next(i for i, x in enumerate(lines) if x.startswith("no_thrust"))
     assert "warning: thrust (thrust_status) missing for 100 % of the flight" in lines[row + 1]
     assert not any("warning:" in x for x in lines[next(i for i, x in enumerate(lines) if x.startswith("whole")):][:2])
-    meta = json.loads((out / "no_thrust" / "inputs.json").read_text())
+    meta = json.loads((out / "logs" / "no_thrust" / "inputs.json").read_text())
     assert any(w.startswith("thrust (thrust_status) missing for 100 %") for w in meta["warnings"])
-    assert json.loads((out / "whole" / "inputs.json").read_text())["warnings"] == []
+    assert json.loads((out / "logs" / "whole" / "inputs.json").read_text())["warnings"] == []
