@@ -54,10 +54,13 @@ $(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/cand
 	$(CC) $(CFLAGS_ALL) -Iruntime/host -Iruntime/node -Ifirmware -Itools $< firmware/slcan.c tools/candump_line.c tools/candump_file.c \
 	    $(FW_PREP_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
-# The clone's root written into it: it runs this clone's landtools, whatever is installed.
+# A launcher that runs firmware/host/replay.py (copied beside the images it finds by its own
+# place) with this clone's landtools first on PYTHONPATH, whatever is installed elsewhere.
 $(FW_BUILD)/replay: firmware/host/replay.py
 	@mkdir -p $(dir $@)
-	sed 's|^LANDD_ROOT = None$$|LANDD_ROOT = "$(CURDIR)"|' $< > $@.tmp
+	cp $< $(FW_BUILD)/replay.py
+	printf '#!/bin/sh\n# made by make firmware: the replay front end with its clone'"'"'s landtools\nPYTHONPATH="%s$${PYTHONPATH:+:$$PYTHONPATH}" exec "%s" "%s" "$$@"\n' \
+	    "$(CURDIR)" "$$(command -v $(PYTHON))" "$(abspath $(FW_BUILD))/replay.py" > $@.tmp
 	chmod +x $@.tmp
 	mv $@.tmp $@
 

@@ -24,13 +24,10 @@ import subprocess
 import sys
 import tempfile
 
-# The clone that built this (mk/firmware.mk writes it in): its landtools, not an installed one.
-LANDD_ROOT = None
-if LANDD_ROOT is not None:
-    sys.path.insert(0, LANDD_ROOT)
-
-from landtools import outfile  # noqa: E402
-from landtools.fwqemu import FirmwareError, run_stream  # noqa: E402
+# build/firmware/replay runs this with the clone that built it first on PYTHONPATH
+# (mk/firmware.mk): that clone's landtools, not an installed one.
+from landtools import outfile
+from landtools.fwqemu import FirmwareError, run_stream
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RUN_TIMEOUT_S = 600.0

@@ -185,13 +185,13 @@ def test_replay_uses_the_params_beside_the_log_unless_told_otherwise(tmp_path):
     params.write_qgc(tmp_path / "my.params", {"COM_DISARM_LAND": 7.5})
     r = _run(["replay", str(tmp_path / "my.ulg"), "--out", str(tmp_path / "res"), "--no-png"], tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
-    used, _ = params.read_qgc(tmp_path / "res" / "my" / "inputs.params")
+    used, _ = params.read_qgc(tmp_path / "res" / "logs" / "my" / "inputs.params")
     assert used["COM_DISARM_LAND"] == 7.5 and len(used) > 1     # the file's value over the log's own
     assert f"parameters of {tmp_path / 'my.params'}" in r.stdout and "parameters from" in r.stderr
     r = _run(["replay", str(tmp_path / "my.ulg"), "--out", str(tmp_path / "res2"), "--no-png", "--params", "log"],
              tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
-    used, _ = params.read_qgc(tmp_path / "res2" / "my" / "inputs.params")
+    used, _ = params.read_qgc(tmp_path / "res2" / "logs" / "my" / "inputs.params")
     assert used["COM_DISARM_LAND"] != 7.5 and "my.params" not in r.stdout
     r = _run(["replay", str(tmp_path / "my.ulg"), "--out", str(tmp_path / "res3"), "--params", "nope.params"],
              tmp_path)
