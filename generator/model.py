@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from . import expr as ex
 from .compile import BOOL, NUM, Compiler, constant_problems, evaluate, try_evaluate
 from .errors import Collector, SpecError
-from . import cnames, paramproto
-from .frames import load_frames
+from . import cnames, dronecan, paramproto
+from .frames import GROUP_MASKS, load_frames
 from .yamlpos import Map, Seq, load, read_text
 
 # The core's capacity (runtime/core/landd.h, LANDD_MAX_*; tests/generator/test_spec_mutations.py
@@ -155,6 +155,7 @@ class Spec:
     frames: list = field(default_factory=list)   # spec/frames.yaml (generator/frames.py)
     node: object = None
     param_protocol: object = None                # spec/frames.yaml param_protocol (generator/paramproto.py)
+    dronecan: object = None                      # spec/dronecan.yaml, optional (generator/dronecan.py)
 
 
 # ---------------------------------------------------------------------------
@@ -1057,6 +1058,15 @@ def load_spec(spec_dir):
         if len(errs.errors) == n_errors:        # frames.py reports clashes among frames itself
             cnames.check(cnames.claims((), (), (), (), (), (), frames, node), errs, taken)
     proto = paramproto.load(files["frames.yaml"], params, rules, frames, ck, errs) if inputs_ok else None
+    # The DroneCAN bindings only once the rest is clean: what they name must stand first.
+    dc = None
+    if not errs.errors:
+        # the node's bitmasks, and the counters the classic frames have it keep
+        node_fields = set(GROUP_MASKS) | {f.source.split(".", 1)[1] for fr in frames if fr.direction == "out"
+                                          for f in fr.fields if f.kind == "node"}
+        dc = dronecan.load(spec_dir, groups, [s for s in states_out], conds_out, node_fields, ck, errs, sources)
+        if dc is not None:
+            source_list.append(dronecan.SOURCE)
     errs.raise_if_any()
     return Spec(version, default_vehicle, states_out, conds_out, params, rules, groups, signals,
-                vehicles, source_list, frames=frames, node=node, param_protocol=proto)
+                vehicles, source_list, frames=frames, node=node, param_protocol=proto, dronecan=dc)

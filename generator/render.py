@@ -6,7 +6,7 @@ import tempfile
 import jinja2
 
 from . import CORE_ABI, VERSION, promela
-from . import docs, paramproto
+from . import docs, dronecan, paramproto
 from .compile import c_float
 from .frames import SOURCES as FRAME_SOURCES, template_context as frames_context
 
@@ -53,7 +53,7 @@ def environment():
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
                              undefined=jinja2.StrictUndefined, autoescape=False)
-    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
+    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, dbl=lambda v: repr(float(v)), at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
                        regex_omit=lambda name: f"defined(LANDD_OMIT_VEHICLE_{name})")
     return env
 
@@ -182,6 +182,10 @@ def render(spec):
         pp = dict(pp=spec.param_protocol, dlc=paramproto.DLC, sources=["spec/frames.yaml", "spec/params.yaml"])
         files["landd_param_proto.h"] = env.get_template("landd_param_proto.h.j2").render(**pp, **common)
         files["landd_params.dbc"] = env.get_template("landd_params.dbc.j2").render(**pp, **common)
+    if spec.dronecan is not None:            # spec/dronecan.yaml (generator/dronecan.py)
+        dc = dict(sources=[dronecan.SOURCE, "spec/inputs.yaml", "dsdl/"], **dronecan.template_context(spec.dronecan))
+        for name in ("landd_dronecan.h", "landd_dronecan.c"):
+            files[name] = env.get_template(name + ".j2").render(**dc, **common)
     for v in spec.vehicles:
         files[f"landd_{v.name}.dot"] = env.get_template("state_diagram.dot.j2").render(
             sources=[os.path.join("spec", v.file)], v=v, **docs.template_context(spec), **common)
