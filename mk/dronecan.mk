@@ -1,0 +1,33 @@
+# DroneCAN (UAVCAN v0): the portable transport (runtime/dronecan/), its cmocka tests
+# (tests/dronecan/test_*.c, part of make test-unit) and the byte-exact comparison of the
+# generated codecs (gen/landd_dronecan.[ch], spec/dronecan.yaml) and the transport with the
+# dronecan package (tests/dronecan/test_codec_vs_dronecan.py, make test-dronecan).
+DRONECAN_CFLAGS = $(CFLAGS_ALL) -Iruntime/dronecan
+DRONECAN_SRC := $(sort $(wildcard runtime/dronecan/*.c))
+DRONECAN_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(DRONECAN_SRC))
+DRONECAN_HEADERS := $(wildcard runtime/dronecan/*.h) $(GEN)/landd_dronecan.h
+DRONECAN_TEST_SRC := $(sort $(wildcard tests/dronecan/test_*.c))
+DRONECAN_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(DRONECAN_TEST_SRC))
+# Payloads and frames over stdin/stdout in batches, for the pytest.
+DRONECAN_HARNESS := $(BUILD)/tests/dronecan_harness
+.PHONY: test-dronecan
+
+$(BUILD)/runtime/dronecan/%.o: runtime/dronecan/%.c $(HEADERS) $(DRONECAN_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(DRONECAN_CFLAGS) -c $< -o $@
+
+$(BUILD)/tests/dronecan/%: tests/dronecan/%.c $(DRONECAN_OBJ) $(BUILD)/liblandd.a $(DRONECAN_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(DRONECAN_CFLAGS) $< $(DRONECAN_OBJ) $(BUILD)/liblandd.a -lcmocka $(LDLIBS_ALL) -o $@
+
+$(DRONECAN_HARNESS): tests/dronecan/harness.c $(DRONECAN_OBJ) $(BUILD)/liblandd.a $(DRONECAN_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(DRONECAN_CFLAGS) $< $(DRONECAN_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+# make test-unit runs the transport's cmocka tests with the others.
+UNIT_BIN += $(DRONECAN_TEST_BIN)
+unit: $(DRONECAN_TEST_BIN)
+
+test-dronecan: $(DRONECAN_TEST_BIN) $(DRONECAN_HARNESS) ## DroneCAN: the transport's cmocka tests, and the generated codecs and transport byte for byte against the dronecan package
+	@tests/run-binaries $(DRONECAN_TEST_BIN)
+	DRONECAN_HARNESS=$(DRONECAN_HARNESS) $(PYTHON) -m pytest -q tests/dronecan
