@@ -29,12 +29,15 @@ static uint64_t landd_dc_get_msb(const uint8_t *p, size_t at, unsigned width)
 /* Reads an n-bit scalar (1..64) at *bit, advancing it; false when it runs past end bits. */
 static bool landd_dc_get(const uint8_t *p, size_t end, size_t *bit, unsigned n, uint64_t *out)
 {
-    if (n == 0u || n > LANDD_DC_MAX_SCALAR_BITS || *bit > end || (size_t)n > end - *bit) {
+    if ((n == 0u) || (n > LANDD_DC_MAX_SCALAR_BITS) || (*bit > end) || ((size_t)n > (end - *bit))) {
         return false;
     }
     uint64_t v = 0u;
     for (unsigned shift = 0u; shift < n; shift += 8u) {
-        const unsigned width = (n - shift) < 8u ? (n - shift) : 8u;
+        unsigned width = n - shift;
+        if (width > 8u) {
+            width = 8u;
+        }
         v |= landd_dc_get_msb(p, *bit + shift, width) << shift;
     }
     *bit += n;
@@ -46,12 +49,19 @@ static bool landd_dc_get(const uint8_t *p, size_t end, size_t *bit, unsigned n, 
 static void landd_dc_put(uint8_t *p, size_t *bit, unsigned n, uint64_t v)
 {
     for (unsigned shift = 0u; shift < n; shift += 8u) {
-        const unsigned width = (n - shift) < 8u ? (n - shift) : 8u;
-        const uint64_t chunk = (v >> shift) & ((1u << width) - 1u);
+        unsigned width = n - shift;
+        if (width > 8u) {
+            width = 8u;
+        }
+        const unsigned spare = 8u - width;
+        const uint64_t low = (uint64_t)0xFFu >> spare;
+        const uint64_t chunk = (v >> shift) & low;
         for (unsigned k = 0u; k < width; k++) {
             const size_t b = *bit + shift + k;
-            if (((chunk >> (width - 1u - k)) & 1u) != 0u) {
-                p[b >> 3u] = (uint8_t)(p[b >> 3u] | (1u << (7u - (unsigned)(b & 7u))));
+            const unsigned from = width - 1u - k;
+            if (((chunk >> from) & 1u) != 0u) {
+                const uint8_t mask = (uint8_t)(0x80u >> (unsigned)(b & 7u));
+                p[b >> 3u] = (uint8_t)(p[b >> 3u] | mask);
             }
         }
     }
@@ -60,40 +70,44 @@ static void landd_dc_put(uint8_t *p, size_t *bit, unsigned n, uint64_t v)
 
 static int64_t landd_dc_signed(uint64_t raw, unsigned n)
 {
-    if (n < 64u && ((raw >> (n - 1u)) & 1u) != 0u) {
-        raw |= ~(uint64_t)0u << n;
+    const uint64_t ones = ~(uint64_t)0u;
+    const unsigned drop = 64u - n;
+    const unsigned top = n - 1u;
+    uint64_t mask = ones;
+    if (n < 64u) {
+        mask = ones >> drop;
     }
-    int64_t v;
-    (void)memcpy(&v, &raw, sizeof v);
-    return v;
+    if (((raw >> top) & 1u) == 0u) {
+        return (int64_t)raw;
+    }
+    /* two's complement without a representation copy: -(~raw within n bits) - 1 */
+    const uint64_t magnitude = (~raw) & mask;
+    return -(int64_t)magnitude - 1;
 }
 
 static float landd_dc_f32(uint32_t u)
 {
-    float f;
-    (void)memcpy(&f, &u, sizeof f);
-    return f;
+    return landd_f32_from_bits(u);
 }
 
 static uint64_t landd_dc_f32_bits(float f)
 {
-    uint32_t u;
-    (void)memcpy(&u, &f, sizeof u);
-    return u;
+    return landd_f32_bits(f);
 }
 
 
 /* IEEE half to single: the exponent rebased by one multiplication, Inf and NaN kept. */
 static float landd_dc_f16(uint16_t h)
 {
-    const float magic = landd_dc_f32((uint32_t)(254u - 15u) << 23u);
-    const float was_inf_nan = landd_dc_f32((uint32_t)(127u + 16u) << 23u);
-    float f = landd_dc_f32((uint32_t)(h & 0x7FFFu) << 13u) * magic;
+    const float magic = landd_dc_f32(0x77800000u);        /* (254 - 15) << 23 */
+    const float was_inf_nan = landd_dc_f32(0x47800000u);  /* (127 + 16) << 23 */
+    const uint32_t h32 = h;
+    const float f = landd_dc_f32((h32 & 0x7FFFu) << 13u) * magic;
     uint32_t u = (uint32_t)landd_dc_f32_bits(f);
     if (f >= was_inf_nan) {
-        u |= (uint32_t)255u << 23u;
+        u |= 0x7F800000u;
     }
-    u |= (uint32_t)(h & 0x8000u) << 16u;
+    u |= (h32 & 0x8000u) << 16u;
     return landd_dc_f32(u);
 }
 
@@ -137,10 +151,10 @@ landd_dc_status_t landd_dc_decode_gnss_velocity(const uint8_t *payload, size_t l
         return LANDD_DC_TRUNCATED;
     }
     v4_i = (int64_t)r;
-    out[0] = !((v4_i == 3)) ? NAN : (float)(v1 * 1.0 + 0.0); /* vx */
-    out[1] = !((v4_i == 3)) ? NAN : (float)(v2 * 1.0 + 0.0); /* vy */
-    out[2] = !((v4_i == 3)) ? NAN : (float)(v3 * 1.0 + 0.0); /* vz */
-    out[3] = !((v4_i == 3)) ? NAN : (float)(v3 * 1.0 + 0.0); /* z_deriv */
+    out[0] = (!((v4_i == 3))) ? NAN : (float)((v1 * 1.0) + 0.0); /* vx */
+    out[1] = (!((v4_i == 3))) ? NAN : (float)((v2 * 1.0) + 0.0); /* vy */
+    out[2] = (!((v4_i == 3))) ? NAN : (float)((v3 * 1.0) + 0.0); /* vz */
+    out[3] = (!((v4_i == 3))) ? NAN : (float)((v3 * 1.0) + 0.0); /* z_deriv */
     out[4] = ((v4_i == 3) ? 1.0f : 0.0f); /* v_xy_valid */
     out[5] = ((v4_i == 3) ? 1.0f : 0.0f); /* v_z_valid */
     out[6] = ((v4_i == 3) ? 1.0f : 0.0f); /* z_valid */
@@ -168,7 +182,7 @@ landd_dc_status_t landd_dc_decode_rangefinder(const uint8_t *payload, size_t len
         return LANDD_DC_TRUNCATED;
     }
     v2 = (double)landd_dc_f16((uint16_t)r);
-    out[0] = !((v1_i == 1)) ? NAN : (float)(v2 * 1.0 + 0.0); /* dist_bottom */
+    out[0] = (!((v1_i == 1))) ? NAN : (float)((v2 * 1.0) + 0.0); /* dist_bottom */
     out[1] = ((v1_i == 1) ? 1.0f : 0.0f); /* dist_bottom_valid */
     out[2] = 1.0f; /* dist_sensor_fitted */
     (void)bit;
@@ -201,9 +215,9 @@ landd_dc_status_t landd_dc_decode_imu_rate(const uint8_t *payload, size_t len, f
         return LANDD_DC_TRUNCATED;
     }
     v3 = (double)landd_dc_f16((uint16_t)r);
-    out[0] = (float)(v1 * 1.0 + 0.0); /* wx */
-    out[1] = (float)(v2 * 1.0 + 0.0); /* wy */
-    out[2] = (float)(v3 * 1.0 + 0.0); /* wz */
+    out[0] = (float)((v1 * 1.0) + 0.0); /* wx */
+    out[1] = (float)((v2 * 1.0) + 0.0); /* wy */
+    out[2] = (float)((v3 * 1.0) + 0.0); /* wz */
     (void)bit;
     (void)r;
     return LANDD_DC_OK;
@@ -234,9 +248,9 @@ landd_dc_status_t landd_dc_decode_imu_accel(const uint8_t *payload, size_t len, 
         return LANDD_DC_TRUNCATED;
     }
     v3 = (double)landd_dc_f16((uint16_t)r);
-    out[0] = (float)(v1 * 1.0 + 0.0); /* ax */
-    out[1] = (float)(v2 * 1.0 + 0.0); /* ay */
-    out[2] = (float)(v3 * 1.0 + 0.0); /* az */
+    out[0] = (float)((v1 * 1.0) + 0.0); /* ax */
+    out[1] = (float)((v2 * 1.0) + 0.0); /* ay */
+    out[2] = (float)((v3 * 1.0) + 0.0); /* az */
     (void)bit;
     (void)r;
     return LANDD_DC_OK;
@@ -252,7 +266,7 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
     double v2 = 0.0;
     size_t v2_n = 0u;
     /* cmd: int14[<=20], the tail array */
-    v1_n = (bit < end) ? (end - bit) / 14u : 0u;
+    v1_n = (bit < end) ? ((end - bit) / 14u) : 0u;
     if (v1_n > 20u) {
         return LANDD_DC_BAD_LENGTH;
     }
@@ -269,7 +283,7 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
     if (v2_n > 0u) {
         v2 /= (double)v2_n;
     }
-    out[0] = !(v2_n > 0u) ? NAN : (float)(v2 * 0.00012208521548040532 + 0.0); /* thrust */
+    out[0] = (!(v2_n > 0u)) ? NAN : (float)((v2 * 0.00012208521548040532) + 0.0); /* thrust */
     out[1] = NAN; /* hover_thrust: not on this message */
     out[2] = 0.0f; /* hte_valid */
     (void)bit;

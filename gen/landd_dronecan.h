@@ -104,7 +104,9 @@ typedef struct {
     uint16_t lost_groups; /* uint16, from node.lost_groups */
     uint16_t disarm_waits; /* uint16, from node.disarm_waits */
 } landd_dc_land_state_t;
-/* X(field, C type, source) for each field: what the node fills it from. */
+/* X(field, C type, source) for each field: what the node fills it from. X names a
+ * macro, which parentheses cannot enclose (MISRA 20.7). */
+/* cppcheck-suppress misra-c2012-20.7 */
 #define LANDD_DC_OUT_LAND_STATE_FIELDS(X) \
     X(ground_contact, bool, "state.ground_contact") \
     X(maybe_landed, bool, "state.maybe_landed") \
@@ -128,7 +130,9 @@ landd_dc_status_t landd_dc_decode_land_state(const uint8_t *payload, size_t len,
 typedef struct {
     uint8_t reason; /* uint8, from const.1 */
 } landd_dc_disarm_t;
-/* X(field, C type, source) for each field: what the node fills it from. */
+/* X(field, C type, source) for each field: what the node fills it from. X names a
+ * macro, which parentheses cannot enclose (MISRA 20.7). */
+/* cppcheck-suppress misra-c2012-20.7 */
 #define LANDD_DC_OUT_DISARM_FIELDS(X) \
     X(reason, uint8_t, "const.1")
 /* Returns the payload's length in bytes. */
@@ -136,7 +140,8 @@ size_t landd_dc_encode_disarm(const landd_dc_disarm_t *m, uint8_t buf[LANDD_DC_O
 landd_dc_status_t landd_dc_decode_disarm(const uint8_t *payload, size_t len, landd_dc_disarm_t *m);
 
 
-/* X(name, NAME) for each output message */
+/* X(name, NAME) for each output message (MISRA 20.7 as above) */
+/* cppcheck-suppress misra-c2012-20.7 */
 #define LANDD_DC_OUTPUTS(X) \
     X(land_state, LAND_STATE) \
     X(disarm, DISARM)
