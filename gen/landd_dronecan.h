@@ -16,6 +16,10 @@
 
 #include "landd_gen.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     LANDD_DC_OK = 0,
     LANDD_DC_TRUNCATED = 1,     /* the payload ends before a field the decoder needs */
@@ -146,4 +150,7 @@ landd_dc_status_t landd_dc_decode_disarm(const uint8_t *payload, size_t len, lan
     X(land_state, LAND_STATE) \
     X(disarm, DISARM)
 
+#ifdef __cplusplus
+}
+#endif
 #endif

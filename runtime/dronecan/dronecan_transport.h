@@ -40,6 +40,10 @@
 
 #include "landd_dronecan.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define DRONECAN_FRAME_BYTES 8u           /* classic CAN */
 #define DRONECAN_FRAME_DATA 7u            /* payload bytes a frame carries besides its tail byte */
 #define DRONECAN_CRC_BYTES 2u             /* a multi-frame transfer's CRC, first */
@@ -155,4 +159,7 @@ size_t dronecan_tx_message(const dronecan_id_t *id, uint8_t transfer_id, uint16_
 /* The frames a payload of len bytes takes. */
 size_t dronecan_frames_for(size_t len);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

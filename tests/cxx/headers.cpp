@@ -1,9 +1,11 @@
-// Every public header of runtime/core, runtime/node and gen/, compiled as C++17 and linked
+// Every public header of runtime/core, runtime/node, runtime/dronecan and gen/, compiled as C++17 and linked
 // against the C objects (make test-cxx). A header whose functions lack extern "C" gets
 // C++-mangled names here and the link fails; so each header with functions has one called
 // below. make test-cxx also fails when a header of those folders is missing from this list.
 #include "landd.h"
+#include "dronecan_transport.h"
 #include "landd_codec.h"
+#include "landd_dronecan.h"
 #include "landd_e2e.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
@@ -56,6 +58,12 @@ int main()
     expect(landd_pp_name_crc[0] != 0u, "landd_pp_name_crc");
     // param_blob.h: the CRC-32 check value
     expect(param_blob_crc32(check, 9u) == 0xCBF43926u, "param_blob_crc32");
+    // dronecan_transport.h: CRC-16-CCITT-FALSE's check value; landd_dronecan.h: an encoder
+    expect(dronecan_crc16(0xFFFFu, check, 9u) == 0x29B1u, "dronecan_crc16 check value");
+    landd_dc_land_state_t ls;
+    std::memset(&ls, 0, sizeof(ls));
+    uint8_t dc_buf[LANDD_DC_OUT_LAND_STATE_MAX_BYTES];
+    expect(landd_dc_encode_land_state(&ls, dc_buf) > 0u, "landd_dc_encode_land_state");
     // node_port.h, node_loop.h, node.h, param_proto.h
     node_port_t port;
     std::memset(&port, 0, sizeof(port));
