@@ -179,14 +179,54 @@ def c_name(type_name):
 
 
 # --- the dronecan package's DSDL ------------------------------------------------------
+_PARSER = []
+
+
+def _package_dir():
+    """The dronecan package's folder, found without importing it."""
+    import importlib.util
+    spec = importlib.util.find_spec("dronecan")
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError("No module named 'dronecan' (pip install dronecan: the DSDL parser "
+                                  "spec/dronecan.yaml needs)")
+    return list(spec.submodule_search_locations)[0]
+
+
 def _dsdl():
-    import dronecan.dsdl.parser as parser   # imported only for a spec that binds DroneCAN
-    return parser
+    """The dronecan package's DSDL parser (dronecan/dsdl/), loaded on its own. Importing the
+    package itself parses every bundled DSDL file first (about 2.5 s), and the generator runs
+    hundreds of times in the tests; the parser needs of the package only its base exception,
+    which a stand-in gives while the parser's modules load (sys.modules is restored after, so a
+    later `import dronecan` gets the real package)."""
+    if _PARSER:
+        return _PARSER[0]
+    import importlib
+    import importlib.util
+    import sys
+    import types
+    folder = os.path.join(_package_dir(), "dsdl")
+    name = "_landd_dronecan_dsdl"
+    saved = sys.modules.get("dronecan")
+    stand_in = types.ModuleType("dronecan")
+    stand_in.UAVCANException = type("UAVCANException", (Exception,), {})
+    sys.modules["dronecan"] = stand_in
+    try:
+        spec = importlib.util.spec_from_file_location(name, os.path.join(folder, "__init__.py"),
+                                                      submodule_search_locations=[folder])
+        pkg = importlib.util.module_from_spec(spec)
+        sys.modules[name] = pkg
+        spec.loader.exec_module(pkg)
+        _PARSER.append(importlib.import_module(name + ".parser"))
+    finally:
+        if saved is None:
+            del sys.modules["dronecan"]
+        else:
+            sys.modules["dronecan"] = saved
+    return _PARSER[0]
 
 
 def dsdl_roots():
-    import dronecan
-    standard = os.path.join(os.path.dirname(dronecan.__file__), "dsdl_specs")
+    standard = os.path.join(_package_dir(), "dsdl_specs")
     roots = [os.path.join(standard, "uavcan")]
     if os.path.isdir(PROJECT_DSDL):
         roots += [os.path.join(PROJECT_DSDL, d) for d in sorted(os.listdir(PROJECT_DSDL))
@@ -223,8 +263,7 @@ def bundled_ids(cache):
     """{message data type ID: full name} of every type the dronecan package carries (the
     standard and its vendors' namespaces): what a node on a DroneCAN bus may already use."""
     if "<ids>" not in cache:
-        import dronecan
-        base = os.path.join(os.path.dirname(dronecan.__file__), "dsdl_specs")
+        base = os.path.join(_package_dir(), "dsdl_specs")
         ids = {}
         for root, _dirs, files in os.walk(base):
             for f in files:
