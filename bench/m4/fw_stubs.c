@@ -13,6 +13,7 @@
 void nmi_handler(void);
 void systick_handler(void);
 void uart0_rx_handler(void);
+void uart0_tx_handler(void);
 
 __attribute__((noreturn)) static void bench_fault(const char *what)
 {
@@ -45,4 +46,10 @@ void systick_handler(void)
 void uart0_rx_handler(void)
 {
     bench_fault("UART0 interrupt");
+}
+
+/* The firmware's TX ring drains on this interrupt (firmware/uart_cmsdk.c); the bench has no UART. */
+void uart0_tx_handler(void)
+{
+    bench_fault("UART0 TX interrupt");
 }
