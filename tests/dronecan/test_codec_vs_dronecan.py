@@ -17,14 +17,12 @@ import math
 import os
 import random
 import subprocess
-import sys
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, ROOT)
 SPEC = os.environ.get("LANDD_SPEC", os.path.join(ROOT, "spec"))
 HARNESS = os.environ.get("DRONECAN_HARNESS", os.path.join(ROOT, "build", "tests", "dronecan_harness"))
 SAMPLES = int(os.environ.get("DRONECAN_SAMPLES", "100000"))
