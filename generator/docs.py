@@ -54,10 +54,11 @@ def direct_reads(v):
             for el in v.elements}
 
 
-def states_reached(v, start_names):
+def states_reached(v, start_names, reads=None):
     """The states whose value follows from start_names (parameters or elements), through any
-    chain of conditions, timers and holds but not through another state."""
-    reads = direct_reads(v)
+    chain of conditions, timers and holds but not through another state. reads: v's
+    direct_reads, when the caller has them (they cost more than the walk)."""
+    reads = direct_reads(v) if reads is None else reads
     kind = {el.name: el.kind for el in v.elements}
     hit = set()
     for el in (e for e in v.elements if e.kind == "state"):
@@ -83,7 +84,7 @@ def param_usage(spec):
             readers = sorted(n for n, r in reads.items() if p.name in r)
             if not readers:         # not read, or only by a let no element uses
                 continue
-            states = sorted(states_reached(v, {p.name}))
+            states = sorted(states_reached(v, {p.name}, reads))
             usage[p.name].append((v.name, states, readers))
     return usage
 

@@ -49,13 +49,33 @@ def _ccomment(text):
     return t.rstrip("\\")
 
 
+_ENV = []
+
+
 def environment():
+    """One environment per process, its compiled templates kept in jinja2's per-user cache
+    folder (checked against each template's source): compiling the templates was most of a
+    generator run, and the tests run the generator hundreds of times. The output does not
+    depend on the cache."""
+    if _ENV:
+        return _ENV[0]
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
-                             undefined=jinja2.StrictUndefined, autoescape=False)
+                             undefined=jinja2.StrictUndefined, autoescape=False,
+                             bytecode_cache=_bytecode_cache())
     env.filters.update(g=lambda v: f"{v:g}", cf=c_float, dbl=lambda v: repr(float(v)), at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
                        regex_omit=lambda name: f"defined(LANDD_OMIT_VEHICLE_{name})")
+    _ENV.append(env)
     return env
+
+
+def _bytecode_cache():
+    """jinja2's cache in its own safe per-user temporary folder; none where that cannot be
+    made (a read-only or foreign-owned temporary folder): slower, same output."""
+    try:
+        return jinja2.FileSystemBytecodeCache()
+    except (OSError, RuntimeError):
+        return None
 
 
 _RT_KIND = {"condition": "CONDITION", "timer": "TIMER", "state": "TIMER", "hold": "HOLD"}
@@ -154,6 +174,8 @@ def render(spec):
     for r in spec.rules:
         r.check_text = _source_text(r)
     files = {}
+    frames_ctx = frames_context(spec)
+    docs_ctx = docs.template_context(spec)
     files["landd_limits.h"] = env.get_template("landd_limits.h.j2").render(
         sources=["spec/inputs.yaml", "spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],
         limits=limits(spec), **common)
@@ -173,11 +195,11 @@ def render(spec):
     for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
                            ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2"),
                            ("landd.lua", "landd.lua.j2")):
-        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_context(spec), **common)
+        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_ctx, **common)
     # Documentation: parameter reference and one state diagram per vehicle (generator/docs.py)
     files["params.md"] = env.get_template("params.md.j2").render(
         sources=["spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],
-        **docs.template_context(spec), **common)
+        **docs_ctx, **common)
     if spec.param_protocol is not None:      # spec/frames.yaml param_protocol (generator/paramproto.py)
         pp = dict(pp=spec.param_protocol, dlc=paramproto.DLC, sources=["spec/frames.yaml", "spec/params.yaml"])
         files["landd_param_proto.h"] = env.get_template("landd_param_proto.h.j2").render(**pp, **common)
@@ -188,7 +210,7 @@ def render(spec):
             files[name] = env.get_template(name + ".j2").render(**dc, **common)
     for v in spec.vehicles:
         files[f"landd_{v.name}.dot"] = env.get_template("state_diagram.dot.j2").render(
-            sources=[os.path.join("spec", v.file)], v=v, **docs.template_context(spec), **common)
+            sources=[os.path.join("spec", v.file)], v=v, **docs_ctx, **common)
     return files
 
 
