@@ -150,16 +150,6 @@ def main(argv=None):
     paths = [p for _, p in named]
     name_of = {p: n for n, p in named}
     if fleet:
-        beside = [p for p in paths if params_beside(p)]
-        if a.params not in (None, "log"):
-            print("landtools replay: --params FILE is the sequential path's; the fleet path (--jobs, --dask, "
-                  "--html, --no-resume) replays each log with its own parameters (--against FILE compares "
-                  "with a params file)", file=sys.stderr)
-            return 2
-        if beside and a.params is None:
-            print(f"landtools replay: note: the fleet path uses each log's own parameters; "
-                  f"{params_beside(beside[0])}{f' and {len(beside) - 1} more' if len(beside) > 1 else ''} "
-                  "beside the logs not used (the sequential path, without --jobs, uses them)", file=sys.stderr)
         if a.bus or a.check or a.targets:
             print("landtools replay: --bus, --check and --targets are the sequential path's (one log after "
                   "another); not with --jobs, --dask, --against, --html or --no-resume", file=sys.stderr)

@@ -1,7 +1,7 @@
 """The settings every log of a run shares, and the part of the cache key they make.
 
 A stored row is reused only when the log, the spec tree, the DBC, the harness binary, the
-params file (--against FILE), the converter's source and the conversion options are all the
+params files (--against FILE, --params FILE, the .params beside a log), the converter's source and the conversion options are all the
 same as when it was made (worker.cache_key adds the log itself)."""
 import hashlib
 import os
@@ -9,7 +9,7 @@ import os
 from .. import px4log
 from . import worker
 
-OPTIONS = ("cadence", "hz", "interp", "no_png", "param_assign")
+OPTIONS = ("cadence", "hz", "interp", "no_png", "param_assign", "params")
 
 
 def _hash_file(h, path):
@@ -52,11 +52,15 @@ def static_key(s):
 
 
 def make(out, replay, dbc, spec, cadence=None, hz=None, interp=None, no_png=False, timeout=300.0,
-         params_file=None, resume=True):
+         params_file=None, resume=True, params=None):
+    """params: whose parameter values go over each log's own, as the sequential path's
+    --params: None, the .params beside each log (when there is one); "log", none; a FILE, its
+    values for every log. A params file's content is in each row's key (worker.cache_key)."""
     s = {"out": os.path.abspath(out), "replay": os.path.abspath(replay), "dbc": os.path.abspath(dbc),
          "spec": os.path.abspath(spec), "cadence": cadence, "hz": hz, "interp": interp, "no_png": bool(no_png),
          "timeout": float(timeout) if timeout else None, "resume": resume,
-         "param_assign": worker.read_params_override(params_file) if params_file else []}
+         "param_assign": worker.read_params_override(params_file) if params_file else [],
+         "params": params if params in (None, "log") else os.path.abspath(params)}
     # the timeout only bounds the run (OPTIONS leaves it out): a row made under another is as good
     s["static_key"] = static_key(s)
     return s

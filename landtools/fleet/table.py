@@ -51,6 +51,8 @@ def print_table(rows, out):
               f"{'reused' if r.get('reused') else 'replayed'}", file=out)
         for w in warnings(r):   # an input the log lacks: the figure's cause, beside it
             print(f"{'':40s} warning: {shown(w)}", file=out)
+        if r.get("params_file"):
+            print(f"{'':40s} parameters: the log's own, with those of {shown(r['params_file'])} over them", file=out)
     print("-" * len(hdr), file=out)
     failed = sum(1 for r in rows.values() if "error" in r)
     # a stored failure reused is a failure, counted once, there

@@ -45,8 +45,21 @@ def file_key(path):
     return f"{st.st_size}:{st.st_mtime_ns}:{h.hexdigest()}"
 
 
+def params_used(path, settings):
+    """The .params file whose values go over the log's own (settings.make's params), or None."""
+    mode = settings.get("params")
+    if mode == "log":
+        return None
+    if mode is not None:
+        return mode
+    beside = os.path.splitext(path)[0] + ".params"
+    return beside if os.path.isfile(beside) else None
+
+
 def cache_key(path, settings):
-    return hashlib.sha256(f"{ROW_VERSION}|{settings['static_key']}|{file_key(path)}".encode()).hexdigest()
+    used = params_used(path, settings)
+    extra = f"|params:{used}:{file_key(used)}" if used else ""
+    return hashlib.sha256(f"{ROW_VERSION}|{settings['static_key']}|{file_key(path)}{extra}".encode()).hexdigest()
 
 
 def read_params_override(path):
@@ -95,10 +108,22 @@ def _replay(path, settings, d, row):
     enc = _encoders(settings)
     conv = convert.convert(L, cadence=settings.get("cadence"), fixed_hz=settings.get("hz"), encoders=enc,
                            preroll_s=2.0, interp=settings.get("interp"))
+    values = dict(conv.params)
+    used = params_used(path, settings)
+    if used:
+        try:
+            over, _ = params.read_qgc(used, enc.codec.spec.params)
+        except params.ParamsFileError as e:
+            raise RuntimeError(f"parameters: {one_line(str(e))}")
+        except OSError as e:
+            raise RuntimeError(f"parameters: {used}: {e.strerror or e}")
+        values.update(over)
+        conv.notes.append(f"parameters: the log's own, with those of {used} over them")
+        row["params_file"] = used
     row["meta"] = conv.meta()
     candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
     conv.write_meta(os.path.join(d, "inputs.json"))
-    params.write_qgc(os.path.join(d, "inputs.params"), conv.params, enc.codec.spec.params)
+    params.write_qgc(os.path.join(d, "inputs.params"), values, enc.codec.spec.params)
     out = os.path.join(d, "offline.log")
     cmd = [settings["replay"], "--vehicle", conv.profile.vehicle, "--params", os.path.join(d, "inputs.params")]
     for a in settings.get("param_assign") or ():   # a params file's values over the log's

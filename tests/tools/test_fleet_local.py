@@ -151,3 +151,42 @@ def test_an_input_the_log_lacks_is_a_warning_beside_its_row(tmp_path):
     assert "warning:" not in lines[j + 1]
     page = html.read_text()
     assert page.count("warning: thrust (thrust_status) missing for 100 %") == 1
+
+
+def test_the_params_beside_a_log_are_used_as_the_sequential_path_uses_them(tmp_path):
+    """LOG.params beside LOG.ulg (ulog2can's) goes over the log's own parameters on the fleet
+    path too: the row says so, the result is the sequential path's, --params log leaves it out,
+    and an edit of the .params makes the row stale."""
+    from landtools import spec as landspec
+    from landtools.px4log import params, synth
+    d = tmp_path / "logs"
+    d.mkdir()
+    synth.flight(str(d / "slow_trigger.ulg"), "1.14")
+    beside = d / "slow_trigger.params"
+    names = landspec.load().params
+    params.write_qgc(str(beside), {"LNDMC_TRIG_TIME": 3.0}, names)
+
+    def run(*extra, out="o"):
+        r = F.replay(["--jobs", "2", "--no-png", "--out", str(tmp_path / out), "--json", str(tmp_path / f"{out}.json"),
+                      *extra, str(d)])
+        assert r.returncode == 0, r.stdout + r.stderr
+        return r, F.results(tmp_path / f"{out}.json")["slow_trigger"]
+
+    def landed_at(row):
+        return [t for t, v in row["timeline"]["landed"] if v == 1][0]
+
+    r, used = run()
+    assert used["params_file"] == str(beside) and not used["reused"]
+    assert f"with those of {beside} over them" in r.stdout
+    _, own = run("--params", "log", out="own")
+    assert "params_file" not in own
+    # the trigger time was 3 s instead of the spec's: landed 2 s later (two of its stages wait it)
+    assert landed_at(used) - landed_at(own) > 1.5e6, (landed_at(used), landed_at(own))
+    seq = F.replay(["--no-png", "--out", str(tmp_path / "s"), "--json", str(tmp_path / "s.json"), str(d)])
+    assert seq.returncode == 0, seq.stderr
+    assert F.results(tmp_path / "s.json")["slow_trigger"]["offline"] == used["offline"]
+    _, again = run()
+    assert again["reused"]
+    params.write_qgc(str(beside), {"LNDMC_TRIG_TIME": 1.0}, names)
+    _, edited = run()
+    assert not edited["reused"] and landed_at(edited) < landed_at(used)
