@@ -125,36 +125,36 @@ landd_dc_status_t landd_dc_decode_gnss_velocity(const uint8_t *payload, size_t l
     const size_t end = len * 8u;
     size_t bit = 0u;
     uint64_t r = 0u;
-    double v1;
-    double v2;
-    double v3;
+    float v1;
+    float v2;
+    float v3;
     int64_t v4_i;
     bit += 264u;
     /* ned_velocity[0]: float32 */
     if (!landd_dc_get(payload, end, &bit, 32u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v1 = (double)landd_dc_f32((uint32_t)r);
+    v1 = landd_dc_f32((uint32_t)r);
     /* ned_velocity[1]: float32 */
     if (!landd_dc_get(payload, end, &bit, 32u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v2 = (double)landd_dc_f32((uint32_t)r);
+    v2 = landd_dc_f32((uint32_t)r);
     /* ned_velocity[2]: float32 */
     if (!landd_dc_get(payload, end, &bit, 32u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v3 = (double)landd_dc_f32((uint32_t)r);
+    v3 = landd_dc_f32((uint32_t)r);
     bit += 6u;
     /* status: uint2 */
     if (!landd_dc_get(payload, end, &bit, 2u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
     v4_i = (int64_t)r;
-    out[0] = (!((v4_i == 3))) ? NAN : (float)((v1 * 1.0) + 0.0); /* vx */
-    out[1] = (!((v4_i == 3))) ? NAN : (float)((v2 * 1.0) + 0.0); /* vy */
-    out[2] = (!((v4_i == 3))) ? NAN : (float)((v3 * 1.0) + 0.0); /* vz */
-    out[3] = (!((v4_i == 3))) ? NAN : (float)((v3 * 1.0) + 0.0); /* z_deriv */
+    out[0] = (!((v4_i == 3))) ? NAN : ((v1 * 1.0f) + 0.0f); /* vx */
+    out[1] = (!((v4_i == 3))) ? NAN : ((v2 * 1.0f) + 0.0f); /* vy */
+    out[2] = (!((v4_i == 3))) ? NAN : ((v3 * 1.0f) + 0.0f); /* vz */
+    out[3] = (!((v4_i == 3))) ? NAN : ((v3 * 1.0f) + 0.0f); /* z_deriv */
     out[4] = ((v4_i == 3) ? 1.0f : 0.0f); /* v_xy_valid */
     out[5] = ((v4_i == 3) ? 1.0f : 0.0f); /* v_z_valid */
     out[6] = ((v4_i == 3) ? 1.0f : 0.0f); /* z_valid */
@@ -170,7 +170,7 @@ landd_dc_status_t landd_dc_decode_rangefinder(const uint8_t *payload, size_t len
     size_t bit = 0u;
     uint64_t r = 0u;
     int64_t v1_i;
-    double v2;
+    float v2;
     bit += 101u;
     /* reading_type: uint3 */
     if (!landd_dc_get(payload, end, &bit, 3u, &r)) {
@@ -181,8 +181,8 @@ landd_dc_status_t landd_dc_decode_rangefinder(const uint8_t *payload, size_t len
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v2 = (double)landd_dc_f16((uint16_t)r);
-    out[0] = (!((v1_i == 1))) ? NAN : (float)((v2 * 1.0) + 0.0); /* dist_bottom */
+    v2 = landd_dc_f16((uint16_t)r);
+    out[0] = (!((v1_i == 1))) ? NAN : ((v2 * 1.0f) + 0.0f); /* dist_bottom */
     out[1] = ((v1_i == 1) ? 1.0f : 0.0f); /* dist_bottom_valid */
     out[2] = 1.0f; /* dist_sensor_fitted */
     (void)bit;
@@ -196,28 +196,28 @@ landd_dc_status_t landd_dc_decode_imu_rate(const uint8_t *payload, size_t len, f
     const size_t end = len * 8u;
     size_t bit = 0u;
     uint64_t r = 0u;
-    double v1;
-    double v2;
-    double v3;
+    float v1;
+    float v2;
+    float v3;
     bit += 88u;
     /* rate_gyro_latest[0]: float16 */
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v1 = (double)landd_dc_f16((uint16_t)r);
+    v1 = landd_dc_f16((uint16_t)r);
     /* rate_gyro_latest[1]: float16 */
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v2 = (double)landd_dc_f16((uint16_t)r);
+    v2 = landd_dc_f16((uint16_t)r);
     /* rate_gyro_latest[2]: float16 */
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v3 = (double)landd_dc_f16((uint16_t)r);
-    out[0] = (float)((v1 * 1.0) + 0.0); /* wx */
-    out[1] = (float)((v2 * 1.0) + 0.0); /* wy */
-    out[2] = (float)((v3 * 1.0) + 0.0); /* wz */
+    v3 = landd_dc_f16((uint16_t)r);
+    out[0] = ((v1 * 1.0f) + 0.0f); /* wx */
+    out[1] = ((v2 * 1.0f) + 0.0f); /* wy */
+    out[2] = ((v3 * 1.0f) + 0.0f); /* wz */
     (void)bit;
     (void)r;
     return LANDD_DC_OK;
@@ -229,28 +229,28 @@ landd_dc_status_t landd_dc_decode_imu_accel(const uint8_t *payload, size_t len, 
     const size_t end = len * 8u;
     size_t bit = 0u;
     uint64_t r = 0u;
-    double v1;
-    double v2;
-    double v3;
+    float v1;
+    float v2;
+    float v3;
     bit += 232u;
     /* accelerometer_latest[0]: float16 */
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v1 = (double)landd_dc_f16((uint16_t)r);
+    v1 = landd_dc_f16((uint16_t)r);
     /* accelerometer_latest[1]: float16 */
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v2 = (double)landd_dc_f16((uint16_t)r);
+    v2 = landd_dc_f16((uint16_t)r);
     /* accelerometer_latest[2]: float16 */
     if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
-    v3 = (double)landd_dc_f16((uint16_t)r);
-    out[0] = (float)((v1 * 1.0) + 0.0); /* ax */
-    out[1] = (float)((v2 * 1.0) + 0.0); /* ay */
-    out[2] = (float)((v3 * 1.0) + 0.0); /* az */
+    v3 = landd_dc_f16((uint16_t)r);
+    out[0] = ((v1 * 1.0f) + 0.0f); /* ax */
+    out[1] = ((v2 * 1.0f) + 0.0f); /* ay */
+    out[2] = ((v3 * 1.0f) + 0.0f); /* az */
     (void)bit;
     (void)r;
     return LANDD_DC_OK;
@@ -263,7 +263,7 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
     size_t bit = 0u;
     uint64_t r = 0u;
     size_t v1_n = 0u;
-    double v2 = 0.0;
+    float v2 = 0.0f;
     size_t v2_n = 0u;
     /* cmd: int14[<=20], the tail array */
     v1_n = (bit < end) ? ((end - bit) / 14u) : 0u;
@@ -274,16 +274,16 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
         if (!landd_dc_get(payload, end, &bit, 14u, &r)) {
             return LANDD_DC_TRUNCATED;
         }
-        const double x = (double)landd_dc_signed(r, 14u);
+        const float x = (float)landd_dc_signed(r, 14u);
         if (true) {
             v2 += x;
             v2_n++;
         }
     }
     if (v2_n > 0u) {
-        v2 /= (double)v2_n;
+        v2 /= (float)v2_n;
     }
-    out[0] = (!(v2_n > 0u)) ? NAN : (float)((v2 * 0.00012208521548040532) + 0.0); /* thrust */
+    out[0] = (!(v2_n > 0u)) ? NAN : ((v2 * 0.00012208521366119385f) + 0.0f); /* thrust */
     out[1] = NAN; /* hover_thrust: not on this message */
     out[2] = 0.0f; /* hte_valid */
     (void)bit;

@@ -568,6 +568,11 @@ class _Loader:
         if elem.bitlen > MAX_READ_BITS:
             self.err(m.value_at["field"], f"{path}.field", f"{text} has {elem.bitlen} bits, more than {MAX_READ_BITS}")
             return None
+        if kind == "float" and elem.bitlen > 32:
+            # the node computes in float (the Cortex-M4's FPU has no double): a float64 field
+            # would need a double conversion or a rounding of its own
+            self.err(m.value_at["field"], f"{path}.field", f"{text} is {elem}: the node reads float16 and float32 fields only")
+            return None
         # which kind of signal each field kind can become
         if sig.type == "bool":
             if "in" not in m and kind != "bool":
@@ -753,9 +758,9 @@ class _Loader:
                 fields.append(OutField("", "void", f.type.bitlen, "", False, "", True))
                 continue
             fpath = f"{path}.fields.{f.name}"
-            if cat != "primitive" or (_kind(f.type) == "float" and f.type.bitlen == 16):
+            if cat != "primitive" or (_kind(f.type) == "float" and f.type.bitlen != 32):
                 self.err(b.value_at["type"], f"{path}.type",
-                         f"{t.full_name}.{f.name} is {f.type}: landd's outputs carry bool, integer and float32/64 fields")
+                         f"{t.full_name}.{f.name} is {f.type}: landd's outputs carry bool, integer and float32 fields")
                 ok = False
                 continue
             if f.name not in fm:
@@ -828,7 +833,7 @@ def _ctype(kind, bits):
     if kind == "bool":
         return "bool"
     if kind == "float":
-        return "float" if bits <= 32 else "double"
+        return "float"
     width = next(w for w in (8, 16, 32, 64) if bits <= w)
     return f"{'u' if kind == 'uint' else ''}int{width}_t"
 
@@ -913,6 +918,4 @@ def load(spec_dir, groups, states, conditions, node_fields, ck, errs, sources):
 
 
 def template_context(dc):
-    f64 = any(isinstance(s, Read) and s.kind == "float" and s.bits == 64 for b in dc.inputs for s in b.steps) or \
-        any(f.kind == "float" and f.bits == 64 for o in dc.outputs for f in o.fields)
-    return dict(dc=dc, frames_for=frames_for, c_name=c_name, uses_f64=f64)
+    return dict(dc=dc, frames_for=frames_for, c_name=c_name)

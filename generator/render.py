@@ -1,6 +1,7 @@
 """Renders the checked model into file texts (pure), and writes them all-or-nothing."""
 import os
 import shutil
+import struct
 import tempfile
 
 import jinja2
@@ -11,6 +12,13 @@ from .compile import c_float
 from .frames import SOURCES as FRAME_SOURCES, template_context as frames_context
 
 TEMPLATES = os.path.join(os.path.dirname(__file__), "templates")
+
+
+def _c_f32(v):
+    """A C float literal of v rounded to float32 first: the literal is then that float32
+    value's shortest double repr, which the compiler cannot round to a neighbour (a double's
+    repr rounded straight to float could land on the other side of a float tie)."""
+    return c_float(struct.unpack("<f", struct.pack("<f", float(v)))[0])
 
 
 def _at(where):
@@ -53,7 +61,7 @@ def environment():
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True,
                              undefined=jinja2.StrictUndefined, autoescape=False)
-    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, dbl=lambda v: repr(float(v)), at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
+    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, dbl=lambda v: repr(float(v)), f32=_c_f32, at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
                        regex_omit=lambda name: f"defined(LANDD_OMIT_VEHICLE_{name})")
     return env
 

@@ -1,12 +1,9 @@
 # The portable core and the generated tables (runtime/core/, gen/): the library, its
 # cmocka tests (tests/core/) and the model check; the Cortex-M4 build is in mk/portable.mk.
 CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
-# The DroneCAN codecs (gen/landd_dronecan.c) are not part of the library, the node or the
-# firmware yet: they build with the DroneCAN transport (mk/dronecan.mk) until the node's intake
-# uses them. They still compute in double (as the byte-exact test's reference does), which the
-# M4 build's no-double gate (make cross) would refuse: they move to float when they join the node.
-DRONECAN_GEN_SRC := $(GEN)/landd_dronecan.c
-GEN_SRC := $(filter-out $(DRONECAN_GEN_SRC) $(foreach v,$(OMITTED),$(GEN)/landd_vehicle_$(v).c),$(sort $(wildcard $(GEN)/*.c)))
+# gen/landd_dronecan.c (the DroneCAN codecs, float only) is part of the library: the node's
+# intake (runtime/node/node_dronecan.c) decodes with it, on the M4 too.
+GEN_SRC := $(filter-out $(foreach v,$(OMITTED),$(GEN)/landd_vehicle_$(v).c),$(sort $(wildcard $(GEN)/*.c)))
 LIB_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(CORE_SRC) $(GEN_SRC))
 HEADERS := $(wildcard runtime/core/*.h $(GEN)/*.h)
 

@@ -80,7 +80,7 @@ cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
 CXX_CHECK := $(BUILD)/tests/cxx/headers
 CXX_CHECK_HEADERS := $(sort $(notdir $(wildcard runtime/core/*.h runtime/node/*.h runtime/dronecan/*.h $(GEN)/*.h)))
 # The DroneCAN transport's objects (mk/dronecan.mk, included later: named here by path).
-CXX_DRONECAN_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(sort $(wildcard runtime/dronecan/*.c)) $(DRONECAN_GEN_SRC))
+CXX_DRONECAN_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(sort $(wildcard runtime/dronecan/*.c)))
 $(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(CXX_DRONECAN_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(PNODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CXX) -std=c++17 -Wall -Wextra -Werror -pedantic $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -Iruntime/dronecan -I$(GEN) \

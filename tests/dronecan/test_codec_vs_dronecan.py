@@ -121,8 +121,26 @@ def _f32_bits(x):
 NAN = None      # expected "not available"
 
 
+def _f32(raw):
+    """A field's value as the C reads it: float16/32 exactly, an integer rounded once."""
+    if isinstance(raw, float):
+        return np.float32(raw)
+    return np.float32(np.int64(raw)) if raw < 2 ** 63 else np.float32(np.uint64(raw))
+
+
+def _scaled(x, o):
+    """raw * scale + offset in float32, two roundings, as the generated C does it."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.float32(np.float32(x * np.float32(o.scale)) + np.float32(o.offset))
+
+
 def expected(binding, msg):
     """What the binding makes of dronecan's fields: the float32 bits of each signal, or NAN."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _expected(binding, msg)
+
+
+def _expected(binding, msg):
     out = []
     for o in binding.signals:
         if o.how == "absent":
@@ -142,15 +160,16 @@ def expected(binding, msg):
             if not arr:
                 out.append(NAN)
                 continue
-            acc = 0.0
-            for i, x in enumerate(float(v) for v in arr):
+            # float32 throughout, in the generated C's order: the node computes in float
+            acc = np.float32(0.0)
+            for i, x in enumerate(_f32(v) for v in arr):
                 if op == "mean":
-                    acc += x
+                    acc = np.float32(acc + x)
                 elif i == 0 or (x < acc if op == "min" else x > acc):
                     acc = x
             if op == "mean":
-                acc /= len(arr)
-            v = acc * o.scale + o.offset
+                acc = np.float32(acc / np.float32(len(arr)))
+            v = _scaled(acc, o)
             out.append(NAN if math.isnan(v) else _f32_bits(v))
             continue
         raw, present = _get(msg, o.field)
@@ -160,7 +179,7 @@ def expected(binding, msg):
         if o.how == "test":
             out.append(_f32_bits(1.0 if int(raw) in o.test else 0.0))
             continue
-        v = float(raw) * o.scale + o.offset
+        v = _scaled(_f32(raw), o)
         out.append(NAN if math.isnan(v) else _f32_bits(v))
     return out
 
