@@ -63,8 +63,8 @@ else()
 endif()
 
 set(landd_gen_headers "${landd_gen}/landd_gen.h" "${landd_gen}/landd_frames.h" "${landd_gen}/landd_param_proto.h"
-    "${landd_gen}/landd_limits.h")
-set(landd_gen_sources "${landd_gen}/landd_spec.c" "${landd_gen}/landd_frames.c")
+    "${landd_gen}/landd_limits.h" "${landd_gen}/landd_dronecan.h")
+set(landd_gen_sources "${landd_gen}/landd_spec.c" "${landd_gen}/landd_frames.c" "${landd_gen}/landd_dronecan.c")
 set(landd_omit_defs "")
 foreach(v IN LISTS landd_all_vehicles)
   if(v IN_LIST landd_vehicles)
@@ -76,7 +76,8 @@ foreach(v IN LISTS landd_all_vehicles)
 endforeach()
 
 if(LANDD_GENERATE)
-  set(landd_gen_outputs ${landd_gen_headers} "${landd_gen}/landd_spec.c" "${landd_gen}/landd_frames.c")
+  set(landd_gen_outputs ${landd_gen_headers} "${landd_gen}/landd_spec.c" "${landd_gen}/landd_frames.c"
+      "${landd_gen}/landd_dronecan.c")
   foreach(v IN LISTS landd_all_vehicles)
     list(APPEND landd_gen_outputs "${landd_gen}/landd_vehicle_${v}.c")
   endforeach()
@@ -93,7 +94,7 @@ endif()
 # --- the libraries -------------------------------------------------------------------------
 set(landd_core_headers runtime/core/landd.h runtime/core/landd_codec.h runtime/core/landd_e2e.h)
 set(landd_node_headers runtime/node/node.h runtime/node/node_loop.h runtime/node/node_port.h
-    runtime/node/param_blob.h runtime/node/param_proto.h)
+    runtime/node/param_blob.h runtime/node/param_proto.h runtime/node/node_dc.h runtime/dronecan/dronecan_transport.h)
 
 function(landd_options target)
   set_target_properties(${target} PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -120,11 +121,13 @@ if(LANDD_GENERATE)
 endif()
 
 add_library(landd_node STATIC runtime/node/node.c runtime/node/node_loop.c runtime/node/param_blob.c
-            runtime/node/param_proto.c ${landd_node_headers})
+            runtime/node/param_proto.c runtime/node/node_dc.c runtime/dronecan/dronecan_transport.c
+            ${landd_node_headers})
 add_library(landd::node ALIAS landd_node)
 landd_options(landd_node)
 target_include_directories(landd_node PUBLIC
-  "$<BUILD_INTERFACE:${landd_root}/runtime/node>" "$<INSTALL_INTERFACE:include/landd>")
+  "$<BUILD_INTERFACE:${landd_root}/runtime/node>" "$<BUILD_INTERFACE:${landd_root}/runtime/dronecan>"
+  "$<INSTALL_INTERFACE:include/landd>")
 target_link_libraries(landd_node PUBLIC landd_core)
 set_target_properties(landd_core PROPERTIES EXPORT_NAME core)
 set_target_properties(landd_node PROPERTIES EXPORT_NAME node)

@@ -9,7 +9,7 @@ BUILD ?= build
 GEN ?= gen
 OPT ?= -O2 -g
 STRICT := -std=c11 -Wall -Wextra -Werror -pedantic
-CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -I$(GEN)
+CFLAGS_ALL = $(STRICT) $(OPT) $(EXTRA_CFLAGS) $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -Iruntime/dronecan -I$(GEN)
 LDLIBS_ALL = $(EXTRA_LDFLAGS) -lm
 # PX4 logs for the replay checks (without the folder they fail; NO_PX4_LOGS=1 leaves them out, loudly).
 LOGS ?= ../shared/logs

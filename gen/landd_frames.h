@@ -153,6 +153,8 @@
 /* Node (spec/frames.yaml node) */
 #define LANDD_NODE_STEP_FRAME LANDD_FRAME_LOCAL_VELOCITY /* the core steps on each arrival */
 #define LANDD_NODE_BACKUP_STEP_US 50000u /* ... and this long after the last one */
+/* spec/dronecan.yaml is there: gen/landd_dronecan.[ch] exist and the node can speak DroneCAN */
+#define LANDD_HAS_DRONECAN 1
 #define LANDD_N_NODE_COUNTERS 18
 #define LANDD_NODE_LOST_GROUPS 0
 #define LANDD_NODE_DISARM_WAITS 1

@@ -181,7 +181,8 @@ def render(spec):
     for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
                            ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2"),
                            ("landd.lua", "landd.lua.j2")):
-        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_context(spec), **common)
+        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), has_dronecan=spec.dronecan is not None,
+                                                        **frames_context(spec), **common)
     # Documentation: parameter reference and one state diagram per vehicle (generator/docs.py)
     files["params.md"] = env.get_template("params.md.j2").render(
         sources=["spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],

@@ -7,12 +7,12 @@ BM4_CC ?= $(CROSS_CC)
 BM4_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 BM4_OMIT := $(foreach v,$(filter-out mc,$(ALL_VEHICLES)),-DLANDD_OMIT_VEHICLE_$(shell echo $(v) | tr a-z A-Z))
 BM4_CFLAGS = $(STRICT) $(BM4_ARCH) -Os -fno-math-errno -ffunction-sections -fdata-sections $(BM4_OMIT) \
-             -Iruntime/core -I$(GEN) -Iruntime/node -Ibench -Ibench/m4 -Ifirmware
+             -Iruntime/core -I$(GEN) -Iruntime/node -Iruntime/dronecan -Ibench -Ibench/m4 -Ifirmware
 # The firmware's startup and linker script (firmware/), its interrupt handlers stubbed.
 BM4_LD := firmware/mps2_an386.ld
 BM4_LDFLAGS = $(BM4_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T $(BM4_LD)
 # Everything a size image may reference: the core, the mc tables, the codecs, the node layer.
-BM4_LIB_SRC := $(CORE_SRC) $(GEN)/landd_spec.c $(GEN)/landd_frames.c $(GEN)/landd_vehicle_mc.c $(sort $(wildcard runtime/node/*.c))
+BM4_LIB_SRC := $(CORE_SRC) $(GEN)/landd_spec.c $(GEN)/landd_frames.c $(GEN)/landd_vehicle_mc.c $(GEN)/landd_dronecan.c $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 BM4_LIB_OBJ := $(patsubst %.c,$(BM4)/obj/%.o,$(BM4_LIB_SRC))
 BM4_RT_OBJ := $(BM4)/obj/firmware/startup.o $(BM4)/obj/bench/m4/fw_stubs.o $(BM4)/obj/bench/m4/semihost.o
 BM4_LEVELS := 0 1 2 3 4 5
@@ -22,11 +22,11 @@ BM4_FLIGHTS ?= normal bounce sensor_loss range_out bad_frames
 BM4_STEP_ELF := $(BM4)/step.elf
 .PHONY: bench-m4 bench-m4-bins
 
-$(BM4)/obj/%.o: %.c $(HEADERS) $(wildcard runtime/node/*.h bench/m4/*.h bench/mc_direct.h firmware/*.h)
+$(BM4)/obj/%.o: %.c $(HEADERS) $(wildcard runtime/node/*.h runtime/dronecan/*.h bench/m4/*.h bench/mc_direct.h firmware/*.h)
 	@mkdir -p $(dir $@)
 	$(BM4_CC) $(BM4_CFLAGS) -c $< -o $@
 
-$(BM4)/size-%.o: bench/m4/size_main.c $(HEADERS) $(wildcard runtime/node/*.h)
+$(BM4)/size-%.o: bench/m4/size_main.c $(HEADERS) $(wildcard runtime/node/*.h runtime/dronecan/*.h)
 	@mkdir -p $(dir $@)
 	$(BM4_CC) $(BM4_CFLAGS) $(if $(filter direct,$*),-DSIZE_DIRECT,-DLEVEL=$*) -c $< -o $@
 
@@ -48,7 +48,7 @@ $(BM4_STEP_ELF): $(BM4)/obj/bench/m4/step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM
 
 # The same replay built to profile the step (bench/m4/step_m4.c BENCH_PROFILE): QEMU's
 # exec log of it is attributed to functions by bench/m4/run when the step target is missed.
-$(BM4)/profile-step_m4.o: bench/m4/step_m4.c $(HEADERS) $(wildcard runtime/node/*.h bench/m4/*.h bench/mc_direct.h firmware/*.h)
+$(BM4)/profile-step_m4.o: bench/m4/step_m4.c $(HEADERS) $(wildcard runtime/node/*.h runtime/dronecan/*.h bench/m4/*.h bench/mc_direct.h firmware/*.h)
 	$(BM4_CC) $(BM4_CFLAGS) -DBENCH_PROFILE -c $< -o $@
 
 $(BM4)/profile.elf: $(BM4)/profile-step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)

@@ -5,7 +5,7 @@
 DRONECAN_CFLAGS = $(CFLAGS_ALL) -Iruntime/dronecan
 DRONECAN_SRC := $(sort $(wildcard runtime/dronecan/*.c))
 DRONECAN_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(DRONECAN_SRC))
-DRONECAN_HEADERS := $(wildcard runtime/dronecan/*.h) $(GEN)/landd_dronecan.h
+DRONECAN_HEADERS := $(wildcard runtime/dronecan/*.h $(GEN)/landd_dronecan.h)
 DRONECAN_TEST_SRC := $(sort $(wildcard tests/dronecan/test_*.c))
 DRONECAN_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(DRONECAN_TEST_SRC))
 # Payloads and frames over stdin/stdout in batches, for the pytest.

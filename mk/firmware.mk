@@ -14,19 +14,19 @@ FW_ELF := $(FW_BUILD)/landd-fw.elf
 FW_TEST_ELF := $(FW_BUILD)/landd-fw-test.elf
 FW_CROSS_CC ?= $(CROSS_CC)
 FW_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
-FW_INC = -Iruntime/core -I$(GEN) -Iruntime/node -Ifirmware
+FW_INC = -Iruntime/core -I$(GEN) -Iruntime/node -Iruntime/dronecan -Ifirmware
 # make cross's gates: -Wdouble-promotion here, no double helper in the ELFs (below).
 FW_CFLAGS = $(STRICT) -Wdouble-promotion $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-math-errno -ffunction-sections \
             -fdata-sections $(FW_INC)
 FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
-FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c))
+FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 # Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).
 FW_TEST_ONLY_SRC := firmware/replay_source.c
 FW_OWN_SRC := $(filter-out $(FW_TEST_ONLY_SRC),$(sort $(wildcard firmware/*.c)))
 FW_SHARED_OBJ := $(patsubst %.c,$(FW_BUILD)/obj/%.o,$(FW_NODE_SRC) $(CORE_SRC) $(GEN_SRC))
 FW_OBJ := $(patsubst %.c,$(FW_BUILD)/obj/%.o,$(FW_OWN_SRC)) $(FW_SHARED_OBJ)
 FW_TEST_OBJ := $(patsubst %.c,$(FW_BUILD)/obj-test/%.o,$(FW_OWN_SRC) $(FW_TEST_ONLY_SRC)) $(FW_SHARED_OBJ)
-FW_HEADERS := $(HEADERS) $(wildcard runtime/node/*.h firmware/*.h)
+FW_HEADERS := $(HEADERS) $(wildcard runtime/node/*.h runtime/dronecan/*.h firmware/*.h)
 FW_HOST_TESTS := $(patsubst tests/firmware/%.c,$(BUILD)/tests/firmware/%,$(sort $(wildcard tests/firmware/test_*.c)))
 .PHONY: firmware firmware-images test-firmware-host test-firmware
 

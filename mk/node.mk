@@ -1,8 +1,9 @@
 # The portable node (runtime/node/: no OS calls, the same on Linux and a microcontroller),
-# built with the library's flags, and its cmocka tests (tests/node/).
-PNODE_SRC := $(sort $(wildcard runtime/node/*.c))
+# built with the library's flags, and its cmocka tests (tests/node/). The DroneCAN transport
+# (runtime/dronecan/) is part of it: the node's DroneCAN intake (node_dc.c) uses it.
+PNODE_SRC := $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 PNODE_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(PNODE_SRC))
-PNODE_HEADERS := $(wildcard runtime/node/*.h)
+PNODE_HEADERS := $(wildcard runtime/node/*.h runtime/dronecan/*.h)
 NODE_TEST_SRC := $(sort $(wildcard tests/node/test_*.c))
 NODE_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(NODE_TEST_SRC))
 

@@ -14,7 +14,7 @@ CROSS_NM ?= arm-none-eabi-nm
 CROSS_SIZE ?= arm-none-eabi-size
 CROSS_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CROSS_FLAGS = $(STRICT) -Wdouble-promotion $(CROSS_ARCH) -Os -fno-math-errno -ffunction-sections -fdata-sections \
-              -Iruntime/core -Iruntime/node -I$(GEN)
+              -Iruntime/core -Iruntime/node -Iruntime/dronecan -I$(GEN)
 CROSS_OBJ := $(patsubst %.c,$(BUILD)/cross/%.o,$(CORE_SRC) $(GEN_SRC) $(PNODE_SRC))
 
 $(BUILD)/cross/%.o: %.c $(HEADERS) $(PNODE_HEADERS)
@@ -79,12 +79,10 @@ cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
 # of the C build.
 CXX_CHECK := $(BUILD)/tests/cxx/headers
 CXX_CHECK_HEADERS := $(sort $(notdir $(wildcard runtime/core/*.h runtime/node/*.h runtime/dronecan/*.h $(GEN)/*.h)))
-# The DroneCAN transport's objects (mk/dronecan.mk, included later: named here by path).
-CXX_DRONECAN_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(sort $(wildcard runtime/dronecan/*.c)))
-$(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(CXX_DRONECAN_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(PNODE_HEADERS)
+$(CXX_CHECK): tests/cxx/headers.cpp $(PNODE_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(PNODE_HEADERS)
 	@mkdir -p $(dir $@)
 	$(CXX) -std=c++17 -Wall -Wextra -Werror -pedantic $(VEHICLE_DEFS) -Iruntime/core -Iruntime/node -Iruntime/dronecan -I$(GEN) \
-	    $< $(PNODE_OBJ) $(CXX_DRONECAN_OBJ) $(BUILD)/liblandd.a -lm -o $@
+	    $< $(PNODE_OBJ) $(BUILD)/liblandd.a -lm -o $@
 
 test-cxx: $(CXX_CHECK) ## every public header compiled as C++17 and linked against the C objects
 	@missing=$$(for h in $(CXX_CHECK_HEADERS); do grep -q "^#include \"$$h\"" tests/cxx/headers.cpp || echo $$h; done); \

@@ -1,4 +1,9 @@
 /* DroneCAN (UAVCAN v0) transport: see dronecan_transport.h for the design notes. */
+#include "landd_frames.h"
+
+/* A spec without spec/dronecan.yaml has no DroneCAN side: nothing to build (the node's
+ * intake is off, node_dc.h). */
+#if LANDD_HAS_DRONECAN
 #include "dronecan_transport.h"
 
 #include <string.h>
@@ -310,3 +315,6 @@ size_t dronecan_tx_message(const dronecan_id_t *id, uint8_t transfer_id, uint16_
     }
     return count;
 }
+#else
+typedef int dronecan_transport_absent_t; /* ISO C wants a translation unit not empty */
+#endif

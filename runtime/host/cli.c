@@ -1,6 +1,7 @@
 /* Command line of the landd node: see cli.h. */
 #include "cli.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "landd_gen.h"
@@ -10,7 +11,7 @@ void cli_print_help(FILE *f)
 {
     fprintf(f,
             "usage: landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE]\n"
-            "             [--param-store FILE] [--verbose]\n"
+            "             [--param-store FILE] [--node-id N] [--verbose]\n"
             "       landd [--vehicle NAME] [--params FILE] [--param NAME=VALUE]... --save-params FILE\n"
             "       landd --help | --version\n"
             "\n"
@@ -31,6 +32,9 @@ void cli_print_help(FILE *f)
                "  --param-store FILE  parameters set over CAN (landparam) are kept in FILE and\n"
                "                      applied at start, over --params and --param (they are the\n"
                "                      latest tuning); a damaged FILE is reported and ignored whole\n"
+               "  --node-id N         join DroneCAN (UAVCAN v0) as node N (1..127): the messages\n"
+               "                      spec/dronecan.yaml binds are inputs besides the classic\n"
+               "                      frames (docs/dronecan.md)\n"
                "  --save-params FILE  write the parameters in effect as a QGroundControl file\n"
                "                      and exit (no --iface needed)\n"
                "  --verbose           log every frame, not only state transitions\n"
@@ -107,7 +111,7 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
 {
     memset(o, 0, sizeof(*o));
     static const char *const valued[] = {"--iface", "--vehicle", "--params", "--param", "--save-params",
-                                         "--param-store"};
+                                         "--param-store", "--node-id"};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if ((strcmp(a, "--help") == 0) || (strcmp(a, "-h") == 0)) {
@@ -133,6 +137,18 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
             if ((v == NULL) || (v[0] == '\0')) {
                 snprintf(err, errlen, "%s needs a value (see landd --help)", valued[k]);
                 return CLI_ERROR;
+            }
+            if (k == 6u) {
+                char *end = NULL;
+                const unsigned long id = strtoul(v, &end, 10);
+                if ((o->node_id != 0u) || (*end != '\0') || (v[0] < '0') || (v[0] > '9') || (id < 1u) ||
+                    (id > CLI_MAX_NODE_ID)) {
+                    snprintf(err, errlen, "--node-id: expected one DroneCAN node ID 1..%u, got '%s'",
+                             (unsigned)CLI_MAX_NODE_ID, v);
+                    return CLI_ERROR;
+                }
+                o->node_id = (unsigned)id;
+                continue;
             }
             switch (k) {
             case 0:

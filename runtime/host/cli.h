@@ -23,6 +23,7 @@
 
 #define CLI_MAX_ASSIGN 64
 #define CLI_IFACE_MAX 15 /* characters in a Linux interface name (IFNAMSIZ less its NUL) */
+#define CLI_MAX_NODE_ID 127 /* DroneCAN node IDs: 1..127 (0 is anonymous) */
 #define CLI_EXIT_USAGE 2 /* exit status for any command-line or parameter error */
 
 typedef struct {
@@ -35,6 +36,7 @@ typedef struct {
     const char *params_file; /* NULL: none */
     const char *save_params; /* write the parameters in effect here and exit (no bus) */
     const char *param_store; /* parameters set over CAN persist here (params_store.h) */
+    unsigned node_id;        /* --node-id: DroneCAN on with this node ID (1..127); 0: off */
     bool verbose;
     bool help;
     bool version;

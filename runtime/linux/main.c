@@ -309,6 +309,23 @@ static void on_timer(app_t *a)
     }
 }
 
+/* DroneCAN (node_dc.h): what the intake did, and the frames the transport rejected by cause. */
+static void summary_dronecan(const node_dc_t *dc)
+{
+    const node_dc_counters_t *c = &dc->counters;
+    const dronecan_rx_rejected_t *r = &dc->rx.rejected;
+    fprintf(stderr,
+            "landd: exit: DroneCAN node %u: %u frames, %u transfers, %u samples; dropped: %u other-source, "
+            "%u truncated, %u bad-length, %u rejected-value; frames rejected: %u malformed, %u anonymous, "
+            "%u own-node-id, %u not-for-us, %u unknown-type, %u no-session, %u order, %u toggle, %u timeout, "
+            "%u oversize, %u crc\n",
+            (unsigned)dc->node_id, (unsigned)c->frames, (unsigned)c->transfers, (unsigned)c->samples,
+            (unsigned)c->other_source, (unsigned)c->truncated, (unsigned)c->bad_length, (unsigned)c->rejected_value,
+            (unsigned)r->malformed, (unsigned)r->anonymous, (unsigned)r->own_node_id, (unsigned)r->not_for_us,
+            (unsigned)r->unknown_type, (unsigned)r->no_session, (unsigned)r->order, (unsigned)r->toggle,
+            (unsigned)r->timeout, (unsigned)r->oversize, (unsigned)r->crc);
+}
+
 static void summary(const app_t *a)
 {
     const landd_node_counters_t *c = &a->loop.node.counters;
@@ -324,6 +341,9 @@ static void summary(const app_t *a)
             (unsigned)c->e2e_lost, (unsigned)a->loop.node.transitions, (unsigned)a->loop.node.disarms_sent,
             (unsigned)a->loop.node.disarms_blocked, (unsigned)c->bus_errors, (unsigned)c->time_faults,
             (unsigned)a->can.reopens, (unsigned)c->uptime_s);
+    if (a->loop.dc.on) {
+        summary_dronecan(&a->loop.dc);
+    }
 }
 
 static int run(app_t *a)
@@ -349,6 +369,7 @@ static int run(app_t *a)
     (void)epoll_ctl(a->ep, EPOLL_CTL_ADD, a->tfd, &ev);
 
     socketcan_filter_t ids[SOCKETCAN_MAX_FILTERS];
+    (void)memset(ids, 0, sizeof(ids));
     size_t n_ids = 0;
     for (unsigned f = 0; (f < LANDD_N_FRAMES) && (n_ids < SOCKETCAN_MAX_FILTERS); f++) {
         if (landd_frames[f].direction == (uint8_t)LANDD_DIR_IN) {
@@ -360,6 +381,10 @@ static int run(app_t *a)
     if (n_ids < SOCKETCAN_MAX_FILTERS) { /* the parameter protocol's requests (param_proto.h) */
         ids[n_ids].id = LANDD_PP_REQUEST_ID;
         ids[n_ids].extended = false;
+        n_ids++;
+    }
+    if (a->loop.dc.on && (n_ids < SOCKETCAN_MAX_FILTERS)) { /* DroneCAN (node_dc.h) */
+        ids[n_ids].any_extended = true;
         n_ids++;
     }
     const int rc = socketcan_open(&a->can, a->opt.iface, ids, n_ids);
@@ -438,6 +463,10 @@ int main(int argc, char *argv[])
     }
     /* The store goes over the command line here, as at every start. */
     node_loop_init(&app.loop, &app.port, &det, on_event, &app);
+    if ((app.opt.node_id != 0u) && !node_loop_dronecan(&app.loop, (uint8_t)app.opt.node_id)) {
+        fprintf(stderr, "landd: --node-id: this build's spec has no DroneCAN side (spec/dronecan.yaml)\n");
+        return CLI_EXIT_USAGE;
+    }
     if (app.opt.save_params != NULL) {
         static char text[PARAMS_STORE_TEXT_MAX];
         const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);

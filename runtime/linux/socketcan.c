@@ -74,7 +74,10 @@ static int open_bound(socketcan_t *s)
     for (size_t i = 0; i < s->n_filters; i++) {
         /* The EFF flag is in the mask so 0x100 standard and 0x100 extended stay apart;
          * the RTR flag is not, so remote requests for our IDs reach the node's counters. */
-        if (s->filters[i].extended) {
+        if (s->filters[i].any_extended) {
+            cf[i].can_id = CAN_EFF_FLAG;
+            cf[i].can_mask = CAN_EFF_FLAG;
+        } else if (s->filters[i].extended) {
             cf[i].can_id = (s->filters[i].id & CAN_EFF_MASK) | CAN_EFF_FLAG;
             cf[i].can_mask = CAN_EFF_MASK | CAN_EFF_FLAG;
         } else {

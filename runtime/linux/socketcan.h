@@ -27,6 +27,7 @@
 typedef struct {
     uint32_t id;
     bool extended;
+    bool any_extended; /* every 29-bit frame, id ignored (DroneCAN: its IDs carry node and type) */
 } socketcan_filter_t;
 
 typedef struct {

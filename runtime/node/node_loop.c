@@ -153,6 +153,12 @@ void node_loop_init(node_loop_t *l, const node_port_t *port, landd_t *det, node_
 
 void node_loop_frame(node_loop_t *l, const node_frame_t *f)
 {
+    if (node_dc_takes(&l->dc, f)) {
+        if (node_dc_frame(&l->dc, &l->node, f)) {
+            step_at(l, f->t_us, false);
+        }
+        return;
+    }
     if ((f->id == LANDD_PP_REQUEST_ID) &&
         ((f->flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR)) == 0u)) {
         param_request(l, f); /* not an input: not counted by the node */
@@ -166,6 +172,11 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f)
     if (trigger) {
         step_at(l, f->t_us, false);
     }
+}
+
+bool node_loop_dronecan(node_loop_t *l, uint8_t node_id)
+{
+    return node_dc_init(&l->dc, node_id);
 }
 
 void node_loop_set_passive(node_loop_t *l, bool passive)

@@ -14,6 +14,8 @@
  *     preceded it steps at that step's time.
  *   - sending: the frames node_step() decides (node.h) go out through port->send in the
  *     order decided; a failed send is counted, and a disarm stays pending (node_tx_failed).
+ *   - DroneCAN (node_dc.h), once on: a 29-bit frame that is not one of the spec's own goes
+ *     to the DroneCAN intake, and a sample of the step trigger's group steps as above.
  *   - parameters over CAN (param_proto.h): a set is decided by the core's check on the
  *     detector itself (landd_check_param), stored first (the store's blob holds every
  *     parameter set over CAN so far, param_blob.h), applied second, so what is in effect is
@@ -44,6 +46,7 @@
 #include <stdint.h>
 
 #include "node.h"
+#include "node_dc.h"
 #include "node_port.h"
 #include "param_blob.h"
 
@@ -92,6 +95,7 @@ typedef struct {
     uint64_t armed_from_us; /* the backup timer's base until the first step */
     uint32_t store_mask;    /* parameters set over CAN so far: what the store holds */
     bool passive;           /* the port's link only listens (node_loop_set_passive) */
+    node_dc_t dc;           /* DroneCAN (node_dc.h): off until node_loop_dronecan() */
     uint8_t blob[PARAM_BLOB_MAX];
 } node_loop_t;
 
@@ -113,6 +117,11 @@ bool node_loop_poll(node_loop_t *l);
  * passive node serves no parameter request (param_proto.h): each one is reported as
  * NODE_EV_PARAM_UNSERVED, nothing judged, applied, saved or answered. */
 void node_loop_set_passive(node_loop_t *l, bool passive);
+
+/* DroneCAN on with node_id (1..127), or off (0): 29-bit frames that are not the spec's
+ * own then go to the DroneCAN intake (node_dc.h). Call after node_loop_init(). False for
+ * an ID above 127 (DroneCAN stays off). */
+bool node_loop_dronecan(node_loop_t *l, uint8_t node_id);
 
 /* When the next backup step is due (port clock), if no trigger frame comes first. */
 uint64_t node_loop_next_due_us(const node_loop_t *l);

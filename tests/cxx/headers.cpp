@@ -12,6 +12,7 @@
 #include "landd_limits.h"
 #include "landd_param_proto.h"
 #include "node.h"
+#include "node_dc.h"
 #include "node_loop.h"
 #include "node_port.h"
 #include "param_blob.h"

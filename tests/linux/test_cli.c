@@ -386,6 +386,25 @@ static void test_hex_digit_knows_every_digit_and_nothing_else(void **st)
     }
 }
 
+/* --node-id: DroneCAN on with one node ID 1..127, off without it; anything else refused. */
+static void test_cli_node_id(void **st)
+{
+    (void)st;
+    cli_options_t o;
+    char err[512];
+    assert_int_equal(parse_args("--iface vcan0", &o, err), CLI_RUN);
+    assert_int_equal(o.node_id, 0);
+    assert_int_equal(parse_args("--iface vcan0 --node-id 127", &o, err), CLI_RUN);
+    assert_int_equal(o.node_id, 127);
+    assert_int_equal(parse_args("--iface vcan0 --node-id=1", &o, err), CLI_RUN);
+    assert_int_equal(o.node_id, 1);
+    expect_cli_error("--iface vcan0 --node-id 0", "--node-id: expected one DroneCAN node ID 1..127, got '0'");
+    expect_cli_error("--iface vcan0 --node-id 128", "--node-id: expected one DroneCAN node ID 1..127, got '128'");
+    expect_cli_error("--iface vcan0 --node-id 12x", "--node-id: expected one DroneCAN node ID 1..127, got '12x'");
+    expect_cli_error("--iface vcan0 --node-id -5", "--node-id: expected one DroneCAN node ID 1..127, got '-5'");
+    expect_cli_error("--iface vcan0 --node-id 5 --node-id 6", "--node-id: expected one DroneCAN node ID 1..127, got '6'");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -397,6 +416,7 @@ int main(void)
         cmocka_unit_test(test_parse_number_is_strict),
         cmocka_unit_test(test_cli_parses_options),
         cmocka_unit_test(test_cli_refuses_an_interface_name_linux_cannot_have),
+        cmocka_unit_test(test_cli_node_id),
         cmocka_unit_test(test_cli_parameter_errors_name_the_reason),
         cmocka_unit_test(test_cli_parameters_apply_as_a_set),
         cmocka_unit_test(test_cli_params_file_with_unknown_names_and_overrides),
