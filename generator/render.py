@@ -1,6 +1,7 @@
 """Renders the checked model into file texts (pure), and writes them all-or-nothing."""
 import os
 import shutil
+import struct
 import tempfile
 
 import jinja2
@@ -11,6 +12,13 @@ from .compile import c_float
 from .frames import SOURCES as FRAME_SOURCES, template_context as frames_context
 
 TEMPLATES = os.path.join(os.path.dirname(__file__), "templates")
+
+
+def _c_f32(v):
+    """A C float literal of v rounded to float32 first: the literal is then that float32
+    value's shortest double repr, which the compiler cannot round to a neighbour (a double's
+    repr rounded straight to float could land on the other side of a float tie)."""
+    return c_float(struct.unpack("<f", struct.pack("<f", float(v)))[0])
 
 
 def _at(where):
@@ -63,7 +71,7 @@ def environment():
                              lstrip_blocks=True, keep_trailing_newline=True,
                              undefined=jinja2.StrictUndefined, autoescape=False,
                              bytecode_cache=_bytecode_cache())
-    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, dbl=lambda v: repr(float(v)), at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
+    env.filters.update(g=lambda v: f"{v:g}", cf=c_float, dbl=lambda v: repr(float(v)), f32=_c_f32, at=_at, cstr=_cstr, cc=_ccomment, line=one_line,
                        regex_omit=lambda name: f"defined(LANDD_OMIT_VEHICLE_{name})")
     _ENV.append(env)
     return env
@@ -195,7 +203,8 @@ def render(spec):
     for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
                            ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2"),
                            ("landd.lua", "landd.lua.j2")):
-        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), **frames_ctx, **common)
+        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), has_dronecan=spec.dronecan is not None,
+                                                        **frames_ctx, **common)
     # Documentation: parameter reference and one state diagram per vehicle (generator/docs.py)
     files["params.md"] = env.get_template("params.md.j2").render(
         sources=["spec/params.yaml"] + [os.path.join("spec", v.file) for v in spec.vehicles],
