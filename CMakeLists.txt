@@ -91,7 +91,7 @@ if(LANDD_GENERATE)
 endif()
 
 # --- the libraries -------------------------------------------------------------------------
-set(landd_core_headers runtime/core/landd.h runtime/core/landd_codec.h runtime/core/landd_e2e.h)
+set(landd_core_headers runtime/core/landd.h runtime/core/landd_codec.h runtime/core/landd_e2e.h runtime/core/landd_cmac.h)
 set(landd_node_headers runtime/node/node.h runtime/node/node_loop.h runtime/node/node_port.h
     runtime/node/param_blob.h runtime/node/param_proto.h)
 
@@ -103,7 +103,7 @@ function(landd_options target)
   endif()
 endfunction()
 
-add_library(landd_core STATIC runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
+add_library(landd_core STATIC runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c runtime/core/landd_cmac.c
             ${landd_gen_sources} ${landd_core_headers} ${landd_gen_headers})
 add_library(landd::core ALIAS landd_core)
 landd_options(landd_core)

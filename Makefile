@@ -41,6 +41,7 @@ include mk/firmware-live.mk
 include mk/bench-m4.mk
 include mk/spec-edit.mk
 include mk/dronecan.mk
+include mk/secoc.mk
 
 # The edit loop's tier: host only, no VM, about 3 minutes on 2 cores: everything is built
 # first, then the five suites run two at a time (each prints its own block of output).
@@ -56,7 +57,7 @@ check-suites: $(CHECK_SUITES)
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
 # or in one VM (scripts/with-vcan), never skipped. Each step's time is printed after it
 # (and all of them at the end), so a CI log shows where its minutes went.
-TEST_STEPS := check-gen test-generator test-unit test-dronecan test-cxx cross test-bench test-cmake test-firmware test-e2e \
+TEST_STEPS := check-gen test-generator test-unit test-dronecan test-secoc test-cxx cross test-bench test-cmake test-firmware test-e2e \
     test-spec-edit test-tools test-installed test-replay test-replay-generations test-fleet test-hardening-host \
     test-bus verify test-firmware-live
 test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, replay and fleet, sanitizers, fuzzing, vcan, spin

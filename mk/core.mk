@@ -1,6 +1,6 @@
 # The portable core and the generated tables (runtime/core/, gen/): the library, its
 # cmocka tests (tests/core/) and the model check; the Cortex-M4 build is in mk/portable.mk.
-CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
+CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c runtime/core/landd_cmac.c
 # The DroneCAN codecs (gen/landd_dronecan.c) are not part of the library, the node or the
 # firmware yet: they build with the DroneCAN transport (mk/dronecan.mk) until the node's intake
 # uses them. They still compute in double (as the byte-exact test's reference does), which the

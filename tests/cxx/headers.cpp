@@ -7,6 +7,7 @@
 #include "landd_codec.h"
 #include "landd_dronecan.h"
 #include "landd_e2e.h"
+#include "landd_cmac.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
 #include "landd_limits.h"
