@@ -32,8 +32,14 @@
 #define LANDD_PP_REFUSED_NO_STORE 8u
 #define LANDD_PP_REFUSED_STORE_FAILED 9u
 #define LANDD_PP_REFUSED_BAD_REQUEST 10u
+#define LANDD_PP_REFUSED_NO_KEY 11u
 /* Refused by cross-parameter rule i: LANDD_PP_RULE_BASE + i. */
 #define LANDD_PP_RULE_BASE 32u
+
+/* Secured sets (param_protocol.secure, runtime/node/param_secure.h): 1 when set requests and
+ * their replies are each followed by an authentication frame (key ID, truncated freshness,
+ * truncated AES-128-CMAC). */
+#define LANDD_PP_SECURED 0u
 
 /* CRC-32 (IEEE) of each parameter's name, by parameter index; its low byte is the check. */
 static const uint32_t landd_pp_name_crc[LANDD_N_PARAMS] = {

@@ -11,9 +11,26 @@ from .yamlpos import Map
 
 OPS = ("get", "get_by_name", "set")
 STATUS = ("ok", "unknown_index", "unknown_name", "name_check", "not_finite", "out_of_range", "not_integer",
-          "not_disarmed", "no_store", "store_failed", "bad_request")
+          "not_disarmed", "no_store", "store_failed", "bad_request", "no_key")
 DLC = 8
 MAX_STD_ID = 0x7FF
+# Secured frames (runtime/node/param_secure.h): which frames, and the authentication layout.
+SECURE_FRAMES = ("set_request", "set_reply")
+SECURE_KEYS = ("key_id", "mac_bits", "freshness_bits", "window", "placement")
+PLACEMENTS = ("in_frame", "following")
+KEY_ID_BYTES = 1
+MIN_MAC_BITS = 24          # SecOC's shortest practical truncation; shorter is forgeable by trial
+MAX_FRESHNESS_BITS = 32    # the full counter's width
+
+
+@dataclass
+class Secure:
+    key_id: int
+    mac_bits: int
+    freshness_bits: int
+    window: int
+    placement: str
+    auth_id: int           # the authentication frame's CAN ID (placement: following)
 
 
 @dataclass
@@ -25,6 +42,7 @@ class ParamProtocol:
     rule_base: int
     name_crc: list     # per parameter, CRC-32 of its name
     where: tuple
+    secure: dict = None  # "set_request"/"set_reply" -> Secure; None: sets unsecured
 
 
 def name_crc(name):
@@ -36,7 +54,7 @@ def load(doc, params, rules, frames, ck, errs):
         return None
     pm = doc["param_protocol"]
     path = "param_protocol"
-    if not ck.keys(pm, path, ("request", "reply", "ops", "status", "rule_base")):
+    if not ck.keys(pm, path, ("request", "reply", "ops", "status", "rule_base"), ("secure",)):
         return None
     used = {f.id: f.name for f in frames if not f.extended}
     ids = {}
@@ -79,7 +97,77 @@ def load(doc, params, rules, frames, ck, errs):
             errs.add(p.where, f"parameters.{p.name}", f"its name's CRC-32 equals {crcs[c]}'s: get_by_name "
                      "cannot tell them apart; rename one")
         crcs[c] = p.name
+    secure = _secure(pm, path, used, ck, errs) if "secure" in pm else None
     if len(ids) != 2 or len(codes) != 2 or not isinstance(base, int) or isinstance(base, bool):
         return None
     return ParamProtocol(ids["request"], ids["reply"], codes["ops"], codes["status"], base,
-                         [name_crc(p.name) for p in params], pm.where if isinstance(pm, Map) else None)
+                         [name_crc(p.name) for p in params], pm.where if isinstance(pm, Map) else None, secure)
+
+
+def _int(m, key, path, lo, hi, errs, step=1, what=""):
+    v = m[key]
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi or v % step:
+        errs.add(m.value_at[key], f"{path}.{key}", f"expected {what or f'an integer {lo}..{hi}'}, got {v!r}")
+        return None
+    return v
+
+
+def _secure(pm, path, used, ck, errs):
+    """param_protocol.secure: per secured frame, its key ID, MAC and freshness lengths, the
+    receiver's window and where the authentication data sit. The protocol's frames carry 8
+    payload bytes of 8, so only `following` (an authentication frame after the frame) fits."""
+    sm, spath = pm["secure"], f"{path}.secure"
+    if not ck.keys(sm, spath, (), SECURE_FRAMES):
+        return None
+    out = {}
+    for name in SECURE_FRAMES:
+        if name not in sm:
+            continue
+        m, fpath = sm[name], f"{spath}.{name}"
+        if not ck.keys(m, fpath, SECURE_KEYS, ("auth_id",)):
+            continue
+        key_id = _int(m, "key_id", fpath, 0, 255, errs)
+        mac = _int(m, "mac_bits", fpath, MIN_MAC_BITS, 8 * (DLC - KEY_ID_BYTES - 1), errs, 8,
+                   f"a multiple of 8 from {MIN_MAC_BITS} to {8 * (DLC - KEY_ID_BYTES - 1)}")
+        fv = _int(m, "freshness_bits", fpath, 8, MAX_FRESHNESS_BITS, errs, 8,
+                  f"a multiple of 8 from 8 to {MAX_FRESHNESS_BITS}")
+        window = None
+        if fv is not None:
+            window = _int(m, "window", fpath, 1, 2 ** fv - 1, errs,
+                          what=f"1..{2 ** fv - 1} (below 2^freshness_bits: the truncated value must say where it is)")
+        placement = m["placement"]
+        if placement not in PLACEMENTS:
+            errs.add(m.value_at["placement"], f"{fpath}.placement", f"expected one of {', '.join(PLACEMENTS)}, "
+                     f"got {placement!r}")
+            continue
+        if None in (key_id, mac, fv, window):
+            continue
+        need = KEY_ID_BYTES + (fv + mac) // 8
+        if placement == "in_frame":
+            errs.add(m.value_at["placement"], f"{fpath}.placement", f"in_frame needs {need} free payload bytes "
+                     f"(key ID, {fv}-bit freshness, {mac}-bit MAC) but the frame's payload uses {DLC} of {DLC}: "
+                     "use placement: following")
+            continue
+        if need > DLC:
+            errs.add(m.value_at["mac_bits"], f"{fpath}.mac_bits", f"key ID, {fv}-bit freshness and {mac}-bit MAC "
+                     f"take {need} bytes, more than the authentication frame's {DLC}")
+            continue
+        if "auth_id" not in m:
+            errs.add(m.where, f"{fpath}.auth_id", "missing required key (placement: following needs the "
+                     "authentication frame's CAN ID)")
+            continue
+        aid = m["auth_id"]
+        if isinstance(aid, bool) or not isinstance(aid, int) or not 0 <= aid <= MAX_STD_ID:
+            errs.add(m.value_at["auth_id"], f"{fpath}.auth_id", f"expected a standard CAN ID 0..0x7FF, got {aid!r}")
+            continue
+        if aid in used:
+            errs.add(m.value_at["auth_id"], f"{fpath}.auth_id", f"CAN ID 0x{aid:X} is already used by {used[aid]}")
+            continue
+        used[aid] = fpath
+        out[name] = Secure(key_id, mac, fv, window, placement, aid)
+    given = [n for n in SECURE_FRAMES if n in sm]
+    if len(given) == 1:
+        errs.add(sm.key_at[given[0]], f"{spath}.{given[0]}", f"secure both set_request and set_reply or neither: "
+                 "the node signs the reply of each set it verified, and a reply alone proves nothing")
+        return None
+    return out or None

@@ -189,4 +189,5 @@ param_protocol:
     no_store: 8                 # set without --param-store: it would not survive a restart
     store_failed: 9             # the store could not be written: nothing changed
     bad_request: 10             # unknown op or wrong length
+    no_key: 11                  # a secured set on a node with no key provisioned (docs/security.md)
   rule_base: 32                 # refused by cross-parameter rule i (spec/params.yaml order): rule_base + i

@@ -107,6 +107,12 @@ static void param_request(node_loop_t *l, const node_frame_t *f)
     if (send_frame(l, &r, f->t_us) != 0) {
         node_bus_error(n);
     }
+    node_frame_t auth;
+    /* Under param_secure every set reaching here was verified: its reply is signed. */
+    if ((l->secure != NULL) && (f->data[0] == LANDD_PP_OP_SET) && param_secure_sign_reply(l->secure, &r, &auth) &&
+        (send_frame(l, &auth, f->t_us) != 0)) {
+        node_bus_error(n);
+    }
 }
 
 static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
@@ -151,11 +157,35 @@ void node_loop_init(node_loop_t *l, const node_port_t *port, landd_t *det, node_
     l->armed_from_us = now;
 }
 
+/* A secured set request or authentication frame (param_secure.h): held, refused, or served. */
+static void secure_frame(node_loop_t *l, const node_frame_t *f)
+{
+    node_frame_t out;
+    const param_secure_verdict_t v = param_secure_frame(l->secure, f, LANDD_PP_REFUSED_NO_KEY, &out);
+    if (v == PARAM_SECURE_SERVE) {
+        param_request(l, &out);
+    } else if ((v == PARAM_SECURE_REPLY) && !l->passive && (send_frame(l, &out, f->t_us) != 0)) {
+        node_bus_error(&l->node);
+    } else {
+        /* held, or refused and counted by param_secure */
+    }
+}
+
 void node_loop_frame(node_loop_t *l, const node_frame_t *f)
 {
+    if ((f->id == LANDD_PP_REQUEST_ID) && (l->secure != NULL) &&
+        ((f->flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR)) == 0u) && (f->len == LANDD_PP_DLC) &&
+        (f->data[0] == LANDD_PP_OP_SET)) {
+        secure_frame(l, f);
+        return;
+    }
     if ((f->id == LANDD_PP_REQUEST_ID) &&
         ((f->flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR)) == 0u)) {
         param_request(l, f); /* not an input: not counted by the node */
+        return;
+    }
+    if ((l->secure != NULL) && (f->id == l->secure->cfg->request.auth_id)) {
+        secure_frame(l, f);
         return;
     }
     const bool trigger = node_handle_frame(&l->node, f);
@@ -166,6 +196,11 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f)
     if (trigger) {
         step_at(l, f->t_us, false);
     }
+}
+
+void node_loop_set_secure(node_loop_t *l, param_secure_t *s)
+{
+    l->secure = s;
 }
 
 void node_loop_set_passive(node_loop_t *l, bool passive)

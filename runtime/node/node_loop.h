@@ -46,6 +46,7 @@
 #include "node.h"
 #include "node_port.h"
 #include "param_blob.h"
+#include "param_secure.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -93,6 +94,7 @@ typedef struct {
     uint32_t store_mask;    /* parameters set over CAN so far: what the store holds */
     bool passive;           /* the port's link only listens (node_loop_set_passive) */
     uint8_t blob[PARAM_BLOB_MAX];
+    param_secure_t *secure; /* NULL: sets unsecured; else param_secure.h (node_loop_set_secure) */
 } node_loop_t;
 
 /* Loads the store through the port (if it has one) into det, then node_init() at
@@ -113,6 +115,11 @@ bool node_loop_poll(node_loop_t *l);
  * passive node serves no parameter request (param_proto.h): each one is reported as
  * NODE_EV_PARAM_UNSERVED, nothing judged, applied, saved or answered. */
 void node_loop_set_passive(node_loop_t *l, bool passive);
+
+/* Secures parameter sets (param_secure.h) from now on, with s initialised by the caller
+ * (param_secure_init). A set is then served only once its authentication frame verifies,
+ * and its reply is followed by the node's own. NULL: unsecured again. */
+void node_loop_set_secure(node_loop_t *l, param_secure_t *s);
 
 /* When the next backup step is due (port clock), if no trigger frame comes first. */
 uint64_t node_loop_next_due_us(const node_loop_t *l);

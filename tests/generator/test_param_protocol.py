@@ -57,3 +57,66 @@ def test_codes_must_be_distinct_and_complete(workspace):
 def test_a_missing_status_is_refused(workspace):
     r = edit(workspace, "    store_failed: 9             # the store could not be written: nothing changed\n", "")
     assert r.returncode == 1 and "param_protocol.status.store_failed: missing required key" in r.stderr
+
+
+SECURE = """  rule_base: 32
+  secure:
+    set_request: {key_id: 1, mac_bits: 32, freshness_bits: 24, window: 1000, placement: following, auth_id: 0x1A2}
+    set_reply:   {key_id: 1, mac_bits: 32, freshness_bits: 24, window: 1000, placement: following, auth_id: 0x1A3}
+"""
+
+
+def test_a_secure_block_is_rendered_into_the_header_and_the_dbc(workspace):
+    r = edit(workspace, "  rule_base: 32", SECURE.rstrip("\n"))
+    assert r.returncode == 0, r.stderr
+    header = (workspace / "gen" / "landd_param_proto.h").read_text()
+    assert "#define LANDD_PP_SECURED 1u" in header
+    for name, aid in (("SET_REQUEST", "0x1A2"), ("SET_REPLY", "0x1A3")):
+        for macro, value in (("AUTH_ID", aid), ("KEY_ID", "1"), ("FV_BYTES", "3"), ("MAC_BYTES", "4"),
+                             ("WINDOW", "1000")):
+            assert f"#define LANDD_PP_SECURE_{name}_{macro} {value}u" in header
+    db = cantools.database.load_file(str(workspace / "gen" / "landd_params.dbc"))
+    auth = db.get_message_by_frame_id(0x1A2)
+    assert auth.length == 8 and [(s.name, s.start, s.length) for s in auth.signals] == \
+        [("key_id", 0, 8), ("freshness", 8, 24), ("mac", 32, 32)]
+    assert "#define LANDD_PP_SECURED 0u" in HEADER   # the shipped spec, as generated
+
+
+def _line_of(workspace, text):
+    lines = (workspace / "spec" / "frames.yaml").read_text().splitlines()
+    return next(i + 1 for i, l in enumerate(lines) if text in l)
+
+
+def test_a_layout_that_does_not_fit_is_a_spec_error_at_its_line(workspace):
+    cases = [
+        ("placement: following, auth_id: 0x1A2}", "placement: in_frame}",
+         "set_request.placement: in_frame needs 8 free payload bytes (key ID, 24-bit freshness, 32-bit MAC) "
+         "but the frame's payload uses 8 of 8: use placement: following"),
+        ("mac_bits: 32, freshness_bits: 24, window: 1000, placement: following, auth_id: 0x1A2",
+         "mac_bits: 48, freshness_bits: 24, window: 1000, placement: following, auth_id: 0x1A2",
+         "set_request.mac_bits: key ID, 24-bit freshness and 48-bit MAC take 10 bytes, more than the "
+         "authentication frame's 8"),
+        ("mac_bits: 32, freshness_bits: 24, window: 1000, placement: following, auth_id: 0x1A2",
+         "mac_bits: 16, freshness_bits: 24, window: 1000, placement: following, auth_id: 0x1A2",
+         "set_request.mac_bits: expected a multiple of 8 from 24 to 48, got 16"),
+        ("window: 1000, placement: following, auth_id: 0x1A2", "window: 16777216, placement: following, auth_id: 0x1A2",
+         "set_request.window: expected 1..16777215"),
+        ("auth_id: 0x1A3}", "auth_id: 0x180}", "set_reply.auth_id: CAN ID 0x180 is already used by land_state"),
+        ("auth_id: 0x1A3}", "auth_id: 0x1A2}", "set_reply.auth_id: CAN ID 0x1A2 is already used by "
+         "param_protocol.secure.set_request"),
+    ]
+    spec = workspace / "spec" / "frames.yaml"
+    original = spec.read_text()
+    for old, new, message in cases:
+        spec.write_text(original)
+        edit(workspace, "  rule_base: 32", SECURE.rstrip("\n"))
+        line = _line_of(workspace, "set_request:" if message.startswith("set_request") else "set_reply:")
+        r = edit(workspace, old, new)
+        assert r.returncode == 1 and f"frames.yaml:{line}:" in r.stderr and message in r.stderr, (message, r.stderr)
+
+
+def test_securing_only_one_direction_is_refused(workspace):
+    one = "\n".join(l for l in SECURE.rstrip("\n").split("\n") if "set_reply" not in l)
+    r = edit(workspace, "  rule_base: 32", one)
+    assert r.returncode == 1 and "param_protocol.secure.set_request: secure both set_request and set_reply" \
+        in r.stderr, r.stderr
