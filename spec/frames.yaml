@@ -171,6 +171,9 @@ frames:
 # survives a restart. Every request gets one reply: the value in effect, or the refusal;
 # except from a node that cannot transmit (a listen-only link): it serves no request, sets
 # nothing and saves nothing (runtime/node/param_proto.h).
+# Secured sets (docs/security.md), optional: `secure:` with set_request and set_reply, each
+# {key_id, mac_bits, freshness_bits, window, placement: following, auth_id}; not enabled here
+# until the Linux node, landtools param and the firmware provision keys.
 # Layout (classic CAN, 8 bytes, little endian): request op|seq|index|check|arg (float32
 # value for set, uint32 name CRC for get_by_name); reply op|seq|index|status|value (float32).
 param_protocol:
