@@ -57,7 +57,8 @@ void landd_aes128_expand(landd_aes128_t *a, const uint8_t key[LANDD_AES_KEY_LEN]
     uint8_t rcon = 1u;
     for (unsigned i = 4u; i < (4u * (LANDD_AES_ROUNDS + 1u)); i++) {
         uint8_t t[4];
-        (void)memcpy(t, &w[4u * (i - 1u)], 4u);
+        const size_t prev = (size_t)i - 1u;
+        (void)memcpy(t, &w[(size_t)4u * prev], 4u);
         if ((i % 4u) == 0u) { /* i is public: the branch reveals nothing of the key */
             const uint8_t t0 = t[0];
             t[0] = (uint8_t)(sbox(t[1]) ^ rcon);
@@ -86,7 +87,9 @@ static void sub_shift(uint8_t s[LANDD_AES_BLOCK])
     uint8_t t[LANDD_AES_BLOCK];
     for (unsigned c = 0u; c < 4u; c++) {
         for (unsigned r = 0u; r < 4u; r++) {
-            t[(4u * c) + r] = sbox(s[(4u * ((c + r) % 4u)) + r]);
+            const unsigned col = (c + r) % 4u;
+            const size_t from = ((size_t)4u * col) + r;
+            t[((size_t)4u * c) + r] = sbox(s[from]);
         }
     }
     (void)memcpy(s, t, LANDD_AES_BLOCK);
@@ -95,7 +98,7 @@ static void sub_shift(uint8_t s[LANDD_AES_BLOCK])
 static void mix_columns(uint8_t s[LANDD_AES_BLOCK])
 {
     for (unsigned c = 0u; c < 4u; c++) {
-        uint8_t *col = &s[4u * c];
+        uint8_t *col = &s[(size_t)4u * c];
         const uint8_t a0 = col[0];
         const uint8_t a1 = col[1];
         const uint8_t a2 = col[2];
@@ -118,7 +121,7 @@ void landd_aes128_encrypt(const landd_aes128_t *a, const uint8_t in[LANDD_AES_BL
         if (round != LANDD_AES_ROUNDS) {
             mix_columns(s);
         }
-        add_round_key(s, &a->rk[LANDD_AES_BLOCK * round]);
+        add_round_key(s, &a->rk[(size_t)LANDD_AES_BLOCK * round]);
     }
     (void)memcpy(out, s, LANDD_AES_BLOCK);
 }

@@ -28,7 +28,7 @@ void param_secure_encode(const param_secure_slot_t *slot, uint8_t blob[PARAM_SEC
 {
     (void)memcpy(blob, secure_magic, SECURE_MAGIC_LEN);
     blob[4] = (uint8_t)(PARAM_SECURE_VERSION & 0xFFu);
-    blob[5] = (uint8_t)(PARAM_SECURE_VERSION >> 8);
+    blob[5] = 0u; /* the version's high byte: PARAM_SECURE_VERSION < 256 */
     blob[6] = slot->key_id;
     blob[7] = slot->have_key ? 1u : 0u;
     (void)memcpy(&blob[8], slot->key, LANDD_AES_KEY_LEN);
@@ -131,7 +131,8 @@ static param_secure_verdict_t refuse(param_secure_t *s, param_secure_cause_t c)
 /* The full freshness value of the truncated one, SecOC style; false when it cannot be new. */
 static bool rebuild_fv(uint32_t last, uint32_t trunc, unsigned fv_bytes, uint32_t window, uint32_t *fv)
 {
-    const uint64_t span = (uint64_t)1u << (8u * fv_bytes);
+    const unsigned shift = 8u * fv_bytes;
+    const uint64_t span = (uint64_t)1u << shift;
     const uint64_t mask = span - 1u;
     uint64_t cand = ((uint64_t)last & ~mask) | ((uint64_t)trunc & mask);
     if (cand <= (uint64_t)last) {
@@ -152,7 +153,7 @@ static bool is_data_frame(const node_frame_t *f)
 static param_secure_verdict_t verify(param_secure_t *s, const node_frame_t *auth, node_frame_t *out)
 {
     const param_secure_layout_t *lay = &s->cfg->request;
-    if (!s->pending || ((auth->t_us - s->held.t_us) > PARAM_SECURE_PAIR_US) || (auth->t_us < s->held.t_us) ||
+    if (!s->pending || ((auth->t_us - s->held.t_us) > (uint64_t)PARAM_SECURE_PAIR_US) || (auth->t_us < s->held.t_us) ||
         (auth->len != (uint8_t)(1u + lay->fv_bytes + lay->mac_bytes))) {
         s->pending = false;
         return refuse(s, PARAM_SECURE_REFUSED_LAYOUT);

@@ -51,7 +51,6 @@ extern "C" {
 #define PARAM_SECURE_VERSION 1u
 #define PARAM_SECURE_BLOB_LEN 36u
 #define PARAM_SECURE_MAC_MSG_LEN 15u
-#define PARAM_SECURE_MIN_MAC_BYTES 3u /* SecOC's shortest practical MAC, 24 bits */
 
 /* One secured frame's layout (gen/landd_param_proto.h LANDD_PP_SECURE_*). */
 typedef struct {

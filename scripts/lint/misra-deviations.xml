@@ -29,12 +29,17 @@
        landd_e2e.c's are the E2E checker's API, called by its users and tests. -->
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_codec.c</fileName></suppress>
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_e2e.c</fileName></suppress>
+  <!-- 8.7: landd_cmac.c's AES and CMAC functions are the MAC's API (param_secure.c, a port's
+       own senders, the tests); param_secure.c's encode/decode/sign are the secure store's and
+       the senders' API (runtime/linux, tests). -->
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_cmac.c</fileName></suppress>
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_secure.c</fileName></suppress>
   <!-- 8.7: param_blob_crc32_add is the CRC's API for runtime/linux/params_file.c (the
        landd-crc32 line of a saved file), outside the gated set. -->
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_blob.c</fileName><lineNumber>32</lineNumber></suppress>
   <!-- 8.7: node_loop_advance_part is the port's API (firmware/main.c's catch-up in bounded
        slices, tests/node), outside the gated set. -->
-  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/node_loop.c</fileName><lineNumber>193</lineNumber></suppress>
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/node_loop.c</fileName><lineNumber>228</lineNumber></suppress>
   <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
        vehicle's translation unit, and a vehicle that `extends:` another keeps its element
        names, so its static functions' names, by design; no unit sees another's. -->
