@@ -1,8 +1,8 @@
 # The portable core and the generated tables (runtime/core/, gen/): the library, its
 # cmocka tests (tests/core/) and the model check; the Cortex-M4 build is in mk/portable.mk.
-CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c
+CORE_SRC := runtime/core/landd.c runtime/core/landd_codec.c runtime/core/landd_e2e.c runtime/core/landd_cmac.c
 # gen/landd_dronecan.c (the DroneCAN codecs, float only) is part of the library: the node's
-# intake (runtime/node/node_dronecan.c) decodes with it, on the M4 too.
+# intake (runtime/node/node_dc.c) decodes with it, on the M4 too.
 GEN_SRC := $(filter-out $(foreach v,$(OMITTED),$(GEN)/landd_vehicle_$(v).c),$(sort $(wildcard $(GEN)/*.c)))
 LIB_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(CORE_SRC) $(GEN_SRC))
 HEADERS := $(wildcard runtime/core/*.h $(GEN)/*.h)

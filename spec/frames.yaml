@@ -171,6 +171,9 @@ frames:
 # survives a restart. Every request gets one reply: the value in effect, or the refusal;
 # except from a node that cannot transmit (a listen-only link): it serves no request, sets
 # nothing and saves nothing (runtime/node/param_proto.h).
+# Secured sets (docs/security.md), optional: `secure:` with set_request and set_reply, each
+# {key_id, mac_bits, freshness_bits, window, placement: following, auth_id}; not enabled here
+# until the Linux node, landtools param and the firmware provision keys.
 # Layout (classic CAN, 8 bytes, little endian): request op|seq|index|check|arg (float32
 # value for set, uint32 name CRC for get_by_name); reply op|seq|index|status|value (float32).
 param_protocol:
@@ -189,4 +192,5 @@ param_protocol:
     no_store: 8                 # set without --param-store: it would not survive a restart
     store_failed: 9             # the store could not be written: nothing changed
     bad_request: 10             # unknown op or wrong length
+    no_key: 11                  # a secured set on a node with no key provisioned (docs/security.md)
   rule_base: 32                 # refused by cross-parameter rule i (spec/params.yaml order): rule_base + i

@@ -49,6 +49,7 @@
 #include "node_dc.h"
 #include "node_port.h"
 #include "param_blob.h"
+#include "param_secure.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -97,6 +98,7 @@ typedef struct {
     bool passive;           /* the port's link only listens (node_loop_set_passive) */
     node_dc_t dc;           /* DroneCAN (node_dc.h): off until node_loop_dronecan() */
     uint8_t blob[PARAM_BLOB_MAX];
+    param_secure_t *secure; /* NULL: sets unsecured; else param_secure.h (node_loop_set_secure) */
 } node_loop_t;
 
 /* Loads the store through the port (if it has one) into det, then node_init() at
@@ -122,6 +124,11 @@ void node_loop_set_passive(node_loop_t *l, bool passive);
  * own then go to the DroneCAN intake (node_dc.h). Call after node_loop_init(). False for
  * an ID above 127 (DroneCAN stays off). */
 bool node_loop_dronecan(node_loop_t *l, uint8_t node_id);
+
+/* Secures parameter sets (param_secure.h) from now on, with s initialised by the caller
+ * (param_secure_init). A set is then served only once its authentication frame verifies,
+ * and its reply is followed by the node's own. NULL: unsecured again. */
+void node_loop_set_secure(node_loop_t *l, param_secure_t *s);
 
 /* When the next backup step is due (port clock), if no trigger frame comes first. */
 uint64_t node_loop_next_due_us(const node_loop_t *l);
