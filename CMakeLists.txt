@@ -94,7 +94,8 @@ endif()
 # --- the libraries -------------------------------------------------------------------------
 set(landd_core_headers runtime/core/landd.h runtime/core/landd_codec.h runtime/core/landd_e2e.h runtime/core/landd_cmac.h)
 set(landd_node_headers runtime/node/node.h runtime/node/node_loop.h runtime/node/node_port.h
-    runtime/node/param_blob.h runtime/node/param_proto.h runtime/node/node_dc.h runtime/dronecan/dronecan_transport.h)
+    runtime/node/param_blob.h runtime/node/param_proto.h runtime/node/node_dc.h runtime/node/node_dc_svc.h
+    runtime/dronecan/dronecan_transport.h)
 
 function(landd_options target)
   set_target_properties(${target} PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -121,7 +122,8 @@ if(LANDD_GENERATE)
 endif()
 
 add_library(landd_node STATIC runtime/node/node.c runtime/node/node_loop.c runtime/node/param_blob.c
-            runtime/node/param_proto.c runtime/node/node_dc.c runtime/dronecan/dronecan_transport.c
+            runtime/node/param_proto.c runtime/node/node_dc.c runtime/node/node_dc_out.c runtime/node/node_dc_svc.c
+            runtime/dronecan/dronecan_transport.c
             ${landd_node_headers})
 add_library(landd::node ALIAS landd_node)
 landd_options(landd_node)

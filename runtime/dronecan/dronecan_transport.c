@@ -79,6 +79,31 @@ bool dronecan_rx_init(dronecan_rx_t *rx, uint8_t node_id, const landd_dc_type_t 
     return true;
 }
 
+bool dronecan_rx_services(dronecan_rx_t *rx, const landd_dc_type_t *services, uint8_t n_services)
+{
+    if ((unsigned)rx->n_types + n_services > UINT8_MAX) {
+        return false;
+    }
+    rx->services = services;
+    rx->n_services = (services == NULL) ? 0u : n_services;
+    return true;
+}
+
+static const landd_dc_type_t *type_info(const dronecan_rx_t *rx, uint8_t type)
+{
+    return (type < rx->n_types) ? &rx->types[type] : &rx->services[type - rx->n_types];
+}
+
+static int find_service(const dronecan_rx_t *rx, uint16_t type_id)
+{
+    for (uint8_t i = 0u; i < rx->n_services; i++) {
+        if (rx->services[i].type_id == type_id) {
+            return (int)rx->n_types + (int)i;
+        }
+    }
+    return -1;
+}
+
 static int find_type(const dronecan_rx_t *rx, uint16_t type_id)
 {
     for (uint8_t i = 0u; i < rx->n_types; i++) {
@@ -182,12 +207,12 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
     if (id.service && id.destination != rx->node_id) {
         return reject(&rj->not_for_us);
     }
-    const int t = id.service ? -1 : find_type(rx, id.type_id);
+    const int t = id.service ? (id.request ? find_service(rx, id.type_id) : -1) : find_type(rx, id.type_id);
     if (t < 0) {
         return reject(&rj->unknown_type);
     }
     const uint8_t type = (uint8_t)t;
-    const uint16_t max_bytes = rx->types[type].max_bytes;
+    const uint16_t max_bytes = type_info(rx, type)->max_bytes;
     if (start && end) {            /* single frame: no CRC */
         if (toggle) {
             return reject(&rj->toggle);
@@ -267,7 +292,7 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
     }
     s->busy = false;
     s->transfer_id = (uint8_t)((tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
-    if (dronecan_crc16(rx->types[type].crc_seed, s->payload, s->len) != s->crc) {
+    if (dronecan_crc16(type_info(rx, type)->crc_seed, s->payload, s->len) != s->crc) {
         return reject(&rj->crc);
     }
     fill(out, now_us, &id, type, tid, s->payload, s->len);
@@ -284,8 +309,9 @@ size_t dronecan_tx_message(const dronecan_id_t *id, uint8_t transfer_id, uint16_
                            size_t len, dronecan_frame_t *frames, size_t max_frames)
 {
     const size_t count = dronecan_frames_for(len);
-    if (count > max_frames || id->service || id->source == 0u || id->source > DRONECAN_MAX_NODE_ID ||
-        id->priority > DRONECAN_MAX_PRIORITY) {
+    if (count > max_frames || id->source == 0u || id->source > DRONECAN_MAX_NODE_ID ||
+        id->priority > DRONECAN_MAX_PRIORITY ||
+        (id->service && (id->destination == 0u || id->destination > DRONECAN_MAX_NODE_ID))) {
         return 0u;
     }
     const uint32_t can_id = dronecan_id_build(id);

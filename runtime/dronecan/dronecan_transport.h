@@ -27,9 +27,10 @@
  *   previous frame. Transfer IDs wrap at 32; nothing here compares them by size.
  * - Every payload byte is checked against the type's DSDL maximum before it is stored
  *   (oversize); the CRC is checked at the end. A transfer is handed out only whole.
- * - Services: a service frame not addressed to this node is counted (not_for_us); one
- *   addressed to it, as unknown_type until the node services (GetNodeInfo, param) are
- *   bound (docs/dronecan.md: not yet integrated).
+ * - Services: a service frame not addressed to this node is counted (not_for_us); a
+ *   request addressed to it is taken when its type is in the service table
+ *   (dronecan_rx_services, the node's services: node_dc_svc.h), else counted as
+ *   unknown_type, as is any response (this node asks nothing).
  */
 #ifndef DRONECAN_TRANSPORT_H
 #define DRONECAN_TRANSPORT_H
@@ -126,6 +127,8 @@ typedef struct {
     uint8_t node_id;              /* this node's, 1..127 */
     const landd_dc_type_t *types; /* the message types received (gen: landd_dc_rx_types) */
     uint8_t n_types;
+    const landd_dc_type_t *services; /* the service requests served; a session's type n_types + k */
+    uint8_t n_services;
     uint64_t timeout_us;          /* the transfer-ID timeout */
     dronecan_rx_rejected_t rejected;
     uint32_t accepted;            /* whole transfers handed out */
@@ -141,6 +144,9 @@ typedef enum {
 /* Returns false for a node ID outside 1..127 or more types than a session can index. */
 bool dronecan_rx_init(dronecan_rx_t *rx, uint8_t node_id, const landd_dc_type_t *types, uint8_t n_types,
                       uint64_t timeout_us);
+/* The service requests this node serves (type_id: the 8-bit service type; max_bytes: the
+ * longest request kept). False when the types would exceed what a session can index. */
+bool dronecan_rx_services(dronecan_rx_t *rx, const landd_dc_type_t *services, uint8_t n_services);
 dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint32_t can_id, bool extended,
                                        const uint8_t *data, uint8_t len, dronecan_transfer_t *out);
 
@@ -150,9 +156,10 @@ typedef struct {
     uint8_t data[DRONECAN_FRAME_BYTES];
 } dronecan_frame_t;
 
-/* Splits a message transfer into frames (the CRC, seeded with crc_seed, and toggles as
- * the protocol has them). Returns the number of frames, 0 when they would exceed
- * max_frames or the arguments are out of range. */
+/* Splits a transfer into frames (the CRC, seeded with crc_seed, and toggles as the
+ * protocol has them): a message, or a service request or response (id->destination
+ * 1..127). Returns the number of frames, 0 when they would exceed max_frames or the
+ * arguments are out of range. */
 size_t dronecan_tx_message(const dronecan_id_t *id, uint8_t transfer_id, uint16_t crc_seed, const uint8_t *payload,
                            size_t len, dronecan_frame_t *frames, size_t max_frames);
 

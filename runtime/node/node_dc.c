@@ -3,6 +3,8 @@
 
 #include <string.h>
 
+#include "node_dc_svc.h"
+
 static void count(uint32_t *c)
 {
     if (*c < UINT32_MAX) {
@@ -18,7 +20,8 @@ bool node_dc_init(node_dc_t *dc, uint8_t node_id)
     }
 #if LANDD_HAS_DRONECAN
     if (!dronecan_rx_init(&dc->rx, node_id, landd_dc_rx_types, (uint8_t)LANDD_DC_N_RX_TYPES,
-                          LANDD_DC_TRANSFER_TIMEOUT_US)) {
+                          LANDD_DC_TRANSFER_TIMEOUT_US) ||
+        !dronecan_rx_services(&dc->rx, node_dc_services, (uint8_t)NODE_DC_N_SERVICES)) {
         (void)memset(dc, 0, sizeof(*dc));
         return false;
     }
@@ -68,17 +71,21 @@ static bool write_sample(node_dc_t *dc, node_t *n, const landd_dc_input_t *b, co
 
 #endif
 
-bool node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
+unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
 {
     count(&dc->counters.frames);
 #if !LANDD_HAS_DRONECAN
     (void)n;
     (void)f;
-    return false;
+    return 0u;
 #else
     dronecan_transfer_t t;
     if (dronecan_rx_frame(&dc->rx, f->t_us, f->id, true, f->data, f->len, &t) != DRONECAN_RX_TRANSFER) {
-        return false;
+        return 0u;
+    }
+    if (t.service) {
+        dc->request = t;
+        return NODE_DC_SERVICE;
     }
     count(&dc->counters.transfers);
     const int step_group = (int)landd_frames[LANDD_NODE_STEP_FRAME].group;
@@ -96,6 +103,6 @@ bool node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
             trigger = true;
         }
     }
-    return trigger;
+    return trigger ? NODE_DC_STEP : 0u;
 #endif
 }

@@ -40,6 +40,30 @@
 extern "C" {
 #endif
 
+/* uavcan.protocol.NodeStatus: its type, signature's CRC seed, period, and its priority (low,
+ * below landd's own outputs: a status is never urgent). */
+#define NODE_DC_STATUS_TYPE_ID 341u
+#define NODE_DC_STATUS_CRC_SEED 0xBE5Fu
+#define NODE_DC_STATUS_PERIOD_US 1000000u
+#define NODE_DC_STATUS_PRIORITY 24u
+#define NODE_DC_STATUS_BYTES 7u
+#define NODE_DC_HEALTH_OK 0u
+#define NODE_DC_HEALTH_WARNING 1u
+#define NODE_DC_HEALTH_ERROR 2u
+#define NODE_DC_MODE_OPERATIONAL 0u
+/* The most frames one transfer the node sends takes (a GetSet response, node_dc_svc.h). */
+#define NODE_DC_TX_FRAMES_MAX 21u
+
+/* What the platform gives the DroneCAN node besides node_port.h; every hook may be NULL.
+ *   unique_id  fills id[16] with the board's unique ID (GetNodeInfo); NULL: all zero.
+ *   restart    restarts the node after a granted RestartNode (its response sent first);
+ *              returns 0 when it will. NULL: RestartNode is refused. */
+typedef struct {
+    void *ctx;
+    void (*unique_id)(void *ctx, uint8_t id[16]);
+    int (*restart)(void *ctx);
+} node_dc_port_t;
+
 /* What the intake did with whole transfers (the transport counts the frames it rejects). */
 typedef struct {
     uint32_t frames;          /* extended frames handed to the transport */
@@ -49,14 +73,27 @@ typedef struct {
     uint32_t truncated;       /* the payload ends before a bound field */
     uint32_t bad_length;      /* a variable array longer than its DSDL maximum */
     uint32_t rejected_value;  /* the core refused a value: the sample was dropped whole */
+    uint32_t requests;        /* service requests to this node served (node_dc_svc.h) */
+    uint32_t bad_requests;    /* service requests too short or malformed: answered with nothing */
 } node_dc_counters_t;
+
+/* What node_dc_frame found (bits). */
+#define NODE_DC_STEP 0x1u     /* a sample of the step trigger's group: step at f->t_us */
+#define NODE_DC_SERVICE 0x2u  /* a whole service request for this node: in dc->request */
 
 typedef struct {
     bool on;
     uint8_t node_id;
 #if LANDD_HAS_DRONECAN
     dronecan_rx_t rx;
+    dronecan_transfer_t request;   /* valid after NODE_DC_SERVICE until the next frame */
 #endif
+    node_dc_port_t hooks;
+    uint8_t tid_land_state;        /* the next transfer ID of each message the node sends */
+    uint8_t tid_disarm;
+    uint8_t tid_status;
+    uint64_t status_due_us;        /* the next NodeStatus */
+    bool status_started;
     node_dc_counters_t counters;
 } node_dc_t;
 
@@ -68,9 +105,33 @@ bool node_dc_init(node_dc_t *dc, uint8_t node_id);
  * frame of the spec has that ID. */
 bool node_dc_takes(const node_dc_t *dc, const node_frame_t *f);
 
-/* One frame for the intake. Returns true when it completed a sample of the step trigger's
- * group (the caller steps at f->t_us). */
-bool node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f);
+/* One frame for the intake. Returns NODE_DC_* bits: STEP when it completed a sample of the
+ * step trigger's group (the caller steps at f->t_us), SERVICE when it completed a service
+ * request for this node (the caller serves dc->request, node_dc_svc.h). */
+unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f);
+
+#if LANDD_HAS_DRONECAN
+/* Outputs: the DroneCAN message that goes with classic output frame `frame` (land_state:
+ * landd.LandState, disarm: landd.DisarmRequest), from the step's state, split into
+ * frames[0, max) with the next transfer ID of its type. Returns the frame count, 0 for a
+ * frame that has no DroneCAN twin or DroneCAN off. The caller sends it right after the
+ * classic frame, on the classic frame's decision (node.h). */
+size_t node_dc_output(node_dc_t *dc, const node_t *n, unsigned frame, node_frame_t *frames, size_t max);
+
+/* uavcan.protocol.NodeStatus, when due at t_us (the first step, then every
+ * NODE_DC_STATUS_PERIOD_US): uptime, health (ERROR once a required input group has never
+ * come NODE_SETTLE_US after start, so auto-disarm is off; WARNING while a required group is
+ * lost; else OK), mode OPERATIONAL, the lost groups as the vendor status code. Returns the
+ * frame count (0: not due). */
+size_t node_dc_status(node_dc_t *dc, const node_t *n, uint64_t t_us, node_frame_t *frames, size_t max);
+
+/* The NodeStatus payload as of now (GetNodeInfo carries it too). */
+void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_STATUS_BYTES]);
+
+/* A transfer split into node frames stamped t_us: dronecan_tx_message's, as node_frame_t. */
+size_t node_dc_split(const dronecan_id_t *id, uint8_t transfer_id, uint16_t crc_seed, const uint8_t *payload,
+                     size_t len, uint64_t t_us, node_frame_t *frames, size_t max);
+#endif
 
 #ifdef __cplusplus
 }

@@ -4,6 +4,7 @@
 #include <limits.h>
 #include <string.h>
 
+#include "node_dc_svc.h"
 #include "param_proto.h"
 
 static void emit_event(const node_loop_t *l, const node_event_t *e)
@@ -32,6 +33,51 @@ static int send_frame(node_loop_t *l, const node_frame_t *f, uint64_t t_us)
     return rc;
 }
 
+/* The DroneCAN message that goes with classic output frame f (node_dc_output), if any:
+ * 0, or the first failing send's code. */
+static int send_dc_twin(node_loop_t *l, const node_frame_t *f, uint64_t t_us)
+{
+#if LANDD_HAS_DRONECAN
+    const int frame = landd_frame_lookup(f->id, (f->flags & NODE_FRAME_EXT) != 0u);
+    if ((frame < 0) || !l->dc.on) {
+        return 0;
+    }
+    node_frame_t frames[NODE_DC_TX_FRAMES_MAX];
+    const size_t k = node_dc_output(&l->dc, &l->node, (unsigned)frame, frames, NODE_DC_TX_FRAMES_MAX);
+    for (size_t i = 0u; i < k; i++) {
+        const int rc = send_frame(l, &frames[i], t_us);
+        if (rc != 0) {
+            return rc;
+        }
+    }
+#else
+    (void)l;
+    (void)f;
+    (void)t_us;
+#endif
+    return 0;
+}
+
+static void send_dc_status(node_loop_t *l, uint64_t t_us)
+{
+#if LANDD_HAS_DRONECAN
+    node_frame_t frames[NODE_DC_TX_FRAMES_MAX];
+    const size_t k = node_dc_status(&l->dc, &l->node, t_us, frames, NODE_DC_TX_FRAMES_MAX);
+    for (size_t i = 0u; i < k; i++) {
+        const int rc = send_frame(l, &frames[i], t_us);
+        if (rc != 0) {
+            if (rc != NODE_PORT_LINK_DOWN) {
+                node_bus_error(&l->node);
+            }
+            break;
+        }
+    }
+#else
+    (void)l;
+    (void)t_us;
+#endif
+}
+
 static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
 {
     node_t *n = &l->node;
@@ -43,13 +89,19 @@ static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
     unsigned n_tx = 0;
     const landd_status_t st = node_step(n, t_us, tx, &n_tx);
     for (unsigned i = 0; i < n_tx; i++) {
-        const int rc = send_frame(l, &tx[i], t_us);
+        int rc = send_frame(l, &tx[i], t_us);
+        if (rc == 0) {
+            rc = send_dc_twin(l, &tx[i], t_us);
+        }
         /* While the link is down the periodic frames are simply not sent; a disarm is kept
-         * pending (node_tx_failed) and checked again in the next step. */
+         * pending (node_tx_failed) and checked again in the next step. A disarm counts as
+         * sent only once its DroneCAN twin is out too (when DroneCAN is on): a receiver may
+         * listen to either. */
         if ((rc != 0) && ((rc != NODE_PORT_LINK_DOWN) || node_is_disarm(&tx[i]))) {
             node_tx_failed(n, &tx[i]);
         }
     }
+    send_dc_status(l, t_us);
     /* The event after the frames: a platform that logs it must not delay the land_state
      * frame on the bus. */
     node_event_t e = event(NODE_EV_STEP, t_us);
@@ -58,8 +110,77 @@ static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
     emit_event(l, &e);
 }
 
-/* A parameter request: an accepted set is stored first, applied second, so that what is in
- * effect is what a restart loads; the reply last. */
+/* One request in the parameter protocol's layout: judged, an accepted set stored first and
+ * applied second, so that what is in effect is what a restart loads; reply filled. */
+static void serve_param(node_loop_t *l, const uint8_t *data, uint8_t len, uint64_t t_us, uint8_t reply[LANDD_PP_DLC])
+{
+    node_t *n = &l->node;
+    param_proto_set_t set = {0};
+    const bool disarmed = param_proto_disarmed(&n->in, t_us);
+    const bool have_store = l->port->store_save != NULL;
+    if (param_proto_handle(n->det, disarmed, have_store, data, len, reply, &set) == PARAM_PROTO_SET) {
+        const uint32_t mask = l->store_mask | (1u << set.index);
+        /* The store gets the set before the detector does: encoded with the new value. */
+        const size_t blen = param_blob_encode_set(n->det, mask, set.index, set.value, l->blob, sizeof(l->blob));
+        node_event_t e = event(NODE_EV_PARAM_SET, t_us);
+        e.param = set.index;
+        if ((blen == 0u) || (l->port->store_save(l->port->ctx, l->blob, blen) != 0)) {
+            param_proto_refuse(n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
+            e.kind = NODE_EV_PARAM_STORE_FAILED;
+            e.pp_status = LANDD_PP_REFUSED_STORE_FAILED;
+        } else {
+            (void)param_proto_commit(n->det, &set);
+            l->store_mask = mask;
+        }
+        emit_event(l, &e);
+    } else if (reply[3] != LANDD_PP_OK) {
+        node_event_t e = event(NODE_EV_PARAM_REFUSED, t_us);
+        e.param = reply[2];
+        e.pp_status = reply[3];
+        emit_event(l, &e);
+    } else {
+        /* a get: nothing to report */
+    }
+}
+
+uint8_t node_loop_param_set(node_loop_t *l, unsigned index, float value, uint64_t t_us)
+{
+    if (index >= (unsigned)LANDD_N_PARAMS) {
+        return LANDD_PP_REFUSED_UNKNOWN_INDEX;
+    }
+    if (l->secure != NULL) {
+        return LANDD_PP_REFUSED_NO_KEY; /* sets are served only through param_secure then */
+    }
+    uint8_t req[LANDD_PP_DLC];
+    const uint32_t u = landd_f32_bits(value);
+    req[0] = LANDD_PP_OP_SET;
+    req[1] = 0u;
+    req[2] = (uint8_t)index;
+    req[3] = (uint8_t)(landd_pp_name_crc[index] & 0xFFu);
+    for (unsigned i = 0u; i < 4u; i++) {
+        req[4u + i] = (uint8_t)(u >> (8u * i));
+    }
+    uint8_t reply[LANDD_PP_DLC];
+    serve_param(l, req, LANDD_PP_DLC, t_us, reply);
+    return reply[3];
+}
+
+bool node_loop_store_save(node_loop_t *l, bool erase)
+{
+    if (l->port->store_save == NULL) {
+        return false;
+    }
+    /* Erased: a valid store that holds no parameter, so a restart loads the configured ones. */
+    const uint32_t mask = erase ? 0u : l->store_mask;
+    const size_t len = param_blob_encode(l->node.det, mask, l->blob, sizeof(l->blob));
+    if ((len == 0u) || (l->port->store_save(l->port->ctx, l->blob, len) != 0)) {
+        return false;
+    }
+    l->store_mask = mask;
+    return true;
+}
+
+/* A parameter request frame: served, the reply last. */
 static void param_request(node_loop_t *l, const node_frame_t *f)
 {
     node_t *n = &l->node;
@@ -72,32 +193,7 @@ static void param_request(node_loop_t *l, const node_frame_t *f)
         return;
     }
     uint8_t reply[LANDD_PP_DLC];
-    param_proto_set_t set = {0};
-    const bool disarmed = param_proto_disarmed(&n->in, f->t_us);
-    const bool have_store = l->port->store_save != NULL;
-    if (param_proto_handle(n->det, disarmed, have_store, f->data, f->len, reply, &set) == PARAM_PROTO_SET) {
-        const uint32_t mask = l->store_mask | (1u << set.index);
-        /* The store gets the set before the detector does: encoded with the new value. */
-        const size_t len = param_blob_encode_set(n->det, mask, set.index, set.value, l->blob, sizeof(l->blob));
-        node_event_t e = event(NODE_EV_PARAM_SET, f->t_us);
-        e.param = set.index;
-        if ((len == 0u) || (l->port->store_save(l->port->ctx, l->blob, len) != 0)) {
-            param_proto_refuse(n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
-            e.kind = NODE_EV_PARAM_STORE_FAILED;
-            e.pp_status = LANDD_PP_REFUSED_STORE_FAILED;
-        } else {
-            (void)param_proto_commit(n->det, &set);
-            l->store_mask = mask;
-        }
-        emit_event(l, &e);
-    } else if (reply[3] != LANDD_PP_OK) {
-        node_event_t e = event(NODE_EV_PARAM_REFUSED, f->t_us);
-        e.param = reply[2];
-        e.pp_status = reply[3];
-        emit_event(l, &e);
-    } else {
-        /* a get: nothing to report */
-    }
+    serve_param(l, f->data, f->len, f->t_us, reply);
     node_frame_t r;
     (void)memset(&r, 0, sizeof(r));
     r.t_us = f->t_us;
@@ -174,7 +270,13 @@ static void secure_frame(node_loop_t *l, const node_frame_t *f)
 void node_loop_frame(node_loop_t *l, const node_frame_t *f)
 {
     if (node_dc_takes(&l->dc, f)) {
-        if (node_dc_frame(&l->dc, &l->node, f)) {
+        const unsigned got = node_dc_frame(&l->dc, &l->node, f);
+#if LANDD_HAS_DRONECAN
+        if ((got & NODE_DC_SERVICE) != 0u) {
+            node_dc_serve(l);
+        }
+#endif
+        if ((got & NODE_DC_STEP) != 0u) {
             step_at(l, f->t_us, false);
         }
         return;
@@ -206,7 +308,19 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f)
 
 bool node_loop_dronecan(node_loop_t *l, uint8_t node_id)
 {
-    return node_dc_init(&l->dc, node_id);
+    const node_dc_port_t hooks = l->dc.hooks; /* set before or after: kept */
+    const bool ok = node_dc_init(&l->dc, node_id);
+    l->dc.hooks = hooks;
+    return ok;
+}
+
+void node_loop_dronecan_port(node_loop_t *l, const node_dc_port_t *hooks)
+{
+    if (hooks == NULL) {
+        (void)memset(&l->dc.hooks, 0, sizeof(l->dc.hooks));
+    } else {
+        l->dc.hooks = *hooks;
+    }
 }
 
 void node_loop_set_secure(node_loop_t *l, param_secure_t *s)

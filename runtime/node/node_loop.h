@@ -15,7 +15,10 @@
  *   - sending: the frames node_step() decides (node.h) go out through port->send in the
  *     order decided; a failed send is counted, and a disarm stays pending (node_tx_failed).
  *   - DroneCAN (node_dc.h), once on: a 29-bit frame that is not one of the spec's own goes
- *     to the DroneCAN intake, and a sample of the step trigger's group steps as above.
+ *     to the DroneCAN intake, and a sample of the step trigger's group steps as above; a
+ *     service request for this node is answered (node_dc_svc.h). Each land_state and
+ *     disarm frame sent is followed by its DroneCAN twin (landd.LandState,
+ *     landd.DisarmRequest), and a step sends uavcan.protocol.NodeStatus when it is due.
  *   - parameters over CAN (param_proto.h): a set is decided by the core's check on the
  *     detector itself (landd_check_param), stored first (the store's blob holds every
  *     parameter set over CAN so far, param_blob.h), applied second, so what is in effect is
@@ -124,6 +127,20 @@ void node_loop_set_passive(node_loop_t *l, bool passive);
  * own then go to the DroneCAN intake (node_dc.h). Call after node_loop_init(). False for
  * an ID above 127 (DroneCAN stays off). */
 bool node_loop_dronecan(node_loop_t *l, uint8_t node_id);
+
+/* The DroneCAN node's platform hooks (node_dc.h: unique ID, restart); NULL: none. */
+void node_loop_dronecan_port(node_loop_t *l, const node_dc_port_t *hooks);
+
+/* Sets parameter index to value the way a CAN parameter request does (param_proto.h: the
+ * core's check, only while disarmed, stored first, applied second; events as for a
+ * request). Returns its LANDD_PP_* status (LANDD_PP_OK: set, stored and in effect).
+ * Refused (LANDD_PP_REFUSED_NO_KEY) while sets are secured: those come only through
+ * param_secure. */
+uint8_t node_loop_param_set(node_loop_t *l, unsigned index, float value, uint64_t t_us);
+
+/* Writes the store now: every parameter set so far, or none (erase: a restart then loads
+ * the configured values). False without a store or when saving failed. */
+bool node_loop_store_save(node_loop_t *l, bool erase);
 
 /* Secures parameter sets (param_secure.h) from now on, with s initialised by the caller
  * (param_secure_init). A set is then served only once its authentication frame verifies,
