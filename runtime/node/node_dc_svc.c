@@ -129,7 +129,7 @@ static int find_name(const uint8_t *name, size_t len)
 {
     for (unsigned i = 0u; i < (unsigned)landd_spec.n_params; i++) {
         const char *pn = landd_spec.params[i].name;
-        if ((strlen(pn) == len) && (memcmp(pn, name, len) == 0)) {
+        if ((pn != NULL) && (strlen(pn) == len) && (memcmp(pn, name, len) == 0)) {
             return (int)i;
         }
     }
@@ -209,9 +209,12 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     n += put_value(&p[n], pi->type, pi->def, false);
     n += put_value(&p[n], pi->type, pi->max, true);
     n += put_value(&p[n], pi->type, pi->min, true);
-    const size_t pn = strlen(pi->name);
-    (void)memcpy(&p[n], pi->name, pn);
-    n += pn;
+    /* A build without names (LANDD_NO_NAMES) answers by index only, with no name. */
+    const size_t pn = (pi->name != NULL) ? strlen(pi->name) : 0u;
+    if (pn > 0u) {
+        (void)memcpy(&p[n], pi->name, (pn > NODE_DC_GET_SET_NAME_MAX) ? NODE_DC_GET_SET_NAME_MAX : pn);
+    }
+    n += (pn > NODE_DC_GET_SET_NAME_MAX) ? NODE_DC_GET_SET_NAME_MAX : pn;
     respond(l, t, NODE_DC_GET_SET_CRC_SEED, p, n);
 }
 

@@ -365,6 +365,59 @@ static void test_services(void **state)
     assert_int_equal(total_rejected(), 2u);
 }
 
+/* With a service table: a request of a listed type for this node is reassembled (its own
+ * CRC seed, its own sessions); other services, responses and other nodes' are not. */
+static void test_service_table(void **state)
+{
+    (void)state;
+    static const landd_dc_type_t services[1] = {{11u, 0x1234u, 30u}};
+    assert_true(dronecan_rx_services(&rx, services, 1u));
+    uint8_t p[20];
+    pattern(p, sizeof p, 3u);
+    const dronecan_id_t req = {.priority = 30u, .type_id = 11u, .service = true, .request = true, .source = 5u,
+                               .destination = OUR_NODE};
+    dronecan_frame_t f[MAX_TEST_FRAMES];
+    const size_t n = dronecan_tx_message(&req, 7u, 0x1234u, p, sizeof p, f, MAX_TEST_FRAMES);
+    assert_int_equal(n, 4u);
+    for (size_t i = 0; i + 1u < n; i++) {
+        assert_int_equal(feed(1u, &f[i]), DRONECAN_RX_NONE);
+    }
+    assert_int_equal(feed(1u, &f[n - 1u]), DRONECAN_RX_TRANSFER);
+    assert_true(got.service && got.request);
+    assert_int_equal(got.type_id, 11u);
+    assert_int_equal(got.source, 5u);
+    assert_int_equal(got.transfer_id, 7u);
+    assert_int_equal(got.len, sizeof p);
+    assert_memory_equal(got.payload, p, sizeof p);
+    /* the CRC is the service's: seeded otherwise, the transfer fails */
+    const size_t m = dronecan_tx_message(&req, 8u, 0x4321u, p, sizeof p, f, MAX_TEST_FRAMES);
+    for (size_t i = 0; i < m; i++) {
+        (void)feed(2u, &f[i]);
+    }
+    assert_int_equal(rx.rejected.crc, 1u);
+    /* longer than the table allows */
+    uint8_t big[40] = {0};
+    const size_t b = dronecan_tx_message(&req, 9u, 0x1234u, big, sizeof big, f, MAX_TEST_FRAMES);
+    for (size_t i = 0; i < b; i++) {
+        (void)feed(3u, &f[i]);
+    }
+    assert_int_equal(rx.rejected.oversize, 1u);
+    /* a response of that type, and a request of another: unknown_type */
+    dronecan_id_t resp = req;
+    resp.request = false;
+    assert_int_equal(dronecan_tx_message(&resp, 0u, 0x1234u, p, 3u, f, MAX_TEST_FRAMES), 1u);
+    assert_int_equal(feed(4u, &f[0]), DRONECAN_RX_REJECTED);
+    dronecan_id_t other = req;
+    other.type_id = 1u;
+    assert_int_equal(dronecan_tx_message(&other, 0u, 0u, p, 0u, f, MAX_TEST_FRAMES), 1u);
+    assert_int_equal(feed(5u, &f[0]), DRONECAN_RX_REJECTED);
+    assert_int_equal(rx.rejected.unknown_type, 2u);
+    /* a service transfer needs a destination */
+    dronecan_id_t nowhere = req;
+    nowhere.destination = 0u;
+    assert_int_equal(dronecan_tx_message(&nowhere, 0u, 0u, p, 3u, f, MAX_TEST_FRAMES), 0u);
+}
+
 static void test_unknown_type_and_malformed(void **state)
 {
     (void)state;
@@ -457,6 +510,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_id_layout),
+        cmocka_unit_test_setup(test_service_table, setup),
         cmocka_unit_test(test_crc_check_value),
         cmocka_unit_test_setup(test_single_frame, setup),
         cmocka_unit_test_setup(test_multi_frame, setup),

@@ -118,7 +118,7 @@ static void rig_hover(void)
     }
 }
 
-static void rig_touchdown(void)
+RIG_UNUSED static void rig_touchdown(void)
 {
     rig_hover();
     rig_set("thrust", 0.05f);
