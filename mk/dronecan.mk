@@ -10,6 +10,8 @@ DRONECAN_TEST_SRC := $(sort $(wildcard tests/dronecan/test_*.c))
 DRONECAN_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(DRONECAN_TEST_SRC))
 # Payloads and frames over stdin/stdout in batches, for the pytest.
 DRONECAN_HARNESS := $(BUILD)/tests/dronecan_harness
+# The node's DroneCAN outputs and services, frames in and out (tests/dronecan/test_services.py).
+DRONECAN_NODE_HARNESS := $(BUILD)/tests/dronecan_node_harness
 .PHONY: test-dronecan
 # Random messages per bound type and direction. The dronecan package packs one in about 1 ms,
 # so make test takes 5000 (about a minute); issue 22's full count is
@@ -28,10 +30,14 @@ $(DRONECAN_HARNESS): tests/dronecan/harness.c $(DRONECAN_OBJ) $(BUILD)/liblandd.
 	@mkdir -p $(dir $@)
 	$(CC) $(DRONECAN_CFLAGS) $< $(DRONECAN_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
+$(DRONECAN_NODE_HARNESS): tests/dronecan/node_harness.c $(PNODE_OBJ) $(BUILD)/liblandd.a $(PNODE_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(DRONECAN_CFLAGS) -Iruntime/node $< $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
 # make test-unit runs the transport's cmocka tests with the others.
 UNIT_BIN += $(DRONECAN_TEST_BIN)
 unit: $(DRONECAN_TEST_BIN)
 
-test-dronecan: $(DRONECAN_TEST_BIN) $(DRONECAN_HARNESS) ## DroneCAN: the transport's cmocka tests, and the generated codecs and transport byte for byte against the dronecan package
+test-dronecan: $(DRONECAN_TEST_BIN) $(DRONECAN_HARNESS) $(DRONECAN_NODE_HARNESS) ## DroneCAN: the transport's cmocka tests, and the generated codecs and transport byte for byte against the dronecan package
 	@tests/run-binaries $(DRONECAN_TEST_BIN)
-	DRONECAN_SAMPLES=$(DRONECAN_SAMPLES) DRONECAN_HARNESS=$(DRONECAN_HARNESS) $(PYTHON) -m pytest -q tests/dronecan
+	DRONECAN_SAMPLES=$(DRONECAN_SAMPLES) DRONECAN_HARNESS=$(DRONECAN_HARNESS) DRONECAN_NODE_HARNESS=$(DRONECAN_NODE_HARNESS) $(PYTHON) -m pytest -q tests/dronecan
