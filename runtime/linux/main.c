@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "hex.h"
 #include "landd_param_proto.h"
 #include "node_loop.h"
 #include "params_store.h"
@@ -40,9 +41,41 @@ typedef struct {
     uint32_t blocked_seen;   /* node.disarms_blocked as last logged */
     int send_errno;          /* of the latest failed send */
     char store_err[512];     /* of the latest failed store read or write */
+    bool restart;            /* a DroneCAN RestartNode was granted: leave the loop, exec again */
 } app_t;
 
 static app_t app; /* large (the detector and its inputs): not on the stack */
+
+/* DroneCAN GetNodeInfo's unique ID: the machine's (systemd's /etc/machine-id, 128 bits in
+ * hex), all zero when there is none. */
+static void port_unique_id(void *ctx, uint8_t id[16])
+{
+    (void)ctx;
+    FILE *f = fopen("/etc/machine-id", "r");
+    if (f == NULL) {
+        return;
+    }
+    char hex[33] = {0};
+    if (fgets(hex, sizeof(hex), f) != NULL) {
+        for (size_t i = 0; i < 32u; i++) {
+            const int d = host_hex_digit(hex[i]);
+            if (d < 0) {
+                (void)memset(id, 0, 16u);
+                break;
+            }
+            id[i / 2u] = (uint8_t)((id[i / 2u] << 4) | (unsigned)d);
+        }
+    }
+    (void)fclose(f);
+}
+
+/* DroneCAN RestartNode (granted only while disarmed): the loop ends and main() executes the
+ * program again with the same arguments, the store loaded anew. */
+static int port_restart(void *ctx)
+{
+    ((app_t *)ctx)->restart = true;
+    return 0;
+}
 
 static double since_start(const app_t *a, uint64_t t_us)
 {
@@ -318,12 +351,13 @@ static void summary_dronecan(const node_dc_t *dc)
             "landd: exit: DroneCAN node %u: %u frames, %u transfers, %u samples; dropped: %u other-source, "
             "%u truncated, %u bad-length, %u rejected-value; frames rejected: %u malformed, %u anonymous, "
             "%u own-node-id, %u not-for-us, %u unknown-type, %u no-session, %u order, %u toggle, %u timeout, "
-            "%u oversize, %u crc\n",
+            "%u oversize, %u crc; %u service requests served (%u malformed)\n",
             (unsigned)dc->node_id, (unsigned)c->frames, (unsigned)c->transfers, (unsigned)c->samples,
             (unsigned)c->other_source, (unsigned)c->truncated, (unsigned)c->bad_length, (unsigned)c->rejected_value,
             (unsigned)r->malformed, (unsigned)r->anonymous, (unsigned)r->own_node_id, (unsigned)r->not_for_us,
             (unsigned)r->unknown_type, (unsigned)r->no_session, (unsigned)r->order, (unsigned)r->toggle,
-            (unsigned)r->timeout, (unsigned)r->oversize, (unsigned)r->crc);
+            (unsigned)r->timeout, (unsigned)r->oversize, (unsigned)r->crc, (unsigned)c->requests,
+            (unsigned)c->bad_requests);
 }
 
 static void summary(const app_t *a)
@@ -403,7 +437,7 @@ static int run(app_t *a)
     arm_backup(a);
 
     bool running = true;
-    while (running) {
+    while (running && !a->restart) {
         struct epoll_event evs[4];
         const int n = epoll_wait(a->ep, evs, 4, -1);
         if (n < 0) {
@@ -463,6 +497,8 @@ int main(int argc, char *argv[])
     }
     /* The store goes over the command line here, as at every start. */
     node_loop_init(&app.loop, &app.port, &det, on_event, &app);
+    static const node_dc_port_t dc_hooks = {&app, port_unique_id, port_restart};
+    node_loop_dronecan_port(&app.loop, &dc_hooks);
     if ((app.opt.node_id != 0u) && !node_loop_dronecan(&app.loop, (uint8_t)app.opt.node_id)) {
         fprintf(stderr, "landd: --node-id: this build's spec has no DroneCAN side (spec/dronecan.yaml)\n");
         return CLI_EXIT_USAGE;
@@ -485,5 +521,12 @@ int main(int argc, char *argv[])
         summary(&app); /* only once the loop ran: a start-up failure has its own line */
     }
     socketcan_close(&app.can);
+    if (app.restart) {
+        fprintf(stderr, "landd: DroneCAN RestartNode: restarting\n");
+        (void)fflush(stderr);
+        (void)execv("/proc/self/exe", argv);
+        perror("landd: restart");
+        return 1;
+    }
     return rc;
 }

@@ -83,7 +83,7 @@ unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
     if (dronecan_rx_frame(&dc->rx, f->t_us, f->id, true, f->data, f->len, &t) != DRONECAN_RX_TRANSFER) {
         return 0u;
     }
-    if (t.service) {
+    if (t.service == true) {
         dc->request = t;
         return NODE_DC_SERVICE;
     }

@@ -50,7 +50,6 @@ extern "C" {
 #define NODE_DC_HEALTH_OK 0u
 #define NODE_DC_HEALTH_WARNING 1u
 #define NODE_DC_HEALTH_ERROR 2u
-#define NODE_DC_MODE_OPERATIONAL 0u
 /* The most frames one transfer the node sends takes (a GetSet response, node_dc_svc.h). */
 #define NODE_DC_TX_FRAMES_MAX 21u
 

@@ -6,7 +6,6 @@
 
 #define STATUS_UPTIME_BYTES 4u
 #define STATUS_HEALTH_SHIFT 6u
-#define STATUS_MODE_SHIFT 3u
 
 size_t node_dc_split(const dronecan_id_t *id, uint8_t transfer_id, uint16_t crc_seed, const uint8_t *payload,
                      size_t len, uint64_t t_us, node_frame_t *frames, size_t max)
@@ -88,7 +87,8 @@ void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_
     for (unsigned i = 0u; i < STATUS_UPTIME_BYTES; i++) {
         out[i] = (uint8_t)(uptime >> (8u * i));
     }
-    out[4] = (uint8_t)((uint8_t)(health << STATUS_HEALTH_SHIFT) | (uint8_t)(NODE_DC_MODE_OPERATIONAL << STATUS_MODE_SHIFT));
+    /* health in bits 7-6; mode OPERATIONAL is 0 (bits 5-3) and sub_mode 0 (bits 2-0) */
+    out[4] = (uint8_t)(health << STATUS_HEALTH_SHIFT);
     const uint16_t vendor = (uint16_t)n->counters.lost_groups;
     out[5] = (uint8_t)(vendor & 0xFFu);
     out[6] = (uint8_t)(vendor >> 8u);
@@ -100,9 +100,11 @@ size_t node_dc_status(node_dc_t *dc, const node_t *n, uint64_t t_us, node_frame_
         return 0u;
     }
     /* A steady 1 Hz from the last due time; after a gap, a period from now. */
-    const uint64_t next = dc->status_started ? (dc->status_due_us + NODE_DC_STATUS_PERIOD_US)
-                                             : (t_us + NODE_DC_STATUS_PERIOD_US);
-    dc->status_due_us = (next <= t_us) ? (t_us + NODE_DC_STATUS_PERIOD_US) : next;
+    uint64_t next = t_us + NODE_DC_STATUS_PERIOD_US;
+    if (dc->status_started && ((dc->status_due_us + NODE_DC_STATUS_PERIOD_US) > t_us)) {
+        next = dc->status_due_us + NODE_DC_STATUS_PERIOD_US;
+    }
+    dc->status_due_us = next;
     dc->status_started = true;
     uint8_t p[NODE_DC_STATUS_BYTES];
     node_dc_status_payload(n, t_us, p);

@@ -6,14 +6,12 @@
 
 #include "param_proto.h"
 
-#define VALUE_EMPTY 0u    /* uavcan.protocol.param.Value's union tags */
+/* uavcan.protocol.param.Value's union tags; NumericValue's first three are the same. */
+#define VALUE_EMPTY 0u
 #define VALUE_INTEGER 1u
 #define VALUE_REAL 2u
 #define VALUE_BOOLEAN 3u
 #define VALUE_STRING 4u
-#define NUMERIC_EMPTY 0u  /* NumericValue's */
-#define NUMERIC_INTEGER 1u
-#define NUMERIC_REAL 2u
 #define INT64_BYTES 8u
 #define F32_BYTES 4u
 #define GET_SET_INDEX_MASK 0x1FFFu
@@ -35,7 +33,7 @@ const landd_dc_type_t node_dc_services[NODE_DC_N_SERVICES] = {
     {NODE_DC_SRV_GET_SET, NODE_DC_GET_SET_CRC_SEED, NODE_DC_GET_SET_REQUEST_MAX},
 };
 
-static void count(uint32_t *c)
+static void svc_count(uint32_t *c)
 {
     if (*c < UINT32_MAX) {
         (*c)++;
@@ -100,7 +98,8 @@ static uint64_t get_le(const uint8_t *p, unsigned n)
 {
     uint64_t v = 0u;
     for (unsigned i = 0u; i < n; i++) {
-        v |= (uint64_t)p[i] << (8u * i);
+        const unsigned shift = 8u * i;
+        v |= (uint64_t)p[i] << shift;
     }
     return v;
 }
@@ -108,29 +107,65 @@ static uint64_t get_le(const uint8_t *p, unsigned n)
 static void put_le(uint8_t *p, uint64_t v, unsigned n)
 {
     for (unsigned i = 0u; i < n; i++) {
-        p[i] = (uint8_t)(v >> (8u * i));
+        const unsigned shift = 8u * i;
+        p[i] = (uint8_t)(v >> shift);
     }
 }
 
-/* A parameter value in its DroneCAN form: tag byte then the value; returns the bytes. */
-static size_t put_value(uint8_t *p, uint8_t type, float v, bool numeric)
+/* int64 and float through int32, never a 64-bit conversion: libgcc does those in double,
+ * which the M4 build must not pull in (make cross). No landd parameter's range comes near
+ * 2^31, so a value beyond it is clamped there and refused by the range check. */
+#define I32_EDGE 2147483648.0f
+
+static float float_of_int64(uint64_t u)
+{
+    const int64_t v = (int64_t)u;
+    if (v > (int64_t)INT32_MAX) {
+        return I32_EDGE;
+    }
+    if (v < (int64_t)INT32_MIN) {
+        return -I32_EDGE;
+    }
+    return (float)(int32_t)v;
+}
+
+static int64_t int64_of_float(float v)
+{
+    if (v >= I32_EDGE) {
+        return (int64_t)INT32_MAX;
+    }
+    if (v <= -I32_EDGE) {
+        return (int64_t)INT32_MIN;
+    }
+    return (int64_t)(int32_t)v;
+}
+
+/* A parameter value in its DroneCAN form (Value or NumericValue, whose numeric tags agree),
+ * the void bits before the tag zero: tag byte then the value; returns the bytes. */
+static size_t put_value(uint8_t *p, uint8_t type, float v)
 {
     if (type == (uint8_t)LANDD_PTYPE_FLOAT) {
-        p[0] = numeric ? NUMERIC_REAL : VALUE_REAL;
+        p[0] = VALUE_REAL;
         put_le(&p[1], landd_f32_bits(v), F32_BYTES);
         return 1u + F32_BYTES;
     }
-    p[0] = numeric ? NUMERIC_INTEGER : VALUE_INTEGER;
-    put_le(&p[1], (uint64_t)(int64_t)v, INT64_BYTES);
+    p[0] = VALUE_INTEGER;
+    put_le(&p[1], (uint64_t)int64_of_float(v), INT64_BYTES);
     return 1u + INT64_BYTES;
 }
 
-static int find_name(const uint8_t *name, size_t len)
+static int find_param_name(const uint8_t *name, size_t len)
 {
     for (unsigned i = 0u; i < (unsigned)landd_spec.n_params; i++) {
         const char *pn = landd_spec.params[i].name;
-        if ((pn != NULL) && (strlen(pn) == len) && (memcmp(pn, name, len) == 0)) {
-            return (int)i;
+        if ((pn != NULL) && (strlen(pn) == len)) {
+            size_t k = 0u;
+            while ((k < len) && ((uint8_t)pn[k] == name[k])) {
+                k++;
+            }
+            if (k == len) {
+                return (int)i;
+            }
         }
     }
     return -1;
@@ -140,7 +175,7 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
 {
     const uint8_t *q = t->payload;
     if (t->len < 2u) {
-        count(&l->dc.counters.bad_requests);
+        svc_count(&l->dc.counters.bad_requests);
         return;
     }
     unsigned index = (unsigned)q[0] | ((unsigned)(q[1] >> GET_SET_TAG_SHIFT) << 8u);
@@ -161,15 +196,15 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     } else if (tag == VALUE_EMPTY) {
         need = 0u;
     } else {
-        count(&l->dc.counters.bad_requests); /* tags 5..7 do not exist */
+        svc_count(&l->dc.counters.bad_requests); /* tags 5..7 do not exist */
         return;
     }
     if ((size_t)t->len < (k + need)) {
-        count(&l->dc.counters.bad_requests);
+        svc_count(&l->dc.counters.bad_requests);
         return;
     }
     if (tag == VALUE_INTEGER) {
-        value = (float)(int64_t)get_le(&q[k], INT64_BYTES);
+        value = float_of_int64(get_le(&q[k], INT64_BYTES));
         have = true;
     } else if (tag == VALUE_REAL) {
         value = landd_f32_from_bits((uint32_t)get_le(&q[k], F32_BYTES));
@@ -184,7 +219,7 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     const size_t name_len = (size_t)t->len - k;
     int found;
     if (name_len > 0u) {
-        found = find_name(&q[k], name_len);
+        found = find_param_name(&q[k], name_len);
     } else {
         found = (index < (unsigned)landd_spec.n_params) ? (int)index : -1;
     }
@@ -194,8 +229,8 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     if (found < 0) {
         p[0] = VALUE_EMPTY; /* value, default, max, min empty; no name: not found */
         p[1] = VALUE_EMPTY;
-        p[2] = NUMERIC_EMPTY;
-        p[3] = NUMERIC_EMPTY;
+        p[2] = VALUE_EMPTY;
+        p[3] = VALUE_EMPTY;
         respond(l, t, NODE_DC_GET_SET_CRC_SEED, p, 4u);
         return;
     }
@@ -205,10 +240,10 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
         (void)node_loop_param_set(l, i, value, t->time_us);
     }
     const landd_param_info_t *pi = &landd_spec.params[i];
-    n += put_value(&p[n], pi->type, landd_get_param(l->node.det, i), false);
-    n += put_value(&p[n], pi->type, pi->def, false);
-    n += put_value(&p[n], pi->type, pi->max, true);
-    n += put_value(&p[n], pi->type, pi->min, true);
+    n += put_value(&p[n], pi->type, landd_get_param(l->node.det, i));
+    n += put_value(&p[n], pi->type, pi->def);
+    n += put_value(&p[n], pi->type, pi->max);
+    n += put_value(&p[n], pi->type, pi->min);
     /* A build without names (LANDD_NO_NAMES) answers by index only, with no name. */
     const size_t pn = (pi->name != NULL) ? strlen(pi->name) : 0u;
     if (pn > 0u) {
@@ -221,7 +256,7 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
 static void execute_opcode(node_loop_t *l, const dronecan_transfer_t *t)
 {
     if (t->len < 1u) {
-        count(&l->dc.counters.bad_requests);
+        svc_count(&l->dc.counters.bad_requests);
         return;
     }
     bool ok = false;
@@ -241,7 +276,7 @@ static void execute_opcode(node_loop_t *l, const dronecan_transfer_t *t)
 static void restart_node(node_loop_t *l, const dronecan_transfer_t *t)
 {
     if (t->len < RESTART_REQUEST_BYTES) {
-        count(&l->dc.counters.bad_requests);
+        svc_count(&l->dc.counters.bad_requests);
         return;
     }
     const bool ok = (get_le(t->payload, RESTART_REQUEST_BYTES) == NODE_DC_RESTART_MAGIC) &&
@@ -259,7 +294,7 @@ void node_dc_serve(node_loop_t *l)
     if (l->passive) {
         return; /* no response could go out: nothing is done (as param_proto.h) */
     }
-    count(&l->dc.counters.requests);
+    svc_count(&l->dc.counters.requests);
     switch (t.type_id) {
     case NODE_DC_SRV_GET_NODE_INFO:
         get_node_info(l, &t);

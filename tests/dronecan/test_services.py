@@ -178,6 +178,9 @@ def test_get_set_writes_and_refuses():
     assert _value(r.payload.value) == 0 and saves == 1
     r, (_, saves) = _get_set(name="MPC_USE_HTE", value=1, kind="boolean_value")
     assert _value(r.payload.value) == 1 and saves == 1
+    for big in (2**40, -2**40, 2**63 - 1):       # beyond int32: clamped, then out of range
+        r, (_, saves) = _get_set(name="MPC_USE_HTE", value=big, kind="integer_value")
+        assert _value(r.payload.value) == 1 and saves == 0
 
 
 def test_execute_opcode_and_restart():

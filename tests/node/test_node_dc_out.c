@@ -6,6 +6,8 @@
  */
 #include "dc_rig.h"
 
+#define MODE_OPERATIONAL 0u /* uavcan.protocol.NodeStatus */
+
 static int setup(void **st)
 {
     (void)st;
@@ -181,7 +183,7 @@ static void test_node_status_at_1_hz(void **st)
     assert_true(first - t0 <= RIG_TICK_US);
     const uint32_t uptime = (uint32_t)p[0] | ((uint32_t)p[1] << 8);
     assert_true((uptime == 9u) || (uptime == 10u));
-    assert_int_equal(p[4], (NODE_DC_HEALTH_OK << 6) | (NODE_DC_MODE_OPERATIONAL << 3));
+    assert_int_equal(p[4], (NODE_DC_HEALTH_OK << 6) | (MODE_OPERATIONAL << 3));
     assert_int_equal(p[5] | (p[6] << 8), 0u);
 }
 
