@@ -304,14 +304,14 @@ landd_dc_status_t landd_dc_decode_arming(const uint8_t *payload, size_t len, flo
     }
     v1_i = (int64_t)r;
     out[0] = ((v1_i == 255) ? 1.0f : 0.0f); /* armed */
-    out[1] = NAN; /* climb_rate_control: not on this message */
-    out[2] = NAN; /* vz_setpoint: not on this message */
-    out[3] = NAN; /* vz_setpoint_valid: not on this message */
-    out[4] = NAN; /* takeoff_state: not on this message */
-    out[5] = NAN; /* vehicle_type: not on this message */
-    out[6] = NAN; /* in_transition: not on this message */
+    out[1] = 1.0f; /* climb_rate_control */
+    out[2] = 20.0f; /* vz_setpoint */
+    out[3] = 1.0f; /* vz_setpoint_valid */
+    out[4] = 0.0f; /* takeoff_state */
+    out[5] = 1.0f; /* vehicle_type */
+    out[6] = 0.0f; /* in_transition */
     out[7] = NAN; /* airspeed: not on this message */
-    out[8] = NAN; /* airspeed_valid: not on this message */
+    out[8] = 0.0f; /* airspeed_valid */
     (void)bit;
     (void)r;
     return LANDD_DC_OK;

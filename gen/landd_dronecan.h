@@ -91,7 +91,7 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
 #define LANDD_DC_IN_ARMING_TYPE_ID 1100u
 landd_dc_status_t landd_dc_decode_arming(const uint8_t *payload, size_t len, float *out);
 
-/* outputs.land_state: landd.LandState (spec/dronecan.yaml:79) */
+/* outputs.land_state: landd.LandState (spec/dronecan.yaml:91) */
 #define LANDD_DC_OUT_LAND_STATE_TYPE_ID 20870u
 #define LANDD_DC_OUT_LAND_STATE_SIGNATURE 0xF379009F64E61F49ULL
 #define LANDD_DC_OUT_LAND_STATE_CRC_SEED 0xCABAu
@@ -125,7 +125,7 @@ typedef struct {
 size_t landd_dc_encode_land_state(const landd_dc_land_state_t *m, uint8_t buf[LANDD_DC_OUT_LAND_STATE_MAX_BYTES]);
 landd_dc_status_t landd_dc_decode_land_state(const uint8_t *payload, size_t len, landd_dc_land_state_t *m);
 
-/* outputs.disarm: landd.DisarmRequest (spec/dronecan.yaml:91) */
+/* outputs.disarm: landd.DisarmRequest (spec/dronecan.yaml:103) */
 #define LANDD_DC_OUT_DISARM_TYPE_ID 20871u
 #define LANDD_DC_OUT_DISARM_SIGNATURE 0xE0E1A6A33445F339ULL
 #define LANDD_DC_OUT_DISARM_CRC_SEED 0xD533u

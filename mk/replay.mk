@@ -12,6 +12,9 @@ LOGS_GEN ?= ../shared/logs-generations
 # DASK=tcp://host:8786, TIMEOUT=s per log. Offline only: the bus path plays in real time on
 # one vcan0, so it stays sequential (BUS=1).
 BUS ?= 0
+# TRANSPORT=dronecan: each log becomes the stock DroneCAN bus (landtools ulog2can --transport
+# dronecan; docs/replay.md "DroneCAN") instead of landd's classic frames. Offline only.
+TRANSPORT ?= classic
 REPLAY_OUT ?= $(BUILD)/replay-results
 FLEET_ARGS = --jobs $(or $(JOBS),0) $(if $(AGAINST),--against $(AGAINST)) \
 	$(if $(HTML),--html $(HTML)) $(if $(DASK),--dask $(DASK)) $(if $(TIMEOUT),--timeout $(TIMEOUT))
@@ -26,6 +29,7 @@ $(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h tools/ca
 replay: $(REPLAY_BIN) $(if $(filter 1,$(BUS)),$(BUILD)/landd) ## PX4 logs in LOGS=dir through landd, every core (JOBS=N; BUS=1: sequential, also on vcan)
 	@mkdir -p "$(REPLAY_OUT)" $(if $(HTML),"$(dir $(HTML))")
 	$(PYTHON) -m landtools replay --replay $(REPLAY_BIN) --out $(REPLAY_OUT) --json $(REPLAY_OUT)/results.json \
+	    --transport $(TRANSPORT) \
 	    $(if $(filter 1,$(BUS)),--bus,$(FLEET_ARGS)) $(LOGS)
 
 # The fleet path on small synthetic logs (~2 min): parallel workers, a row per failed log,

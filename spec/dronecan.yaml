@@ -73,6 +73,18 @@ inputs:
     group: vehicle_status
     signals:
       armed: {field: status, in: [STATUS_FULLY_ARMED]}
+      # The stock-bus profile's stand-ins for what no DroneCAN message carries
+      # (docs/semantics.md "DroneCAN: the stock-bus profile"): a height-rate mode with its
+      # descent taken as commanded (PX4's auto-mode thrust limit; the descend-intent condition
+      # met, so GNSS vertical speed alone decides), no take-off state, a multicopter, no
+      # transition, no airspeed.
+      climb_rate_control: {const: 1}
+      vz_setpoint: {const: 20.0}
+      vz_setpoint_valid: {const: 1}
+      takeoff_state: {const: 0}
+      vehicle_type: {const: 1}
+      in_transition: {const: 0}
+      airspeed_valid: {const: 0}
 
 outputs:
   land_state:

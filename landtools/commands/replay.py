@@ -32,7 +32,7 @@ import sys
 from .. import candump, checkout, cli, outfile, spec as landspec
 from ..fleet import names
 from ..codec import Codec
-from ..px4log import agreement, convert, frames, params
+from ..px4log import agreement, convert, dronecan_bridge, frames, params
 from ..px4log.ulog import Log, UnreadableLog, boots
 
 # The targets (benchmark): per log, and over all logs.
@@ -91,6 +91,9 @@ def main(argv=None):
     ap.add_argument("--hz", type=float)
     ap.add_argument("--interp", help="what to interpolate between logged samples: continuous (default), none, "
                     "or name[:max_gap_s[:max_jump]],...")
+    ap.add_argument("--transport", choices=("classic", "dronecan"), default="classic",
+                    help="the bus the log becomes: classic (landd's own frames, default) or dronecan (what a "
+                    "stock DroneCAN bus carries, from the log's sensor topics: landtools ulog2can --transport)")
     ap.add_argument("--no-png", action="store_true")
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     ap.add_argument("--targets", help="a logs folder's README whose table gives each log's targets (the "
@@ -112,6 +115,11 @@ def main(argv=None):
     fl.add_argument("--dask", metavar="ADDR", help="run on the Dask cluster at ADDR (tcp://host:8786)")
     a = ap.parse_args(argv)
     fleet = a.jobs is not None or a.dask or a.against or a.html or a.no_resume
+    if a.bus and a.transport != "classic":
+        # the bus path maps the node's frames to log time by the classic trigger frame
+        print("landtools replay: --bus plays the classic transport only; --transport dronecan is offline "
+              "(and the fleet path)", file=sys.stderr)
+        return 2
     if a.dask:
         cli.need("distributed", "dask", "--dask")
     if a.against and not os.path.isfile(a.against):
@@ -209,7 +217,7 @@ def main(argv=None):
                 continue
             try:
                 conv = convert.convert(L, cadence=a.cadence, fixed_hz=a.hz, encoders=encoders, preroll_s=pre,
-                                       interp=a.interp)
+                                       interp=a.interp, transport=a.transport)
             except ValueError as e:   # the log lacks what the conversion needs
                 skipped[L.name] = str(e).replace(f"{L.path}: ", "")
                 continue
@@ -226,7 +234,11 @@ def main(argv=None):
             conv.params_file = used
             progress(paths.index(L.path) + 1 if L.path in paths else "?", L.name,
                      f"parameters from {used}" if used else "the log's own parameters")
-            candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
+            given, how = dronecan_bridge.harness_inputs(conv, encoders, a.replay)
+            if how:
+                conv.notes.append(how)
+                candump.write_file(os.path.join(d, "inputs-dronecan.log"), conv.frames)
+            candump.write_file(os.path.join(d, "inputs.log"), given)
             conv.write_meta(os.path.join(d, "inputs.json"))
             params.write_qgc(os.path.join(d, "inputs.params"), values, encoders.codec.spec.params,
                              vehicle=conv.profile.vehicle)

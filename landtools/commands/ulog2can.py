@@ -11,6 +11,12 @@ The profile (spec vehicle) follows the log's PX4 version and, for a fixed wing o
 vehicle_status (landtools/px4log/profiles.py); the
 cadence is PX4's: every local-position publication rebuilt from the logged ones (1.11+),
 or the detector's 50 Hz timer (1.10 and older).
+
+--transport dronecan writes instead the DroneCAN bus a stock vehicle would have carried, from
+the log's sensor topics (sensor_gps, vehicle_air_data, actuator_motors / actuator_outputs,
+actuator_armed, distance_sensor, sensor_combined): every message built and split into frames
+by the dronecan package, at the publishers' rates, from their usual node IDs
+(landtools/px4log/dronecan_bus.py; docs/semantics.md "DroneCAN: the stock-bus profile").
 """
 import argparse
 import os
@@ -35,6 +41,8 @@ def main(argv=None):
     ap.add_argument("--hz", type=float, help="rate of the fixed cadence (default: the profile's, 50)")
     ap.add_argument("--interp", help="continuous signals interpolated between logged samples: continuous (default), "
                     "none (hold every input), or name[:max_gap_s[:max_jump]],...")
+    ap.add_argument("--transport", choices=("classic", "dronecan"), default="classic",
+                    help="classic: landd's own input frames (default); dronecan: the stock DroneCAN bus")
     ap.add_argument("--preroll", type=float, default=2.0, help="s of steps at the log's first inputs before it (default 2)")
     ap.add_argument("-c", "--channel", "--iface", dest="iface", default="vcan0",
                     help="CAN channel written into the log / played on (default vcan0)")
@@ -57,7 +65,7 @@ def main(argv=None):
     try:
         conv = convert.convert(a.log, profile=a.profile, cadence=a.cadence, fixed_hz=a.hz,
                                params_from_log=a.params_from_log, encoders=frames.Encoders(Codec(spec)),
-                               iface=a.iface, preroll_s=a.preroll, interp=a.interp)
+                               iface=a.iface, preroll_s=a.preroll, interp=a.interp, transport=a.transport)
         if a.output:
             candump.write_file(a.output, conv.frames)
     except OSError as e:

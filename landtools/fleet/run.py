@@ -35,7 +35,7 @@ def main(a, paths, root):
             return 2
     s = settings_mod.make(a.out, a.replay, a.dbc, a.spec, cadence=a.cadence, hz=a.hz, interp=a.interp,
                           no_png=a.no_png and not a.against,   # a change's side-by-side needs both PNGs
-                          timeout=a.timeout, resume=not a.no_resume)
+                          timeout=a.timeout, resume=not a.no_resume, transport=a.transport)
     rows = _run_rows(paths, s, a, "this tree" if a.against else "")
     changes, ref_label = None, None
     if ref is not None:
@@ -43,7 +43,7 @@ def main(a, paths, root):
         rs = settings_mod.make(os.path.join(a.out, "against"), ref.get("replay", a.replay), ref.get("dbc", a.dbc),
                                ref.get("spec", a.spec), cadence=a.cadence, hz=a.hz, interp=a.interp,
                                no_png=False, timeout=a.timeout, params_file=ref.get("params_file"),
-                               resume=not a.no_resume)
+                               resume=not a.no_resume, transport=a.transport)
         ref_rows = _run_rows(paths, rs, a, f"reference: {ref_label}")
         changes = regress.diff(rows, ref_rows)
         for name, ch in changes:

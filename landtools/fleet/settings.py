@@ -9,7 +9,7 @@ import os
 from .. import px4log
 from . import worker
 
-OPTIONS = ("cadence", "hz", "interp", "no_png", "param_assign")
+OPTIONS = ("cadence", "hz", "interp", "no_png", "param_assign", "transport")
 
 
 def _hash_file(h, path):
@@ -52,9 +52,9 @@ def static_key(s):
 
 
 def make(out, replay, dbc, spec, cadence=None, hz=None, interp=None, no_png=False, timeout=300.0,
-         params_file=None, resume=True):
+         params_file=None, resume=True, transport="classic"):
     s = {"out": os.path.abspath(out), "replay": os.path.abspath(replay), "dbc": os.path.abspath(dbc),
-         "spec": os.path.abspath(spec), "cadence": cadence, "hz": hz, "interp": interp, "no_png": bool(no_png),
+         "spec": os.path.abspath(spec), "cadence": cadence, "hz": hz, "interp": interp, "no_png": bool(no_png), "transport": transport or "classic",
          "timeout": float(timeout) if timeout else None, "resume": resume,
          "param_assign": worker.read_params_override(params_file) if params_file else []}
     # the timeout only bounds the run (OPTIONS leaves it out): a row made under another is as good

@@ -94,9 +94,14 @@ def _replay(path, settings, d, row):
         raise RuntimeError("no vehicle_land_detected: nothing to compare with")
     enc = _encoders(settings)
     conv = convert.convert(L, cadence=settings.get("cadence"), fixed_hz=settings.get("hz"), encoders=enc,
-                           preroll_s=2.0, interp=settings.get("interp"))
+                           preroll_s=2.0, interp=settings.get("interp"), transport=settings.get("transport", "classic"))
+    from ..px4log import dronecan_bridge
+    given, how = dronecan_bridge.harness_inputs(conv, enc, settings["replay"])
+    if how:
+        conv.notes.append(how)
+        candump.write_file(os.path.join(d, "inputs-dronecan.log"), conv.frames)
     row["meta"] = conv.meta()
-    candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
+    candump.write_file(os.path.join(d, "inputs.log"), given)
     conv.write_meta(os.path.join(d, "inputs.json"))
     params.write_qgc(os.path.join(d, "inputs.params"), conv.params, enc.codec.spec.params)
     out = os.path.join(d, "offline.log")

@@ -25,6 +25,7 @@ class Conversion:
     # Input signals the log could not supply for a large part of the flight: "thrust missing
     # for 100 % of the flight (...)"; the replay's table and report show them by the row.
     warnings: list = field(default_factory=list)
+    transport: str = "classic"        # classic: landd's frames; dronecan: a stock DroneCAN bus
 
     def meta(self):
         v = self.log.version
@@ -53,6 +54,7 @@ class Conversion:
             "sources": self.sources,
             "notes": self.notes,
             "warnings": self.warnings,
+            "transport": self.transport,
         }
 
     def write_meta(self, path):
@@ -60,8 +62,16 @@ class Conversion:
             json.dump(self.meta(), f, indent=1, sort_keys=True)
 
 
+TRANSPORTS = ("classic", "dronecan")
+
+
 def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_log=True, encoders=None,
-            iface="vcan0", refresh_us=100_000, preroll_s=2.0, interp=None):
+            iface="vcan0", refresh_us=100_000, preroll_s=2.0, interp=None, transport="classic"):
+    """transport classic: landd's own input frames from the log's estimator topics;
+    dronecan: the DroneCAN bus a stock vehicle carries, from its sensor topics
+    (px4log.dronecan_bus, every message encoded by the dronecan package)."""
+    if transport not in TRANSPORTS:
+        raise ValueError(f"unknown transport {transport!r} ({', '.join(TRANSPORTS)})")
     log = path_or_log if isinstance(path_or_log, Log) else Log(path_or_log)
     notes = []
     if profile is None:
@@ -82,8 +92,8 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
     missing = set(groups) - set(inputs.GROUP_ORDER)
     if missing:
         notes.append(f"frames the converter does not know (sent as not available): {', '.join(sorted(missing))}")
-    warnings = missing_signals(mapping, grid, groups, encoders.codec.spec)
-    raw = inputs.group_frames(mapping, grid, groups)
+    warnings = missing_signals(mapping, grid, groups, encoders.codec.spec) if transport == "classic" else []
+    raw = inputs.group_frames(mapping, grid, groups) if transport == "classic" else []
     frames, skipped, value_notes = [], 0, {}
     last = {}  # group -> (data, t_us) last sent
     for fr in raw:
@@ -105,12 +115,24 @@ def convert(path_or_log, profile=None, cadence=None, fixed_hz=None, params_from_
     for k, c in sorted(value_notes.items()):
         if "not known yet" not in k:
             notes.append(f"{k} x{c}")
+    if transport == "dronecan":
+        from . import dronecan_bus
+        bus = dronecan_bus.build(log, int(grid.t[0]), int(grid.t[-1]), iface=iface, armed=mapping.signals.get("armed"))
+        frames, skipped = bus.frames, 0
+        notes.extend(bus.notes)
+        warnings = [w for w in bus.notes if "lost" in w]
+        mapping.signals = {}   # what the classic frames would have carried is not on this bus
+        sources = {"transport": "dronecan", **bus.sources,
+                   **{f"transfers {k}": v for k, v in sorted(bus.counts.items())}}
     pv = {}
     if params_from_log:
         pv, pn = params.from_log(log, profile, encoders.codec.spec.params)
         notes.extend(pn)
-    return Conversion(log, profile, grid, frames, pv, notes, mapping.describe(), skipped,
-                      interp if interp is not None else inputs.DEFAULT_INTERP, warnings)
+    conv = Conversion(log, profile, grid, frames, pv, notes, mapping.describe(), skipped,
+                      interp if interp is not None else inputs.DEFAULT_INTERP, warnings, transport)
+    if transport == "dronecan":
+        conv.sources = sources
+    return conv
 
 
 # A signal the log leaves without a value for at least this share of the flight is a warning:

@@ -1,0 +1,169 @@
+"""A DroneCAN bus log read as spec/dronecan.yaml's bindings read it, re-sent as landd's
+classic input frames.
+
+The `dronecan` package reassembles and decodes every transfer (its CRC, toggle and tail
+checks); each binding of spec/dronecan.yaml then turns its message into its group's values
+exactly as the generated C decoders do (field paths, reductions over the variable array,
+scale and offset, `in`, `invalid`, `available_if`, `const`; a signal the binding leaves out
+is not available), and the classic encoder (frames.FrameEncoder) sends them as the group's
+frame, at the transfer's last frame's time. So the offline harness that knows only the
+classic frames replays what the stock bus carries, and a test can compare the bus with the
+conversion it came from. The node's own DroneCAN intake (runtime/node) reads the same
+bindings from the same spec.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..frame import Frame
+
+
+class BindingError(ValueError):
+    pass
+
+
+def load_bindings(spec_dir):
+    path = Path(spec_dir) / "dronecan.yaml"
+    if not path.is_file():
+        raise BindingError(f"{path}: no DroneCAN bindings (spec/dronecan.yaml)")
+    return yaml.safe_load(path.read_text()).get("inputs", {})
+
+
+def _path(msg, path):
+    v = msg
+    for part in path.split("."):
+        name, _, rest = part.partition("[")
+        v = getattr(v, name)
+        while rest:
+            i, _, rest = rest.partition("]")
+            v = v[int(i)]
+            rest = rest.lstrip("[")
+    return v
+
+
+def _values(msg, items):
+    out = set()
+    for x in items:
+        out.add(int(getattr(msg, x)) if isinstance(x, str) else int(x))
+    return out
+
+
+def _signal(msg, b):
+    if "const" in b:
+        return float(b["const"])
+    af = b.get("available_if")
+    if af is not None:
+        v = int(_path(msg, af["field"]))
+        if "in" in af and v not in _values(msg, af["in"]):
+            return math.nan
+        if "not_in" in af and v in _values(msg, af["not_in"]):
+            return math.nan
+    raw = _path(msg, b["field"])
+    if "reduce" in b:
+        items = [float(x) for x in raw]
+        lo, hi = b.get("range", [0, len(items) - 1])
+        items = items[int(lo):int(hi) + 1]
+        if not items:
+            return math.nan
+        raw = {"mean": np.mean, "min": np.min, "max": np.max}[b["reduce"]](items)
+    if "in" in b:
+        return 1.0 if int(raw) in _values(msg, b["in"]) else 0.0
+    if "invalid" in b and int(raw) in _values(msg, b["invalid"]):
+        return math.nan
+    return float(raw) * float(b.get("scale", 1.0)) + float(b.get("offset", 0.0))
+
+
+def decode_bus(frames, bindings):
+    """[(t_us, binding name, group, {signal: value})] for every complete transfer of a bound
+    type, in the order their last frames came; also the count of transfers the dronecan
+    package refused (bad CRC, toggle...) or that no binding takes."""
+    import dronecan
+    by_type = {}
+    for name, b in bindings.items():
+        by_type.setdefault(b["type"], []).append((name, b))
+    pending, out, refused, unbound = {}, [], 0, 0
+    for f in frames:
+        if not f.extended or not f.data:
+            continue
+        tail = f.data[-1]
+        key = (f.id & 0x7F, (f.id >> 8) & 0xFFFF, f.id & 0x80)   # source, type / service, service flag
+        if tail & 0x80:
+            pending[key] = []
+        if key not in pending:
+            continue
+        pending[key].append(dronecan.transport.Frame(f.id, f.data))
+        if not tail & 0x40:
+            continue
+        parts = pending.pop(key)
+        tr = dronecan.transport.Transfer()
+        try:
+            tr.from_frames(parts)
+        except Exception:   # dronecan's TransferError and kin: a transfer the node would drop too
+            refused += 1
+            continue
+        if tr.service_not_message:
+            continue
+        name_ = tr.payload._type.full_name
+        if name_ not in by_type:
+            unbound += 1
+            continue
+        src = f.id & 0x7F
+        for name, b in by_type[name_]:
+            if b.get("source_node") not in (None, src):
+                continue
+            vals = {s: _signal(tr.payload, sb) for s, sb in b.get("signals", {}).items()}
+            out.append((f.t_us, name, b["group"], vals))
+    return out, refused, unbound
+
+
+def to_classic(frames, encoders, spec_dir, iface="vcan0"):
+    """The classic input frames the bus means (Frame list), and notes."""
+    bindings = load_bindings(spec_dir)
+    decoded, refused, unbound = decode_bus(frames, bindings)
+    groups = encoders.group_signals()
+    out, skipped = [], 0
+    for t, _, group, vals in decoded:
+        enc = encoders.frames[group]
+        full = {s: vals.get(s, math.nan) for s in groups[group]}
+        data, _ = enc.encode(full)
+        if data is None:
+            skipped += 1
+            continue
+        out.append(Frame(enc.id, data, t, iface, name=group))
+    notes = [f"DroneCAN bus read through spec/dronecan.yaml's bindings: {len(decoded)} bound transfers, "
+             f"{unbound} of unbound types, {refused} refused by the dronecan package"]
+    if skipped:
+        notes.append(f"{skipped} bound transfers before their group's every signal was known (not sent)")
+    return out, notes
+
+
+_HARNESS = {}
+
+
+def harness_has_dronecan(replay_bin):
+    """Whether the offline harness reads DroneCAN frames itself (its --help names DroneCAN)."""
+    import subprocess
+    key = str(replay_bin)
+    if key not in _HARNESS:
+        try:
+            r = subprocess.run([key, "--help"], capture_output=True, text=True, timeout=30)
+            _HARNESS[key] = "dronecan" in (r.stdout + r.stderr).lower()
+        except (OSError, subprocess.TimeoutExpired):
+            _HARNESS[key] = False
+    return _HARNESS[key]
+
+
+def harness_inputs(conv, encoders, replay_bin):
+    """The frames to give the offline harness for a conversion, and a note: a DroneCAN bus
+    as it is when the harness has the node's DroneCAN intake, else read through the
+    bindings here (to_classic) and sent as classic frames."""
+    if getattr(conv, "transport", "classic") != "dronecan":
+        return conv.frames, None
+    if harness_has_dronecan(replay_bin):
+        return conv.frames, "DroneCAN bus replayed through the harness's own DroneCAN intake"
+    out, notes = to_classic(conv.frames, encoders, encoders.codec.spec.spec_dir, iface=conv.frames[0].iface
+                            if conv.frames else "vcan0")
+    return out, ("DroneCAN bus read by landtools (spec/dronecan.yaml's bindings, the dronecan package's "
+                 "reassembly) and replayed as classic frames: the harness has no DroneCAN intake; " + "; ".join(notes))
