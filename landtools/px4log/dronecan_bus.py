@@ -257,8 +257,10 @@ def _motors(log, notes):
             if not ao.has(f):
                 break
             v = np.asarray(ao.need(f), dtype=np.float64)
-            # a motor channel: PWM in range, and throttled up at some point
-            if np.nanmax(v) > lo + 0.05 * (hi - lo) and np.nanmax(v) < hi + 200 and np.nanmin(v) > 500:
+            # a motor channel: PWM, at or below its minimum at some point (disarmed, idle) and
+            # throttled up at another; a servo rests at its trim, an unused channel at 0
+            if np.nanmin(v) > 500 and np.nanmin(v) <= lo + 0.02 * (hi - lo) and \
+                    lo + 0.1 * (hi - lo) < np.nanmax(v) < hi + 200:
                 out.append(Series.of(ao.t, np.clip((v - lo) / (hi - lo), 0.0, 1.0), f"actuator_outputs.{f}"))
         if out:
             for s in out:

@@ -9,6 +9,10 @@ vehicle_rates_setpoint.thrust_body, vehicle_attitude rates, sensor_combined,
 vehicle_status.arming_state/nav_state, vehicle_local_position_setpoint.vz; 1.10 the same topics;
 1.12 the same; 1.11 too, with the setpoint's acceleration[2]: from ground contact on in the
 landing 1.11's position controller published vz NaN and acceleration 100 down).
+`sensors=True` adds the sensor topics a DroneCAN bus is built from (ulog2can --transport
+dronecan): sensor_gps (5 Hz, its NED velocity as the estimator's), actuator_motors (four motors
+at the collective thrust, 50 Hz), vehicle_air_data (10 Hz) and, 1.14-style, sensor_combined
+(100 Hz) and distance_sensor (10 Hz, `range_ok`: its readings valid).
 `omit` names topics left out of the log (as a logger profile that did not log them). The estimator
 runs every `period_us`; the log keeps the first local position at least `log_interval`
 (jittered by +-5 %) after the last one kept, as PX4's logger keeps ~10 Hz. vehicle_land_detected holds what `expected` says (times of the landed changes).
@@ -93,7 +97,7 @@ class _Omitting:
 
 def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.1, timeline=None,
            expected=None, hover_estimate=0.5, params=None, uuid="000000000000000000000001", seed=1,
-           stages=None, omit=()):
+           stages=None, omit=(), sensors=False, range_ok=True):
     tl = timeline or Timeline()
     w = _Omitting(ULogWriter(t0_us), omit)
     release = {"1.14": 0x010E00FF, "1.15": 0x010F00FF, "1.12": 0x010C03FF, "1.11": 0x010B03FF,
@@ -142,6 +146,19 @@ def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.
                 ([("float", 3, "acceleration")] if setpoint_acc else []))
         w.topic("vehicle_status", [("uint64_t", "timestamp"), ("uint8_t", "arming_state"), ("uint8_t", "nav_state"),
                                    ("bool", "is_rotary_wing"), ("bool", "in_transition_mode")])
+    if sensors:
+        w.topic("sensor_gps", [("uint64_t", "timestamp"), ("double", "latitude_deg"), ("double", "longitude_deg"),
+                               ("double", "altitude_msl_m"), ("float", "vel_n_m_s"), ("float", "vel_e_m_s"),
+                               ("float", "vel_d_m_s"), ("uint8_t", "fix_type"), ("uint8_t", "satellites_used"),
+                               ("float", "eph"), ("float", "epv"), ("float", "s_variance_m_s")])
+        w.topic("actuator_motors", [("uint64_t", "timestamp"), ("float", 12, "control")])
+        w.topic("vehicle_air_data", [("uint64_t", "timestamp"), ("float", "baro_pressure_pa"),
+                                     ("float", "baro_temp_celcius")])
+        w.topic("distance_sensor", [("uint64_t", "timestamp"), ("float", "min_distance"), ("float", "max_distance"),
+                                    ("float", "current_distance"), ("int8_t", "signal_quality")])
+        if modern:
+            w.topic("sensor_combined", [("uint64_t", "timestamp"), ("float", 3, "accelerometer_m_s2"),
+                                        ("float", 3, "gyro_rad")])
     w.topic("vehicle_land_detected", [("uint64_t", "timestamp"), ("bool", "freefall"), ("bool", "ground_contact"),
                                       ("bool", "maybe_landed"), ("bool", "landed")])
 
@@ -216,6 +233,28 @@ def flight(path, style="1.14", t0_us=10_000_000, period_us=9000, log_interval=0.
                                              "valid": t > tl.liftoff + 1.0})
         for t in np.arange(0.0, tl.end, 0.2):
             w.data("trajectory_setpoint", {"timestamp": us(t) + 20, "velocity": [0.0, 0.0, _vz_sp(t, tl)]})
+    if sensors:
+        zs = 0.0
+        for t in np.arange(0.0, tl.end, 0.01):
+            zs += _vz(t, tl) * 0.01
+            k = int(round(t * 100))
+            if k % 20 == 0:
+                w.data("sensor_gps", {"timestamp": us(t) + 800, "latitude_deg": 47.4, "longitude_deg": 8.5,
+                                      "altitude_msl_m": 400.0 - zs, "vel_n_m_s": 0.0, "vel_e_m_s": 0.0,
+                                      "vel_d_m_s": _vz(t, tl), "fix_type": 3, "satellites_used": 12, "eph": 0.8,
+                                      "epv": 1.2, "s_variance_m_s": 0.1})
+            if k % 2 == 0:
+                th = _thrust(t, tl)
+                w.data("actuator_motors", {"timestamp": us(t) + 400,
+                                           "control": [th] * 4 + [float("nan")] * 8})
+            if k % 10 == 0:
+                w.data("vehicle_air_data", {"timestamp": us(t) + 600, "baro_pressure_pa": 96000.0 + 12.0 * zs,
+                                            "baro_temp_celcius": 20.0})
+                w.data("distance_sensor", {"timestamp": us(t) + 900, "min_distance": 0.1, "max_distance": 20.0,
+                                           "current_distance": max(0.15, -zs), "signal_quality": -1 if range_ok else 0})
+            if modern:
+                w.data("sensor_combined", {"timestamp": us(t) + 100, "accelerometer_m_s2": [0.0, 0.0, -9.81],
+                                           "gyro_rad": [0.001, -0.002, 0.0]})
     # vehicle_land_detected: landed as `expected` says (list of (t, landed)), 1 Hz and on change;
     # ground contact and maybe landed as landed unless `stages` gives their own lists.
     expected = expected if expected is not None else [(0.0, True)]
