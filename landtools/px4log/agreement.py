@@ -62,6 +62,13 @@ def our_tracks(frames, codec=None, states=STATES):
             t.append(f.t_us)
             rows.append([int(round(d[s])) for s in states])
     if not t:
+        # a harness or node that publishes its land state on DroneCAN (landd.LandState)
+        from .dronecan_bridge import land_states
+        for tu, d in land_states(frames):
+            if all(s in d for s in states):
+                t.append(tu)
+                rows.append([int(d[s]) for s in states])
+    if not t:
         raise ValueError("no land_state frames")
     t = np.array(t, dtype=np.int64)
     rows = np.array(rows)

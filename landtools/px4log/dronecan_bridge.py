@@ -167,3 +167,36 @@ def harness_inputs(conv, encoders, replay_bin):
                             if conv.frames else "vcan0")
     return out, ("DroneCAN bus read by landtools (spec/dronecan.yaml's bindings, the dronecan package's "
                  "reassembly) and replayed as classic frames: the harness has no DroneCAN intake; " + "; ".join(notes))
+
+
+def land_states(frames, dsdl_dir=None):
+    """[(t_us, {field: value})] of the landd.LandState transfers among frames (a harness or
+    node that publishes its outputs on DroneCAN), decoded by the dronecan package with the
+    project's DSDL (dsdl/landd of the clone)."""
+    import dronecan
+    from .. import checkout
+    if dsdl_dir is None:
+        root = checkout.find_root()
+        dsdl_dir = None if root is None else Path(root) / "dsdl" / "landd"
+    if dsdl_dir is None or not Path(dsdl_dir).is_dir():
+        return []
+    if "landd.LandState" not in dronecan.TYPENAMES:
+        dronecan.load_dsdl(str(dsdl_dir))
+    t = dronecan.TYPENAMES["landd.LandState"]
+    want = [f for f in frames if f.extended and (f.id >> 8 & 0xFFFF) == t.default_dtid and not f.id & 0x80]
+    out, pending = [], {}
+    for f in want:
+        key = f.id & 0x7F
+        if f.data[-1] & 0x80:
+            pending[key] = []
+        if key not in pending:
+            continue
+        pending[key].append(dronecan.transport.Frame(f.id, f.data))
+        if f.data[-1] & 0x40:
+            tr = dronecan.transport.Transfer()
+            try:
+                tr.from_frames(pending.pop(key))
+            except Exception:
+                continue
+            out.append((f.t_us, {fl.name: getattr(tr.payload, fl.name) for fl in t.fields if fl.name}))
+    return out

@@ -250,7 +250,7 @@ def _motors(log, notes):
         hi = float(p.get("PWM_MAIN_MAX", p.get("PWM_MAX", 2000.0)))
         if hi <= lo:
             lo, hi = 1000.0, 2000.0
-        n = int(np.max(ao.field("noutputs", default=np.array([8])))) if ao.has("noutputs") else 8
+        n = int(np.max(ao.field("noutputs", default=8))) if ao.has("noutputs") else 8
         out = []
         for i in range(min(max(n, 1), 8)):
             f = f"output[{i}]"
@@ -290,15 +290,15 @@ def _fix2(b, gps, t0, t1, notes):
     lat = gps.field("latitude_deg")
     lon = gps.field("longitude_deg")
     if lat is None:   # before 1.14: int32 in 1e-7 degrees
-        lat = np.asarray(gps.field("lat", default=np.zeros(len(gps.t))), dtype=np.float64) * 1e-7
-        lon = np.asarray(gps.field("lon", default=np.zeros(len(gps.t))), dtype=np.float64) * 1e-7
+        lat = np.asarray(gps.field("lat", default=0.0), dtype=np.float64) * 1e-7
+        lon = np.asarray(gps.field("lon", default=0.0), dtype=np.float64) * 1e-7
     alt = gps.field("altitude_msl_m")
     if alt is None:
-        alt = np.asarray(gps.field("alt", default=np.zeros(len(gps.t))), dtype=np.float64) * 1e-3
-    sats = gps.field("satellites_used", default=np.zeros(len(gps.t)))
-    eph = gps.field("eph", default=np.full(len(gps.t), np.nan))
-    epv = gps.field("epv", default=np.full(len(gps.t), np.nan))
-    svar = gps.field("s_variance_m_s", default=np.full(len(gps.t), np.nan))
+        alt = np.asarray(gps.field("alt", default=0.0), dtype=np.float64) * 1e-3
+    sats = gps.field("satellites_used", default=0.0)
+    eph = gps.field("eph", default=np.nan)
+    epv = gps.field("epv", default=np.nan)
+    svar = gps.field("s_variance_m_s", default=np.nan)
     for k, (t, i) in enumerate(zip(tt, idx)):
         m = b.new("uavcan.equipment.gnss.Fix2")
         ft = int(fix[i])
@@ -320,13 +320,13 @@ def _baro(b, log, t0, t1, sources):
     sb = log.topic("sensor_baro")
     if ad is not None and ad.has("baro_pressure_pa"):
         topic, p, temp = ad, np.asarray(ad.need("baro_pressure_pa"), dtype=np.float64), \
-            ad.field("baro_temp_celcius", default=np.full(len(ad.t), 15.0))
+            ad.field("baro_temp_celcius", default=15.0)
         src = "vehicle_air_data.baro_pressure_pa"
     elif sb is not None and sb.has("pressure"):
         p = np.asarray(sb.need("pressure"), dtype=np.float64)
         if np.nanmedian(p) < 2000:   # before 1.14 sensor_baro held mbar
             p = p * 100.0
-        topic, temp, src = sb, sb.field("temperature", default=np.full(len(sb.t), 15.0)), "sensor_baro.pressure"
+        topic, temp, src = sb, sb.field("temperature", default=15.0), "sensor_baro.pressure"
     else:
         return False
     tt = _events(topic.t, t0, t1)
@@ -348,9 +348,9 @@ def _range(b, ds, t0, t1):
     tt = _events(ds.t, t0, t1)
     idx = np.clip(np.searchsorted(ds.t, tt, side="right") - 1, 0, len(ds.t) - 1)
     d = np.asarray(ds.need("current_distance"), dtype=np.float64)
-    lo = ds.field("min_distance", default=np.zeros(len(ds.t)))
-    hi = ds.field("max_distance", default=np.full(len(ds.t), np.inf))
-    q = ds.field("signal_quality", default=np.full(len(ds.t), -1))
+    lo = ds.field("min_distance", default=0.0)
+    hi = ds.field("max_distance", default=np.inf)
+    q = ds.field("signal_quality", default=-1)
     for t, i in zip(tt, idx):
         m = b.new("uavcan.equipment.range_sensor.Measurement")
         m.sensor_id = 0

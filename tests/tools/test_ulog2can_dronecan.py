@@ -234,3 +234,20 @@ def test_offline_replay_of_the_stock_bus_lands_and_takes_off(tmp_path, stock):
     takeoff, landing = [(t - t0) / 1e6 for t, _ in ch]
     assert tl.spool < takeoff < tl.liftoff
     assert tl.touchdown < landing < tl.touchdown + 0.5 + 1.0 + 0.3
+
+
+def test_land_state_published_on_dronecan_is_compared_too():
+    """A harness whose outputs are landd.LandState transfers (the node's DroneCAN side): the
+    replay's tracks come from them when no classic land_state frame is there."""
+    dronecan.load_dsdl(os.path.join(ROOT, "dsdl", "landd"))
+    T = dronecan.TYPENAMES["landd.LandState"]
+    fr = []
+    for k, (t, landed) in enumerate([(1000, 1), (2000, 0), (3000, 1)]):
+        m = T()
+        m.landed = m.maybe_landed = m.ground_contact = landed
+        tr = dronecan.transport.Transfer(payload=m, source_node_id=42, transfer_id=k)
+        fr += [Frame(f.message_id, bytes(f.bytes), t, extended=True) for f in tr.to_frames()]
+    tracks = agreement.our_tracks(fr)
+    assert [(t, v) for t, v in tracks["landed"].changes(0, 4000)] == [(2000, 0), (3000, 1)]
+    with pytest.raises(ValueError):
+        agreement.our_tracks(fr[:0])
