@@ -83,9 +83,16 @@ def decode_bus(frames, bindings):
     by_type = {}
     for name, b in bindings.items():
         by_type.setdefault(b["type"], []).append((name, b))
+    dtids = {int(b.get("type_id", dronecan.TYPENAMES[b["type"]].default_dtid))
+             for b in bindings.values() if b.get("type") in dronecan.TYPENAMES}
     pending, out, refused, unbound = {}, [], 0, 0
     for f in frames:
         if not f.extended or not f.data:
+            continue
+        if f.id & 0x80 or (f.id >> 8 & 0xFFFF) not in dtids:
+            # a service frame, or a message no binding takes: the node counts it, reads nothing
+            if f.data[-1] & 0x40:
+                unbound += 1
             continue
         tail = f.data[-1]
         key = (f.id & 0x7F, (f.id >> 8) & 0xFFFF, f.id & 0x80)   # source, type / service, service flag
