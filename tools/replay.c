@@ -51,7 +51,8 @@ typedef struct {
 static void usage(FILE *f)
 {
     fprintf(f, "usage: replay [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [-o OUT.log] [--csv OUT.csv]\n"
-               "              [--trace STEPS.csv] [--from T_US] [--iface NAME] IN.log [IN2.log ...]\n");
+               "              [--trace STEPS.csv] [--from T_US] [--iface NAME] [--node-id N] IN.log [IN2.log ...]\n"
+               "  --node-id N   read DroneCAN (UAVCAN v0) messages as node N (1..127), as landd --node-id\n");
 }
 
 static void write_frame(run_t *r, const node_frame_t *f)
@@ -141,6 +142,7 @@ int main(int argc, char *argv[])
     const char *out_path = NULL, *csv_path = NULL, *trace_path = NULL;
     const char *inputs[MAX_INPUTS];
     unsigned n_inputs = 0;
+    uint8_t node_id = 0u; /* 0: DroneCAN off */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const bool has_next = (i + 1) < argc;
@@ -166,6 +168,14 @@ int main(int argc, char *argv[])
             trace_path = v;
         } else if ((v = cli_option_value(argc, argv, &i, "--iface", &matched)) != NULL) {
             r.iface = v;
+        } else if ((v = cli_option_value(argc, argv, &i, "--node-id", &matched)) != NULL) {
+            char *end = NULL;
+            const unsigned long id = strtoul(v, &end, 10);
+            if ((end == v) || (*end != '\0') || (id < 1u) || (id > 127u)) {
+                fprintf(stderr, "replay: --node-id takes a DroneCAN node ID 1..127, not '%s'\n", v);
+                return CLI_EXIT_USAGE;
+            }
+            node_id = (uint8_t)id;
         } else if ((v = cli_option_value(argc, argv, &i, "--from", &matched)) != NULL) {
             if (!parse_us(v, &r.from_us)) {
                 fprintf(stderr, "replay: --from takes a time in microseconds, not '%s'\n", v);
@@ -249,6 +259,10 @@ int main(int argc, char *argv[])
             if (r.frames == 0u) {
                 r.now_us = f.t_us;
                 node_loop_init(&loop, &port, &det, on_event, &r);
+                if ((node_id != 0u) && !node_loop_dronecan(&loop, node_id)) {
+                    fprintf(stderr, "replay: --node-id: this build's spec has no DroneCAN side (spec/dronecan.yaml)\n");
+                    return CLI_EXIT_USAGE;
+                }
             }
             node_loop_advance(&loop, f.t_us);
             r.now_us = f.t_us;

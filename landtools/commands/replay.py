@@ -234,7 +234,7 @@ def main(argv=None):
             conv.params_file = used
             progress(paths.index(L.path) + 1 if L.path in paths else "?", L.name,
                      f"parameters from {used}" if used else "the log's own parameters")
-            given, how = dronecan_bridge.harness_inputs(conv, encoders, a.replay)
+            given, how, conv.harness_args = dronecan_bridge.harness_inputs(conv, encoders, a.replay)
             if how:
                 conv.notes.append(how)
                 candump.write_file(os.path.join(d, "inputs-dronecan.log"), conv.frames)
@@ -253,7 +253,7 @@ def main(argv=None):
         L0, conv0, d0 = job[0]
         out_all = os.path.join(d0, "offline-chain.log") if len(job) > 1 else os.path.join(d0, "offline.log")
         cmd = [a.replay, "--vehicle", conv0.profile.vehicle, "--params", os.path.join(d0, "inputs.params"),
-               "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
+               *getattr(conv0, "harness_args", []), "-o", out_all] + [os.path.join(d, "inputs.log") for _, _, d in job]
         try:
             run(cmd, timeout=600)
             for L, _, _ in job:

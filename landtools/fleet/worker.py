@@ -96,7 +96,7 @@ def _replay(path, settings, d, row):
     conv = convert.convert(L, cadence=settings.get("cadence"), fixed_hz=settings.get("hz"), encoders=enc,
                            preroll_s=2.0, interp=settings.get("interp"), transport=settings.get("transport", "classic"))
     from ..px4log import dronecan_bridge
-    given, how = dronecan_bridge.harness_inputs(conv, enc, settings["replay"])
+    given, how, extra = dronecan_bridge.harness_inputs(conv, enc, settings["replay"])
     if how:
         conv.notes.append(how)
         candump.write_file(os.path.join(d, "inputs-dronecan.log"), conv.frames)
@@ -105,7 +105,7 @@ def _replay(path, settings, d, row):
     conv.write_meta(os.path.join(d, "inputs.json"))
     params.write_qgc(os.path.join(d, "inputs.params"), conv.params, enc.codec.spec.params)
     out = os.path.join(d, "offline.log")
-    cmd = [settings["replay"], "--vehicle", conv.profile.vehicle, "--params", os.path.join(d, "inputs.params")]
+    cmd = [settings["replay"], "--vehicle", conv.profile.vehicle, "--params", os.path.join(d, "inputs.params")] + extra
     for a in settings.get("param_assign") or ():   # a params file's values over the log's
         cmd += ["--param", a]
     cmd += ["-o", out, os.path.join(d, "inputs.log")]

@@ -162,18 +162,23 @@ def harness_has_dronecan(replay_bin):
     return _HARNESS[key]
 
 
+# The harness's own node ID on the replayed bus: none of the bus's senders (dronecan_bus.NODES).
+REPLAY_NODE_ID = 100
+
+
 def harness_inputs(conv, encoders, replay_bin):
-    """The frames to give the offline harness for a conversion, and a note: a DroneCAN bus
-    as it is when the harness has the node's DroneCAN intake, else read through the
-    bindings here (to_classic) and sent as classic frames."""
+    """The frames to give the offline harness for a conversion, a note, and the harness's
+    extra arguments: a DroneCAN bus as it is, with --node-id, when the harness has the node's
+    DroneCAN intake; else read through the bindings here (to_classic) as classic frames."""
     if getattr(conv, "transport", "classic") != "dronecan":
-        return conv.frames, None
+        return conv.frames, None, []
     if harness_has_dronecan(replay_bin):
-        return conv.frames, "DroneCAN bus replayed through the harness's own DroneCAN intake"
+        return (conv.frames, f"DroneCAN bus replayed through the node's own DroneCAN intake (--node-id "
+                f"{REPLAY_NODE_ID})", ["--node-id", str(REPLAY_NODE_ID)])
     out, notes = to_classic(conv.frames, encoders, encoders.codec.spec.spec_dir, iface=conv.frames[0].iface
                             if conv.frames else "vcan0")
     return out, ("DroneCAN bus read by landtools (spec/dronecan.yaml's bindings, the dronecan package's "
-                 "reassembly) and replayed as classic frames: the harness has no DroneCAN intake; " + "; ".join(notes))
+                 "reassembly) and replayed as classic frames: the harness has no DroneCAN intake; " + "; ".join(notes)), []
 
 
 def land_states(frames, dsdl_dir=None):

@@ -218,14 +218,14 @@ def test_offline_replay_of_the_stock_bus_lands_and_takes_off(tmp_path, stock):
         assert r.returncode == 0, r.stderr
     path, tl, conv, _ = stock
     enc = frames.Encoders()
-    given, how = dronecan_bridge.harness_inputs(conv, enc, REPLAY)
+    given, how, extra = dronecan_bridge.harness_inputs(conv, enc, REPLAY)
     assert how
     d = tmp_path / "r"
     d.mkdir()
     candump.write_file(str(d / "in.log"), given)
     params.write_qgc(str(d / "in.params"), conv.params)
-    r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "--params", str(d / "in.params"), "-o",
-                        str(d / "out.log"), str(d / "in.log")], capture_output=True, text=True)
+    r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "--params", str(d / "in.params"), *extra,
+                        "-o", str(d / "out.log"), str(d / "in.log")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     tracks = agreement.read_our_tracks(str(d / "out.log"))
     t0 = conv.grid.start_us
@@ -251,3 +251,35 @@ def test_land_state_published_on_dronecan_is_compared_too():
     assert [(t, v) for t, v in tracks["landed"].changes(0, 4000)] == [(2000, 0), (3000, 1)]
     with pytest.raises(ValueError):
         agreement.our_tracks(fr[:0])
+
+
+def test_the_nodes_dronecan_intake_decides_as_the_bindings_read_here(tmp_path, stock):
+    """The harness reading the DroneCAN bus itself (--node-id: runtime/node's intake, the
+    generated decoders) and the same bus read through the bindings here as classic frames give
+    the same landed and ground-contact timelines, within one backup step."""
+    if not os.path.exists(REPLAY):
+        r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+    assert dronecan_bridge.harness_has_dronecan(REPLAY)
+    path, tl, conv, _ = stock
+    classic, _ = dronecan_bridge.to_classic(conv.frames, frames.Encoders(), SPEC)
+    params.write_qgc(str(tmp_path / "in.params"), conv.params)
+    got = {}
+    for name, fr, extra in (("node", conv.frames, ["--node-id", "100"]), ("bridge", classic, [])):
+        candump.write_file(str(tmp_path / f"{name}.log"), fr)
+        r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "--params", str(tmp_path / "in.params"),
+                            *extra, "-o", str(tmp_path / f"{name}.out"), str(tmp_path / f"{name}.log")],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        got[name] = agreement.read_our_tracks(str(tmp_path / f"{name}.out"))
+    t0, t1 = conv.grid.start_us, int(conv.grid.t[-1])
+    for s in ("landed", "maybe_landed", "ground_contact"):
+        a, b = (got[k][s].changes(t0, t1) for k in ("node", "bridge"))
+        assert [v for _, v in a] == [v for _, v in b] and a, s
+        assert all(abs(x - y) <= 50_000 for (x, _), (y, _) in zip(a, b)), (s, a, b)
+    # without --node-id the node reads none of it: nothing steps it, landed never changes
+    r = subprocess.run([REPLAY, "--vehicle", conv.profile.vehicle, "-o", str(tmp_path / "off.out"),
+                        str(tmp_path / "node.log")], capture_output=True, text=True)
+    assert r.returncode == 0
+    off = agreement.read_our_tracks(str(tmp_path / "off.out"))
+    assert off["landed"].changes(t0, t1) == []
