@@ -9,7 +9,7 @@ import os
 from .. import px4log
 from . import worker
 
-OPTIONS = ("cadence", "hz", "interp", "no_png", "param_assign", "params")
+OPTIONS = ("cadence", "hz", "interp", "no_png", "param_assign", "params", "transport")
 
 
 def _hash_file(h, path):
@@ -52,12 +52,12 @@ def static_key(s):
 
 
 def make(out, replay, dbc, spec, cadence=None, hz=None, interp=None, no_png=False, timeout=300.0,
-         params_file=None, resume=True, params=None):
+         params_file=None, resume=True, params=None, transport="classic"):
     """params: whose parameter values go over each log's own, as the sequential path's
     --params: None, the .params beside each log (when there is one); "log", none; a FILE, its
     values for every log. A params file's content is in each row's key (worker.cache_key)."""
     s = {"out": os.path.abspath(out), "replay": os.path.abspath(replay), "dbc": os.path.abspath(dbc),
-         "spec": os.path.abspath(spec), "cadence": cadence, "hz": hz, "interp": interp, "no_png": bool(no_png),
+         "spec": os.path.abspath(spec), "cadence": cadence, "hz": hz, "interp": interp, "no_png": bool(no_png), "transport": transport or "classic",
          "timeout": float(timeout) if timeout else None, "resume": resume,
          "param_assign": worker.read_params_override(params_file) if params_file else [],
          "params": params if params in (None, "log") else os.path.abspath(params)}
