@@ -63,13 +63,14 @@ def _huge(op, size=MB):
 import pytest  # noqa: E402
 
 
+@pytest.mark.slow   # seconds each; the 64 KiB spec case below stays in make check
 @pytest.mark.parametrize("op", OPS)
 def test_a_megabyte_expression_is_an_expression_error(op):
     with pytest.raises(expr.ExprError):
         expr.parse(_huge(op))
 
 
-@pytest.mark.parametrize("op,size", [("+", MB), ("??", 64 << 10)])
+@pytest.mark.parametrize("op,size", [pytest.param("+", MB, marks=pytest.mark.slow), ("??", 64 << 10)])
 def test_a_huge_expression_in_the_spec_is_a_spec_error_not_a_recursion_error(workspace, op, size):
     from conftest import run_generator
     p = workspace / "spec" / "vehicles" / "mc.yaml"

@@ -7,6 +7,7 @@ import zlib
 
 import cantools
 from conftest import ROOT, run_generator
+import pytest
 
 HEADER = open(os.path.join(ROOT, "gen", "landd_param_proto.h"), encoding="utf-8").read()
 DB = cantools.database.load_file(os.path.join(ROOT, "gen", "landd_params.dbc"))
@@ -87,6 +88,7 @@ def _line_of(workspace, text):
     return next(i + 1 for i, l in enumerate(lines) if text in l)
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_a_layout_that_does_not_fit_is_a_spec_error_at_its_line(workspace):
     cases = [
         ("placement: following, auth_id: 0x1A2}", "placement: in_frame}",

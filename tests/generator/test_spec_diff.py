@@ -55,6 +55,7 @@ def edited_keys(item):
     return list(item)[:1] if isinstance(item, dict) else []
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_every_field_of_the_spec_is_in_the_diff_when_it_changes():
     """Walks every key of every spec file (a field added later is walked too): changing it alone
     gives one line naming its file and its key."""

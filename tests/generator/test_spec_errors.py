@@ -121,6 +121,7 @@ def test_spec_error(workspace, path):
 SHIFT = "".join(f"# an unrelated comment line {i}\n" for i in range(5))
 
 
+@pytest.mark.slow   # each case runs once in make check (test_spec_error), twice in make test
 @pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
 def test_spec_error_survives_an_unrelated_edit(workspace, path):
     """Every case still holds when every spec file gains lines at the top: no case may

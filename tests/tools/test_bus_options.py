@@ -10,6 +10,7 @@ import can
 from landtools.frame import Frame
 from landtools.px4log import frames as px4frames
 from paths import ROOT
+import pytest
 
 LANDTOOLS = [sys.executable, "-m", "landtools"]
 
@@ -25,6 +26,7 @@ def test_monitor_takes_python_can_options():
     assert "landmon landtools-test" in r.stdout
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_the_interface_comes_from_python_cans_configuration():
     # No -i: CAN_INTERFACE (python-can's configuration) chooses it; socketcan would fail on this channel.
     r = run(["monitor", "--channel", "no-such-socketcan-if", "--once", "--duration", "0.2"], CAN_INTERFACE="virtual")

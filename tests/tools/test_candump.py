@@ -2,8 +2,10 @@
 back to the same text, it reads what candump and canplayer use, and it reads the captures
 of other tools (Vector .asc/.blf) through python-can into the same frames."""
 import io
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -120,22 +122,62 @@ def test_python_cans_formats_are_written_by_can_logger_and_read_back(tmp_path):
     assert (tmp_path / "out.log").read_text().startswith("(1700000000.000000) vcan0 ")
 
 
+# asammdf stays out of the test environment: python-can imports it (and pandas and sympy with
+# it) on every `import can`, seconds for each of the hundreds of processes the tests start.
+# Its absence is simulated here; the round trip with it runs in a venv of its own.
+_NO_ASAMMDF = "import sys; sys.modules['asammdf'] = None\n"
+
+
 def test_mf4_needs_asammdf_and_says_so(tmp_path):
-    import importlib.util
-    from landtools import cli
-    frames = _flight_frames()
-    if importlib.util.find_spec("asammdf") is not None:
-        candump.write_file(tmp_path / "out.mf4", frames)
-        _same(candump.read_file(tmp_path / "out.mf4"), frames, ".mf4", exact_times=True)
-        return
-    for call in (lambda: candump.write_file(tmp_path / "out.mf4", frames),
-                 lambda: candump.read_file(tmp_path / "out.mf4")):
-        with pytest.raises(cli.MissingExtra, match=r"landtools\[mf4\]"):
-            call()
+    code = _NO_ASAMMDF + f"""
+import pytest
+from landtools import candump, cli
+from test_candump import _flight_frames
+frames = _flight_frames()
+for call in (lambda: candump.write_file({str(tmp_path / "out.mf4")!r}, frames),
+             lambda: candump.read_file({str(tmp_path / "out.mf4")!r})):
+    with pytest.raises(cli.MissingExtra, match=r"landtools\\[mf4\\]"):
+        call()
+print("refused")
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                       env={**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.path.dirname(__file__),
+                                                                         os.path.join(str(ROOT), "tests", "common")])})
+    assert r.returncode == 0 and r.stdout.split() == ["refused"], r.stdout + r.stderr
     assert list(tmp_path.iterdir()) == []
-    r = subprocess.run([sys.executable, "-m", "landtools", "flight", "log", "-o", str(tmp_path / "x.mf4")],
+    r = subprocess.run([sys.executable, "-c", _NO_ASAMMDF + "import runpy, sys; sys.argv = ['landtools', 'flight', "
+                        f"'log', '-o', {str(tmp_path / 'x.mf4')!r}]; runpy.run_module('landtools', run_name='__main__')"],
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "landtools[mf4]" in r.stderr, r.stderr
+    assert not (tmp_path / "x.mf4").exists()
+
+
+@pytest.mark.slow   # a venv and asammdf from the registry: make test, not make check
+def test_mf4_round_trips_with_the_mf4_extra(tmp_path):
+    """With asammdf (landtools[mf4]) a .mf4 capture is written and read back frame for frame,
+    times exact. The venv sees this environment's packages and adds asammdf alone."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    py = str(venv / "bin" / "python")
+    pins = [ln.split('"')[1] for ln in (Path(ROOT) / "pyproject.toml").read_text().splitlines()
+            if ln.strip().startswith('mf4 = [')]
+    assert pins and pins[0].startswith("asammdf"), pins
+    pip = subprocess.run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", pins[0]],
+                         capture_output=True, text=True)
+    assert pip.returncode == 0, pip.stdout + pip.stderr
+    code = f"""
+from landtools import candump
+from test_candump import _flight_frames, _same
+frames = _flight_frames()
+candump.write_file({str(tmp_path / "out.mf4")!r}, frames)
+_same(candump.read_file({str(tmp_path / "out.mf4")!r}), frames, ".mf4", exact_times=True)
+print("round trip", len(frames))
+"""
+    r = subprocess.run([py, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                       env={**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.path.dirname(__file__),
+                                                                         os.path.join(str(ROOT), "tests", "common")])})
+    assert r.returncode == 0 and r.stdout.split()[:2] == ["round", "trip"] and int(r.stdout.split()[2]) >= 300, \
+        r.stdout + r.stderr
 
 
 def test_commands_write_the_format_their_output_names(tmp_path):

@@ -102,6 +102,7 @@ def test_a_missing_output_folder_is_named_as_the_output_not_as_the_input(flight_
     assert not (d / "none").exists()
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_a_damaged_logs_reason_is_said_once(tmp_path):
     (tmp_path / "junk.ulg").write_bytes(b"not a ULog at all")
     for args in (["replay", tmp_path / "junk.ulg", "--out", tmp_path / "res", "--no-png"],

@@ -33,6 +33,7 @@ def test_png_from_an_input_only_log(normal_log, tmp_path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and 5_000 < len(data) < 150_000
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_under_landd_build_the_replay_is_built_there(normal_log, tmp_path):
     """An edited copy's tools (LANDD_BUILD, as make test-spec-edit sets it) run that copy's
     build/replay: when it is missing, landplot builds it there, not in the checkout."""

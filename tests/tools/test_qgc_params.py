@@ -156,6 +156,7 @@ def _run(args, cwd):
                           capture_output=True, text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_landplot_uses_the_params_beside_the_log_unless_told_otherwise(tmp_path):
     from landtools import flight
     log = tmp_path / "normal.log"

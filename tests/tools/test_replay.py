@@ -188,6 +188,7 @@ def test_logs_that_cannot_be_replayed_get_a_reason_and_the_run_goes_on(tmp_path)
     assert any(ln.endswith("good: replayed offline") for ln in said), r.stderr
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_check_fails_when_a_log_could_not_be_replayed(tmp_path):
     """--check holds the targets on every log: a log left out (damaged, missing) fails it,
     rather than leaving the good ones to pass it alone."""

@@ -3,10 +3,12 @@ node (make docs-tools), so the README's screenshot cannot drift from the tool.""
 import os
 import subprocess
 import sys
+import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
+@pytest.mark.slow   # make check's tier leaves it to make test (issue 25 §4)
 def test_committed_landmon_text_is_fresh(tmp_path):
     r = subprocess.run(["make", "-s", "-C", ROOT, "build/replay"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -20,6 +20,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 REPLAY = os.path.join(ROOT, "build", "replay")
 SPEC = os.path.join(ROOT, "spec")
 
+# converting a flight through the dronecan package takes seconds a message type: make test's
+# tier, not make check's (issue 25 §4)
+pytestmark = pytest.mark.slow
+
 
 def _log(tmp_path, **kw):
     p = tmp_path / "s.ulg"
