@@ -107,7 +107,7 @@ def _replay(path, settings, d, row):
         raise RuntimeError("no vehicle_land_detected: nothing to compare with")
     enc = _encoders(settings)
     conv = convert.convert(L, cadence=settings.get("cadence"), fixed_hz=settings.get("hz"), encoders=enc,
-                           preroll_s=2.0, interp=settings.get("interp"))
+                           preroll_s=2.0, interp=settings.get("interp"), transport=settings.get("transport", "classic"))
     values = dict(conv.params)
     used = params_used(path, settings)
     if used:
@@ -120,12 +120,17 @@ def _replay(path, settings, d, row):
         values.update(over)
         conv.notes.append(f"parameters: the log's own, with those of {used} over them")
         row["params_file"] = used
+    from ..px4log import dronecan_bridge
+    given, how, extra = dronecan_bridge.harness_inputs(conv, enc, settings["replay"])
+    if how:
+        conv.notes.append(how)
+        candump.write_file(os.path.join(d, "inputs-dronecan.log"), conv.frames)
     row["meta"] = conv.meta()
-    candump.write_file(os.path.join(d, "inputs.log"), conv.frames)
+    candump.write_file(os.path.join(d, "inputs.log"), given)
     conv.write_meta(os.path.join(d, "inputs.json"))
     params.write_qgc(os.path.join(d, "inputs.params"), values, enc.codec.spec.params)
     out = os.path.join(d, "offline.log")
-    cmd = [settings["replay"], "--vehicle", conv.profile.vehicle, "--params", os.path.join(d, "inputs.params")]
+    cmd = [settings["replay"], "--vehicle", conv.profile.vehicle, "--params", os.path.join(d, "inputs.params")] + extra
     for a in settings.get("param_assign") or ():   # a params file's values over the log's
         cmd += ["--param", a]
     cmd += ["-o", out, os.path.join(d, "inputs.log")]
