@@ -183,8 +183,12 @@ static void test_partial_group_leaves_the_rest_lost(void **st)
     send_message(LANDD_DC_IN_ARMING_TYPE_ID, LANDD_DC_RX_UAVCAN_EQUIPMENT_SAFETY_ARMINGSTATUS, 1u, &armed, 1u);
     assert_true(landd_input_good(&loop.node.in, LANDD_SIG_ARMED, &v));
     assert_true(v == 1.0f);
-    /* the group's stamp moved: the old climb_rate_control must not ride on it */
-    assert_false(landd_input_good(&loop.node.in, LANDD_SIG_CLIMB_RATE_CONTROL, &v));
+    /* the group's stamp moved: the old climb_rate_control (0) must not ride on it. The
+     * shipped binding now gives it the stock-bus profile's stand-in (const 1,
+     * spec/dronecan.yaml); a binding without it would leave it lost. */
+    v = 0.0f;
+    assert_true(landd_input_good(&loop.node.in, LANDD_SIG_CLIMB_RATE_CONTROL, &v));
+    assert_true(v == 1.0f);
     assert_int_equal(ps.steps, 0); /* not the trigger's group */
 }
 
