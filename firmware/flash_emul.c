@@ -5,11 +5,25 @@
 #include <stdint.h>
 
 #include "board.h"
+#include "clock_systick.h"
 
 extern uint8_t __flash_start[];
 extern uint8_t __flash_page_size[]; /* linker symbols: their addresses are the values */
 
 #define PAGE_SIZE ((size_t)(uintptr_t)__flash_page_size)
+_Static_assert((FLASH_EMUL_PROGRAM_UNIT == 1u) || (FLASH_EMUL_PROGRAM_UNIT == 8u) || (FLASH_EMUL_PROGRAM_UNIT == 16u),
+               "the program unit of an STM32F4, L4/G4 or H7 style flash");
+
+/* The erase that is running: its page, when it started, how far it got. */
+static struct {
+    bool running;
+    unsigned page;
+    uint64_t start_us;
+    size_t done;
+} er;
+/* Each unit's "programmed since its erase" mark (ECC flash takes each unit once). */
+#define UNITS_MAX (FLASH_EMUL_PAGE_MAX / FLASH_EMUL_PROGRAM_UNIT)
+static bool programmed[2][UNITS_MAX];
 
 #if LANDD_FW_TEST_HOOKS
 /* A power cut on request (flash_emul_tear_after): the board resets in the middle of a save. */
@@ -44,22 +58,55 @@ static const uint8_t *page(void *ctx, unsigned p)
     return __flash_start + (p * PAGE_SIZE);
 }
 
-static int erase(void *ctx, unsigned p)
+static int erase_start(void *ctx, unsigned p)
 {
     (void)ctx;
-    volatile uint8_t *pg = __flash_start + (p * PAGE_SIZE);
-    for (size_t i = 0; i < PAGE_SIZE; i++) {
-        byte_op();
-        pg[i] = 0xFFu;
+    if ((p > 1u) || er.running) {
+        return -1;
     }
+    er.running = true;
+    er.page = p;
+    er.start_us = clock_now_us();
+    er.done = 0u;
     return 0;
+}
+
+/* The page clears at the rate of an erase of FLASH_EMUL_ERASE_US, so a cut in the middle
+ * leaves it partly erased. */
+static int erase_poll(void *ctx)
+{
+    (void)ctx;
+    if (!er.running) {
+        return -1;
+    }
+    const uint64_t elapsed = clock_now_us() - er.start_us;
+    const size_t due = (elapsed >= FLASH_EMUL_ERASE_US) ? PAGE_SIZE
+                                                         : (size_t)((elapsed * PAGE_SIZE) / FLASH_EMUL_ERASE_US);
+    volatile uint8_t *pg = __flash_start + (er.page * PAGE_SIZE);
+    for (; er.done < due; er.done++) {
+        byte_op();
+        pg[er.done] = 0xFFu;
+        programmed[er.page][er.done / FLASH_EMUL_PROGRAM_UNIT] = false;
+    }
+    if (er.done < PAGE_SIZE) {
+        return FLASH_ERASE_BUSY;
+    }
+    er.running = false;
+    return FLASH_ERASE_DONE;
 }
 
 static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_t len)
 {
     (void)ctx;
-    if ((off > PAGE_SIZE) || (len > (PAGE_SIZE - off))) {
+    if ((p > 1u) || er.running || (off > PAGE_SIZE) || (len > (PAGE_SIZE - off)) ||
+        ((off % FLASH_EMUL_PROGRAM_UNIT) != 0u) || ((len % FLASH_EMUL_PROGRAM_UNIT) != 0u)) {
         return -1;
+    }
+    for (size_t u = off / FLASH_EMUL_PROGRAM_UNIT; u < ((off + len) / FLASH_EMUL_PROGRAM_UNIT); u++) {
+        if (programmed[p][u]) {
+            return -1; /* a second write into a unit: ECC flash refuses it */
+        }
+        programmed[p][u] = true;
     }
     volatile uint8_t *dst = __flash_start + (p * PAGE_SIZE) + off;
     int rc = 0;
@@ -75,12 +122,15 @@ static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_
 
 static flash_dev_t dev;
 
-const flash_dev_t *flash_emul_dev(void)
+const flash_dev_t *flash_emul_dev(void (*wait)(void *ctx))
 {
     dev.ctx = NULL;
-    dev.page_size = PAGE_SIZE;
+    dev.page_size = (PAGE_SIZE <= FLASH_EMUL_PAGE_MAX) ? PAGE_SIZE : 0u; /* 0: every save refused */
+    dev.prog_unit = FLASH_EMUL_PROGRAM_UNIT;
     dev.page = page;
-    dev.erase = erase;
+    dev.erase_start = erase_start;
+    dev.erase_poll = erase_poll;
+    dev.wait = wait;
     dev.program = program;
     return &dev;
 }

@@ -31,26 +31,57 @@ static uint32_t crc_update(uint32_t crc, const uint8_t *d, size_t n)
 }
 
 /* The header's sequence and length words, then the blob. */
-static uint32_t page_crc(const uint8_t seq_len[8], const uint8_t *blob, size_t len)
+static uint32_t page_crc(const uint8_t *seq_len, const uint8_t *blob, size_t len)
 {
     return ~crc_update(crc_update(0xFFFFFFFFu, seq_len, 8u), blob, len);
+}
+
+/* n rounded up to whole units of dev (a power of two). */
+static size_t round_up(const flash_dev_t *dev, size_t n)
+{
+    return (n + (dev->prog_unit - 1u)) & ~(dev->prog_unit - 1u);
+}
+
+static size_t hdr_offset(const flash_dev_t *dev)
+{
+    return round_up(dev, FLASH_STORE_MAGIC_LEN);
+}
+
+size_t flash_store_blob_offset(const flash_dev_t *dev)
+{
+    return hdr_offset(dev) + round_up(dev, FLASH_STORE_HDR_LEN);
+}
+
+/* Whether the driver's unit is one the layout supports: a power of two up to the maximum
+ * that divides the page, with room for the header. */
+static int unit_ok(const flash_dev_t *dev)
+{
+    const size_t u = dev->prog_unit;
+    return (u != 0u) && (u <= FLASH_STORE_UNIT_MAX) && ((u & (u - 1u)) == 0u) && ((dev->page_size % u) == 0u) &&
+           (dev->page_size > flash_store_blob_offset(dev));
+}
+
+size_t flash_store_capacity(const flash_dev_t *dev)
+{
+    return unit_ok(dev) ? (dev->page_size - flash_store_blob_offset(dev)) : 0u;
 }
 
 /* Whether page p holds a valid copy; its sequence and length if so. */
 static int valid(const flash_dev_t *dev, unsigned p, uint32_t *seq, uint32_t *len)
 {
     const uint8_t *pg = dev->page(dev->ctx, p);
+    const uint8_t *hdr = pg + hdr_offset(dev);
     if (get32(pg) != MAGIC) {
         return 0;
     }
-    const uint32_t n = get32(pg + 8);
-    if (n > (dev->page_size - FLASH_STORE_HEADER)) {
+    const uint32_t n = get32(hdr + 4);
+    if (n > flash_store_capacity(dev)) {
         return 0;
     }
-    if (page_crc(pg + 4, pg + FLASH_STORE_HEADER, n) != get32(pg + 12)) {
+    if (page_crc(hdr, pg + flash_store_blob_offset(dev), n) != get32(hdr + 8)) {
         return 0;
     }
-    *seq = get32(pg + 4);
+    *seq = get32(hdr);
     *len = n;
     return 1;
 }
@@ -80,6 +111,9 @@ static int newest(const flash_dev_t *dev, uint32_t *seq, uint32_t *len)
 long flash_store_load(const flash_dev_t *dev, uint8_t *buf, size_t cap)
 {
     uint32_t seq = 0u, len = 0u;
+    if (!unit_ok(dev)) {
+        return 0;
+    }
     const int p = newest(dev, &seq, &len);
     if (p < 0) {
         return 0;
@@ -87,36 +121,70 @@ long flash_store_load(const flash_dev_t *dev, uint8_t *buf, size_t cap)
     if (len > cap) {
         return -1;
     }
-    memcpy(buf, dev->page(dev->ctx, (unsigned)p) + FLASH_STORE_HEADER, len);
+    memcpy(buf, dev->page(dev->ctx, (unsigned)p) + flash_store_blob_offset(dev), len);
     return (long)len;
+}
+
+/* Erases page p, serving the port's watchdog while the erase runs. */
+static int erase(const flash_dev_t *dev, unsigned p)
+{
+    if (dev->erase_start(dev->ctx, p) != 0) {
+        return -1;
+    }
+    for (;;) {
+        const int st = dev->erase_poll(dev->ctx);
+        if (st != FLASH_ERASE_BUSY) {
+            return (st == FLASH_ERASE_DONE) ? 0 : -1;
+        }
+        if (dev->wait != NULL) {
+            dev->wait(dev->ctx);
+        }
+    }
+}
+
+/* Programs data[0, len) at off, its last unit padded with 0xFF (erased flash's value). */
+static int program_padded(const flash_dev_t *dev, unsigned p, size_t off, const uint8_t *data, size_t len)
+{
+    const size_t whole = len & ~(dev->prog_unit - 1u);
+    if ((whole > 0u) && (dev->program(dev->ctx, p, off, data, whole) != 0)) {
+        return -1;
+    }
+    if (whole == len) {
+        return 0;
+    }
+    uint8_t last[FLASH_STORE_UNIT_MAX];
+    memset(last, 0xFF, sizeof(last));
+    memcpy(last, data + whole, len - whole);
+    return dev->program(dev->ctx, p, off + whole, last, dev->prog_unit);
 }
 
 int flash_store_save(const flash_dev_t *dev, const uint8_t *blob, size_t len)
 {
-    if (len > (dev->page_size - FLASH_STORE_HEADER)) {
+    if (!unit_ok(dev) || (len > flash_store_capacity(dev))) {
         return -1;
     }
     uint32_t seq = 0u, old_len = 0u;
     const int cur = newest(dev, &seq, &old_len);
     const unsigned target = (cur == 0) ? 1u : 0u;
     const uint32_t next = (cur < 0) ? 1u : (seq + 1u);
-    uint8_t hdr[FLASH_STORE_HEADER];
-    put32(hdr, MAGIC);
-    put32(hdr + 4, next);
-    put32(hdr + 8, (uint32_t)len);
-    put32(hdr + 12, page_crc(hdr + 4, blob, len));
+    uint8_t magic[FLASH_STORE_MAGIC_LEN];
+    uint8_t hdr[FLASH_STORE_HDR_LEN];
+    put32(magic, MAGIC);
+    put32(hdr, next);
+    put32(hdr + 4, (uint32_t)len);
+    put32(hdr + 8, page_crc(hdr, blob, len));
     /* Blob, then the header's sequence, length and CRC, then the magic: a copy becomes
-     * visible only with its last word. */
-    if ((dev->erase(dev->ctx, target) != 0) ||
-        ((len > 0u) && (dev->program(dev->ctx, target, FLASH_STORE_HEADER, blob, len) != 0)) ||
-        (dev->program(dev->ctx, target, 4u, hdr + 4, FLASH_STORE_HEADER - 4u) != 0) ||
-        (dev->program(dev->ctx, target, 0u, hdr, 4u) != 0)) {
+     * visible only with its last unit. */
+    if ((erase(dev, target) != 0) ||
+        ((len > 0u) && (program_padded(dev, target, flash_store_blob_offset(dev), blob, len) != 0)) ||
+        (program_padded(dev, target, hdr_offset(dev), hdr, sizeof(hdr)) != 0) ||
+        (program_padded(dev, target, 0u, magic, sizeof(magic)) != 0)) {
         return -1;
     }
     uint32_t s = 0u, n = 0u;
     const uint8_t *pg = dev->page(dev->ctx, target);
     if (!valid(dev, target, &s, &n) || (s != next) || (n != len) ||
-        (memcmp(pg + FLASH_STORE_HEADER, blob, len) != 0)) {
+        (memcmp(pg + flash_store_blob_offset(dev), blob, len) != 0)) {
         return -1;
     }
     return 0;

@@ -191,16 +191,26 @@ static uint64_t port_now_us(void *ctx)
     return s.replay ? s.clock_us : clock_now_us();
 }
 
+/* While a flash erase runs (longer than the watchdog period): the watchdog kicked, the
+ * core asleep until the next interrupt (SysTick's millisecond at the latest), the UART
+ * still receiving into its ring. */
+static void flash_wait(void *ctx)
+{
+    (void)ctx;
+    wdog_kick();
+    board_wait_for_interrupt();
+}
+
 static long port_store_load(void *ctx, uint8_t *buf, size_t cap)
 {
     (void)ctx;
-    return flash_store_load(flash_emul_dev(), buf, cap);
+    return flash_store_load(flash_emul_dev(flash_wait), buf, cap);
 }
 
 static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
 {
     (void)ctx;
-    return flash_store_save(flash_emul_dev(), blob, len);
+    return flash_store_save(flash_emul_dev(flash_wait), blob, len);
 }
 
 static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};

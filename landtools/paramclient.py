@@ -38,7 +38,10 @@ def name_crc(name: str) -> int:
 
 
 class Client:
-    def __init__(self, bus, spec: Optional[Spec] = None):
+    def __init__(self, bus, spec: Optional[Spec] = None, reply_timeout: float = REPLY_TIMEOUT_S):
+        # A node saves a set before it replies: on flash whose erase is long (seconds on an
+        # STM32F4 sector, docs/porting.md "Persistence") give it that long.
+        self.reply_timeout = reply_timeout
         spec = spec or load()
         if spec.params_db is None:
             raise FileNotFoundError(f"{spec.dbc.with_name('landd_params.dbc')}: no parameter protocol DBC (make gen)")
@@ -70,7 +73,7 @@ class Client:
         data = self.req.encode(fields, strict=False)
         for _ in range(RETRIES):
             self.bus.send(can.Message(arbitration_id=self.req.frame_id, is_extended_id=False, data=data))
-            end = time.monotonic() + REPLY_TIMEOUT_S
+            end = time.monotonic() + self.reply_timeout
             while time.monotonic() < end:
                 m = self.bus.recv(timeout=max(0.0, end - time.monotonic()))
                 if m is None or m.arbitration_id != self.rep.frame_id or m.is_extended_id:

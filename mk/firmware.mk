@@ -18,6 +18,9 @@ FW_INC = -Iruntime/core -I$(GEN) -Iruntime/node -Ifirmware
 # make cross's gates: -Wdouble-promotion here, no double helper in the ELFs (below).
 FW_CFLAGS = $(STRICT) -Wdouble-promotion $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-math-errno -ffunction-sections \
             -fdata-sections $(FW_INC)
+# The emulated flash's program unit (firmware/flash_emul.h): 1, 8 (the default) or 16.
+FW_FLASH_UNIT ?= 8
+FW_CFLAGS += -DFLASH_EMUL_PROGRAM_UNIT=$(FW_FLASH_UNIT)u
 FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
 FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c))
 # Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).

@@ -2,7 +2,8 @@
  * Host test of firmware/flash_store.c on a fake flash with flash rules (erase to 0xFF,
  * programming only clears bits) that can lose power after any number of byte operations:
  * a save cut at every single point leaves a store that loads as the old blob or the new
- * one, never anything else, and never nothing once something was saved.
+ * one, never anything else, and never nothing once something was saved; at each program
+ * granularity the store supports (1, 8, 16 bytes), with an erase that takes many polls.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -16,12 +17,22 @@
 #include "flash_store.h"
 
 #define PAGE 512u
+/* Bytes an erase clears per poll: a page takes several polls, as a long sector erase does. */
+#define ERASE_PER_POLL 100u
+#define ERASE_POLLS_MIN ((PAGE + ERASE_PER_POLL - 1u) / ERASE_PER_POLL)
 
 typedef struct {
     uint8_t mem[2][PAGE];
+    bool programmed[2][PAGE]; /* per unit (its first byte): programmed since its erase */
     long budget; /* byte operations left before the power goes; < 0: no limit */
     long ops;    /* byte operations done */
+    int erasing; /* the page being erased, -1: none */
+    size_t erased;
+    unsigned waits; /* wait hook calls: where the port kicks its watchdog */
 } fake_t;
+
+/* The program granularity of this group's run (main runs the tests at each). */
+static size_t unit;
 
 static bool spend(fake_t *f)
 {
@@ -40,23 +51,55 @@ static const uint8_t *fk_page(void *ctx, unsigned p)
     return ((fake_t *)ctx)->mem[p];
 }
 
-/* Erases byte by byte, so a cut erase leaves a page partly erased. */
-static int fk_erase(void *ctx, unsigned p)
+static int fk_erase_start(void *ctx, unsigned p)
 {
     fake_t *f = ctx;
-    for (size_t i = 0; i < PAGE; i++) {
-        if (!spend(f)) {
-            return -1;
-        }
-        f->mem[p][i] = 0xFF;
-    }
+    assert_int_equal(f->erasing, -1);
+    f->erasing = (int)p;
+    f->erased = 0;
     return 0;
 }
 
+/* Erases byte by byte, a part per poll, so a cut erase leaves a page partly erased. */
+static int fk_erase_poll(void *ctx)
+{
+    fake_t *f = ctx;
+    assert_int_not_equal(f->erasing, -1);
+    const unsigned p = (unsigned)f->erasing;
+    for (size_t k = 0; (k < ERASE_PER_POLL) && (f->erased < PAGE); k++) {
+        if (!spend(f)) {
+            f->erasing = -1;
+            return -1;
+        }
+        f->mem[p][f->erased] = 0xFF;
+        f->programmed[p][f->erased] = false;
+        f->erased++;
+    }
+    if (f->erased < PAGE) {
+        return FLASH_ERASE_BUSY;
+    }
+    f->erasing = -1;
+    return FLASH_ERASE_DONE;
+}
+
+static void fk_wait(void *ctx)
+{
+    ((fake_t *)ctx)->waits++;
+}
+
+/* The rules of flash with a program unit: whole aligned units, each once after its erase
+ * (ECC flash refuses a second write), nothing while an erase runs. */
 static int fk_program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_t len)
 {
     fake_t *f = ctx;
+    assert_int_equal(f->erasing, -1);
     assert_true(off + len <= PAGE);
+    assert_int_equal(off % unit, 0);
+    assert_int_equal(len % unit, 0);
+    for (size_t u = off; u < off + len; u += unit) {
+        assert_false(f->programmed[p][u]);
+        f->programmed[p][u] = true;
+    }
     for (size_t i = 0; i < len; i++) {
         if (!spend(f)) {
             return -1;
@@ -72,13 +115,17 @@ static flash_dev_t dev;
 static int setup(void **state)
 {
     (void)state;
-    memset(&fake, 0xFF, sizeof(fake.mem));
+    memset(&fake, 0, sizeof(fake));
+    memset(fake.mem, 0xFF, sizeof(fake.mem));
     fake.budget = -1;
-    fake.ops = 0;
+    fake.erasing = -1;
     dev.ctx = &fake;
     dev.page_size = PAGE;
+    dev.prog_unit = unit;
     dev.page = fk_page;
-    dev.erase = fk_erase;
+    dev.erase_start = fk_erase_start;
+    dev.erase_poll = fk_erase_poll;
+    dev.wait = fk_wait;
     dev.program = fk_program;
     return 0;
 }
@@ -110,6 +157,7 @@ static void test_save_then_load(void **state)
     uint8_t a[100], buf[PAGE];
     blob(a, sizeof(a), 1);
     memset(fake.mem, 0, sizeof(fake.mem)); /* a save erases first: no formatting needed */
+    memset(fake.programmed, 1, sizeof(fake.programmed));
     assert_int_equal(flash_store_save(&dev, a, sizeof(a)), 0);
     assert_int_equal(load(buf), sizeof(a));
     assert_memory_equal(buf, a, sizeof(a));
@@ -126,7 +174,7 @@ static void test_newest_wins_and_pages_alternate(void **state)
         assert_memory_equal(buf, b, sizeof(b) - k);
     }
     /* Both pages hold a copy now: the older one is one save behind. */
-    assert_int_not_equal(memcmp(fake.mem[0], fake.mem[1], 16), 0);
+    assert_int_not_equal(memcmp(fake.mem[0], fake.mem[1], flash_store_blob_offset(&dev)), 0);
 }
 
 static void test_too_big_refused_old_kept(void **state)
@@ -135,7 +183,7 @@ static void test_too_big_refused_old_kept(void **state)
     uint8_t a[32], big[PAGE], buf[PAGE];
     blob(a, sizeof(a), 3);
     assert_int_equal(flash_store_save(&dev, a, sizeof(a)), 0);
-    assert_int_equal(flash_store_save(&dev, big, PAGE - FLASH_STORE_HEADER + 1u), -1);
+    assert_int_equal(flash_store_save(&dev, big, flash_store_capacity(&dev) + 1u), -1);
     assert_int_equal(load(buf), sizeof(a));
     assert_memory_equal(buf, a, sizeof(a));
     assert_int_equal(flash_store_load(&dev, buf, sizeof(a) - 1u), -1); /* the caller's buffer */
@@ -149,7 +197,7 @@ static void test_damaged_newest_falls_back(void **state)
     blob(b, sizeof(b), 6);
     assert_int_equal(flash_store_save(&dev, a, sizeof(a)), 0); /* page 0 */
     assert_int_equal(flash_store_save(&dev, b, sizeof(b)), 0); /* page 1 */
-    fake.mem[1][FLASH_STORE_HEADER + 3u] ^= 0x10u;             /* one bit of b */
+    fake.mem[1][flash_store_blob_offset(&dev) + 3u] ^= 0x10u;             /* one bit of b */
     assert_int_equal(load(buf), sizeof(a));
     assert_memory_equal(buf, a, sizeof(a));
 }
@@ -170,6 +218,7 @@ static unsigned every_cut(const uint8_t *old, size_t old_len, const uint8_t *new
         fake = before;
         fake.budget = cut;
         fake.ops = 0;
+        fake.erasing = -1; /* the power came back: no erase is running */
         const int rc = flash_store_save(&dev, new, new_len);
         assert_int_equal(rc, (cut == total) ? 0 : -1);
         fake.budget = -1;
@@ -233,6 +282,62 @@ static void test_torn_save_same_length(void **state)
     assert_true(every_cut(a, sizeof(a), b, sizeof(b)) > 0u);
 }
 
+/* A long erase is polled, the wait hook (the port's watchdog kick) called between polls,
+ * and nothing is programmed before it is done (fk_program checks). */
+static void test_long_erase_serves_the_wait_hook(void **state)
+{
+    (void)state;
+    uint8_t a[30], buf[PAGE];
+    blob(a, sizeof(a), 2);
+    assert_int_equal(flash_store_save(&dev, a, sizeof(a)), 0);
+    assert_int_equal(fake.waits, ERASE_POLLS_MIN - 1u);
+    dev.wait = NULL; /* no hook: the save still works */
+    assert_int_equal(flash_store_save(&dev, a, sizeof(a)), 0);
+    assert_int_equal(load(buf), sizeof(a));
+}
+
+/* Each field on a unit of its own: the layout at this run's granularity. */
+static void test_layout_follows_the_unit(void **state)
+{
+    (void)state;
+    const size_t expect = (unit == 1u) ? 16u : (unit == 8u) ? 24u : 32u;
+    assert_int_equal(flash_store_blob_offset(&dev), expect);
+    assert_int_equal(flash_store_capacity(&dev), PAGE - expect);
+}
+
+static void test_unsupported_unit_refused(void **state)
+{
+    (void)state;
+    uint8_t a[8] = {0};
+    const size_t bad[] = {0u, 3u, 32u};
+    for (size_t i = 0; i < (sizeof(bad) / sizeof(bad[0])); i++) {
+        dev.prog_unit = bad[i];
+        assert_int_equal(flash_store_save(&dev, a, sizeof(a)), -1);
+        assert_int_equal(flash_store_capacity(&dev), 0);
+    }
+}
+
+static int group_unit_1(void **state)
+{
+    (void)state;
+    unit = 1u;
+    return 0;
+}
+
+static int group_unit_8(void **state)
+{
+    (void)state;
+    unit = 8u;
+    return 0;
+}
+
+static int group_unit_16(void **state)
+{
+    (void)state;
+    unit = 16u;
+    return 0;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -245,6 +350,13 @@ int main(void)
         cmocka_unit_test_setup(test_torn_save_over_one_copy, setup),
         cmocka_unit_test_setup(test_torn_save_over_two_copies, setup),
         cmocka_unit_test_setup(test_torn_save_same_length, setup),
+        cmocka_unit_test_setup(test_long_erase_serves_the_wait_hook, setup),
+        cmocka_unit_test_setup(test_layout_follows_the_unit, setup),
+        cmocka_unit_test_setup(test_unsupported_unit_refused, setup),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    /* STM32F4 (byte), L4/G4 (double word), H7 (flash word) style program granularity. */
+    int failed = cmocka_run_group_tests_name("unit 1", tests, group_unit_1, NULL);
+    failed += cmocka_run_group_tests_name("unit 8", tests, group_unit_8, NULL);
+    failed += cmocka_run_group_tests_name("unit 16", tests, group_unit_16, NULL);
+    return failed;
 }

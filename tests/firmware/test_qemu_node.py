@@ -186,7 +186,9 @@ class Slcan:
         # No 2 s settling pause (python-can waits for a USB adapter to boot): this one is up.
         self.bus = can.Bus(interface="slcan", channel=self.fw.url, bitrate=500000, sleep_after_open=0)
         self.bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
-        return Client(self.bus)
+        # A set's reply waits for its save, whose erase (0.6 s, flash_emul.h) outlasts the
+        # client's default timeout: a retry would send the set twice.
+        return Client(self.bus, reply_timeout=3.0)
 
     def __exit__(self, *exc):
         self.bus.shutdown()
@@ -214,12 +216,15 @@ def test_parameter_set_survives_reset():
             assert c.get(PARAM).value == before + 3.0
 
 
-# A save of one parameter: erase a 2 KiB page, program the 32-byte blob, the header's 12
-# bytes, then its 4-byte magic: 2096 byte operations (firmware/flash_store.h).
-SAVE_OPS = 2048 + 32 + 12 + 4
+# A save of one parameter with the image's 8-byte program unit (FW_FLASH_UNIT): erase a 2 KiB
+# page, then program the 32-byte blob, the header's 12 bytes in 16 and its 4-byte magic in 8:
+# 2104 byte operations (firmware/flash_store.h). The erase takes 0.6 s, beyond the watchdog's
+# period: a save that did not serve the watchdog meanwhile would reset the board.
+SAVE_OPS = 2048 + 32 + 16 + 8
+MAGIC_SHORT = 2048 + 32 + 16 + 3  # the magic's last byte not in (its unit's padding is 0xFF already)
 
 
-@pytest.mark.parametrize("cut", [1024, 2048 + 16, SAVE_OPS - 1, SAVE_OPS])
+@pytest.mark.parametrize("cut", [1024, 2048 + 16, MAGIC_SHORT, SAVE_OPS])
 def test_torn_save_is_ignored_whole(cut):
     """A power cut in the middle of the second save (the firmware resets after `cut` flash
     byte operations): after the restart the first value is in effect, whole; only a save
