@@ -93,7 +93,7 @@ endif()
 # --- the libraries -------------------------------------------------------------------------
 set(landd_core_headers runtime/core/landd.h runtime/core/landd_codec.h runtime/core/landd_e2e.h)
 set(landd_node_headers runtime/node/node.h runtime/node/node_loop.h runtime/node/node_port.h
-    runtime/node/param_blob.h runtime/node/param_proto.h)
+    runtime/node/param_blob.h runtime/node/param_proto.h runtime/node/landd_hex.h)
 
 function(landd_options target)
   set_target_properties(${target} PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -119,7 +119,7 @@ if(LANDD_GENERATE)
   add_dependencies(landd_core landd_generate)
 endif()
 
-add_library(landd_node STATIC runtime/node/node.c runtime/node/node_loop.c runtime/node/param_blob.c
+add_library(landd_node STATIC runtime/node/node.c runtime/node/node_loop.c runtime/node/param_blob.c runtime/node/landd_hex.c
             runtime/node/param_proto.c ${landd_node_headers})
 add_library(landd::node ALIAS landd_node)
 landd_options(landd_node)

@@ -3,25 +3,13 @@
 
 #include <string.h>
 
-static int hexval(char c)
-{
-    if ((c >= '0') && (c <= '9')) {
-        return c - '0';
-    }
-    if ((c >= 'A') && (c <= 'F')) {
-        return c - 'A' + 10;
-    }
-    if ((c >= 'a') && (c <= 'f')) {
-        return c - 'a' + 10;
-    }
-    return -1;
-}
+#include "landd_hex.h"
 
 bool slcan_get_hex(const char *s, unsigned n, uint64_t *v)
 {
     uint64_t x = 0u;
     for (unsigned i = 0; i < n; i++) {
-        const int d = hexval(s[i]);
+        const int d = landd_hex_digit(s[i]);
         if (d < 0) {
             return false;
         }
@@ -31,9 +19,10 @@ bool slcan_get_hex(const char *s, unsigned n, uint64_t *v)
     return true;
 }
 
-void slcan_put_hex(char *out, uint64_t v, unsigned n)
+void slcan_put_hex(char *out, uint64_t v_in, unsigned n)
 {
     static const char digits[] = "0123456789ABCDEF";
+    uint64_t v = v_in;
     for (unsigned i = 0; i < n; i++) {
         out[n - 1u - i] = digits[v & 0xFu];
         v >>= 4;
@@ -42,7 +31,7 @@ void slcan_put_hex(char *out, uint64_t v, unsigned n)
 
 void slcan_rx_init(slcan_rx_t *rx)
 {
-    memset(rx, 0, sizeof(*rx));
+    (void)memset(rx, 0, sizeof(*rx));
 }
 
 slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, size_t *len)
@@ -78,7 +67,8 @@ slcan_rx_result_t slcan_rx_byte(slcan_rx_t *rx, uint8_t b, const char **line, si
         rx->discarding = SLCAN_BAD_OVERLONG;
         return SLCAN_RX_MORE;
     }
-    rx->buf[rx->len++] = (char)b;
+    rx->buf[rx->len] = (char)b;
+    rx->len++;
     return SLCAN_RX_MORE;
 }
 
@@ -87,17 +77,28 @@ void slcan_rx_lost(slcan_rx_t *rx)
     rx->discarding = SLCAN_BAD_LOST; /* wins over overlong and NUL: the line is damaged */
 }
 
+/* The ID's hex digits: 8 for an extended frame, 3 for a standard one. */
+static size_t id_digits(bool ext)
+{
+    size_t n = 3u;
+    if (ext) {
+        n = 8u;
+    }
+    return n;
+}
+
 /* t/T/r/R: ID, DLC, data; the whole line must be used. */
 static slcan_bad_t parse_frame(const char *line, size_t len, slcan_cmd_t *cmd)
 {
     const bool ext = (line[0] == 'T') || (line[0] == 'R');
     const bool rtr = (line[0] == 'r') || (line[0] == 'R');
-    const unsigned idlen = ext ? 8u : 3u;
+    const size_t idlen = id_digits(ext);
     if (len < (1u + idlen + 1u)) {
         return SLCAN_BAD_LENGTH;
     }
-    uint64_t id = 0, dlc = 0;
-    if (!slcan_get_hex(line + 1, idlen, &id) || !slcan_get_hex(line + 1 + idlen, 1u, &dlc)) {
+    uint64_t id = 0;
+    uint64_t dlc = 0;
+    if (!slcan_get_hex(&line[1], (unsigned)idlen, &id) || !slcan_get_hex(&line[1u + idlen], 1u, &dlc)) {
         return SLCAN_BAD_HEX;
     }
     if (ext ? (id > 0x1FFFFFFFu) : (id > 0x7FFu)) {
@@ -106,24 +107,25 @@ static slcan_bad_t parse_frame(const char *line, size_t len, slcan_cmd_t *cmd)
     if (dlc > 8u) {
         return SLCAN_BAD_LENGTH;
     }
-    const size_t want = 1u + idlen + 1u + (rtr ? 0u : (2u * (size_t)dlc));
+    const size_t data_digits = rtr ? (size_t)0 : ((size_t)2 * (size_t)dlc);
+    const size_t want = 1u + idlen + 1u + data_digits;
     if (len != want) {
         /* A hex digit short or over: the DLC and the data disagree. */
         for (size_t i = 1u + idlen + 1u; i < len; i++) {
-            if (hexval(line[i]) < 0) {
+            if (landd_hex_digit(line[i]) < 0) {
                 return SLCAN_BAD_HEX;
             }
         }
         return SLCAN_BAD_LENGTH;
     }
-    memset(&cmd->frame, 0, sizeof(cmd->frame));
+    (void)memset(&cmd->frame, 0, sizeof(cmd->frame));
     cmd->frame.id = (uint32_t)id;
     cmd->frame.flags = (uint8_t)((ext ? NODE_FRAME_EXT : 0u) | (rtr ? NODE_FRAME_RTR : 0u));
     cmd->frame.len = (uint8_t)dlc;
     if (!rtr) {
         for (unsigned i = 0; i < dlc; i++) {
             uint64_t byte = 0;
-            if (!slcan_get_hex(line + 1 + idlen + 1 + (2u * i), 2u, &byte)) {
+            if (!slcan_get_hex(&line[1u + idlen + 1u + (2u * (size_t)i)], 2u, &byte)) {
                 return SLCAN_BAD_HEX;
             }
             cmd->frame.data[i] = (uint8_t)byte;
@@ -135,7 +137,7 @@ static slcan_bad_t parse_frame(const char *line, size_t len, slcan_cmd_t *cmd)
 
 slcan_bad_t slcan_parse(const char *line, size_t len, slcan_cmd_t *cmd)
 {
-    memset(cmd, 0, sizeof(*cmd));
+    (void)memset(cmd, 0, sizeof(*cmd));
     if (len == 0u) {
         return SLCAN_BAD_UNKNOWN;
     }
@@ -149,7 +151,7 @@ slcan_bad_t slcan_parse(const char *line, size_t len, slcan_cmd_t *cmd)
         if (len != 17u) {
             return SLCAN_BAD_LENGTH;
         }
-        if (!slcan_get_hex(line + 1, 16u, &cmd->clock_us)) {
+        if (!slcan_get_hex(&line[1], 16u, &cmd->clock_us)) {
             return SLCAN_BAD_HEX;
         }
         cmd->kind = SLCAN_CMD_CLOCK;
@@ -157,28 +159,35 @@ slcan_bad_t slcan_parse(const char *line, size_t len, slcan_cmd_t *cmd)
     }
     case '!':
         cmd->kind = SLCAN_CMD_VENDOR;
-        cmd->text = line + 1;
+        cmd->text = &line[1];
         cmd->text_len = len - 1u;
         return SLCAN_BAD_NONE;
     case 'S':
-    case 'Z':
-        if ((len != 2u) || (line[1] < '0') || (line[1] > ((line[0] == 'S') ? '8' : '1'))) {
+    case 'Z': {
+        const int arg = (len == 2u) ? landd_hex_digit(line[1]) : -1;
+        int max = 1; /* Z0/Z1 timestamps */
+        if (line[0] == 'S') {
+            max = 8; /* S0..S8 bit rates */
+        }
+        if ((arg < 0) || (arg > max)) {
             return SLCAN_BAD_UNKNOWN;
         }
         cmd->kind = (line[0] == 'S') ? SLCAN_CMD_BITRATE : SLCAN_CMD_TIMESTAMP;
-        cmd->arg = (unsigned)(line[1] - '0');
+        cmd->arg = (unsigned)arg;
         return SLCAN_BAD_NONE;
+    }
     default:
         break;
     }
-    static const struct {
+    static const struct slcan_simple {
         char c;
         slcan_cmd_kind_t kind;
     } simple[] = {{'O', SLCAN_CMD_OPEN},    {'L', SLCAN_CMD_LISTEN},     {'C', SLCAN_CMD_CLOSE},
                   {'V', SLCAN_CMD_VERSION}, {'v', SLCAN_CMD_FW_VERSION}, {'N', SLCAN_CMD_SERIAL},
                   {'F', SLCAN_CMD_FLAGS}};
     for (size_t i = 0; i < (sizeof(simple) / sizeof(simple[0])); i++) {
-        if ((line[0] == simple[i].c) && (len == 1u)) {
+        const char c = simple[i].c;
+        if ((line[0] == c) && (len == 1u)) {
             cmd->kind = simple[i].kind;
             return SLCAN_BAD_NONE;
         }
@@ -202,23 +211,24 @@ size_t slcan_encode_frame(const node_frame_t *f, char *buf, size_t cap)
     if (f->len > 8u) {
         return 0;
     }
-    const unsigned idlen = ext ? 8u : 3u;
-    const size_t n = 1u + idlen + 1u + (rtr ? 0u : (2u * (size_t)f->len)) + 1u;
+    const size_t idlen = id_digits(ext);
+    const size_t data_digits = rtr ? (size_t)0 : ((size_t)2 * (size_t)f->len);
+    const size_t n = 1u + idlen + 1u + data_digits + 1u;
     if (n > cap) {
         return 0;
     }
     buf[0] = rtr ? (ext ? 'R' : 'r') : (ext ? 'T' : 't');
-    slcan_put_hex(buf + 1, ext ? (f->id & 0x1FFFFFFFu) : (f->id & 0x7FFu), idlen);
-    buf[1 + idlen] = (char)('0' + f->len);
+    slcan_put_hex(&buf[1], ext ? (f->id & 0x1FFFFFFFu) : (f->id & 0x7FFu), (unsigned)idlen);
+    slcan_put_hex(&buf[1u + idlen], f->len, 1u); /* 0-8: one digit */
     size_t p = 2u + idlen;
     if (!rtr) {
         for (unsigned i = 0; i < f->len; i++) {
-            slcan_put_hex(buf + p, f->data[i], 2u);
+            slcan_put_hex(&buf[p], f->data[i], 2u);
             p += 2u;
         }
     }
-    buf[p++] = '\r';
-    return p;
+    buf[p] = '\r';
+    return p + 1u;
 }
 
 const char *slcan_bad_name(slcan_bad_t b)

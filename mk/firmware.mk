@@ -50,7 +50,7 @@ $(FW_TEST_ELF): $(FW_TEST_OBJ) firmware/mps2_an386.ld
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
-FW_PREP_OBJ := $(HOST_OBJ) $(BUILD)/runtime/node/param_blob.o
+FW_PREP_OBJ := $(HOST_OBJ) $(BUILD)/runtime/node/param_blob.o $(BUILD)/runtime/node/landd_hex.o
 $(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/candump_line.c tools/candump_file.c $(FW_PREP_OBJ) \
                          $(BUILD)/liblandd.a $(FW_HEADERS) tools/candump_line.h tools/candump_file.h
 	@mkdir -p $(dir $@)
@@ -76,9 +76,9 @@ firmware-images: $(FW_ELF) $(FW_TEST_ELF)
 	$(CROSS_SIZE) $(FW_ELF) $(FW_TEST_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.
-$(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c $(FW_HEADERS)
+$(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c runtime/node/landd_hex.c $(FW_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c -lcmocka -o $@
+	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c runtime/node/landd_hex.c -lcmocka -o $@
 
 test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN and flash store (cmocka)
 	@tests/run-binaries $(FW_HOST_TESTS)

@@ -1,7 +1,7 @@
 /* A strict `candump -l` line reader: see candump_line.h. */
 #include "candump_line.h"
 
-#include "hex.h"
+#include "landd_hex.h"
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -80,11 +80,11 @@ candump_line_t candump_parse_line(const char *line, size_t len, node_frame_t *f,
     }
     const size_t id_start = i;
     uint32_t id = 0;
-    while ((i < len) && (host_hex_digit(line[i]) >= 0)) {
+    while ((i < len) && (landd_hex_digit(line[i]) >= 0)) {
         if ((i - id_start) == 8u) {
             return fail(why, "identifier longer than 8 hex digits");
         }
-        id = (id << 4) | (uint32_t)host_hex_digit(line[i]);
+        id = (id << 4) | (uint32_t)landd_hex_digit(line[i]);
         i++;
     }
     const size_t id_digits = i - id_start;
@@ -123,8 +123,8 @@ candump_line_t candump_parse_line(const char *line, size_t len, node_frame_t *f,
         return (i == len) ? CANDUMP_FRAME : fail(why, "text after the remote request");
     }
     while (i < len) {
-        const int hi = host_hex_digit(line[i]);
-        const int lo = ((i + 1u) < len) ? host_hex_digit(line[i + 1u]) : -1;
+        const int hi = landd_hex_digit(line[i]);
+        const int lo = ((i + 1u) < len) ? landd_hex_digit(line[i + 1u]) : -1;
         if ((hi < 0) || (lo < 0)) {
             return fail(why, "data is not pairs of hex digits");
         }

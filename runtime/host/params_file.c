@@ -1,7 +1,7 @@
 /* QGroundControl parameter file reader: see params_file.h for the format and why it is strict. */
 #include "params_file.h"
 
-#include "hex.h"
+#include "landd_hex.h"
 
 #include <errno.h>
 #include <math.h>
@@ -205,7 +205,7 @@ static bool check_crc(const char *covered, size_t covered_len, const char *hex, 
     uint32_t want = 0;
     bool ok = hex_len == 8u;
     for (size_t i = 0; ok && (i < hex_len); i++) {
-        const int d = host_hex_digit(hex[i]);
+        const int d = landd_hex_digit(hex[i]);
         ok = d >= 0;
         want = (want << 4) | (uint32_t)((d >= 0) ? d : 0);
     }

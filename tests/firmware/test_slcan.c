@@ -7,6 +7,7 @@
 
 #include <cmocka.h>
 
+#include "landd_hex.h"
 #include "slcan.h"
 
 static slcan_bad_t parse(const char *line, slcan_cmd_t *c)
@@ -253,9 +254,33 @@ static void test_encode_round_trip(void **state)
     assert_int_equal(slcan_encode_frame(&too_long, buf, sizeof(buf)), 0);
 }
 
+/* SLCAN's hex is the one parser's (runtime/node/landd_hex.c, which the host programs' candump
+ * and parameter file readers use too): every byte value reads the same through both. */
+static void test_hex_is_the_shared_parser(void **state)
+{
+    (void)state;
+    static const int want[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+    unsigned digits = 0;
+    for (int b = 0; b < 256; b++) {
+        const char c = (char)b;
+        uint64_t v = 99u;
+        const int d = landd_hex_digit(c);
+        assert_int_equal(slcan_get_hex(&c, 1u, &v), d >= 0);
+        if (d >= 0) {
+            assert_int_equal(v, (uint64_t)want[d]);
+            digits++;
+        }
+    }
+    assert_int_equal(digits, 22u); /* 0-9, a-f, A-F */
+    assert_int_equal(landd_hex_digit('f'), 15);
+    assert_int_equal(landd_hex_digit('F'), 15);
+    assert_int_equal(landd_hex_digit('g'), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hex_is_the_shared_parser),
         cmocka_unit_test(test_standard_frame),       cmocka_unit_test(test_extended_and_remote),
         cmocka_unit_test(test_bad_frames_by_cause),  cmocka_unit_test(test_commands),
         cmocka_unit_test(test_vendor_and_clock),     cmocka_unit_test(test_line_assembly),

@@ -1,6 +1,6 @@
 /*
  * The host programs' configuration (runtime/host/): the QGroundControl parameter file reader
- * (params_file.c), the command line (cli.c) and the one hex-digit parser (hex.c).
+ * (params_file.c), the command line (cli.c) and the one hex-digit parser (runtime/node/landd_hex.c).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "hex.h"
+#include "landd_hex.h"
 #include "landd_gen.h"
 #include "param_blob.h"
 #include "params_file.h"
@@ -382,7 +382,7 @@ static void test_hex_digit_knows_every_digit_and_nothing_else(void **st)
         const char *p = (c != 0) ? strchr("0123456789abcdef", ch) : NULL;
         const char *q = (c != 0) ? strchr("0123456789ABCDEF", ch) : NULL;
         const int want = (p != NULL) ? (int)(p - "0123456789abcdef") : (q != NULL) ? (int)(q - "0123456789ABCDEF") : -1;
-        assert_int_equal(host_hex_digit(ch), want);
+        assert_int_equal(landd_hex_digit(ch), want);
     }
 }
 
