@@ -33,7 +33,7 @@ static inline void board_quiesce(void)
 {
     board_irq_disable();
     *(volatile uint32_t *)0xE000E010u = 0u;          /* SYST_CSR: SysTick off */
-    *(volatile uint32_t *)0xE000ED04u = 1u << 25;    /* ICSR: PENDSTCLR */
+    *(volatile uint32_t *)0xE000ED04u = (uint32_t)1u << 25; /* ICSR: PENDSTCLR */
     *(volatile uint32_t *)0xE000E180u = 0xFFFFFFFFu; /* NVIC_ICER0 */
     *(volatile uint32_t *)0xE000E280u = 0xFFFFFFFFu; /* NVIC_ICPR0 */
 }

@@ -15,7 +15,7 @@ _Static_assert((FLASH_EMUL_PROGRAM_UNIT == 1u) || (FLASH_EMUL_PROGRAM_UNIT == 8u
                "the program unit of an STM32F4, L4/G4 or H7 style flash");
 
 /* The erase that is running: its page, when it started, how far it got. */
-static struct {
+static struct flash_erase {
     bool running;
     unsigned page;
     uint64_t start_us;
@@ -55,7 +55,7 @@ static void byte_op(void)
 static const uint8_t *page(void *ctx, unsigned p)
 {
     (void)ctx;
-    return __flash_start + (p * PAGE_SIZE);
+    return &__flash_start[p * PAGE_SIZE];
 }
 
 static int erase_start(void *ctx, unsigned p)
@@ -82,7 +82,7 @@ static int erase_poll(void *ctx)
     const uint64_t elapsed = clock_now_us() - er.start_us;
     const size_t due = (elapsed >= FLASH_EMUL_ERASE_US) ? PAGE_SIZE
                                                          : (size_t)((elapsed * PAGE_SIZE) / FLASH_EMUL_ERASE_US);
-    volatile uint8_t *pg = __flash_start + (er.page * PAGE_SIZE);
+    volatile uint8_t *pg = &__flash_start[er.page * PAGE_SIZE];
     for (; er.done < due; er.done++) {
         byte_op();
         pg[er.done] = 0xFFu;
@@ -108,7 +108,7 @@ static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_
         }
         programmed[p][u] = true;
     }
-    volatile uint8_t *dst = __flash_start + (p * PAGE_SIZE) + off;
+    volatile uint8_t *dst = &__flash_start[(p * PAGE_SIZE) + off];
     int rc = 0;
     for (size_t i = 0; i < len; i++) {
         byte_op();
@@ -120,10 +120,9 @@ static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_
     return rc;
 }
 
-static flash_dev_t dev;
-
 const flash_dev_t *flash_emul_dev(void (*wait)(void *ctx))
 {
+    static flash_dev_t dev;
     dev.ctx = NULL;
     dev.page_size = (PAGE_SIZE <= FLASH_EMUL_PAGE_MAX) ? PAGE_SIZE : 0u; /* 0: every save refused */
     dev.prog_unit = FLASH_EMUL_PROGRAM_UNIT;

@@ -76,41 +76,58 @@ static slcan_rx_t rx;
 
 static tx_queue_t txq;
 
-static struct {
-    bool open, listen_only;
-    bool replay, started;   /* replay mode; its clock has started (node_loop_init ran) */
+static struct fw_state {
+    bool open;
+    bool listen_only;
+    bool replay;            /* replay mode */
+    bool started;           /* its clock has started (node_loop_init ran) */
     bool from_memory;       /* the lines come from a replay stream in memory (replay_source.h) */
     bool cfg_failed;        /* a replay's configuration was refused: its frames are refused too */
     uint64_t clock_us;      /* replay clock */
     bool catching_up;       /* a clock line's backup steps are still being run */
+#if LANDD_FW_TEST_HOOKS
     unsigned catchup_done;  /* steps of it run so far (node_loop_advance_part) */
+#endif
     bool stamped;
     uint64_t stamp_us;      /* last '@' written */
-    uint8_t cfg[PARAM_BLOB_MAX];
+#if LANDD_FW_TEST_HOOKS
+    uint8_t cfg[PARAM_BLOB_MAX]; /* a replay's configuration blob ("!B") */
     size_t cfg_len;
-    uint32_t frames, closed, refused, tx, tx_failed, param_unserved, overruns_seen;
+#endif
+    uint32_t frames;
+    uint32_t closed;
+    uint32_t refused;
+    uint32_t tx;
+    uint32_t tx_failed;
+    uint32_t param_unserved;
+    uint32_t overruns_seen;
     wdog_reset_t reset;
 } s;
 
 /* ---- output -------------------------------------------------------------------------- */
 
-static void put_dec(char *buf, size_t *p, uint32_t v)
+static void put_dec(char *buf, size_t *p, uint32_t value)
 {
+    static const char digits[] = "0123456789";
     char t[10];
     unsigned n = 0;
+    uint32_t v = value;
     do {
-        t[n++] = (char)('0' + (v % 10u));
+        t[n] = digits[v % 10u];
+        n++;
         v /= 10u;
     } while (v != 0u);
     while (n > 0u) {
-        buf[(*p)++] = t[--n];
+        n--;
+        buf[*p] = t[n];
+        (*p)++;
     }
 }
 
 static void put_str(char *buf, size_t *p, const char *str)
 {
     const size_t n = strlen(str);
-    memcpy(buf + *p, str, n);
+    (void)memcpy(&buf[*p], str, n);
     *p += n;
 }
 
@@ -136,11 +153,12 @@ static void error_line(const char *why)
     put_str(buf, &p, "!E ");
     const size_t n = strlen(why);
     const size_t room = sizeof(buf) - p - 2u;
-    memcpy(buf + p, why, (n < room) ? n : room);
-    p += (n < room) ? n : room;
-    buf[p++] = '\r';
-    buf[p++] = '\a';
-    (void)uart_write(buf, p);
+    const size_t k = (n < room) ? n : room;
+    (void)memcpy(&buf[p], why, k);
+    p += k;
+    buf[p] = '\r';
+    buf[p + 1u] = '\a';
+    (void)uart_write(buf, p + 2u);
 }
 
 static void write_frame(const node_frame_t *f)
@@ -213,7 +231,6 @@ static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
     return flash_store_save(flash_emul_dev(flash_wait), blob, len);
 }
 
-static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
 #if LANDD_FW_TEST_HOOKS
 /* Replay has no store, as build/replay: a log's parameter sets are refused the same way. */
 static const node_port_t replay_port = {NULL, port_send, port_now_us, NULL, NULL};
@@ -230,7 +247,7 @@ static void on_event(void *ctx, const node_event_t *e)
         if (s.replay) {
             if (!s.stamped || (e->t_us != s.stamp_us)) {
                 buf[0] = '@';
-                slcan_put_hex(buf + 1, e->t_us, 16u);
+                slcan_put_hex(&buf[1], e->t_us, 16u);
                 buf[17] = '\r';
                 (void)uart_write(buf, STAMP_LEN);
                 s.stamped = true;
@@ -294,7 +311,7 @@ static void status_line(void)
     const uart_stats_t u = uart_stats();
     const counter_t lines[] = {{"lines", rx.lines}, {"frames", s.frames}, {"closed", s.closed},
                                {"refused", s.refused}};
-    counter_t bad[SLCAN_BAD_N_CAUSES - 1];
+    counter_t bad[(size_t)SLCAN_BAD_N_CAUSES - 1u];
     for (unsigned i = 1; i < (unsigned)SLCAN_BAD_N_CAUSES; i++) {
         bad[i - 1u].name = slcan_bad_name((slcan_bad_t)i);
         bad[i - 1u].value = rx.bad[i];
@@ -438,7 +455,7 @@ static void vendor(const char *t, size_t n)
         /* "!F" + a frame line: an error frame the controller reports (SLCAN has none of its
          * own); the node counts it and takes nothing from it, as from SocketCAN's. */
         slcan_cmd_t c;
-        if ((slcan_parse(t + 1, n - 1u, &c) != SLCAN_BAD_NONE) || (c.kind != SLCAN_CMD_FRAME)) {
+        if ((slcan_parse(&t[1], n - 1u, &c) != SLCAN_BAD_NONE) || (c.kind != SLCAN_CMD_FRAME)) {
             s.refused++;
             error_line("!F takes a frame");
             return;
@@ -569,9 +586,9 @@ static void line(const char *text, size_t len)
         /* Bit 3, data overrun: bytes the UART lost since the last F. */
         const uint32_t o = uart_stats().overruns;
         char buf[4] = {'F', '0', '0', '\r'};
-        slcan_put_hex(buf + 1, (o != s.overruns_seen) ? 0x08u : 0u, 2u);
+        slcan_put_hex(&buf[1], (o != s.overruns_seen) ? 0x08u : 0u, 2u);
         s.overruns_seen = o;
-        uart_write(buf, sizeof(buf));
+        (void)uart_write(buf, sizeof(buf));
         break;
     }
     case SLCAN_CMD_TIMESTAMP:
@@ -622,6 +639,7 @@ static bool may_take_input(void)
 
 int main(void)
 {
+    static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
     s.reset = wdog_reset_reason();
     clock_init();
     uart_init();

@@ -10,7 +10,12 @@
 
 #include "watchdog.h"
 
-extern uint32_t __data_start[], __data_end[], __data_load[], __bss_start[], __bss_end[], __stack_top[];
+extern uint32_t __data_start[];
+extern uint32_t __data_end[];
+extern uint32_t __data_load[];
+extern uint32_t __bss_start[];
+extern uint32_t __bss_end[];
+extern uint32_t __stack_top[];
 
 int main(void);
 void reset_handler(void);
@@ -25,11 +30,12 @@ void uart0_tx_handler(void);
 
 void reset_handler(void)
 {
-    CPACR |= (0xFu << 20); /* CP10 and CP11: full access */
+    CPACR |= ((uint32_t)0xFu << 20); /* CP10 and CP11: full access */
     __asm volatile("dsb\n\tisb" ::: "memory");
     const uint32_t *src = __data_load;
     for (uint32_t *dst = __data_start; dst < __data_end; dst++) {
-        *dst = *src++;
+        *dst = *src;
+        src++;
     }
     for (uint32_t *dst = __bss_start; dst < __bss_end; dst++) {
         *dst = 0u;
@@ -66,7 +72,7 @@ __attribute__((section(".vectors"), used)) static const vector_t vectors[16 + 32
     [12] = default_handler, /* DebugMonitor */
     [14] = default_handler, /* PendSV */
     [15] = systick_handler,
-    [16 + 0] = uart0_rx_handler,
+    [16] = uart0_rx_handler,
     [16 + 1] = uart0_tx_handler, [16 + 2] = default_handler, [16 + 3] = default_handler,
     [16 + 4] = default_handler, [16 + 5] = default_handler, [16 + 6] = default_handler,
     [16 + 7] = default_handler, [16 + 8] = default_handler, [16 + 9] = default_handler,

@@ -21,7 +21,8 @@
 typedef struct {
     node_frame_t f[TX_QUEUE_FRAMES];
     unsigned n;
-    uint32_t replaced, refused;
+    uint32_t replaced;
+    uint32_t refused;
 } tx_queue_t;
 
 typedef enum { TX_QUEUE_QUEUED = 0, TX_QUEUE_REPLACED, TX_QUEUE_FULL } tx_queue_result_t;

@@ -24,13 +24,16 @@
 
 /* Written by the interrupt only (head, lost, counters), read by the loop; tail the reverse. */
 static volatile uint16_t ring[UART_RX_RING];
-static volatile uint32_t head, tail;
+static volatile uint32_t head;
+static volatile uint32_t tail;
 static volatile bool lost;
-static volatile uint32_t rx_bytes, overruns;
+static volatile uint32_t rx_bytes;
+static volatile uint32_t overruns;
 
 /* Transmit ring: the loop writes head (interrupts off), the TX interrupt moves tail. */
 static volatile uint8_t tx_ring[UART_TX_RING];
-static volatile uint32_t tx_head, tx_tail;
+static volatile uint32_t tx_head;
+static volatile uint32_t tx_tail;
 static volatile uint32_t tx_dropped;
 
 void uart0_rx_handler(void);
@@ -38,9 +41,11 @@ void uart0_tx_handler(void);
 
 void uart_init(void)
 {
-    head = tail = 0u;
+    head = 0u;
+    tail = 0u;
     lost = false;
-    tx_head = tx_tail = 0u;
+    tx_head = 0u;
+    tx_tail = 0u;
     /* The divider matters to real hardware only: QEMU's model sends and receives as fast as
      * its character backend does (no baud-rate throttling), which is what replay wants. */
     UART_BAUDDIV = BOARD_SYSCLK_HZ / 115200u;
@@ -112,7 +117,8 @@ void uart0_tx_handler(void)
 
 size_t uart_tx_room(void)
 {
-    return UART_TX_RING - (size_t)(tx_head - tx_tail);
+    const uint32_t used = tx_head - tx_tail;
+    return UART_TX_RING - (size_t)used;
 }
 
 bool uart_tx_idle(void)

@@ -77,11 +77,12 @@ fuzz-bins: $(FUZZ_TARGETS) $(FUZZ_BUILD)/fuzz_node_e2e $(FUZZ_BUILD)/seeds/stamp
 fuzz: deps fuzz-bins ## libFuzzer targets, FUZZ_SECONDS each
 	FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) tests/fuzz/run
 
-# cppcheck (MISRA C:2012 addon) and clang-tidy: zero findings in runtime/core and gen/,
-# deviations justified in scripts/lint/misra-deviations.xml; runtime/linux reported.
+# cppcheck (MISRA C:2012 addon) and clang-tidy: zero findings in runtime/core, runtime/node
+# and gen/, and (cppcheck) in firmware/ less its test-only files (FW_TEST_ONLY_SRC,
+# mk/firmware.mk); deviations justified in scripts/lint/misra-deviations.xml; runtime/linux reported.
 .PHONY: lint
 lint: ## cppcheck (MISRA addon) and clang-tidy: zero findings where gated
-	scripts/lint/run
+	FW_TEST_ONLY_SRC="$(FW_TEST_ONLY_SRC)" scripts/lint/run
 
 # make test runs test-hardening-host (about 3.5 minutes), then test-bus, which runs the
 # vcan part of test-vcan-asan in the VM boot of the plain vcan suite.
