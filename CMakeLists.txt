@@ -80,14 +80,22 @@ if(LANDD_GENERATE)
   foreach(v IN LISTS landd_all_vehicles)
     list(APPEND landd_gen_outputs "${landd_gen}/landd_vehicle_${v}.c")
   endforeach()
+  # The generator leaves a file it would write the same untouched (so that nothing
+  # recompiles), so the generated files cannot be the rule's outputs: they would stay older
+  # than an edited spec file and the rule would run at every build. A stamp written after
+  # each run is the output; the files are its byproducts, and only landd_generate runs it
+  # (a rule listed by several targets runs once for each of them).
+  set(landd_gen_stamp "${CMAKE_CURRENT_BINARY_DIR}/landd_generate.stamp")
   add_custom_command(
-    OUTPUT ${landd_gen_outputs}
+    OUTPUT "${landd_gen_stamp}"
+    BYPRODUCTS ${landd_gen_outputs}
     COMMAND "${Python3_EXECUTABLE}" -m generator --spec "${landd_spec}" --out "${landd_gen}"
+    COMMAND "${CMAKE_COMMAND}" -E touch "${landd_gen_stamp}"
     WORKING_DIRECTORY "${landd_root}"
     DEPENDS ${landd_spec_files} ${landd_generator_files}
     COMMENT "landd: generating tables and codecs from ${landd_spec}"
     VERBATIM)
-  add_custom_target(landd_generate DEPENDS ${landd_gen_outputs})
+  add_custom_target(landd_generate DEPENDS "${landd_gen_stamp}")
 endif()
 
 # --- the libraries -------------------------------------------------------------------------
