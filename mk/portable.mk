@@ -67,13 +67,30 @@ cross-selftest: $(CROSS_BAD_OBJ)
 	    echo "cross: check-no-static missed tests/cross/bad_static.c" >&2; exit 1; fi
 	@echo "cross: both checks catch their bad example"
 
-cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest
+cross-build: $(CROSS_OBJ) $(CROSS_ELF) cross-selftest $(if $(filter-out mc,$(CROSS_LINK_VEHICLES)),,porting-figures-selftest)
 	$(CROSS_SIZE) -t $(CROSS_OBJ)
 	NM=$(CROSS_NM) scripts/cross/check-no-static $(CROSS_OBJ)
 	NM=$(CROSS_NM) scripts/cross/check-no-double $(CROSS_OBJ) $(CROSS_ELF)
 	$(CROSS_SIZE) $(CROSS_ELF)
 	@echo "cross: link check of core + $(CROSS_LINK_VEHICLES) + node, by part (bytes):"
 	@$(PYTHON) scripts/cross/size-report $(CROSS_LINK_DIR)/landd-link-check.map
+	$(if $(filter mc,$(CROSS_LINK_VEHICLES)),$(if $(filter-out mc,$(CROSS_LINK_VEHICLES)),,$(PORTING_FIGURES) --check docs/porting.md $(CROSS_LINK_DIR)))
+
+# docs/porting.md's figures (vehicles and their -DLANDD_OMIT_* flags, the library functions
+# linked, sizes) from the link check of core + mc + node: written by make porting-figures,
+# checked by make cross (above), which fails when the doc and the build differ. The check
+# first proves on a copy of the doc with one figure changed that it catches a drift.
+PORTING_FIGURES = NM=$(CROSS_NM) CC=$(CROSS_CC) GEN=$(GEN) $(PYTHON) scripts/cross/porting-figures
+.PHONY: porting-figures porting-figures-selftest
+porting-figures: $(BUILD)/cross-link/mc/landd-link-check.elf ## write docs/porting.md's figures (flags, libraries, sizes) from make cross's link check
+	$(PORTING_FIGURES) docs/porting.md $(BUILD)/cross-link/mc
+
+porting-figures-selftest: $(CROSS_ELF)
+	@mkdir -p $(BUILD)/cross/selftest
+	@sed 's/`node_loop_t` is [0-9]* bytes/`node_loop_t` is 1 bytes/' docs/porting.md > $(BUILD)/cross/selftest/porting.md
+	@if $(PORTING_FIGURES) --check $(BUILD)/cross/selftest/porting.md $(CROSS_LINK_DIR) >/dev/null 2>&1; then \
+	    echo "cross: porting-figures --check missed a changed node_loop_t size" >&2; exit 1; fi
+	@echo "cross: porting-figures --check catches a drifted figure"
 
 # The C++ check: built with the host C++ compiler (make's CXX, g++) against the host objects
 # of the C build.
