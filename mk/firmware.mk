@@ -47,6 +47,20 @@ $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
 $(FW_TEST_ELF): $(FW_TEST_OBJ) firmware/mps2_an386.ld
 	$(FW_CROSS_CC) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(FW_TEST_OBJ) -lm -o $@
 
+# The test image with the other program units (1: STM32F4, 16: H7) for the QEMU torn-save
+# tests: only the emulated flash driver depends on the unit (flash_store.c reads it from the
+# driver), so only it is compiled again.
+FW_EXTRA_UNITS := 1 16
+FW_TEST_UNIT_ELFS := $(foreach u,$(FW_EXTRA_UNITS),$(FW_BUILD)/landd-fw-test-unit$(u).elf)
+FW_TEST_OBJ_NO_FLASH := $(filter-out %/flash_emul.o,$(FW_TEST_OBJ))
+.SECONDARY: $(foreach u,$(FW_EXTRA_UNITS),$(FW_BUILD)/obj-test-unit$(u)/firmware/flash_emul.o)
+$(FW_BUILD)/obj-test-unit%/firmware/flash_emul.o: firmware/flash_emul.c $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(FW_CROSS_CC) $(FW_CFLAGS) -DLANDD_FW_TEST_HOOKS=1 -UFLASH_EMUL_PROGRAM_UNIT -DFLASH_EMUL_PROGRAM_UNIT=$*u -c $< -o $@
+
+$(FW_BUILD)/landd-fw-test-unit%.elf: $(FW_TEST_OBJ_NO_FLASH) $(FW_BUILD)/obj-test-unit%/firmware/flash_emul.o firmware/mps2_an386.ld
+	$(FW_CROSS_CC) $(FW_LDFLAGS) $(filter %.o,$^) -lm -o $@
+
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
@@ -71,8 +85,8 @@ firmware: ## the firmware images (flight, test) for QEMU mps2-an386 and the repl
 	@scripts/install-deps cross
 	$(MAKE) --no-print-directory firmware-images $(FW_BUILD)/replay $(FW_BUILD)/replay-prep
 
-firmware-images: $(FW_ELF) $(FW_TEST_ELF)
-	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF)
+firmware-images: $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS)
+	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS)
 	$(CROSS_SIZE) $(FW_ELF) $(FW_TEST_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.

@@ -188,7 +188,16 @@ class Slcan:
         self.bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
         # A set's reply waits for its save, whose erase (0.6 s, flash_emul.h) outlasts the
         # client's default timeout: a retry would send the set twice.
-        return Client(self.bus, reply_timeout=3.0)
+        client = Client(self.bus, reply_timeout=3.0)
+        bus, plain_set = self.bus, client.set
+
+        def set_disarmed(*args, **kw):
+            # The status again before each set: on a loaded machine the one sent at the start
+            # can be stale by then, and the node refuses a set without a fresh disarmed status.
+            bus.send(vehicle_status_disarmed())
+            return plain_set(*args, **kw)
+        client.set = set_disarmed
+        return client
 
     def __exit__(self, *exc):
         self.bus.shutdown()
@@ -216,21 +225,44 @@ def test_parameter_set_survives_reset():
             assert c.get(PARAM).value == before + 3.0
 
 
-# A save of one parameter with the image's 8-byte program unit (FW_FLASH_UNIT): erase a 2 KiB
-# page, then program the 32-byte blob, the header's 12 bytes in 16 and its 4-byte magic in 8:
-# 2104 byte operations (firmware/flash_store.h). The erase takes 0.6 s, beyond the watchdog's
-# period: a save that did not serve the watchdog meanwhile would reset the board.
-SAVE_OPS = 2048 + 32 + 16 + 8
-MAGIC_SHORT = 2048 + 32 + 16 + 3  # the magic's last byte not in (its unit's padding is 0xFF already)
+# A save of one parameter: erase a 2 KiB page, then program the 32-byte blob, the header's
+# 12 bytes and the 4-byte magic, each rounded up to whole program units (firmware/flash_store.h):
+# 2104 byte operations with the default 8-byte unit (FW_FLASH_UNIT). The erase takes 0.6 s,
+# beyond the watchdog's period: a save that did not serve the watchdog meanwhile would reset
+# the board. The images with the other units (landd-fw-test-unit1/16.elf, mk/firmware.mk)
+# are cut at the magic, where the unit matters.
+ERASE_OPS = 2048
 
 
-@pytest.mark.parametrize("cut", [1024, 2048 + 16, MAGIC_SHORT, SAVE_OPS])
-def test_torn_save_is_ignored_whole(cut):
+def units(n, unit):
+    return -(-n // unit) * unit
+
+
+def save_ops(unit):
+    return ERASE_OPS + units(32, unit) + units(12, unit) + units(4, unit)
+
+
+def magic_short(unit):
+    """The magic's last byte not in (its unit's padding is 0xFF already)."""
+    return ERASE_OPS + units(32, unit) + units(12, unit) + 3
+
+
+def unit_elf(unit):
+    return ELF if unit == 8 else ELF.replace(".elf", f"-unit{unit}.elf")
+
+
+TORN = [(8, ERASE_OPS // 2), (8, ERASE_OPS + 16), (8, magic_short(8)), (8, save_ops(8))] + \
+       [(u, c) for u in (1, 16) for c in (magic_short(u), save_ops(u))]
+
+
+@pytest.mark.parametrize("unit,cut", TORN)
+def test_torn_save_is_ignored_whole(unit, cut):
     """A power cut in the middle of the second save (the firmware resets after `cut` flash
     byte operations): after the restart the first value is in effect, whole; only a save
     that got to its last byte gives the second."""
     from landtools.paramclient import ProtocolError
-    with Firmware(elf=ELF) as fw:
+    total = save_ops(unit)
+    with Firmware(elf=unit_elf(unit)) as fw:
         with Slcan(fw) as c:
             first = c.get(PARAM).value + 3.0
             assert c.set(PARAM, first).ok
@@ -238,18 +270,18 @@ def test_torn_save_is_ignored_whole(cut):
         with Slcan(fw) as c:
             try:
                 second = c.set(PARAM, first + 2.0)
-                assert cut >= SAVE_OPS and second.ok, second
+                assert cut >= total and second.ok, second
             except ProtocolError:  # no reply: the board reset in the middle of the save
-                assert cut < SAVE_OPS
+                assert cut < total
         st = fw.status()
-        if cut < SAVE_OPS:
+        if cut < total:
             assert (st["reset"], st["boots"]) == ("reset", "2"), st
         else:
             status_ok(st)
             fw.send(b"!X\r")
             fw.wait_boot()
         with Slcan(fw) as c:
-            assert c.get(PARAM).value == (first if cut < SAVE_OPS else first + 2.0)
+            assert c.get(PARAM).value == (first if cut < total else first + 2.0)
 
 
 def drain_to_reply(fw, timeout=120.0):
