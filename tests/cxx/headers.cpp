@@ -7,6 +7,7 @@
 #include "landd_codec.h"
 #include "landd_dronecan.h"
 #include "landd_e2e.h"
+#include "landd_hex.h"
 #include "landd_frames.h"
 #include "landd_gen.h"
 #include "landd_limits.h"
@@ -53,6 +54,8 @@ int main()
     expect(landd_raw_mask(12u) == 0xFFFu, "landd_raw_mask");
     const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
     expect((landd_crc8_j1850(0xFFu, check, 9u) ^ 0xFFu) == 0x4Bu, "landd_crc8_j1850 check value");
+    // landd_hex.h
+    expect((landd_hex_digit('b') == 11) && (landd_hex_digit('x') == -1), "landd_hex_digit");
     // landd_frames.h, landd_param_proto.h
     expect(landd_frame_lookup(LANDD_FRAME_LOCAL_VELOCITY_ID, false) == LANDD_FRAME_LOCAL_VELOCITY, "landd_frame_lookup");
     expect(landd_pp_name_crc[0] != 0u, "landd_pp_name_crc");
