@@ -81,21 +81,29 @@ if(LANDD_GENERATE)
   foreach(v IN LISTS landd_all_vehicles)
     list(APPEND landd_gen_outputs "${landd_gen}/landd_vehicle_${v}.c")
   endforeach()
+  # The generator leaves a file it would write the same untouched (so that nothing
+  # recompiles), so the generated files cannot be the rule's outputs: they would stay older
+  # than an edited spec file and the rule would run at every build. A stamp written after
+  # each run is the output; the files are its byproducts, and only landd_generate runs it
+  # (a rule listed by several targets runs once for each of them).
+  set(landd_gen_stamp "${CMAKE_CURRENT_BINARY_DIR}/landd_generate.stamp")
   add_custom_command(
-    OUTPUT ${landd_gen_outputs}
+    OUTPUT "${landd_gen_stamp}"
+    BYPRODUCTS ${landd_gen_outputs}
     COMMAND "${Python3_EXECUTABLE}" -m generator --spec "${landd_spec}" --out "${landd_gen}"
+    COMMAND "${CMAKE_COMMAND}" -E touch "${landd_gen_stamp}"
     WORKING_DIRECTORY "${landd_root}"
     DEPENDS ${landd_spec_files} ${landd_generator_files}
     COMMENT "landd: generating tables and codecs from ${landd_spec}"
     VERBATIM)
-  add_custom_target(landd_generate DEPENDS ${landd_gen_outputs})
+  add_custom_target(landd_generate DEPENDS "${landd_gen_stamp}")
 endif()
 
 # --- the libraries -------------------------------------------------------------------------
 set(landd_core_headers runtime/core/landd.h runtime/core/landd_codec.h runtime/core/landd_e2e.h runtime/core/landd_cmac.h)
 set(landd_node_headers runtime/node/node.h runtime/node/node_loop.h runtime/node/node_port.h
-    runtime/node/param_blob.h runtime/node/param_proto.h runtime/node/node_dc.h runtime/node/node_dc_svc.h
-    runtime/dronecan/dronecan_transport.h)
+    runtime/node/param_blob.h runtime/node/param_proto.h runtime/node/param_secure.h runtime/node/node_dc.h
+    runtime/node/node_dc_svc.h runtime/node/landd_hex.h runtime/dronecan/dronecan_transport.h)
 
 function(landd_options target)
   set_target_properties(${target} PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -122,7 +130,8 @@ if(LANDD_GENERATE)
 endif()
 
 add_library(landd_node STATIC runtime/node/node.c runtime/node/node_loop.c runtime/node/param_blob.c
-            runtime/node/param_proto.c runtime/node/node_dc.c runtime/node/node_dc_out.c runtime/node/node_dc_svc.c
+            runtime/node/param_proto.c runtime/node/param_secure.c runtime/node/landd_hex.c
+            runtime/node/node_dc.c runtime/node/node_dc_out.c runtime/node/node_dc_svc.c
             runtime/dronecan/dronecan_transport.c
             ${landd_node_headers})
 add_library(landd::node ALIAS landd_node)

@@ -18,6 +18,9 @@ FW_INC = -Iruntime/core -I$(GEN) -Iruntime/node -Iruntime/dronecan -Ifirmware
 # make cross's gates: -Wdouble-promotion here, no double helper in the ELFs (below).
 FW_CFLAGS = $(STRICT) -Wdouble-promotion $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-math-errno -ffunction-sections \
             -fdata-sections $(FW_INC)
+# The emulated flash's program unit (firmware/flash_emul.h): 1, 8 (the default) or 16.
+FW_FLASH_UNIT ?= 8
+FW_CFLAGS += -DFLASH_EMUL_PROGRAM_UNIT=$(FW_FLASH_UNIT)u
 FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
 FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 # Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).
@@ -44,10 +47,24 @@ $(FW_ELF): $(FW_OBJ) firmware/mps2_an386.ld
 $(FW_TEST_ELF): $(FW_TEST_OBJ) firmware/mps2_an386.ld
 	$(FW_CROSS_CC) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(FW_TEST_OBJ) -lm -o $@
 
+# The test image with the other program units (1: STM32F4, 16: H7) for the QEMU torn-save
+# tests: only the emulated flash driver depends on the unit (flash_store.c reads it from the
+# driver), so only it is compiled again.
+FW_EXTRA_UNITS := 1 16
+FW_TEST_UNIT_ELFS := $(foreach u,$(FW_EXTRA_UNITS),$(FW_BUILD)/landd-fw-test-unit$(u).elf)
+FW_TEST_OBJ_NO_FLASH := $(filter-out %/flash_emul.o,$(FW_TEST_OBJ))
+.SECONDARY: $(foreach u,$(FW_EXTRA_UNITS),$(FW_BUILD)/obj-test-unit$(u)/firmware/flash_emul.o)
+$(FW_BUILD)/obj-test-unit%/firmware/flash_emul.o: firmware/flash_emul.c $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(FW_CROSS_CC) $(FW_CFLAGS) -DLANDD_FW_TEST_HOOKS=1 -UFLASH_EMUL_PROGRAM_UNIT -DFLASH_EMUL_PROGRAM_UNIT=$*u -c $< -o $@
+
+$(FW_BUILD)/landd-fw-test-unit%.elf: $(FW_TEST_OBJ_NO_FLASH) $(FW_BUILD)/obj-test-unit%/firmware/flash_emul.o firmware/mps2_an386.ld
+	$(FW_CROSS_CC) $(FW_LDFLAGS) $(filter %.o,$^) -lm -o $@
+
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
-FW_PREP_OBJ := $(HOST_OBJ) $(BUILD)/runtime/node/param_blob.o
+FW_PREP_OBJ := $(HOST_OBJ) $(BUILD)/runtime/node/param_blob.o $(BUILD)/runtime/node/landd_hex.o
 $(FW_BUILD)/replay-prep: firmware/host/replay_prep.c firmware/slcan.c tools/candump_line.c tools/candump_file.c $(FW_PREP_OBJ) \
                          $(BUILD)/liblandd.a $(FW_HEADERS) tools/candump_line.h tools/candump_file.h
 	@mkdir -p $(dir $@)
@@ -68,14 +85,14 @@ firmware: ## the firmware images (flight, test) for QEMU mps2-an386 and the repl
 	@scripts/install-deps cross
 	$(MAKE) --no-print-directory firmware-images $(FW_BUILD)/replay $(FW_BUILD)/replay-prep
 
-firmware-images: $(FW_ELF) $(FW_TEST_ELF)
-	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF)
+firmware-images: $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS)
+	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS)
 	$(CROSS_SIZE) $(FW_ELF) $(FW_TEST_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.
-$(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c $(FW_HEADERS)
+$(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c runtime/node/landd_hex.c $(FW_HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c -lcmocka -o $@
+	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c runtime/node/landd_hex.c -lcmocka -o $@
 
 test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN and flash store (cmocka)
 	@tests/run-binaries $(FW_HOST_TESTS)
