@@ -13,6 +13,7 @@ COMMANDS = {
     "monitor": ("monitor", "landmon: live view of a landd node on a CAN bus, or of captures"),
     "plot": ("plot", "landplot: a capture to a PNG timeline of states and inputs"),
     "param": ("param", "landparam: get, set and list a running node's parameters over CAN"),
+    "key": ("key", "the keys of secured parameter sets: generate, provision into a node's key store"),
     "flight": ("flight", "the built-in scripted flights: list, log (candump -l), play"),
     "ulog2can": ("ulog2can", "a PX4 ULog to landd's input frames (candump -l log, or played)"),
     "replay": ("replay", "every PX4 log of a folder through landd, compared with PX4's detector"),

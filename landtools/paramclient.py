@@ -3,13 +3,19 @@
 Requests and replies are packed and decoded by cantools from gen/landd_params.dbc; the
 parameter names are that DBC's value table of `index` (spec/params.yaml order), and each
 request carries the low byte of the CRC-32 of the name, so a node built from another spec
-refuses rather than changing the wrong parameter."""
+refuses rather than changing the wrong parameter.
+
+Where the spec secures sets (param_protocol.secure, docs/security.md), a set is followed by
+its authentication frame, signed with the key file's key (secure.py), and the node's reply
+counts only once its own authentication frame verifies: an unsigned or forged reply is
+ignored, as if it never came."""
 import itertools
 import time
 import zlib
 from dataclasses import dataclass
 from typing import Optional
 
+from . import secure
 from .spec import Spec, load
 
 REPLY_TIMEOUT_S = 0.5
@@ -38,7 +44,7 @@ def name_crc(name: str) -> int:
 
 
 class Client:
-    def __init__(self, bus, spec: Optional[Spec] = None):
+    def __init__(self, bus, spec: Optional[Spec] = None, key_file=None):
         spec = spec or load()
         if spec.params_db is None:
             raise FileNotFoundError(f"{spec.dbc.with_name('landd_params.dbc')}: no parameter protocol DBC (make gen)")
@@ -52,6 +58,11 @@ class Client:
         self.params = spec.params
         self.rules = spec.rules
         self._seq = itertools.count(1)
+        self.layouts = secure.layouts(spec.param_protocol)
+        if key_file is not None and self.layouts is None:
+            raise secure.SecureError(f"{key_file}: the spec does not secure parameter sets (param_protocol.secure): "
+                                   "no key is used; drop --key-file")
+        self.sender = secure.Sender(key_file) if key_file is not None else None
 
     def resolve(self, key: str) -> int:
         if key.isdigit():
@@ -68,12 +79,31 @@ class Client:
         fields = dict(fields, seq=seq)
         import can
         data = self.req.encode(fields, strict=False)
+        signed = self.sender is not None and int(fields["op"]) == self._op("set")
         for _ in range(RETRIES):
             self.bus.send(can.Message(arbitration_id=self.req.frame_id, is_extended_id=False, data=data))
+            if signed:
+                # A fresh value each try: the node refuses one it has seen.
+                lay = self.layouts["set_request"]
+                auth = secure.auth_frame(self.sender.key, lay, self.req.frame_id, data, self.sender.next_request())
+                self.bus.send(can.Message(arbitration_id=lay.auth_id, is_extended_id=False, data=auth))
             end = time.monotonic() + REPLY_TIMEOUT_S
+            held = None               # a reply awaiting its authentication frame
             while time.monotonic() < end:
                 m = self.bus.recv(timeout=max(0.0, end - time.monotonic()))
-                if m is None or m.arbitration_id != self.rep.frame_id or m.is_extended_id:
+                if m is None or m.is_extended_id:
+                    continue
+                if signed and held is not None and m.arbitration_id == self.layouts["set_reply"].auth_id:
+                    r, raw = held
+                    held = None
+                    lay = self.layouts["set_reply"]
+                    fv = secure.verify(self.sender.key, lay, self.rep.frame_id, raw, bytes(m.data),
+                                       self.sender.reply_last)
+                    if fv is not None:
+                        self.sender.accept_reply(fv)
+                        return r
+                    continue          # forged or replayed: as if it never came
+                if m.arbitration_id != self.rep.frame_id:
                     continue
                 v = self.rep.decode(bytes(m.data), decode_choices=False)
                 if int(v["seq"]) != seq or int(v["op"]) != int(fields["op"]):
@@ -81,7 +111,15 @@ class Client:
                 status = self.rep.get_signal_by_name("status").choices.get(int(v["status"]), int(v["status"]))
                 op = self.rep.get_signal_by_name("op").choices.get(int(v["op"]), int(v["op"]))
                 i = int(v["index"])
-                return Reply(str(op), i, self.names.get(i, f"#{i}"), str(status), float(v["value"]))
+                r = Reply(str(op), i, self.names.get(i, f"#{i}"), str(status), float(v["value"]))
+                if signed and r.status != "no_key":
+                    held = (r, bytes(m.data))
+                    continue
+                return r              # a node without a key cannot sign its no_key: said unauthenticated
+        if signed:
+            raise ProtocolError(f"no authenticated reply from landd to a signed set after {RETRIES} tries: "
+                                "landd drops a set signed with another key or replayed, and its reply counts "
+                                "only with a valid signature (is --key-file the node's key? is landd on this bus?)")
         raise ProtocolError(f"no reply from landd to {self.req.name} (op {fields['op']}) "
                             f"after {RETRIES} tries; is landd running on this bus?")
 
@@ -96,8 +134,14 @@ class Client:
         self.resolve(key)             # a typo is reported here, not as the node's unknown_name
         return self._exchange(dict(op=self._op("get_by_name"), index=0, check=0, name_crc=name_crc(key)))
 
+    def check_can_set(self):
+        if self.layouts is not None and self.sender is None:
+            raise secure.SecureError("the spec secures parameter sets (docs/security.md): give --key-file KEYFILE, "
+                                     "the node's key")
+
     def set(self, key: str, value: float) -> Reply:
         i = self.resolve(key)
+        self.check_can_set()
         return self._exchange(dict(op=self._op("set"), index=i, check=name_crc(self.names[i]) & 0xFF,
                                    value=float(value)))
 
@@ -113,6 +157,8 @@ class Client:
             "no_store": "landd runs without --param-store: the value would not survive a restart",
             "store_failed": "landd could not write its parameter store: nothing changed",
             "name_check": "landd was built from another spec (parameter names differ)",
+            "no_key": "landd has no key provisioned, or another key ID (landd --provision-key; "
+                      "an unauthenticated reply: a node without a key cannot sign)",
         }.get(r.status) or self.rules.get(r.status) or r.status
         if r.status in self.rules:
             why = f"{r.status[5:]}: {why}"

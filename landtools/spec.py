@@ -54,6 +54,7 @@ class Spec:
     signals: Dict[str, Dict[str, Signal]]   # frame name -> signal name -> facts, in DBC order
     e2e: Dict[str, E2EConfig] = field(default_factory=dict)   # protected frames
     params_db: object = None       # cantools database of gen/landd_params.dbc (parameter protocol)
+    param_protocol: Dict[str, object] = field(default_factory=dict)   # spec/frames.yaml param_protocol
     spec_dir: Optional[Path] = None
     dbc: Optional[Path] = None
 
@@ -119,7 +120,8 @@ def load(dbc: Optional[Path] = None, spec_dir: Optional[Path] = None) -> Spec:
     db = cantools.database.load_file(str(dbc), strict=False)
     outputs = y("landd.yaml")["outputs"]
     groups = y("inputs.yaml")["groups"]
-    frames = y("frames.yaml")["frames"]
+    frames_yaml = y("frames.yaml")
+    frames = frames_yaml["frames"]
     params = y("params.yaml")
     valid_by = {s: d["valid_by"] for g in groups.values() for s, d in g.get("signals", {}).items()
                 if d.get("valid_by")}
@@ -139,6 +141,7 @@ def load(dbc: Optional[Path] = None, spec_dir: Optional[Path] = None) -> Spec:
                 rules={f"rule_{r['name']}": r["reason"] for r in params.get("rules", [])},
                 signals=signals, e2e=e2e_configs(frames),
                 params_db=cantools.database.load_file(str(pdbc)) if pdbc.is_file() else None,
+                param_protocol=dict(frames_yaml.get("param_protocol") or {}),
                 spec_dir=Path(spec_dir), dbc=Path(dbc))
 
 

@@ -13,7 +13,7 @@ NODE_HEADERS := $(wildcard runtime/linux/*.h) $(HOST_HEADERS) $(PNODE_HEADERS)
 # The node without runtime/linux: build/replay, and the tests that configure a detector
 # through the command line.
 NODE_TEST_OBJ := $(PNODE_OBJ) $(HOST_OBJ)
-LINUX_TEST_OBJ := $(HOST_OBJ) $(BUILD)/runtime/linux/params_store.o $(PNODE_OBJ)
+LINUX_TEST_OBJ := $(HOST_OBJ) $(BUILD)/runtime/linux/params_store.o $(BUILD)/runtime/linux/key_store.o $(PNODE_OBJ)
 LINUX_TEST_SRC := $(sort $(wildcard tests/linux/test_*.c))
 LINUX_TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(LINUX_TEST_SRC))
 .PHONY: node unit test-unit

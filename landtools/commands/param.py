@@ -5,6 +5,12 @@
     landtools param --iface vcan0 set COM_DISARM_LAND 3.5
     landtools param --iface vcan0 save vehicle.params    # every parameter, a QGroundControl file
     landtools param --iface vcan0 load vehicle.params    # set each of a QGC file's landd parameters
+    landtools param --iface vcan0 --key-file vehicle.key set COM_DISARM_LAND 3.5   # secured sets
+
+Where the spec secures sets (docs/security.md), set and load sign each set with
+--key-file's key (landtools key generate; the node holds the same key, landtools key
+provision) and count a reply only once its signature verifies; the sender's freshness
+counter is kept in KEYFILE.fresh beside it.
 
 A set is checked by landd like any parameter change (range, whole numbers, the
 cross-parameter rules), only while the vehicle is disarmed, and kept in landd's
@@ -21,7 +27,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .. import canbus, checkout, paramclient, spec as landspec
+from .. import canbus, checkout, paramclient, secure, spec as landspec
 from ..px4log import params as qgc
 
 
@@ -31,6 +37,7 @@ def main(argv=None):
     ap.add_argument("--dbc", type=Path, help="landd's DBC (default: gen/landd.dbc of the landd clone, else the package's copy; "
                     "landd_params.dbc is read from beside it)")
     ap.add_argument("--spec", type=Path, help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
+    ap.add_argument("--key-file", type=Path, help="sign sets with this key file (secured sets, docs/security.md)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="every parameter and its value")
     g = sub.add_parser("get", help="one parameter, by name or index")
@@ -67,12 +74,18 @@ def main(argv=None):
         print(f"landparam: {a.file}: no such folder to write it in", file=sys.stderr)
         return 2
     try:
+        if a.cmd in ("set", "load"):
+            paramclient.Client(None, spec, a.key_file).check_can_set()   # a missing key: said before the bus opens
+    except secure.SecureError as e:
+        print(f"landparam: {e}", file=sys.stderr)
+        return 2
+    try:
         bus = canbus.open_bus(a)
     except Exception as e:            # python-can raises many kinds; all mean "no bus"
         print(f"landparam: {canbus.describe(a)}: {e}", file=sys.stderr)
         return 3
     try:
-        c = paramclient.Client(bus, spec)
+        c = paramclient.Client(bus, spec, a.key_file if a.cmd in ("set", "load") else None)
         if a.cmd == "list":
             for i in sorted(c.names):
                 r = c.get(str(i))
@@ -102,6 +115,9 @@ def main(argv=None):
         return 0
     except KeyError as e:
         print(f"landparam: {e.args[0]}", file=sys.stderr)
+        return 2
+    except secure.SecureError as e:
+        print(f"landparam: {e}", file=sys.stderr)
         return 2
     except paramclient.ProtocolError as e:
         print(f"landparam: {e}", file=sys.stderr)

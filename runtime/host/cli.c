@@ -11,8 +11,9 @@ void cli_print_help(FILE *f)
 {
     fprintf(f,
             "usage: landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE]\n"
-            "             [--param-store FILE] [--node-id N] [--verbose]\n"
+            "             [--param-store FILE] [--key-store FILE] [--node-id N] [--verbose]\n"
             "       landd [--vehicle NAME] [--params FILE] [--param NAME=VALUE]... --save-params FILE\n"
+            "       landd --provision-key KEYFILE --key-id N --key-store FILE\n"
             "       landd --help | --version\n"
             "\n"
             "Land detector node: reads the input frames of spec/frames.yaml from a SocketCAN\n"
@@ -32,6 +33,12 @@ void cli_print_help(FILE *f)
                "  --param-store FILE  parameters set over CAN (landparam) are kept in FILE and\n"
                "                      applied at start, over --params and --param (they are the\n"
                "                      latest tuning); a damaged FILE is reported and ignored whole\n"
+               "  --key-store FILE    the key slot of secured parameter sets (docs/security.md):\n"
+               "                      key, key ID and freshness counters, mode 0600, apart from\n"
+               "                      --param-store and never sent on the bus\n"
+               "  --provision-key KEYFILE --key-id N\n"
+               "                      write KEYFILE's key (landtools key generate) under key ID N\n"
+               "                      (0..255) into --key-store FILE atomically and exit\n"
                "  --node-id N         join DroneCAN (UAVCAN v0) as node N (1..127): the messages\n"
                "                      spec/dronecan.yaml binds are inputs besides the classic\n"
                "                      frames (docs/dronecan.md)\n"
@@ -110,8 +117,10 @@ int cli_config_arg(int argc, char *const argv[], int *i, cli_options_t *o, const
 cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err, size_t errlen)
 {
     memset(o, 0, sizeof(*o));
+    o->key_id = -1;
     static const char *const valued[] = {"--iface", "--vehicle", "--params", "--param", "--save-params",
-                                         "--param-store", "--node-id"};
+                                         "--param-store", "--node-id", "--key-store", "--provision-key",
+                                         "--key-id"};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if ((strcmp(a, "--help") == 0) || (strcmp(a, "-h") == 0)) {
@@ -150,6 +159,25 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
                 o->node_id = (unsigned)id;
                 continue;
             }
+            if (k == 9u) {
+                char *end = NULL;
+                const unsigned long id = strtoul(v, &end, 10);
+                if ((o->key_id >= 0) || (*end != '\0') || (v[0] < '0') || (v[0] > '9') || (id > CLI_MAX_KEY_ID)) {
+                    snprintf(err, errlen, "--key-id: expected one key ID 0..%u, got '%s'", (unsigned)CLI_MAX_KEY_ID, v);
+                    return CLI_ERROR;
+                }
+                o->key_id = (int)id;
+                continue;
+            }
+            if ((k == 7u) || (k == 8u)) {
+                const char **slot = (k == 7u) ? &o->key_store : &o->provision_key;
+                if (*slot != NULL) {
+                    snprintf(err, errlen, "%s given twice ('%s' and '%s')", valued[k], *slot, v);
+                    return CLI_ERROR;
+                }
+                *slot = v;
+                continue;
+            }
             switch (k) {
             case 0:
             case 1:
@@ -186,6 +214,23 @@ cli_result_t cli_parse(int argc, char *const argv[], cli_options_t *o, char *err
     }
     if (o->help || o->version) {
         return CLI_EXIT;
+    }
+    if (o->provision_key != NULL) {
+        if ((o->key_id < 0) || (o->key_store == NULL)) {
+            snprintf(err, errlen, "--provision-key needs %s (see landd --help)",
+                     (o->key_id < 0) ? "--key-id N" : "--key-store FILE");
+            return CLI_ERROR;
+        }
+        if ((o->iface != NULL) || (o->save_params != NULL)) {
+            snprintf(err, errlen, "--provision-key writes the key store and exits: not with %s",
+                     (o->iface != NULL) ? "--iface" : "--save-params");
+            return CLI_ERROR;
+        }
+        return CLI_RUN;
+    }
+    if (o->key_id >= 0) {
+        snprintf(err, errlen, "--key-id is for --provision-key (the running node reads it from --key-store)");
+        return CLI_ERROR;
     }
     if ((o->iface == NULL) && (o->save_params == NULL)) {
         snprintf(err, errlen, "missing --iface (see landd --help)");

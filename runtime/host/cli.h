@@ -5,6 +5,7 @@
  *   landd --iface IFACE [--vehicle NAME] [--param NAME=VALUE]... [--params FILE] [--param-store FILE]
  *         [--verbose]
  *   landd [--vehicle NAME] [--params FILE] [--param NAME=VALUE]... [--param-store FILE] --save-params FILE
+ *   landd --provision-key KEYFILE --key-id N --key-store FILE
  *   landd --help | --version
  *
  * Parsing (cli_parse) only checks the shape of the arguments; cli_configure then binds a
@@ -24,6 +25,7 @@
 #define CLI_MAX_ASSIGN 64
 #define CLI_IFACE_MAX 15 /* characters in a Linux interface name (IFNAMSIZ less its NUL) */
 #define CLI_MAX_NODE_ID 127 /* DroneCAN node IDs: 1..127 (0 is anonymous) */
+#define CLI_MAX_KEY_ID 255 /* a secured frame's key ID is one byte */
 #define CLI_EXIT_USAGE 2 /* exit status for any command-line or parameter error */
 
 typedef struct {
@@ -37,6 +39,9 @@ typedef struct {
     const char *save_params; /* write the parameters in effect here and exit (no bus) */
     const char *param_store; /* parameters set over CAN persist here (params_store.h) */
     unsigned node_id;        /* --node-id: DroneCAN on with this node ID (1..127); 0: off */
+    const char *key_store;   /* --key-store: the key slot of secured sets (key_store.h); NULL: none */
+    const char *provision_key; /* --provision-key KEYFILE: write it into --key-store and exit */
+    int key_id;              /* --key-id (0..255) for --provision-key; -1: not given */
     bool verbose;
     bool help;
     bool version;

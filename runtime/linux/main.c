@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "key_store.h"
 #include "landd_param_proto.h"
 #include "node_loop.h"
 #include "params_store.h"
@@ -40,6 +41,10 @@ typedef struct {
     uint32_t blocked_seen;   /* node.disarms_blocked as last logged */
     int send_errno;          /* of the latest failed send */
     char store_err[512];     /* of the latest failed store read or write */
+    param_secure_t secure;   /* secured sets (LANDD_PP_SECURED): the key slot and the counts */
+    param_secure_port_t secure_port;
+    bool secured;            /* node_loop_set_secure done */
+    char key_err[512];       /* of the latest failed key store read or write */
 } app_t;
 
 static app_t app; /* large (the detector and its inputs): not on the stack */
@@ -169,6 +174,66 @@ static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
 {
     app_t *a = ctx;
     return params_store_write(a->opt.param_store, blob, len, a->store_err, sizeof(a->store_err));
+}
+
+#if LANDD_PP_SECURED
+static long port_key_load(void *ctx, uint8_t *buf, size_t cap)
+{
+    app_t *a = ctx;
+    return key_store_read(a->opt.key_store, buf, cap, a->key_err, sizeof(a->key_err));
+}
+
+static int port_key_save(void *ctx, const uint8_t *blob, size_t len)
+{
+    app_t *a = ctx;
+    const int rc = key_store_write(a->opt.key_store, blob, len, a->key_err, sizeof(a->key_err));
+    if (rc != 0) {
+        fprintf(stderr, "landd: secured set refused: key store: %s\n", a->key_err);
+    }
+    return rc;
+}
+
+static const param_secure_config_t secure_cfg = {
+    LANDD_PP_REQUEST_ID,
+    LANDD_PP_REPLY_ID,
+    {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
+     LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
+    {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
+     LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
+#endif
+
+/* Secured sets: the key slot loaded and attached, or one line saying why every set will be
+ * refused; the node runs as before otherwise (gets, the detector). */
+static void setup_secure(app_t *a)
+{
+#if LANDD_PP_SECURED
+    a->secure_port.ctx = a;
+    a->secure_port.load = port_key_load;
+    a->secure_port.save = port_key_save;
+    const bool have = param_secure_init(&a->secure, &secure_cfg, (a->opt.key_store != NULL) ? &a->secure_port : NULL,
+                                        NULL);
+    node_loop_set_secure(&a->loop, &a->secure);
+    a->secured = true;
+    if (have && (a->secure.slot.key_id != secure_cfg.request.key_id)) {
+        fprintf(stderr, "landd: %s: key ID %u, but the spec's sets use key ID %u: every set will be refused (no_key) "
+                "until they agree (docs/security.md, rotation)\n", a->opt.key_store, (unsigned)a->secure.slot.key_id,
+                (unsigned)secure_cfg.request.key_id);
+    } else if (have) {
+        fprintf(stderr, "landd: %s: key ID %u provisioned: parameter sets must be signed (landtools param --key-file)\n",
+                a->opt.key_store, (unsigned)a->secure.slot.key_id);
+    } else {
+        fprintf(stderr, "landd: parameter sets are secured by the spec but %s: every set will be refused (no_key); "
+                "provision one with landd --provision-key KEYFILE --key-id %u --key-store FILE (docs/security.md)\n",
+                (a->opt.key_store == NULL) ? "no --key-store is given"
+                : (a->key_err[0] != '\0') ? a->key_err : "the key store holds no usable key",
+                (unsigned)secure_cfg.request.key_id);
+    }
+#else
+    if (a->opt.key_store != NULL) {
+        fprintf(stderr, "landd: %s: this build's spec does not secure parameter sets: key store unused\n",
+                a->opt.key_store);
+    }
+#endif
 }
 
 /* --- what the loop did, logged --- */
@@ -344,6 +409,13 @@ static void summary(const app_t *a)
     if (a->loop.dc.on) {
         summary_dronecan(&a->loop.dc);
     }
+    if (a->secured) {
+        const uint32_t *r = a->secure.refused;
+        fprintf(stderr, "landd: exit: secured sets: %u accepted; refused: %u mac, %u freshness, %u no-key, %u layout, "
+                "%u store\n", (unsigned)a->secure.accepted, (unsigned)r[PARAM_SECURE_REFUSED_MAC],
+                (unsigned)r[PARAM_SECURE_REFUSED_FRESHNESS], (unsigned)r[PARAM_SECURE_REFUSED_NO_KEY],
+                (unsigned)r[PARAM_SECURE_REFUSED_LAYOUT], (unsigned)r[PARAM_SECURE_REFUSED_STORE]);
+    }
 }
 
 static int run(app_t *a)
@@ -380,6 +452,11 @@ static int run(app_t *a)
     }
     if (n_ids < SOCKETCAN_MAX_FILTERS) { /* the parameter protocol's requests (param_proto.h) */
         ids[n_ids].id = LANDD_PP_REQUEST_ID;
+        ids[n_ids].extended = false;
+        n_ids++;
+    }
+    if (a->secured && (n_ids < SOCKETCAN_MAX_FILTERS)) { /* a set's authentication frame (param_secure.h) */
+        ids[n_ids].id = a->secure.cfg->request.auth_id;
         ids[n_ids].extended = false;
         n_ids++;
     }
@@ -449,6 +526,22 @@ int main(int argc, char *argv[])
     default:
         break;
     }
+    if (app.opt.provision_key != NULL) {
+        if (key_store_provision(app.opt.provision_key, (unsigned)app.opt.key_id, app.opt.key_store, err, sizeof(err)) !=
+            0) {
+            fprintf(stderr, "landd: --provision-key: %s\n", err);
+            return 1;
+        }
+        fprintf(stderr, "landd: key of %s provisioned under key ID %d into %s (mode 0600)\n", app.opt.provision_key,
+                app.opt.key_id, app.opt.key_store);
+#if LANDD_PP_SECURED
+        if ((unsigned)app.opt.key_id != LANDD_PP_SECURE_SET_REQUEST_KEY_ID) {
+            fprintf(stderr, "landd: note: this build's spec signs sets with key ID %u: sets are refused until the "
+                    "spec's key_id is %d\n", (unsigned)LANDD_PP_SECURE_SET_REQUEST_KEY_ID, app.opt.key_id);
+        }
+#endif
+        return 0;
+    }
     static landd_t det;
     if (cli_configure(&app.opt, &landd_spec, &det, NULL, stderr, err, sizeof(err)) != 0) {
         fprintf(stderr, "landd: %s\n", err);
@@ -480,6 +573,7 @@ int main(int argc, char *argv[])
         return 0;
     }
     app.ep = -1;
+    setup_secure(&app);
     const int rc = run(&app);
     if (app.ep >= 0) {
         summary(&app); /* only once the loop ran: a start-up failure has its own line */

@@ -89,6 +89,11 @@ static void dir_of(const char *path, char *dir, size_t len)
 
 int params_store_write(const char *path, const void *data, size_t len, char *err, size_t errlen)
 {
+    return params_store_write_mode(path, data, len, 0644, err, errlen);
+}
+
+int params_store_write_mode(const char *path, const void *data, size_t len, unsigned mode, char *err, size_t errlen)
+{
     struct stat st;
     if ((lstat(path, &st) == 0) && !S_ISREG(st.st_mode)) {
         /* A folder, a link, a device: replacing it would delete or redirect what is there. */
@@ -112,7 +117,7 @@ int params_store_write(const char *path, const void *data, size_t len, char *err
         return -1;
     }
     const char *failed = NULL;
-    if (fchmod(fd, 0644) != 0) {
+    if (fchmod(fd, (mode_t)mode) != 0) {
         failed = "chmod";
     } else if (write_all(fd, data, len) != 0) {
         failed = "write";

@@ -39,6 +39,10 @@ size_t params_store_format(const landd_spec_t *spec, const landd_t *d, uint32_t 
 /* Atomically replaces path by data[0, len) (see above). 0, or -1 with "PATH: reason". */
 int params_store_write(const char *path, const void *data, size_t len, char *err, size_t errlen);
 
+/* The same with the file's permission bits (the key store: 0600, set on the temporary file
+ * before a byte is written, so the key is never readable by others, not even briefly). */
+int params_store_write_mode(const char *path, const void *data, size_t len, unsigned mode, char *err, size_t errlen);
+
 /* Reads the whole of path into buf[0, cap): its length; 0 when there is no such file; -1
  * with a reason in err when it cannot be read, is not a regular file, is empty or is
  * larger than cap. */

@@ -405,9 +405,41 @@ static void test_cli_node_id(void **st)
     expect_cli_error("--iface vcan0 --node-id 5 --node-id 6", "--node-id: expected one DroneCAN node ID 1..127, got '6'");
 }
 
+/* --key-store for the node; --provision-key needs --key-id and --key-store, and runs alone. */
+static void test_cli_key_store_and_provisioning(void **st)
+{
+    (void)st;
+    cli_options_t o;
+    char err[512];
+    assert_int_equal(parse_args("--iface vcan0", &o, err), CLI_RUN);
+    assert_null(o.key_store);
+    assert_null(o.provision_key);
+    assert_int_equal(o.key_id, -1);
+    assert_int_equal(parse_args("--iface vcan0 --key-store k.store", &o, err), CLI_RUN);
+    assert_string_equal(o.key_store, "k.store");
+    assert_int_equal(parse_args("--provision-key v.key --key-id 0 --key-store=k.store", &o, err), CLI_RUN);
+    assert_string_equal(o.provision_key, "v.key");
+    assert_int_equal(o.key_id, 0);
+    assert_int_equal(parse_args("--provision-key v.key --key-id 255 --key-store k.store", &o, err), CLI_RUN);
+    assert_int_equal(o.key_id, 255);
+    expect_cli_error("--provision-key v.key --key-store k", "--provision-key needs --key-id N (see landd --help)");
+    expect_cli_error("--provision-key v.key --key-id 1", "--provision-key needs --key-store FILE (see landd --help)");
+    expect_cli_error("--provision-key v.key --key-id 256 --key-store k", "--key-id: expected one key ID 0..255, got '256'");
+    expect_cli_error("--provision-key v.key --key-id 1x --key-store k", "--key-id: expected one key ID 0..255, got '1x'");
+    expect_cli_error("--provision-key v.key --key-id -1 --key-store k", "--key-id: expected one key ID 0..255, got '-1'");
+    expect_cli_error("--provision-key v.key --key-id 1 --key-id 2 --key-store k",
+                     "--key-id: expected one key ID 0..255, got '2'");
+    expect_cli_error("--provision-key v.key --key-id 1 --key-store k --iface vcan0",
+                     "--provision-key writes the key store and exits: not with --iface");
+    expect_cli_error("--iface vcan0 --key-id 1", "--key-id is for --provision-key (the running node reads it from --key-store)");
+    expect_cli_error("--iface vcan0 --key-store a --key-store b", "--key-store given twice ('a' and 'b')");
+    expect_cli_error("--iface vcan0 --key-store", "--key-store needs a value (see landd --help)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_cli_key_store_and_provisioning),
         cmocka_unit_test(test_config_arg_takes_vehicle_params_and_param),
         cmocka_unit_test(test_hex_digit_knows_every_digit_and_nothing_else),
         cmocka_unit_test(test_params_file_reads_a_qgc_file),
