@@ -23,6 +23,13 @@
  * (tx_failed, and node_health's bus_errors), so a disarm stays pending in the node and goes
  * with a later step.
  *
+ * Secured sets (param_secure.h, docs/security.md): the key and its counters in a key slot
+ * apart from the store (key_slot_load below). A node without a key refuses every set
+ * (no_key) and says so at boot ("!I sets refused"): the flight image until one is written
+ * into its slot; the test image seeds the test key (tests/fixtures/secoc-test.key) into an
+ * empty slot, so the suites can set parameters over SLCAN. The refusals by cause are on
+ * the "!S" line (sec_*).
+ *
  * Test hooks (LANDD_FW_TEST_HOOKS, the test image landd-fw-test.elf only): "!X" reset, "!T"
  * power cut, "!H" hang, and replay mode ("!R", its "!V", "!B", "!A" and the '@' clock, the
  * host's clock and configuration). The flight image (landd-fw.elf) refuses each of them.
@@ -56,7 +63,9 @@
  * runs this many steps a pass, the watchdog kicked between passes, the input waiting. */
 #define CATCHUP_STEPS_PER_PASS 8u
 #define STAMP_LEN 18u           /* "@" + 16 hex + CR */
-#define STATUS_MAX 384u
+/* "!S" at its longest: 31 counters of up to 10 digits with their names, the reset cause:
+ * 536 characters (384 was short of the 25 counters before the sec_ ones at 10 digits each). */
+#define STATUS_MAX 576u
 #define REPLY_MAX 96u
 /* Replay's output is never dropped: input is taken only while the transmit ring has room
  * for the most that one line or one catch-up pass can write (its steps' times and frames,
@@ -71,6 +80,14 @@ _Static_assert(REPLAY_TX_RESERVE <= UART_TX_RING, "the transmit ring holds a rep
 #endif
 
 static node_loop_t loop; /* large: static, as nothing is allocated */
+static param_secure_t secure;
+static const param_secure_config_t secure_cfg = {
+    LANDD_PP_REQUEST_ID,
+    LANDD_PP_REPLY_ID,
+    {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
+     LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
+    {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
+     LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
 static landd_t configured; /* the one detector: configured here, run in place by the node loop */
 static slcan_rx_t rx;
 
@@ -204,6 +221,51 @@ static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
 }
 
 static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
+
+/* The key slot: param_secure.h's blob in PSRAM that survives resets (mps2_an386.ld), apart
+ * from the parameter store and never sent on the bus. Written by a programmer as a flash
+ * page would be (QEMU: -device loader at __key_slot_start), or, in the test image only,
+ * seeded with the test key (tests/fixtures/secoc-test.key) when it holds none. */
+extern uint8_t __key_slot_start[];
+#define KEY_SLOT (__key_slot_start)
+
+#if LANDD_FW_TEST_HOOKS
+static const uint8_t test_key[LANDD_AES_KEY_LEN] = {0x6c, 0x61, 0x6e, 0x64, 0x64, 0x2d, 0x74, 0x65,
+                                                    0x73, 0x74, 0x2d, 0x6b, 0x65, 0x79, 0x2d, 0x31};
+#endif
+
+static long key_slot_load(void *ctx, uint8_t *buf, size_t cap)
+{
+    (void)ctx;
+    param_secure_slot_t slot;
+    if (cap < PARAM_SECURE_BLOB_LEN) {
+        return -1;
+    }
+#if LANDD_FW_TEST_HOOKS
+    if (!param_secure_decode(KEY_SLOT, PARAM_SECURE_BLOB_LEN, &slot)) {
+        (void)memset(&slot, 0, sizeof(slot));
+        slot.have_key = true;
+        slot.key_id = (uint8_t)LANDD_PP_SECURE_SET_REQUEST_KEY_ID;
+        (void)memcpy(slot.key, test_key, sizeof(test_key));
+        param_secure_encode(&slot, KEY_SLOT);
+    }
+#endif
+    (void)memset(&slot, 0, sizeof(slot));
+    (void)memcpy(buf, KEY_SLOT, PARAM_SECURE_BLOB_LEN);
+    return (long)PARAM_SECURE_BLOB_LEN;
+}
+
+static int key_slot_save(void *ctx, const uint8_t *blob, size_t len)
+{
+    (void)ctx;
+    if (len != PARAM_SECURE_BLOB_LEN) {
+        return -1;
+    }
+    (void)memcpy(KEY_SLOT, blob, len);
+    return (memcmp(KEY_SLOT, blob, len) == 0) ? 0 : -1;
+}
+
+static const param_secure_port_t secure_port = {NULL, key_slot_load, key_slot_save};
 #if LANDD_FW_TEST_HOOKS
 /* Replay has no store, as build/replay: a log's parameter sets are refused the same way. */
 static const node_port_t replay_port = {NULL, port_send, port_now_us, NULL, NULL};
@@ -293,12 +355,19 @@ static void status_line(void)
                               {"tx", s.tx},                 {"tx_failed", s.tx_failed},
                               {"tx_replaced", txq.replaced}, {"tx_dropped", u.tx_dropped},
                               {"param_unserved", s.param_unserved}, {"boots", wdog_boot_count()}};
+    const counter_t sec[] = {{"accepted", secure.accepted},
+                             {"mac", secure.refused[PARAM_SECURE_REFUSED_MAC]},
+                             {"freshness", secure.refused[PARAM_SECURE_REFUSED_FRESHNESS]},
+                             {"no_key", secure.refused[PARAM_SECURE_REFUSED_NO_KEY]},
+                             {"layout", secure.refused[PARAM_SECURE_REFUSED_LAYOUT]},
+                             {"store", secure.refused[PARAM_SECURE_REFUSED_STORE]}};
     char buf[STATUS_MAX];
     size_t p = 0;
     put_str(buf, &p, "!S");
     put_counters(buf, &p, "", lines, sizeof(lines) / sizeof(lines[0]));
     put_counters(buf, &p, "bad_", bad, sizeof(bad) / sizeof(bad[0]));
     put_counters(buf, &p, "", link, sizeof(link) / sizeof(link[0]));
+    put_counters(buf, &p, "sec_", sec, sizeof(sec) / sizeof(sec[0]));
     put_str(buf, &p, " reset=");
     put_str(buf, &p, wdog_reset_name(s.reset));
     put_str(buf, &p, "\r");
@@ -630,6 +699,10 @@ int main(void)
 
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
+    if (!param_secure_init(&secure, &secure_cfg, &secure_port, NULL)) {
+        (void)uart_puts("!I sets refused: no key provisioned (secured sets, docs/security.md)\r");
+    }
+    node_loop_set_secure(&loop, &secure);
 #if LANDD_FW_TEST_HOOKS
     s.from_memory = replay_source_init();
 #endif

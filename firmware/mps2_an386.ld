@@ -21,6 +21,9 @@ __flash_start = 0x21000000;
 __flash_page_size = 2048;
 __flash_pages = 2;
 __noinit_start = 0x21010000;
+/* The key slot of secured sets (main.c, param_secure.h's 36-byte blob): apart from the
+ * parameter store, surviving resets as the flash does. */
+__key_slot_start = 0x21010100;
 /* Where build/firmware/replay puts a replay's SLCAN stream (QEMU -device loader), 15 MB at most. */
 __replay_start = 0x21100000;
 __replay_size = 0x00F00000;

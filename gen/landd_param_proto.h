@@ -39,7 +39,17 @@
 /* Secured sets (param_protocol.secure, runtime/node/param_secure.h): 1 when set requests and
  * their replies are each followed by an authentication frame (key ID, truncated freshness,
  * truncated AES-128-CMAC). */
-#define LANDD_PP_SECURED 0u
+#define LANDD_PP_SECURED 1u
+#define LANDD_PP_SECURE_SET_REQUEST_AUTH_ID 0x1A2u
+#define LANDD_PP_SECURE_SET_REQUEST_KEY_ID 1u
+#define LANDD_PP_SECURE_SET_REQUEST_FV_BYTES 3u
+#define LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES 4u
+#define LANDD_PP_SECURE_SET_REQUEST_WINDOW 65535u
+#define LANDD_PP_SECURE_SET_REPLY_AUTH_ID 0x1A3u
+#define LANDD_PP_SECURE_SET_REPLY_KEY_ID 1u
+#define LANDD_PP_SECURE_SET_REPLY_FV_BYTES 3u
+#define LANDD_PP_SECURE_SET_REPLY_MAC_BYTES 4u
+#define LANDD_PP_SECURE_SET_REPLY_WINDOW 65535u
 
 /* CRC-32 (IEEE) of each parameter's name, by parameter index; its low byte is the check. */
 static const uint32_t landd_pp_name_crc[LANDD_N_PARAMS] = {

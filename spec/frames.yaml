@@ -171,9 +171,10 @@ frames:
 # survives a restart. Every request gets one reply: the value in effect, or the refusal;
 # except from a node that cannot transmit (a listen-only link): it serves no request, sets
 # nothing and saves nothing (runtime/node/param_proto.h).
-# Secured sets (docs/security.md), optional: `secure:` with set_request and set_reply, each
-# {key_id, mac_bits, freshness_bits, window, placement: following, auth_id}; not enabled here
-# until the Linux node, landtools param and the firmware provision keys.
+# Secured sets (docs/security.md): `secure:` with set_request and set_reply, each {key_id,
+# mac_bits, freshness_bits, window, placement: following, auth_id}. A node without a key
+# (landd --key-store, provisioned with landd --provision-key or landtools key provision)
+# refuses every set (no_key) and otherwise runs as before; gets stay open.
 # Layout (classic CAN, 8 bytes, little endian): request op|seq|index|check|arg (float32
 # value for set, uint32 name CRC for get_by_name); reply op|seq|index|status|value (float32).
 param_protocol:
@@ -194,3 +195,6 @@ param_protocol:
     bad_request: 10             # unknown op or wrong length
     no_key: 11                  # a secured set on a node with no key provisioned (docs/security.md)
   rule_base: 32                 # refused by cross-parameter rule i (spec/params.yaml order): rule_base + i
+  secure:                       # each set request and its reply followed by an authentication frame
+    set_request: {key_id: 1, mac_bits: 32, freshness_bits: 24, window: 65535, placement: following, auth_id: 0x1A2}
+    set_reply:   {key_id: 1, mac_bits: 32, freshness_bits: 24, window: 65535, placement: following, auth_id: 0x1A3}

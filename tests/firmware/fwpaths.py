@@ -9,3 +9,22 @@ PREP = os.path.join(BUILD, "firmware", "replay-prep")
 ELF = os.path.join(BUILD, "firmware", "landd-fw-test.elf")  # the test hooks (firmware/README.md)
 FLIGHT_ELF = os.path.join(BUILD, "firmware", "landd-fw.elf")
 LOGS = os.environ.get("LOGS", os.path.join(ROOT, "..", "shared", "logs"))
+
+# The test image's key (firmware/main.c seeds it into an empty key slot), and where the
+# key slot lies (firmware/mps2_an386.ld __key_slot_start).
+TEST_KEY = os.path.join(ROOT, "tests", "fixtures", "secoc-test.key")
+KEY_SLOT_ADDR = 0x21010100
+
+
+def fw_key(fw):
+    """A copy of the test key (mode 0600, as landtools wants a key file) for one QEMU run:
+    its freshness state (KEYFILE.fresh) belongs with that run's key slot, which a new QEMU
+    starts empty (resets inside a run keep it, as flash would)."""
+    import shutil
+    import tempfile
+    if getattr(fw, "key_file", None) is None:
+        d = tempfile.mkdtemp(prefix="landd-fw-key-")
+        fw.key_file = os.path.join(d, "test.key")
+        shutil.copy(TEST_KEY, fw.key_file)
+        os.chmod(fw.key_file, 0o600)
+    return fw.key_file

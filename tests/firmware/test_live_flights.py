@@ -15,6 +15,8 @@ test_live.LAG_MAX.
 import os
 import time
 
+from fwpaths import fw_key
+
 from test_live import (EARLY, IMMEDIATE, LATE, MIN_PERIOD, ROOT, STEP, check_counters, check_in_air,  # noqa: F401
                        check_landing, check_link, check_one_disarm, codec, live)
 from expectations import LOST_CLEARED, PERIOD, TAKEOFF_RAMP
@@ -131,7 +133,7 @@ def test_parameter_set_then_reset_times_the_disarm(live, codec):
     live.bus.send(can.Message(arbitration_id=status.id, is_extended_id=False, data=status.data))  # disarmed
     live.pause_capture()  # the client reads its replies from the same bus
     try:
-        r = Client(live.bus).set("COM_DISARM_LAND", new)
+        r = Client(live.bus, key_file=fw_key(live)).set("COM_DISARM_LAND", new)   # secured sets: the test key
     finally:
         live.resume_capture()
     assert r.ok and r.value == new, r

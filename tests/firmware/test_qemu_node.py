@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from fwpaths import ELF, FLIGHT_ELF, PREP
+from fwpaths import ELF, FLIGHT_ELF, KEY_SLOT_ADDR, PREP, fw_key
 
 from landtools.fwqemu import Firmware, loader_args
 
@@ -186,7 +186,7 @@ class Slcan:
         # No 2 s settling pause (python-can waits for a USB adapter to boot): this one is up.
         self.bus = can.Bus(interface="slcan", channel=self.fw.url, bitrate=500000, sleep_after_open=0)
         self.bus.send(vehicle_status_disarmed())  # the node takes sets only from a disarmed vehicle
-        return Client(self.bus)
+        return Client(self.bus, key_file=fw_key(self.fw))  # sets are secured (docs/security.md)
 
     def __exit__(self, *exc):
         self.bus.shutdown()
@@ -282,6 +282,63 @@ def slcan_frame(msg_id, data):
     return b"t%03X%d%s\r" % (msg_id, len(data), data.hex().upper().encode())
 
 
+def _boot_info(fw):
+    """The information lines ("!I ...") right after the boot line."""
+    from landtools.fwqemu import FirmwareError
+    lines = []
+    try:
+        while True:
+            tok, _ = fw.read_token(2.0)
+            if tok.startswith(b"!I"):
+                lines.append(tok.decode())
+    except FirmwareError:             # nothing more for 2 s: the boot has said all
+        return lines
+
+
+def test_secured_sets_on_the_firmware(tmp_path):
+    """The test image holds the test key: a signed set is applied; one signed with another
+    key, or replayed, is refused and counted on the status line (sec_*), nothing applied.
+    The flight image holds no key until one is written into its key slot: it says so at
+    boot and refuses sets (no_key); with the slot written (as a programmer would, here
+    QEMU's loader) it takes the owner's signed sets."""
+    import can
+    from landtools import secure
+    from landtools.paramclient import Client, ProtocolError, name_crc
+    with Firmware(elf=ELF) as fw:
+        assert not any("sets refused" in l for l in _boot_info(fw))
+        with Slcan(fw) as c:
+            before = c.get(PARAM).value
+            assert c.set(PARAM, before + 1.0).ok
+            other = tmp_path / "other.key"
+            secure.generate(other)
+            with pytest.raises(ProtocolError, match="no authenticated reply"):
+                Client(c.bus, key_file=other).set(PARAM, before + 2.0)
+            # A set under a freshness value the node has accepted already (the sender's first).
+            lay = c.layouts["set_request"]
+            req = c.req.encode(dict(op=3, seq=9, index=c.resolve(PARAM), check=name_crc(PARAM) & 0xFF,
+                                    value=before + 3.0), strict=False)
+            auth = secure.auth_frame(c.sender.key, lay, c.req.frame_id, req, 1)
+            c.bus.send(can.Message(arbitration_id=c.req.frame_id, is_extended_id=False, data=req))
+            c.bus.send(can.Message(arbitration_id=lay.auth_id, is_extended_id=False, data=auth))
+            time.sleep(0.5)
+            assert c.get(PARAM).value == before + 1.0
+        st = fw.status()
+        # The other sender's three tries carry its values 1, 2, 3: 1 is stale (refused before any
+        # MAC is computed), 2 and 3 fail the MAC; the replay is stale.
+        assert (st["sec_accepted"], st["sec_mac"], st["sec_freshness"]) == ("1", "2", "2"), st
+    with Firmware(elf=FLIGHT_ELF) as fw:
+        assert any("!I sets refused: no key provisioned" in l for l in _boot_info(fw))
+        with Slcan(fw) as c:
+            assert c.set(PARAM, 3.0).status == "no_key"
+        assert fw.status()["sec_no_key"] == "1"
+    slot = tmp_path / "key.store"       # what landd --provision-key writes: the same blob
+    slot.write_bytes(secure.encode_slot(secure.read_key(fw_key(fw)), 1))
+    with Firmware(elf=FLIGHT_ELF, extra=["-device", f"loader,file={slot},addr=0x{KEY_SLOT_ADDR:08X},force-raw=on"]) as fw:
+        assert not any("sets refused" in l for l in _boot_info(fw))
+        with Slcan(fw) as c:
+            assert c.set(PARAM, 3.0).ok
+
+
 def test_a_listen_only_node_serves_no_parameter_request():
     """Listen-only (L): a set that would be taken when open is neither applied nor saved
     (no reply could go out), and it is counted; open (O), the same request is served."""
@@ -296,9 +353,16 @@ def test_a_listen_only_node_serves_no_parameter_request():
             pass
         assert fw.ask(b"L\r") == (b"", b"\r")
         assert fw.ask(slcan_frame(status.arbitration_id, bytes(status.data))) == (b"z", b"\r")
-        assert fw.ask(slcan_frame(0x1A0, set_request(index, before + 3.0))) == (b"z", b"\r")
+        # A set as landparam signs it (docs/security.md): the request, then its authentication frame.
+        from landtools import secure
+        req = set_request(index, before + 3.0)
+        lay = c.layouts["set_request"]
+        sender = secure.Sender(fw_key(fw))
+        auth = secure.auth_frame(sender.key, lay, 0x1A0, req, sender.next_request())
+        assert fw.ask(slcan_frame(0x1A0, req)) == (b"z", b"\r")
+        assert fw.ask(slcan_frame(lay.auth_id, auth)) == (b"z", b"\r")
         st = fw.status()
-        assert st["param_unserved"] == "1", st
+        assert st["param_unserved"] == "1" and st["sec_accepted"] == "1", st
         assert fw.ask(b"C\r") == (b"", b"\r")
         fw.send(b"!X\r")
         boot = fw.wait_boot()

@@ -66,7 +66,24 @@ SECURE = """  rule_base: 32
 """
 
 
+# The shipped spec's own secure block: taken out first where a test puts in its own.
+SHIPPED_SECURE = re.search(r"\n  secure:.*\n    set_request:.*\n    set_reply:.*(?=\n)",
+                           open(os.path.join(ROOT, "spec", "frames.yaml"), encoding="utf-8").read()).group(0)
+
+
+def unsecure(workspace):
+    p = workspace / "spec" / "frames.yaml"
+    p.write_text(p.read_text().replace(SHIPPED_SECURE, "", 1))
+
+
+def test_the_shipped_spec_secures_sets():
+    assert "#define LANDD_PP_SECURED 1u" in HEADER
+    assert "#define LANDD_PP_SECURE_SET_REQUEST_AUTH_ID 0x1A2u" in HEADER
+    assert DB.get_message_by_frame_id(0x1A2) and DB.get_message_by_frame_id(0x1A3)
+
+
 def test_a_secure_block_is_rendered_into_the_header_and_the_dbc(workspace):
+    unsecure(workspace)
     r = edit(workspace, "  rule_base: 32", SECURE.rstrip("\n"))
     assert r.returncode == 0, r.stderr
     header = (workspace / "gen" / "landd_param_proto.h").read_text()
@@ -79,7 +96,6 @@ def test_a_secure_block_is_rendered_into_the_header_and_the_dbc(workspace):
     auth = db.get_message_by_frame_id(0x1A2)
     assert auth.length == 8 and [(s.name, s.start, s.length) for s in auth.signals] == \
         [("key_id", 0, 8), ("freshness", 8, 24), ("mac", 32, 32)]
-    assert "#define LANDD_PP_SECURED 0u" in HEADER   # the shipped spec, as generated
 
 
 def _line_of(workspace, text):
@@ -109,6 +125,7 @@ def test_a_layout_that_does_not_fit_is_a_spec_error_at_its_line(workspace):
     original = spec.read_text()
     for old, new, message in cases:
         spec.write_text(original)
+        unsecure(workspace)
         edit(workspace, "  rule_base: 32", SECURE.rstrip("\n"))
         line = _line_of(workspace, "set_request:" if message.startswith("set_request") else "set_reply:")
         r = edit(workspace, old, new)
@@ -117,6 +134,7 @@ def test_a_layout_that_does_not_fit_is_a_spec_error_at_its_line(workspace):
 
 def test_securing_only_one_direction_is_refused(workspace):
     one = "\n".join(l for l in SECURE.rstrip("\n").split("\n") if "set_reply" not in l)
+    unsecure(workspace)
     r = edit(workspace, "  rule_base: 32", one)
     assert r.returncode == 1 and "param_protocol.secure.set_request: secure both set_request and set_reply" \
         in r.stderr, r.stderr

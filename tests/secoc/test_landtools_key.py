@@ -292,3 +292,31 @@ def test_landparam_needs_a_key_file_for_sets_of_a_secured_spec(spec, tmp_path, c
     if not plain.param_protocol.get("secure"):
         with pytest.raises(secure.SecureError, match="does not secure"):
             paramclient.Client(None, plain, keys[0])
+
+
+def _startup_line(args):
+    """landd's line about secured sets at start-up (it comes before the bus is opened)."""
+    import signal
+    p = subprocess.Popen([LANDD, "--iface", "nosuch0", *args], stderr=subprocess.PIPE, text=True)
+    try:
+        for line in p.stderr:
+            if "parameter sets" in line or "key ID" in line:
+                return line
+        return ""
+    finally:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+        p.wait(timeout=10)
+
+
+def test_landd_says_at_start_up_whether_sets_can_be_accepted(keys, tmp_path):
+    assert landspec.load().param_protocol.get("secure"), "the shipped spec secures sets (issue 24)"
+    k, store = keys
+    assert "no --key-store is given: every set will be refused (no_key)" in _startup_line([])
+    assert "key ID 1 provisioned" in _startup_line(["--key-store", str(store)])
+    assert "holds no usable key: every set will be refused" in _startup_line(["--key-store", str(tmp_path / "none")])
+    store.chmod(0o640)
+    assert "chmod 600" in _startup_line(["--key-store", str(store)])
+    other = tmp_path / "id2.keystore"
+    assert key_cmd.main(["provision", str(k), "--key-id", "2", "--key-store", str(other)]) == 0
+    assert "key ID 2, but the spec's sets use key ID 1" in _startup_line(["--key-store", str(other)])

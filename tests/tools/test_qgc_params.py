@@ -8,7 +8,7 @@ import threading
 import can
 import pytest
 
-from landtools import paramclient, spec as landspec
+from landtools import paramclient, secure, spec as landspec
 from landtools.commands import param as param_cmd
 from landtools.px4log import params
 from paths import ROOT
@@ -72,9 +72,12 @@ def test_read_qgc_checks_a_file_as_landd_does(tmp_path):
 
 class FakeNode(threading.Thread):
     """The node's side of the parameter protocol on python-can's virtual bus: values by
-    index, range checked on set (landd's own checks are tests/node/test_param_proto.c's)."""
+    index, range checked on set (landd's own checks are tests/node/test_param_proto.c's).
+    Sets are secured as the shipped spec says (landtools/secure.py; the node's own C is
+    tests/secoc's): a set counts once its authentication frame verifies, and each reply to
+    one is followed by the node's own."""
 
-    def __init__(self, channel):
+    def __init__(self, channel, key_file):
         super().__init__(daemon=True)
         spec = landspec.load()
         self.db = spec.params_db
@@ -86,31 +89,63 @@ class FakeNode(threading.Thread):
         self.channel = channel
         self.bus = can.Bus(interface="virtual", channel=channel)
         self.stop = threading.Event()
+        self.layouts = secure.layouts(spec.param_protocol)
+        self.key = secure.read_key(key_file)
+        self.rx_last, self.tx = 0, 0
+        self.held = None
 
     def run(self):
         while not self.stop.is_set():
             m = self.bus.recv(timeout=0.05)
-            if m is None or m.arbitration_id != self.req.frame_id:
+            if m is None:
                 continue
-            v = self.req.decode(bytes(m.data), decode_choices=False)
-            op, i, status = int(v["op"]), int(v["index"]), 0
-            if op == 2:
-                i = next(k for k, n in self.names.items() if paramclient.name_crc(n) == int(v["name_crc"]))
-            name = self.names[i]
-            if op == 3:
-                lo, hi = self.info[name]["min"], self.info[name]["max"]
-                if lo <= v["value"] <= hi:
-                    self.values[name] = float(v["value"])
-                    self.sets.append(name)
-                else:
-                    status = 5
-            data = self.rep.encode(dict(op=op, seq=int(v["seq"]), index=i, status=status, value=self.values[name]))
-            self.bus.send(can.Message(arbitration_id=self.rep.frame_id, is_extended_id=False, data=data))
+            if self.layouts and m.arbitration_id == self.layouts["set_request"].auth_id and self.held is not None:
+                fv = secure.verify(self.key, self.layouts["set_request"], self.req.frame_id, self.held,
+                                   bytes(m.data), self.rx_last)
+                data, self.held = self.held, None
+                if fv is not None:
+                    self.rx_last = fv
+                    self.serve(data)
+                continue
+            if m.arbitration_id != self.req.frame_id:
+                continue
+            if self.layouts and m.data[0] == 3:
+                self.held = bytes(m.data)
+                continue
+            self.serve(bytes(m.data))
+
+    def serve(self, raw):
+        v = self.req.decode(raw, decode_choices=False)
+        op, i, status = int(v["op"]), int(v["index"]), 0
+        if op == 2:
+            i = next(k for k, n in self.names.items() if paramclient.name_crc(n) == int(v["name_crc"]))
+        name = self.names[i]
+        if op == 3:
+            lo, hi = self.info[name]["min"], self.info[name]["max"]
+            if lo <= v["value"] <= hi:
+                self.values[name] = float(v["value"])
+                self.sets.append(name)
+            else:
+                status = 5
+        data = self.rep.encode(dict(op=op, seq=int(v["seq"]), index=i, status=status, value=self.values[name]))
+        self.bus.send(can.Message(arbitration_id=self.rep.frame_id, is_extended_id=False, data=data))
+        if self.layouts and op == 3:
+            self.tx += 1
+            lay = self.layouts["set_reply"]
+            auth = secure.auth_frame(self.key, lay, self.rep.frame_id, data, self.tx)
+            self.bus.send(can.Message(arbitration_id=lay.auth_id, is_extended_id=False, data=auth))
 
 
 @pytest.fixture
-def node(request):
-    n = FakeNode(f"qgc-{request.node.name}")
+def key_file(tmp_path):
+    k = tmp_path / "vehicle.key"
+    secure.generate(k)
+    return k
+
+
+@pytest.fixture
+def node(request, key_file):
+    n = FakeNode(f"qgc-{request.node.name}", key_file)
     n.start()
     yield n
     n.stop.set()
@@ -118,8 +153,8 @@ def node(request):
     n.bus.shutdown()
 
 
-def test_landparam_saves_and_loads_a_qgc_file(node, tmp_path, capsys):
-    ch = ["-i", "virtual", "-c", node.channel]
+def test_landparam_saves_and_loads_a_qgc_file(node, key_file, tmp_path, capsys):
+    ch = ["-i", "virtual", "-c", node.channel, "--key-file", str(key_file)]
     node.values["COM_DISARM_LAND"] = 3.0
     saved = tmp_path / "vehicle.params"
     assert param_cmd.main([*ch, "save", str(saved)]) == 0

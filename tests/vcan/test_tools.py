@@ -1,7 +1,9 @@
 """The engineer tools against a real landd on vcan: the parameter protocol end to end
 (get by name and index, set, every kind of refusal on the wire), persistence across a
 restart, a restart in the middle of a store write, a damaged store at start, and landmon's
-one-shot view of the running node. Run with scripts/with-vcan (tests/vcan/run)."""
+one-shot view of the running node, and secured sets (docs/security.md): the node's key
+provisioned with landd --provision-key, sets signed with landparam --key-file; a node
+without the key refuses them and says so. Run with scripts/with-vcan (tests/vcan/run)."""
 import os
 import random
 import re
@@ -22,7 +24,7 @@ if not Path(f"/sys/class/net/{IFACE}").exists():
 
 import can  # noqa: E402
 
-from landtools import paramclient, spec as landspec  # noqa: E402
+from landtools import paramclient, secure, spec as landspec  # noqa: E402
 from landtools.commands import monitor as landmon, param as landparam  # noqa: E402
 
 DB = landspec.load(ROOT / "gen" / "landd.dbc", ROOT / "spec").db
@@ -49,10 +51,11 @@ class Status(threading.Thread):
 
 
 class Node:
-    def __init__(self, store: Path, log: Path):
+    def __init__(self, store: Path, log: Path, key_store: Path = None):
         self.log = log
         self.err = open(log, "ab")
-        self.proc = subprocess.Popen([str(LANDD), "--iface", IFACE, "--param-store", str(store)],
+        keys = [] if key_store is None else ["--key-store", str(key_store)]
+        self.proc = subprocess.Popen([str(LANDD), "--iface", IFACE, "--param-store", str(store), *keys],
                                      stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self.err)
         end = time.monotonic() + 20
         while "input IDs filtered" not in self.text() and time.monotonic() < end:
@@ -75,13 +78,17 @@ def rig(tmp_path):
     status.start()
     bus = can.Bus(interface="socketcan", channel=IFACE)
     nodes = []
+    key, key_store = tmp_path / "vehicle.key", tmp_path / "node.keystore"
+    secure.generate(key)
+    subprocess.run([str(LANDD), "--provision-key", str(key), "--key-id", "1", "--key-store", str(key_store)],
+                   check=True, capture_output=True)
 
-    def start(store=tmp_path / "store.params"):
-        n = Node(store, tmp_path / f"landd-{len(nodes)}.err")
+    def start(store=tmp_path / "store.params", key_store=key_store):
+        n = Node(store, tmp_path / f"landd-{len(nodes)}.err", key_store)
         nodes.append(n)
         time.sleep(0.3)               # a fresh vehicle_status reaches it
         return n
-    client = paramclient.Client(bus)
+    client = paramclient.Client(bus, key_file=key)
     yield status, client, start, tmp_path / "store.params"
     for n in nodes:
         if n.proc.poll() is None:
@@ -116,7 +123,7 @@ def test_protocol_get_set_and_refusals_on_the_wire(rig, capsys):
     blob = store.read_bytes()  # runtime/node/param_blob.h: name (16 bytes, NUL-padded), float bits
     assert b"COM_DISARM_LAND\0" + struct.pack("<f", 3.5) in blob and b"MPC_THR_MIN" not in blob
     # The command line, in this process (a python start costs seconds in the VM).
-    assert landparam.main(["--iface", IFACE, "set", "COM_DISARM_LAND", "99"]) == 1
+    assert landparam.main(["--iface", IFACE, "--key-file", str(c.sender.key_file), "set", "COM_DISARM_LAND", "99"]) == 1
     assert "out of range (-1 to 20 s)" in capsys.readouterr().err
     assert landparam.main(["--iface", IFACE, "list"]) == 0
     rows = dict(line.split()[1:3] for line in capsys.readouterr().out.splitlines())
@@ -164,6 +171,31 @@ def test_sets_survive_restarts_even_one_in_the_middle_of_a_write(rig):
     node = start()
     assert re.search(r"parameter store ignored, .*truncated.*using the spec defaults", node.text()), node.text()
     assert c.get("LNDMC_Z_VEL_MAX").value == pytest.approx(0.25)
+
+
+def test_secured_sets_without_the_key_are_refused_counted_and_said(rig, tmp_path):
+    status, c, start, _ = rig
+    node = start(key_store=None)
+    assert "every set will be refused (no_key)" in node.text()
+    r = c.set("COM_DISARM_LAND", 3.5)
+    assert r.status == "no_key" and c.get("COM_DISARM_LAND").value == 2.0
+    node.stop()
+    assert re.search(r"secured sets: 0 accepted; refused: 0 mac, 0 freshness, 1 no-key", node.text()), node.text()
+    # The node has its key; a sender with another one gets nothing done, and no reply.
+    node = start()
+    assert "key ID 1 provisioned" in node.text()
+    other = tmp_path / "other.key"
+    secure.generate(other)
+    bus = can.Bus(interface="socketcan", channel=IFACE)
+    try:
+        with pytest.raises(paramclient.ProtocolError, match="no authenticated reply"):
+            paramclient.Client(bus, key_file=other).set("COM_DISARM_LAND", 3.5)
+    finally:
+        bus.shutdown()
+    assert c.get("COM_DISARM_LAND").value == 2.0
+    assert c.set("COM_DISARM_LAND", 3.5).ok                              # the owner's key still works
+    node.stop()
+    assert re.search(rf"secured sets: 1 accepted; refused: {paramclient.RETRIES} mac,", node.text()), node.text()
 
 
 def test_landmon_once_shows_the_running_node(rig, capsys):
