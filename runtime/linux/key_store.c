@@ -11,7 +11,7 @@
 #include "hex.h"
 #include "params_store.h"
 
-#define KEY_HEX_LEN (2u * LANDD_AES_KEY_LEN)
+#define KEY_HEX_LEN ((size_t)2u * LANDD_AES_KEY_LEN)
 
 long key_store_read(const char *path, uint8_t *buf, size_t cap, char *err, size_t errlen)
 {
