@@ -15,10 +15,12 @@
 #include "landd_param_proto.h"
 #include "node.h"
 #include "node_dc.h"
+#include "node_dc_svc.h"
 #include "node_loop.h"
 #include "node_port.h"
 #include "param_blob.h"
 #include "param_proto.h"
+#include "param_secure.h"
 
 #include <cstdio>
 #include <cstring>
