@@ -81,13 +81,6 @@ _Static_assert(REPLAY_TX_RESERVE <= UART_TX_RING, "the transmit ring holds a rep
 
 static node_loop_t loop; /* large: static, as nothing is allocated */
 static param_secure_t secure;
-static const param_secure_config_t secure_cfg = {
-    LANDD_PP_REQUEST_ID,
-    LANDD_PP_REPLY_ID,
-    {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
-     LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
-    {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
-     LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
 static landd_t configured; /* the one detector: configured here, run in place by the node loop */
 static slcan_rx_t rx;
 
@@ -291,7 +284,6 @@ static int key_slot_save(void *ctx, const uint8_t *blob, size_t len)
     return (memcmp(KEY_SLOT, blob, len) == 0) ? 0 : -1;
 }
 
-static const param_secure_port_t secure_port = {NULL, key_slot_load, key_slot_save};
 #if LANDD_FW_TEST_HOOKS
 /* Replay has no store, as build/replay: a log's parameter sets are refused the same way. */
 static const node_port_t replay_port = {NULL, port_send, port_now_us, NULL, NULL};
@@ -708,6 +700,14 @@ static bool may_take_input(void)
 int main(void)
 {
     static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
+    static const param_secure_config_t secure_cfg = {
+        LANDD_PP_REQUEST_ID,
+        LANDD_PP_REPLY_ID,
+        {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
+         LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
+        {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
+         LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
+    static const param_secure_port_t secure_port = {NULL, key_slot_load, key_slot_save};
     s.reset = wdog_reset_reason();
     clock_init();
     uart_init();

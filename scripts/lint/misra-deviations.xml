@@ -95,9 +95,10 @@
   <suppress><id>unusedStructMember</id><fileName>firmware/watchdog.c</fileName></suppress>
   <!-- 8.11 (advisory) extern array without its size: the linker script's symbols (region
        starts and ends in startup.c, the flash pages in flash_emul.c, the no-init block in
-       watchdog.c) have no size in C; the linker script defines them. -->
+       watchdog.c, the key slot in main.c) have no size in C; the linker script defines them. -->
   <suppress><id>misra-c2012-8.11</id><fileName>firmware/startup.c</fileName></suppress>
   <suppress><id>misra-c2012-8.11</id><fileName>firmware/flash_emul.c</fileName></suppress>
+  <suppress><id>misra-c2012-8.11</id><fileName>firmware/main.c</fileName></suppress>
   <suppress><id>misra-c2012-8.11</id><fileName>firmware/watchdog.c</fileName></suppress>
   <!-- comparePointers and 14.2 in startup.c's reset handler: .data is copied and .bss cleared
        between the linker script's start and end symbols of each region, one object to the

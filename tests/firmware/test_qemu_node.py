@@ -419,6 +419,8 @@ def test_the_flight_image_refuses_every_test_hook():
     use its hooks)."""
     with Firmware(elf=FLIGHT_ELF) as fw:
         assert fw.boot.endswith("image=flight"), fw.boot
+        # a flight image without a provisioned key says so first (test_secured_sets_on_the_firmware)
+        assert any("!I sets refused: no key provisioned" in l for l in _boot_info(fw))
         for hook in HOOKS:
             fw.send(hook + b"\r")
             assert fw.read_token() == (b"!E test hook: not in the flight image", b"\r"), hook
