@@ -116,9 +116,14 @@ def make_command(target: Path) -> list:
 # to one platform and C library); they are compiled once per source set, with the flags
 # of the Makefile's build, into the user's cache folder.
 
+# build/replay's portable folders (as mk/ builds it); the Linux one adds its files but main.c
+# and socketcan.c, and tools/ its replay.c.
+PORTABLE_SOURCES = ("runtime/core", "runtime/node", "runtime/dronecan", "runtime/host", "gen")
+
+
 def _sources(base: Path) -> List[Path]:
     linux = [p for p in sorted((base / "runtime" / "linux").glob("*.c")) if p.name not in ("main.c", "socketcan.c")]
-    portable = [p for d in ("runtime/core", "runtime/node", "gen") for p in sorted((base / d).glob("*.c"))]
+    portable = [p for d in PORTABLE_SOURCES for p in sorted((base / d).glob("*.c"))]
     return linux + portable + sorted((base / "tools").glob("*.c"))
 
 
@@ -141,7 +146,7 @@ def build_harness(out: Path, quiet: bool = False) -> Path:
         raise NoCheckout("build/replay (the node's logic, run offline) is compiled from the C sources in the "
                          "package on first use, and no C compiler was found: install one (Debian: apt-get install "
                          f"gcc; or set CC), or set {ROOT_VAR}=DIR to a landd clone with build/replay built")
-    inc = [f"-I{base / d}" for d in ("runtime/core", "runtime/node", "gen", "runtime/linux", "tools")]
+    inc = [f"-I{base / d}" for d in (*PORTABLE_SOURCES, "runtime/linux", "tools")]
     flags = ["-std=c11", "-O2", *inc]
     if not quiet:
         print(f"landtools: compiling the replay harness from the package's C sources into {out} (once)",

@@ -97,7 +97,7 @@ def test_edits_that_change_the_node_are_named(tmp_path):
     shutil.copytree(old, new)
     doc = yaml.safe_load((new / "frames.yaml").read_text())
     pp = doc["param_protocol"]
-    pp["request"], pp["reply"] = pp["request"] + 2, pp["reply"] + 2
+    pp["request"], pp["reply"] = pp["request"] + 0x10, pp["reply"] + 0x10   # clear of the secured sets' auth IDs
     pp["rule_base"] += 1
     doc["node"]["backup_step"] = 0.02
     doc["node"]["step_on"] = "angular_rate"
