@@ -32,10 +32,10 @@
 #define WAIT_MS 3000 /* generous: under QEMU without KVM everything is slow */
 
 static const socketcan_filter_t spec_ids[] = {
-    {LANDD_FRAME_LOCAL_VELOCITY_ID, false},
-    {LANDD_FRAME_DISTANCE_ID, false},
-    {LANDD_FRAME_VEHICLE_STATUS_ID, false},
-    {0x1abcdeu, true}, /* an extended ID, to show both kinds are filtered exactly */
+    {LANDD_FRAME_LOCAL_VELOCITY_ID, false, false},
+    {LANDD_FRAME_DISTANCE_ID, false, false},
+    {LANDD_FRAME_VEHICLE_STATUS_ID, false, false},
+    {0x1abcdeu, true, false}, /* an extended ID, to show both kinds are filtered exactly */
 };
 #define N_IDS (sizeof(spec_ids) / sizeof(spec_ids[0]))
 
