@@ -41,7 +41,9 @@ static long get_set(unsigned index, uint8_t tag, const uint8_t *value, size_t vl
     size_t k = 0;
     q[k++] = (uint8_t)(index & 0xFFu);
     q[k++] = (uint8_t)(((index >> 8) << 3) | tag);
-    memcpy(&q[k], value, vlen);
+    if (vlen > 0u) { /* value may be NULL for none: memcpy's pointers must be valid even for 0 */
+        memcpy(&q[k], value, vlen);
+    }
     k += vlen;
     if (name != NULL) {
         memcpy(&q[k], name, strlen(name));
