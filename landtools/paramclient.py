@@ -44,7 +44,7 @@ def name_crc(name: str) -> int:
 
 
 class Client:
-    def __init__(self, bus, spec: Optional[Spec] = None, reply_timeout: float = REPLY_TIMEOUT_S, key_file=None):
+    def __init__(self, bus, spec: Optional[Spec] = None, key_file=None, *, reply_timeout: float = REPLY_TIMEOUT_S):
         # A node saves a set before it replies: on flash whose erase is long (seconds on an
         # STM32F4 sector, docs/porting.md "Persistence") give it that long.
         self.reply_timeout = reply_timeout
