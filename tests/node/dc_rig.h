@@ -238,4 +238,27 @@ RIG_UNUSED static long rig_response(unsigned from, uint8_t service, uint8_t to, 
     return -1;
 }
 
+/* Frames sent since index from: classic ones of a spec frame, DroneCAN messages of a type. */
+RIG_UNUSED static unsigned count_classic(unsigned frame, unsigned from)
+{
+    unsigned k = 0;
+    for (unsigned i = from; i < rig.n_sent; i++) {
+        if (((rig.sent[i].flags & NODE_FRAME_EXT) == 0u) && (rig.sent[i].id == landd_frames[frame].id)) {
+            k++;
+        }
+    }
+    return k;
+}
+
+RIG_UNUSED static unsigned count_dc(uint16_t type_id, unsigned from)
+{
+    unsigned k = 0;
+    for (unsigned i = from; i < rig.n_sent; i++) {
+        if (is_dc_message(&rig.sent[i], type_id)) {
+            k++;
+        }
+    }
+    return k;
+}
+
 #endif

@@ -1,8 +1,8 @@
 /*
  * The node's DroneCAN outputs (runtime/node/node_dc_out.c through node_loop): every classic
- * land_state frame followed by a landd.LandState of the same step, every disarm frame by a
- * landd.DisarmRequest and no other, a failed DisarmRequest keeping the disarm pending as a
- * failed classic one does, transfer IDs per type, NodeStatus at 1 Hz with its health.
+ * land_state frame followed by a landd.LandState of the same step, transfer IDs per type,
+ * NodeStatus at 1 Hz with its health. The DisarmRequest, which needs the shipped detector to
+ * land, is test_node_dc_disarm.c's.
  */
 #include "dc_rig.h"
 
@@ -13,28 +13,6 @@ static int setup(void **st)
     (void)st;
     rig_start(RIG_NODE_ID, true);
     return 0;
-}
-
-static unsigned count_classic(unsigned frame, unsigned from)
-{
-    unsigned k = 0;
-    for (unsigned i = from; i < rig.n_sent; i++) {
-        if (((rig.sent[i].flags & NODE_FRAME_EXT) == 0u) && (rig.sent[i].id == landd_frames[frame].id)) {
-            k++;
-        }
-    }
-    return k;
-}
-
-static unsigned count_dc(uint16_t type_id, unsigned from)
-{
-    unsigned k = 0;
-    for (unsigned i = from; i < rig.n_sent; i++) {
-        if (is_dc_message(&rig.sent[i], type_id)) {
-            k++;
-        }
-    }
-    return k;
 }
 
 /* Every classic land_state is followed at once by its LandState twin, whose fields are the
@@ -74,58 +52,6 @@ static void test_land_state_twins_the_classic_frame(void **st)
     }
     assert_int_equal(seen, classic);
     assert_int_equal(loop.dc.tid_land_state, seen % 32u);
-}
-
-/* A flight and a landing: one classic disarm, one DisarmRequest right after it, nothing on a
- * ground start with no flight. */
-static void test_disarm_only_with_the_classic_disarm(void **st)
-{
-    (void)st;
-    rig_run((double)NODE_SETTLE_US / 1e6 + 2.0);
-    assert_int_equal(count_dc(LANDD_DC_OUT_DISARM_TYPE_ID, 0u), 0u);
-    rig_touchdown();
-    rig_run(8.0);
-    assert_int_equal(count_classic(LANDD_FRAME_DISARM, 0u), 1u);
-    assert_int_equal(count_dc(LANDD_DC_OUT_DISARM_TYPE_ID, 0u), 1u);
-    assert_int_equal(loop.node.disarms_sent, 1u);
-    for (unsigned i = 0; i < rig.n_sent; i++) {
-        if (is_dc_message(&rig.sent[i], LANDD_DC_OUT_DISARM_TYPE_ID)) {
-            assert_true(i > 0u);
-            assert_int_equal(rig.sent[i - 1u].id, landd_frames[LANDD_FRAME_DISARM].id);
-            landd_dc_disarm_t m;
-            assert_int_equal(landd_dc_decode_disarm(rig.sent[i].data, rig.sent[i].len - 1u, &m), LANDD_DC_OK);
-            assert_int_equal(m.reason, 1u);
-            dronecan_id_t id;
-            dronecan_id_parse(rig.sent[i].id, &id);
-            assert_int_equal(id.priority, LANDD_DC_OUT_DISARM_PRIORITY);
-        }
-    }
-}
-
-static void test_no_disarm_without_a_flight(void **st)
-{
-    (void)st;
-    rig_touchdown(); /* restarted armed on the ground: landed, but no take-off seen */
-    rig_run(20.0);
-    assert_true((loop.node.out.states & LANDD_STATE_LANDED) != 0u);
-    assert_int_equal(count_classic(LANDD_FRAME_DISARM, 0u), 0u);
-    assert_int_equal(count_dc(LANDD_DC_OUT_DISARM_TYPE_ID, 0u), 0u);
-}
-
-/* The DisarmRequest cannot go out: the disarm stays pending and both go out in the next
- * step, as after a failed classic disarm. */
-static void test_failed_disarm_request_keeps_the_disarm_pending(void **st)
-{
-    (void)st;
-    rig_run((double)NODE_SETTLE_US / 1e6 + 2.0);
-    rig.fail_dc_disarm = 1u;
-    rig_touchdown();
-    rig_run(8.0);
-    assert_int_equal(rig.fail_dc_disarm, 0u);
-    assert_int_equal(count_classic(LANDD_FRAME_DISARM, 0u), 2u); /* the first, and the retry */
-    assert_int_equal(count_dc(LANDD_DC_OUT_DISARM_TYPE_ID, 0u), 1u);
-    assert_int_equal(loop.node.disarms_sent, 1u);
-    assert_true(loop.node.counters.bus_errors >= 1u);
 }
 
 static void test_off_sends_no_dronecan(void **st)
@@ -184,7 +110,8 @@ static void test_node_status_at_1_hz(void **st)
     const uint32_t uptime = (uint32_t)p[0] | ((uint32_t)p[1] << 8);
     assert_true((uptime == 9u) || (uptime == 10u));
     assert_int_equal(p[4], (NODE_DC_HEALTH_OK << 6) | (MODE_OPERATIONAL << 3));
-    assert_int_equal(p[5] | (p[6] << 8), 0u);
+    /* the rig never sends an optional group (an edited spec may add one): lost, but no warning */
+    assert_int_equal(p[5] | (p[6] << 8), LANDD_OPTIONAL_GROUPS);
 }
 
 /* Only backup steps (the trigger silent): NodeStatus keeps its 1 Hz. A lost required group
@@ -199,7 +126,7 @@ static void test_node_status_warning_while_a_required_group_is_lost(void **st)
     uint8_t p[NODE_DC_STATUS_BYTES];
     (void)statuses(&first, &gmin, &gmax, p);
     assert_int_equal(p[4] >> 6, NODE_DC_HEALTH_WARNING);
-    assert_int_equal(p[5] | (p[6] << 8), 1u << LANDD_GROUP_ACCELERATION);
+    assert_int_equal(p[5] | (p[6] << 8), (1u << LANDD_GROUP_ACCELERATION) | LANDD_OPTIONAL_GROUPS);
     rig.silent_groups = 1u << landd_frames[LANDD_NODE_STEP_FRAME].group;
     const unsigned before = count_dc(NODE_DC_STATUS_TYPE_ID, 0u);
     rig_run(5.0);
@@ -230,9 +157,6 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_land_state_twins_the_classic_frame, setup),
-        cmocka_unit_test_setup(test_disarm_only_with_the_classic_disarm, setup),
-        cmocka_unit_test_setup(test_no_disarm_without_a_flight, setup),
-        cmocka_unit_test_setup(test_failed_disarm_request_keeps_the_disarm_pending, setup),
         cmocka_unit_test_setup(test_off_sends_no_dronecan, setup),
         cmocka_unit_test_setup(test_node_status_at_1_hz, setup),
         cmocka_unit_test_setup(test_node_status_warning_while_a_required_group_is_lost, setup),
