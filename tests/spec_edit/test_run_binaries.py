@@ -22,7 +22,7 @@ def run(*args):
 
 
 def test_the_list_names_built_tests():
-    assert SHIPPED and all((ROOT / "tests" / "core" / f"{n}.c").is_file() for n in SHIPPED)
+    assert SHIPPED and all(any((ROOT / "tests" / d / f"{n}.c").is_file() for d in ("core", "node")) for n in SHIPPED), SHIPPED
 
 
 def test_counts_apart(tmp_path):
