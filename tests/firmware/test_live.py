@@ -163,7 +163,9 @@ class Live:
         again (a reset closes it): what a power cycle of the node in flight looks like."""
         self.marks_reset = time.time()
         self.bus.serialPortOrig.write(b"\r!X\r")
-        time.sleep(0.2)
+        # The boot reads the store and the key slot before it takes commands: an "O" sent
+        # sooner is lost and the channel stays closed (QEMU on a loaded host boots slowly).
+        time.sleep(1.0)
         self.bus.open()
 
     def fly(self, name, hooks=None, min_period=MIN_PERIOD):
