@@ -700,13 +700,6 @@ static bool may_take_input(void)
 int main(void)
 {
     static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
-    static const param_secure_config_t secure_cfg = {
-        LANDD_PP_REQUEST_ID,
-        LANDD_PP_REPLY_ID,
-        {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
-         LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
-        {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
-         LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
     static const param_secure_port_t secure_port = {NULL, key_slot_load, key_slot_save};
     s.reset = wdog_reset_reason();
     clock_init();
@@ -726,7 +719,7 @@ int main(void)
 
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
-    if (!param_secure_init(&secure, &secure_cfg, &secure_port, NULL)) {
+    if (!param_secure_init(&secure, &param_secure_spec_config, &secure_port, NULL)) {
         (void)uart_puts("!I sets refused: no key provisioned (secured sets, docs/security.md)\r");
     }
     node_loop_set_secure(&loop, &secure);

@@ -226,13 +226,6 @@ static int port_key_save(void *ctx, const uint8_t *blob, size_t len)
     return rc;
 }
 
-static const param_secure_config_t secure_cfg = {
-    LANDD_PP_REQUEST_ID,
-    LANDD_PP_REPLY_ID,
-    {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
-     LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
-    {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
-     LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
 #endif
 
 /* Secured sets: the key slot loaded and attached, or one line saying why every set will be
@@ -243,14 +236,14 @@ static void setup_secure(app_t *a)
     a->secure_port.ctx = a;
     a->secure_port.load = port_key_load;
     a->secure_port.save = port_key_save;
-    const bool have = param_secure_init(&a->secure, &secure_cfg, (a->opt.key_store != NULL) ? &a->secure_port : NULL,
+    const bool have = param_secure_init(&a->secure, &param_secure_spec_config, (a->opt.key_store != NULL) ? &a->secure_port : NULL,
                                         NULL);
     node_loop_set_secure(&a->loop, &a->secure);
     a->secured = true;
-    if (have && (a->secure.slot.key_id != secure_cfg.request.key_id)) {
+    if (have && (a->secure.slot.key_id != param_secure_spec_config.request.key_id)) {
         fprintf(stderr, "landd: %s: key ID %u, but the spec's sets use key ID %u: every set will be refused (no_key) "
                 "until they agree (docs/security.md, rotation)\n", a->opt.key_store, (unsigned)a->secure.slot.key_id,
-                (unsigned)secure_cfg.request.key_id);
+                (unsigned)param_secure_spec_config.request.key_id);
     } else if (have) {
         fprintf(stderr, "landd: %s: key ID %u provisioned: parameter sets must be signed (landtools param --key-file)\n",
                 a->opt.key_store, (unsigned)a->secure.slot.key_id);
@@ -259,7 +252,7 @@ static void setup_secure(app_t *a)
                 "provision one with landd --provision-key KEYFILE --key-id %u --key-store FILE (docs/security.md)\n",
                 (a->opt.key_store == NULL) ? "no --key-store is given"
                 : (a->key_err[0] != '\0') ? a->key_err : "the key store holds no usable key",
-                (unsigned)secure_cfg.request.key_id);
+                (unsigned)param_secure_spec_config.request.key_id);
     }
 #else
     if (a->opt.key_store != NULL) {

@@ -40,6 +40,7 @@
 #include <stdint.h>
 
 #include "landd_cmac.h"
+#include "landd_param_proto.h"
 #include "node_port.h"
 
 #ifdef __cplusplus
@@ -111,6 +112,12 @@ typedef enum {
     PARAM_SECURE_SERVE,    /* *out is a verified set request: serve it */
     PARAM_SECURE_REPLY     /* *out is a reply to send as it is (no_key) */
 } param_secure_verdict_t;
+
+#if LANDD_PP_SECURED
+/* The spec's secured sets (spec/frames.yaml param_protocol.secure, gen/landd_param_proto.h):
+ * what a port passes to param_secure_init, defined once here for every port. */
+extern const param_secure_config_t param_secure_spec_config;
+#endif
 
 /* Loads the slot through port (NULL: none, no key). False when there is no usable key:
  * the node must say so at start-up (it then refuses every set). hw: a hardware AES unit or NULL. */
