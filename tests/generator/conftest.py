@@ -1,9 +1,9 @@
 import os
 import shutil
-import subprocess
-import sys
 
 import pytest
+
+import generator_run  # tests/common
 
 from paths import GEN, SPEC  # tests/common: the checkout's spec/ and gen/, or an edited copy's
 
@@ -11,8 +11,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
 
 def run_generator(spec, out, *extra):
-    return subprocess.run([sys.executable, "-m", "generator", "--spec", spec, "--out", out, *extra],
-                          cwd=ROOT, capture_output=True, text=True)
+    return generator_run.run(["--spec", spec, "--out", out, *extra])
 
 
 def snapshot(folder):

@@ -17,6 +17,8 @@ import cantools
 import pytest
 import yaml
 
+import generator_run  # tests/common
+
 from generator.model import load_spec  # the top folder is on sys.path: run as python3 -m pytest
 
 from paths import BUILD, GEN, ROOT, SPEC, make_target, make_vars  # tests/common: the checkout's, or an edited copy's
@@ -36,8 +38,7 @@ def snapshot(folder):
 
 
 def generate(spec_dir, out_dir):
-    return subprocess.run([sys.executable, "-m", "generator", "--spec", str(spec_dir), "--out", str(out_dir)],
-                          cwd=ROOT, capture_output=True, text=True)
+    return generator_run.run(["--spec", spec_dir, "--out", out_dir])
 
 
 def frame_block(text, name):

@@ -1,6 +1,10 @@
 """The generated files: deterministic, bannered, traceable to the spec, and fresh."""
 import os
 import re
+import subprocess
+import sys
+
+import generator_run  # tests/common
 
 from conftest import ROOT, run_generator, snapshot
 
@@ -88,3 +92,20 @@ def test_abi_mismatch_is_a_compile_error(tmp_path):
     r = subprocess.run(["cc", "-I", os.path.join(ROOT, "gen"), "-I", os.path.join(ROOT, "runtime", "core"),
                         "-c", str(src), "-o", str(tmp_path / "t.o")], capture_output=True, text=True)
     assert r.returncode != 0 and "regenerate" in r.stderr
+
+
+def test_the_cli_entry_point_and_the_forked_runs_agree(workspace):
+    """The suites fork their generator runs (tests/common/generator_run.py); the real
+    `python3 -m generator` must end the same way on a good spec and on a broken one."""
+    good = ["--spec", str(workspace / "spec"), "--out", str(workspace / "gen"), "--check"]
+    spawned = subprocess.run([sys.executable, "-m", "generator", *good], cwd=ROOT, capture_output=True, text=True)
+    assert (spawned.returncode, spawned.stdout, spawned.stderr) == (0, "", "")
+    vehicle = workspace / "spec" / "vehicles" / "mc.yaml"
+    vehicle.write_text(vehicle.read_text() + "\nnot_a_key: 1\n")
+    bad = good[:-1]
+    spawned = subprocess.run([sys.executable, "-m", "generator", *bad], cwd=ROOT, capture_output=True, text=True)
+    forked = generator_run.run(bad)
+    assert spawned.returncode == 1 and "not_a_key" in spawned.stderr and "Traceback" not in spawned.stderr
+    assert (forked.returncode, forked.stdout, forked.stderr) == (spawned.returncode, spawned.stdout, spawned.stderr)
+    usage = generator_run.run(["--no-such-option"])
+    assert usage.returncode == 2 and "--no-such-option" in usage.stderr

@@ -17,6 +17,7 @@ import pytest
 
 from conftest import ROOT, snapshot
 import spec_mutations as sm
+import generator_run  # tests/common
 
 ERROR_LINE = re.compile(r"^[^\s:][^:\n]*:\d+:\d+: \S+: .+$")
 SUMMARY = re.compile(r"^generator: \d+ error\(s\)|^generator: 1 error;")
@@ -46,8 +47,7 @@ def check_contract(spec_dir, gen_dir, mutation=None):
     before = snapshot(gen_dir)
     start = time.monotonic()
     try:
-        r = subprocess.run([sys.executable, "-m", "generator", "--spec", str(spec_dir), "--out", str(gen_dir)],
-                           cwd=ROOT, capture_output=True, text=True, timeout=3 * TIME_LIMIT_S)
+        r = generator_run.run(["--spec", spec_dir, "--out", gen_dir], timeout=3 * TIME_LIMIT_S)
     except subprocess.TimeoutExpired:
         pytest.fail("the generator did not finish")
     took = time.monotonic() - start
