@@ -82,7 +82,7 @@ fuzz: deps fuzz-bins ## libFuzzer targets, FUZZ_SECONDS each
 # mk/firmware.mk); deviations justified in scripts/lint/misra-deviations.xml; runtime/linux reported.
 .PHONY: lint
 lint: ## cppcheck (MISRA addon) and clang-tidy: zero findings where gated
-	FW_TEST_ONLY_SRC="$(FW_TEST_ONLY_SRC)" scripts/lint/run
+	LINT_CACHE=$(BUILD)/lint FW_TEST_ONLY_SRC="$(FW_TEST_ONLY_SRC)" scripts/lint/run
 
 # make test runs test-hardening-host (about 3.5 minutes), then test-bus, which runs the
 # vcan part of test-vcan-asan in the VM boot of the plain vcan suite.
