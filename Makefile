@@ -55,16 +55,14 @@ check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay,
 check-suites: $(CHECK_SUITES)
 
 # Every test, in order of cost; the first failure stops it. The vcan part runs natively
-# or in one VM (scripts/with-vcan), never skipped. Each step's time is printed after it
-# (and all of them at the end), so a CI log shows where its minutes went.
+# or in one VM (scripts/with-vcan), never skipped: its binaries are built first, then it
+# runs beside the host-only steps (scripts/test-steps). Each step's time is printed after
+# it (and all of them at the end), so a CI log shows where its minutes went.
 TEST_STEPS := check-gen test-generator test-unit test-dronecan test-secoc test-cxx cross test-bench test-cmake test-firmware test-e2e \
     test-spec-edit test-tools test-installed test-replay test-replay-generations test-fleet test-hardening-host \
-    test-bus verify test-firmware-live
+    verify test-firmware-live
 test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, replay and fleet, sanitizers, fuzzing, vcan, spin
-	@times=""; for t in $(TEST_STEPS); do \
-	    s=$$(date +%s); $(MAKE) $$t || { echo "make test: $$t FAILED after $$(( $$(date +%s) - s )) s"; exit 1; }; \
-	    d=$$(( $$(date +%s) - s )); echo "make test: $$t took $$d s"; times="$$times $$t=$${d}s"; \
-	done; echo "make test: all $(words $(TEST_STEPS)) steps passed:$$times"
+	@BUILD=$(BUILD) MAKE=$(MAKE) scripts/test-steps --beside test-bus-bins:test-bus-run $(TEST_STEPS)
 
 demo: ## the node on vcan0, fed the built-in scripted flight (natively or in a VM)
 	@scripts/install-deps demo

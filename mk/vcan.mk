@@ -18,9 +18,17 @@ test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## the vcan suite: smoke test, 
 	scripts/with-vcan tests/vcan/run
 
 # Every vcan test in one VM boot (a boot costs a minute here): the plain suite (as
-# test-vcan) and the sanitizer subset (as test-vcan-asan).
-test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## test-vcan and test-vcan-asan in one VM boot
+# test-vcan) and the sanitizer subset (as test-vcan-asan). test-bus-bins builds what it runs
+# and test-bus-run runs it without building: make test builds first, then runs the VM
+# beside the host-only steps (scripts/test-steps), so no two makes build one file at once.
+.PHONY: test-bus-bins test-bus-run
+test-bus: test-bus-bins ## test-vcan and test-vcan-asan in one VM boot
+	$(MAKE) --no-print-directory test-bus-run
+
+test-bus-bins: check-gen $(BUILD)/landd $(VCAN_C_BIN) e2e-node
 	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
+
+test-bus-run:
 	scripts/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
 	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
 	    tests/hardening/vcan-asan $(abspath $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))); san=$$?; \
