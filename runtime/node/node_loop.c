@@ -350,6 +350,9 @@ bool node_loop_poll(node_loop_t *l)
     return true;
 }
 
+/* MISRA 8.7: the port's API (a catch-up in bounded slices, tests/node), called from outside
+ * the translation units cppcheck checks together. */
+/* cppcheck-suppress misra-c2012-8.7 */
 bool node_loop_advance_part(node_loop_t *l, uint64_t t_us, unsigned *done, unsigned budget)
 {
     for (unsigned k = 0; k < budget; k++) {

@@ -29,6 +29,9 @@ static uint32_t blob_get_u32(const uint8_t *p)
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
+/* MISRA 8.7: the CRC's API for runtime/linux/params_file.c (a saved file's landd-crc32
+ * line), outside the gated set. */
+/* cppcheck-suppress misra-c2012-8.7 */
 uint32_t param_blob_crc32_add(uint32_t crc32, const uint8_t *data, size_t len)
 {
     uint32_t crc = ~crc32;

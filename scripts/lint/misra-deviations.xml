@@ -34,12 +34,8 @@
        the senders' API (runtime/linux, tests). -->
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/core/landd_cmac.c</fileName></suppress>
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_secure.c</fileName></suppress>
-  <!-- 8.7: param_blob_crc32_add is the CRC's API for runtime/linux/params_file.c (the
-       landd-crc32 line of a saved file), outside the gated set. -->
-  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_blob.c</fileName><lineNumber>32</lineNumber></suppress>
-  <!-- 8.7: node_loop_advance_part is the port's API (firmware/main.c's catch-up in bounded
-       slices, tests/node), outside the gated set. -->
-  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/node_loop.c</fileName><lineNumber>353</lineNumber></suppress>
+  <!-- 8.7 for param_blob_crc32_add and node_loop_advance_part: inline, beside each
+       definition with its reason (a line number here moved with every edit of the file). -->
   <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
        vehicle's translation unit, and a vehicle that `extends:` another keeps its element
        names, so its static functions' names, by design; no unit sees another's. -->
