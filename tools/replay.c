@@ -18,6 +18,13 @@
  * (and the first step); --trace, the same for every step (and whether it was a backup step).
  * Each output replaces its file only when the run is over and every byte of it was written
  * (tools/out_file.h). Exit status 0, 1 on a bad input line or a write error, 2 on a usage error.
+ *
+ * Secured sets (spec param_protocol.secure, param_secure.h): attached as build/landd attaches
+ * them, with no key, so a logged set request is refused (no_key, its reply written as the
+ * node sends it) and its authentication frame is judged by param_secure, never counted as an
+ * unknown input ID: an offline replay applies no set that the live node would refuse. No
+ * key is taken here: a replay must not move a key slot's counters, and a logged set's
+ * freshness depends on the node's slot at the time.
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -37,6 +44,9 @@
 #define MAX_INPUTS 64
 
 static node_loop_t loop; /* large: not on the stack */
+#if LANDD_PP_SECURED
+static param_secure_t secure;
+#endif
 
 typedef struct {
     FILE *out;      /* candump of the node's frames, or NULL */
@@ -259,6 +269,10 @@ int main(int argc, char *argv[])
             if (r.frames == 0u) {
                 r.now_us = f.t_us;
                 node_loop_init(&loop, &port, &det, on_event, &r);
+#if LANDD_PP_SECURED
+                (void)param_secure_init(&secure, &param_secure_spec_config, NULL, NULL); /* no key: see the top */
+                node_loop_set_secure(&loop, &secure);
+#endif
                 if ((node_id != 0u) && !node_loop_dronecan(&loop, node_id)) {
                     fprintf(stderr, "replay: --node-id: this build's spec has no DroneCAN side (spec/dronecan.yaml)\n");
                     return CLI_EXIT_USAGE;
@@ -276,6 +290,13 @@ int main(int argc, char *argv[])
             " backup), %u transitions\n",
             (loop.node.det != NULL) && (loop.node.det->vehicle != NULL) ? loop.node.det->vehicle->name : "?", r.frames, r.rejected, r.steps, r.backup_steps,
             (unsigned)loop.node.transitions);
+#if LANDD_PP_SECURED
+    /* the same line as build/landd's exit summary */
+    fprintf(stderr, "replay: secured sets: %u accepted; refused: %u mac, %u freshness, %u no-key, %u layout, %u store\n",
+            (unsigned)secure.accepted, (unsigned)secure.refused[PARAM_SECURE_REFUSED_MAC],
+            (unsigned)secure.refused[PARAM_SECURE_REFUSED_FRESHNESS], (unsigned)secure.refused[PARAM_SECURE_REFUSED_NO_KEY],
+            (unsigned)secure.refused[PARAM_SECURE_REFUSED_LAYOUT], (unsigned)secure.refused[PARAM_SECURE_REFUSED_STORE]);
+#endif
     for (size_t o = 0; o < (sizeof(outputs) / sizeof(outputs[0])); o++) {
         /* A log that could not be opened is a run not made: nothing replaces the outputs. */
         if (!out_file_close(&outs[o], opened, "replay")) {
