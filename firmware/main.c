@@ -80,7 +80,9 @@ _Static_assert(REPLAY_TX_RESERVE <= UART_TX_RING, "the transmit ring holds a rep
 #endif
 
 static node_loop_t loop; /* large: static, as nothing is allocated */
+#if LANDD_PP_SECURED
 static param_secure_t secure;
+#endif
 static landd_t configured; /* the one detector: configured here, run in place by the node loop */
 static slcan_rx_t rx;
 
@@ -245,6 +247,7 @@ static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
  * from the parameter store and never sent on the bus. Written by a programmer as a flash
  * page would be (QEMU: -device loader at __key_slot_start), or, in the test image only,
  * seeded with the test key (tests/fixtures/secoc-test.key) when it holds none. */
+#if LANDD_PP_SECURED
 extern uint8_t __key_slot_start[];
 #define KEY_SLOT (__key_slot_start)
 
@@ -283,6 +286,7 @@ static int key_slot_save(void *ctx, const uint8_t *blob, size_t len)
     (void)memcpy(KEY_SLOT, blob, len);
     return (memcmp(KEY_SLOT, blob, len) == 0) ? 0 : -1;
 }
+#endif
 
 #if LANDD_FW_TEST_HOOKS
 /* Replay has no store, as build/replay: a log's parameter sets are refused the same way. */
@@ -373,19 +377,23 @@ static void status_line(void)
                               {"tx", s.tx},                 {"tx_failed", s.tx_failed},
                               {"tx_replaced", txq.replaced}, {"tx_dropped", u.tx_dropped},
                               {"param_unserved", s.param_unserved}, {"boots", wdog_boot_count()}};
+#if LANDD_PP_SECURED
     const counter_t sec[] = {{"accepted", secure.accepted},
                              {"mac", secure.refused[PARAM_SECURE_REFUSED_MAC]},
                              {"freshness", secure.refused[PARAM_SECURE_REFUSED_FRESHNESS]},
                              {"no_key", secure.refused[PARAM_SECURE_REFUSED_NO_KEY]},
                              {"layout", secure.refused[PARAM_SECURE_REFUSED_LAYOUT]},
                              {"store", secure.refused[PARAM_SECURE_REFUSED_STORE]}};
+#endif
     char buf[STATUS_MAX];
     size_t p = 0;
     put_str(buf, &p, "!S");
     put_counters(buf, &p, "", lines, sizeof(lines) / sizeof(lines[0]));
     put_counters(buf, &p, "bad_", bad, sizeof(bad) / sizeof(bad[0]));
     put_counters(buf, &p, "", link, sizeof(link) / sizeof(link[0]));
+#if LANDD_PP_SECURED
     put_counters(buf, &p, "sec_", sec, sizeof(sec) / sizeof(sec[0]));
+#endif
     put_str(buf, &p, " reset=");
     put_str(buf, &p, wdog_reset_name(s.reset));
     put_str(buf, &p, "\r");
@@ -700,7 +708,9 @@ static bool may_take_input(void)
 int main(void)
 {
     static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
+#if LANDD_PP_SECURED
     static const param_secure_port_t secure_port = {NULL, key_slot_load, key_slot_save};
+#endif
     s.reset = wdog_reset_reason();
     clock_init();
     uart_init();
@@ -719,10 +729,12 @@ int main(void)
 
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
+#if LANDD_PP_SECURED
     if (!param_secure_init(&secure, &param_secure_spec_config, &secure_port, NULL)) {
         (void)uart_puts("!I sets refused: no key provisioned (secured sets, docs/security.md)\r");
     }
     node_loop_set_secure(&loop, &secure);
+#endif
 #if LANDD_FW_TEST_HOOKS
     s.from_memory = replay_source_init();
 #endif

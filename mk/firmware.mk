@@ -21,6 +21,11 @@ FW_CFLAGS = $(STRICT) -Wdouble-promotion $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-
 # The emulated flash's program unit (firmware/flash_emul.h): 1, 8 (the default) or 16.
 FW_FLASH_UNIT ?= 8
 FW_CFLAGS += -DFLASH_EMUL_PROGRAM_UNIT=$(FW_FLASH_UNIT)u
+# Secured parameter sets (docs/security.md): 1, the images secure them and the spec must
+# say so; 0, their code is left out, allowed only from a spec without param_protocol.secure
+# (runtime/node/param_secure.h's #error either way: an edited spec never changes it silently).
+FW_SECURE ?= 1
+FW_CFLAGS += -DLANDD_SECURE_SETS=$(FW_SECURE)
 FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
 FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 # Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).

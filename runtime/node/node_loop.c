@@ -203,12 +203,14 @@ static void param_request(node_loop_t *l, const node_frame_t *f)
     if (send_frame(l, &r, f->t_us) != 0) {
         node_bus_error(n);
     }
+#if PARAM_SECURE_CODE
     node_frame_t auth;
     /* Under param_secure every set reaching here was verified: its reply is signed. */
     if ((l->secure != NULL) && (f->data[0] == LANDD_PP_OP_SET) && param_secure_sign_reply(l->secure, &r, &auth) &&
         (send_frame(l, &auth, f->t_us) != 0)) {
         node_bus_error(n);
     }
+#endif
 }
 
 static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
@@ -253,6 +255,7 @@ void node_loop_init(node_loop_t *l, const node_port_t *port, landd_t *det, node_
     l->armed_from_us = now;
 }
 
+#if PARAM_SECURE_CODE
 /* A secured set request or authentication frame (param_secure.h): held, refused, or served. */
 static void secure_frame(node_loop_t *l, const node_frame_t *f)
 {
@@ -266,6 +269,7 @@ static void secure_frame(node_loop_t *l, const node_frame_t *f)
         /* held, or refused and counted by param_secure */
     }
 }
+#endif
 
 void node_loop_frame(node_loop_t *l, const node_frame_t *f)
 {
@@ -281,21 +285,25 @@ void node_loop_frame(node_loop_t *l, const node_frame_t *f)
         }
         return;
     }
+#if PARAM_SECURE_CODE
     if ((f->id == LANDD_PP_REQUEST_ID) && (l->secure != NULL) &&
         ((f->flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR)) == 0u) && (f->len == LANDD_PP_DLC) &&
         (f->data[0] == LANDD_PP_OP_SET)) {
         secure_frame(l, f);
         return;
     }
+#endif
     if ((f->id == LANDD_PP_REQUEST_ID) &&
         ((f->flags & (NODE_FRAME_EXT | NODE_FRAME_RTR | NODE_FRAME_ERR)) == 0u)) {
         param_request(l, f); /* not an input: not counted by the node */
         return;
     }
+#if PARAM_SECURE_CODE
     if ((l->secure != NULL) && (f->id == l->secure->cfg->request.auth_id)) {
         secure_frame(l, f);
         return;
     }
+#endif
     const bool trigger = node_handle_frame(&l->node, f);
     node_event_t e = event(NODE_EV_RX, f->t_us);
     e.frame = f;
@@ -323,10 +331,12 @@ void node_loop_dronecan_port(node_loop_t *l, const node_dc_port_t *hooks)
     }
 }
 
+#if PARAM_SECURE_CODE
 void node_loop_set_secure(node_loop_t *l, param_secure_t *s)
 {
     l->secure = s;
 }
+#endif
 
 void node_loop_set_passive(node_loop_t *l, bool passive)
 {

@@ -145,7 +145,9 @@ bool node_loop_store_save(node_loop_t *l, bool erase);
 /* Secures parameter sets (param_secure.h) from now on, with s initialised by the caller
  * (param_secure_init). A set is then served only once its authentication frame verifies,
  * and its reply is followed by the node's own. NULL: unsecured again. */
+#if PARAM_SECURE_CODE /* a build with LANDD_SECURE_SETS=0 has no secured path to attach */
 void node_loop_set_secure(node_loop_t *l, param_secure_t *s);
+#endif
 
 /* When the next backup step is due (port clock), if no trigger frame comes first. */
 uint64_t node_loop_next_due_us(const node_loop_t *l);

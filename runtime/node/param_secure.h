@@ -47,6 +47,25 @@
 extern "C" {
 #endif
 
+/* LANDD_SECURE_SETS, a build's own statement (the firmware's FW_SECURE, mk/firmware.mk): 1 =
+ * this build secures sets, 0 = it leaves their code out (the node loop's secured path,
+ * param_secure, the CMAC; what bench/secure/run's flash row measures). It must agree with the
+ * spec (LANDD_PP_SECURED, spec/frames.yaml param_protocol.secure): an edited spec never makes
+ * a flight image accept unsigned sets, nor one built to secure them come out without it.
+ * Not given: the code is built and secures sets where a port attaches it. */
+#if defined(LANDD_SECURE_SETS)
+#if (LANDD_SECURE_SETS != 0) && (LANDD_SECURE_SETS != 1)
+#error "LANDD_SECURE_SETS must be 0 or 1"
+#elif (LANDD_SECURE_SETS == 1) && !LANDD_PP_SECURED
+#error "LANDD_SECURE_SETS=1 but the spec does not secure sets (spec/frames.yaml param_protocol.secure): add it, or build with LANDD_SECURE_SETS=0 (FW_SECURE=0)"
+#elif (LANDD_SECURE_SETS == 0) && LANDD_PP_SECURED
+#error "LANDD_SECURE_SETS=0 but the spec secures sets (spec/frames.yaml param_protocol.secure): a build without their code would serve sets unsigned; remove the spec's secure block, or build with LANDD_SECURE_SETS=1"
+#endif
+#define PARAM_SECURE_CODE LANDD_SECURE_SETS
+#else
+#define PARAM_SECURE_CODE 1
+#endif
+
 #define PARAM_SECURE_PAIR_US 100000u /* a set's authentication frame follows within 100 ms */
 #define PARAM_SECURE_TX_BLOCK 64u    /* reply freshness values reserved per store write */
 #define PARAM_SECURE_VERSION 1u
