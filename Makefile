@@ -39,6 +39,7 @@ include mk/portable.mk
 include mk/firmware.mk
 include mk/firmware-live.mk
 include mk/bench-m4.mk
+include mk/bench-secure.mk
 include mk/spec-edit.mk
 include mk/dronecan.mk
 include mk/secoc.mk

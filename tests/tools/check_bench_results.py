@@ -1,5 +1,5 @@
 """make test-bench: the RESULTS.md that `bench/run --no-vcan` wrote has a measured row for every
-figure it ran (1, 2, 5 and the Cortex-M4 section), so a part that stopped measuring fails."""
+figure it ran (1, 2, 5, the Cortex-M4 section and the secured sets' section, 7), so a part that stopped measuring fails."""
 import re
 import sys
 
@@ -10,6 +10,8 @@ REQUIRED = {
     "5": ["generator wall time", "generator determinism"],
     "M4": ["mc instr/step, Cortex-M4", "flash, core + mc tables (landd_init", "whole node, one vehicle",
            "per-frame intake"],
+    "7": ["CMAC per secured frame (one AES block), Cortex-M4", "CMAC per secured frame (one AES block), host",
+          "a secured set on the node", "flash / RAM added by the secured sets", "bus load added at the default rates"],
 }
 
 
