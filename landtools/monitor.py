@@ -4,12 +4,86 @@ tested with frames the generated C packed (tests/tools/test_landmon.py)."""
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
+from . import secure
 from .spec import Spec, bits, packed
 
 STATUS_COUNTERS = ("rx_frames", "rejected_dlc", "rejected_unknown", "rejected_rtr", "rejected_error",
                    "rejected_range", "rejected_invalid")
 HEALTH_COUNTERS = ("uptime", "bus_errors", "time_faults")
 COUNTER_MOD = 256            # land_state's rolling counter is 8 bits
+# Secured sets as the node judges them (runtime/node/param_secure.c), from what the bus shows.
+SECURE_CAUSES = ("mac", "freshness", "no_key", "layout")
+PAIR_S = 0.1                 # PARAM_SECURE_PAIR_US: a set's authentication frame follows within 100 ms
+FV_HIGH_CANDIDATES = 256     # the first set seen: the bits above the truncated freshness are searched
+
+
+class SecureWatch:
+    """The secured set requests on the bus, judged in the node's order (layout, no key,
+    freshness, MAC; param_secure.c) and counted by cause. The node's own counts (its exit
+    summary, the firmware's !S line) are not on the bus: node_status has no spare field.
+    So these are what a listener can tell, from when it started listening:
+      layout     an authentication frame with no set request before it within 100 ms, or of
+                 the wrong length; a set request the next one replaced unpaired
+      no_key     another key ID than the spec's, or the node's own reply saying no_key (a
+                 node with no key provisioned)
+      freshness  (key given) a value not ahead of the last accepted one seen, or too far ahead
+      mac        (key given) a MAC that does not verify
+    The first set seen sets the freshness baseline (its high bits searched by the MAC)."""
+
+    def __init__(self, spec: Spec, key: Optional[bytes]):
+        pp = spec.param_protocol
+        lays = secure.layouts(pp)
+        self.key = key
+        self.req_id, self.reply_id = int(pp["request"]), int(pp["reply"])
+        self.op_set, self.no_key_status = int(pp["ops"]["set"]), int(pp["status"]["no_key"])
+        self.lay = lays["set_request"]
+        self.counts = {c: 0 for c in SECURE_CAUSES}
+        self.accepted = 0
+        self.signed = 0                      # authentication frames seen
+        self.last: Optional[int] = None      # last accepted request freshness seen (key given)
+        self.held = None                     # (t, payload) of a set request awaiting its frame
+
+    def feed(self, t: float, can_id: int, data: bytes):
+        data = bytes(data)
+        if can_id == self.req_id and len(data) == 8 and data[0] == self.op_set:
+            if self.held is not None:
+                self.counts["layout"] += 1   # the held set never got its frame
+            self.held = (t, data)
+        elif can_id == self.reply_id and len(data) == 8 and data[0] == self.op_set and data[3] == self.no_key_status:
+            self.counts["no_key"] += 1       # a node without a key says so, and drops the set
+            self.held = None
+        elif can_id == self.lay.auth_id:
+            self.signed += 1
+            held, self.held = self.held, None
+            self._judge(t, held, data)
+
+    def _judge(self, t, held, auth):
+        lay = self.lay
+        if held is None or not 0 <= t - held[0] <= PAIR_S or len(auth) != 1 + lay.fv_bytes + lay.mac_bytes:
+            self.counts["layout"] += 1
+            return
+        if auth[0] != lay.key_id:
+            self.counts["no_key"] += 1
+            return
+        if self.key is None:
+            return                           # MAC and freshness cannot be told without the key
+        trunc = int.from_bytes(auth[1:1 + lay.fv_bytes], "little")
+        tag = auth[1 + lay.fv_bytes:]
+        if self.last is None:
+            span = 1 << (8 * lay.fv_bytes)
+            tries = [h * span + trunc for h in range(min(FV_HIGH_CANDIDATES, (secure.FV_MAX >> (8 * lay.fv_bytes)) + 1))]
+        else:
+            fv = secure.rebuild_fv(self.last, trunc, lay.fv_bytes, lay.window)
+            if fv is None:
+                self.counts["freshness"] += 1
+                return
+            tries = [fv]
+        for fv in tries:
+            if fv > 0 and secure.mac(self.key, self.req_id, lay.key_id, held[1], fv)[:lay.mac_bytes] == tag:
+                self.last = fv
+                self.accepted += 1
+                return
+        self.counts["mac"] += 1
 
 
 @dataclass
@@ -51,11 +125,15 @@ class View:
     land_state_missed: int = 0              # gaps in the rolling counter
     node_age: Optional[float] = None        # s since the last land_state
     listening: Optional[float] = None       # s since the first land_state (a state unchanged since: held longer)
+    # secured sets seen on the bus (SecureWatch); None: the spec does not secure sets
+    secure: Optional[dict] = None
 
 
 class Monitor:
-    def __init__(self, spec: Spec, disarm_after: Optional[float] = None):
+    def __init__(self, spec: Spec, disarm_after: Optional[float] = None, key: Optional[bytes] = None):
+        """key: the secured sets' key (landtools key generate), to judge MAC and freshness too."""
         self.spec = spec
+        self.secure = SecureWatch(spec, key) if secure.layouts(spec.param_protocol) else None
         self.disarm_after = float(spec.params["COM_DISARM_LAND"]["default"] if disarm_after is None else disarm_after)
         self.msg = {n: spec.message(n) for n in ("land_state", "disarm", "node_status", "node_health",
                                                  "node_e2e", "vehicle_status")}
@@ -85,6 +163,8 @@ class Monitor:
 
     def feed(self, t: float, can_id: int, data: bytes) -> Optional[str]:
         """Takes one frame received at t (s); returns what it was (frame name) or None."""
+        if self.secure is not None:
+            self.secure.feed(t, can_id, data)
         group = self.spec.inputs.get(can_id)
         if group is not None:
             self.input_last[group] = t
@@ -159,6 +239,9 @@ class Monitor:
         v.land_state_frames, v.land_state_missed = self.land_state_frames, self.missed
         v.node_age = None if self.last_land_state is None else now - self.last_land_state
         v.listening = None if self.first_land_state is None else now - self.first_land_state
+        if self.secure is not None:
+            w = self.secure
+            v.secure = dict(w.counts, accepted=w.accepted, signed=w.signed, keyed=w.key is not None)
         return v
 
 
@@ -214,4 +297,13 @@ def render(v: View, title: str = "landmon") -> str:
         out.append("  node_health: " + (" ".join(f"{k}={n}" for k, n in v.health.items()) or "-"))
     if any(v.e2e.values()):         # all zero: no frame is protected, nothing to show
         out.append("  node_e2e:    " + " ".join(f"{k}={n}" for k, n in v.e2e.items()))
+    sec = v.secure
+    if sec is not None and (sec["signed"] or any(sec[c] for c in SECURE_CAUSES)):
+        refused = ", ".join(f"{sec[c]} {c.replace('_', '-')}" for c in SECURE_CAUSES)
+        if sec["keyed"]:
+            out.append(f"  secured sets (seen on the bus, checked with the key): {sec['accepted']} accepted; "
+                       f"refused: {refused}")
+        else:
+            out.append(f"  secured sets (seen on the bus; no --key-file, MAC and freshness not checked): "
+                       f"{sec['signed']} signed; refused: {refused}")
     return "\n".join(out) + "\n"

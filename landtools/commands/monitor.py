@@ -6,14 +6,15 @@
 
 Shows each state and how long it has held, the conditions bitmask as names, the auto-disarm
 countdown (armed and landed: COM_DISARM_LAND minus the time landed), node_status and
-node_health counters, and how fresh each input group is on the bus. Decoding: cantools
-with gen/landd.dbc (landtools/monitor.py)."""
+node_health counters, how fresh each input group is on the bus, and the secured parameter
+sets it sees, refused by cause (--key-file). Decoding: cantools with gen/landd.dbc
+(landtools/monitor.py)."""
 import argparse
 import sys
 import time
 from pathlib import Path
 
-from .. import canbus, checkout, candump, monitor, spec as landspec
+from .. import canbus, checkout, candump, monitor, secure, spec as landspec
 
 
 def main(argv=None):
@@ -30,10 +31,21 @@ def main(argv=None):
                     "(default: asked from the node over the parameter protocol, else the spec default)")
     ap.add_argument("--dbc", type=Path, help="landd's DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
     ap.add_argument("--spec", type=Path, help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
+    ap.add_argument("--key-file", type=Path, help="the secured sets' key (landtools key generate): landmon then "
+                    "judges every signed set it sees as the node does and counts the refusals by cause (MAC, "
+                    "freshness, no key, layout); without it only no key and layout. The node's own counts (its exit "
+                    "summary, the firmware's !S line) are not on the bus: these are what landmon sees, from when "
+                    "it started listening, the freshness baseline being the first set it sees")
     a = ap.parse_args(argv)
     try:
-        mon = monitor.Monitor(landspec.load(a.dbc, a.spec), a.disarm_after)
+        key = None if a.key_file is None else secure.read_key(a.key_file)
+        if key is not None:
+            secure.mac(key, 0, 0, b"", 1)    # the cryptography package missing: said now, not mid-run
+        mon = monitor.Monitor(landspec.load(a.dbc, a.spec), a.disarm_after, key)
     except FileNotFoundError as e:
+        print(f"landmon: {e}", file=sys.stderr)
+        return 2
+    except secure.SecureError as e:
         print(f"landmon: {e}", file=sys.stderr)
         return 2
     if a.log:
