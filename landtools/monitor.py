@@ -42,6 +42,7 @@ class SecureWatch:
         self.signed = 0                      # authentication frames seen
         self.last: Optional[int] = None      # last accepted request freshness seen (key given)
         self.held = None                     # (t, payload) of a set request awaiting its frame
+        self.answered = None                 # t of a set the node refused for no key
 
     def feed(self, t: float, can_id: int, data: bytes):
         data = bytes(data)
@@ -51,10 +52,14 @@ class SecureWatch:
             self.held = (t, data)
         elif can_id == self.reply_id and len(data) == 8 and data[0] == self.op_set and data[3] == self.no_key_status:
             self.counts["no_key"] += 1       # a node without a key says so, and drops the set
+            self.answered = self.held[0] if self.held is not None else t
             self.held = None
         elif can_id == self.lay.auth_id:
             self.signed += 1
             held, self.held = self.held, None
+            answered, self.answered = self.answered, None
+            if held is None and answered is not None and 0 <= t - answered <= PAIR_S:
+                return                       # the frame of a set the node refused for no key: counted once
             self._judge(t, held, data)
 
     def _judge(self, t, held, auth):

@@ -163,7 +163,13 @@ static bool is_data_frame(const node_frame_t *f)
 static param_secure_verdict_t verify(param_secure_t *s, const node_frame_t *auth, node_frame_t *out)
 {
     const param_secure_layout_t *lay = &s->cfg->request;
-    if (!s->pending || ((auth->t_us - s->held.t_us) > (uint64_t)PARAM_SECURE_PAIR_US) || (auth->t_us < s->held.t_us) ||
+    const bool in_pair = (auth->t_us >= s->held.t_us) && ((auth->t_us - s->held.t_us) <= (uint64_t)PARAM_SECURE_PAIR_US);
+    if (s->answered && in_pair) {
+        s->answered = false; /* the set was refused and counted once, for no key */
+        return PARAM_SECURE_HELD;
+    }
+    s->answered = false;
+    if (!s->pending || !in_pair ||
         (auth->len != (uint8_t)(1u + lay->fv_bytes + lay->mac_bytes))) {
         s->pending = false;
         return refuse(s, PARAM_SECURE_REFUSED_LAYOUT);
@@ -223,8 +229,11 @@ param_secure_verdict_t param_secure_frame(param_secure_t *s, const node_frame_t 
     if (s->pending) {
         (void)refuse(s, PARAM_SECURE_REFUSED_LAYOUT); /* the held set never got its frame */
     }
+    s->answered = false;
     if (!s->slot.have_key) {
         s->pending = false;
+        s->answered = true;
+        s->held.t_us = f->t_us;
         s->refused[PARAM_SECURE_REFUSED_NO_KEY]++;
         (void)memset(out, 0, sizeof(*out));
         out->t_us = f->t_us;

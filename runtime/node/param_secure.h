@@ -120,6 +120,7 @@ typedef struct {
     uint32_t tx_next;
     landd_cmac_key_t cmac;
     bool pending;
+    bool answered;     /* held was refused for no key: its frame is taken, not counted again */
     node_frame_t held; /* the set request awaiting its authentication frame */
     uint32_t accepted;
     uint32_t refused[PARAM_SECURE_N_CAUSES];

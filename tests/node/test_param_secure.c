@@ -349,6 +349,25 @@ static void test_freshness_far_ahead_and_at_the_counter_end_is_refused(void **st
     assert_untouched(before, 0, 0);
 }
 
+/* A sender that signs its sets meets a node with no key: the set and its authentication
+ * frame are one refused set, counted once (for no key), not once more as a lone frame. */
+static void test_no_key_counts_a_signed_set_once(void **st)
+{
+    (void)st;
+    ps.sec_len = 0;
+    assert_false(start());
+    const node_frame_t req = set_request(LANDD_PARAM_COM_DISARM_LAND, 4.5f);
+    const node_frame_t auth = sign(&req, KEY, 1u);
+    send_pair(&req, &auth);
+    send_pair(&req, &auth);
+    assert_int_equal(sec.refused[PARAM_SECURE_REFUSED_NO_KEY], 2);
+    assert_int_equal(sec.refused[PARAM_SECURE_REFUSED_LAYOUT], 0);
+    assert_true(disarm_land() != 4.5f);
+    /* an authentication frame alone is still a layout refusal */
+    node_loop_frame(&loop, &auth);
+    assert_int_equal(sec.refused[PARAM_SECURE_REFUSED_LAYOUT], 1);
+}
+
 static void test_no_key_says_so_and_refuses_every_set(void **st)
 {
     (void)st;
@@ -405,6 +424,7 @@ int main(void)
         cmocka_unit_test_setup(test_truncated_lone_and_late_frames_are_layout_refusals, setup),
         cmocka_unit_test_setup(test_freshness_far_ahead_and_at_the_counter_end_is_refused, setup),
         cmocka_unit_test_setup(test_no_key_says_so_and_refuses_every_set, setup),
+        cmocka_unit_test_setup(test_no_key_counts_a_signed_set_once, setup),
         cmocka_unit_test_setup(test_reply_freshness_is_reserved_ahead_and_never_reused, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

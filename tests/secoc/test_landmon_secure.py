@@ -106,7 +106,7 @@ def test_a_node_without_a_key_counted_from_its_replies(tmp_path, keyed):
     a = request(1)
     frames = [(PP["request"], a), (LAY["set_request"].auth_id, auth(key, a, 1))]
     node, seen = run(tmp_path / "no.keystore", frames, None)     # neither the node nor landmon has a key
-    assert node["no_key"] == 1, node
+    assert node["no_key"] == 1 and node["layout"] == 0, node  # one refused set, counted once
     for cause in monitor.SECURE_CAUSES:
         assert seen[cause] == node[cause], (cause, node, seen)
     assert not seen["keyed"] and seen["signed"] == 1
