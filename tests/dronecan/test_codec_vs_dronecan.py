@@ -13,9 +13,11 @@ not the project's:
 
 DRONECAN_SAMPLES (default 100000) messages of each type; DRONECAN_HARNESS names the C
 harness (make test-dronecan builds it). The packing runs on every core."""
+import functools
 import math
 import os
 import random
+import struct
 import subprocess
 from concurrent.futures import ProcessPoolExecutor
 
@@ -44,7 +46,9 @@ def _dsdl():
     return dronecan
 
 
+@functools.lru_cache(maxsize=None)
 def _model():
+    """The spec's DroneCAN bindings, loaded once per process (half a second each time)."""
     from generator.model import load_spec
     return load_spec(SPEC).dronecan
 
@@ -67,37 +71,65 @@ def _rand_float(rng, bits):
     return rng.uniform(-1.0, 1.0) * 2.0 ** e
 
 
-def _rand_prim(rng, t):
-    if t.kind == PrimitiveType.KIND_BOOLEAN:
-        return rng.getrandbits(1)
-    if t.kind == PrimitiveType.KIND_UNSIGNED_INT:
-        return rng.getrandbits(t.bitlen)
-    if t.kind == PrimitiveType.KIND_SIGNED_INT:
-        return rng.getrandbits(t.bitlen) - (1 << (t.bitlen - 1))
-    return _rand_float(rng, t.bitlen)
+def _bits_source(t):
+    """Random bit patterns of one primitive, as dronecan's value objects hold them: any pattern
+    the field can carry (float16: all 65536, NaN payloads and subnormals included, which
+    dronecan's own setter never makes); float32 half uniform bits, half _rand_float's values."""
+    n = t.bitlen
+    fmt = f"0{n}b"
+    if t.kind == PrimitiveType.KIND_FLOAT and n == 32:
+        def f32(rng):
+            if rng.random() < 0.5:
+                return format(rng.getrandbits(32), fmt)
+            return format(struct.unpack("<I", struct.pack("<f", _rand_float(rng, 32)))[0], fmt)
+        return f32
+    if t.kind == PrimitiveType.KIND_FLOAT and n not in (16, 64):
+        raise ValueError(f"float{n}")
+    return lambda rng: format(rng.getrandbits(n), fmt)
 
 
-def _fill(rng, obj, t):
-    for f in t.fields:
-        if not f.name:
-            continue
-        ft = f.type
-        if ft.category == Type.CATEGORY_PRIMITIVE:
-            setattr(obj, f.name, _rand_prim(rng, ft))
-        elif ft.category == Type.CATEGORY_COMPOUND:
-            _fill(rng, getattr(obj, f.name), ft)
-        elif ft.category == Type.CATEGORY_ARRAY:
-            n = ft.max_size if ft.mode == ArrayType.MODE_STATIC else rng.randint(0, ft.max_size)
-            vt = ft.value_type
-            if vt.category == Type.CATEGORY_PRIMITIVE:
-                setattr(obj, f.name, [_rand_prim(rng, vt) for _ in range(n)])
+def _filler(obj):
+    """fill(rng) that gives the dronecan message object `obj` random contents for the next
+    sample: its value objects (and a pool of items per variable array) are built once by
+    dronecan and only their bits change, a random length per variable array. dronecan still
+    packs every sample (its layout: bit order, array lengths, tail-array optimisation) and its
+    getters still read every bound field (its float16/float32/integer decoding)."""
+    from dronecan.transport import ArrayValue, CompoundValue, PrimitiveValue, VoidValue
+    prims, dyn = [], []
+
+    def walk(v):
+        if isinstance(v, PrimitiveValue):
+            prims.append((v, _bits_source(v._type)))
+        elif isinstance(v, CompoundValue):
+            assert not v._is_union, f"{v._type.full_name}: unions are not filled"
+            for f in v._fields.values():
+                walk(f)
+        elif isinstance(v, ArrayValue):
+            if v._type.mode == ArrayType.MODE_STATIC:
+                for item in v._ArrayValue__items:
+                    walk(item)
             else:
-                arr = getattr(obj, f.name)
-                del arr[:]
-                for _ in range(n):
-                    item = arr.new_item()
-                    _fill(rng, item, vt)
-                    arr.append(item)
+                pool = [v.new_item() for _ in range(v._type.max_size)]
+                sub = [_filler(item) if isinstance(item, CompoundValue) else None for item in pool]
+                src = None if isinstance(pool[0], CompoundValue) else _bits_source(pool[0]._type)
+                dyn.append((v, pool, sub, src))
+        else:
+            assert isinstance(v, VoidValue), type(v)
+
+    walk(obj)
+
+    def fill(rng):
+        for v, src in prims:
+            v._bits = src(rng)
+        for arr, pool, sub, src in dyn:
+            n = rng.randint(0, len(pool))
+            for k in range(n):
+                if src is None:
+                    sub[k](rng)
+                else:
+                    pool[k]._bits = src(rng)
+            arr._ArrayValue__items = pool[:n]
+    return fill
 
 
 def _get(obj, path):
@@ -121,88 +153,143 @@ def _f32_bits(x):
 NAN = None      # expected "not available"
 
 
-def _f32(raw):
-    """A field's value as the C reads it: float16/32 exactly, an integer rounded once."""
-    if isinstance(raw, float):
-        return np.float32(raw)
-    return np.float32(np.int64(raw)) if raw < 2 ** 63 else np.float32(np.uint64(raw))
+def _f32_array(raws):
+    """Fields' values as the C reads them: float16/32 exactly, an integer rounded once."""
+    if all(isinstance(r, float) for r in raws):
+        return np.array(raws, dtype=np.float64).astype(np.float32)
+    if all(r < 2 ** 63 for r in raws):
+        return np.array(raws, dtype=np.int64).astype(np.float32)
+    return np.array(raws, dtype=np.uint64).astype(np.float32)
+
+
+def _raw(o, msg):
+    """What signal o needs of one message, read through dronecan's getters: None for "not
+    available", else the field's value (a reduction: the values of its index range)."""
+    if o.avail_field:
+        a, _ = _get(msg, o.avail_field)
+        if (int(a) in o.avail_in) == o.avail_negate:
+            return None
+    if o.how == "reduce":
+        _, first, last = o.reduce
+        arr = list(_get(msg, o.field)[0])[first:last + 1]
+        return arr or None
+    raw, present = _get(msg, o.field)
+    if not present or (o.invalid and int(raw) in o.invalid):
+        return None
+    if o.how == "test":
+        return 1.0 if int(raw) in o.test else 0.0
+    return raw
 
 
 def _scaled(x, o):
     """raw * scale + offset in float32, two roundings, as the generated C does it."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        return np.float32(np.float32(x * np.float32(o.scale)) + np.float32(o.offset))
+    return (x * np.float32(o.scale)).astype(np.float32) + np.float32(o.offset)
 
 
-def expected(binding, msg):
-    """What the binding makes of dronecan's fields: the float32 bits of each signal, or NAN."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _expected(binding, msg)
+def _reduce(rows, op):
+    """The generated C's float32 reduction, element by element in its order, every row at once."""
+    lens = np.array([len(r) for r in rows])
+    width = int(lens.max())
+    x = np.zeros((len(rows), width), dtype=np.float32)
+    for k, r in enumerate(rows):
+        x[k, :len(r)] = _f32_array(r)
+    acc = np.zeros(len(rows), dtype=np.float32)
+    for j in range(width):
+        live = j < lens
+        if op == "mean":
+            acc = np.where(live, acc + x[:, j], acc)
+        else:
+            better = (x[:, j] < acc) if op == "min" else (x[:, j] > acc)
+            acc = np.where(live & ((j == 0) | better), x[:, j], acc)
+    if op == "mean":
+        acc = acc / lens.astype(np.float32)
+    return acc.astype(np.float32)
 
 
-def _expected(binding, msg):
-    out = []
-    for o in binding.signals:
-        if o.how == "absent":
-            out.append(NAN)
-            continue
-        if o.how == "const":
-            out.append(_f32_bits(o.const))
-            continue
-        if o.avail_field:
-            a, _ = _get(msg, o.avail_field)
-            if (int(a) in o.avail_in) == o.avail_negate:
-                out.append(NAN)
+def expected(binding, raws):
+    """What the binding makes of dronecan's fields, every sample at once: (float32 bits, "not
+    available") arrays, one column per signal. raws[k]: signal k's _raw of each sample."""
+    n = len(raws[0]) if raws else 0
+    want = np.zeros((n, len(binding.signals)), dtype=np.uint32)
+    nan = np.zeros((n, len(binding.signals)), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        for k, o in enumerate(binding.signals):
+            if o.how == "absent":
+                nan[:, k] = True
                 continue
-        if o.how == "reduce":
-            op, first, last = o.reduce
-            arr = list(_get(msg, o.field)[0])[first:last + 1]
-            if not arr:
-                out.append(NAN)
+            if o.how == "const":
+                want[:, k] = _f32_bits(o.const)
                 continue
-            # float32 throughout, in the generated C's order: the node computes in float
-            acc = np.float32(0.0)
-            for i, x in enumerate(_f32(v) for v in arr):
-                if op == "mean":
-                    acc = np.float32(acc + x)
-                elif i == 0 or (x < acc if op == "min" else x > acc):
-                    acc = x
-            if op == "mean":
-                acc = np.float32(acc / np.float32(len(arr)))
-            v = _scaled(acc, o)
-            out.append(NAN if math.isnan(v) else _f32_bits(v))
-            continue
-        raw, present = _get(msg, o.field)
-        if not present or (o.invalid and int(raw) in o.invalid):
-            out.append(NAN)
-            continue
-        if o.how == "test":
-            out.append(_f32_bits(1.0 if int(raw) in o.test else 0.0))
-            continue
-        v = _scaled(_f32(raw), o)
-        out.append(NAN if math.isnan(v) else _f32_bits(v))
-    return out
+            col = raws[k]
+            ok = np.array([r is not None for r in col], dtype=bool)
+            v = np.full(n, np.nan, dtype=np.float32)
+            if ok.any():
+                live = [r for r in col if r is not None]
+                if o.how == "reduce":
+                    x = _reduce(live, o.reduce[0])
+                else:
+                    x = _f32_array(live)
+                v[ok] = x if o.how == "test" else _scaled(x, o)
+            nan[:, k] = np.isnan(v)
+            want[:, k] = v.view(np.uint32)
+    return want, nan
 
 
 def _input_batch(args):
-    """(hex payload, {binding index: expected}) for n random messages of one type."""
+    """Hex payloads and, per binding index, dronecan's view of each signal's field(s), for n
+    random messages of one type."""
     type_name, indexes, n, seed = args
     dc = _dsdl()
     model = _model()
     t = dc.TYPENAMES[type_name]
     rng = random.Random(seed)
     msg = t()
-    rows = []
+    fill = _filler(msg)
+    sigs = [(i, k, o) for i in indexes for k, o in enumerate(model.inputs[i].signals)
+            if o.how not in ("absent", "const")]
+    payloads = []
+    raws = {i: [[] for _ in model.inputs[i].signals] for i in indexes}
     for _ in range(n):
-        _fill(rng, msg, t)
-        payload = bytes(bytes_from_bits(msg._pack(tao=True)))
-        rows.append((payload.hex(), {i: expected(model.inputs[i], msg) for i in indexes}))
-    return rows
+        fill(rng)
+        payloads.append(bytes_from_bits(msg._pack(tao=True)).hex())
+        for i, k, o in sigs:
+            raws[i][k].append(_raw(o, msg))
+    return payloads, raws
+
+
+def _input_rows(type_name, indexes, total, seed0):
+    """_input_batch over every core: payloads, {binding index: (want, nan)}."""
+    model = _model()
+    parts = _parallel_raw(_input_batch, [(type_name, indexes, n, seed0 + k)
+                                        for k, n in enumerate(_chunks(total, 4 * (os.cpu_count() or 1)))])
+    payloads = [p for ps, _ in parts for p in ps]
+    exp = {}
+    for i in indexes:
+        cols = [[r for _, raws in parts for r in raws[i][k]] for k in range(len(model.inputs[i].signals))]
+        exp[i] = expected(model.inputs[i], cols)
+    return payloads, exp
+
+
+_pool = []
+
+
+def _parallel_raw(fn, jobs):
+    """fn over jobs on every core, by one pool for the module: each worker loads the DSDL and
+    the spec once (a second), not once per test."""
+    if not _pool:
+        _pool.append(ProcessPoolExecutor(max_workers=os.cpu_count() or 1))
+    return list(_pool[0].map(fn, jobs))
 
 
 def _parallel(fn, jobs):
-    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1) as ex:
-        return [r for rows in ex.map(fn, jobs) for r in rows]
+    return [r for rows in _parallel_raw(fn, jobs) for r in rows]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _pool_closed():
+    yield
+    while _pool:
+        _pool.pop().shutdown()
 
 
 def _chunks(total, parts):
@@ -221,6 +308,19 @@ def _input_types(model):
     return by_type
 
 
+def _harness_words(mode, lines, width, *args):
+    """The harness's answer to each line as `width` hex words after a "0" status, as an array;
+    any other status fails with its line."""
+    got = _harness(mode, lines, *args)
+    assert len(got) == len(lines)
+    bad = next((k for k, line in enumerate(got) if not line.startswith("0")), None)
+    assert bad is None, f"status {got[bad]} for {lines[bad]}"
+    words = " ".join(got).split()
+    assert len(words) == len(lines) * (1 + width)
+    return np.array([int(w, 16) for w in words], dtype=np.uint64).reshape(len(lines), 1 + width)[:, 1:] \
+        .astype(np.uint32)
+
+
 @pytest.mark.parametrize("type_index", range(6))
 def test_decoders_match_dronecan(model, type_index):
     types = sorted(_input_types(model).items())
@@ -228,23 +328,18 @@ def test_decoders_match_dronecan(model, type_index):
         assert type_index >= len(types) == len({b.type_name for b in model.inputs})
         return
     type_name, indexes = types[type_index]
-    parts = 4 * (os.cpu_count() or 1)
-    rows = _parallel(_input_batch, [(type_name, indexes, n, 1000 * type_index + k)
-                                    for k, n in enumerate(_chunks(SAMPLES, parts))])
-    assert len(rows) == SAMPLES
+    payloads, exp = _input_rows(type_name, indexes, SAMPLES, 1000 * type_index)
+    assert len(payloads) == SAMPLES
     for i in indexes:
-        got = _harness("decode", [f"{i} {p or '-'}" for p, _ in rows])
-        assert len(got) == len(rows)
-        for (payload, exp), line in zip(rows, got):
-            fields = line.split()
-            assert fields[0] == "0", f"{model.inputs[i].name}: status {fields[0]} for {payload}"
-            vals = [int(x, 16) for x in fields[1:]]
-            for o, want, have in zip(model.inputs[i].signals, exp[i], vals):
-                if want is NAN:
-                    assert math.isnan(np.uint32(have).view(np.float32)), \
-                        f"{model.inputs[i].name}.{o.name}: expected not available, got {have:08x} for {payload}"
-                else:
-                    assert have == want, f"{model.inputs[i].name}.{o.name}: {have:08x} != {want:08x} for {payload}"
+        b = model.inputs[i]
+        have = _harness_words("decode", [f"{i} {p or '-'}" for p in payloads], len(b.signals))
+        want, nan = exp[i]
+        wrong = np.where(nan, ~np.isnan(have.view(np.float32)), have != want)
+        if wrong.any():
+            r, k = (int(x) for x in np.argwhere(wrong)[0])
+            what = "not available" if nan[r, k] else f"{int(want[r, k]):08x}"
+            pytest.fail(f"{b.name}.{b.signals[k].name}: {int(have[r, k]):08x}, expected {what}, for "
+                        f"{payloads[r]} ({int(wrong.sum())} of {wrong.size} values wrong)")
 
 
 def test_every_bound_type_is_covered(model):
@@ -256,10 +351,10 @@ def test_every_bound_type_is_covered(model):
 
 def test_truncated_payloads_are_refused(model):
     """Every payload cut short of a field a decoder needs is refused, never read past."""
-    rows = _input_batch(("uavcan.equipment.gnss.Fix2", [], 50, 7))
+    payloads, _ = _input_batch(("uavcan.equipment.gnss.Fix2", [], 50, 7))
     i = next(k for k, b in enumerate(model.inputs) if b.type_name == "uavcan.equipment.gnss.Fix2")
     need = 43   # through status: 264 + 96 + 8 bits
-    lines = [f"{i} {p[:2 * k] or '-'}" for p, _ in rows for k in range(0, need)]
+    lines = [f"{i} {p[:2 * k] or '-'}" for p in payloads for k in range(0, need)]
     got = _harness("decode", lines)
     assert all(line == "1" for line in got), [l for l in got if l != "1"][:3]
 
@@ -275,18 +370,23 @@ def _rand_out_value(rng, f):
 
 
 def _output_batch(args):
+    """n random value sets of one output, each set through dronecan's setters and packed by it,
+    and dronecan's decoding of the bytes it packed."""
     oi, n, seed = args
     dc = _dsdl()
     o = _model().outputs[oi]
     t = dc.TYPENAMES[o.type_name]
     rng = random.Random(seed)
     msg = t()
+    fields = [f for f in o.fields if not f.void]
     rows = []
     for _ in range(n):
-        vals = [_rand_out_value(rng, f) for f in o.fields if not f.void]
-        for f, v in zip([f for f in o.fields if not f.void], vals):
+        vals = [_rand_out_value(rng, f) for f in fields]
+        for f, v in zip(fields, vals):
             setattr(msg, f.name, v)
-        rows.append((vals, bytes(bytes_from_bits(msg._pack(tao=True))).hex()))
+        payload = bytes_from_bits(msg._pack(tao=True)).hex()
+        m = _unpack(t, payload)
+        rows.append((vals, payload, [int(getattr(m, f.name)) for f in fields]))
     return rows
 
 
@@ -300,23 +400,21 @@ def _unpack(t, payload_hex):
 def test_encoders_match_dronecan(model, output_index):
     assert len(model.outputs) == 2, "one parametrize case per output"
     o = model.outputs[output_index]
-    dc = _dsdl()
-    t = dc.TYPENAMES[o.type_name]
-    parts = 4 * (os.cpu_count() or 1)
     rows = _parallel(_output_batch, [(output_index, n, 5000 + 100 * output_index + k)
-                                     for k, n in enumerate(_chunks(SAMPLES, parts))])
-    fields = [f for f in o.fields if not f.void]
+                                     for k, n in enumerate(_chunks(SAMPLES, 4 * (os.cpu_count() or 1)))])
+    assert len(rows) == SAMPLES
     # C encodes: the very bytes dronecan packs from the same values
-    got = _harness("encode", [" ".join([o.name] + [str(v) for v in vals]) for vals, _ in rows])
-    for (vals, want), have in zip(rows, got):
+    got = _harness("encode", [" ".join([o.name] + [str(v) for v in vals]) for vals, _, _ in rows])
+    assert len(got) == len(rows)
+    for (vals, want, _), have in zip(rows, got):
         assert have == want, f"{o.name} {vals}: C {have} != dronecan {want}"
-    # dronecan decodes C's bytes to the values (a sample: its decoding is the slow part)
-    for (vals, _), have in list(zip(rows, got))[:2000]:
-        m = _unpack(t, have)
-        assert [int(getattr(m, f.name)) for f in fields] == [int(v) for v in vals]
+    # dronecan decodes C's bytes (the bytes it packed, every one equal to C's above) to the values
+    for vals, want, back in rows:
+        assert back == [int(v) for v in vals], f"{o.name} {vals}: dronecan decodes {want} to {back}"
     # C decodes dronecan's bytes to the values
-    back = _harness("decode-out", [f"{o.name} {want}" for _, want in rows])
-    for (vals, _), line in zip(rows, back):
+    back = _harness("decode-out", [f"{o.name} {want}" for _, want, _ in rows])
+    assert len(back) == len(rows)
+    for (vals, _, _), line in zip(rows, back):
         st, *vs = line.split()
         assert st == "0" and [int(v) for v in vs] == [int(v) for v in vals], (vals, line)
 
@@ -328,9 +426,10 @@ def _transfer_batch(args):
     rng = random.Random(seed)
     t = dc.TYPENAMES["uavcan.equipment.gnss.Fix2"]
     msg = t()
+    fill = _filler(msg)
     out = []
     for k in range(n):
-        _fill(rng, msg, t)
+        fill(rng)
         src = rng.randint(1, 127)
         while src == OUR_NODE:
             src = rng.randint(1, 127)
@@ -364,29 +463,59 @@ def test_transport_reassembles_dronecan_frames():
     assert transfers == sorted(expect)
 
 
-def test_dronecan_decodes_transport_frames(model):
-    """Transfers the C transport split, checked by dronecan's reassembly (CRC, toggles, tail)."""
+def _tx_cases(args):
+    """n random transfers of the types dronecan reassembles in the test below, packed by it."""
+    n, seed = args
     dc = _dsdl()
-    rng = random.Random(11)
-    types = [dc.TYPENAMES["uavcan.equipment.gnss.Fix2"], dc.TYPENAMES["uavcan.equipment.esc.RawCommand"]] + \
-        [dc.TYPENAMES[o.type_name] for o in model.outputs]
-    seeds = {t[0]: t[2] for t in model.rx_types}
-    seeds.update({o.type_id: o.crc_seed for o in model.outputs})
-    cases, lines = [], []
-    for k in range(max(500, TRANSFERS // 4)):
-        t = types[k % len(types)]
-        m = t()
-        _fill(rng, m, t)
-        payload = bytes(bytes_from_bits(m._pack(tao=True)))
-        src, tid, prio = rng.randint(1, 127), rng.randint(0, 31), rng.randint(0, 31)
-        cases.append((t, src, tid, prio, payload))
-        lines.append(f"{t.default_dtid} {src} {tid} {seeds[t.default_dtid]} {prio} {payload.hex() or '-'}")
-    got = _harness("tx", lines)
-    for (t, src, tid, prio, payload), line in zip(cases, got):
+    model = _model()
+    rng = random.Random(seed)
+    names = ["uavcan.equipment.gnss.Fix2", "uavcan.equipment.esc.RawCommand"] + [o.type_name for o in model.outputs]
+    msgs = [dc.TYPENAMES[name]() for name in names]
+    fills = [_filler(m) for m in msgs]
+    out = []
+    for k in range(n):
+        j = k % len(names)
+        fills[j](rng)
+        payload = bytes_from_bits(msgs[j]._pack(tao=True)).hex()
+        out.append((names[j], rng.randint(1, 127), rng.randint(0, 31), rng.randint(0, 31), payload))
+    return out
+
+
+def _tx_check(cases):
+    """dronecan's reassembly of the C transport's frames: the case, or the reason it failed."""
+    dc = _dsdl()
+    bad = []
+    for (name, src, tid, prio, payload), line in cases:
+        t = dc.TYPENAMES[name]
         parts = line.split()
         frames = [dc.transport.Frame(int(parts[i], 16), bytes.fromhex(parts[i + 1])) for i in range(0, len(parts), 2)]
         tr = dc.transport.Transfer()
-        tr.from_frames(frames)          # raises on a bad CRC, toggle or tail byte
-        assert bytes(bytes_from_bits(tr.payload._pack(tao=True))) == payload
-        assert (tr.source_node_id, tr.transfer_id, tr.transfer_priority, tr.data_type_id) == \
-            (src, tid, prio, t.default_dtid)
+        try:
+            tr.from_frames(frames)          # raises on a bad CRC, toggle or tail byte
+        except Exception as e:              # noqa: BLE001 (reported with its case)
+            bad.append((name, src, tid, prio, payload, line, repr(e)))
+            continue
+        if bytes_from_bits(tr.payload._pack(tao=True)).hex() != payload or \
+                (tr.source_node_id, tr.transfer_id, tr.transfer_priority, tr.data_type_id) != \
+                (src, tid, prio, t.default_dtid):
+            bad.append((name, src, tid, prio, payload, line, "differs"))
+    return [bad]
+
+
+def test_dronecan_decodes_transport_frames(model):
+    """Transfers the C transport split, checked by dronecan's reassembly (CRC, toggles, tail)."""
+    dc = _dsdl()
+    seeds = {t[0]: t[2] for t in model.rx_types}
+    seeds.update({o.type_id: o.crc_seed for o in model.outputs})
+    n = max(500, TRANSFERS // 4)
+    parts = 4 * (os.cpu_count() or 1)
+    cases = _parallel(_tx_cases, [(k, 11 + j) for j, k in enumerate(_chunks(n, parts))])
+    assert len(cases) == n
+    dtid = {name: dc.TYPENAMES[name].default_dtid for name in {c[0] for c in cases}}
+    lines = [f"{dtid[name]} {src} {tid} {seeds[dtid[name]]} {prio} {payload or '-'}"
+             for name, src, tid, prio, payload in cases]
+    got = _harness("tx", lines)
+    assert len(got) == len(cases)
+    pairs = list(zip(cases, got))
+    bad = _parallel(_tx_check, [pairs[k::parts] for k in range(parts)])
+    assert not any(bad), [b for b in bad if b][0][:1]
