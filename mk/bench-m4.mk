@@ -69,6 +69,18 @@ $(BM4_FW_MC): FORCE_BM4_FW_MC
 .PHONY: FORCE_BM4_FW_MC
 FORCE_BM4_FW_MC:
 
+# DroneCAN (issue 22 §7): the per-frame image (bench/m4/dc_m4.c), the same file built for the
+# host (callgrind), and the RAM figures' sizeof object (bench/m4/dc_sizeof.c, never linked).
+BM4_DC_ELF := $(BM4)/dc.elf
+BM4_DC_HOST := $(BM4)/dc_frames_host
+$(BM4_DC_ELF): $(BM4)/obj/bench/m4/dc_m4.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
+	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
+
+$(BM4_DC_HOST): bench/m4/dc_m4.c $(PNODE_OBJ) $(BUILD)/liblandd.a $(PNODE_HEADERS) $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) $< $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
+
+bench-m4-bins: $(BM4_DC_ELF) $(BM4_DC_HOST) $(BM4)/obj/bench/m4/dc_sizeof.o
 bench-m4-bins: $(BM4)/fw-empty.elf $(BM4_FW_MC) $(BM4_SIZE_ELF) $(BM4_STEP_ELF) $(BM4)/profile.elf $(FW_ELF)
 
 bench-m4: bench-m4-bins

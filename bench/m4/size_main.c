@@ -10,7 +10,9 @@
  *   LEVEL 3  + E2E: check, update, lost, protect (landd_e2e.c)
  *   LEVEL 4  + node.c: node_init, node_handle_frame, node_step, node_tx_failed, node_bus_error
  *   LEVEL 5  + run loop, parameter protocol and store blob: node_loop_init/frame/poll/next_due
- *            (node_loop.c, param_proto.c, param_blob.c), with a port of four stubs
+ *            (node_loop.c, param_proto.c, param_blob.c), with a port of four stubs, and
+ *            the DroneCAN node switched on (node_loop_dronecan: node_dc*.c, runtime/dronecan/,
+ *            gen/landd_dronecan.c; bench/m4/run counts its objects from the map)
  *   DIRECT   the hand-written multicopter (bench/mc_direct.c): mc_direct_init, mc_direct_step
  * RAM of each level is its static objects: a landd_t with its inputs and output (1..3), a
  * node_t (4), a node_loop_t (5); what the stack needs is measured by step_m4.c.
@@ -154,6 +156,8 @@ int main(void)
 #if LEVEL >= 5
     {
         node_loop_init(&loop, &port, DET, NULL, NULL);
+        node_loop_dronecan_port(&loop, NULL); /* the DroneCAN node on (node_dc*.c, runtime/dronecan/) */
+        size_sink = node_loop_dronecan(&loop, (uint8_t)size_sink) ? 1u : 0u;
         node_frame_t f = {size_now, size_sink, 0u, 8u, {0}};
         for (unsigned i = 0; i < 8u; i++) {
             f.data[i] = data[i];

@@ -9,7 +9,7 @@ REQUIRED = {
     "2": ["flash, core + mc tables (Cortex-M4", "flash, core + mc tables + frame codecs", "RAM per detector"],
     "5": ["generator wall time", "generator determinism"],
     "M4": ["mc instr/step, Cortex-M4", "flash, core + mc tables (landd_init", "whole node, one vehicle",
-           "per-frame intake"],
+           "per-frame intake", "DroneCAN flash", "DroneCAN RAM", "DroneCAN per-frame intake"],
 }
 
 
