@@ -132,17 +132,40 @@ def _filler(obj):
     return fill
 
 
-def _get(obj, path):
-    """dronecan's view of a field: (value, present)."""
+@functools.lru_cache(maxsize=None)
+def _path(path):
+    """A binding's field path ("ned_velocity[2]", "a.b") as (name, index or None) steps."""
+    steps = []
     for part in path.split("."):
         name, _, idx = part.partition("[")
+        steps.append((name, int(idx[:-1]) if idx else None))
+    return tuple(steps)
+
+
+def _get(obj, path):
+    """dronecan's view of a field: (value, present)."""
+    for name, i in _path(path):
         obj = getattr(obj, name)
-        if idx:
-            i = int(idx[:-1])
+        if i is not None:
             if i >= len(obj):
                 return None, False
             obj = obj[i]
     return obj, True
+
+
+def _hex(bits):
+    """bytes_from_bits(bits).hex(): dronecan's bit string, zero-padded to whole bytes, first bit
+    most significant, in one int() where dronecan calls int() per byte (a fifth of a Fix2's
+    packing time; test_hex_is_dronecans_bytes_from_bits holds the two equal)."""
+    n = (len(bits) + 7) // 8
+    return (int(bits, 2) << (8 * n - len(bits))).to_bytes(n, "big").hex() if n else ""
+
+
+def test_hex_is_dronecans_bytes_from_bits():
+    rng = random.Random(5)
+    for k in range(3000):
+        bits = "".join(rng.choice("01") for _ in range(k % 300))
+        assert _hex(bits) == bytes_from_bits(bits).hex(), bits
 
 
 def _f32_bits(x):
@@ -251,7 +274,7 @@ def _input_batch(args):
     raws = {i: [[] for _ in model.inputs[i].signals] for i in indexes}
     for _ in range(n):
         fill(rng)
-        payloads.append(bytes_from_bits(msg._pack(tao=True)).hex())
+        payloads.append(_hex(msg._pack(tao=True)))
         for i, k, o in sigs:
             raws[i][k].append(_raw(o, msg))
     return payloads, raws
@@ -384,7 +407,7 @@ def _output_batch(args):
         vals = [_rand_out_value(rng, f) for f in fields]
         for f, v in zip(fields, vals):
             setattr(msg, f.name, v)
-        payload = bytes_from_bits(msg._pack(tao=True)).hex()
+        payload = _hex(msg._pack(tao=True))
         m = _unpack(t, payload)
         rows.append((vals, payload, [int(getattr(m, f.name)) for f in fields]))
     return rows
@@ -476,7 +499,7 @@ def _tx_cases(args):
     for k in range(n):
         j = k % len(names)
         fills[j](rng)
-        payload = bytes_from_bits(msgs[j]._pack(tao=True)).hex()
+        payload = _hex(msgs[j]._pack(tao=True))
         out.append((names[j], rng.randint(1, 127), rng.randint(0, 31), rng.randint(0, 31), payload))
     return out
 
