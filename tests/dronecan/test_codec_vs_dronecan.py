@@ -4,7 +4,10 @@ not the project's:
 
 - every input binding: random messages of its type packed by dronecan, decoded by the C
   decoder; each signal must be what the binding makes of dronecan's own view of the
-  fields (its float16 rounding included), bit for bit, NaN where "not available";
+  fields (its float16 decoding included), bit for bit, NaN where "not available". The
+  message object is built once per worker and each sample draws new bit patterns into its
+  value objects (_filler): dronecan's setters would round a float to float16 at 60 us a
+  value, and random patterns reach what they never make (NaN payloads, every subnormal);
 - every output: random values encoded by the C encoder must be the bytes dronecan packs
   from the same values, and decode (dronecan) to them; dronecan's bytes decode (C) to them;
 - the transport: transfers split into frames by dronecan (multi-frame, interleaved from
@@ -12,7 +15,8 @@ not the project's:
   the C transport split decoded by dronecan's (which checks the CRC and toggles).
 
 DRONECAN_SAMPLES (default 100000) messages of each type; DRONECAN_HARNESS names the C
-harness (make test-dronecan builds it). The packing runs on every core."""
+harness (make test-dronecan builds it). The packing runs on every core, one worker pool
+for the module."""
 import functools
 import math
 import os
@@ -400,7 +404,7 @@ def _output_batch(args):
     o = _model().outputs[oi]
     t = dc.TYPENAMES[o.type_name]
     rng = random.Random(seed)
-    msg = t()
+    msg, back = t(), t()        # built once: dronecan's constructor is a quarter of the time
     fields = [f for f in o.fields if not f.void]
     rows = []
     for _ in range(n):
@@ -408,15 +412,9 @@ def _output_batch(args):
         for f, v in zip(fields, vals):
             setattr(msg, f.name, v)
         payload = _hex(msg._pack(tao=True))
-        m = _unpack(t, payload)
-        rows.append((vals, payload, [int(getattr(m, f.name)) for f in fields]))
+        back._unpack(bits_from_bytes(bytes.fromhex(payload)), True)
+        rows.append((vals, payload, [int(getattr(back, f.name)) for f in fields]))
     return rows
-
-
-def _unpack(t, payload_hex):
-    m = t()
-    m._unpack(bits_from_bytes(bytes.fromhex(payload_hex)), True)
-    return m
 
 
 @pytest.mark.parametrize("output_index", range(2))
