@@ -38,6 +38,12 @@ static inline void board_quiesce(void)
     *(volatile uint32_t *)0xE000E280u = 0xFFFFFFFFu; /* NVIC_ICPR0 */
 }
 
+/* The core's CPUID (SCB, 0xE000ED00): implementer, variant, part, revision. */
+static inline uint32_t board_cpuid(void)
+{
+    return *(volatile const uint32_t *)0xE000ED00u;
+}
+
 /* A system reset (SYSRESETREQ): what a reset button does; RAM outside the image survives it. */
 static inline void board_reset(void)
 {

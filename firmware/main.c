@@ -47,6 +47,7 @@
 #include "flash_store.h"
 #include "landd_gen.h"
 #include "landd_param_proto.h"
+#include "node_dc_svc.h"
 #include "node_loop.h"
 #include "param_blob.h"
 #if LANDD_FW_TEST_HOOKS
@@ -112,6 +113,7 @@ static struct fw_state {
     uint32_t param_unserved;
     uint32_t overruns_seen;
     wdog_reset_t reset;
+    bool restart_pending;   /* a DroneCAN RestartNode was granted (dc_restart) */
 } s;
 
 /* ---- output -------------------------------------------------------------------------- */
@@ -187,10 +189,21 @@ static void txq_pump(void)
     }
 }
 
+/* Whether a newer f may take a queued frame's place: not a parameter reply (each request
+ * its own), and of DroneCAN's frames (the 29-bit ones no classic frame of the spec has)
+ * only a message in one frame (tx_queue.h). */
+static bool txq_replaceable(const node_frame_t *f)
+{
+    if ((f->flags & NODE_FRAME_EXT) == 0u) {
+        return f->id != LANDD_PP_REPLY_ID;
+    }
+    return !loop.dc.on || (landd_frame_lookup(f->id, true) >= 0) || tx_queue_dronecan_whole(f);
+}
+
 /* Live output of one frame (the policy at the top of this file). */
 static int txq_put(const node_frame_t *f)
 {
-    if (tx_queue_put(&txq, f, LANDD_PP_REPLY_ID) == TX_QUEUE_FULL) {
+    if (tx_queue_put(&txq, f, txq_replaceable(f)) == TX_QUEUE_FULL) {
         return -1;
     }
     txq_pump();
@@ -282,6 +295,70 @@ static int key_slot_save(void *ctx, const uint8_t *blob, size_t len)
     }
     (void)memcpy(KEY_SLOT, blob, len);
     return (memcmp(KEY_SLOT, blob, len) == 0) ? 0 : -1;
+}
+
+/* ---- DroneCAN (docs/dronecan.md) ----------------------------------------------------- */
+
+/* The node's DroneCAN node ID, a build setting as --node-id is a command-line one on Linux
+ * (firmware/README.md "DroneCAN"): 0 is the classic node (no DroneCAN at all), 1..127 joins
+ * the bus as that node. Replay mode stays classic whatever it is, as build/replay. */
+#ifndef LANDD_FW_NODE_ID
+#define LANDD_FW_NODE_ID 0u
+#endif
+_Static_assert(LANDD_FW_NODE_ID <= 127u, "a DroneCAN node ID is 1..127 (0: DroneCAN off)");
+
+#define UID_TAG "landd-fw"
+#define UID_TAG_LEN 8u
+#define UID_NODE_AT 12u
+
+/* GetNodeInfo's unique ID. The AN386 has no factory unique ID (a real MCU has one: STM32's
+ * 96-bit UID, nRF's FICR DEVICEID), so it is derived, the same at every boot: the core's
+ * CPUID (little-endian), the tag "landd-fw", then the node ID, the rest zero. Node IDs are
+ * unique on a bus, so the IDs of the landd nodes on one bus differ too. */
+static void dc_unique_id(void *ctx, uint8_t id[16])
+{
+    (void)ctx;
+    const uint32_t cpuid = board_cpuid();
+    (void)memset(id, 0, NODE_DC_UNIQUE_ID_BYTES);
+    for (unsigned i = 0u; i < 4u; i++) {
+        id[i] = (uint8_t)(cpuid >> (8u * i));
+    }
+    (void)memcpy(&id[4], UID_TAG, UID_TAG_LEN);
+    id[UID_NODE_AT] = (uint8_t)LANDD_FW_NODE_ID;
+}
+
+/* A granted RestartNode: the loop resets the board once its response is on the wire. */
+static int dc_restart(void *ctx)
+{
+    (void)ctx;
+    s.restart_pending = true;
+    return 0;
+}
+
+/* DroneCAN on after node_loop_init (which leaves it off), in live mode only. */
+static void dc_start(void)
+{
+    static const node_dc_port_t dc_hooks = {NULL, dc_unique_id, dc_restart};
+    node_loop_dronecan_port(&loop, &dc_hooks);
+    if (node_loop_dronecan(&loop, (uint8_t)LANDD_FW_NODE_ID) && loop.dc.on) {
+        char buf[40];
+        size_t p = 0;
+        put_str(buf, &p, "!I DroneCAN node ");
+        put_dec(buf, &p, (uint32_t)LANDD_FW_NODE_ID);
+        put_str(buf, &p, "\r");
+        (void)uart_write(buf, p);
+    }
+}
+
+/* The response of a granted RestartNode out first (the queue into the ring, the ring onto
+ * the wire, the watchdog served meanwhile), then the reset a button would do. */
+static void dc_restart_now(void)
+{
+    while ((tx_queue_head(&txq) != NULL) || !uart_tx_idle()) {
+        wdog_kick();
+        txq_pump();
+    }
+    board_reset();
 }
 
 #if LANDD_FW_TEST_HOOKS
@@ -723,6 +800,7 @@ int main(void)
         (void)uart_puts("!I sets refused: no key provisioned (secured sets, docs/security.md)\r");
     }
     node_loop_set_secure(&loop, &secure);
+    dc_start();
 #if LANDD_FW_TEST_HOOKS
     s.from_memory = replay_source_init();
 #endif
@@ -751,6 +829,9 @@ int main(void)
             (void)node_loop_poll(&loop);
         }
         txq_pump();
+        if (s.restart_pending) {
+            dc_restart_now();
+        }
         board_irq_disable();
         if (!s.from_memory && !s.catching_up && uart_rx_empty()) {
             board_wait_for_interrupt();

@@ -2,11 +2,15 @@
 # (issue 17 §3 "Live"; no CAN in the kernel: runs natively): that the guest keeps real time
 # (tests/firmware/test_live.py) and six vcan scenarios flown at it with the vcan tests'
 # expectations (tests/firmware/test_live_flights.py), inputs capped at 25 Hz because the
-# emulated UART carries no more (firmware/README.md). ~3 min.
+# emulated UART carries no more (firmware/README.md), and the DroneCAN node (below). ~4 min.
 .PHONY: test-firmware-live
-test-firmware-live: deps ## the firmware in QEMU over SLCAN in real time: its clock and six live flights
-	$(MAKE) --no-print-directory $(FW_TEST_ELF)
-	PYTHONPATH=$(CURDIR) $(PYTHON) -m pytest -q -rA tests/firmware/test_live.py tests/firmware/test_live_flights.py
+# tests/firmware/test_live_dronecan.py: the image as DroneCAN node 42 against the dronecan
+# package (a short flight of stock messages, NodeStatus, GetNodeInfo, GetSet, ExecuteOpcode,
+# RestartNode): ~1 min more.
+test-firmware-live: deps ## the firmware in QEMU over SLCAN in real time: its clock, six live flights, DroneCAN
+	$(MAKE) --no-print-directory $(FW_TEST_ELF) $(FW_TEST_DC_ELF)
+	PYTHONPATH=$(CURDIR) $(PYTHON) -m pytest -q -rA tests/firmware/test_live.py tests/firmware/test_live_flights.py \
+	    tests/firmware/test_live_dronecan.py
 
 # The link's capacity (firmware/README.md "The live tests"): the normal flight at each input
 # period floor given, its lag and throughput printed; nothing asserted. ~2 min.

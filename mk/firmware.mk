@@ -21,6 +21,10 @@ FW_CFLAGS = $(STRICT) -Wdouble-promotion $(VEHICLE_DEFS) $(FW_ARCH) -Os -g -fno-
 # The emulated flash's program unit (firmware/flash_emul.h): 1, 8 (the default) or 16.
 FW_FLASH_UNIT ?= 8
 FW_CFLAGS += -DFLASH_EMUL_PROGRAM_UNIT=$(FW_FLASH_UNIT)u
+# The DroneCAN node ID (firmware/README.md "DroneCAN"): 0, the default, is the classic node;
+# 1..127 makes every image a DroneCAN node with that ID (`make firmware FW_NODE_ID=42`).
+FW_NODE_ID ?= 0
+FW_CFLAGS += -DLANDD_FW_NODE_ID=$(FW_NODE_ID)u
 FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
 FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 # Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).
@@ -61,6 +65,19 @@ $(FW_BUILD)/obj-test-unit%/firmware/flash_emul.o: firmware/flash_emul.c $(FW_HEA
 $(FW_BUILD)/landd-fw-test-unit%.elf: $(FW_TEST_OBJ_NO_FLASH) $(FW_BUILD)/obj-test-unit%/firmware/flash_emul.o firmware/mps2_an386.ld
 	$(FW_CROSS_CC) $(FW_LDFLAGS) $(filter %.o,$^) -lm -o $@
 
+# The test image as DroneCAN node FW_TEST_NODE_ID, for the DroneCAN live test
+# (tests/firmware/test_live_dronecan.py): only main.c reads the node ID, so only it is
+# compiled again.
+FW_TEST_NODE_ID := 42
+FW_TEST_DC_ELF := $(FW_BUILD)/landd-fw-test-dc.elf
+FW_TEST_OBJ_NO_MAIN := $(filter-out %/firmware/main.o,$(FW_TEST_OBJ))
+$(FW_BUILD)/obj-test-dc/firmware/main.o: firmware/main.c $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(FW_CROSS_CC) $(FW_CFLAGS) -DLANDD_FW_TEST_HOOKS=1 -ULANDD_FW_NODE_ID -DLANDD_FW_NODE_ID=$(FW_TEST_NODE_ID)u -c $< -o $@
+
+$(FW_TEST_DC_ELF): $(FW_TEST_OBJ_NO_MAIN) $(FW_BUILD)/obj-test-dc/firmware/main.o firmware/mps2_an386.ld
+	$(FW_CROSS_CC) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
+
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
@@ -85,9 +102,9 @@ firmware: ## the firmware images (flight, test) for QEMU mps2-an386 and the repl
 	@scripts/install-deps cross
 	$(MAKE) --no-print-directory firmware-images $(FW_BUILD)/replay $(FW_BUILD)/replay-prep
 
-firmware-images: $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS)
-	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS)
-	$(CROSS_SIZE) $(FW_ELF) $(FW_TEST_ELF)
+firmware-images: $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS) $(FW_TEST_DC_ELF)
+	NM=$(CROSS_NM) scripts/cross/check-no-double $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_UNIT_ELFS) $(FW_TEST_DC_ELF)
+	$(CROSS_SIZE) $(FW_ELF) $(FW_TEST_ELF) $(FW_TEST_DC_ELF)
 
 # Host tests of the pure parts: the same sources the image is built from.
 $(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c runtime/node/landd_hex.c $(FW_HEADERS)
@@ -102,5 +119,6 @@ test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, p
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
 	PYTHONPATH=$(CURDIR) BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware \
-	    --ignore=tests/firmware/test_live.py --ignore=tests/firmware/test_live_flights.py
+	    --ignore=tests/firmware/test_live.py --ignore=tests/firmware/test_live_flights.py \
+	    --ignore=tests/firmware/test_live_dronecan.py
 # --- end of firmware ---

@@ -68,6 +68,69 @@ static void test_bad_frames_by_cause(void **state)
     assert_int_equal(parse("r1231AA", &c), SLCAN_BAD_LENGTH);      /* remote frames carry no data */
 }
 
+/* DroneCAN rides on 29-bit frames: T and R are held to the same rules as t and r, each
+ * bad line refused under its cause (and counted by slcan_parse_counted). */
+static void test_bad_extended_frames_by_cause(void **state)
+{
+    (void)state;
+    slcan_cmd_t c;
+    assert_int_equal(parse("T1001552A8C3000000000000AA", &c), SLCAN_BAD_NONE); /* 8 bytes */
+    assert_int_equal(c.frame.id, 0x1001552A);
+    assert_int_equal(c.frame.len, 8);
+    assert_int_equal(c.frame.data[0], 0xC3);
+    assert_int_equal(c.frame.data[7], 0xAA);
+    assert_int_equal(parse("T1001552a1c3", &c), SLCAN_BAD_NONE);  /* lower-case hex */
+    assert_int_equal(c.frame.id, 0x1001552A);
+    assert_int_equal(c.frame.data[0], 0xC3);
+    assert_int_equal(parse("T000000000", &c), SLCAN_BAD_NONE);    /* ID 0, no data */
+    assert_int_equal(c.frame.flags, NODE_FRAME_EXT);
+    assert_int_equal(parse("T1234567", &c), SLCAN_BAD_LENGTH);    /* 7 ID digits, no DLC */
+    assert_int_equal(parse("T12345678", &c), SLCAN_BAD_LENGTH);   /* no DLC */
+    assert_int_equal(parse("T1234561AA", &c), SLCAN_BAD_LENGTH);  /* 7 ID digits: the DLC read as A */
+    assert_int_equal(parse("T123456789", &c), SLCAN_BAD_LENGTH);  /* DLC 9 */
+    assert_int_equal(parse("T123456782AA", &c), SLCAN_BAD_LENGTH);   /* one byte short */
+    assert_int_equal(parse("T123456781AABB", &c), SLCAN_BAD_LENGTH); /* one byte over */
+    assert_int_equal(parse("T123456781A", &c), SLCAN_BAD_LENGTH);    /* half a byte */
+    assert_int_equal(parse("T1234567G1AA", &c), SLCAN_BAD_HEX);      /* in the ID */
+    assert_int_equal(parse("T12345678XAA", &c), SLCAN_BAD_HEX);      /* the DLC */
+    assert_int_equal(parse("T123456781ZZ", &c), SLCAN_BAD_HEX);      /* the data */
+    assert_int_equal(parse("T123456782AAZ", &c), SLCAN_BAD_HEX);     /* short, and not hex */
+    assert_int_equal(parse("T+12345671AA", &c), SLCAN_BAD_HEX);      /* a sign is no digit */
+    assert_int_equal(parse("TFFFFFFFF0", &c), SLCAN_BAD_ID);         /* above 1FFFFFFF */
+    assert_int_equal(parse("R123456781AA", &c), SLCAN_BAD_LENGTH);   /* remote frames carry no data */
+    assert_int_equal(parse("R123456789", &c), SLCAN_BAD_LENGTH);     /* DLC 9 */
+    slcan_rx_t rx;
+    slcan_rx_init(&rx);
+    const char *bad[] = {"T1234567", "T1234567G1AA", "TFFFFFFFF0"};
+    for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+        (void)slcan_parse_counted(&rx, bad[i], strlen(bad[i]), &c);
+    }
+    assert_int_equal(rx.bad[SLCAN_BAD_LENGTH], 1);
+    assert_int_equal(rx.bad[SLCAN_BAD_HEX], 1);
+    assert_int_equal(rx.bad[SLCAN_BAD_ID], 1);
+    /* What the node sends in 29 bits comes back as it went (8 ID digits, zero-padded). */
+    node_frame_t f;
+    memset(&f, 0, sizeof(f));
+    f.id = 0x0001552Au;
+    f.flags = NODE_FRAME_EXT;
+    f.len = 8;
+    for (unsigned i = 0; i < 8u; i++) {
+        f.data[i] = (uint8_t)(0xA0u + i);
+    }
+    char buf[SLCAN_FRAME_MAX];
+    const size_t n = slcan_encode_frame(&f, buf, sizeof(buf));
+    assert_int_equal(n, 27);
+    assert_memory_equal(buf, "T0001552A8A0A1A2A3A4A5A6A7\r", 27);
+    assert_int_equal(slcan_parse(buf, n - 1u, &c), SLCAN_BAD_NONE);
+    assert_int_equal(c.frame.id, f.id);
+    assert_int_equal(c.frame.flags, f.flags);
+    assert_memory_equal(c.frame.data, f.data, 8);
+    f.id = 0x20000000u; /* beyond 29 bits: only the 29 are sent */
+    f.len = 0;
+    assert_int_equal(slcan_encode_frame(&f, buf, sizeof(buf)), 11);
+    assert_memory_equal(buf, "T000000000\r", 11);
+}
+
 static void test_commands(void **state)
 {
     (void)state;
@@ -282,6 +345,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hex_is_the_shared_parser),
         cmocka_unit_test(test_standard_frame),       cmocka_unit_test(test_extended_and_remote),
+        cmocka_unit_test(test_bad_extended_frames_by_cause),
         cmocka_unit_test(test_bad_frames_by_cause),  cmocka_unit_test(test_commands),
         cmocka_unit_test(test_vendor_and_clock),     cmocka_unit_test(test_line_assembly),
         cmocka_unit_test(test_overlong_dropped_whole), cmocka_unit_test(test_lost_bytes_drop_the_line),
