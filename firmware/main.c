@@ -351,10 +351,13 @@ static void dc_start(void)
 }
 
 /* The response of a granted RestartNode out first (the queue into the ring, the ring onto
- * the wire, the watchdog served meanwhile), then the reset a button would do. */
+ * the wire, the watchdog served meanwhile), then the reset a button would do. A host that
+ * stopped reading does not hold the restart off: after RESTART_DRAIN_US it resets anyway. */
+#define RESTART_DRAIN_US 200000u
 static void dc_restart_now(void)
 {
-    while ((tx_queue_head(&txq) != NULL) || !uart_tx_idle()) {
+    const uint64_t until = clock_now_us() + RESTART_DRAIN_US;
+    while (((tx_queue_head(&txq) != NULL) || !uart_tx_idle()) && (clock_now_us() < until)) {
         wdog_kick();
         txq_pump();
     }
