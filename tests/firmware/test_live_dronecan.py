@@ -297,12 +297,6 @@ def test_flight_land_state_node_status_and_node_info(node):
     assert landed[0] - ev["touchdown"] < 2.5, landed[0] - ev["touchdown"]
     assert all(p.ground_contact for t, p in after if t >= landed[0] and t < ev["disarmed"])
 
-    dis = peer.messages(DISARM, ev["touchdown"])
-    assert len(dis) == 1, f"{len(dis)} DisarmRequest after touchdown"
-    assert dis[0][1].payload.reason == dis[0][1].payload.REASON_LANDED
-    assert dis[0][0] > landed[0]
-    assert not peer.messages(DISARM, 0.0)[:-1], "a DisarmRequest before the landing"
-
     st = peer.messages(NODE_STATUS)
     assert len(st) >= int(t_end - ev["pad"]) - 1
     gaps = [b[0] - a[0] for a, b in zip(st, st[1:])]
@@ -311,8 +305,19 @@ def test_flight_land_state_node_status_and_node_info(node):
     up = [tr.payload.uptime_sec for _, tr in st]
     assert all(b - a in (0, 1, 2) for a, b in zip(up, up[1:])) and up[-1] > up[0], up
     assert all(tr.payload.mode == tr.payload.MODE_OPERATIONAL for _, tr in st)
-    during = [tr.payload.health for t, tr in st if ev["takeoff"] <= t <= t_end - 0.5]
-    assert during and set(during) == {0}, f"health while every input is fresh: {during}"
+    # No input group lost in the flight (the vendor code: the lost groups' bits): the link
+    # kept up. Checked before the disarm, which needs SETTLE_S of inputs without a gap: on
+    # an overloaded host QEMU's UART falls behind (firmware/README.md, "The live tests"),
+    # and this says so rather than "no disarm".
+    during = [(tr.payload.health, tr.payload.vendor_specific_status_code)
+              for t, tr in st if ev["takeoff"] <= t <= t_end - 0.5]
+    assert during and {h for h, _ in during} == {0}, f"a group lost in the flight, the link fell behind: {during}"
+    dis = peer.messages(DISARM, ev["touchdown"])
+    assert len(dis) == 1, f"{len(dis)} DisarmRequest after touchdown"
+    assert dis[0][1].payload.reason == dis[0][1].payload.REASON_LANDED
+    assert dis[0][0] > landed[0]
+    assert not peer.messages(DISARM, 0.0)[:-1], "a DisarmRequest before the landing"
+
     # The 0.5 s groups (spec/inputs.yaml) are lost 0.5 s after the last input.
     late = [tr.payload.health for t, tr in st if t > t_end + 0.6]
     assert late and set(late) == {1}, f"WARNING once the inputs stopped: {late}"
