@@ -59,9 +59,11 @@ check-suites: $(CHECK_SUITES)
 # or in one VM (scripts/with-vcan), never skipped: its binaries are built first, then it
 # runs beside the host-only steps (scripts/test-steps). Each step's time is printed after
 # it (and all of them at the end), so a CI log shows where its minutes went.
-TEST_STEPS := check-gen test-generator test-unit test-dronecan test-secoc test-cxx cross test-bench test-cmake test-firmware test-e2e \
+# The firmware runs in QEMU against the host's clock, so its steps come after the VM's end
+# (`--then`), not beside it.
+TEST_STEPS := check-gen test-generator test-unit test-dronecan test-secoc test-cxx cross test-bench test-cmake test-e2e \
     test-spec-edit test-tools test-installed test-replay test-replay-generations test-fleet test-hardening-host \
-    verify test-firmware-live
+    verify --then test-firmware test-firmware-live
 test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, replay and fleet, sanitizers, fuzzing, vcan, spin
 	@BUILD=$(BUILD) MAKE=$(MAKE) scripts/test-steps --beside test-bus-bins:test-bus-run $(TEST_STEPS)
 
