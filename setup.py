@@ -14,7 +14,7 @@ HERE = Path(__file__).resolve().parent
 DATA = [("spec", ["**/*.yaml"]), ("gen", ["landd.dbc", "landd_params.dbc", "landd.lua", "*.c", "*.h"]),
         ("runtime/core", ["*.c", "*.h"]), ("runtime/node", ["*.c", "*.h"]), ("runtime/linux", ["*.c", "*.h"]),
         ("runtime/host", ["*.c", "*.h"]), ("runtime/dronecan", ["*.c", "*.h"]),
-        ("tools", ["*.c", "*.h"])]
+        ("tools", ["*.c", "*.h"]), ("dsdl", ["**/*.uavcan"])]
 
 
 class BuildWithData(build_py):

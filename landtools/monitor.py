@@ -51,6 +51,18 @@ class View:
     land_state_missed: int = 0              # gaps in the rolling counter
     node_age: Optional[float] = None        # s since the last land_state
     listening: Optional[float] = None       # s since the first land_state (a state unchanged since: held longer)
+    dronecan: List["DcView"] = field(default_factory=list)   # one per (message or service type, source node)
+    dronecan_frames: int = 0
+    dronecan_rejected: Dict[str, int] = field(default_factory=dict)
+
+
+@dataclass
+class DcView:
+    """The last DroneCAN transfer of one type from one node, decoded (landtools.dronecan_rx)."""
+    lines: List[str]           # the transfer's title, then its fields with the signals they feed
+    transfers: int
+    age: float                 # s since its last frame
+    priority: int
 
 
 class Monitor:
@@ -82,9 +94,18 @@ class Monitor:
         self.first_land_state: Optional[float] = None
         self.disarms = 0
         self.last_disarm: Optional[float] = None
+        # 29-bit frames that are not the spec's own are DroneCAN, as the node takes them
+        self.extended_ids = {f["id"] for f in spec.frames.values() if f.get("extended")}
+        self.dc = None                     # the DroneCAN decoder, made at the first such frame
+        self.dc_frames = 0
+        self.dc_last: Dict[tuple, tuple] = {}     # (service, type, source) -> (transfer, count)
+        self.last_frame = None             # the last DroneCAN frame's FrameInfo (landmon --frames)
 
-    def feed(self, t: float, can_id: int, data: bytes) -> Optional[str]:
-        """Takes one frame received at t (s); returns what it was (frame name) or None."""
+    def feed(self, t: float, can_id: int, data: bytes, extended: bool = False) -> Optional[str]:
+        """Takes one frame received at t (s); returns what it was (frame name; a DroneCAN
+        frame: the type of the transfer it completed, else "dronecan") or None."""
+        if extended and can_id not in self.extended_ids:
+            return self._dronecan(t, can_id, data)
         group = self.spec.inputs.get(can_id)
         if group is not None:
             self.input_last[group] = t
@@ -115,6 +136,26 @@ class Monitor:
             if str(index) == "COM_DISARM_LAND" and int(v["status"]) == 0:
                 self.disarm_after, self.disarm_from_node = float(v["value"]), True
         return name
+
+    def _dronecan(self, t, can_id, data):
+        from . import dronecan_rx
+        if self.dc is None:
+            self.dc = dronecan_rx.Decoder(self.spec.spec_dir, self.spec.states, self.spec.conditions,
+                                          self.spec.groups)
+        self.dc_frames += 1
+        info = self.last_frame = self.dc.feed(t, can_id, data)
+        tr = info.transfer
+        if tr is None:
+            return "dronecan"
+        _, count = self.dc_last.get(tr.key, (None, 0))
+        self.dc_last[tr.key] = (tr, count + 1)
+        for name, _b in self.dc.inputs.get(tr.type_name, []):
+            if name in tr.bound:               # a bound message fills its group, as a classic frame does
+                group = _b.get("group")
+                if group in self.input_count:
+                    self.input_last[group] = t
+                    self.input_count[group] += 1
+        return tr.type_name or "dronecan"
 
     def _land_state(self, t, v):
         first = self.land_state_frames == 0
@@ -159,6 +200,12 @@ class Monitor:
         v.land_state_frames, v.land_state_missed = self.land_state_frames, self.missed
         v.node_age = None if self.last_land_state is None else now - self.last_land_state
         v.listening = None if self.first_land_state is None else now - self.first_land_state
+        if self.dc is not None:
+            from .dronecan_rx import transfer_lines
+            v.dronecan = [DcView(transfer_lines(tr), n, now - tr.t, tr.id.priority)
+                          for _, (tr, n) in sorted(self.dc_last.items())]
+            v.dronecan_frames = self.dc_frames
+            v.dronecan_rejected = {k: n for k, n in self.dc.rejected.items() if n}
         return v
 
 
@@ -214,4 +261,11 @@ def render(v: View, title: str = "landmon") -> str:
         out.append("  node_health: " + (" ".join(f"{k}={n}" for k, n in v.health.items()) or "-"))
     if any(v.e2e.values()):         # all zero: no frame is protected, nothing to show
         out.append("  node_e2e:    " + " ".join(f"{k}={n}" for k, n in v.e2e.items()))
+    if v.dronecan_frames:
+        out.append("")
+        out.append(f"  DRONECAN: {v.dronecan_frames} frames, {sum(d.transfers for d in v.dronecan)} transfers; "
+                   f"rejected: {' '.join(f'{k}={n}' for k, n in v.dronecan_rejected.items()) or '-'}")
+        for d in v.dronecan:
+            out.append(f"  {d.lines[0]}; prio {d.priority}, {d.transfers} transfers, last {d.age * 1000:.0f} ms ago")
+            out.extend(f"    {ln.strip()}" for ln in d.lines[1:])
     return "\n".join(out) + "\n"

@@ -3,11 +3,15 @@
     landtools monitor --iface vcan0            # any python-can interface: --bustype socketcan|pcan|...
     landtools monitor --iface can0 --once --duration 3   # listen 3 s, print one view, exit (tests, docs)
     landtools monitor --log capture.log [more.log] [--at T]   # captures instead of a bus (candump -l, .asc, .blf, .trc, .csv, .mf4)
+    landtools monitor --log bus.log --frames   # every DroneCAN frame and transfer decoded, a line each, then the view
 
 Shows each state and how long it has held, the conditions bitmask as names, the auto-disarm
 countdown (armed and landed: COM_DISARM_LAND minus the time landed), node_status and
 node_health counters, and how fresh each input group is on the bus. Decoding: cantools
-with gen/landd.dbc (landtools/monitor.py)."""
+with gen/landd.dbc (landtools/monitor.py). 29-bit frames that are not the spec's own are
+DroneCAN: reassembled and decoded by the dronecan package (landtools/dronecan_rx.py), the
+last transfer of each type and node shown with the fields spec/dronecan.yaml binds and the
+signals they feed; a bound message keeps its input group fresh as its classic frame does."""
 import argparse
 import sys
 import time
@@ -25,6 +29,9 @@ def main(argv=None):
     ap.add_argument("--once", action="store_true", help="print one view after --duration and exit")
     ap.add_argument("--duration", type=float, help="stop after this many seconds (--once: default 2)")
     ap.add_argument("--at", type=float, help="--log: the view at this log time (s from the first frame)")
+    ap.add_argument("--frames", action="store_true",
+                    help="print each DroneCAN frame (CAN ID fields, tail byte) and each transfer's fields as they "
+                         "come, instead of refreshing the screen")
     ap.add_argument("--refresh", type=float, default=0.25, help="screen refresh period in s (default 0.25)")
     ap.add_argument("--disarm-after", type=float, help="COM_DISARM_LAND the node runs with "
                     "(default: asked from the node over the parameter protocol, else the spec default)")
@@ -55,9 +62,22 @@ def from_log(mon, a):
         if fr.t - t0 > end:
             break
         if not fr.rtr:
-            mon.feed(fr.t - t0, fr.id, fr.data)
+            what = mon.feed(fr.t - t0, fr.id, fr.data, fr.extended)
+            if a.frames:
+                print_frame(mon, fr.t - t0, fr.id, fr.extended, what)
     sys.stdout.write(monitor.render(mon.view(end), f"landmon {a.log[0].name}"))
     return 0
+
+
+def print_frame(mon, t, can_id, extended, what):
+    """--frames: a DroneCAN frame's line (and its transfer's, when it completes one)."""
+    from ..dronecan_rx import transfer_lines
+    info = mon.last_frame
+    if not extended or can_id in mon.extended_ids or info is None:
+        return              # a classic frame: the screen shows those
+    sys.stdout.write(f"{t:10.6f} {can_id:08X} {info.text()}\n")
+    if info.transfer is not None:
+        sys.stdout.write("".join(f"{'':11}{ln}\n" for ln in transfer_lines(info.transfer)))
 
 
 def ask_disarm_time(bus, mon):
@@ -96,8 +116,11 @@ def from_bus(mon, a):
             msg = bus.recv(timeout=min(a.refresh, 0.1))
             now = time.monotonic() - t0
             if msg is not None and not msg.is_error_frame and not msg.is_remote_frame:
-                mon.feed(now, msg.arbitration_id, msg.data)
-            if not a.once and time.monotonic() >= next_draw:
+                what = mon.feed(now, msg.arbitration_id, msg.data, msg.is_extended_id)
+                if a.frames:
+                    print_frame(mon, now, msg.arbitration_id, msg.is_extended_id, what)
+                    sys.stdout.flush()
+            if not a.once and not a.frames and time.monotonic() >= next_draw:
                 text = monitor.render(mon.view(now), title)
                 sys.stdout.write(("\x1b[H\x1b[J" if tty else "") + text + ("" if tty else "\n"))
                 sys.stdout.flush()

@@ -75,6 +75,9 @@ def _signal(msg, b):
     return float(raw) * float(b.get("scale", 1.0)) + float(b.get("offset", 0.0))
 
 
+signal_value = _signal      # one signal of a binding from a decoded message (landtools.dronecan_rx too)
+
+
 def decode_bus(frames, bindings):
     """[(t_us, binding name, group, {signal: value})] for every complete transfer of a bound
     type, in the order their last frames came; also the count of transfers the dronecan
