@@ -545,7 +545,10 @@ class _Loader:
         text, leaf, index = ref
         out.field = text
         cat = _category(leaf)
-        is_array = cat == "array"
+        # locate() stops at a variable-length array for an indexed element of it (whether the
+        # element is there depends on the length): the element is the field, not the array
+        element_of_variable = cat == "array" and index is not None and leaf.mode != _dsdl().ArrayType.MODE_STATIC
+        is_array = cat == "array" and not element_of_variable
         fpath = text
         if cat == "compound":
             self.err(m.value_at["field"], f"{path}.field", f"{text} is a {leaf.full_name}, not a number: bind one of its fields")
@@ -560,7 +563,7 @@ class _Loader:
         if "range" in m and "reduce" not in m:
             self.err(m.key_at["range"], f"{path}.range", "range applies to reduce only")
             return None
-        elem = leaf.value_type if is_array else leaf
+        elem = leaf.value_type if cat == "array" else leaf
         if _category(elem) != "primitive":
             self.err(m.value_at["field"], f"{path}.field", f"{text}'s elements are {elem}, not numbers")
             return None
@@ -919,3 +922,88 @@ def load(spec_dir, groups, states, conditions, node_fields, ck, errs, sources):
 
 def template_context(dc):
     return dict(dc=dc, frames_for=frames_for, c_name=c_name)
+
+
+# --- the Wireshark dissector (generator/templates/landd_dronecan.lua.j2) ------------------
+# Types the dissector shows field by field besides the bound ones: the node's own status.
+LUA_EXTRA_TYPES = ("uavcan.protocol.NodeStatus",)
+
+
+def _value_names(ctype, field_name):
+    """A field's DSDL constants by the naming convention (status -> STATUS_*): {value: name}."""
+    prefix = field_name.upper() + "_"
+    return {int(c.value): c.name for c in ctype.constants
+            if c.name.startswith(prefix) and isinstance(c.value, (int, bool))}
+
+
+def _fixed_fields(ctype, sources=None):
+    """The top-level primitive fields of a message with a fixed layout (landd's outputs,
+    NodeStatus), each with its bit offset: what the dissector reads; None past a field
+    that is not a primitive (nothing after it has a fixed offset)."""
+    out, bit = [], 0
+    for f in ctype.fields:
+        cat = _category(f.type)
+        if cat == "void":
+            bit += f.type.bitlen
+            continue
+        if cat != "primitive":
+            break
+        out.append(dict(name=f.name, bit=bit, bits=f.type.bitlen, kind=_kind(f.type),
+                        source=(sources or {}).get(f.name, ""), names=_value_names(ctype, f.name)))
+        bit += f.type.bitlen
+    return out
+
+
+def lua_context(dc, groups, conditions):
+    """What the dissector template is given: per message data type ID the type's name,
+    CRC seed and how to show it. A bound input type: the decode steps of each binding
+    (the C decoders' own: skips, scalar reads, variable arrays with their length prefix or
+    tail) and its signals; landd's outputs and NodeStatus: their fields at fixed offsets."""
+    units = {(g.name, s.name): s.unit or "" for g in groups for s in g.signals}
+    masks = {"conditions": list(conditions), "node.lost_groups": [g.name for g in groups],
+             "node.disarm_waits": [g.name for g in groups]}
+    roots, cache = dsdl_roots(), {}
+    types = {}
+    for b in dc.inputs:
+        t = types.setdefault(b.type_id, dict(name=b.type_name, crc=b.crc_seed, bindings=[], fields=None))
+        steps = []
+        for s in b.steps:
+            if s.is_skip:
+                steps.append(dict(skip=s.bits))
+            else:
+                steps.append(dict(var=s.var, path=s.path, kind=s.kind, bits=s.bits, array=s.array,
+                                  len_bits=s.len_bits, max=s.max_size,
+                                  indexes=[dict(var=v, idx=i) for v, i in s.indexes],
+                                  reductions=[dict(var=v, op=op, first=a, last=z) for v, op, a, z in s.reductions]))
+        ctype = find_type(b.type_name, roots, cache)
+        signals = []
+        for o in b.signals:
+            if o.how == "absent":
+                continue
+            field_name = o.field or ""
+            names = {}
+            if o.how == "test" and not isinstance(ctype, str):
+                names = _value_names(ctype, field_name.split(".")[-1].split("[")[0])
+            signals.append(dict(name=o.name, how=o.how, var=o.var, const=o.const, scale=o.scale, offset=o.offset,
+                                test=list(o.test), invalid=list(o.invalid), avail_var=o.avail_var,
+                                avail_in=list(o.avail_in), avail_negate=o.avail_negate, field=field_name,
+                                reduce=o.reduce[0] if o.reduce else "", avail_field=o.avail_field,
+                                unit=units.get((b.group.name, o.name), ""), names=names))
+        t["bindings"].append(dict(name=b.name, group=b.group.name, source=b.source_node, steps=steps,
+                                  signals=signals))
+    for o in dc.outputs:
+        ctype = find_type(o.type_name, roots, cache)
+        fields = _fixed_fields(ctype, {f.name: f.source for f in o.fields if not f.void})
+        for f in fields:
+            f["flags"] = masks.get(f["source"], [])
+        types[o.type_id] = dict(name=o.type_name, crc=o.crc_seed, bindings=[], fields=fields, output=o.name)
+    for name in LUA_EXTRA_TYPES:
+        ctype = find_type(name, roots, cache)
+        if isinstance(ctype, str) or ctype.default_dtid in types:
+            continue
+        fields = _fixed_fields(ctype)
+        for f in fields:
+            f["flags"] = []
+        types[ctype.default_dtid] = dict(name=name, crc=crc_seed(ctype.get_data_type_signature()), bindings=[],
+                                         fields=fields, output=name.split(".")[-1].lower())
+    return dict(types=sorted(types.items()))

@@ -199,11 +199,17 @@ def render(spec):
         files[f"landd_{v.name}.pml"] = env.get_template("model.pml.j2").render(
             sources=[os.path.join("spec", v.file)], v=v, m=model,
             has_disarm={"disarm_request", "landed"} <= model["has"], **common)
-    # CAN frames (spec/frames.yaml, generator/frames.py)
+    # CAN frames (spec/frames.yaml, generator/frames.py); the dissector decodes the DroneCAN
+    # bindings' messages too (generator/dronecan.py lua_context)
+    dc_lua = dronecan.lua_context(spec.dronecan, spec.groups, [getattr(c, "name", c) for c in spec.conditions]) \
+        if spec.dronecan is not None else None
+    dc_sources = [dronecan.SOURCE, "dsdl/"] if spec.dronecan is not None else []
     for name, template in (("landd_frames.h", "landd_frames.h.j2"), ("landd_frames.c", "landd_frames.c.j2"),
                            ("landd.dbc", "landd.dbc.j2"), ("frames.md", "frames.md.j2"),
                            ("landd.lua", "landd.lua.j2")):
-        files[name] = env.get_template(template).render(sources=list(FRAME_SOURCES), has_dronecan=spec.dronecan is not None,
+        extra = dict(sources=list(FRAME_SOURCES) + dc_sources, dc_lua=dc_lua) if name == "landd.lua" else \
+            dict(sources=list(FRAME_SOURCES))
+        files[name] = env.get_template(template).render(has_dronecan=spec.dronecan is not None, **extra,
                                                         **frames_ctx, **common)
     # Documentation: parameter reference and one state diagram per vehicle (generator/docs.py)
     files["params.md"] = env.get_template("params.md.j2").render(

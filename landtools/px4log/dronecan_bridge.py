@@ -60,7 +60,10 @@ def _signal(msg, b):
             return math.nan
         if "not_in" in af and v in _values(msg, af["not_in"]):
             return math.nan
-    raw = _path(msg, b["field"])
+    try:
+        raw = _path(msg, b["field"])
+    except IndexError:          # an element beyond a variable array's length: not in this message
+        return math.nan
     if "reduce" in b:
         items = [float(x) for x in raw]
         lo, hi = b.get("range", [0, len(items) - 1])

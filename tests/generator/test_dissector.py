@@ -5,6 +5,7 @@ frames, written as a SocketCAN pcap (landtools.pcap) and decoded by tshark. Ever
 the capture must decode to the same signals and values in both."""
 import heapq
 import json
+import math
 import os
 import random
 import shutil
@@ -245,3 +246,243 @@ def test_spec_text_is_escaped_for_lua(tmp_path):
     assert out.returncode == 0 and "Lua" not in out.stderr, out.stderr
     row = next(ln.split("\t") for ln in out.stdout.splitlines() if "\tlandd.node_e2e.e2e_lost\t" in ln)
     assert row[-1].startswith(text + ";"), row
+
+
+# --- DroneCAN (spec/dronecan.yaml): the frames' ID and tail fields, reassembly, the bound
+# messages' signals. Every frame is built by the `dronecan` package; the expected signals
+# are the package's decoding of the same transfers read through the bindings
+# (landtools.px4log.dronecan_bridge.decode_bus, the replay's reference), so the dissector's
+# generated decode steps are checked against a decoder that is not the project's.
+def _dronecan():
+    import dronecan
+    if "landd.LandState" not in dronecan.TYPENAMES:
+        dsdl = paths.SPEC.parent / "dsdl" if (paths.SPEC.parent / "dsdl").is_dir() else os.path.join(ROOT, "dsdl")
+        dronecan.load_dsdl(*[os.path.join(dsdl, d) for d in sorted(os.listdir(dsdl))])
+    return dronecan
+
+
+def _random_value(dc, ftype, rng, consts):
+    """A random value for a DSDL field type; an integer field often takes one of its
+    type's constants (a status the bindings test)."""
+    P = dc.dsdl
+    if ftype.category == ftype.CATEGORY_PRIMITIVE:
+        bits = ftype.bitlen
+        if ftype.kind == P.PrimitiveType.KIND_BOOLEAN:
+            return rng.random() < 0.5
+        if ftype.kind == P.PrimitiveType.KIND_FLOAT:
+            if rng.random() < 0.05:
+                return float("nan")
+            return rng.uniform(-100, 100) if bits == 16 else rng.uniform(-1e4, 1e4)
+        if consts and rng.random() < 0.4:
+            return rng.choice(consts)
+        if ftype.kind == P.PrimitiveType.KIND_UNSIGNED_INT:
+            return rng.randint(0, (1 << bits) - 1)
+        return rng.randint(-(1 << (bits - 1)), (1 << (bits - 1)) - 1)
+    if ftype.category == ftype.CATEGORY_ARRAY:
+        n = ftype.max_size if ftype.mode == ftype.MODE_STATIC else rng.randint(0, ftype.max_size)
+        return [_random_value(dc, ftype.value_type, rng, consts) for _ in range(n)]
+    if ftype.category == ftype.CATEGORY_COMPOUND:
+        v = dc.transport.CompoundValue(ftype)
+        _fill(dc, v, rng)
+        return v
+    return None
+
+
+def _fill(dc, msg, rng):
+    t = msg._type
+    for f in t.fields:
+        if not f.name:
+            continue
+        consts = [c.value for c in t.constants if c.name.startswith(f.name.upper() + "_")]
+        setattr(msg, f.name, _random_value(dc, f.type, rng, consts))
+        if t.union:
+            break
+
+
+def _transfer_frames(dc, msg, node, tid, prio, t_us, **kw):
+    tr = dc.transport.Transfer(payload=msg, source_node_id=node, transfer_id=tid, transfer_priority=prio, **kw)
+    return [log_frame(t_us + k, "vcan0", f.message_id, True, bytes(f.bytes)) for k, f in enumerate(tr.to_frames())]
+
+
+def _layer_values(layer):
+    """Every field of a tshark JSON layer, nested trees included: {name: [values]}."""
+    out = {}
+
+    def walk(d):
+        for k, v in d.items():
+            for item in (v if isinstance(v, list) else [v]):
+                if isinstance(item, dict):
+                    walk(item)
+                elif not k.endswith("_tree"):
+                    out.setdefault(k, []).append(item)
+    walk(layer)
+    return out
+
+
+def dronecan_bus(spec_dir, seed, per_type=12):
+    """Frames of random messages of every type spec_dir/dronecan.yaml binds and of landd's
+    outputs and NodeStatus, from two nodes each, the two transfers' frames interleaved
+    (reassembly by CAN ID); a message type no DSDL here carries; a service request."""
+    import yaml
+    dc = _dronecan()
+    doc = yaml.safe_load((spec_dir / "dronecan.yaml").read_text())
+    rng = random.Random(seed)
+    names = sorted({b["type"] for b in doc["inputs"].values()} | {b["type"] for b in doc["outputs"].values()}
+                   | {"uavcan.protocol.NodeStatus"})
+    nodes = sorted({b["source_node"] for b in doc["inputs"].values() if "source_node" in b} | {1, 125})
+    frames, tids, t = [], {}, 0
+    for k in range(per_type):
+        for name in names:
+            batch = []
+            for node in nodes[:2] if k % 2 else nodes[-2:]:
+                msg = dc.TYPENAMES[name]()
+                _fill(dc, msg, rng)
+                tid = tids.get((name, node), 0)
+                tids[(name, node)] = (tid + 1) % 32
+                batch.append(_transfer_frames(dc, msg, node, tid, rng.randint(0, 31), 0))
+            merged = [f for pair in zip(*batch) for f in pair] if len(batch) == 2 and \
+                len(batch[0]) == len(batch[1]) else [f for b in batch for f in b]
+            for f in merged:
+                t += 1000
+                frames.append(log_frame(t, f.iface, f.id, True, f.data))
+    taken = {dtid for dtid, _ in dc.DATATYPES}
+    unknown = next(i for i in range(21999, 20000, -1) if i not in taken)
+    frames.append(log_frame(t + 1000, "vcan0", 16 << 24 | unknown << 8 | 55, True, bytes([0xAB, 0xCD, 0xC0 | 9])))
+    req = dc.TYPENAMES["uavcan.protocol.GetNodeInfo"].Request()
+    for f in _transfer_frames(dc, req, 10, 4, 30, 0, dest_node_id=100, service_not_message=True,
+                              request_not_response=True):
+        frames.append(log_frame(t + 2000, "vcan0", f.id, True, f.data))
+    return frames, doc, unknown
+
+
+def check_dronecan(lua, capture, frames, doc, unknown):
+    """Each frame's landd_dc fields against the frame itself; each bound transfer's signals
+    against the dronecan package's decoding through the bindings; outputs field by field."""
+    from landtools.px4log import dronecan_bridge
+    dc = _dronecan()
+    packets = json.loads(tshark(frames_pcap(capture, frames), "-T", "json",
+                                "--no-duplicate-keys", lua=lua))
+    assert len(packets) == len(frames)
+    expected = {}
+    for t_us, binding, _group, vals in dronecan_bridge.decode_bus(frames, doc["inputs"])[0]:
+        expected.setdefault(t_us, {})[binding] = vals
+    out_types = {dc.TYPENAMES[b["type"]].default_dtid if "type_id" not in b else b["type_id"]: (n, b)
+                 for n, b in doc["outputs"].items()}
+    pending, compared, na, not_taken = {}, 0, 0, 0
+    for pkt, fr in zip(packets, frames):
+        got = _layer_values(pkt["_source"]["layers"]["landd_dc"])
+        one = {k: v[0] for k, v in got.items()}
+        tail = fr.data[-1]
+        assert int(one["landd_dc.priority"]) == fr.id >> 24 & 0x1F
+        assert one["landd_dc.service"] == str(int(bool(fr.id & 0x80)))
+        assert int(one["landd_dc.source"]) == fr.id & 0x7F
+        assert (one["landd_dc.start"], one["landd_dc.end"]) == (str(tail >> 7 & 1), str(tail >> 6 & 1))
+        assert int(one["landd_dc.toggle"]) == tail >> 5 & 1 and int(one["landd_dc.transfer_id"]) == tail & 0x1F
+        if fr.id & 0x80:
+            assert int(one["landd_dc.type_id"]) == fr.id >> 16 & 0xFF and int(one["landd_dc.dest"]) == fr.id >> 8 & 0x7F
+            assert one["landd_dc.request"] == str(fr.id >> 15 & 1)
+            continue
+        dtid = fr.id >> 8 & 0xFFFF
+        assert int(one["landd_dc.type_id"]) == dtid
+        key = fr.id
+        pending.setdefault(key, []).append(fr)
+        if not tail & 0x40:
+            assert "landd_dc.frames" not in one
+            continue
+        parts = pending.pop(key)
+        assert int(one["landd_dc.frames"]) == len(parts)
+        if dtid == unknown:
+            assert one["landd_dc.payload"].replace(":", "") == "abcd" and "landd_dc.type" not in one
+            continue
+        for binding, vals in expected.get(fr.t_us, {}).items():
+            for sig, want in vals.items():
+                field = f"landd_dc.{binding}.{sig}"
+                if math.isnan(want):
+                    assert field not in got and any(n == sig for n in got.get("landd_dc.not_available", [])), \
+                        (binding, sig, got)
+                    na += 1
+                else:
+                    assert float(one[field]) == pytest.approx(want, rel=1e-9, abs=1e-12), (binding, sig, got)
+                    compared += 1
+        bindings = [n for n, b in doc["inputs"].items() if dc.TYPENAMES[b["type"]].default_dtid == dtid]
+        for name in bindings:
+            if name not in expected.get(fr.t_us, {}):           # another node's (source_node): not decoded
+                assert not any(k.startswith(f"landd_dc.{name}.") for k in got), (name, got)
+                not_taken += 1
+        ref = dc.transport.Transfer()
+        ref.from_frames([dc.transport.Frame(p.id, p.data) for p in parts])
+        if dtid in out_types or ref.payload._type.full_name == "uavcan.protocol.NodeStatus":
+            prefix = f"landd_dc.{out_types[dtid][0]}." if dtid in out_types else "landd_dc.nodestatus."
+            for f in ref.payload._type.fields:
+                if f.name:
+                    assert int(one[prefix + f.name]) == int(getattr(ref.payload, f.name)), (f.name, got)
+                    compared += 1
+    return compared, na, not_taken
+
+
+def frames_pcap(path, frames):
+    with open(path, "wb") as out:
+        assert pcap.write(out, frames) == len(frames)
+    return path
+
+
+def test_dronecan_frames_and_bound_messages(tmp_path):
+    assert (paths.SPEC / "dronecan.yaml").is_file(), "the spec has no spec/dronecan.yaml: nothing DroneCAN to dissect"
+    frames, doc, unknown = dronecan_bus(paths.SPEC, 5)
+    compared, na, _ = check_dronecan(LUA, tmp_path / "dc.pcap", frames, doc, unknown)
+    assert compared > 500 and na > 10
+
+
+# Binding kinds the shipped spec has none of: an element of a variable array with a length
+# prefix (Fix2's covariance), a field after that array (pdop), min and max over an index
+# range, scale and offset, `invalid`, `not_in`, a source-node filter, an enum-like `in`.
+DC_VARIANT = {
+    "gnss_velocity": {"type": "uavcan.equipment.gnss.Fix2", "group": "local_velocity", "signals": {
+        "vx": {"field": "ned_velocity[0]", "scale": -2.0, "offset": 0.5,
+               "available_if": {"field": "status", "not_in": ["STATUS_NO_FIX"]}},
+        "vy": {"field": "covariance[1]"},
+        "vz": {"field": "covariance", "reduce": "min", "range": [1, 3]},
+        "z_deriv": {"field": "pdop"},
+        "v_xy_valid": {"field": "sats_used", "in": [10, 11], "invalid": [0]},
+        "v_z_valid": {"field": "mode", "in": ["MODE_RTK"]},
+        "z_valid": {"const": 1}}},
+    "esc_command": {"type": "uavcan.equipment.esc.RawCommand", "group": "thrust_status", "source_node": 1,
+                    "signals": {"thrust": {"field": "cmd", "reduce": "max", "range": [1, 2], "scale": 0.0001}}},
+}
+
+
+def test_dronecan_variant_bindings(tmp_path):
+    import yaml
+    spec = tmp_path / "spec"
+    shutil.copytree(paths.SPEC, spec)
+    doc = yaml.safe_load((spec / "dronecan.yaml").read_text())
+    doc["inputs"].update(DC_VARIANT)
+    (spec / "dronecan.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
+    gen = tmp_path / "gen"
+    r = generate(spec, gen)
+    assert r.returncode == 0, r.stderr
+    frames, doc, unknown = dronecan_bus(spec, 11, per_type=16)
+    compared, na, not_taken = check_dronecan(gen / "landd.lua", tmp_path / "dc.pcap", frames, doc, unknown)
+    assert compared > 500 and na > 10 and not_taken > 0
+
+
+def test_dronecan_bad_transfers_are_flagged(tmp_path):
+    """A flipped payload bit (the transfer CRC), a lost middle frame (the toggle), a frame
+    without its start: flagged, and their signals not shown; the next good one decodes."""
+    dc = _dronecan()
+    msg = dc.TYPENAMES["uavcan.equipment.gnss.Fix2"](status=3, ned_velocity=[1.0, 2.0, 3.0])
+    good = _transfer_frames(dc, msg, 125, 0, 1, 0)
+    assert len(good) > 3
+    flipped = list(_transfer_frames(dc, msg, 125, 1, 1, 0))
+    flipped[2] = log_frame(0, "vcan0", flipped[2].id, True, bytes([flipped[2].data[0] ^ 0x10]) + flipped[2].data[1:])
+    lost = _transfer_frames(dc, msg, 125, 2, 1, 0)
+    lost = lost[:1] + lost[2:]
+    orphan = _transfer_frames(dc, msg, 125, 3, 1, 0)[1:2]
+    frames = [log_frame(i * 1000, "vcan0", f.id, True, f.data)
+              for i, f in enumerate(flipped + lost + orphan + good)]
+    text = tshark(frames_pcap(tmp_path / "bad.pcap", frames), "-V")
+    assert text.count("[Expert Info (Error/Checksum): transfer CRC 0x") == 1
+    assert text.count("[Expert Info (Warning/Sequence): toggle 0, expected 1 (a frame lost or repeated): dropped]") == 1
+    # the lost transfer's frames after the break, and the orphan
+    assert text.count("[Expert Info (Warning/Sequence): no start of transfer before it: dropped]") == len(good) - 2
+    assert text.count("vx: 1 m/s (ned_velocity[0] = 1)") == 1          # the good one only
