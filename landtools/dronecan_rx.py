@@ -81,6 +81,7 @@ class Transfer:
     payload: bytes
     type_name: Optional[str]   # None: a type neither the dronecan package nor dsdl/ carries
     bound: List[str] = field(default_factory=list)   # spec/dronecan.yaml bindings of this type
+    not_taken: List[str] = field(default_factory=list)   # bindings of the type for another source node
     fields: List[Field] = field(default_factory=list)
     error: Optional[str] = None   # decode failure (the raw payload is kept)
 
@@ -287,6 +288,7 @@ class Decoder:
         shown = []
         for name, b in self.inputs[tr.type_name]:
             if b.get("source_node") not in (None, tr.id.source):
+                tr.not_taken.append(f"{name}: node {b['source_node']}'s only")
                 continue
             tr.bound.append(name)
             group = b.get("group", "?")
@@ -357,6 +359,8 @@ def transfer_lines(tr: Transfer, indent: str = "    ") -> List[str]:
     head = f"{tr.title()}, tid {tr.transfer_id}, {tr.frames} frame{'s' if tr.frames != 1 else ''}"
     if tr.bound:
         head += f" [{', '.join(tr.bound)}]"
+    if tr.not_taken:
+        head += f" (not taken: {'; '.join(tr.not_taken)})"
     out = [head]
     if tr.type_name is None or tr.error:
         out.append(f"{indent}raw {raw_text(tr.payload)}" + (f" ({tr.error})" if tr.error else ""))

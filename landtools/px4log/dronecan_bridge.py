@@ -70,11 +70,21 @@ def _signal(msg, b):
         items = items[int(lo):int(hi) + 1]
         if not items:
             return math.nan
-        raw = {"mean": np.mean, "min": np.min, "max": np.max}[b["reduce"]](items)
-    if "in" in b:
-        return 1.0 if int(raw) in _values(msg, b["in"]) else 0.0
+        if b["reduce"] == "mean":
+            raw = np.mean(items)
+        else:
+            # in element order, as the generated C decoders: a NaN first element stays, a
+            # later one never wins a comparison
+            raw = items[0]
+            for x in items[1:]:
+                if (x < raw) if b["reduce"] == "min" else (x > raw):
+                    raw = x
+    # "invalid" first: a raw value meaning "not available" is that for a test too (as the
+    # generated C decoders read it)
     if "invalid" in b and int(raw) in _values(msg, b["invalid"]):
         return math.nan
+    if "in" in b:
+        return 1.0 if int(raw) in _values(msg, b["in"]) else 0.0
     return float(raw) * float(b.get("scale", 1.0)) + float(b.get("offset", 0.0))
 
 

@@ -288,12 +288,15 @@ def _random_value(dc, ftype, rng, consts):
     return None
 
 
-def _fill(dc, msg, rng):
+def _fill(dc, msg, rng, prefer=None):
+    """Random fields; an integer field often takes one of its constants or of the values
+    the bindings test (prefer: {field name: [raw values]}: `in`, `invalid`, `available_if`)."""
     t = msg._type
     for f in t.fields:
         if not f.name:
             continue
         consts = [c.value for c in t.constants if c.name.startswith(f.name.upper() + "_")]
+        consts += (prefer or {}).get(f.name, [])
         setattr(msg, f.name, _random_value(dc, f.type, rng, consts))
         if t.union:
             break
@@ -330,13 +333,23 @@ def dronecan_bus(spec_dir, seed, per_type=12):
     names = sorted({b["type"] for b in doc["inputs"].values()} | {b["type"] for b in doc["outputs"].values()}
                    | {"uavcan.protocol.NodeStatus"})
     nodes = sorted({b["source_node"] for b in doc["inputs"].values() if "source_node" in b} | {1, 125})
+    prefer = {}
+    for b in doc["inputs"].values():
+        consts = {c.name: c.value for c in dc.TYPENAMES[b["type"]].constants}
+        for sb in b["signals"].values():
+            tests = [(sb.get("field"), sb.get(k, [])) for k in ("in", "invalid")]
+            af = sb.get("available_if") or {}
+            tests += [(af.get("field"), af.get(k, [])) for k in ("in", "not_in")]
+            for path, values in tests:
+                if path and "." not in path and "[" not in path:
+                    prefer.setdefault((b["type"], path), []).extend(consts.get(v, v) for v in values)
     frames, tids, t = [], {}, 0
     for k in range(per_type):
         for name in names:
             batch = []
             for node in nodes[:2] if k % 2 else nodes[-2:]:
                 msg = dc.TYPENAMES[name]()
-                _fill(dc, msg, rng)
+                _fill(dc, msg, rng, {p: v for (n, p), v in prefer.items() if n == name})
                 tid = tids.get((name, node), 0)
                 tids[(name, node)] = (tid + 1) % 32
                 batch.append(_transfer_frames(dc, msg, node, tid, rng.randint(0, 31), 0))

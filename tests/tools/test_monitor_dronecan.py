@@ -212,3 +212,39 @@ def test_landmon_frames_prints_each_frame_and_transfer(tmp_path):
     assert any(ln.strip() == "status = 255 (STATUS_FULLY_ARMED) -> vehicle_status.armed = 1" for ln in lines)
     assert "  DRONECAN: " in r.stdout                         # and the view after
     assert sum(1 for ln in lines if " prio " in ln and " tail " in ln) == len(fs)
+
+
+def test_variant_bindings_element_reduction_range_and_source_filter(tmp_path):
+    """Binding kinds the shipped spec has none of: an element of a length-prefixed array
+    (present or beyond the length), min over an index range, scale and offset with
+    `not_in`, `invalid`; a source_node binding leaves other nodes' messages untaken."""
+    spec = tmp_path / "spec"
+    shutil.copytree(paths.SPEC, spec)
+    shutil.copytree(DSDL, tmp_path / "dsdl")
+    doc = yaml.safe_load((spec / "dronecan.yaml").read_text())
+    doc["inputs"]["gnss_velocity"]["signals"] = {
+        "vx": {"field": "ned_velocity[0]", "scale": -2.0, "offset": 0.5,
+               "available_if": {"field": "status", "not_in": ["STATUS_NO_FIX"]}},
+        "vy": {"field": "covariance[1]"},
+        "vz": {"field": "covariance", "reduce": "min", "range": [1, 3]},
+        "v_xy_valid": {"field": "sats_used", "in": [10], "invalid": [0]}}
+    doc["inputs"]["esc_command"]["source_node"] = 1
+    (spec / "dronecan.yaml").write_text(yaml.safe_dump(doc))
+    d = dronecan_rx.Decoder(spec, SPEC.states, SPEC.conditions, SPEC.groups)
+    fix = T["uavcan.equipment.gnss.Fix2"](status=3, ned_velocity=[1.0, 0, 0], covariance=[9, 4, 6, 2, 1], sats_used=10)
+    _, tr = run(d, frames(fix, 125))
+    assert feeds(tr, "ned_velocity[0]") == ["local_velocity.vx = -1.5 m/s"]
+    assert feeds(tr, "covariance[1]") == ["local_velocity.vy = 4 m/s"]
+    assert feeds(tr, "covariance") == ["local_velocity.vz = 2 m/s (min)"]
+    assert feeds(tr, "sats_used") == ["local_velocity.v_xy_valid = 1"]
+    fix = T["uavcan.equipment.gnss.Fix2"](status=0, ned_velocity=[1.0, 0, 0], covariance=[9], sats_used=0)
+    _, tr = run(d, frames(fix, 125, tid=1))
+    assert feeds(tr, "ned_velocity[0]") == ["local_velocity.vx = not available"]
+    assert feeds(tr, "covariance[1]") == ["local_velocity.vy = not available"]       # beyond the length
+    assert feeds(tr, "covariance") == ["local_velocity.vz = not available (min)"]     # none in [1, 3]
+    assert feeds(tr, "sats_used") == ["local_velocity.v_xy_valid = not available"]
+    _, tr = run(d, frames(T["uavcan.equipment.esc.RawCommand"](cmd=[10]), 2))
+    assert tr.bound == [] and tr.fields == []
+    assert dronecan_rx.transfer_lines(tr)[0].endswith("(not taken: esc_command: node 1's only)")
+    _, tr = run(d, frames(T["uavcan.equipment.esc.RawCommand"](cmd=[10]), 1))
+    assert tr.bound == ["esc_command"]
