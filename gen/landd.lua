@@ -984,6 +984,10 @@ end
 -- kept by frame number for later passes (Wireshark redissects in any order).
 local dc_sessions, dc_seen = {}, {}
 
+function landd_dc.init()          -- a new capture (or a reload): nothing carries over
+    dc_sessions, dc_seen = {}, {}
+end
+
 local function dc_reassemble(tvb, pinfo, id, tail)
     if pinfo.visited and dc_seen[pinfo.number] then
         return dc_seen[pinfo.number]

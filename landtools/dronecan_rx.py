@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 TAIL_START, TAIL_END, TAIL_TOGGLE, TAIL_TID = 0x80, 0x40, 0x20, 0x1F
-FRAME_DATA = 7              # classic CAN: 8 bytes, one of them the tail byte
 MAX_TRANSFER_BYTES = 4096   # a transfer longer than this is dropped (no DroneCAN type is near it)
 NODE_STATUS = "uavcan.protocol.NodeStatus"
 CONST = "(not on the bus)"   # a binding's const signals: the profile's stand-ins
