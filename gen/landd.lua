@@ -8,7 +8,10 @@
 --   tshark -X lua_script:gen/landd.lua -i vcan0 -Y landd.land_state.landed==1
 -- or copy it into Wireshark's personal Lua plugins folder (Help > About > Folders).
 -- Fields: landd.frame (the frame's name), landd.<frame>.<signal> (its value, absent when
--- not available) and landd.not_available (the names of the signals that are not).
+-- not available) and landd.not_available (the names of the signals that are not). A
+-- secured frame (docs/security.md) shows its key_id, freshness and mac: in the frame
+-- (placement: in_frame) or as the frame <name>_auth that follows it; the MAC is shown, not
+-- checked (that needs the key).
 
 local landd = Proto("landd", "landd land detector")
 
@@ -281,6 +284,30 @@ local FRAMES = {
         {name = "rejected_e2e_counter", start = 56, length = 8, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 255, unit = "",
          na = nil, values = {},
          text = "counter 15 which no sender sends; node counter rejected_e2e_counter, wraps modulo 2^8"},
+     }},
+    {id = 0x1A2, extended = false, name = "param_set_request_auth", dlc = 8, from = "flight_controller", to = "landd",
+     signals = {
+        {name = "key_id", start = 0, length = 8, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 255, unit = "",
+         na = nil, values = {},
+         text = "SecOC key ID of the key that signed param_request"},
+        {name = "freshness", start = 8, length = 24, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 16777215, unit = "",
+         na = nil, values = {},
+         text = "the low 24 bits of param_request's 32-bit freshness counter (the receiver rebuilds the rest, window 65535)"},
+        {name = "mac", start = 32, length = 32, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 4294967295, unit = "",
+         na = nil, values = {},
+         text = "leading 32 bits of the AES-128-CMAC over CAN ID, key ID, param_request's payload and the full freshness value"},
+     }},
+    {id = 0x1A3, extended = false, name = "param_set_reply_auth", dlc = 8, from = "landd", to = "flight_controller",
+     signals = {
+        {name = "key_id", start = 0, length = 8, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 255, unit = "",
+         na = nil, values = {},
+         text = "SecOC key ID of the key that signed param_reply"},
+        {name = "freshness", start = 8, length = 24, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 16777215, unit = "",
+         na = nil, values = {},
+         text = "the low 24 bits of param_reply's 32-bit freshness counter (the receiver rebuilds the rest, window 65535)"},
+        {name = "mac", start = 32, length = 32, le = true, signed = false, scale = 1, offset = 0, min = 0, max = 4294967295, unit = "",
+         na = nil, values = {},
+         text = "leading 32 bits of the AES-128-CMAC over CAN ID, key ID, param_reply's payload and the full freshness value"},
      }},
 }
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from math import ceil, floor
 
+from . import paramproto
 from .yamlpos import Map
 
 # Limits; the C ones mirror runtime/core/landd_codec.h.
@@ -33,6 +34,8 @@ E2E_MAX_DELTA = 14            # LANDD_E2E_COUNTER_MODULO - 1: a larger step cann
 E2E_MIN_DLC = 2               # a CRC byte and a counter byte
 E2E_NIBBLES = {"low": 0, "high": 4}
 E2E_SIGNALS = ("e2e_counter", "e2e_crc")   # the names the DBC gives the protection's own fields
+SECURE_SIGNALS = ("key_id", "freshness", "mac")   # the DBC's names of a secured frame's authentication fields
+MAX_SECURE_OUT = 8            # PARAM_SECURE_MAX_OUT: the key slot keeps one reserve per secured output
 SOURCES = ("spec/frames.yaml", "spec/inputs.yaml", "spec/landd.yaml")
 LOST_GROUPS = "lost_groups"   # the node field the node sets a bit in for each input group not fresh
 LOST_PREFIX = "lost_"         # its bits' DBC names: lost_<group>
@@ -49,7 +52,8 @@ DBC_NODE, DBC_PEER = "landd", "flight_controller"
 
 _FRAME_KEYS = {
     "in": (("direction", "id", "dlc", "period", "group", "signals"), ("extended", "fd", "description", "e2e")),
-    "out": (("direction", "id", "dlc", "send", "signals"), ("period", "extended", "fd", "description", "e2e")),
+    "out": (("direction", "id", "dlc", "send", "signals"),
+            ("period", "extended", "fd", "description", "e2e", "secure")),
 }
 _SIGNAL_KEYS = {
     "in": (("start", "length"), ("byte_order", "signed", "scale", "offset", "invalid_raw")),
@@ -130,6 +134,14 @@ class Frame:
     table: list                   # in C table order: input frames follow the group's signal order
     description: str = ""
     e2e: object = None            # E2E, or None: the frame is not protected
+    secure: object = None         # paramproto.Secure, or None: the frame is not authenticated
+
+    @property
+    def wire_dlc(self):
+        """The length sent: in_frame authentication data follow the payload in the frame."""
+        if self.secure is not None and self.secure.placement == "in_frame":
+            return self.dlc + paramproto.KEY_ID_BYTES + (self.secure.freshness_bits + self.secure.mac_bits) // 8
+        return self.dlc
 
 
 @dataclass
@@ -221,6 +233,7 @@ class _Loader:
             frames.append(frame)
         self.macro_clashes(frames, fm)
         self.data_ids(frames, fm)
+        self.secures(frames, fm)
         node = self.node(doc, frames, set(fm))
         return frames, node
 
@@ -342,6 +355,35 @@ class _Loader:
                               f"{fl.name} is the name of the protection's own field in the DBC: rename the signal")
                 return None
         return E2E(m.where, data_id, crc, counter, E2E_NIBBLES[nibble], max_delta)
+
+    def secures(self, frames, fm):
+        """Output frames' `secure:` (landd's outputs authenticated, docs/security.md), checked by
+        the parameter protocol's own layout check once every frame's ID is known, so that an
+        authentication frame's ID collides with none."""
+        used = {fr.id: fr.name for fr in frames if not fr.extended}
+        n = 0
+        for fr in frames:
+            f = fm[fr.name]
+            if "secure" not in f:
+                continue
+            path = f"frames.{fr.name}.secure"
+            if fr.fd:
+                self.errs.add(f.key_at["secure"], path, "a secured frame must be classic CAN (the MAC covers 8 "
+                              "payload bytes): remove fd: true")
+                continue
+            n += 1
+            if n > MAX_SECURE_OUT:
+                self.errs.add(f.key_at["secure"], path, f"at most {MAX_SECURE_OUT} secured output frames "
+                              "(PARAM_SECURE_MAX_OUT: one freshness reserve each in the key slot)")
+                continue
+            fr.secure = paramproto.secure_layout(
+                f["secure"], path, self.ck, self.errs, used, CLASSIC_MAX_DLC - fr.dlc,
+                f"frame {fr.name} uses {fr.dlc} of {CLASSIC_MAX_DLC} payload bytes (dlc)")
+            if fr.secure is not None:
+                for fl in fr.fields:
+                    if fl.name in SECURE_SIGNALS:
+                        self.errs.add(fl.where, f"frames.{fr.name}.signals.{fl.name}", f"{fl.name} is the name of "
+                                      "the authentication's own field in the DBC: rename the signal")
 
     def data_ids(self, frames, fm):
         seen = {}
@@ -851,7 +893,62 @@ def dbc_signals(frame):
         lo, hi = fl.physical_range
         out.append(DbcSignal(fl.name, fl.start, fl.length, fl.order, fl.signed, fl.scale, fl.offset, lo, hi,
                              fl.unit, fl.comment, _dbc_values(fl), fl.invalid_raw))
-    return out + (_e2e_signals(frame) if frame.e2e else [])
+    out += _e2e_signals(frame) if frame.e2e else []
+    if frame.secure is not None and frame.secure.placement == "in_frame":
+        out += secure_signals(frame.secure, 8 * frame.dlc, frame.name)
+    return out
+
+
+def secure_signals(sec, base, secured):
+    """The authentication fields (runtime/node/param_secure.h) from bit base on: key ID, the
+    freshness value's low bits, the CMAC's leading bits."""
+    fv, mac = sec.freshness_bits, sec.mac_bits
+    return [DbcSignal("key_id", base, 8, "little_endian", False, 1, 0, 0, 255, "",
+                      f"SecOC key ID of the key that signed {secured}", []),
+            DbcSignal("freshness", base + 8, fv, "little_endian", False, 1, 0, 0, 2 ** fv - 1, "",
+                      f"the low {fv} bits of {secured}'s 32-bit freshness counter (the receiver rebuilds the rest, "
+                      f"window {sec.window})", []),
+            DbcSignal("mac", base + 8 + fv, mac, "little_endian", False, 1, 0, 0, 2 ** mac - 1, "",
+                      f"leading {mac} bits of the AES-128-CMAC over CAN ID, key ID, {secured}'s payload and the full "
+                      "freshness value", [])]
+
+
+@dataclass
+class AuthFrame:
+    """The authentication frame that follows a secured frame (placement: following)."""
+    name: str
+    id: int
+    dlc: int
+    secures: str
+    direction: str                # out: landd sends it; in: landd receives it
+    signals: list
+    description: str
+    extended: bool = False
+    e2e: object = None
+    secure: object = None
+
+    @property
+    def wire_dlc(self):
+        return self.dlc
+
+
+def _auth_frame(name, sec, secures, direction):
+    return AuthFrame(name, sec.auth_id, paramproto.KEY_ID_BYTES + (sec.freshness_bits + sec.mac_bits) // 8, secures,
+                     direction, secure_signals(sec, 0, secures),
+                     f"Authentication frame following each {secures} (docs/security.md): key ID, freshness, MAC.")
+
+
+def auth_frames(spec, params=True):
+    """Every authentication frame: the secured outputs' and, with params, the parameter
+    protocol's (those are in gen/landd_params.dbc, the dissector shows both)."""
+    out = [_auth_frame(f"{fr.name}_auth", fr.secure, fr.name, "out") for fr in spec.frames
+           if fr.secure is not None and fr.secure.placement == "following"]
+    pp = spec.param_protocol
+    if params and pp is not None and pp.secure:
+        for name, sec in pp.secure.items():
+            out.append(_auth_frame(f"param_{name}_auth", sec, f"param_{name.split('_')[1]}",
+                                   "in" if name == "set_request" else "out"))
+    return out
 
 
 def _dbc_values(fl):
@@ -866,6 +963,9 @@ def template_context(spec):
     return dict(
         frames=frames, node=spec.node, codec_abi=CODEC_ABI, max_period_ms=MAX_PERIOD_MS,
         e2e_frames=[f for f in frames if f.e2e is not None],
+        secure_frames=[f for f in frames if f.secure is not None],
+        auth_frames=auth_frames(spec, params=False), all_auth_frames=auth_frames(spec),
+        auth_signals=lambda a: a.signals,
         max_dlc=max([f.dlc for f in frames] + [1]),
         max_values=max([len(f.table) for f in frames if f.direction == "in"] + [1]),
         any_fd=any(f.fd for f in frames),

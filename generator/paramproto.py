@@ -30,7 +30,7 @@ class Secure:
     freshness_bits: int
     window: int
     placement: str
-    auth_id: int           # the authentication frame's CAN ID (placement: following)
+    auth_id: object        # the authentication frame's CAN ID (placement: following); None: in_frame
 
 
 @dataclass
@@ -57,6 +57,8 @@ def load(doc, params, rules, frames, ck, errs):
     if not ck.keys(pm, path, ("request", "reply", "ops", "status", "rule_base"), ("secure",)):
         return None
     used = {f.id: f.name for f in frames if not f.extended}
+    used.update({f.secure.auth_id: f"frames.{f.name}.secure" for f in frames
+                 if f.secure is not None and f.secure.auth_id is not None})
     ids = {}
     for key in ("request", "reply"):
         v = pm[key]
@@ -112,6 +114,60 @@ def _int(m, key, path, lo, hi, errs, step=1, what=""):
     return v
 
 
+def secure_layout(m, fpath, ck, errs, used, free, where_free, auth_dlc=DLC):
+    """One secured frame's `secure:` mapping (key_id, mac_bits, freshness_bits, window,
+    placement, auth_id for `following`): the one check of the layout, shared by the parameter
+    protocol's frames and the output frames (generator/frames.py). free: payload bytes the
+    frame leaves for in_frame; where_free says why in an error. An auth_id is recorded in used
+    (CAN ID -> who) so that no two of anything share it."""
+    if not ck.keys(m, fpath, SECURE_KEYS, ("auth_id",)):
+        return None
+    key_id = _int(m, "key_id", fpath, 0, 255, errs)
+    mac = _int(m, "mac_bits", fpath, MIN_MAC_BITS, 8 * (auth_dlc - KEY_ID_BYTES - 1), errs, 8,
+               f"a multiple of 8 from {MIN_MAC_BITS} to {8 * (auth_dlc - KEY_ID_BYTES - 1)}")
+    fv = _int(m, "freshness_bits", fpath, 8, MAX_FRESHNESS_BITS, errs, 8,
+              f"a multiple of 8 from 8 to {MAX_FRESHNESS_BITS}")
+    window = None
+    if fv is not None:
+        window = _int(m, "window", fpath, 1, 2 ** fv - 1, errs,
+                      what=f"1..{2 ** fv - 1} (below 2^freshness_bits: the truncated value must say where it is)")
+    placement = m["placement"]
+    if placement not in PLACEMENTS:
+        errs.add(m.value_at["placement"], f"{fpath}.placement", f"expected one of {', '.join(PLACEMENTS)}, "
+                 f"got {placement!r}")
+        return None
+    if None in (key_id, mac, fv, window):
+        return None
+    need = KEY_ID_BYTES + (fv + mac) // 8
+    if placement == "in_frame":
+        if need > free:
+            errs.add(m.value_at["placement"], f"{fpath}.placement", f"in_frame needs {need} free payload bytes "
+                     f"(key ID, {fv}-bit freshness, {mac}-bit MAC) but {where_free}: use placement: following")
+            return None
+        if "auth_id" in m:
+            errs.add(m.key_at["auth_id"], f"{fpath}.auth_id", "placement: in_frame sends no authentication frame: "
+                     "remove auth_id")
+            return None
+        return Secure(key_id, mac, fv, window, placement, None)
+    if need > auth_dlc:
+        errs.add(m.value_at["mac_bits"], f"{fpath}.mac_bits", f"key ID, {fv}-bit freshness and {mac}-bit MAC "
+                 f"take {need} bytes, more than the authentication frame's {auth_dlc}")
+        return None
+    if "auth_id" not in m:
+        errs.add(m.where, f"{fpath}.auth_id", "missing required key (placement: following needs the "
+                 "authentication frame's CAN ID)")
+        return None
+    aid = m["auth_id"]
+    if isinstance(aid, bool) or not isinstance(aid, int) or not 0 <= aid <= MAX_STD_ID:
+        errs.add(m.value_at["auth_id"], f"{fpath}.auth_id", f"expected a standard CAN ID 0..0x7FF, got {aid!r}")
+        return None
+    if aid in used:
+        errs.add(m.value_at["auth_id"], f"{fpath}.auth_id", f"CAN ID 0x{aid:X} is already used by {used[aid]}")
+        return None
+    used[aid] = fpath
+    return Secure(key_id, mac, fv, window, placement, aid)
+
+
 def _secure(pm, path, used, ck, errs):
     """param_protocol.secure: per secured frame, its key ID, MAC and freshness lengths, the
     receiver's window and where the authentication data sit. The protocol's frames carry 8
@@ -123,48 +179,10 @@ def _secure(pm, path, used, ck, errs):
     for name in SECURE_FRAMES:
         if name not in sm:
             continue
-        m, fpath = sm[name], f"{spath}.{name}"
-        if not ck.keys(m, fpath, SECURE_KEYS, ("auth_id",)):
-            continue
-        key_id = _int(m, "key_id", fpath, 0, 255, errs)
-        mac = _int(m, "mac_bits", fpath, MIN_MAC_BITS, 8 * (DLC - KEY_ID_BYTES - 1), errs, 8,
-                   f"a multiple of 8 from {MIN_MAC_BITS} to {8 * (DLC - KEY_ID_BYTES - 1)}")
-        fv = _int(m, "freshness_bits", fpath, 8, MAX_FRESHNESS_BITS, errs, 8,
-                  f"a multiple of 8 from 8 to {MAX_FRESHNESS_BITS}")
-        window = None
-        if fv is not None:
-            window = _int(m, "window", fpath, 1, 2 ** fv - 1, errs,
-                          what=f"1..{2 ** fv - 1} (below 2^freshness_bits: the truncated value must say where it is)")
-        placement = m["placement"]
-        if placement not in PLACEMENTS:
-            errs.add(m.value_at["placement"], f"{fpath}.placement", f"expected one of {', '.join(PLACEMENTS)}, "
-                     f"got {placement!r}")
-            continue
-        if None in (key_id, mac, fv, window):
-            continue
-        need = KEY_ID_BYTES + (fv + mac) // 8
-        if placement == "in_frame":
-            errs.add(m.value_at["placement"], f"{fpath}.placement", f"in_frame needs {need} free payload bytes "
-                     f"(key ID, {fv}-bit freshness, {mac}-bit MAC) but the frame's payload uses {DLC} of {DLC}: "
-                     "use placement: following")
-            continue
-        if need > DLC:
-            errs.add(m.value_at["mac_bits"], f"{fpath}.mac_bits", f"key ID, {fv}-bit freshness and {mac}-bit MAC "
-                     f"take {need} bytes, more than the authentication frame's {DLC}")
-            continue
-        if "auth_id" not in m:
-            errs.add(m.where, f"{fpath}.auth_id", "missing required key (placement: following needs the "
-                     "authentication frame's CAN ID)")
-            continue
-        aid = m["auth_id"]
-        if isinstance(aid, bool) or not isinstance(aid, int) or not 0 <= aid <= MAX_STD_ID:
-            errs.add(m.value_at["auth_id"], f"{fpath}.auth_id", f"expected a standard CAN ID 0..0x7FF, got {aid!r}")
-            continue
-        if aid in used:
-            errs.add(m.value_at["auth_id"], f"{fpath}.auth_id", f"CAN ID 0x{aid:X} is already used by {used[aid]}")
-            continue
-        used[aid] = fpath
-        out[name] = Secure(key_id, mac, fv, window, placement, aid)
+        sec = secure_layout(sm[name], f"{spath}.{name}", ck, errs, used, 0,
+                            f"the frame's payload uses {DLC} of {DLC}")
+        if sec is not None:
+            out[name] = sec
     given = [n for n in SECURE_FRAMES if n in sm]
     if len(given) == 1:
         errs.add(sm.key_at[given[0]], f"{spath}.{given[0]}", f"secure both set_request and set_reply or neither: "
