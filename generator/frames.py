@@ -135,6 +135,8 @@ class Frame:
     description: str = ""
     e2e: object = None            # E2E, or None: the frame is not protected
     secure: object = None         # paramproto.Secure, or None: the frame is not authenticated
+    secure_where: tuple = None    # where its `secure:` key is
+    secure_key_at: tuple = None   # ... and its key_id
 
     @property
     def wire_dlc(self):
@@ -251,6 +253,10 @@ class _Loader:
         direction = f["direction"]
         if direction not in _FRAME_KEYS:
             self.errs.add(f.value_at["direction"], f"{path}.direction", f"expected in or out, got {direction!r}")
+            return None
+        if direction == "in" and "secure" in f:
+            self.errs.add(f.key_at["secure"], f"{path}.secure", "input frames are not secured: every sender would "
+                          "need the key (docs/security.md, threat model); secure: is for output frames")
             return None
         if not self.ck.keys(f, path, *_FRAME_KEYS[direction]):
             return None
@@ -376,6 +382,9 @@ class _Loader:
                 self.errs.add(f.key_at["secure"], path, f"at most {MAX_SECURE_OUT} secured output frames "
                               "(PARAM_SECURE_MAX_OUT: one freshness reserve each in the key slot)")
                 continue
+            fr.secure_where = f.key_at["secure"]
+            if isinstance(f["secure"], Map) and "key_id" in f["secure"]:
+                fr.secure_key_at = f["secure"].value_at["key_id"]
             fr.secure = paramproto.secure_layout(
                 f["secure"], path, self.ck, self.errs, used, CLASSIC_MAX_DLC - fr.dlc,
                 f"frame {fr.name} uses {fr.dlc} of {CLASSIC_MAX_DLC} payload bytes (dlc)")

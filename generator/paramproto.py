@@ -49,15 +49,31 @@ def name_crc(name):
     return zlib.crc32(name.encode("ascii")) & 0xFFFFFFFF
 
 
+def _outputs_need_the_slot(frames, secure, errs):
+    """Secured outputs are signed with the key of the parameter protocol's key slot (one key
+    per node, runtime/node/param_secure.h): they need it, under the same key ID."""
+    req = (secure or {}).get("set_request")
+    for f in frames:
+        if f.secure is None:
+            continue
+        if req is None:
+            errs.add(f.secure_where, f"frames.{f.name}.secure", "a secured output needs param_protocol.secure: its key "
+                     "slot holds the key that signs it (docs/security.md)")
+        elif f.secure.key_id != req.key_id:
+            errs.add(f.secure_key_at or f.secure_where, f"frames.{f.name}.secure.key_id", f"key ID {f.secure.key_id}, but the node's key slot "
+                     f"holds key ID {req.key_id} (param_protocol.secure): one key per node")
+
+
 def load(doc, params, rules, frames, ck, errs):
     if "param_protocol" not in doc:
+        _outputs_need_the_slot(frames, None, errs)
         return None
     pm = doc["param_protocol"]
     path = "param_protocol"
     if not ck.keys(pm, path, ("request", "reply", "ops", "status", "rule_base"), ("secure",)):
         return None
     used = {f.id: f.name for f in frames if not f.extended}
-    used.update({f.secure.auth_id: f"frames.{f.name}.secure" for f in frames
+    used.update({f.secure.auth_id: f"{f.name}_auth (frames.{f.name}.secure)" for f in frames
                  if f.secure is not None and f.secure.auth_id is not None})
     ids = {}
     for key in ("request", "reply"):
@@ -100,6 +116,8 @@ def load(doc, params, rules, frames, ck, errs):
                      "cannot tell them apart; rename one")
         crcs[c] = p.name
     secure = _secure(pm, path, used, ck, errs) if "secure" in pm else None
+    if "secure" not in pm or secure is not None:     # a broken block is reported as such
+        _outputs_need_the_slot(frames, secure, errs)
     if len(ids) != 2 or len(codes) != 2 or not isinstance(base, int) or isinstance(base, bool):
         return None
     return ParamProtocol(ids["request"], ids["reply"], codes["ops"], codes["status"], base,

@@ -243,3 +243,124 @@ class Sender:
 
     def accept_reply(self, fv: int):
         self._update(reply_last=fv)
+
+
+# ---------------------------------------------------------------------------------------
+# A consumer of landd's secured outputs (spec/frames.yaml frames.<name>.secure): what an
+# ESC or power module that acts on landd's disarm must do before it believes one.
+
+OUT_CAUSES = ("mac", "freshness", "no_key", "layout")
+
+
+@dataclass(frozen=True)
+class SecuredOutput:
+    name: str
+    frame_id: int
+    dlc: int               # the payload's bytes, without the authentication bytes
+    in_frame: bool
+    lay: Layout            # lay.auth_id: the following frame's ID (0 for in_frame)
+
+
+@dataclass
+class Verdict:
+    frame: str
+    accepted: bool
+    cause: str = ""        # one of OUT_CAUSES when refused
+    fv: Optional[int] = None
+    payload: bytes = b""
+
+
+def secured_outputs(frames_yaml) -> Dict[int, SecuredOutput]:
+    """The secured output frames of a parsed spec/frames.yaml, by CAN ID."""
+    out = {}
+    for name, f in (frames_yaml.get("frames") or {}).items():
+        sec = f.get("secure") if f.get("direction") == "out" else None
+        if not sec:
+            continue
+        in_frame = sec["placement"] == "in_frame"
+        lay = Layout(0 if in_frame else int(sec["auth_id"]), int(sec["key_id"]), int(sec["freshness_bits"]) // 8,
+                     int(sec["mac_bits"]) // 8, int(sec["window"]))
+        out[int(f["id"])] = SecuredOutput(name, int(f["id"]), int(f["dlc"]), in_frame, lay)
+    return out
+
+
+class OutputVerifier:
+    """Verifies landd's secured outputs as a receiver on the bus sees them, in order: each
+    frame's MAC over CAN ID, key ID, payload and the full freshness value (rebuilt from the
+    truncated bits as SecOC does), and its freshness ahead of the last accepted one of that
+    frame within the window. A frame of placement following is believed only once the
+    authentication frame right after it verifies; a secured frame that comes without its
+    authentication (a node without a key sends them bare) is refused as `layout`. Refused
+    frames never move the freshness. `last` (frame name -> value) is the state a consumer
+    must keep across its own restarts, or a replay after it restarts would pass."""
+
+    def __init__(self, key: bytes, frames_yaml, last: Optional[Dict[str, int]] = None):
+        if len(key) != KEY_LEN:
+            raise SecureError(f"expected a {KEY_LEN}-byte key, got {len(key)}")
+        self.key = bytes(key)
+        self.outputs = secured_outputs(frames_yaml)
+        if not self.outputs:
+            raise SecureError("the spec secures no output frame (frames.<name>.secure, docs/security.md)")
+        self.by_auth = {o.lay.auth_id: o for o in self.outputs.values() if not o.in_frame}
+        self.last: Dict[str, int] = dict(last or {})
+        self.pending: Dict[int, bytes] = {}     # following: payload awaiting its authentication frame
+        self.counts = {"accepted": 0, **{c: 0 for c in OUT_CAUSES}}
+
+    @classmethod
+    def from_spec(cls, key: bytes, spec_dir, last=None):
+        import yaml
+        with open(Path(spec_dir) / "frames.yaml", encoding="utf-8") as f:
+            return cls(key, yaml.safe_load(f), last)
+
+    def _judge(self, o: SecuredOutput, payload: bytes, auth: bytes) -> Verdict:
+        lay = o.lay
+        v = Verdict(o.name, False, payload=bytes(payload))
+        if len(auth) != 1 + lay.fv_bytes + lay.mac_bytes:
+            v.cause = "layout"
+        elif auth[0] != lay.key_id:
+            v.cause = "no_key"
+        else:
+            last = self.last.get(o.name, 0)
+            fv = rebuild_fv(last, int.from_bytes(auth[1:1 + lay.fv_bytes], "little"), lay.fv_bytes, lay.window)
+            if fv is None:
+                v.cause = "freshness"
+            elif not secrets.compare_digest(mac(self.key, o.frame_id, lay.key_id, payload, fv)[:lay.mac_bytes],
+                                            bytes(auth[1 + lay.fv_bytes:])):
+                v.cause = "mac"
+            else:
+                self.last[o.name] = fv
+                v.accepted, v.fv = True, fv
+        self.counts["accepted" if v.accepted else v.cause] += 1
+        return v
+
+    def feed(self, can_id: int, data: bytes) -> list:
+        """The verdicts one received frame settles (none for a frame that is not a secured
+        output's, or a payload still waiting for its authentication frame)."""
+        data = bytes(data)
+        out = []
+        o = self.outputs.get(can_id)
+        if o is not None and o.in_frame:
+            out.append(self._judge(o, data[:o.dlc], data[o.dlc:]) if len(data) > o.dlc else
+                       self._refuse(o, data, "layout"))
+        elif o is not None:
+            if can_id in self.pending:      # the previous one never got its authentication frame
+                out.append(self._refuse(o, self.pending.pop(can_id), "layout"))
+            if len(data) != o.dlc:
+                out.append(self._refuse(o, data, "layout"))
+            else:
+                self.pending[can_id] = data
+        elif can_id in self.by_auth:
+            a = self.by_auth[can_id]
+            payload = self.pending.pop(a.frame_id, None)
+            out.append(self._refuse(a, b"", "layout") if payload is None else self._judge(a, payload, data))
+        return out
+
+    def flush(self) -> list:
+        """At the end: every payload still waiting had no authentication frame."""
+        out = [self._refuse(self.outputs[i], p, "layout") for i, p in self.pending.items()]
+        self.pending.clear()
+        return out
+
+    def _refuse(self, o: SecuredOutput, payload: bytes, cause: str) -> Verdict:
+        self.counts[cause] += 1
+        return Verdict(o.name, False, cause, payload=bytes(payload))

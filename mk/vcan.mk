@@ -14,12 +14,12 @@ test-vcan-c: $(VCAN_C_BIN) ## only the vcan cmocka binaries
 	scripts/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
 
 # Last line "vcan: N passed, M failed".
-test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E
+test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node secout-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E, secured outputs
 	scripts/with-vcan tests/vcan/run
 
 # Every vcan test in one VM boot (a boot costs a minute here): the plain suite (as
 # test-vcan) and the sanitizer subset (as test-vcan-asan).
-test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## test-vcan and test-vcan-asan in one VM boot
+test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node secout-node ## test-vcan and test-vcan-asan in one VM boot
 	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
 	scripts/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
 	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \

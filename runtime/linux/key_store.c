@@ -80,7 +80,7 @@ int key_store_provision(const char *key_file, unsigned key_id, const char *store
     }
     slot.have_key = true;
     slot.key_id = (uint8_t)key_id;
-    uint8_t blob[PARAM_SECURE_BLOB_LEN + 1u];
+    uint8_t blob[PARAM_SECURE_BLOB_MAX + 1u];
     const long got = key_store_read(store, blob, sizeof(blob), err, errlen);
     int rc = 0;
     param_secure_slot_t old;
@@ -94,6 +94,8 @@ int key_store_provision(const char *key_file, unsigned key_id, const char *store
         /* The same key again: its counters stay, or its old frames would be fresh again. */
         slot.rx_last = old.rx_last;
         slot.tx_reserved = old.tx_reserved;
+        slot.n_out = old.n_out;
+        (void)memcpy(slot.out_reserved, old.out_reserved, sizeof(slot.out_reserved));
     } else if (old.have_key && (old.key_id == slot.key_id)) {
         snprintf(err, errlen, "%s: holds another key under key ID %u: a new key needs a new --key-id (rotation, "
                  "docs/security.md)", store, key_id);
@@ -103,7 +105,7 @@ int key_store_provision(const char *key_file, unsigned key_id, const char *store
     }
     if (rc == 0) {
         param_secure_encode(&slot, blob);
-        rc = key_store_write(store, blob, PARAM_SECURE_BLOB_LEN, err, errlen);
+        rc = key_store_write(store, blob, param_secure_blob_len(&slot), err, errlen);
     }
     (void)memset(blob, 0, sizeof(blob));
     (void)memset(&slot, 0, sizeof(slot));

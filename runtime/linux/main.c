@@ -254,6 +254,14 @@ static void setup_secure(app_t *a)
                 : (a->key_err[0] != '\0') ? a->key_err : "the key store holds no usable key",
                 (unsigned)param_secure_spec_config.request.key_id);
     }
+    if (param_secure_spec_config.n_out > 0u) {
+        /* A secured output never goes out with a MAC that is not one: without the key it is
+         * sent bare (no authentication bytes or frame), and a verifying consumer refuses it. */
+        fprintf(stderr, "landd: %u output frame(s) secured by the spec: %s\n", (unsigned)param_secure_spec_config.n_out,
+                (have && (a->secure.slot.key_id == param_secure_spec_config.request.key_id))
+                    ? "signed with the provisioned key"
+                    : "sent WITHOUT authentication (no usable key): a verifying consumer refuses them");
+    }
 #else
     if (a->opt.key_store != NULL) {
         fprintf(stderr, "landd: %s: this build's spec does not secure parameter sets: key store unused\n",
@@ -442,6 +450,12 @@ static void summary(const app_t *a)
                 "%u store\n", (unsigned)a->secure.accepted, (unsigned)r[PARAM_SECURE_REFUSED_MAC],
                 (unsigned)r[PARAM_SECURE_REFUSED_FRESHNESS], (unsigned)r[PARAM_SECURE_REFUSED_NO_KEY],
                 (unsigned)r[PARAM_SECURE_REFUSED_LAYOUT], (unsigned)r[PARAM_SECURE_REFUSED_STORE]);
+        if (a->secure.cfg->n_out > 0u) {
+            const uint32_t *u = a->secure.out_unsigned;
+            fprintf(stderr, "landd: exit: secured outputs: %u signed; sent unsigned: %u no-key, %u freshness, %u store\n",
+                    (unsigned)a->secure.out_signed, (unsigned)u[PARAM_SECURE_REFUSED_NO_KEY],
+                    (unsigned)u[PARAM_SECURE_REFUSED_FRESHNESS], (unsigned)u[PARAM_SECURE_REFUSED_STORE]);
+        }
     }
 }
 

@@ -3,17 +3,30 @@
 
 #include <string.h>
 
+#include "landd_frames.h"
 #include "landd_param_proto.h"
 #include "param_blob.h"
 
+#if LANDD_N_SECURE_OUT > PARAM_SECURE_MAX_OUT
+#error "spec/frames.yaml secures more output frames than PARAM_SECURE_MAX_OUT"
+#endif
+
 #if LANDD_PP_SECURED
+#if LANDD_N_SECURE_OUT > 0
+static const param_secure_out_t secure_out[LANDD_N_SECURE_OUT] = LANDD_SECURE_OUT_TABLE;
+#define SECURE_OUT secure_out
+#else
+#define SECURE_OUT NULL
+#endif
 const param_secure_config_t param_secure_spec_config = {
     LANDD_PP_REQUEST_ID,
     LANDD_PP_REPLY_ID,
     {LANDD_PP_SECURE_SET_REQUEST_AUTH_ID, LANDD_PP_SECURE_SET_REQUEST_KEY_ID, LANDD_PP_SECURE_SET_REQUEST_FV_BYTES,
      LANDD_PP_SECURE_SET_REQUEST_MAC_BYTES, LANDD_PP_SECURE_SET_REQUEST_WINDOW},
     {LANDD_PP_SECURE_SET_REPLY_AUTH_ID, LANDD_PP_SECURE_SET_REPLY_KEY_ID, LANDD_PP_SECURE_SET_REPLY_FV_BYTES,
-     LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW}};
+     LANDD_PP_SECURE_SET_REPLY_MAC_BYTES, LANDD_PP_SECURE_SET_REPLY_WINDOW},
+    SECURE_OUT,
+    (uint8_t)LANDD_N_SECURE_OUT};
 #endif
 
 #define SECURE_MAGIC_LEN 4u
@@ -34,25 +47,54 @@ static uint32_t get_u32(const uint8_t *p)
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 
-void param_secure_encode(const param_secure_slot_t *slot, uint8_t blob[PARAM_SECURE_BLOB_LEN])
+#define SECURE_HEAD_LEN 32u /* everything of a version 1 blob before its CRC */
+
+size_t param_secure_blob_len(const param_secure_slot_t *slot)
 {
+    const unsigned n = (slot->n_out > PARAM_SECURE_MAX_OUT) ? PARAM_SECURE_MAX_OUT : slot->n_out;
+    return (n == 0u) ? (size_t)PARAM_SECURE_BLOB_LEN : (size_t)(PARAM_SECURE_BLOB_LEN + 1u + (4u * n));
+}
+
+void param_secure_encode(const param_secure_slot_t *slot, uint8_t blob[PARAM_SECURE_BLOB_MAX])
+{
+    const size_t len = param_secure_blob_len(slot);
     (void)memcpy(blob, secure_magic, SECURE_MAGIC_LEN);
-    blob[4] = (uint8_t)(PARAM_SECURE_VERSION & 0xFFu);
-    blob[5] = 0u; /* the version's high byte: PARAM_SECURE_VERSION < 256 */
+    /* version 1 stays the blob of a node without secured outputs, byte for byte */
+    blob[4] = (uint8_t)((len == PARAM_SECURE_BLOB_LEN) ? PARAM_SECURE_VERSION : PARAM_SECURE_VERSION_OUT);
+    blob[5] = 0u; /* the version's high byte: both versions < 256 */
     blob[6] = slot->key_id;
     blob[7] = slot->have_key ? 1u : 0u;
     (void)memcpy(&blob[8], slot->key, LANDD_AES_KEY_LEN);
     put_u32(&blob[24], slot->rx_last);
     put_u32(&blob[28], slot->tx_reserved);
-    put_u32(&blob[32], param_blob_crc32(blob, 32u));
+    if (len != PARAM_SECURE_BLOB_LEN) {
+        const unsigned n = (unsigned)((len - PARAM_SECURE_BLOB_LEN - 1u) / 4u);
+        blob[SECURE_HEAD_LEN] = (uint8_t)n;
+        for (unsigned i = 0u; i < n; i++) {
+            put_u32(&blob[SECURE_HEAD_LEN + 1u + (4u * i)], slot->out_reserved[i]);
+        }
+    }
+    put_u32(&blob[len - 4u], param_blob_crc32(blob, len - 4u));
 }
 
 bool param_secure_decode(const uint8_t *blob, size_t len, param_secure_slot_t *slot)
 {
-    if ((len != PARAM_SECURE_BLOB_LEN) || (memcmp(blob, secure_magic, SECURE_MAGIC_LEN) != 0) ||
-        (((uint32_t)blob[4] | ((uint32_t)blob[5] << 8)) != PARAM_SECURE_VERSION) || (blob[7] > 1u) ||
-        (get_u32(&blob[32]) != param_blob_crc32(blob, 32u))) {
+    if ((len < PARAM_SECURE_BLOB_LEN) || (len > PARAM_SECURE_BLOB_MAX)) {
         return false;
+    }
+    const uint32_t version = (uint32_t)blob[4] | ((uint32_t)blob[5] << 8);
+    const unsigned n = (version == PARAM_SECURE_VERSION_OUT) ? blob[SECURE_HEAD_LEN] : 0u;
+    const bool shape = (version == PARAM_SECURE_VERSION) ? (len == PARAM_SECURE_BLOB_LEN)
+                       : ((version == PARAM_SECURE_VERSION_OUT) && (n >= 1u) && (n <= PARAM_SECURE_MAX_OUT) &&
+                          (len == (PARAM_SECURE_BLOB_LEN + 1u + (4u * n))));
+    if (!shape || (memcmp(blob, secure_magic, SECURE_MAGIC_LEN) != 0) || (blob[7] > 1u) ||
+        (get_u32(&blob[len - 4u]) != param_blob_crc32(blob, len - 4u))) {
+        return false;
+    }
+    (void)memset(slot, 0, sizeof(*slot));
+    slot->n_out = (uint8_t)n;
+    for (unsigned i = 0u; i < n; i++) {
+        slot->out_reserved[i] = get_u32(&blob[SECURE_HEAD_LEN + 1u + (4u * i)]);
     }
     slot->key_id = blob[6];
     slot->have_key = blob[7] == 1u;
@@ -67,11 +109,29 @@ static bool save_slot(const param_secure_t *s, const param_secure_slot_t *slot)
     if ((s->port == NULL) || (s->port->save == NULL)) {
         return false;
     }
-    uint8_t blob[PARAM_SECURE_BLOB_LEN];
+    uint8_t blob[PARAM_SECURE_BLOB_MAX];
     param_secure_encode(slot, blob);
-    const bool ok = s->port->save(s->port->ctx, blob, sizeof(blob)) == 0;
+    const bool ok = s->port->save(s->port->ctx, blob, param_secure_blob_len(slot)) == 0;
     (void)memset(blob, 0, sizeof(blob));
     return ok;
+}
+
+/* Each secured output starts at its reserve. When the spec's secured outputs changed since
+ * the slot was written (another count), which reserve was whose is unknown: all start at the
+ * highest, so no frame can reuse a value it may have sent. */
+static void init_outputs(param_secure_t *s, const param_secure_slot_t *slot)
+{
+    const unsigned n = (s->cfg->n_out > PARAM_SECURE_MAX_OUT) ? PARAM_SECURE_MAX_OUT : s->cfg->n_out;
+    uint32_t top = 0u;
+    for (unsigned i = 0u; i < slot->n_out; i++) {
+        top = (slot->out_reserved[i] > top) ? slot->out_reserved[i] : top;
+    }
+    s->slot.n_out = (uint8_t)n;
+    for (unsigned i = 0u; i < PARAM_SECURE_MAX_OUT; i++) {
+        const uint32_t r = (i >= n) ? 0u : (slot->n_out == n) ? slot->out_reserved[i] : top;
+        s->slot.out_reserved[i] = r;
+        s->out_next[i] = (r == 0u) ? 1u : r;
+    }
 }
 
 bool param_secure_init(param_secure_t *s, const param_secure_config_t *cfg, const param_secure_port_t *port,
@@ -83,7 +143,7 @@ bool param_secure_init(param_secure_t *s, const param_secure_config_t *cfg, cons
     if ((port == NULL) || (port->load == NULL)) {
         return false;
     }
-    uint8_t blob[PARAM_SECURE_BLOB_LEN + 1u];
+    uint8_t blob[PARAM_SECURE_BLOB_MAX + 1u];
     const long got = port->load(port->ctx, blob, sizeof(blob));
     param_secure_slot_t slot;
     (void)memset(&slot, 0, sizeof(slot));
@@ -97,6 +157,7 @@ bool param_secure_init(param_secure_t *s, const param_secure_config_t *cfg, cons
     /* Values below the reserve may have gone out before a power cut; 0 is never sent, as a
      * receiver that has accepted nothing yet holds 0 as its last value. */
     s->tx_next = (slot.tx_reserved == 0u) ? 1u : slot.tx_reserved;
+    init_outputs(s, &slot);
     (void)memset(&slot, 0, sizeof(slot));
     if (!landd_cmac_init(&s->cmac, s->slot.key, hw)) {
         s->slot.have_key = false;
@@ -253,4 +314,56 @@ const char *param_secure_cause_name(param_secure_cause_t c)
 {
     static const char *const names[PARAM_SECURE_N_CAUSES] = {"mac", "freshness", "no_key", "layout", "store"};
     return ((unsigned)c < (unsigned)PARAM_SECURE_N_CAUSES) ? names[c] : "?";
+}
+
+param_secure_out_verdict_t param_secure_sign_output(param_secure_t *s, node_frame_t *f, node_frame_t *auth)
+{
+    if ((s->cfg == NULL) || (s->cfg->out == NULL) || !is_data_frame(f)) {
+        return PARAM_SECURE_OUT_PLAIN;
+    }
+    unsigned k = 0u;
+    while ((k < s->cfg->n_out) && (k < PARAM_SECURE_MAX_OUT) && (s->cfg->out[k].frame_id != f->id)) {
+        k++;
+    }
+    if ((k >= s->cfg->n_out) || (k >= PARAM_SECURE_MAX_OUT)) {
+        return PARAM_SECURE_OUT_PLAIN;
+    }
+    const param_secure_out_t *o = &s->cfg->out[k];
+    if (!s->slot.have_key || (s->slot.key_id != o->lay.key_id)) {
+        s->out_unsigned[PARAM_SECURE_REFUSED_NO_KEY]++;
+        return PARAM_SECURE_OUT_UNSIGNED;
+    }
+    if (s->out_next[k] == FV_MAX) {
+        s->out_unsigned[PARAM_SECURE_REFUSED_FRESHNESS]++; /* the counter's end: rotate the key */
+        return PARAM_SECURE_OUT_UNSIGNED;
+    }
+    if (s->out_next[k] >= s->slot.out_reserved[k]) {
+        /* the block is reserved before its first value goes out */
+        param_secure_slot_t next = s->slot;
+        const uint64_t r = (uint64_t)s->out_next[k] + PARAM_SECURE_TX_BLOCK;
+        next.out_reserved[k] = (r > (uint64_t)FV_MAX) ? FV_MAX : (uint32_t)r;
+        const bool saved = save_slot(s, &next);
+        if (saved) {
+            s->slot.out_reserved[k] = next.out_reserved[k];
+        }
+        (void)memset(&next, 0, sizeof(next));
+        if (!saved) {
+            s->out_unsigned[PARAM_SECURE_REFUSED_STORE]++;
+            return PARAM_SECURE_OUT_UNSIGNED;
+        }
+    }
+    /* The MAC covers the payload bytes only (the rest of data[] zero, as param_secure_sign reads 8). */
+    for (unsigned i = o->dlc; i < NODE_FRAME_MAX_LEN; i++) {
+        f->data[i] = 0u;
+    }
+    f->len = o->dlc;
+    param_secure_sign(&s->cmac, &o->lay, f, s->out_next[k], auth);
+    s->out_next[k]++;
+    s->out_signed++;
+    if (o->in_frame) {
+        (void)memcpy(&f->data[o->dlc], auth->data, auth->len);
+        f->len = (uint8_t)(o->dlc + auth->len);
+        return PARAM_SECURE_OUT_SIGNED;
+    }
+    return PARAM_SECURE_OUT_FOLLOWED;
 }

@@ -52,6 +52,9 @@ extern "C" {
 #define PARAM_SECURE_VERSION 1u
 #define PARAM_SECURE_BLOB_LEN 36u
 #define PARAM_SECURE_MAC_MSG_LEN 15u
+#define PARAM_SECURE_MAX_OUT 8u      /* secured output frames (generator/frames.py MAX_SECURE_OUT) */
+#define PARAM_SECURE_VERSION_OUT 2u  /* the blob with output reserves: written only when outputs are secured */
+#define PARAM_SECURE_BLOB_MAX (PARAM_SECURE_BLOB_LEN + 1u + (4u * PARAM_SECURE_MAX_OUT))
 
 /* One secured frame's layout (gen/landd_param_proto.h LANDD_PP_SECURE_*). */
 typedef struct {
@@ -62,11 +65,23 @@ typedef struct {
     uint32_t window;   /* how far ahead of the last accepted value a request may be */
 } param_secure_layout_t;
 
+/* A secured output frame (spec/frames.yaml frames.<name>.secure, gen/landd_frames.h
+ * LANDD_SECURE_OUT_TABLE): in_frame puts the authentication bytes after the dlc payload
+ * bytes in the frame itself, else they go in a frame of their own on lay.auth_id. */
+typedef struct {
+    uint32_t frame_id;
+    param_secure_layout_t lay;
+    bool in_frame;
+    uint8_t dlc; /* the payload's length, without the authentication bytes */
+} param_secure_out_t;
+
 typedef struct {
     uint32_t request_id;
     uint32_t reply_id;
     param_secure_layout_t request;
     param_secure_layout_t reply;
+    const param_secure_out_t *out; /* the secured outputs, n_out of them (0: none) */
+    uint8_t n_out;
 } param_secure_config_t;
 
 typedef enum {
@@ -84,6 +99,8 @@ typedef struct {
     uint8_t key[LANDD_AES_KEY_LEN];
     uint32_t rx_last;     /* last accepted request freshness (0: none yet; the first is 1) */
     uint32_t tx_reserved; /* reply values below this may have been used */
+    uint8_t n_out;        /* secured outputs with a reserve below (0: a version 1 blob) */
+    uint32_t out_reserved[PARAM_SECURE_MAX_OUT]; /* per secured output, as tx_reserved */
 } param_secure_slot_t;
 
 /* The secure store through the port: load returns the length, 0 when there is none, < 0
@@ -104,7 +121,19 @@ typedef struct {
     node_frame_t held; /* the set request awaiting its authentication frame */
     uint32_t accepted;
     uint32_t refused[PARAM_SECURE_N_CAUSES];
+    uint32_t out_next[PARAM_SECURE_MAX_OUT]; /* each secured output's next freshness value */
+    uint32_t out_signed;                     /* secured outputs sent with their MAC */
+    uint32_t out_unsigned[PARAM_SECURE_N_CAUSES]; /* ... sent without one, by cause (no_key, store) */
 } param_secure_t;
+
+typedef enum {
+    PARAM_SECURE_OUT_PLAIN = 0, /* not a secured output: send it as it is */
+    PARAM_SECURE_OUT_SIGNED,    /* in_frame: the frame now carries its authentication bytes */
+    PARAM_SECURE_OUT_FOLLOWED,  /* send the frame, then *auth */
+    PARAM_SECURE_OUT_UNSIGNED   /* secured but no MAC could be made (no key, store): the frame
+                                 * goes out without authentication bytes and no auth frame
+                                 * follows, so a verifying consumer refuses it (counted) */
+} param_secure_out_verdict_t;
 
 typedef enum {
     PARAM_SECURE_PASS = 0, /* not a secured frame: the loop handles f as it would unsecured */
@@ -133,8 +162,17 @@ param_secure_verdict_t param_secure_frame(param_secure_t *s, const node_frame_t 
  * is reserved (cannot happen after PARAM_SECURE_SERVE, which reserves one). */
 bool param_secure_sign_reply(param_secure_t *s, const node_frame_t *reply, node_frame_t *auth);
 
-/* The slot as a blob (PARAM_SECURE_BLOB_LEN bytes), and back: false when damaged. */
-void param_secure_encode(const param_secure_slot_t *slot, uint8_t blob[PARAM_SECURE_BLOB_LEN]);
+/* A secured output frame (f, as node_step() built it) about to be sent: signs it with the
+ * frame's own freshness counter, reserved ahead in blocks of PARAM_SECURE_TX_BLOCK in the
+ * secure store (a power cut skips values, never reuses one). See the verdicts. */
+param_secure_out_verdict_t param_secure_sign_output(param_secure_t *s, node_frame_t *f, node_frame_t *auth);
+
+/* The slot's blob length: PARAM_SECURE_BLOB_LEN (version 1) without output reserves, else
+ * PARAM_SECURE_BLOB_LEN + 1 + 4 * n_out (version 2: n_out and the reserves before the CRC). */
+size_t param_secure_blob_len(const param_secure_slot_t *slot);
+
+/* The slot as a blob (param_secure_blob_len bytes), and back: false when damaged. */
+void param_secure_encode(const param_secure_slot_t *slot, uint8_t blob[PARAM_SECURE_BLOB_MAX]);
 bool param_secure_decode(const uint8_t *blob, size_t len, param_secure_slot_t *slot);
 
 /* Shared with senders (tests, tools): the authentication frame of frame f under freshness

@@ -23,7 +23,7 @@
 #define WINDOW 1000u
 
 static const param_secure_config_t CFG = {
-    LANDD_PP_REQUEST_ID, LANDD_PP_REPLY_ID, {AUTH_REQ, 1u, 3u, 4u, WINDOW}, {AUTH_REP, 1u, 3u, 4u, WINDOW}};
+    LANDD_PP_REQUEST_ID, LANDD_PP_REPLY_ID, {AUTH_REQ, 1u, 3u, 4u, WINDOW}, {AUTH_REP, 1u, 3u, 4u, WINDOW}, NULL, 0u};
 static const uint8_t KEY[16] = {0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
                                 0xab, 0xf7, 0x15, 0x88, 0x09, 0xcf, 0x4f, 0x3c};
 static const uint8_t OTHER_KEY[16] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
@@ -35,7 +35,7 @@ typedef struct {
     uint8_t store[PARAM_BLOB_MAX];
     long store_len;
     unsigned saves;
-    uint8_t sec[PARAM_SECURE_BLOB_LEN];
+    uint8_t sec[PARAM_SECURE_BLOB_MAX];
     long sec_len;
     unsigned sec_saves;
 } port_state_t;

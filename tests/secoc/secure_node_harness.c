@@ -18,7 +18,7 @@
 #define CFG param_secure_spec_config
 #else
 static const param_secure_config_t CFG = {
-    LANDD_PP_REQUEST_ID, LANDD_PP_REPLY_ID, {0x1A2u, 1u, 3u, 4u, 65535u}, {0x1A3u, 1u, 3u, 4u, 65535u}};
+    LANDD_PP_REQUEST_ID, LANDD_PP_REPLY_ID, {0x1A2u, 1u, 3u, 4u, 65535u}, {0x1A3u, 1u, 3u, 4u, 65535u}, NULL, 0u};
 #endif
 
 static const char *key_path;
