@@ -18,8 +18,8 @@
 #define LANDD_FRAMES_MAX_VALUES 9 /* the most values an input frame carries */
 #define LANDD_N_E2E_FRAMES 0u /* frames with end-to-end protection (landd_frame_info_t.e2e) */
 /* Output frames secured by the spec (frames.<name>.secure, docs/security.md), each as
- * {frame ID, authentication frame ID (0: in_frame), in_frame, key ID, freshness bytes, MAC
- * bytes, window, DLC}: what runtime/node/param_secure.c signs. */
+ * param_secure_out_t {frame ID, {authentication frame ID (0: in_frame), key ID, freshness
+ * bytes, MAC bytes, window}, in_frame, DLC}: what runtime/node/param_secure.c signs. */
 #define LANDD_N_SECURE_OUT 0u
 
 #define LANDD_FRAME_LOCAL_VELOCITY 0 /* in, spec/frames.yaml:22 */

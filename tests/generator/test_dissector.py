@@ -97,26 +97,49 @@ WIDE = [("    dlc: 2\n    send: on_rising", "    dlc: 8\n    send: on_rising"),
         ("counter: {start: 8, length: 8, source: counter}", "counter: {start: 56, length: 8, source: counter}")]
 
 
+# The variant specs made by a script: E2E protection everywhere there is room, and the
+# secured outputs of docs/security.md's worked example.
+MAKE_SPEC = {"e2e": ("tests", "e2e", "make_spec.py"), "secure": ("tests", "secoc", "make_spec.py")}
+
+
 def variant_spec(tmp_path, kind):
     if kind in ("layout", "wide"):
         return broken_spec(tmp_path, VARIANT if kind == "layout" else WIDE)[0]
     spec = tmp_path / "spec"
-    subprocess.run([sys.executable, os.path.join(ROOT, "tests", "e2e", "make_spec.py"), str(paths.SPEC),
+    subprocess.run([sys.executable, os.path.join(ROOT, *MAKE_SPEC[kind]), str(paths.SPEC),
                     str(spec)], check=True, capture_output=True)
     return spec
 
 
-@pytest.mark.parametrize("kind", ["layout", "e2e", "wide"])
+def _with_auth_frames(db, gen):
+    """db plus the parameter protocol's authentication frames (gen/landd_params.dbc): the
+    dissector shows those too, so they are compared as well."""
+    params = gen / "landd_params.dbc"
+    if params.is_file():
+        for m in cantools.database.load_file(str(params)).messages:
+            if m.name.endswith("_auth"):
+                db.messages.append(m)
+        db.refresh()
+    return db
+
+
+@pytest.mark.parametrize("kind", ["layout", "e2e", "wide", "secure"])
 def test_variant_spec_dissector(tmp_path, kind):
     """What the shipped spec has none of: big-endian and unaligned fields, an offset, an
     extended ID and a CAN FD frame (layout); protected frames' counter and CRC (e2e); a
-    56-bit field (wide).
-    Random raw values of every signal, "not available" among them."""
+    56-bit field (wide); secured outputs' key ID, freshness and MAC, in the frame and in an
+    authentication frame of their own (secure).
+    Random raw values of every signal, "not available" among them. Every variant's
+    dissector shows the parameter sets' authentication frames as landd_params.dbc lays them out."""
     spec = variant_spec(tmp_path, kind)
     gen = tmp_path / "gen"
     r = generate(spec, gen)
     assert r.returncode == 0, r.stderr
-    db = cantools.database.load_file(str(gen / "landd.dbc"))
+    db = _with_auth_frames(cantools.database.load_file(str(gen / "landd.dbc")), gen)
+    if kind == "secure":
+        names = {m.name for m in db.messages}
+        assert {"land_state_auth", "param_set_request_auth", "param_set_reply_auth"} <= names
+        assert [s.name for s in db.get_message_by_name("disarm").signals][-3:] == ["key_id", "freshness", "mac"]
     rng = random.Random(13)
     frames = []
     for m in db.messages:
