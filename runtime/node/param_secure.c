@@ -51,8 +51,12 @@ static uint32_t get_u32(const uint8_t *p)
 
 size_t param_secure_blob_len(const param_secure_slot_t *slot)
 {
-    const unsigned n = (slot->n_out > PARAM_SECURE_MAX_OUT) ? PARAM_SECURE_MAX_OUT : slot->n_out;
-    return (n == 0u) ? (size_t)PARAM_SECURE_BLOB_LEN : (size_t)(PARAM_SECURE_BLOB_LEN + 1u + (4u * n));
+    size_t len = PARAM_SECURE_BLOB_LEN;
+    if (slot->n_out > 0u) {
+        const size_t n = (slot->n_out > PARAM_SECURE_MAX_OUT) ? (size_t)PARAM_SECURE_MAX_OUT : (size_t)slot->n_out;
+        len += 1u + (4u * n);
+    }
+    return len;
 }
 
 void param_secure_encode(const param_secure_slot_t *slot, uint8_t blob[PARAM_SECURE_BLOB_MAX])
@@ -83,10 +87,15 @@ bool param_secure_decode(const uint8_t *blob, size_t len, param_secure_slot_t *s
         return false;
     }
     const uint32_t version = (uint32_t)blob[4] | ((uint32_t)blob[5] << 8);
-    const unsigned n = (version == PARAM_SECURE_VERSION_OUT) ? blob[SECURE_HEAD_LEN] : 0u;
-    const bool shape = (version == PARAM_SECURE_VERSION) ? (len == PARAM_SECURE_BLOB_LEN)
-                       : ((version == PARAM_SECURE_VERSION_OUT) && (n >= 1u) && (n <= PARAM_SECURE_MAX_OUT) &&
-                          (len == (PARAM_SECURE_BLOB_LEN + 1u + (4u * n))));
+    const unsigned n = (version == PARAM_SECURE_VERSION_OUT) ? (unsigned)blob[SECURE_HEAD_LEN] : 0u;
+    bool shape = false;
+    if (version == PARAM_SECURE_VERSION) {
+        shape = len == PARAM_SECURE_BLOB_LEN;
+    } else if (version == PARAM_SECURE_VERSION_OUT) {
+        shape = (n >= 1u) && (n <= PARAM_SECURE_MAX_OUT) && (len == ((size_t)PARAM_SECURE_BLOB_LEN + 1u + (4u * (size_t)n)));
+    } else {
+        shape = false; /* another version: not ours */
+    }
     if (!shape || (memcmp(blob, secure_magic, SECURE_MAGIC_LEN) != 0) || (blob[7] > 1u) ||
         (get_u32(&blob[len - 4u]) != param_blob_crc32(blob, len - 4u))) {
         return false;
@@ -119,18 +128,24 @@ static bool save_slot(const param_secure_t *s, const param_secure_slot_t *slot)
 /* Each secured output starts at its reserve. When the spec's secured outputs changed since
  * the slot was written (another count), which reserve was whose is unknown: all start at the
  * highest, so no frame can reuse a value it may have sent. */
-static void init_outputs(param_secure_t *s, const param_secure_slot_t *slot)
+static void init_outputs(param_secure_t *s, const param_secure_config_t *cfg, const param_secure_slot_t *slot)
 {
-    const unsigned n = (s->cfg->n_out > PARAM_SECURE_MAX_OUT) ? PARAM_SECURE_MAX_OUT : s->cfg->n_out;
+    const unsigned n = (cfg->n_out > PARAM_SECURE_MAX_OUT) ? PARAM_SECURE_MAX_OUT : cfg->n_out;
     uint32_t top = 0u;
     for (unsigned i = 0u; i < slot->n_out; i++) {
         top = (slot->out_reserved[i] > top) ? slot->out_reserved[i] : top;
     }
     s->slot.n_out = (uint8_t)n;
+    const bool same = slot->n_out == n;
+    (void)memset(s->slot.out_reserved, 0, sizeof(s->slot.out_reserved));
     for (unsigned i = 0u; i < PARAM_SECURE_MAX_OUT; i++) {
-        const uint32_t r = (i >= n) ? 0u : (slot->n_out == n) ? slot->out_reserved[i] : top;
-        s->slot.out_reserved[i] = r;
-        s->out_next[i] = (r == 0u) ? 1u : r;
+        s->out_next[i] = 1u; /* 0 is never sent: a receiver that accepted nothing holds 0 */
+    }
+    /* A build whose spec secures no output has n 0 here, which is all cppcheck sees of it. */
+    /* cppcheck-suppress knownConditionTrueFalse */
+    for (unsigned i = 0u; i < n; i++) {
+        s->slot.out_reserved[i] = same ? slot->out_reserved[i] : top;
+        s->out_next[i] = (s->slot.out_reserved[i] > 0u) ? s->slot.out_reserved[i] : 1u;
     }
 }
 
@@ -157,7 +172,7 @@ bool param_secure_init(param_secure_t *s, const param_secure_config_t *cfg, cons
     /* Values below the reserve may have gone out before a power cut; 0 is never sent, as a
      * receiver that has accepted nothing yet holds 0 as its last value. */
     s->tx_next = (slot.tx_reserved == 0u) ? 1u : slot.tx_reserved;
-    init_outputs(s, &slot);
+    init_outputs(s, cfg, &slot);
     (void)memset(&slot, 0, sizeof(slot));
     if (!landd_cmac_init(&s->cmac, s->slot.key, hw)) {
         s->slot.have_key = false;

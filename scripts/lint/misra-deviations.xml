@@ -39,7 +39,7 @@
   <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/param_blob.c</fileName><lineNumber>32</lineNumber></suppress>
   <!-- 8.7: node_loop_advance_part is the port's API (firmware/main.c's catch-up in bounded
        slices, tests/node), outside the gated set. -->
-  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/node_loop.c</fileName><lineNumber>353</lineNumber></suppress>
+  <suppress><id>misra-c2012-8.7</id><fileName>runtime/node/node_loop.c</fileName><lineNumber>359</lineNumber></suppress>
   <!-- 5.9 (advisory) internal identifiers unique: each gen/landd_vehicle_*.c is one
        vehicle's translation unit, and a vehicle that `extends:` another keeps its element
        names, so its static functions' names, by design; no unit sees another's. -->
