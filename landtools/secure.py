@@ -27,6 +27,8 @@ FV_MAX = 0xFFFFFFFF
 BLOB_LEN = 36
 BLOB_MAGIC = b"LDSK"
 BLOB_VERSION = 1
+BLOB_VERSION_OUT = 2      # with the secured outputs' reserves (runtime/node/param_secure.h)
+MAX_OUT = 8               # PARAM_SECURE_MAX_OUT
 SECURED = ("set_request", "set_reply")
 
 
@@ -93,15 +95,32 @@ def read_key(path) -> bytes:
     return key
 
 
-def encode_slot(key: bytes, key_id: int, rx_last: int = 0, tx_reserved: int = 0) -> bytes:
-    body = BLOB_MAGIC + struct.pack("<HBB", BLOB_VERSION, key_id, 1) + key + struct.pack("<II", rx_last, tx_reserved)
+def encode_slot(key: bytes, key_id: int, rx_last: int = 0, tx_reserved: int = 0, out_reserved=()) -> bytes:
+    """The blob param_secure_encode writes: version 1, or version 2 when the node keeps
+    reserves for secured outputs (their count and one u32 each before the CRC)."""
+    out = list(out_reserved)
+    body = (BLOB_MAGIC + struct.pack("<HBB", BLOB_VERSION_OUT if out else BLOB_VERSION, key_id, 1) + key
+            + struct.pack("<II", rx_last, tx_reserved))
+    if out:
+        body += bytes([len(out)]) + b"".join(struct.pack("<I", r) for r in out)
     return body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
+
+
+def out_reserves(blob: bytes):
+    """The secured outputs' freshness reserves of a valid version 2 blob ([] for version 1)."""
+    if len(blob) <= BLOB_LEN:
+        return []
+    return [struct.unpack_from("<I", blob, 33 + 4 * i)[0] for i in range(blob[32])]
 
 
 def decode_slot(blob: bytes):
     """(key, key_id, rx_last, tx_reserved) of a key store blob, None when damaged."""
-    if (len(blob) != BLOB_LEN or blob[:4] != BLOB_MAGIC or struct.unpack_from("<H", blob, 4)[0] != BLOB_VERSION
-            or blob[7] > 1 or struct.unpack_from("<I", blob, 32)[0] != zlib.crc32(blob[:32]) & 0xFFFFFFFF):
+    version = struct.unpack_from("<H", blob, 4)[0] if len(blob) >= 6 else None
+    n = blob[32] if version == BLOB_VERSION_OUT and len(blob) > 32 else 0
+    shape = (len(blob) == BLOB_LEN if version == BLOB_VERSION else
+             version == BLOB_VERSION_OUT and 1 <= n <= MAX_OUT and len(blob) == BLOB_LEN + 1 + 4 * n)
+    if (not shape or blob[:4] != BLOB_MAGIC or blob[7] > 1
+            or struct.unpack_from("<I", blob, len(blob) - 4)[0] != zlib.crc32(blob[:-4]) & 0xFFFFFFFF):
         return None
     if blob[7] != 1:
         return b"", blob[6], 0, 0
@@ -136,6 +155,7 @@ def provision(key_file, key_id: int, store) -> str:
         raise SecureError(f"--key-id: expected 0..255, got {key_id}")
     key, store = read_key(key_file), Path(store)
     rx = tx = 0
+    outs = []
     if store.is_symlink() or (store.exists() and not store.is_file()):
         raise SecureError(f"{store}: not a regular file: refused")
     if store.exists():
@@ -145,10 +165,11 @@ def provision(key_file, key_id: int, store) -> str:
             raise SecureError(f"{store}: exists but is not a key store (damaged?): not overwritten; remove it first")
         if old[0] == key:
             rx, tx = old[2], old[3]
+            outs = out_reserves(store.read_bytes())     # the outputs' counters stay too
         elif old[0] and old[1] == key_id:
             raise SecureError(f"{store}: holds another key under key ID {key_id}: a new key needs a new --key-id "
                             "(rotation, docs/security.md)")
-    _write_atomic(store, encode_slot(key, key_id, rx, tx), 0o600)
+    _write_atomic(store, encode_slot(key, key_id, rx, tx, outs), 0o600)
     return f"key of {key_file} provisioned under key ID {key_id} into {store} (mode 0600)"
 
 

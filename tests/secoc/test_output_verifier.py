@@ -110,3 +110,23 @@ def test_a_restarted_consumer_with_its_saved_state_refuses_the_old_frames(frames
     again = secure.OutputVerifier(KEY, frames_yaml, last=dict(v.last))
     assert feed(again, land_state(o["land_state"], 7))[0].cause == "freshness"
     assert feed(again, land_state(o["land_state"], 8))[0].accepted
+
+
+def test_a_key_store_with_output_reserves_is_read_and_reprovisioning_keeps_them(tmp_path):
+    """The node writes version 2 of the key slot once outputs are secured: landtools key
+    provision must read it, and provisioning the same key again keeps every counter."""
+    kf = tmp_path / "vehicle.key"
+    kf.write_text(KEY.hex() + "\n")
+    kf.chmod(0o600)
+    store = tmp_path / "landd.key"
+    blob = secure.encode_slot(KEY, 1, 9, 70, [65, 129])
+    assert len(blob) == secure.BLOB_LEN + 1 + 8 and blob[4] == secure.BLOB_VERSION_OUT
+    assert secure.decode_slot(blob) == (KEY, 1, 9, 70) and secure.out_reserves(blob) == [65, 129]
+    damaged = bytearray(blob)
+    damaged[32] = 3                                          # a count the length does not hold
+    assert secure.decode_slot(bytes(damaged)) is None
+    store.write_bytes(blob)
+    store.chmod(0o600)
+    secure.provision(kf, 1, store)
+    assert store.read_bytes() == blob
+    assert secure.encode_slot(KEY, 1, 9, 70) == secure.encode_slot(KEY, 1, 9, 70, [])   # version 1 unchanged
