@@ -27,6 +27,8 @@ FV_MAX = 0xFFFFFFFF
 BLOB_LEN = 36
 BLOB_MAGIC = b"LDSK"
 BLOB_VERSION = 1
+BLOB_VERSION_OUT = 2      # with the secured outputs' reserves (runtime/node/param_secure.h)
+MAX_OUT = 8               # PARAM_SECURE_MAX_OUT
 SECURED = ("set_request", "set_reply")
 
 
@@ -93,15 +95,32 @@ def read_key(path) -> bytes:
     return key
 
 
-def encode_slot(key: bytes, key_id: int, rx_last: int = 0, tx_reserved: int = 0) -> bytes:
-    body = BLOB_MAGIC + struct.pack("<HBB", BLOB_VERSION, key_id, 1) + key + struct.pack("<II", rx_last, tx_reserved)
+def encode_slot(key: bytes, key_id: int, rx_last: int = 0, tx_reserved: int = 0, out_reserved=()) -> bytes:
+    """The blob param_secure_encode writes: version 1, or version 2 when the node keeps
+    reserves for secured outputs (their count and one u32 each before the CRC)."""
+    out = list(out_reserved)
+    body = (BLOB_MAGIC + struct.pack("<HBB", BLOB_VERSION_OUT if out else BLOB_VERSION, key_id, 1) + key
+            + struct.pack("<II", rx_last, tx_reserved))
+    if out:
+        body += bytes([len(out)]) + b"".join(struct.pack("<I", r) for r in out)
     return body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
+
+
+def out_reserves(blob: bytes):
+    """The secured outputs' freshness reserves of a valid version 2 blob ([] for version 1)."""
+    if len(blob) <= BLOB_LEN:
+        return []
+    return [struct.unpack_from("<I", blob, 33 + 4 * i)[0] for i in range(blob[32])]
 
 
 def decode_slot(blob: bytes):
     """(key, key_id, rx_last, tx_reserved) of a key store blob, None when damaged."""
-    if (len(blob) != BLOB_LEN or blob[:4] != BLOB_MAGIC or struct.unpack_from("<H", blob, 4)[0] != BLOB_VERSION
-            or blob[7] > 1 or struct.unpack_from("<I", blob, 32)[0] != zlib.crc32(blob[:32]) & 0xFFFFFFFF):
+    version = struct.unpack_from("<H", blob, 4)[0] if len(blob) >= 6 else None
+    n = blob[32] if version == BLOB_VERSION_OUT and len(blob) > 32 else 0
+    shape = (len(blob) == BLOB_LEN if version == BLOB_VERSION else
+             version == BLOB_VERSION_OUT and 1 <= n <= MAX_OUT and len(blob) == BLOB_LEN + 1 + 4 * n)
+    if (not shape or blob[:4] != BLOB_MAGIC or blob[7] > 1
+            or struct.unpack_from("<I", blob, len(blob) - 4)[0] != zlib.crc32(blob[:-4]) & 0xFFFFFFFF):
         return None
     if blob[7] != 1:
         return b"", blob[6], 0, 0
@@ -136,6 +155,7 @@ def provision(key_file, key_id: int, store) -> str:
         raise SecureError(f"--key-id: expected 0..255, got {key_id}")
     key, store = read_key(key_file), Path(store)
     rx = tx = 0
+    outs = []
     if store.is_symlink() or (store.exists() and not store.is_file()):
         raise SecureError(f"{store}: not a regular file: refused")
     if store.exists():
@@ -145,10 +165,11 @@ def provision(key_file, key_id: int, store) -> str:
             raise SecureError(f"{store}: exists but is not a key store (damaged?): not overwritten; remove it first")
         if old[0] == key:
             rx, tx = old[2], old[3]
+            outs = out_reserves(store.read_bytes())     # the outputs' counters stay too
         elif old[0] and old[1] == key_id:
             raise SecureError(f"{store}: holds another key under key ID {key_id}: a new key needs a new --key-id "
                             "(rotation, docs/security.md)")
-    _write_atomic(store, encode_slot(key, key_id, rx, tx), 0o600)
+    _write_atomic(store, encode_slot(key, key_id, rx, tx, outs), 0o600)
     return f"key of {key_file} provisioned under key ID {key_id} into {store} (mode 0600)"
 
 
@@ -243,3 +264,124 @@ class Sender:
 
     def accept_reply(self, fv: int):
         self._update(reply_last=fv)
+
+
+# ---------------------------------------------------------------------------------------
+# A consumer of landd's secured outputs (spec/frames.yaml frames.<name>.secure): what an
+# ESC or power module that acts on landd's disarm must do before it believes one.
+
+OUT_CAUSES = ("mac", "freshness", "no_key", "layout")
+
+
+@dataclass(frozen=True)
+class SecuredOutput:
+    name: str
+    frame_id: int
+    dlc: int               # the payload's bytes, without the authentication bytes
+    in_frame: bool
+    lay: Layout            # lay.auth_id: the following frame's ID (0 for in_frame)
+
+
+@dataclass
+class Verdict:
+    frame: str
+    accepted: bool
+    cause: str = ""        # one of OUT_CAUSES when refused
+    fv: Optional[int] = None
+    payload: bytes = b""
+
+
+def secured_outputs(frames_yaml) -> Dict[int, SecuredOutput]:
+    """The secured output frames of a parsed spec/frames.yaml, by CAN ID."""
+    out = {}
+    for name, f in (frames_yaml.get("frames") or {}).items():
+        sec = f.get("secure") if f.get("direction") == "out" else None
+        if not sec:
+            continue
+        in_frame = sec["placement"] == "in_frame"
+        lay = Layout(0 if in_frame else int(sec["auth_id"]), int(sec["key_id"]), int(sec["freshness_bits"]) // 8,
+                     int(sec["mac_bits"]) // 8, int(sec["window"]))
+        out[int(f["id"])] = SecuredOutput(name, int(f["id"]), int(f["dlc"]), in_frame, lay)
+    return out
+
+
+class OutputVerifier:
+    """Verifies landd's secured outputs as a receiver on the bus sees them, in order: each
+    frame's MAC over CAN ID, key ID, payload and the full freshness value (rebuilt from the
+    truncated bits as SecOC does), and its freshness ahead of the last accepted one of that
+    frame within the window. A frame of placement following is believed only once the
+    authentication frame right after it verifies; a secured frame that comes without its
+    authentication (a node without a key sends them bare) is refused as `layout`. Refused
+    frames never move the freshness. `last` (frame name -> value) is the state a consumer
+    must keep across its own restarts, or a replay after it restarts would pass."""
+
+    def __init__(self, key: bytes, frames_yaml, last: Optional[Dict[str, int]] = None):
+        if len(key) != KEY_LEN:
+            raise SecureError(f"expected a {KEY_LEN}-byte key, got {len(key)}")
+        self.key = bytes(key)
+        self.outputs = secured_outputs(frames_yaml)
+        if not self.outputs:
+            raise SecureError("the spec secures no output frame (frames.<name>.secure, docs/security.md)")
+        self.by_auth = {o.lay.auth_id: o for o in self.outputs.values() if not o.in_frame}
+        self.last: Dict[str, int] = dict(last or {})
+        self.pending: Dict[int, bytes] = {}     # following: payload awaiting its authentication frame
+        self.counts = {"accepted": 0, **{c: 0 for c in OUT_CAUSES}}
+
+    @classmethod
+    def from_spec(cls, key: bytes, spec_dir, last=None):
+        import yaml
+        with open(Path(spec_dir) / "frames.yaml", encoding="utf-8") as f:
+            return cls(key, yaml.safe_load(f), last)
+
+    def _judge(self, o: SecuredOutput, payload: bytes, auth: bytes) -> Verdict:
+        lay = o.lay
+        v = Verdict(o.name, False, payload=bytes(payload))
+        if len(auth) != 1 + lay.fv_bytes + lay.mac_bytes:
+            v.cause = "layout"
+        elif auth[0] != lay.key_id:
+            v.cause = "no_key"
+        else:
+            last = self.last.get(o.name, 0)
+            fv = rebuild_fv(last, int.from_bytes(auth[1:1 + lay.fv_bytes], "little"), lay.fv_bytes, lay.window)
+            if fv is None:
+                v.cause = "freshness"
+            elif not secrets.compare_digest(mac(self.key, o.frame_id, lay.key_id, payload, fv)[:lay.mac_bytes],
+                                            bytes(auth[1 + lay.fv_bytes:])):
+                v.cause = "mac"
+            else:
+                self.last[o.name] = fv
+                v.accepted, v.fv = True, fv
+        self.counts["accepted" if v.accepted else v.cause] += 1
+        return v
+
+    def feed(self, can_id: int, data: bytes) -> list:
+        """The verdicts one received frame settles (none for a frame that is not a secured
+        output's, or a payload still waiting for its authentication frame)."""
+        data = bytes(data)
+        out = []
+        o = self.outputs.get(can_id)
+        if o is not None and o.in_frame:
+            out.append(self._judge(o, data[:o.dlc], data[o.dlc:]) if len(data) > o.dlc else
+                       self._refuse(o, data, "layout"))
+        elif o is not None:
+            if can_id in self.pending:      # the previous one never got its authentication frame
+                out.append(self._refuse(o, self.pending.pop(can_id), "layout"))
+            if len(data) != o.dlc:
+                out.append(self._refuse(o, data, "layout"))
+            else:
+                self.pending[can_id] = data
+        elif can_id in self.by_auth:
+            a = self.by_auth[can_id]
+            payload = self.pending.pop(a.frame_id, None)
+            out.append(self._refuse(a, b"", "layout") if payload is None else self._judge(a, payload, data))
+        return out
+
+    def flush(self) -> list:
+        """At the end: every payload still waiting had no authentication frame."""
+        out = [self._refuse(self.outputs[i], p, "layout") for i, p in self.pending.items()]
+        self.pending.clear()
+        return out
+
+    def _refuse(self, o: SecuredOutput, payload: bytes, cause: str) -> Verdict:
+        self.counts[cause] += 1
+        return Verdict(o.name, False, cause, payload=bytes(payload))

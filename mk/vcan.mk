@@ -14,7 +14,7 @@ test-vcan-c: $(VCAN_C_BIN) ## only the vcan cmocka binaries
 	scripts/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
 
 # Last line "vcan: N passed, M failed".
-test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E
+test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node secout-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E, secured outputs
 	scripts/with-vcan tests/vcan/run
 
 # Every vcan test in one VM boot (a boot costs a minute here): the plain suite (as
@@ -25,7 +25,7 @@ test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## the vcan suite: smoke test, 
 test-bus: test-bus-bins ## test-vcan and test-vcan-asan in one VM boot
 	$(MAKE) --no-print-directory test-bus-run
 
-test-bus-bins: check-gen $(BUILD)/landd $(VCAN_C_BIN) e2e-node
+test-bus-bins: check-gen $(BUILD)/landd $(VCAN_C_BIN) e2e-node secout-node
 	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
 
 test-bus-run:
