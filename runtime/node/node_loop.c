@@ -89,13 +89,18 @@ static void step_at(node_loop_t *l, uint64_t stamp_us, bool backup)
     unsigned n_tx = 0;
     const landd_status_t st = node_step(n, t_us, tx, &n_tx);
     for (unsigned i = 0; i < n_tx; i++) {
+        int rc;
+#if PARAM_SECURE_CODE
         node_frame_t auth;
         const param_secure_out_verdict_t sv = (l->secure != NULL) ? param_secure_sign_output(l->secure, &tx[i], &auth)
                                                                   : PARAM_SECURE_OUT_PLAIN;
-        int rc = send_frame(l, &tx[i], t_us);
+        rc = send_frame(l, &tx[i], t_us);
         if ((rc == 0) && (sv == PARAM_SECURE_OUT_FOLLOWED)) {
             rc = send_frame(l, &auth, t_us); /* right behind its frame: the consumer pairs them */
         }
+#else
+        rc = send_frame(l, &tx[i], t_us);
+#endif
         if (rc == 0) {
             rc = send_dc_twin(l, &tx[i], t_us);
         }
