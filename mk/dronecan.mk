@@ -38,6 +38,6 @@ $(DRONECAN_NODE_HARNESS): tests/dronecan/node_harness.c $(PNODE_OBJ) $(BUILD)/li
 UNIT_BIN += $(DRONECAN_TEST_BIN)
 unit: $(DRONECAN_TEST_BIN)
 
-test-dronecan: $(DRONECAN_TEST_BIN) $(DRONECAN_HARNESS) $(DRONECAN_NODE_HARNESS) ## DroneCAN: the transport's cmocka tests, and the generated codecs and transport byte for byte against the dronecan package
+test-dronecan: $(DRONECAN_TEST_BIN) $(DRONECAN_HARNESS) $(DRONECAN_NODE_HARNESS) $(BUILD)/replay ## DroneCAN: the transport's cmocka tests, and the generated codecs and transport byte for byte against the dronecan package
 	@tests/run-binaries $(DRONECAN_TEST_BIN)
-	DRONECAN_SAMPLES=$(DRONECAN_SAMPLES) DRONECAN_HARNESS=$(DRONECAN_HARNESS) DRONECAN_NODE_HARNESS=$(DRONECAN_NODE_HARNESS) $(PYTHON) -m pytest -q tests/dronecan
+	DRONECAN_SAMPLES=$(DRONECAN_SAMPLES) DRONECAN_HARNESS=$(DRONECAN_HARNESS) DRONECAN_NODE_HARNESS=$(DRONECAN_NODE_HARNESS) LANDD_REPLAY=$(BUILD)/replay $(PYTHON) -m pytest -q tests/dronecan
