@@ -4,7 +4,16 @@
 VCAN_C_SRC := $(sort $(wildcard tests/vcan/test_*.c))
 VCAN_C_BIN := $(patsubst tests/vcan/%.c,$(BUILD)/tests/vcan/%,$(VCAN_C_SRC))
 VCAN_C_OBJ := $(BUILD)/runtime/linux/socketcan.o $(NODE_TEST_OBJ)
-.PHONY: test-vcan test-vcan-c test-bus
+.PHONY: test-vcan test-vcan-c test-bus dc-open-node
+
+# The node built from the spec without secured sets (tests/vcan/make_open_spec.py): the
+# shipped node refuses every DroneCAN param.GetSet set (it carries no MAC), so
+# tests/vcan/test_dronecan_peer.py sets, saves and restarts on this one.
+DC_OPEN_DIR := $(BUILD)/dc-open
+dc-open-node: ## landd from the spec without secured sets, in build/dc-open (the DroneCAN peer test's sets)
+	$(PYTHON) tests/vcan/make_open_spec.py spec $(DC_OPEN_DIR)/spec
+	$(PYTHON) -m generator --spec $(DC_OPEN_DIR)/spec --out $(DC_OPEN_DIR)/gen
+	$(MAKE) --no-print-directory GEN=$(DC_OPEN_DIR)/gen BUILD=$(DC_OPEN_DIR)/build node
 
 $(BUILD)/tests/vcan/%: tests/vcan/%.c $(VCAN_C_OBJ) $(BUILD)/liblandd.a $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
@@ -14,12 +23,12 @@ test-vcan-c: $(VCAN_C_BIN) ## only the vcan cmocka binaries
 	scripts/with-vcan tests/run-binaries $(abspath $(VCAN_C_BIN))
 
 # Last line "vcan: N passed, M failed".
-test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E
+test-vcan: $(BUILD)/landd $(VCAN_C_BIN) e2e-node dc-open-node ## the vcan suite: smoke test, cmocka, scenarios, faults, tools, E2E, DroneCAN peer
 	scripts/with-vcan tests/vcan/run
 
 # Every vcan test in one VM boot (a boot costs a minute here): the plain suite (as
 # test-vcan) and the sanitizer subset (as test-vcan-asan).
-test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node ## test-vcan and test-vcan-asan in one VM boot
+test-bus: $(BUILD)/landd $(VCAN_C_BIN) e2e-node dc-open-node ## test-vcan and test-vcan-asan in one VM boot
 	$(SAN_MAKE) node $(patsubst $(BUILD)/%,$(SAN_BUILD)/%,$(VCAN_C_BIN))
 	scripts/with-vcan bash -c 'tests/vcan/run; plain=$$?; \
 	    LANDD_NODE=$(abspath $(SAN_BUILD)/landd) LANDD_PLAIN_NODE=$(abspath $(BUILD)/landd) \
