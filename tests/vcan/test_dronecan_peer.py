@@ -275,7 +275,8 @@ def test_scripted_flight_lands_and_disarms_decoded_by_the_dronecan_peer(peer, st
     n_gc = max(tt for tt, s, v in log if s == "ground_contact" and v == 1 and tt <= n_ml)
     between(n_ml - n_gc, stage - EARLY, stage + NODE_CLOCK + MIN_PERIOD, "node clock: ground contact to maybe landed")
     between(n_l - n_ml, stage - EARLY, stage + NODE_CLOCK + MIN_PERIOD, "node clock: maybe landed to landed")
-    assert all(m.landed for tt, m in ls if tt >= t_l), "landed lost on the ground"
+    # (until the flight's last tick: after it every input goes lost, and the node with it)
+    assert all(m.landed for tt, m in ls if t_l <= tt <= res.end), "landed lost on the ground"
 
     # One DisarmRequest, COM_DISARM_LAND after landed, with LandState's disarm_request.
     dr = peer.of("DisarmRequest", node.t_start)
