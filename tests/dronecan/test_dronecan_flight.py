@@ -5,7 +5,6 @@ flight lands: what tests/vcan/test_dronecan_peer.py then asserts on vcan0, here 
 VM's timing. `make test-dronecan`."""
 import os
 import subprocess
-import sys
 
 import pytest
 
@@ -13,9 +12,8 @@ dronecan = pytest.importorskip("dronecan")
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 REPLAY = os.environ.get("LANDD_REPLAY") or os.path.join(ROOT, "build", "replay")
-sys.path.insert(0, os.path.join(ROOT, "tests", "common"))
 
-import dronecan_flight  # noqa: E402
+import dronecan_flight  # tests/common (pyproject.toml pythonpath)
 from landtools import candump, flight  # noqa: E402
 from landtools.codec import Codec  # noqa: E402
 from landtools.px4log import dronecan_bridge  # noqa: E402

@@ -6,14 +6,12 @@ it on a real bus (tests/vcan/test_secure_out.py) and in tests/node/test_secure_o
 the frames are made with landtools.secure.auth_frame, whose CMAC the `cryptography`
 package computes. Also: the lines docs/security.md shows are the lines the variant adds."""
 import os
-import sys
 
 import pytest
 import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tests", "secoc"))
-import make_spec  # noqa: E402
+import make_spec  # beside this file: pytest puts its folder on the path
 
 from landtools import secure  # noqa: E402
 
