@@ -9,7 +9,8 @@
 static const uint8_t bench_key[LANDD_AES_KEY_LEN] = {0x2b, 0x7e, 0x15, 0x16, 0x28, 0xae, 0xd2, 0xa6,
                                                      0xab, 0xf7, 0x15, 0x88, 0x09, 0xcf, 0x4f, 0x3c};
 
-static uint8_t slot_blob[PARAM_SECURE_BLOB_LEN];
+static uint8_t slot_blob[PARAM_SECURE_BLOB_MAX];
+static size_t slot_len; /* the blob's length as param_secure_encode wrote it */
 static param_secure_t node;
 static landd_cmac_key_t sender, scratch;
 static node_frame_t req, auth, served;
@@ -19,20 +20,21 @@ static uint8_t msg[PARAM_SECURE_MAC_MSG_LEN];
 static long slot_load(void *ctx, uint8_t *buf, size_t cap)
 {
     (void)ctx;
-    if (cap < sizeof(slot_blob)) {
+    if (cap < slot_len) {
         return -1;
     }
-    (void)memcpy(buf, slot_blob, sizeof(slot_blob));
-    return (long)sizeof(slot_blob);
+    (void)memcpy(buf, slot_blob, slot_len);
+    return (long)slot_len;
 }
 
 static int slot_save(void *ctx, const uint8_t *blob, size_t len)
 {
     (void)ctx;
-    if (len != sizeof(slot_blob)) {
+    if (len > sizeof(slot_blob)) {
         return -1;
     }
     (void)memcpy(slot_blob, blob, len);
+    slot_len = len;
     return 0;
 }
 
@@ -46,6 +48,7 @@ bool sb_init(void)
     slot.key_id = (uint8_t)LANDD_PP_SECURE_SET_REQUEST_KEY_ID;
     (void)memcpy(slot.key, bench_key, sizeof(bench_key));
     param_secure_encode(&slot, slot_blob);
+    slot_len = param_secure_blob_len(&slot);
     for (unsigned i = 0u; i < sizeof(msg); i++) {
         msg[i] = (uint8_t)(0x11u * i);
     }
