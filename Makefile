@@ -44,7 +44,8 @@ include mk/spec-edit.mk
 include mk/dronecan.mk
 include mk/secoc.mk
 
-# The edit loop's tier: host only, no VM, about 3 minutes on 2 cores: everything is built
+# The edit loop's tier: host only, no VM (102 s between two edits on an idle 2-core machine,
+# 187 s the first time in a fresh clone): everything is built
 # first, then the five suites run two at a time (each prints its own block of output).
 CHECK_SUITES := test-unit test-generator test-tools test-replay lint
 .PHONY: check-suites
