@@ -1,0 +1,59 @@
+"""scripts/test-steps, make test's runner: steps in order with the VM run beside them. A
+failure on either side fails the run, the steps after --then start only once the run beside
+has ended, and a stop takes the run beside down with it."""
+import os
+import subprocess
+import time
+
+from paths import ROOT
+
+FAKE_MAKE = """#!/bin/bash
+t=${@: -1}
+echo "$t $(date +%s.%N)" >> "$TRACE"
+case $t in
+  bg-ok) sleep 1; echo bg-ran;;
+  bg-fail) echo bg-failing; exit 3;;
+  bg-slow) sleep 30; echo never;;
+  fail) exit 1;;
+esac
+echo "done $t $(date +%s.%N)" >> "$TRACE"
+"""
+
+
+def run(tmp_path, *args):
+    make = tmp_path / "make"
+    make.write_text(FAKE_MAKE)
+    make.chmod(0o755)
+    trace = tmp_path / "trace"
+    trace.write_text("")
+    env = dict(os.environ, MAKE=str(make), BUILD=str(tmp_path / "build"), TRACE=str(trace))
+    r = subprocess.run([str(ROOT / "scripts" / "test-steps"), *args], env=env, capture_output=True,
+                       text=True, timeout=60)
+    events = [line.split() for line in trace.read_text().splitlines()]
+    return r, events
+
+
+def test_steps_pass_with_the_run_beside_and_then_steps_after_its_end(tmp_path):
+    r, events = run(tmp_path, "--beside", "prep:bg-ok", "a", "--then", "b")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "bg-ran" in r.stdout and "all 4 steps passed" in r.stdout, r.stdout
+    started = {e[0]: float(e[1]) for e in events if len(e) == 2}
+    done = {e[1]: float(e[2]) for e in events if e[0] == "done"}
+    assert started["prep"] < done["prep"] <= started["bg-ok"], "the run beside started before its build"
+    assert started["b"] >= done["bg-ok"], "a --then step started before the run beside ended"
+
+
+def test_a_failed_run_beside_fails_the_run(tmp_path):
+    r, _ = run(tmp_path, "--beside", "prep:bg-fail", "a", "b")
+    assert r.returncode == 1 and "bg-fail FAILED" in r.stdout and "bg-failing" in r.stdout, r.stdout
+
+
+def test_a_failed_step_stops_the_run_beside(tmp_path):
+    t0 = time.monotonic()
+    r, events = run(tmp_path, "--beside", "prep:bg-slow", "a", "fail", "c")
+    assert r.returncode == 1 and "fail FAILED" in r.stdout, r.stdout
+    assert time.monotonic() - t0 < 20, "the run waited for the run beside"
+    assert "c" not in [e[0] for e in events], "a step ran after the failure"
+    time.sleep(0.5)
+    assert subprocess.run(["pgrep", "-f", "sleep 30"], capture_output=True).returncode != 0, \
+        "the run beside outlived the stop"
