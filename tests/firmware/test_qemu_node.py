@@ -4,6 +4,7 @@ the damaged line whole, the watchdog catches a stalled loop (and the boot line s
 and a parameter set over CAN survives a reset.
 """
 import os
+import re
 import subprocess
 import sys
 import threading
@@ -27,14 +28,27 @@ class Reader(threading.Thread):
     def __init__(self, fw):
         super().__init__(daemon=True)
         self.fw, self.tokens, self.stop = fw, [], False
+        self.answers = 0  # lines answered: z for a frame, BEL for a bad one
 
     def run(self):
         while not self.stop:
             try:
-                self.tokens.append(self.fw.read_token(0.2))
+                tok, term = self.fw.read_token(0.2)
             except Exception:  # timeout: look at stop again; a closed port ends the thread
                 if self.fw.sock is None:
                     return
+                continue
+            self.tokens.append((tok, term))
+            if term == b"\a" or (tok, term) == (b"z", b"\r"):
+                self.answers += 1
+
+
+def uart_rx_ring() -> int:
+    """The firmware's UART receive ring, in bytes (firmware/uart_cmsdk.h)."""
+    with open(os.path.join(os.path.dirname(__file__), "..", "..", "firmware", "uart_cmsdk.h")) as f:
+        m = re.search(r"#define UART_RX_RING (\d+)u", f.read())
+    assert m, "UART_RX_RING not found in firmware/uart_cmsdk.h"
+    return int(m.group(1))
 
 
 # Each bad line, and the cause the firmware must count it under (firmware/slcan.h).
@@ -68,14 +82,22 @@ def test_bad_input_counted_and_dropped():
             assert int(st[cause]) == n, f"{cause}: counted {st[cause]}, sent {n}: {st}"
         assert st["frames"] == "0"
 
-        # A flood: FLOOD lines, a third good, sent as fast as the socket takes them (QEMU's
-        # UART takes a byte at a time: the rest waits in the socket, nothing is lost).
+        # A flood: FLOOD lines, a third good, back to back. The link has no flow control (a
+        # real UART has none either): the sender keeps at most half the firmware's receive
+        # ring unanswered, as a host must. Flooding past the ring is the overrun test's.
         reader = Reader(fw)
         reader.start()
         n_good = FLOOD // 3
-        flood = b"".join((GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(FLOOD))
+        lines = [(GOOD if i % 3 == 0 else BAD[i % len(BAD)][0]) + b"\r" for i in range(FLOOD)]
+        window = uart_rx_ring() // 2
         t0 = time.monotonic()
-        fw.send(flood)
+        ends = [0]  # ends[k]: bytes in the first k lines
+        for line in lines:
+            while reader.answers < len(ends) - 1 and ends[-1] - ends[reader.answers] + len(line) > window:
+                assert time.monotonic() - t0 < 120, f"the firmware stopped answering after {reader.answers} lines"
+                time.sleep(0.001)
+            fw.send(line)
+            ends.append(ends[-1] + len(line))
         fw.send(b"!S\r")
         while not any(t.startswith(b"!S ") for t, _ in reader.tokens):
             assert time.monotonic() - t0 < 120, "the firmware stopped answering during the flood"
@@ -85,6 +107,7 @@ def test_bad_input_counted_and_dropped():
         assert not any(t.startswith(b"!BOOT") for t, _ in reader.tokens), "the firmware restarted"
         st = dict(kv.split("=", 1) for t, _ in reader.tokens if t.startswith(b"!S ") for kv in t.decode()[3:].split())
         status_ok(st)
+        assert st["uart_overruns"] == "0", f"the window let the receive ring overflow: {st}"
         assert int(st["frames"]) == n_good, st
         bad_total = sum(int(st[c]) for c in set(want))
         assert bad_total == sum(want.values()) + FLOOD - n_good, st
