@@ -10,6 +10,7 @@ from paths import ROOT
 FAKE_MAKE = """#!/bin/bash
 t=${@: -1}
 echo "$t $(date +%s.%N)" >> "$TRACE"
+echo "$t $(nice)" >> "$TRACE.nice"
 case $t in
   bg-ok) sleep 1; echo bg-ran;;
   bg-fail) echo bg-failing; exit 3;;
@@ -30,6 +31,8 @@ def run(tmp_path, *args):
     r = subprocess.run([str(ROOT / "scripts" / "test-steps"), *args], env=env, capture_output=True,
                        text=True, timeout=60)
     events = [line.split() for line in trace.read_text().splitlines()]
+    nice_file = tmp_path / "trace.nice"
+    run.niceness = dict(line.split() for line in nice_file.read_text().splitlines()) if nice_file.exists() else {}
     return r, events
 
 
@@ -41,6 +44,10 @@ def test_steps_pass_with_the_run_beside_and_then_steps_after_its_end(tmp_path):
     done = {e[1]: float(e[2]) for e in events if e[0] == "done"}
     assert started["prep"] < done["prep"] <= started["bg-ok"], "the run beside started before its build"
     assert started["b"] >= done["bg-ok"], "a --then step started before the run beside ended"
+    base = os.nice(0)
+    nice = {k: int(v) - base for k, v in run.niceness.items()}
+    assert nice["a"] == 10 and nice["bg-ok"] == 0, f"beside the run the steps yield to it: {nice}"
+    assert nice["prep"] == 0 and nice["b"] == 0, f"with no run beside the steps run at the caller's priority: {nice}"
 
 
 def test_a_failed_run_beside_fails_the_run(tmp_path):
