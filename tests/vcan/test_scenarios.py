@@ -389,12 +389,38 @@ def _show(tr) -> str:
     return "\n".join(f"  {t:10.3f}  " + " ".join(f"{s}={v}" for s, v in zip(STATES, st) if v) for t, st in tr)
 
 
+# A flight whose player fell behind its schedule by more than half the shortest input
+# group timeout (spec/inputs.yaml) is no evidence either way: the node saw inputs go stale
+# that the flight never let go stale (a starved VM beside make test's host steps). Such a
+# flight is void, reported and flown again, at most VOID_REFLIGHTS times; then the test fails.
+VOID_REFLIGHTS = 2
+
+
+def void_lag(codec) -> float:
+    return min(codec.spec.group_timeout.values()) / 2
+
+
 def fly(landd, codec, name: str, params: Tuple[str, ...] = (), hooks: Optional[Dict[str, Callable]] = None,
         extra: Optional[Callable[[], None]] = None, sched: Optional[flight.Schedule] = None) -> Run:
     """Starts a node, plays scenario `name` (or a schedule made from it, with faults put
     in), and collects everything. A hook runs (in its own thread, so the player keeps
     time) when its phase starts and gets the run being built, to restart the node or take
     the link down."""
+    lags = []
+    for _ in range(1 + VOID_REFLIGHTS):
+        run = _fly_once(landd, codec, name, params, hooks, extra, sched)
+        if run.max_lag <= void_lag(codec):
+            return run
+        lags.append(run.max_lag)
+        report(name, f"void flight: the player fell {run.max_lag * 1000:.0f} ms behind its schedule "
+                     f"(void above {void_lag(codec) * 1000:.0f} ms); flown again")
+    pytest.fail(f"{name}: the player fell behind its schedule in {len(lags)} flights ("
+                + ", ".join(f"{x * 1000:.0f} ms" for x in lags)
+                + f"; void above {void_lag(codec) * 1000:.0f} ms): this machine cannot run the flight in real time")
+
+
+def _fly_once(landd, codec, name: str, params: Tuple[str, ...], hooks: Optional[Dict[str, Callable]],
+              extra: Optional[Callable[[], None]], sched: Optional[flight.Schedule]) -> Run:
     sched = sched or schedule(codec, name)
     params = tuple(params) or sched.node_params
     cap = Capture(codec)
@@ -485,8 +511,11 @@ def check_landing(run: Run, touchdown: str, stage: float, test: str) -> float:
 
 def check_one_disarm(run: Run, t_landed: float, delay: float, test: str) -> float:
     d = run.disarms()
+    # landd's stderr says why a disarm was held back or when it was sent: without it a
+    # missing disarm cannot be told from a lost frame.
     assert len(d) == 1, f"expected exactly one disarm frame, got {len(d)} at " + \
-        ", ".join(f"{f.t - run.t0:.3f} s" for f in d)
+        ", ".join(f"{f.t - run.t0:.3f} s" for f in d) + \
+        "".join(f"\nlandd ({n.tag}) stderr:\n{n.stderr}" for n in run.nodes)
     assert d[0].sig["reason"] == 1, f"disarm reason {d[0].sig['reason']}, expected 1 (landed)"
     # Both ends are the node's frames, and either may leave late: loose here, tight below.
     dt = between(d[0].t - t_landed, delay - IMMEDIATE, delay + LATE, "disarm after landed")
