@@ -372,26 +372,32 @@ static void on_event(void *ctx, const node_event_t *e)
     }
 }
 
-static void on_can(app_t *a)
+/* Frames received per batch: the timer and signals are served between batches even on a
+ * flooded bus (a batch is a fraction of what the socket's default receive buffer holds). */
+#define RX_BATCH 64
+
+/* Drains one batch of what is queued: true when nothing is left (or the socket failed),
+ * false when the batch ended with frames still queued. */
+static bool on_can(app_t *a)
 {
-    /* Drain what is queued, a bounded batch at a time so the timer and signals are
-     * served even on a flooded bus. */
-    for (int k = 0; k < 256; k++) {
+    bool drained = false;
+    for (int k = 0; (k < RX_BATCH) && !drained; k++) {
         node_frame_t f;
         const int rc = socketcan_recv(&a->can, &f);
         if (rc == 0) {
-            break;
-        }
-        if (rc < 0) {
+            drained = true;
+        } else if (rc < 0) {
             node_bus_error(&a->loop.node);
             if (socketcan_is_open(&a->can)) {
                 fprintf(stderr, "landd: %s: receive error: %s\n", a->can.iface, strerror(-rc));
             }
-            break;
+            drained = true;
+        } else {
+            node_loop_frame(&a->loop, &f);
         }
-        node_loop_frame(&a->loop, &f);
     }
     sync_can_fd(a);
+    return drained;
 }
 
 static void on_timer(app_t *a)
@@ -403,6 +409,14 @@ static void on_timer(app_t *a)
         fprintf(stderr, "landd: %s: link check failed: %s\n", a->can.iface, strerror(-link));
     }
     sync_can_fd(a);
+    /* Frames the kernel queued before this expiry go first. A node behind its queue (a
+     * starved machine) would otherwise take a backup step at the timer's time, ahead of
+     * frames received before it, and judge their groups stale; while frames are still
+     * queued they step the node, so no backup step is due. */
+    if (a->can_registered && !on_can(a)) {
+        arm_backup(a);
+        return;
+    }
     if (!node_loop_poll(&a->loop)) {
         arm_backup(a); /* a trigger step came in between: wait from that one */
     }
@@ -542,7 +556,7 @@ static int run(app_t *a)
             } else if (fd == a->tfd) {
                 on_timer(a);
             } else if (a->can_registered && (fd == socketcan_fd(&a->can))) {
-                on_can(a);
+                (void)on_can(a);
             }
         }
     }

@@ -10,12 +10,17 @@ loss, bad frames at 10 Hz) are not repeated here.
   - the interface deleted and created again under a running node: it goes on, on the
     new interface, through a whole flight;
   - a silent input: the gyro (angular_rate) stops in a hover for 2 s: reported lost after
-    its timeout, no landing in the air, a normal landing once it is back.
+    its timeout, no landing in the air, a normal landing once it is back;
+  - the node held (SIGSTOP) in a hover while the bus goes on: let go, it steps through the
+    frames the kernel queued in their receive order, and reports no group lost that was
+    never silent on the bus.
 """
 from __future__ import annotations
 
 import os
+import re
 import shutil
+import signal
 import subprocess
 import time
 
@@ -157,3 +162,59 @@ def test_silent_gyro_in_a_hover(landd, codec):
     t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
     check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
     report(t, f"lost reported {min(f.t for f in lost) - t_loss:.3f} s into the silence")
+
+
+# Longer than the node's frame batch at the flight's frame rate (runtime/linux/main.c
+# RX_BATCH: 64 frames, 0.14 s here), shorter than what the socket's default receive buffer
+# holds (about 0.6 s here: the kernel would drop the rest) and than the shortest group
+# timeout (0.5 s: no group goes stale while the node is held).
+HELD_S = 0.35
+LOG_STEP = re.compile(r"^landd: \[ *([0-9.]+)\] step \((backup|trigger)\)", re.M)
+LOG_RX = re.compile(r"^landd: \[ *([0-9.]+)\] rx ", re.M)
+# A frame may come in between the node's drain of its socket and its clock read.
+RACE_S = 0.02
+
+
+def test_node_held_behind_its_queue_steps_in_receive_order(landd, codec):
+    """The node held (SIGSTOP) in a hover for longer than its frame batch: let go, it steps
+    through what the kernel queued in receive order, and its backup timer (which expired
+    while it was held) takes no step ahead of frames received before it: such a step would
+    judge their groups at a later time, stale on a slow enough machine."""
+    def hold_node(run):
+        time.sleep(0.5)
+        node = run.nodes[0]
+        node.proc.send_signal(signal.SIGSTOP)
+        run.marks["held"] = time.time()
+        try:
+            time.sleep(HELD_S)
+        finally:
+            node.proc.send_signal(signal.SIGCONT)
+            run.marks["let_go"] = time.time()
+
+    run = fly(landd, codec, "hover_hold", hooks={"hold": hold_node}, options=("--verbose",))
+    t = "held"
+    node = run.nodes[0]
+    err = node.stderr
+    sent = sum(run.sent.values())
+    m = re.search(r"exit: (\d+) frames received", err)
+    assert m, f"no exit summary:\n{err[-3000:]}"
+    assert int(m.group(1)) >= sent, \
+        f"the kernel dropped frames while the node was held ({m.group(1)} received of {sent}): hold it shorter"
+    # In the order the node logged them: no frame received before a backup step is
+    # handled after it.
+    events = sorted([(mm.start(), "step-" + mm.group(2), float(mm.group(1))) for mm in LOG_STEP.finditer(err)]
+                    + [(mm.start(), "rx", float(mm.group(1))) for mm in LOG_RX.finditer(err)])
+    assert any(k == "rx" for _, k, _ in events), "no rx lines: is --verbose still every frame?"
+    last_backup = None
+    for _, kind, tt in events:
+        if kind == "step-backup":
+            last_backup = tt
+        elif kind == "rx" and last_backup is not None:
+            assert tt >= last_backup - RACE_S, \
+                f"a backup step at {last_backup:.3f} s ran ahead of a frame received at {tt:.3f} s (node clock)"
+    lost = [f for f in run.land(run.marks["held"], run.ev("touchdown")) if f.sig["lost_groups"]]
+    assert not lost, f"lost_groups {lost[0].sig['lost_groups']:#x} reported after the node was held: none went stale"
+    check_in_air(run, run.ev("takeoff") + 0.5 + LATE, run.ev("touchdown"), "node held in flight")
+    t_l = check_landing(run, "touchdown", codec.spec.defaults["LNDMC_TRIG_TIME"] / 3, t)
+    check_one_disarm(run, t_l, codec.spec.defaults["COM_DISARM_LAND"], t)
+    report(t, f"held {HELD_S} s: {m.group(1)} frames received of {sent} sent, none behind a backup step")
