@@ -153,11 +153,11 @@ class Capture:
 
 class Node:
     def __init__(self, workdir: Path, params: Tuple[str, ...], tag: str, vehicle: Optional[str] = None,
-                 binary: Path = LANDD):
+                 binary: Path = LANDD, options: Tuple[str, ...] = ()):
         self.tag = tag
         self.err_path = workdir / f"landd-{tag}.stderr"
         self.params = params
-        args = [str(binary), "--iface", IFACE] + (["--vehicle", vehicle] if vehicle else [])
+        args = [str(binary), "--iface", IFACE, *options] + (["--vehicle", vehicle] if vehicle else [])
         for p in params:
             args += ["--param", p]
         self.t_start = time.time()
@@ -208,8 +208,9 @@ def node_starter(tmp_path, binary: Path = LANDD):
     """The landd fixture's start(): its nodes are in start.nodes."""
     started: List[Node] = []
 
-    def start(params: Tuple[str, ...] = (), tag: Optional[str] = None, vehicle: Optional[str] = None) -> Node:
-        n = Node(tmp_path, tuple(params), tag or f"n{len(started)}", vehicle, binary)
+    def start(params: Tuple[str, ...] = (), tag: Optional[str] = None, vehicle: Optional[str] = None,
+              options: Tuple[str, ...] = ()) -> Node:
+        n = Node(tmp_path, tuple(params), tag or f"n{len(started)}", vehicle, binary, tuple(options))
         started.append(n)
         return n
 
@@ -389,43 +390,60 @@ def _show(tr) -> str:
     return "\n".join(f"  {t:10.3f}  " + " ".join(f"{s}={v}" for s, v in zip(STATES, st) if v) for t, st in tr)
 
 
-# A flight whose player fell behind its schedule by more than half the shortest input
-# group timeout (spec/inputs.yaml) is no evidence either way: the node saw inputs go stale
-# that the flight never let go stale (a starved VM beside make test's host steps). Such a
-# flight is void, reported and flown again, at most VOID_REFLIGHTS times; then the test fails.
+# A flight that did not happen as scheduled is no evidence either way (a starved VM beside
+# make test's host steps): its player fell behind by more than half the shortest input
+# group timeout (spec/inputs.yaml), so the node saw inputs go stale that the flight never
+# let go stale; or a hook that interrupts the inputs (a restart, the link) ran so late that
+# the node could not have its settle time (flight.SETTLE_S) again before the landing. Such
+# a flight is void, reported and flown again, at most VOID_REFLIGHTS times; then the test fails.
 VOID_REFLIGHTS = 2
+SETTLE_SLACK_S = 0.3  # the node's own reaction to the hook's end (a link poll, its start-up)
 
 
 def void_lag(codec) -> float:
     return min(codec.spec.group_timeout.values()) / 2
 
 
+def void_reason(run: "Run", codec, settle_from: Optional[str]) -> Optional[str]:
+    if run.max_lag > void_lag(codec):
+        return (f"the player fell {run.max_lag * 1000:.0f} ms behind its schedule "
+                f"(void above {void_lag(codec) * 1000:.0f} ms)")
+    if settle_from is not None and settle_from in run.marks:
+        landed = run.ev("touchdown") + codec.spec.defaults["LNDMC_TRIG_TIME"]
+        fresh = landed - run.marks[settle_from]
+        if fresh < flight.SETTLE_S + SETTLE_SLACK_S:
+            return (f"the hook's '{settle_from}' came only {fresh:.1f} s before the landing: the node needs "
+                    f"{flight.SETTLE_S:g} s of inputs after it to count the take-off")
+    return None
+
+
 def fly(landd, codec, name: str, params: Tuple[str, ...] = (), hooks: Optional[Dict[str, Callable]] = None,
-        extra: Optional[Callable[[], None]] = None, sched: Optional[flight.Schedule] = None) -> Run:
+        extra: Optional[Callable[[], None]] = None, sched: Optional[flight.Schedule] = None,
+        options: Tuple[str, ...] = (), settle_from: Optional[str] = None) -> Run:
     """Starts a node, plays scenario `name` (or a schedule made from it, with faults put
     in), and collects everything. A hook runs (in its own thread, so the player keeps
     time) when its phase starts and gets the run being built, to restart the node or take
-    the link down."""
-    lags = []
+    the link down; settle_from names the mark after which the node must settle again
+    before the landing (see void_reason)."""
+    reasons = []
     for _ in range(1 + VOID_REFLIGHTS):
-        run = _fly_once(landd, codec, name, params, hooks, extra, sched)
-        if run.max_lag <= void_lag(codec):
+        run = _fly_once(landd, codec, name, params, hooks, extra, sched, options)
+        why = void_reason(run, codec, settle_from)
+        if why is None:
             return run
-        lags.append(run.max_lag)
-        report(name, f"void flight: the player fell {run.max_lag * 1000:.0f} ms behind its schedule "
-                     f"(void above {void_lag(codec) * 1000:.0f} ms); flown again")
-    pytest.fail(f"{name}: the player fell behind its schedule in {len(lags)} flights ("
-                + ", ".join(f"{x * 1000:.0f} ms" for x in lags)
-                + f"; void above {void_lag(codec) * 1000:.0f} ms): this machine cannot run the flight in real time")
+        reasons.append(why)
+        report(name, f"void flight: {why}; flown again")
+    pytest.fail(f"{name}: {len(reasons)} flights did not happen as scheduled, this machine cannot run the flight in "
+                "real time: " + "; ".join(reasons))
 
 
 def _fly_once(landd, codec, name: str, params: Tuple[str, ...], hooks: Optional[Dict[str, Callable]],
-              extra: Optional[Callable[[], None]], sched: Optional[flight.Schedule]) -> Run:
+              extra: Optional[Callable[[], None]], sched: Optional[flight.Schedule], options: Tuple[str, ...]) -> Run:
     sched = sched or schedule(codec, name)
     params = tuple(params) or sched.node_params
     cap = Capture(codec)
     try:
-        node = landd(params, vehicle=sched.scenario.vehicle)
+        node = landd(params, vehicle=sched.scenario.vehicle, **({"options": options} if options else {}))
         node.wait_ready(cap)
         run = Run(codec, [], {}, 0.0, 0.0, [node])
         threads = []
@@ -929,7 +947,7 @@ def test_restart_in_the_air_disarms_only_after_a_complete_landing(landd, codec):
         run.nodes.append(landd(tag="restarted"))
         run.marks["restarted"] = run.nodes[-1].t_start
 
-    run = fly(landd, codec, "hover_hold", hooks={"hold": restart})
+    run = fly(landd, codec, "hover_hold", hooks={"hold": restart}, settle_from="restarted")
     t = "restart_in_air"
     assert len(run.nodes) == 2, "the node was not restarted"
     t_k, t_r = run.marks["killed"], run.marks["restarted"]
@@ -1030,7 +1048,7 @@ def test_link_down_and_up_mid_flight(landd, codec):
             run.marks["up"] = time.time()
 
     try:
-        run = fly(landd, codec, "hover_hold", hooks={"hold": bounce_link})
+        run = fly(landd, codec, "hover_hold", hooks={"hold": bounce_link}, settle_from="up")
     finally:
         _ip_link("up")  # whatever happened, leave the bus up for the next test
     t = "link"
