@@ -17,7 +17,6 @@
 #define GET_SET_INDEX_MASK 0x1FFFu
 #define GET_SET_TAG_MASK 0x7u
 #define GET_SET_TAG_SHIFT 3u  /* the index's top 5 bits sit above the tag in byte 1 */
-#define OPCODE_SAVE 0u
 #define OPCODE_ERASE 1u
 #define OPCODE_REQUEST_BYTES 7u   /* uint8 opcode, int48 argument */
 #define OPCODE_RESPONSE_BYTES 7u  /* int48 argument, bool ok (the 7th byte's top bit) */
@@ -25,6 +24,8 @@
 #define BOOL_TOP 0x80u
 #define SW_VERSION_BYTES 15u      /* major, minor, optional_field_flags, vcs_commit, image_crc */
 #define VERSION_PART_MAX 255u
+
+#define U32_BYTES 4u
 
 const landd_dc_type_t node_dc_services[NODE_DC_N_SERVICES] = {
     {NODE_DC_SRV_GET_NODE_INFO, NODE_DC_GET_NODE_INFO_CRC_SEED, 0u},
@@ -40,10 +41,13 @@ static void svc_count(uint32_t *c)
     }
 }
 
-static void respond(node_loop_t *l, const dronecan_transfer_t *t, uint16_t seed, const uint8_t *p, size_t len)
+/* The response goes with the request's type: its seed from the service table, which the
+ * transport's session type indexes past the message types (dronecan_rx_services). */
+static void respond(node_loop_t *l, const dronecan_transfer_t *t, const uint8_t *p, size_t len)
 {
     const dronecan_id_t id = {.priority = t->priority, .type_id = t->type_id, .service = true, .request = false,
                               .source = l->dc.node_id, .destination = t->source};
+    const uint16_t seed = node_dc_services[(unsigned)t->type - (unsigned)l->dc.rx.n_types].crc_seed;
     node_frame_t frames[NODE_DC_TX_FRAMES_MAX];
     const size_t k = node_dc_split(&id, t->transfer_id, seed, p, len, t->time_us, frames, NODE_DC_TX_FRAMES_MAX);
     for (size_t i = 0u; i < k; i++) {
@@ -91,22 +95,23 @@ static void get_node_info(node_loop_t *l, const dronecan_transfer_t *t)
     const size_t name_len = sizeof(NODE_DC_NAME) - 1u;
     (void)memcpy(&p[k], NODE_DC_NAME, name_len); /* the tail array: no length prefix */
     k += name_len;
-    respond(l, t, NODE_DC_GET_NODE_INFO_CRC_SEED, p, k);
+    respond(l, t, p, k);
 }
 
-static uint64_t get_le(const uint8_t *p, unsigned n)
+/* 32-bit words only: the M4 has no 64-bit registers, and every value here fits. */
+static uint32_t get_le32(const uint8_t *p)
 {
-    uint64_t v = 0u;
-    for (unsigned i = 0u; i < n; i++) {
+    uint32_t v = 0u;
+    for (unsigned i = 0u; i < U32_BYTES; i++) {
         const unsigned shift = 8u * i;
-        v |= (uint64_t)p[i] << shift;
+        v |= (uint32_t)p[i] << shift;
     }
     return v;
 }
 
-static void put_le(uint8_t *p, uint64_t v, unsigned n)
+static void put_le32(uint8_t *p, uint32_t v)
 {
-    for (unsigned i = 0u; i < n; i++) {
+    for (unsigned i = 0u; i < U32_BYTES; i++) {
         const unsigned shift = 8u * i;
         p[i] = (uint8_t)(v >> shift);
     }
@@ -116,28 +121,30 @@ static void put_le(uint8_t *p, uint64_t v, unsigned n)
  * which the M4 build must not pull in (make cross). No landd parameter's range comes near
  * 2^31, so a value beyond it is clamped there and refused by the range check. */
 #define I32_EDGE 2147483648.0f
+#define SIGN_WORD 0xFFFFFFFFu
 
-static float float_of_int64(uint64_t u)
+/* An int64 as its low and high words: within int32 when the high word is the low word's
+ * sign extension, else beyond it on the high word's side. */
+static float float_of_int64(const uint8_t *p)
 {
-    const int64_t v = (int64_t)u;
-    if (v > (int64_t)INT32_MAX) {
-        return I32_EDGE;
+    const uint32_t lo = get_le32(p);
+    const uint32_t hi = get_le32(&p[U32_BYTES]);
+    const uint32_t ext = ((lo & 0x80000000u) != 0u) ? SIGN_WORD : 0u;
+    if (hi != ext) {
+        return ((hi & 0x80000000u) != 0u) ? -I32_EDGE : I32_EDGE;
     }
-    if (v < (int64_t)INT32_MIN) {
-        return -I32_EDGE;
-    }
-    return (float)(int32_t)v;
+    return (float)(int32_t)lo;
 }
 
-static int64_t int64_of_float(float v)
+static int32_t int32_of_float(float v)
 {
     if (v >= I32_EDGE) {
-        return (int64_t)INT32_MAX;
+        return INT32_MAX;
     }
     if (v <= -I32_EDGE) {
-        return (int64_t)INT32_MIN;
+        return INT32_MIN;
     }
-    return (int64_t)(int32_t)v;
+    return (int32_t)v;
 }
 
 /* A parameter value in its DroneCAN form (Value or NumericValue, whose numeric tags agree),
@@ -146,11 +153,13 @@ static size_t put_value(uint8_t *p, uint8_t type, float v)
 {
     if (type == (uint8_t)LANDD_PTYPE_FLOAT) {
         p[0] = VALUE_REAL;
-        put_le(&p[1], landd_f32_bits(v), F32_BYTES);
+        put_le32(&p[1], landd_f32_bits(v));
         return 1u + F32_BYTES;
     }
     p[0] = VALUE_INTEGER;
-    put_le(&p[1], (uint64_t)int64_of_float(v), INT64_BYTES);
+    const int32_t i = int32_of_float(v);
+    put_le32(&p[1], (uint32_t)i);
+    put_le32(&p[1u + U32_BYTES], (i < 0) ? SIGN_WORD : 0u);
     return 1u + INT64_BYTES;
 }
 
@@ -158,18 +167,15 @@ static int find_param_name(const uint8_t *name, size_t len)
 {
     for (unsigned i = 0u; i < (unsigned)landd_spec.n_params; i++) {
         const char *pn = landd_spec.params[i].name;
-        if ((pn != NULL) && (strlen(pn) == len)) {
-            size_t k = 0u;
-            while ((k < len) && ((uint8_t)pn[k] == name[k])) {
-                k++;
-            }
-            if (k == len) {
-                return (int)i;
-            }
+        if ((pn != NULL) && (strlen(pn) == len) && (memcmp(pn, name, len) == 0)) {
+            return (int)i;
         }
     }
     return -1;
 }
+
+/* The bytes each Value tag's value takes (a string's: its length prefix, counted apart). */
+static const uint8_t value_bytes[VALUE_STRING + 1u] = {0u, INT64_BYTES, F32_BYTES, 1u, 1u};
 
 static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
 {
@@ -181,57 +187,42 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     unsigned index = (unsigned)q[0] | ((unsigned)(q[1] >> GET_SET_TAG_SHIFT) << 8u);
     index &= GET_SET_INDEX_MASK;
     const uint8_t tag = (uint8_t)(q[1] & GET_SET_TAG_MASK);
-    size_t k = 2u;
-    bool have = false;
-    float value = 0.0f;
-    size_t need = 0u;
-    if (tag == VALUE_INTEGER) {
-        need = INT64_BYTES;
-    } else if (tag == VALUE_REAL) {
-        need = F32_BYTES;
-    } else if (tag == VALUE_BOOLEAN) {
-        need = 1u;
-    } else if (tag == VALUE_STRING) {
-        need = (t->len > k) ? (1u + (size_t)q[k]) : 1u;
-    } else if (tag == VALUE_EMPTY) {
-        need = 0u;
-    } else {
+    const size_t k = 2u;
+    if (tag > VALUE_STRING) {
         svc_count(&l->dc.counters.bad_requests); /* tags 5..7 do not exist */
         return;
+    }
+    size_t need = value_bytes[tag];
+    if ((tag == VALUE_STRING) && (t->len > k)) {
+        need += (size_t)q[k];
     }
     if ((size_t)t->len < (k + need)) {
         svc_count(&l->dc.counters.bad_requests);
         return;
     }
+    bool have = true;
+    float value = 0.0f;
     if (tag == VALUE_INTEGER) {
-        value = float_of_int64(get_le(&q[k], INT64_BYTES));
-        have = true;
+        value = float_of_int64(&q[k]);
     } else if (tag == VALUE_REAL) {
-        value = landd_f32_from_bits((uint32_t)get_le(&q[k], F32_BYTES));
-        have = true;
+        value = landd_f32_from_bits(get_le32(&q[k]));
     } else if (tag == VALUE_BOOLEAN) {
         value = (q[k] != 0u) ? 1.0f : 0.0f;
-        have = true;
     } else {
-        /* empty: a get; a string: no landd parameter takes one, answered as a get */
+        have = false; /* empty: a get; a string: no landd parameter takes one, answered as a get */
     }
-    k += need;
-    const size_t name_len = (size_t)t->len - k;
+    const size_t name_at = k + need;
+    const size_t name_len = (size_t)t->len - name_at;
     int found;
     if (name_len > 0u) {
-        found = find_param_name(&q[k], name_len);
+        found = find_param_name(&q[name_at], name_len);
     } else {
         found = (index < (unsigned)landd_spec.n_params) ? (int)index : -1;
     }
     uint8_t p[NODE_DC_RESPONSE_MAX];
     (void)memset(p, 0, sizeof(p));
-    size_t n = 0u;
     if (found < 0) {
-        p[0] = VALUE_EMPTY; /* value, default, max, min empty; no name: not found */
-        p[1] = VALUE_EMPTY;
-        p[2] = VALUE_EMPTY;
-        p[3] = VALUE_EMPTY;
-        respond(l, t, NODE_DC_GET_SET_CRC_SEED, p, 4u);
+        respond(l, t, p, 4u); /* value, default, max, min empty (tag 0); no name: not found */
         return;
     }
     const unsigned i = (unsigned)found;
@@ -240,17 +231,20 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
         (void)node_loop_param_set(l, i, value, t->time_us);
     }
     const landd_param_info_t *pi = &landd_spec.params[i];
-    n += put_value(&p[n], pi->type, landd_get_param(l->node.det, i));
-    n += put_value(&p[n], pi->type, pi->def);
-    n += put_value(&p[n], pi->type, pi->max);
-    n += put_value(&p[n], pi->type, pi->min);
-    /* A build without names (LANDD_NO_NAMES) answers by index only, with no name. */
-    const size_t pn = (pi->name != NULL) ? strlen(pi->name) : 0u;
-    if (pn > 0u) {
-        (void)memcpy(&p[n], pi->name, (pn > NODE_DC_GET_SET_NAME_MAX) ? NODE_DC_GET_SET_NAME_MAX : pn);
+    const float values[4] = {landd_get_param(l->node.det, i), pi->def, pi->max, pi->min};
+    size_t n = 0u;
+    for (unsigned v = 0u; v < 4u; v++) {
+        n += put_value(&p[n], pi->type, values[v]);
     }
-    n += (pn > NODE_DC_GET_SET_NAME_MAX) ? NODE_DC_GET_SET_NAME_MAX : pn;
-    respond(l, t, NODE_DC_GET_SET_CRC_SEED, p, n);
+    /* A build without names (LANDD_NO_NAMES) answers by index only, with no name. */
+    size_t pn = (pi->name != NULL) ? strlen(pi->name) : 0u;
+    if (pn > NODE_DC_GET_SET_NAME_MAX) {
+        pn = NODE_DC_GET_SET_NAME_MAX;
+    }
+    if (pn > 0u) {
+        (void)memcpy(&p[n], pi->name, pn);
+    }
+    respond(l, t, p, n + pn);
 }
 
 static void execute_opcode(node_loop_t *l, const dronecan_transfer_t *t)
@@ -259,19 +253,18 @@ static void execute_opcode(node_loop_t *l, const dronecan_transfer_t *t)
         svc_count(&l->dc.counters.bad_requests);
         return;
     }
-    bool ok = false;
-    if (t->payload[0] == OPCODE_SAVE) {
-        ok = node_loop_store_save(l, false);
-    } else if (t->payload[0] == OPCODE_ERASE) {
-        ok = node_loop_store_save(l, true);
-    } else {
-        /* an opcode DSDL does not define: not done */
-    }
+    const uint8_t op = t->payload[0];
+    /* an opcode DSDL does not define: not done */
+    const bool ok = (op <= OPCODE_ERASE) && node_loop_store_save(l, op == OPCODE_ERASE);
     uint8_t p[OPCODE_RESPONSE_BYTES];
     (void)memset(p, 0, sizeof(p));
     p[6] = ok ? BOOL_TOP : 0u;
-    respond(l, t, NODE_DC_EXECUTE_OPCODE_CRC_SEED, p, sizeof(p));
+    respond(l, t, p, sizeof(p));
 }
+
+/* The magic number's 40 bits as a word and a byte, split at compile time. */
+#define RESTART_MAGIC_LO ((uint32_t)(NODE_DC_RESTART_MAGIC & 0xFFFFFFFFu))
+#define RESTART_MAGIC_HI ((uint8_t)(NODE_DC_RESTART_MAGIC >> 32u))
 
 static void restart_node(node_loop_t *l, const dronecan_transfer_t *t)
 {
@@ -279,37 +272,30 @@ static void restart_node(node_loop_t *l, const dronecan_transfer_t *t)
         svc_count(&l->dc.counters.bad_requests);
         return;
     }
-    const bool ok = (get_le(t->payload, RESTART_REQUEST_BYTES) == NODE_DC_RESTART_MAGIC) &&
+    const bool ok = (get_le32(t->payload) == RESTART_MAGIC_LO) && (t->payload[U32_BYTES] == RESTART_MAGIC_HI) &&
                     param_proto_disarmed(&l->node.in, t->time_us) && (l->dc.hooks.restart != NULL);
     const uint8_t p[1] = {ok ? BOOL_TOP : 0u};
-    respond(l, t, NODE_DC_RESTART_NODE_CRC_SEED, p, sizeof(p));
+    respond(l, t, p, sizeof(p));
     if (ok) {
         (void)l->dc.hooks.restart(l->dc.hooks.ctx);
     }
 }
 
+typedef void (*serve_fn)(node_loop_t *l, const dronecan_transfer_t *t);
+
+/* In node_dc_services' order: the transport's session type picks the handler. */
+static const serve_fn handlers[NODE_DC_N_SERVICES] = {get_node_info, restart_node, execute_opcode, get_set};
+
 void node_dc_serve(node_loop_t *l)
 {
-    const dronecan_transfer_t t = l->dc.request;
+    const dronecan_transfer_t *t = &l->dc.request;
     if (l->passive) {
         return; /* no response could go out: nothing is done (as param_proto.h) */
     }
     svc_count(&l->dc.counters.requests);
-    switch (t.type_id) {
-    case NODE_DC_SRV_GET_NODE_INFO:
-        get_node_info(l, &t);
-        break;
-    case NODE_DC_SRV_GET_SET:
-        get_set(l, &t);
-        break;
-    case NODE_DC_SRV_EXECUTE_OPCODE:
-        execute_opcode(l, &t);
-        break;
-    case NODE_DC_SRV_RESTART_NODE:
-        restart_node(l, &t);
-        break;
-    default:
-        break; /* the transport takes only the types above */
+    const unsigned k = (unsigned)t->type - (unsigned)l->dc.rx.n_types;
+    if (k < NODE_DC_N_SERVICES) { /* the transport takes only the types above */
+        handlers[k](l, t);
     }
 }
 #else
