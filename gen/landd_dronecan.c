@@ -13,76 +13,78 @@
  * encoder and of libcanard. float16 converts as libuavcan does (the dronecan package's
  * own conversion is a translation of it), so a decoded value is bit for bit the
  * reference's. Here rather than in runtime/, so that gen/ compiles wherever it is built. */
-#define LANDD_DC_MAX_SCALAR_BITS 64u
+#define LANDD_DC_MAX_SCALAR_BITS 32u
 
-/* width (1..8) bits at bit offset `at`, most significant first */
-static uint64_t landd_dc_get_msb(const uint8_t *p, size_t at, unsigned width)
+/* The widest bound scalar sets the arithmetic: 32-bit raw values, 32-bit integers
+ * (generator/dronecan.py _widths: 32 bits wherever every field fits them). */
+typedef uint32_t landd_dc_raw_t;
+typedef int32_t landd_dc_int_t;
+
+/* The value bit that the stream bit k of an n-bit scalar holds: the k-th bit of byte k/8's
+ * chunk (8 bits, the last what is left), most significant first. */
+static unsigned landd_dc_value_bit(unsigned n, unsigned k)
 {
-    uint64_t v = 0u;
-    for (unsigned k = 0u; k < width; k++) {
+    const unsigned base = k & ~7u;
+    unsigned width = n - base;
+    if (width > 8u) {
+        width = 8u;
+    }
+    return (base + width) - 1u - (k & 7u);
+}
+
+/* An n-bit scalar (1..LANDD_DC_MAX_SCALAR_BITS) at bit `at`, which the caller has checked
+ * lies within the payload. */
+static landd_dc_raw_t landd_dc_at(const uint8_t *p, size_t at, unsigned n)
+{
+    landd_dc_raw_t v = 0u;
+    for (unsigned k = 0u; k < n; k++) {
         const size_t b = at + k;
-        v = (v << 1u) | (uint64_t)((p[b >> 3u] >> (7u - (unsigned)(b & 7u))) & 1u);
+        if (((p[b >> 3u] >> (7u - (unsigned)(b & 7u))) & 1u) != 0u) {
+            v |= (landd_dc_raw_t)1u << landd_dc_value_bit(n, k);
+        }
     }
     return v;
 }
 
-/* Reads an n-bit scalar (1..64) at *bit, advancing it; false when it runs past end bits. */
-static bool landd_dc_get(const uint8_t *p, size_t end, size_t *bit, unsigned n, uint64_t *out)
+/* Reads an n-bit scalar at *bit, advancing it; false when it runs past end bits. */
+static bool landd_dc_get(const uint8_t *p, size_t end, size_t *bit, unsigned n, landd_dc_raw_t *out)
 {
     if ((n == 0u) || (n > LANDD_DC_MAX_SCALAR_BITS) || (*bit > end) || ((size_t)n > (end - *bit))) {
         return false;
     }
-    uint64_t v = 0u;
-    for (unsigned shift = 0u; shift < n; shift += 8u) {
-        unsigned width = n - shift;
-        if (width > 8u) {
-            width = 8u;
-        }
-        v |= landd_dc_get_msb(p, *bit + shift, width) << shift;
-    }
+    *out = landd_dc_at(p, *bit, n);
     *bit += n;
-    *out = v;
     return true;
 }
 
-/* Writes an n-bit scalar (1..64) at *bit into a zeroed buffer, advancing it. */
-static void landd_dc_put(uint8_t *p, size_t *bit, unsigned n, uint64_t v)
+/* Writes an n-bit scalar (1..LANDD_DC_MAX_SCALAR_BITS) at *bit into a zeroed buffer, advancing it. */
+static void landd_dc_put(uint8_t *p, size_t *bit, unsigned n, landd_dc_raw_t v)
 {
-    for (unsigned shift = 0u; shift < n; shift += 8u) {
-        unsigned width = n - shift;
-        if (width > 8u) {
-            width = 8u;
-        }
-        const unsigned spare = 8u - width;
-        const uint64_t low = (uint64_t)0xFFu >> spare;
-        const uint64_t chunk = (v >> shift) & low;
-        for (unsigned k = 0u; k < width; k++) {
-            const size_t b = *bit + shift + k;
-            const unsigned from = width - 1u - k;
-            if (((chunk >> from) & 1u) != 0u) {
-                const uint8_t mask = (uint8_t)(0x80u >> (unsigned)(b & 7u));
-                p[b >> 3u] = (uint8_t)(p[b >> 3u] | mask);
-            }
+    for (unsigned k = 0u; k < n; k++) {
+        if (((v >> landd_dc_value_bit(n, k)) & 1u) != 0u) {
+            const size_t b = *bit + k;
+            const uint8_t mask = (uint8_t)(0x80u >> (unsigned)(b & 7u));
+            p[b >> 3u] = (uint8_t)(p[b >> 3u] | mask);
         }
     }
     *bit += n;
 }
 
-static int64_t landd_dc_signed(uint64_t raw, unsigned n)
+static landd_dc_int_t landd_dc_signed(landd_dc_raw_t raw, unsigned n)
 {
-    const uint64_t ones = ~(uint64_t)0u;
-    const unsigned drop = 64u - n;
+    const landd_dc_raw_t ones = ~(landd_dc_raw_t)0u;
+    const unsigned drop = LANDD_DC_MAX_SCALAR_BITS - n;
     const unsigned top = n - 1u;
-    uint64_t mask = ones;
-    if (n < 64u) {
+    landd_dc_raw_t mask = ones;
+    if (n < LANDD_DC_MAX_SCALAR_BITS) {
         mask = ones >> drop;
     }
     if (((raw >> top) & 1u) == 0u) {
-        return (int64_t)raw;
+        return (landd_dc_int_t)raw;
     }
     /* two's complement without a representation copy: -(~raw within n bits) - 1 */
-    const uint64_t magnitude = (~raw) & mask;
-    return -(int64_t)magnitude - 1;
+    const landd_dc_raw_t magnitude = (~raw) & mask;
+    return -(landd_dc_int_t)magnitude - 1;
 }
 
 static float landd_dc_f32(uint32_t u)
@@ -90,7 +92,7 @@ static float landd_dc_f32(uint32_t u)
     return landd_f32_from_bits(u);
 }
 
-static uint64_t landd_dc_f32_bits(float f)
+static landd_dc_raw_t landd_dc_f32_bits(float f)
 {
     return landd_f32_bits(f);
 }
@@ -124,33 +126,32 @@ landd_dc_status_t landd_dc_decode_gnss_velocity(const uint8_t *payload, size_t l
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
+    landd_dc_raw_t r = 0u;
     float v1;
     float v2;
     float v3;
-    int64_t v4_i;
+    landd_dc_int_t v4_i;
+    if (end < 368u) {
+        return LANDD_DC_TRUNCATED; /* a fixed-offset field runs past the payload */
+    }
     bit += 264u;
     /* ned_velocity[0]: float32 */
-    if (!landd_dc_get(payload, end, &bit, 32u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 32u);
+    bit += 32u;
     v1 = landd_dc_f32((uint32_t)r);
     /* ned_velocity[1]: float32 */
-    if (!landd_dc_get(payload, end, &bit, 32u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 32u);
+    bit += 32u;
     v2 = landd_dc_f32((uint32_t)r);
     /* ned_velocity[2]: float32 */
-    if (!landd_dc_get(payload, end, &bit, 32u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 32u);
+    bit += 32u;
     v3 = landd_dc_f32((uint32_t)r);
     bit += 6u;
     /* status: uint2 */
-    if (!landd_dc_get(payload, end, &bit, 2u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
-    v4_i = (int64_t)r;
+    r = landd_dc_at(payload, bit, 2u);
+    bit += 2u;
+    v4_i = (landd_dc_int_t)r;
     out[0] = (!((v4_i == 3))) ? NAN : ((v1 * 1.0f) + 0.0f); /* vx */
     out[1] = (!((v4_i == 3))) ? NAN : ((v2 * 1.0f) + 0.0f); /* vy */
     out[2] = (!((v4_i == 3))) ? NAN : ((v3 * 1.0f) + 0.0f); /* vz */
@@ -168,19 +169,20 @@ landd_dc_status_t landd_dc_decode_rangefinder(const uint8_t *payload, size_t len
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
-    int64_t v1_i;
+    landd_dc_raw_t r = 0u;
+    landd_dc_int_t v1_i;
     float v2;
+    if (end < 120u) {
+        return LANDD_DC_TRUNCATED; /* a fixed-offset field runs past the payload */
+    }
     bit += 101u;
     /* reading_type: uint3 */
-    if (!landd_dc_get(payload, end, &bit, 3u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
-    v1_i = (int64_t)r;
+    r = landd_dc_at(payload, bit, 3u);
+    bit += 3u;
+    v1_i = (landd_dc_int_t)r;
     /* range: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v2 = landd_dc_f16((uint16_t)r);
     out[0] = (!((v1_i == 1))) ? NAN : ((v2 * 1.0f) + 0.0f); /* dist_bottom */
     out[1] = ((v1_i == 1) ? 1.0f : 0.0f); /* dist_bottom_valid */
@@ -195,25 +197,25 @@ landd_dc_status_t landd_dc_decode_imu_rate(const uint8_t *payload, size_t len, f
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
+    landd_dc_raw_t r = 0u;
     float v1;
     float v2;
     float v3;
+    if (end < 136u) {
+        return LANDD_DC_TRUNCATED; /* a fixed-offset field runs past the payload */
+    }
     bit += 88u;
     /* rate_gyro_latest[0]: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v1 = landd_dc_f16((uint16_t)r);
     /* rate_gyro_latest[1]: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v2 = landd_dc_f16((uint16_t)r);
     /* rate_gyro_latest[2]: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v3 = landd_dc_f16((uint16_t)r);
     out[0] = ((v1 * 1.0f) + 0.0f); /* wx */
     out[1] = ((v2 * 1.0f) + 0.0f); /* wy */
@@ -228,25 +230,25 @@ landd_dc_status_t landd_dc_decode_imu_accel(const uint8_t *payload, size_t len, 
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
+    landd_dc_raw_t r = 0u;
     float v1;
     float v2;
     float v3;
+    if (end < 280u) {
+        return LANDD_DC_TRUNCATED; /* a fixed-offset field runs past the payload */
+    }
     bit += 232u;
     /* accelerometer_latest[0]: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v1 = landd_dc_f16((uint16_t)r);
     /* accelerometer_latest[1]: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v2 = landd_dc_f16((uint16_t)r);
     /* accelerometer_latest[2]: float16 */
-    if (!landd_dc_get(payload, end, &bit, 16u, &r)) {
-        return LANDD_DC_TRUNCATED;
-    }
+    r = landd_dc_at(payload, bit, 16u);
+    bit += 16u;
     v3 = landd_dc_f16((uint16_t)r);
     out[0] = ((v1 * 1.0f) + 0.0f); /* ax */
     out[1] = ((v2 * 1.0f) + 0.0f); /* ay */
@@ -261,7 +263,7 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
+    landd_dc_raw_t r = 0u;
     size_t v1_n = 0u;
     float v2 = 0.0f;
     size_t v2_n = 0u;
@@ -271,9 +273,8 @@ landd_dc_status_t landd_dc_decode_esc_command(const uint8_t *payload, size_t len
         return LANDD_DC_BAD_LENGTH;
     }
     for (size_t i = 0u; i < v1_n; i++) {
-        if (!landd_dc_get(payload, end, &bit, 14u, &r)) {
-            return LANDD_DC_TRUNCATED;
-        }
+        r = landd_dc_at(payload, bit, 14u); /* within: the count came from the bits left */
+        bit += 14u;
         const float x = (float)landd_dc_signed(r, 14u);
         if (true) {
             v2 += x;
@@ -296,13 +297,15 @@ landd_dc_status_t landd_dc_decode_arming(const uint8_t *payload, size_t len, flo
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
-    int64_t v1_i;
-    /* status: uint8 */
-    if (!landd_dc_get(payload, end, &bit, 8u, &r)) {
-        return LANDD_DC_TRUNCATED;
+    landd_dc_raw_t r = 0u;
+    landd_dc_int_t v1_i;
+    if (end < 8u) {
+        return LANDD_DC_TRUNCATED; /* a fixed-offset field runs past the payload */
     }
-    v1_i = (int64_t)r;
+    /* status: uint8 */
+    r = landd_dc_at(payload, bit, 8u);
+    bit += 8u;
+    v1_i = (landd_dc_int_t)r;
     out[0] = ((v1_i == 255) ? 1.0f : 0.0f); /* armed */
     out[1] = 1.0f; /* climb_rate_control */
     out[2] = 20.0f; /* vz_setpoint */
@@ -338,9 +341,9 @@ size_t landd_dc_encode_land_state(const landd_dc_land_state_t *m, uint8_t buf[LA
     landd_dc_put(buf, &bit, 1u, m->in_ground_effect ? 1u : 0u);
     landd_dc_put(buf, &bit, 1u, m->disarm_request ? 1u : 0u);
     bit += 2u;
-    landd_dc_put(buf, &bit, 16u, (uint64_t)m->conditions);
-    landd_dc_put(buf, &bit, 16u, (uint64_t)m->lost_groups);
-    landd_dc_put(buf, &bit, 16u, (uint64_t)m->disarm_waits);
+    landd_dc_put(buf, &bit, 16u, (landd_dc_raw_t)m->conditions);
+    landd_dc_put(buf, &bit, 16u, (landd_dc_raw_t)m->lost_groups);
+    landd_dc_put(buf, &bit, 16u, (landd_dc_raw_t)m->disarm_waits);
     return (bit + 7u) / 8u;
 }
 
@@ -348,7 +351,7 @@ landd_dc_status_t landd_dc_decode_land_state(const uint8_t *payload, size_t len,
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
+    landd_dc_raw_t r = 0u;
     if (!landd_dc_get(payload, end, &bit, 1u, &r)) {
         return LANDD_DC_TRUNCATED;
     }
@@ -395,7 +398,7 @@ size_t landd_dc_encode_disarm(const landd_dc_disarm_t *m, uint8_t buf[LANDD_DC_O
 {
     size_t bit = 0u;
     (void)memset(buf, 0, LANDD_DC_OUT_DISARM_MAX_BYTES);
-    landd_dc_put(buf, &bit, 8u, (uint64_t)m->reason);
+    landd_dc_put(buf, &bit, 8u, (landd_dc_raw_t)m->reason);
     return (bit + 7u) / 8u;
 }
 
@@ -403,7 +406,7 @@ landd_dc_status_t landd_dc_decode_disarm(const uint8_t *payload, size_t len, lan
 {
     const size_t end = len * 8u;
     size_t bit = 0u;
-    uint64_t r = 0u;
+    landd_dc_raw_t r = 0u;
     if (!landd_dc_get(payload, end, &bit, 8u, &r)) {
         return LANDD_DC_TRUNCATED;
     }

@@ -67,6 +67,7 @@ class Read:
     indexes: list = field(default_factory=list)
     reductions: list = field(default_factory=list)   # (var, op, first, last)
     is_skip: bool = False
+    fixed: bool = False  # at a fixed bit offset, before any variable array: checked once
 
 
 @dataclass
@@ -104,6 +105,7 @@ class InputBinding:
     where: tuple
     used_int: set = field(default_factory=set)    # vars whose raw integer the outputs test
     used_val: set = field(default_factory=set)    # vars whose value the outputs take
+    fixed_end: int = 0   # bits the fixed-offset reads need: one length check for them all
 
 
 @dataclass
@@ -431,6 +433,23 @@ def plan(ctype, wanted):
     return steps
 
 
+def _fixed_prefix(steps):
+    """Marks the scalar reads before the first variable array (their offsets are known
+    here) and returns the bit where the last of them ends: a payload that long holds them
+    all, since each ends after the one before, so one check stands for each read's."""
+    at, end = 0, 0
+    for s in steps:
+        if isinstance(s, Skip):
+            at += s.bits
+        elif not s.array:
+            s.fixed = True
+            at += s.bits
+            end = at
+        else:
+            break
+    return end
+
+
 def _merge_skips(steps):
     """Adjacent fixed skips as one Skip."""
     out = []
@@ -723,9 +742,10 @@ class _Loader:
                    {o.avail_var for o in signals if o.avail_var}
         used_val = {o.var for o in signals if o.how in ("value", "reduce")}
         max_bytes = -(-t.get_max_bitlen() // 8)
+        steps = _merge_skips(steps)
         return InputBinding(name, t.full_name, tid, t.get_data_type_signature(),
                             crc_seed(t.get_data_type_signature()), max_bytes, group, src,
-                            _merge_skips(steps), signals, b.where, used_int, used_val)
+                            steps, signals, b.where, used_int, used_val, _fixed_prefix(steps))
 
     def output(self, name, b, path):
         if not self.ck.keys(b, path, *_OUT_KEYS):
@@ -920,8 +940,21 @@ def load(spec_dir, groups, states, conditions, node_fields, ck, errs, sources):
                     frames_for(tx_max))
 
 
+def _widths(dc):
+    """(raw, int) bits of the codecs' arithmetic: 32 unless a bound field needs 64 (a scalar
+    over 32 bits, or an integer of 32 bits tested as a signed value), since the M4 does
+    64-bit arithmetic in pairs of registers and libgcc calls."""
+    fields = [(s.kind, s.bits) for b in dc.inputs for s in b.steps
+              if not isinstance(s, Skip) and s.kind != "skip"]
+    fields += [(f.kind, f.bits) for o in dc.outputs for f in o.fields if not f.void]
+    raw = 64 if any(bits > 32 for _, bits in fields) else 32
+    wide_int = any(kind in ("int", "uint") and bits >= 32 for kind, bits in fields)
+    return raw, 64 if (raw == 64 or wide_int) else 32
+
+
 def template_context(dc):
-    return dict(dc=dc, frames_for=frames_for, c_name=c_name)
+    raw_bits, int_bits = _widths(dc)
+    return dict(dc=dc, frames_for=frames_for, c_name=c_name, raw_bits=raw_bits, int_bits=int_bits)
 
 
 # --- the Wireshark dissector (generator/templates/landd_dronecan.lua.j2) ------------------
