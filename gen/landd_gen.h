@@ -12,6 +12,9 @@
 #endif
 
 #define LANDD_GEN_VERSION "0.1.0"
+/* Its first two numbers, as DroneCAN's GetNodeInfo carries them (uint8 each, capped). */
+#define LANDD_GEN_VERSION_MAJOR 0u
+#define LANDD_GEN_VERSION_MINOR 1u
 #define LANDD_SPEC_VERSION 1
 #define LANDD_DEFAULT_VEHICLE "mc"
 

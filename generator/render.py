@@ -175,10 +175,22 @@ def limits(spec):
             ("HOLDS", most("n_holds"), "holds of the largest vehicle")]
 
 
+def version_parts(version):
+    """"1.2.3" -> (1, 2): the leading digits of the first two parts, each at most 255 (a
+    DroneCAN software version's uint8 fields), 0 where a part has none."""
+    parts = [0, 0]
+    for i, text in enumerate(version.split(".")[:2]):
+        digits = len(text) - len(text.lstrip("0123456789"))
+        parts[i] = min(int(text[:digits]), 255) if digits else 0
+        if digits < len(text):
+            break            # a part that goes on past its digits ends the version
+    return tuple(parts)
+
+
 def render(spec):
     """Returns {relative file name: text}; no file is touched."""
     env = environment()
-    common = dict(version=VERSION, abi=CORE_ABI, spec=spec)
+    common = dict(version=VERSION, version_parts=version_parts(VERSION), abi=CORE_ABI, spec=spec)
     for r in spec.rules:
         r.check_text = _source_text(r)
     files = {}

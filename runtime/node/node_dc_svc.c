@@ -23,7 +23,6 @@
 #define RESTART_REQUEST_BYTES 5u
 #define BOOL_TOP 0x80u
 #define SW_VERSION_BYTES 15u      /* major, minor, optional_field_flags, vcs_commit, image_crc */
-#define VERSION_PART_MAX 255u
 
 #define U32_BYTES 4u
 
@@ -58,25 +57,6 @@ static void respond(node_loop_t *l, const dronecan_transfer_t *t, const uint8_t 
     }
 }
 
-/* "1.2.3" -> 1, 2: the leading numbers of the first two parts. */
-static void version_parts(const char *v, uint8_t *major, uint8_t *minor)
-{
-    unsigned part[2] = {0u, 0u};
-    unsigned k = 0u;
-    for (const char *c = v; (*c != '\0') && (k < 2u); c++) {
-        if ((*c >= '0') && (*c <= '9')) {
-            const unsigned d = (unsigned)(*c - '0');
-            part[k] = (part[k] > ((VERSION_PART_MAX - d) / 10u)) ? VERSION_PART_MAX : ((part[k] * 10u) + d);
-        } else if (*c == '.') {
-            k++;
-        } else {
-            break;
-        }
-    }
-    *major = (uint8_t)part[0];
-    *minor = (uint8_t)part[1];
-}
-
 static void get_node_info(node_loop_t *l, const dronecan_transfer_t *t)
 {
     uint8_t p[NODE_DC_RESPONSE_MAX];
@@ -84,7 +64,8 @@ static void get_node_info(node_loop_t *l, const dronecan_transfer_t *t)
     size_t k = 0u;
     node_dc_status_payload(&l->node, t->time_us, &p[k]);
     k += NODE_DC_STATUS_BYTES;
-    version_parts(LANDD_GEN_VERSION, &p[k], &p[k + 1u]);
+    p[k] = (uint8_t)LANDD_GEN_VERSION_MAJOR; /* LANDD_GEN_VERSION's first two numbers */
+    p[k + 1u] = (uint8_t)LANDD_GEN_VERSION_MINOR;
     k += SW_VERSION_BYTES; /* no optional fields: vcs_commit and image_crc stay 0 */
     k += 2u;               /* hardware version 0.0 */
     if (l->dc.hooks.unique_id != NULL) {
