@@ -89,25 +89,11 @@ bool dronecan_rx_services(dronecan_rx_t *rx, const landd_dc_type_t *services, ui
     return true;
 }
 
-static const landd_dc_type_t *type_info(const dronecan_rx_t *rx, uint8_t type)
+/* The index of type_id in table (n entries), -1 when it is not there. */
+static int find_type(const landd_dc_type_t *table, uint8_t n, uint16_t type_id)
 {
-    return (type < rx->n_types) ? &rx->types[type] : &rx->services[type - rx->n_types];
-}
-
-static int find_service(const dronecan_rx_t *rx, uint16_t type_id)
-{
-    for (uint8_t i = 0u; i < rx->n_services; i++) {
-        if (rx->services[i].type_id == type_id) {
-            return (int)rx->n_types + (int)i;
-        }
-    }
-    return -1;
-}
-
-static int find_type(const dronecan_rx_t *rx, uint16_t type_id)
-{
-    for (uint8_t i = 0u; i < rx->n_types; i++) {
-        if (rx->types[i].type_id == type_id) {
+    for (uint8_t i = 0u; i < n; i++) {
+        if (table[i].type_id == type_id) {
             return (int)i;
         }
     }
@@ -207,20 +193,32 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
     if (id.service && id.destination != rx->node_id) {
         return reject(&rj->not_for_us);
     }
-    const int t = id.service ? (id.request ? find_service(rx, id.type_id) : -1) : find_type(rx, id.type_id);
+    /* A session's type indexes the message types, then the services past them. */
+    const landd_dc_type_t *table = rx->types;
+    uint8_t count = rx->n_types;
+    uint8_t base = 0u;
+    if (id.service) {
+        table = rx->services;
+        count = id.request ? rx->n_services : 0u; /* a response: this node asks nothing */
+        base = rx->n_types;
+    }
+    const int t = find_type(table, count, id.type_id);
     if (t < 0) {
         return reject(&rj->unknown_type);
     }
-    const uint8_t type = (uint8_t)t;
-    const uint16_t max_bytes = type_info(rx, type)->max_bytes;
+    const landd_dc_type_t *info = &table[t];
+    const uint8_t type = (uint8_t)(base + (uint8_t)t);
+    const uint16_t max_bytes = info->max_bytes;
+    if (start && toggle) {         /* a transfer's first frame carries toggle 0 */
+        return reject(&rj->toggle);
+    }
+    dronecan_session_t *s = find_session(rx, type, id.source);
+    const uint8_t *payload = data;
+    uint16_t size = n;
     if (start && end) {            /* single frame: no CRC */
-        if (toggle) {
-            return reject(&rj->toggle);
-        }
         if (n > max_bytes) {
             return reject(&rj->oversize);
         }
-        dronecan_session_t *s = find_session(rx, type, id.source);
         if (s != NULL) {
             if (s->busy) {         /* the partial transfer it cuts short is lost */
                 s->busy = false;
@@ -229,18 +227,10 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
             s->last_us = now_us;
             s->transfer_id = (uint8_t)((tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
         }
-        fill(out, now_us, &id, type, tid, data, n);
-        rx->accepted++;
-        return DRONECAN_RX_TRANSFER;
-    }
-    if (start) {
-        if (toggle) {
-            return reject(&rj->toggle);
-        }
+    } else if (start) {
         if (n != DRONECAN_FRAME_DATA) {
             return reject(&rj->malformed);
         }
-        dronecan_session_t *s = find_session(rx, type, id.source);
         if (s == NULL) {
             s = new_session(rx, now_us, type, id.source);
             if (s == NULL) {
@@ -248,6 +238,8 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
             }
         } else if (s->busy) {
             (void)reject(&rj->order);
+        } else {
+            /* an idle session of this type and source: reused */
         }
         s->busy = true;
         s->transfer_id = tid;
@@ -262,40 +254,43 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
         }
         (void)memcpy(s->payload, &data[DRONECAN_CRC_BYTES], s->len);
         return DRONECAN_RX_NONE;
-    }
-    dronecan_session_t *s = find_session(rx, type, id.source);
-    if (s == NULL || !s->busy || s->transfer_id != tid) {
-        return reject(&rj->order);
-    }
-    if (expired(rx, s, now_us)) {
+    } else {
+        if (s == NULL || !s->busy || s->transfer_id != tid) {
+            return reject(&rj->order);
+        }
+        /* In this order, each ending the transfer: */
+        uint32_t *bad = NULL;
+        if (expired(rx, s, now_us)) {
+            bad = &rj->timeout;
+        } else if (toggle != s->toggle) {
+            bad = &rj->toggle;
+        } else if (!end && n != DRONECAN_FRAME_DATA) {
+            bad = &rj->malformed;
+        } else if ((size_t)s->len + n > max_bytes) {
+            bad = &rj->oversize;
+        } else {
+            /* the frame continues the transfer */
+        }
+        if (bad != NULL) {
+            s->busy = false;
+            return reject(bad);
+        }
+        (void)memcpy(&s->payload[s->len], data, n);
+        s->len = (uint16_t)(s->len + n);
+        s->toggle = !s->toggle;
+        s->last_us = now_us;
+        if (!end) {
+            return DRONECAN_RX_NONE;
+        }
         s->busy = false;
-        return reject(&rj->timeout);
+        s->transfer_id = (uint8_t)((tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
+        if (dronecan_crc16(info->crc_seed, s->payload, s->len) != s->crc) {
+            return reject(&rj->crc);
+        }
+        payload = s->payload;
+        size = s->len;
     }
-    if (toggle != s->toggle) {
-        s->busy = false;
-        return reject(&rj->toggle);
-    }
-    if (!end && n != DRONECAN_FRAME_DATA) {
-        s->busy = false;
-        return reject(&rj->malformed);
-    }
-    if ((size_t)s->len + n > max_bytes) {
-        s->busy = false;
-        return reject(&rj->oversize);
-    }
-    (void)memcpy(&s->payload[s->len], data, n);
-    s->len = (uint16_t)(s->len + n);
-    s->toggle = !s->toggle;
-    s->last_us = now_us;
-    if (!end) {
-        return DRONECAN_RX_NONE;
-    }
-    s->busy = false;
-    s->transfer_id = (uint8_t)((tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
-    if (dronecan_crc16(type_info(rx, type)->crc_seed, s->payload, s->len) != s->crc) {
-        return reject(&rj->crc);
-    }
-    fill(out, now_us, &id, type, tid, s->payload, s->len);
+    fill(out, now_us, &id, type, tid, payload, size);
     rx->accepted++;
     return DRONECAN_RX_TRANSFER;
 }
@@ -316,28 +311,35 @@ size_t dronecan_tx_message(const dronecan_id_t *id, uint8_t transfer_id, uint16_
     }
     const uint32_t can_id = dronecan_id_build(id);
     const uint8_t tid = (uint8_t)(transfer_id & DRONECAN_TAIL_TID);
-    if (count == 1u) {
-        frames[0].can_id = can_id;
-        if (len > 0u) {
-            (void)memcpy(frames[0].data, payload, len);
-        }
-        frames[0].data[len] = dronecan_tail(true, true, false, tid);
-        frames[0].len = (uint8_t)(len + 1u);
-        return 1u;
-    }
-    const uint16_t crc = dronecan_crc16(crc_seed, payload, len);
-    const uint8_t crc_bytes[DRONECAN_CRC_BYTES] = {(uint8_t)(crc & 0xFFu), (uint8_t)(crc >> 8u)};
-    size_t sent = 0u; /* bytes of CRC then payload placed so far */
-    const size_t total = len + DRONECAN_CRC_BYTES;
+    /* One frame carries the payload alone; several carry the CRC (low byte first), then
+     * the payload, 7 bytes a frame but the last; the toggle alternates from 0. */
+    uint8_t tail = (uint8_t)(DRONECAN_TAIL_START | tid);
+    size_t at = 0u; /* payload bytes placed so far */
     for (size_t f = 0u; f < count; f++) {
         dronecan_frame_t *fr = &frames[f];
         size_t k = 0u;
-        for (; k < DRONECAN_FRAME_DATA && sent < total; k++, sent++) {
-            fr->data[k] = sent < DRONECAN_CRC_BYTES ? crc_bytes[sent] : payload[sent - DRONECAN_CRC_BYTES];
+        if ((f == 0u) && (count > 1u)) {
+            const uint16_t crc = dronecan_crc16(crc_seed, payload, len);
+            fr->data[0] = (uint8_t)(crc & 0xFFu);
+            fr->data[1] = (uint8_t)(crc >> 8u);
+            k = DRONECAN_CRC_BYTES;
+        }
+        size_t take = len - at;
+        if (take > DRONECAN_FRAME_DATA - k) {
+            take = DRONECAN_FRAME_DATA - k;
+        }
+        if (take > 0u) {
+            (void)memcpy(&fr->data[k], &payload[at], take);
+        }
+        at += take;
+        k += take;
+        if (f == count - 1u) {
+            tail |= DRONECAN_TAIL_END;
         }
         fr->can_id = can_id;
-        fr->data[k] = dronecan_tail(f == 0u, f == count - 1u, (f & 1u) != 0u, tid);
+        fr->data[k] = tail;
         fr->len = (uint8_t)(k + 1u);
+        tail = (uint8_t)((tail & (uint8_t)~DRONECAN_TAIL_START) ^ DRONECAN_TAIL_TOGGLE);
     }
     return count;
 }
