@@ -53,12 +53,14 @@ static bool write_sample(node_dc_t *dc, node_t *n, const landd_dc_input_t *b, co
         count(&dc->counters.bad_length);
         return false;
     }
-    uint64_t not_available = 0u;
+    /* The mask in 32-bit words: the M4 shifts a 64-bit value by a variable in many steps. */
+    uint32_t lost[2] = {0u, 0u};
     for (unsigned k = 0u; k < (unsigned)b->n_values; k++) {
         if (values[k] != values[k]) { /* NaN, without isnan's double promotion */
-            not_available |= LANDD_BIT(k);
+            lost[k >> 5u] |= (uint32_t)1u << (k & 31u);
         }
     }
+    const uint64_t not_available = ((uint64_t)lost[1] << 32u) | lost[0];
     const landd_status_t ws = landd_inputs_write_whole(&n->in, &landd_spec, b->group, t->time_us, values,
                                                        b->n_values, not_available, NULL);
     if (ws != LANDD_OK) {
@@ -79,12 +81,13 @@ unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
     (void)f;
     return 0u;
 #else
-    dronecan_transfer_t t;
-    if (dronecan_rx_frame(&dc->rx, f->t_us, f->id, true, f->data, f->len, &t) != DRONECAN_RX_TRANSFER) {
+    /* Every whole transfer lands in dc->request: a request stays there for node_dc_serve, a
+     * message is used here and then overwritten by the next transfer. */
+    const dronecan_transfer_t *t = &dc->request;
+    if (dronecan_rx_frame(&dc->rx, f->t_us, f->id, true, f->data, f->len, &dc->request) != DRONECAN_RX_TRANSFER) {
         return 0u;
     }
-    if (t.service == true) {
-        dc->request = t;
+    if (t->service) {
         return NODE_DC_SERVICE;
     }
     count(&dc->counters.transfers);
@@ -92,14 +95,14 @@ unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
     bool trigger = false;
     for (unsigned i = 0u; i < LANDD_DC_N_INPUTS; i++) {
         const landd_dc_input_t *b = &landd_dc_inputs[i];
-        if (b->rx_type != t.type) {
+        if (b->rx_type != t->type) {
             continue;
         }
-        if ((b->source_node != 0u) && (b->source_node != t.source)) {
+        if ((b->source_node != 0u) && (b->source_node != t->source)) {
             count(&dc->counters.other_source);
             continue;
         }
-        if (write_sample(dc, n, b, &t) && ((int)b->group == step_group)) {
+        if (write_sample(dc, n, b, t) && ((int)b->group == step_group)) {
             trigger = true;
         }
     }

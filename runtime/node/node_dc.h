@@ -85,7 +85,7 @@ typedef struct {
     uint8_t node_id;
 #if LANDD_HAS_DRONECAN
     dronecan_rx_t rx;
-    dronecan_transfer_t request;   /* valid after NODE_DC_SERVICE until the next frame */
+    dronecan_transfer_t request;   /* the last whole transfer: after NODE_DC_SERVICE, the request, until the next frame */
 #endif
     node_dc_port_t hooks;
     uint8_t tid_land_state;        /* the next transfer ID of each message the node sends */

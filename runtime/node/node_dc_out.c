@@ -24,11 +24,20 @@ size_t node_dc_split(const dronecan_id_t *id, uint8_t transfer_id, uint16_t crc_
     return k;
 }
 
-static size_t message(const node_dc_t *dc, uint16_t type_id, uint8_t priority, uint8_t *tid, uint16_t seed,
-                      const uint8_t *payload, size_t len, uint64_t t_us, node_frame_t *frames, size_t max)
+/* A message type the node sends. */
+typedef struct {
+    uint16_t type_id;
+    uint16_t crc_seed;
+    uint8_t priority;
+} tx_type_t;
+
+static const tx_type_t status_tx = {NODE_DC_STATUS_TYPE_ID, NODE_DC_STATUS_CRC_SEED, NODE_DC_STATUS_PRIORITY};
+
+static size_t message(const node_dc_t *dc, const tx_type_t *ty, uint8_t *tid, const uint8_t *payload, size_t len,
+                      uint64_t t_us, node_frame_t *frames, size_t max)
 {
-    const dronecan_id_t id = {.priority = priority, .type_id = type_id, .source = dc->node_id};
-    const size_t k = node_dc_split(&id, *tid, seed, payload, len, t_us, frames, max);
+    const dronecan_id_t id = {.priority = ty->priority, .type_id = ty->type_id, .source = dc->node_id};
+    const size_t k = node_dc_split(&id, *tid, ty->crc_seed, payload, len, t_us, frames, max);
     if (k > 0u) {
         /* Per type, whether or not the port then gets it out: a receiver sees a gap, not a repeat. */
         *tid = (uint8_t)((*tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
@@ -36,12 +45,24 @@ static size_t message(const node_dc_t *dc, uint16_t type_id, uint8_t priority, u
     return k;
 }
 
+#if defined(LANDD_FRAME_LAND_STATE) && defined(LANDD_DC_OUT_LAND_STATE_TYPE_ID)
+static const tx_type_t land_state_tx = {LANDD_DC_OUT_LAND_STATE_TYPE_ID, LANDD_DC_OUT_LAND_STATE_CRC_SEED,
+                                        LANDD_DC_OUT_LAND_STATE_PRIORITY};
+#endif
+#if defined(LANDD_FRAME_DISARM) && defined(LANDD_DC_OUT_DISARM_TYPE_ID)
+static const tx_type_t disarm_tx = {LANDD_DC_OUT_DISARM_TYPE_ID, LANDD_DC_OUT_DISARM_CRC_SEED,
+                                    LANDD_DC_OUT_DISARM_PRIORITY};
+#endif
+
 size_t node_dc_output(node_dc_t *dc, const node_t *n, unsigned frame, node_frame_t *frames, size_t max)
 {
     if (!dc->on) {
         return 0u;
     }
-    const uint64_t t_us = n->last_step_us;
+    uint8_t buf[LANDD_DC_TX_PAYLOAD_MAX];
+    size_t len = 0u;
+    const tx_type_t *ty = NULL;
+    uint8_t *tid = NULL;
 #if defined(LANDD_FRAME_LAND_STATE) && defined(LANDD_DC_OUT_LAND_STATE_TYPE_ID)
     if (frame == (unsigned)LANDD_FRAME_LAND_STATE) {
         const uint32_t s = n->out.states;
@@ -55,22 +76,21 @@ size_t node_dc_output(node_dc_t *dc, const node_t *n, unsigned frame, node_frame
         m.conditions = (uint16_t)n->out.conditions;
         m.lost_groups = (uint16_t)n->counters.lost_groups;
         m.disarm_waits = (uint16_t)n->disarm_waits;
-        uint8_t buf[LANDD_DC_OUT_LAND_STATE_MAX_BYTES];
-        const size_t len = landd_dc_encode_land_state(&m, buf);
-        return message(dc, LANDD_DC_OUT_LAND_STATE_TYPE_ID, LANDD_DC_OUT_LAND_STATE_PRIORITY, &dc->tid_land_state,
-                       LANDD_DC_OUT_LAND_STATE_CRC_SEED, buf, len, t_us, frames, max);
+        len = landd_dc_encode_land_state(&m, buf);
+        ty = &land_state_tx;
+        tid = &dc->tid_land_state;
     }
 #endif
 #if defined(LANDD_FRAME_DISARM) && defined(LANDD_DC_OUT_DISARM_TYPE_ID)
     if (frame == (unsigned)LANDD_FRAME_DISARM) {
         const landd_dc_disarm_t m = {.reason = 1u}; /* REASON_LANDED: the only one */
-        uint8_t buf[LANDD_DC_OUT_DISARM_MAX_BYTES];
-        const size_t len = landd_dc_encode_disarm(&m, buf);
-        return message(dc, LANDD_DC_OUT_DISARM_TYPE_ID, LANDD_DC_OUT_DISARM_PRIORITY, &dc->tid_disarm,
-                       LANDD_DC_OUT_DISARM_CRC_SEED, buf, len, t_us, frames, max);
+        len = landd_dc_encode_disarm(&m, buf);
+        ty = &disarm_tx;
+        tid = &dc->tid_disarm;
     }
 #endif
-    return 0u;
+    /* One send for whichever message goes with the frame (none for the others). */
+    return (ty == NULL) ? 0u : message(dc, ty, tid, buf, len, n->last_step_us, frames, max);
 }
 
 void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_STATUS_BYTES])
@@ -108,8 +128,7 @@ size_t node_dc_status(node_dc_t *dc, const node_t *n, uint64_t t_us, node_frame_
     dc->status_started = true;
     uint8_t p[NODE_DC_STATUS_BYTES];
     node_dc_status_payload(n, t_us, p);
-    return message(dc, NODE_DC_STATUS_TYPE_ID, NODE_DC_STATUS_PRIORITY, &dc->tid_status, NODE_DC_STATUS_CRC_SEED, p,
-                   sizeof(p), t_us, frames, max);
+    return message(dc, &status_tx, &dc->tid_status, p, sizeof(p), t_us, frames, max);
 }
 #else
 typedef int node_dc_out_absent_t; /* ISO C wants a translation unit not empty */
