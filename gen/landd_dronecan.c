@@ -57,18 +57,6 @@ static bool landd_dc_get(const uint8_t *p, size_t end, size_t *bit, unsigned n, 
     return true;
 }
 
-/* Writes an n-bit scalar (1..LANDD_DC_MAX_SCALAR_BITS) at *bit into a zeroed buffer, advancing it. */
-static void landd_dc_put(uint8_t *p, size_t *bit, unsigned n, landd_dc_raw_t v)
-{
-    for (unsigned k = 0u; k < n; k++) {
-        if (((v >> landd_dc_value_bit(n, k)) & 1u) != 0u) {
-            const size_t b = *bit + k;
-            const uint8_t mask = (uint8_t)(0x80u >> (unsigned)(b & 7u));
-            p[b >> 3u] = (uint8_t)(p[b >> 3u] | mask);
-        }
-    }
-    *bit += n;
-}
 
 static landd_dc_int_t landd_dc_signed(landd_dc_raw_t raw, unsigned n)
 {
@@ -332,19 +320,35 @@ const landd_dc_input_t landd_dc_inputs[LANDD_DC_N_INPUTS] = {
 /* outputs.land_state: landd.LandState */
 size_t landd_dc_encode_land_state(const landd_dc_land_state_t *m, uint8_t buf[LANDD_DC_OUT_LAND_STATE_MAX_BYTES])
 {
-    size_t bit = 0u;
     (void)memset(buf, 0, LANDD_DC_OUT_LAND_STATE_MAX_BYTES);
-    landd_dc_put(buf, &bit, 1u, m->ground_contact ? 1u : 0u);
-    landd_dc_put(buf, &bit, 1u, m->maybe_landed ? 1u : 0u);
-    landd_dc_put(buf, &bit, 1u, m->landed ? 1u : 0u);
-    landd_dc_put(buf, &bit, 1u, m->freefall ? 1u : 0u);
-    landd_dc_put(buf, &bit, 1u, m->in_ground_effect ? 1u : 0u);
-    landd_dc_put(buf, &bit, 1u, m->disarm_request ? 1u : 0u);
-    bit += 2u;
-    landd_dc_put(buf, &bit, 16u, (landd_dc_raw_t)m->conditions);
-    landd_dc_put(buf, &bit, 16u, (landd_dc_raw_t)m->lost_groups);
-    landd_dc_put(buf, &bit, 16u, (landd_dc_raw_t)m->disarm_waits);
-    return (bit + 7u) / 8u;
+    /* ground_contact: bits 0..0, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((m->ground_contact ? 1u : 0u)) & 1u) << 7u));
+    /* maybe_landed: bits 1..1, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((m->maybe_landed ? 1u : 0u)) & 1u) << 6u));
+    /* landed: bits 2..2, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((m->landed ? 1u : 0u)) & 1u) << 5u));
+    /* freefall: bits 3..3, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((m->freefall ? 1u : 0u)) & 1u) << 4u));
+    /* in_ground_effect: bits 4..4, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((m->in_ground_effect ? 1u : 0u)) & 1u) << 3u));
+    /* disarm_request: bits 5..5, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((m->disarm_request ? 1u : 0u)) & 1u) << 2u));
+    { /* conditions: bytes 1..2, least significant first */
+        const landd_dc_raw_t v = (landd_dc_raw_t)m->conditions;
+        buf[1] = (uint8_t)(v >> 0u);
+        buf[2] = (uint8_t)(v >> 8u);
+    }
+    { /* lost_groups: bytes 3..4, least significant first */
+        const landd_dc_raw_t v = (landd_dc_raw_t)m->lost_groups;
+        buf[3] = (uint8_t)(v >> 0u);
+        buf[4] = (uint8_t)(v >> 8u);
+    }
+    { /* disarm_waits: bytes 5..6, least significant first */
+        const landd_dc_raw_t v = (landd_dc_raw_t)m->disarm_waits;
+        buf[5] = (uint8_t)(v >> 0u);
+        buf[6] = (uint8_t)(v >> 8u);
+    }
+    return 7u;
 }
 
 landd_dc_status_t landd_dc_decode_land_state(const uint8_t *payload, size_t len, landd_dc_land_state_t *m)
@@ -396,10 +400,10 @@ landd_dc_status_t landd_dc_decode_land_state(const uint8_t *payload, size_t len,
 /* outputs.disarm: landd.DisarmRequest */
 size_t landd_dc_encode_disarm(const landd_dc_disarm_t *m, uint8_t buf[LANDD_DC_OUT_DISARM_MAX_BYTES])
 {
-    size_t bit = 0u;
     (void)memset(buf, 0, LANDD_DC_OUT_DISARM_MAX_BYTES);
-    landd_dc_put(buf, &bit, 8u, (landd_dc_raw_t)m->reason);
-    return (bit + 7u) / 8u;
+    /* reason: bits 0..7, within byte 0 */
+    buf[0] = (uint8_t)(buf[0] | (uint8_t)((((landd_dc_raw_t)m->reason) & 255u) << 0u));
+    return 1u;
 }
 
 landd_dc_status_t landd_dc_decode_disarm(const uint8_t *payload, size_t len, landd_dc_disarm_t *m)

@@ -117,6 +117,8 @@ class OutField:
     saturated: bool
     source: str
     void: bool = False
+    at: int = 0          # bit offset: every output field's is fixed
+    fast: str = ""       # "byte": within one byte; "bytes": whole bytes from a byte boundary; "": landd_dc_put
 
 
 @dataclass
@@ -800,6 +802,12 @@ class _Loader:
                                    f.type.cast_mode == _dsdl().PrimitiveType.CAST_MODE_SATURATED, src))
         if not ok or tid is None:
             return None
+        at = 0
+        for f in fields:
+            f.at = at
+            if not f.void:
+                f.fast = "byte" if at % 8 + f.bits <= 8 else ("bytes" if at % 8 == 0 and f.bits % 8 == 0 else "")
+            at += f.bits
         return OutputBinding(name, t.full_name, tid, t.get_data_type_signature(),
                              crc_seed(t.get_data_type_signature()), -(-t.get_max_bitlen() // 8), prio, fields, b.where)
 
@@ -954,7 +962,8 @@ def _widths(dc):
 
 def template_context(dc):
     raw_bits, int_bits = _widths(dc)
-    return dict(dc=dc, frames_for=frames_for, c_name=c_name, raw_bits=raw_bits, int_bits=int_bits)
+    need_put = any(not f.void and not f.fast for o in dc.outputs for f in o.fields)
+    return dict(dc=dc, frames_for=frames_for, c_name=c_name, raw_bits=raw_bits, int_bits=int_bits, need_put=need_put)
 
 
 # --- the Wireshark dissector (generator/templates/landd_dronecan.lua.j2) ------------------
