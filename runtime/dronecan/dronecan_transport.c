@@ -150,22 +150,6 @@ static dronecan_rx_result_t reject(uint32_t *counter)
     return DRONECAN_RX_REJECTED;
 }
 
-static void fill(dronecan_transfer_t *out, uint64_t now_us, const dronecan_id_t *id, uint8_t type, uint8_t tid,
-                 const uint8_t *payload, uint16_t len)
-{
-    out->time_us = now_us;
-    out->payload = payload;
-    out->len = len;
-    out->type_id = id->type_id;
-    out->type = type;
-    out->source = id->source;
-    out->destination = id->destination;
-    out->priority = id->priority;
-    out->transfer_id = tid;
-    out->service = id->service;
-    out->request = id->request;
-}
-
 dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint32_t can_id, bool extended,
                                        const uint8_t *data, uint8_t len, dronecan_transfer_t *out)
 {
@@ -290,7 +274,12 @@ dronecan_rx_result_t dronecan_rx_frame(dronecan_rx_t *rx, uint64_t now_us, uint3
         payload = s->payload;
         size = s->len;
     }
-    fill(out, now_us, &id, type, tid, payload, size);
+    out->time_us = now_us;
+    out->payload = payload;
+    out->len = size;
+    out->type = type;
+    out->transfer_id = tid;
+    out->id = id;
     rx->accepted++;
     return DRONECAN_RX_TRANSFER;
 }

@@ -113,14 +113,9 @@ typedef struct {
     uint64_t time_us;             /* the last frame's */
     const uint8_t *payload;
     uint16_t len;
-    uint16_t type_id;
     uint8_t type;                 /* index into the type table */
-    uint8_t source;
-    uint8_t destination;
-    uint8_t priority;
     uint8_t transfer_id;
-    bool service;
-    bool request;
+    dronecan_id_t id;             /* the last frame's identifier: type ID, source, service, ... */
 } dronecan_transfer_t;
 
 typedef struct {

@@ -87,7 +87,7 @@ unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
     if (dronecan_rx_frame(&dc->rx, f->t_us, f->id, true, f->data, f->len, &dc->request) != DRONECAN_RX_TRANSFER) {
         return 0u;
     }
-    if (t->service) {
+    if (t->id.service) {
         return NODE_DC_SERVICE;
     }
     count(&dc->counters.transfers);
@@ -98,7 +98,7 @@ unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
         if (b->rx_type != t->type) {
             continue;
         }
-        if ((b->source_node != 0u) && (b->source_node != t->source)) {
+        if ((b->source_node != 0u) && (b->source_node != t->id.source)) {
             count(&dc->counters.other_source);
             continue;
         }

@@ -2,6 +2,7 @@
 #include "node_dc.h"
 
 #if LANDD_HAS_DRONECAN
+#include <limits.h>
 #include <string.h>
 
 #define STATUS_UPTIME_BYTES 4u
@@ -32,19 +33,6 @@ typedef struct {
 } tx_type_t;
 
 static const tx_type_t status_tx = {NODE_DC_STATUS_TYPE_ID, NODE_DC_STATUS_CRC_SEED, NODE_DC_STATUS_PRIORITY};
-
-static size_t message(const node_dc_t *dc, const tx_type_t *ty, uint8_t *tid, const uint8_t *payload, size_t len,
-                      uint64_t t_us, node_frame_t *frames, size_t max)
-{
-    const dronecan_id_t id = {.priority = ty->priority, .type_id = ty->type_id, .source = dc->node_id};
-    const size_t k = node_dc_split(&id, *tid, ty->crc_seed, payload, len, t_us, frames, max);
-    if (k > 0u) {
-        /* Per type, whether or not the port then gets it out: a receiver sees a gap, not a repeat. */
-        *tid = (uint8_t)((*tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
-    }
-    return k;
-}
-
 #if defined(LANDD_FRAME_LAND_STATE) && defined(LANDD_DC_OUT_LAND_STATE_TYPE_ID)
 static const tx_type_t land_state_tx = {LANDD_DC_OUT_LAND_STATE_TYPE_ID, LANDD_DC_OUT_LAND_STATE_CRC_SEED,
                                         LANDD_DC_OUT_LAND_STATE_PRIORITY};
@@ -54,15 +42,47 @@ static const tx_type_t disarm_tx = {LANDD_DC_OUT_DISARM_TYPE_ID, LANDD_DC_OUT_DI
                                     LANDD_DC_OUT_DISARM_PRIORITY};
 #endif
 
-size_t node_dc_output(node_dc_t *dc, const node_t *n, unsigned frame, node_frame_t *frames, size_t max)
+/* NodeStatus among the classic output frames' indexes: no frame has this one. */
+#define OUT_STATUS UINT_MAX
+#define OUT_PAYLOAD_MAX \
+    ((LANDD_DC_TX_PAYLOAD_MAX > NODE_DC_STATUS_BYTES) ? LANDD_DC_TX_PAYLOAD_MAX : NODE_DC_STATUS_BYTES)
+
+void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_STATUS_BYTES])
 {
-    if (!dc->on) {
-        return 0u;
+    const uint32_t uptime = (uint32_t)((t_us >= n->start_us) ? ((t_us - n->start_us) / 1000000u) : 0u);
+    uint8_t health = NODE_DC_HEALTH_OK;
+    if (n->waits_checked && (n->disarm_waits != 0u)) {
+        health = NODE_DC_HEALTH_ERROR; /* a required group never came: auto-disarm is off */
+    } else if ((n->counters.lost_groups & LANDD_REQUIRED_GROUPS) != 0u) {
+        health = NODE_DC_HEALTH_WARNING;
+    } else {
+        /* every required group fresh */
     }
-    uint8_t buf[LANDD_DC_TX_PAYLOAD_MAX];
+    for (unsigned i = 0u; i < STATUS_UPTIME_BYTES; i++) {
+        out[i] = (uint8_t)(uptime >> (8u * i));
+    }
+    /* health in bits 7-6; mode OPERATIONAL is 0 (bits 5-3) and sub_mode 0 (bits 2-0) */
+    out[4] = (uint8_t)(health << STATUS_HEALTH_SHIFT);
+    const uint16_t vendor = (uint16_t)n->counters.lost_groups;
+    out[5] = (uint8_t)(vendor & 0xFFu);
+    out[6] = (uint8_t)(vendor >> 8u);
+}
+
+/* The message that goes with `frame` (a classic output frame's index, or OUT_STATUS) as of
+ * t_us, split into frames with the next transfer ID of its type: one send path for all. */
+static size_t message(node_dc_t *dc, const node_t *n, unsigned frame, uint64_t t_us, node_frame_t *frames,
+                      size_t max)
+{
+    uint8_t buf[OUT_PAYLOAD_MAX];
     size_t len = 0u;
     const tx_type_t *ty = NULL;
     uint8_t *tid = NULL;
+    if (frame == OUT_STATUS) {
+        node_dc_status_payload(n, t_us, buf);
+        len = NODE_DC_STATUS_BYTES;
+        ty = &status_tx;
+        tid = &dc->tid_status;
+    }
 #if defined(LANDD_FRAME_LAND_STATE) && defined(LANDD_DC_OUT_LAND_STATE_TYPE_ID)
     if (frame == (unsigned)LANDD_FRAME_LAND_STATE) {
         const uint32_t s = n->out.states;
@@ -89,29 +109,24 @@ size_t node_dc_output(node_dc_t *dc, const node_t *n, unsigned frame, node_frame
         tid = &dc->tid_disarm;
     }
 #endif
-    /* One send for whichever message goes with the frame (none for the others). */
-    return (ty == NULL) ? 0u : message(dc, ty, tid, buf, len, n->last_step_us, frames, max);
+    if (ty == NULL) {
+        return 0u; /* a frame with no DroneCAN twin */
+    }
+    const dronecan_id_t id = {.priority = ty->priority, .type_id = ty->type_id, .source = dc->node_id};
+    const size_t k = node_dc_split(&id, *tid, ty->crc_seed, buf, len, t_us, frames, max);
+    if (k > 0u) {
+        /* Per type, whether or not the port then gets it out: a receiver sees a gap, not a repeat. */
+        *tid = (uint8_t)((*tid + 1u) % DRONECAN_TRANSFER_ID_MODULO);
+    }
+    return k;
 }
 
-void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_STATUS_BYTES])
+size_t node_dc_output(node_dc_t *dc, const node_t *n, unsigned frame, node_frame_t *frames, size_t max)
 {
-    const uint32_t uptime = (uint32_t)((t_us >= n->start_us) ? ((t_us - n->start_us) / 1000000u) : 0u);
-    uint8_t health = NODE_DC_HEALTH_OK;
-    if (n->waits_checked && (n->disarm_waits != 0u)) {
-        health = NODE_DC_HEALTH_ERROR; /* a required group never came: auto-disarm is off */
-    } else if ((n->counters.lost_groups & LANDD_REQUIRED_GROUPS) != 0u) {
-        health = NODE_DC_HEALTH_WARNING;
-    } else {
-        /* every required group fresh */
+    if (!dc->on || (frame == OUT_STATUS)) {
+        return 0u;
     }
-    for (unsigned i = 0u; i < STATUS_UPTIME_BYTES; i++) {
-        out[i] = (uint8_t)(uptime >> (8u * i));
-    }
-    /* health in bits 7-6; mode OPERATIONAL is 0 (bits 5-3) and sub_mode 0 (bits 2-0) */
-    out[4] = (uint8_t)(health << STATUS_HEALTH_SHIFT);
-    const uint16_t vendor = (uint16_t)n->counters.lost_groups;
-    out[5] = (uint8_t)(vendor & 0xFFu);
-    out[6] = (uint8_t)(vendor >> 8u);
+    return message(dc, n, frame, n->last_step_us, frames, max);
 }
 
 size_t node_dc_status(node_dc_t *dc, const node_t *n, uint64_t t_us, node_frame_t *frames, size_t max)
@@ -126,9 +141,7 @@ size_t node_dc_status(node_dc_t *dc, const node_t *n, uint64_t t_us, node_frame_
     }
     dc->status_due_us = next;
     dc->status_started = true;
-    uint8_t p[NODE_DC_STATUS_BYTES];
-    node_dc_status_payload(n, t_us, p);
-    return message(dc, &status_tx, &dc->tid_status, p, sizeof(p), t_us, frames, max);
+    return message(dc, n, OUT_STATUS, t_us, frames, max);
 }
 #else
 typedef int node_dc_out_absent_t; /* ISO C wants a translation unit not empty */

@@ -40,27 +40,10 @@ static void svc_count(uint32_t *c)
     }
 }
 
-/* The response goes with the request's type: its seed from the service table, which the
- * transport's session type indexes past the message types (dronecan_rx_services). */
-static void respond(node_loop_t *l, const dronecan_transfer_t *t, const uint8_t *p, size_t len)
+/* Each handler writes its response into p (NODE_DC_RESPONSE_MAX bytes, zeroed) and returns
+ * its length, 0 for none (a malformed request, counted). */
+static size_t get_node_info(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
 {
-    const dronecan_id_t id = {.priority = t->priority, .type_id = t->type_id, .service = true, .request = false,
-                              .source = l->dc.node_id, .destination = t->source};
-    const uint16_t seed = node_dc_services[(unsigned)t->type - (unsigned)l->dc.rx.n_types].crc_seed;
-    node_frame_t frames[NODE_DC_TX_FRAMES_MAX];
-    const size_t k = node_dc_split(&id, t->transfer_id, seed, p, len, t->time_us, frames, NODE_DC_TX_FRAMES_MAX);
-    for (size_t i = 0u; i < k; i++) {
-        if (l->port->send(l->port->ctx, &frames[i]) != 0) {
-            node_bus_error(&l->node);
-            break; /* the rest of a transfer is worthless without this frame */
-        }
-    }
-}
-
-static void get_node_info(node_loop_t *l, const dronecan_transfer_t *t)
-{
-    uint8_t p[NODE_DC_RESPONSE_MAX];
-    (void)memset(p, 0, sizeof(p));
     size_t k = 0u;
     node_dc_status_payload(&l->node, t->time_us, &p[k]);
     k += NODE_DC_STATUS_BYTES;
@@ -75,8 +58,7 @@ static void get_node_info(node_loop_t *l, const dronecan_transfer_t *t)
     k += 1u; /* certificate_of_authenticity: none (its length prefix 0) */
     const size_t name_len = sizeof(NODE_DC_NAME) - 1u;
     (void)memcpy(&p[k], NODE_DC_NAME, name_len); /* the tail array: no length prefix */
-    k += name_len;
-    respond(l, t, p, k);
+    return k + name_len;
 }
 
 /* 32-bit words only: the M4 has no 64-bit registers, and every value here fits. */
@@ -140,7 +122,7 @@ static size_t put_value(uint8_t *p, uint8_t type, float v)
     p[0] = VALUE_INTEGER;
     const int32_t i = int32_of_float(v);
     put_le32(&p[1], (uint32_t)i);
-    put_le32(&p[1u + U32_BYTES], (i < 0) ? SIGN_WORD : 0u);
+    (void)memset(&p[1u + U32_BYTES], (i < 0) ? (int)UINT8_MAX : 0, U32_BYTES); /* the sign extension */
     return 1u + INT64_BYTES;
 }
 
@@ -158,20 +140,18 @@ static int find_param_name(const uint8_t *name, size_t len)
 /* The bytes each Value tag's value takes (a string's: its length prefix, counted apart). */
 static const uint8_t value_bytes[VALUE_STRING + 1u] = {0u, INT64_BYTES, F32_BYTES, 1u, 1u};
 
-static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
+#define GET_SET_VALUES 4u /* value, default, max, min */
+
+static size_t get_set(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
 {
     const uint8_t *q = t->payload;
-    if (t->len < 2u) {
-        svc_count(&l->dc.counters.bad_requests);
-        return;
-    }
     unsigned index = (unsigned)q[0] | ((unsigned)(q[1] >> GET_SET_TAG_SHIFT) << 8u);
     index &= GET_SET_INDEX_MASK;
     const uint8_t tag = (uint8_t)(q[1] & GET_SET_TAG_MASK);
     const size_t k = 2u;
     if (tag > VALUE_STRING) {
         svc_count(&l->dc.counters.bad_requests); /* tags 5..7 do not exist */
-        return;
+        return 0u;
     }
     size_t need = value_bytes[tag];
     if ((tag == VALUE_STRING) && (t->len > k)) {
@@ -179,7 +159,7 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     }
     if ((size_t)t->len < (k + need)) {
         svc_count(&l->dc.counters.bad_requests);
-        return;
+        return 0u;
     }
     bool have = true;
     float value = 0.0f;
@@ -200,11 +180,8 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     } else {
         found = (index < (unsigned)landd_spec.n_params) ? (int)index : -1;
     }
-    uint8_t p[NODE_DC_RESPONSE_MAX];
-    (void)memset(p, 0, sizeof(p));
     if (found < 0) {
-        respond(l, t, p, 4u); /* value, default, max, min empty (tag 0); no name: not found */
-        return;
+        return GET_SET_VALUES; /* value, default, max, min empty (tag 0); no name: not found */
     }
     const unsigned i = (unsigned)found;
     if (have) {
@@ -212,9 +189,9 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
         (void)node_loop_param_set(l, i, value, t->time_us);
     }
     const landd_param_info_t *pi = &landd_spec.params[i];
-    const float values[4] = {landd_get_param(l->node.det, i), pi->def, pi->max, pi->min};
+    const float values[GET_SET_VALUES] = {landd_get_param(l->node.det, i), pi->def, pi->max, pi->min};
     size_t n = 0u;
-    for (unsigned v = 0u; v < 4u; v++) {
+    for (unsigned v = 0u; v < GET_SET_VALUES; v++) {
         n += put_value(&p[n], pi->type, values[v]);
     }
     /* A build without names (LANDD_NO_NAMES) answers by index only, with no name. */
@@ -225,47 +202,38 @@ static void get_set(node_loop_t *l, const dronecan_transfer_t *t)
     if (pn > 0u) {
         (void)memcpy(&p[n], pi->name, pn);
     }
-    respond(l, t, p, n + pn);
+    return n + pn;
 }
 
-static void execute_opcode(node_loop_t *l, const dronecan_transfer_t *t)
+static size_t execute_opcode(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
 {
-    if (t->len < 1u) {
-        svc_count(&l->dc.counters.bad_requests);
-        return;
-    }
     const uint8_t op = t->payload[0];
     /* an opcode DSDL does not define: not done */
     const bool ok = (op <= OPCODE_ERASE) && node_loop_store_save(l, op == OPCODE_ERASE);
-    uint8_t p[OPCODE_RESPONSE_BYTES];
-    (void)memset(p, 0, sizeof(p));
-    p[6] = ok ? BOOL_TOP : 0u;
-    respond(l, t, p, sizeof(p));
+    p[OPCODE_RESPONSE_BYTES - 1u] = ok ? BOOL_TOP : 0u;
+    return OPCODE_RESPONSE_BYTES;
 }
 
 /* The magic number's 40 bits as a word and a byte, split at compile time. */
 #define RESTART_MAGIC_LO ((uint32_t)(NODE_DC_RESTART_MAGIC & 0xFFFFFFFFu))
 #define RESTART_MAGIC_HI ((uint8_t)(NODE_DC_RESTART_MAGIC >> 32u))
 
-static void restart_node(node_loop_t *l, const dronecan_transfer_t *t)
+/* Granted (ok set) or not; a granted restart runs after the response went out. */
+static size_t restart_node(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
 {
-    if (t->len < RESTART_REQUEST_BYTES) {
-        svc_count(&l->dc.counters.bad_requests);
-        return;
-    }
     const bool ok = (get_le32(t->payload) == RESTART_MAGIC_LO) && (t->payload[U32_BYTES] == RESTART_MAGIC_HI) &&
                     param_proto_disarmed(&l->node.in, t->time_us) && (l->dc.hooks.restart != NULL);
-    const uint8_t p[1] = {ok ? BOOL_TOP : 0u};
-    respond(l, t, p, sizeof(p));
-    if (ok) {
-        (void)l->dc.hooks.restart(l->dc.hooks.ctx);
-    }
+    p[0] = ok ? BOOL_TOP : 0u;
+    return 1u;
 }
 
-typedef void (*serve_fn)(node_loop_t *l, const dronecan_transfer_t *t);
+typedef size_t (*serve_fn)(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p);
 
-/* In node_dc_services' order: the transport's session type picks the handler. */
+/* In node_dc_services' order, which the transport's session type indexes: the handlers, and
+ * the shortest request each reads (a shorter one is counted in bad_requests, unanswered). */
+#define SERVICE_RESTART 1u
 static const serve_fn handlers[NODE_DC_N_SERVICES] = {get_node_info, restart_node, execute_opcode, get_set};
+static const uint8_t min_request[NODE_DC_N_SERVICES] = {0u, RESTART_REQUEST_BYTES, 1u, 2u};
 
 void node_dc_serve(node_loop_t *l)
 {
@@ -275,8 +243,35 @@ void node_dc_serve(node_loop_t *l)
     }
     svc_count(&l->dc.counters.requests);
     const unsigned k = (unsigned)t->type - (unsigned)l->dc.rx.n_types;
-    if (k < NODE_DC_N_SERVICES) { /* the transport takes only the types above */
-        handlers[k](l, t);
+    if (k >= NODE_DC_N_SERVICES) {
+        return; /* the transport takes only the types above */
+    }
+    if (t->len < min_request[k]) {
+        svc_count(&l->dc.counters.bad_requests);
+        return;
+    }
+    uint8_t p[NODE_DC_RESPONSE_MAX];
+    (void)memset(p, 0, sizeof(p));
+    const size_t len = handlers[k](l, t, p);
+    if (len == 0u) {
+        return;
+    }
+    /* The response goes back with the request's priority and transfer ID. */
+    dronecan_id_t id = t->id;
+    id.request = false;
+    id.destination = t->id.source;
+    id.source = l->dc.node_id;
+    node_frame_t frames[NODE_DC_TX_FRAMES_MAX];
+    const size_t nf = node_dc_split(&id, t->transfer_id, node_dc_services[k].crc_seed, p, len, t->time_us, frames,
+                                    NODE_DC_TX_FRAMES_MAX);
+    for (size_t i = 0u; i < nf; i++) {
+        if (l->port->send(l->port->ctx, &frames[i]) != 0) {
+            node_bus_error(&l->node);
+            break; /* the rest of a transfer is worthless without this frame */
+        }
+    }
+    if ((k == SERVICE_RESTART) && (p[0] == BOOL_TOP)) {
+        (void)l->dc.hooks.restart(l->dc.hooks.ctx); /* granted: its response is out */
     }
 }
 #else

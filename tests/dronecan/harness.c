@@ -141,7 +141,7 @@ static void rx_frame(char *line, uint64_t now)
     const size_t n = unhex(strtok_r(NULL, " \n", &save), d, sizeof d);
     dronecan_transfer_t t;
     if (dronecan_rx_frame(&rx, now, id, true, d, (uint8_t)n, &t) == DRONECAN_RX_TRANSFER) {
-        printf("T %u %u %u ", t.type_id, t.source, t.transfer_id);
+        printf("T %u %u %u ", t.id.type_id, t.id.source, t.transfer_id);
         puthex(t.payload, t.len);
         putchar('\n');
     }

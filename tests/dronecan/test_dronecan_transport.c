@@ -120,9 +120,9 @@ static void test_single_frame(void **state)
     assert_int_equal(feed(1u, &f[0]), DRONECAN_RX_TRANSFER);
     assert_int_equal(got.len, 1u);
     assert_int_equal(got.payload[0], 255u);
-    assert_int_equal(got.source, 7u);
+    assert_int_equal(got.id.source, 7u);
     assert_int_equal(got.transfer_id, 3u);
-    assert_int_equal(got.type_id, ARMING);
+    assert_int_equal(got.id.type_id, ARMING);
     assert_int_equal(total_rejected(), 0u);
 }
 
@@ -279,7 +279,7 @@ static void test_interleaved_sources(void **state)
     for (size_t i = 0u; i < n; i++) {
         for (unsigned s = 0u; s < SOURCES; s++) {
             if (feed(i * 10u + s, &f[s][i]) == DRONECAN_RX_TRANSFER) {
-                const unsigned from = got.source - 10u;
+                const unsigned from = got.id.source - 10u;
                 assert_true(from < SOURCES);
                 assert_memory_equal(got.payload, p[from], sizeof p[from]);
                 done[from]++;
@@ -307,7 +307,7 @@ static void test_interleaved_types(void **state)
         assert_int_equal(r, i + 1u == n ? DRONECAN_RX_TRANSFER : DRONECAN_RX_NONE);
         if (i == 1u) {
             assert_int_equal(feed(i * 2u + 1u, &a[0]), DRONECAN_RX_TRANSFER);
-            assert_int_equal(got.type_id, ARMING);
+            assert_int_equal(got.id.type_id, ARMING);
         }
     }
     assert_memory_equal(got.payload, p, sizeof p);
@@ -383,9 +383,9 @@ static void test_service_table(void **state)
         assert_int_equal(feed(1u, &f[i]), DRONECAN_RX_NONE);
     }
     assert_int_equal(feed(1u, &f[n - 1u]), DRONECAN_RX_TRANSFER);
-    assert_true(got.service && got.request);
-    assert_int_equal(got.type_id, 11u);
-    assert_int_equal(got.source, 5u);
+    assert_true(got.id.service && got.id.request);
+    assert_int_equal(got.id.type_id, 11u);
+    assert_int_equal(got.id.source, 5u);
     assert_int_equal(got.transfer_id, 7u);
     assert_int_equal(got.len, sizeof p);
     assert_memory_equal(got.payload, p, sizeof p);
@@ -471,7 +471,7 @@ static void test_session_pool(void **state)
     assert_int_equal(rx.rejected.no_session, 1u);
     /* once the others are stale, the newcomer takes one */
     assert_int_equal(feed_all(3u + LANDD_DC_TRANSFER_TIMEOUT_US, f, n), 1u);
-    assert_int_equal(got.source, 100u);
+    assert_int_equal(got.id.source, 100u);
     assert_int_equal(total_rejected(), 1u);
 }
 
