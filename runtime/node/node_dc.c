@@ -87,7 +87,7 @@ unsigned node_dc_frame(node_dc_t *dc, node_t *n, const node_frame_t *f)
     if (dronecan_rx_frame(&dc->rx, f->t_us, f->id, true, f->data, f->len, &dc->request) != DRONECAN_RX_TRANSFER) {
         return 0u;
     }
-    if (t->id.service) {
+    if (t->id.service == true) {
         return NODE_DC_SERVICE;
     }
     count(&dc->counters.transfers);

@@ -32,20 +32,13 @@ typedef struct {
     uint8_t priority;
 } tx_type_t;
 
-static const tx_type_t status_tx = {NODE_DC_STATUS_TYPE_ID, NODE_DC_STATUS_CRC_SEED, NODE_DC_STATUS_PRIORITY};
-#if defined(LANDD_FRAME_LAND_STATE) && defined(LANDD_DC_OUT_LAND_STATE_TYPE_ID)
-static const tx_type_t land_state_tx = {LANDD_DC_OUT_LAND_STATE_TYPE_ID, LANDD_DC_OUT_LAND_STATE_CRC_SEED,
-                                        LANDD_DC_OUT_LAND_STATE_PRIORITY};
-#endif
-#if defined(LANDD_FRAME_DISARM) && defined(LANDD_DC_OUT_DISARM_TYPE_ID)
-static const tx_type_t disarm_tx = {LANDD_DC_OUT_DISARM_TYPE_ID, LANDD_DC_OUT_DISARM_CRC_SEED,
-                                    LANDD_DC_OUT_DISARM_PRIORITY};
-#endif
-
 /* NodeStatus among the classic output frames' indexes: no frame has this one. */
 #define OUT_STATUS UINT_MAX
-#define OUT_PAYLOAD_MAX \
-    ((LANDD_DC_TX_PAYLOAD_MAX > NODE_DC_STATUS_BYTES) ? LANDD_DC_TX_PAYLOAD_MAX : NODE_DC_STATUS_BYTES)
+#if LANDD_DC_TX_PAYLOAD_MAX > NODE_DC_STATUS_BYTES
+#define OUT_PAYLOAD_MAX LANDD_DC_TX_PAYLOAD_MAX
+#else
+#define OUT_PAYLOAD_MAX NODE_DC_STATUS_BYTES
+#endif
 
 void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_STATUS_BYTES])
 {
@@ -73,6 +66,15 @@ void node_dc_status_payload(const node_t *n, uint64_t t_us, uint8_t out[NODE_DC_
 static size_t message(node_dc_t *dc, const node_t *n, unsigned frame, uint64_t t_us, node_frame_t *frames,
                       size_t max)
 {
+    static const tx_type_t status_tx = {NODE_DC_STATUS_TYPE_ID, NODE_DC_STATUS_CRC_SEED, NODE_DC_STATUS_PRIORITY};
+#if defined(LANDD_FRAME_LAND_STATE) && defined(LANDD_DC_OUT_LAND_STATE_TYPE_ID)
+    static const tx_type_t land_state_tx = {LANDD_DC_OUT_LAND_STATE_TYPE_ID, LANDD_DC_OUT_LAND_STATE_CRC_SEED,
+                                            LANDD_DC_OUT_LAND_STATE_PRIORITY};
+#endif
+#if defined(LANDD_FRAME_DISARM) && defined(LANDD_DC_OUT_DISARM_TYPE_ID)
+    static const tx_type_t disarm_tx = {LANDD_DC_OUT_DISARM_TYPE_ID, LANDD_DC_OUT_DISARM_CRC_SEED,
+                                        LANDD_DC_OUT_DISARM_PRIORITY};
+#endif
     uint8_t buf[OUT_PAYLOAD_MAX];
     size_t len = 0u;
     const tx_type_t *ty = NULL;

@@ -7,7 +7,7 @@
 #include "param_proto.h"
 
 /* uavcan.protocol.param.Value's union tags; NumericValue's first three are the same. */
-#define VALUE_EMPTY 0u
+#define VALUE_EMPTY_BYTES 0u /* tag 0, empty: no value */
 #define VALUE_INTEGER 1u
 #define VALUE_REAL 2u
 #define VALUE_BOOLEAN 3u
@@ -130,15 +130,18 @@ static int find_param_name(const uint8_t *name, size_t len)
 {
     for (unsigned i = 0u; i < (unsigned)landd_spec.n_params; i++) {
         const char *pn = landd_spec.params[i].name;
-        if ((pn != NULL) && (strlen(pn) == len) && (memcmp(pn, name, len) == 0)) {
-            return (int)i;
+        if ((pn != NULL) && (strlen(pn) == len)) {
+            size_t k = 0u;
+            while ((k < len) && ((uint8_t)pn[k] == name[k])) {
+                k++;
+            }
+            if (k == len) {
+                return (int)i;
+            }
         }
     }
     return -1;
 }
-
-/* The bytes each Value tag's value takes (a string's: its length prefix, counted apart). */
-static const uint8_t value_bytes[VALUE_STRING + 1u] = {0u, INT64_BYTES, F32_BYTES, 1u, 1u};
 
 #define GET_SET_VALUES 4u /* value, default, max, min */
 
@@ -153,6 +156,8 @@ static size_t get_set(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
         svc_count(&l->dc.counters.bad_requests); /* tags 5..7 do not exist */
         return 0u;
     }
+    /* The bytes each Value tag's value takes (a string's: its length prefix, counted apart). */
+    static const uint8_t value_bytes[VALUE_STRING + 1u] = {VALUE_EMPTY_BYTES, INT64_BYTES, F32_BYTES, 1u, 1u};
     size_t need = value_bytes[tag];
     if ((tag == VALUE_STRING) && (t->len > k)) {
         need += (size_t)q[k];
@@ -232,11 +237,11 @@ typedef size_t (*serve_fn)(node_loop_t *l, const dronecan_transfer_t *t, uint8_t
 /* In node_dc_services' order, which the transport's session type indexes: the handlers, and
  * the shortest request each reads (a shorter one is counted in bad_requests, unanswered). */
 #define SERVICE_RESTART 1u
-static const serve_fn handlers[NODE_DC_N_SERVICES] = {get_node_info, restart_node, execute_opcode, get_set};
-static const uint8_t min_request[NODE_DC_N_SERVICES] = {0u, RESTART_REQUEST_BYTES, 1u, 2u};
 
 void node_dc_serve(node_loop_t *l)
 {
+    static const serve_fn handlers[NODE_DC_N_SERVICES] = {get_node_info, restart_node, execute_opcode, get_set};
+    static const uint8_t min_request[NODE_DC_N_SERVICES] = {0u, RESTART_REQUEST_BYTES, 1u, 2u};
     const dronecan_transfer_t *t = &l->dc.request;
     if (l->passive) {
         return; /* no response could go out: nothing is done (as param_proto.h) */
