@@ -452,6 +452,18 @@ def _fixed_prefix(steps):
     return end
 
 
+def _place(fields):
+    """Each output field's bit offset, and how the encoder stores it: "byte" when it lies
+    within one byte, "bytes" when it is whole bytes from a byte boundary (a direct store
+    each), "" for landd_dc_put's bit loop."""
+    at = 0
+    for f in fields:
+        f.at = at
+        if not f.void:
+            f.fast = "byte" if at % 8 + f.bits <= 8 else ("bytes" if at % 8 == 0 and f.bits % 8 == 0 else "")
+        at += f.bits
+
+
 def _merge_skips(steps):
     """Adjacent fixed skips as one Skip."""
     out = []
@@ -802,12 +814,7 @@ class _Loader:
                                    f.type.cast_mode == _dsdl().PrimitiveType.CAST_MODE_SATURATED, src))
         if not ok or tid is None:
             return None
-        at = 0
-        for f in fields:
-            f.at = at
-            if not f.void:
-                f.fast = "byte" if at % 8 + f.bits <= 8 else ("bytes" if at % 8 == 0 and f.bits % 8 == 0 else "")
-            at += f.bits
+        _place(fields)
         return OutputBinding(name, t.full_name, tid, t.get_data_type_signature(),
                              crc_seed(t.get_data_type_signature()), -(-t.get_max_bitlen() // 8), prio, fields, b.where)
 
