@@ -96,7 +96,9 @@ static float float_of_int64(const uint8_t *p)
     if (hi != ext) {
         return ((hi & 0x80000000u) != 0u) ? -I32_EDGE : I32_EDGE;
     }
-    return (float)(int32_t)lo;
+    /* the low word as int32 without an implementation-defined conversion */
+    const int32_t v = ((lo & 0x80000000u) != 0u) ? ((int32_t)(lo & 0x7FFFFFFFu) + INT32_MIN) : (int32_t)lo;
+    return (float)v;
 }
 
 static int32_t int32_of_float(float v)
