@@ -97,7 +97,11 @@ static float float_of_int64(const uint8_t *p)
         return ((hi & 0x80000000u) != 0u) ? -I32_EDGE : I32_EDGE;
     }
     /* the low word as int32 without an implementation-defined conversion */
-    const int32_t v = ((lo & 0x80000000u) != 0u) ? ((int32_t)(lo & 0x7FFFFFFFu) + INT32_MIN) : (int32_t)lo;
+    const uint32_t low31 = lo & 0x7FFFFFFFu;
+    int32_t v = (int32_t)low31;
+    if ((lo & 0x80000000u) != 0u) {
+        v = (v - INT32_MAX) - 1; /* lo - 2^32, within int32 */
+    }
     return (float)v;
 }
 
