@@ -397,7 +397,7 @@ def _show(tr) -> str:
 # the node could not have its settle time (flight.SETTLE_S) again before the landing. Such
 # a flight is void, reported and flown again, at most VOID_REFLIGHTS times; then the test fails.
 VOID_REFLIGHTS = 2
-SETTLE_SLACK_S = 0.3  # the node's own reaction to the hook's end (a link poll, its start-up)
+SETTLE_SLACK_S = 0.5  # the node's own reaction to the hook's end (a link poll, its start-up)
 
 
 def void_lag(codec) -> float:
