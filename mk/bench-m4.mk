@@ -15,6 +15,8 @@ BM4_LDFLAGS = $(BM4_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T 
 BM4_LIB_SRC := $(CORE_SRC) $(GEN)/landd_spec.c $(GEN)/landd_frames.c $(GEN)/landd_vehicle_mc.c $(GEN)/landd_dronecan.c $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 BM4_LIB_OBJ := $(patsubst %.c,$(BM4)/obj/%.o,$(BM4_LIB_SRC))
 BM4_RT_OBJ := $(BM4)/obj/firmware/startup.o $(BM4)/obj/bench/m4/fw_stubs.o $(BM4)/obj/bench/m4/semihost.o
+# The timed images' SysTick method (bench/m4/systick.h); the size images do not link it.
+BM4_TIMING_OBJ := $(BM4)/obj/bench/m4/systick.o
 BM4_LEVELS := 0 1 2 3 4 5
 BM4_SIZE_ELF := $(foreach l,$(BM4_LEVELS),$(BM4)/size-$(l).elf) $(BM4)/size-direct.elf
 # The flights the step image replays (landtools flight scenarios of the multicopter).
@@ -43,7 +45,7 @@ $(BM4)/obj/flights.o: $(BM4)/flights.c bench/m4/flights.h
 	@mkdir -p $(dir $@)
 	$(BM4_CC) $(BM4_CFLAGS) -c $< -o $@
 
-$(BM4_STEP_ELF): $(BM4)/obj/bench/m4/step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
+$(BM4_STEP_ELF): $(BM4)/obj/bench/m4/step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/bench/m4/intake_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_TIMING_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
 	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
 
 # The same replay built to profile the step (bench/m4/step_m4.c BENCH_PROFILE): QEMU's
@@ -51,7 +53,7 @@ $(BM4_STEP_ELF): $(BM4)/obj/bench/m4/step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM
 $(BM4)/profile-step_m4.o: bench/m4/step_m4.c $(HEADERS) $(wildcard runtime/node/*.h runtime/dronecan/*.h bench/m4/*.h bench/mc_direct.h firmware/*.h)
 	$(BM4_CC) $(BM4_CFLAGS) -DBENCH_PROFILE -c $< -o $@
 
-$(BM4)/profile.elf: $(BM4)/profile-step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
+$(BM4)/profile.elf: $(BM4)/profile-step_m4.o $(BM4)/obj/bench/mc_direct.o $(BM4)/obj/bench/m4/intake_direct.o $(BM4)/obj/flights.o $(BM4_RT_OBJ) $(BM4_TIMING_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
 	$(BM4_CC) $(BM4_LDFLAGS) $(filter %.o,$^) -lm -o $@
 
 # The firmware row: the firmware image (mk/firmware.mk) as built, and built for the mc
@@ -73,7 +75,7 @@ FORCE_BM4_FW_MC:
 # host (callgrind), and the RAM figures' sizeof object (bench/m4/dc_sizeof.c, never linked).
 BM4_DC_ELF := $(BM4)/dc.elf
 BM4_DC_HOST := $(BM4)/dc_frames_host
-$(BM4_DC_ELF): $(BM4)/obj/bench/m4/dc_m4.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
+$(BM4_DC_ELF): $(BM4)/obj/bench/m4/dc_m4.o $(BM4_RT_OBJ) $(BM4_TIMING_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
 	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
 
 $(BM4_DC_HOST): bench/m4/dc_m4.c $(PNODE_OBJ) $(BUILD)/liblandd.a $(PNODE_HEADERS) $(HEADERS)

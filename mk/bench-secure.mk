@@ -15,7 +15,7 @@ $(BSEC_HOST): bench/secure/secure_bench.c bench/secure/secure_cases.c bench/secu
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -Ibench/secure bench/secure/secure_bench.c bench/secure/secure_cases.c $(PNODE_OBJ) $(BUILD)/liblandd.a $(LDLIBS_ALL) -o $@
 
-$(BSEC_ELF): $(BM4)/obj/bench/secure/secure_m4.o $(BM4)/obj/bench/secure/secure_cases.o $(BM4_RT_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
+$(BSEC_ELF): $(BM4)/obj/bench/secure/secure_m4.o $(BM4)/obj/bench/secure/secure_cases.o $(BM4_RT_OBJ) $(BM4_TIMING_OBJ) $(BM4_LIB_OBJ) $(BM4_LD)
 	$(BM4_CC) $(BM4_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
 
 $(BSEC_NOSEC)/gen/landd_param_proto.h: bench/secure/spec_without_secure.py $(BSEC_GEN_DEPS)

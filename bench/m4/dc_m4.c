@@ -39,27 +39,9 @@ static node_dc_t dc;
 
 #if defined(__arm__)
 #include "semihost.h"
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define TICK_MASK 0xFFFFFFu
-#define CAL_N 100000u
-#define TIMED(acc, call)                                                                                               \
-    do {                                                                                                               \
-        const uint32_t a_ = SYST_CVR;                                                                                  \
-        call;                                                                                                          \
-        const uint32_t b_ = SYST_CVR;                                                                                  \
-        (acc) += (uint64_t)((a_ - b_) & TICK_MASK);                                                                    \
-    } while (0)
-
-static void put(const char *key, uint64_t v)
-{
-    char buf[24];
-    sh_write0(" ");
-    sh_write0(key);
-    sh_write0("=");
-    sh_write0(sh_utoa(v, buf));
-}
+#include "systick.h"
+#define TIMED BM4_TIMED
+#define put bm4_put
 static void put_name(const char *s)
 {
     sh_write0(s);
@@ -148,23 +130,7 @@ int main(int argc, char **argv)
     const char *only = (argc > 1) ? argv[1] : "";
 #endif
 #if defined(__arm__)
-    SYST_RVR = TICK_MASK;
-    SYST_CVR = 0u;
-    SYST_CSR = 0x5u; /* enabled, processor clock, no interrupt */
-    uint32_t cal = 0;
-    {
-        const uint32_t a = SYST_CVR;
-        __asm volatile("   mov r0, %0\n"
-                       "1: subs r0, r0, #1\n"
-                       "   bne 1b\n" ::"r"(CAL_N)
-                       : "r0", "cc");
-        const uint32_t b = SYST_CVR;
-        cal = (a - b) & TICK_MASK;
-    }
-    sh_write0("dc: calibration");
-    put("loop_instr", 2u * CAL_N + 1u);
-    put("loop_ticks", cal);
-    sh_write0("\n");
+    bm4_systick_calibrate("dc");
 #endif
     bool ok = true;
     if ((only[0] == '\0') || (strcmp(only, "single") == 0)) {

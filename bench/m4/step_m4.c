@@ -13,10 +13,12 @@
  * every step: a mismatch voids the comparison, as in step_bench --impl check.
  * Pass 2, stack: the same steps again, the 8 KiB below the stack pointer painted before
  * each call and scanned after it: the deepest word each function overwrote.
+ * Pass 1 also times the intake: node_handle_frame() and the hand-written decode
+ * (intake_direct.c) on every frame, and compares their verdicts and inputs after each.
  * Passes 3 and 4, node: a node_t of its own fed the same frames through node_handle_frame()
  * and node_step() (the node's whole step path: the step, its checks, the frames packed),
  * timed (3) and stack-probed (4).
- * Calibration: SysTick ticks of a loop of exactly 2 * CAL_N + 1 instructions.
+ * Calibration: SysTick ticks of a loop of exactly 2 * BM4_CAL_N + 1 instructions (systick.h).
  *
  * Output (semihosting, one line each): "m4: key=value ..."; exit status 1 on a mismatch.
  */
@@ -25,19 +27,15 @@
 #include <string.h>
 
 #include "flights.h"
+#include "intake_direct.h"
 #include "landd_gen.h"
 #include "mc_direct.h"
 #include "node.h"
 #include "semihost.h"
-
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define TICK_MASK 0xFFFFFFu
+#include "systick.h"
 
 #define PAINT_WORDS 2048u /* 8 KiB of the 16 KiB stack */
 #define PATTERN 0xA5C3E1F0u
-#define CAL_N 100000u
 
 static node_t node;  /* the receive path of passes 1 and 2 */
 static node_t pnode; /* pass 3 */
@@ -50,14 +48,46 @@ static bool stack_overflow;
 static uint64_t steps, backup_steps, frames, transitions, mismatches, node_steps;
 
 /* The intake: node_handle_frame on every frame of the flight (classification, decode, E2E,
- * the core's whole-sample write), and an empty call of its signature to subtract. */
-static uint64_t ticks_rx, ticks_rx_empty;
+ * the core's whole-sample write), the hand-written decode of the same frame into inputs of
+ * its own (intake_direct.c), and an empty call of their signature to subtract. A frame on
+ * which the two differ (verdict, or any value, good bit, stamp written) is a mismatch. */
+static uint64_t ticks_rx, ticks_rx_direct, ticks_rx_empty, rx_mismatches;
+static landd_inputs_t direct_in;
+static node_rx_t direct_last;
+
+static bool same_inputs(const landd_inputs_t *a, const landd_inputs_t *b)
+{
+    if ((a->good != b->good) || (a->received != b->received)) {
+        return false;
+    }
+    for (unsigned i = 0; i < (unsigned)LANDD_MAX_SIGNALS; i++) {
+        /* bit for bit: both store the same float or neither writes it */
+        if (memcmp(&a->value[i], &b->value[i], sizeof a->value[i]) != 0) {
+            return false;
+        }
+    }
+    for (unsigned g = 0; g < (unsigned)LANDD_MAX_GROUPS; g++) {
+        if (a->stamp_us[g] != b->stamp_us[g]) {
+            return false;
+        }
+    }
+    return true;
+}
 
 __attribute__((noipa)) static bool empty_rx(node_t *n, const node_frame_t *f)
 {
     (void)n;
     (void)f;
     return false;
+}
+
+/* The hand-written decode behind the node's call signature, so that the empty call
+ * subtracted is the same for both. */
+__attribute__((noipa)) static bool direct_rx(node_t *n, const node_frame_t *f)
+{
+    (void)n;
+    direct_last = intake_direct_frame(&direct_in, f);
+    return direct_last == NODE_RX_GOOD;
 }
 
 __attribute__((noipa)) static landd_status_t empty_step(landd_t *d, uint64_t t, const landd_inputs_t *in,
@@ -91,14 +121,6 @@ __attribute__((noipa)) static landd_status_t empty_step(landd_t *d, uint64_t t, 
         if (d_ > (max)) {                                                                                              \
             (max) = d_;                                                                                                \
         }                                                                                                              \
-    } while (0)
-
-#define TIMED(acc, call)                                                                                               \
-    do {                                                                                                               \
-        const uint32_t a_ = SYST_CVR;                                                                                  \
-        call;                                                                                                          \
-        const uint32_t b_ = SYST_CVR;                                                                                  \
-        (acc) += (uint64_t)((a_ - b_) & TICK_MASK);                                                                    \
     } while (0)
 
 typedef enum { PASS_TIMED, PASS_STACK, PASS_NODE, PASS_NODE_STACK, PASS_COLLECT } pass_t;
@@ -136,7 +158,7 @@ static void step(run_t *r, uint64_t t)
         node_frame_t tx[NODE_MAX_TX];
         unsigned n_tx = 0;
         if (r->pass == PASS_NODE) {
-            TIMED(ticks_node, (void)node_step(&pnode, t, tx, &n_tx));
+            BM4_TIMED(ticks_node, (void)node_step(&pnode, t, tx, &n_tx));
             node_steps++;
         } else {
             PROBE(stack_node, (void)node_step(&pnode, t, tx, &n_tx));
@@ -146,9 +168,9 @@ static void step(run_t *r, uint64_t t)
         return;
     }
     if (r->pass == PASS_TIMED) {
-        TIMED(ticks_core, (void)landd_step(&core, t, &node.in, &oc));
-        TIMED(ticks_direct, mc_direct_step(&direct, t, &node.in, &od));
-        TIMED(ticks_empty, (void)empty_step(&core, t, &node.in, &oe));
+        BM4_TIMED(ticks_core, (void)landd_step(&core, t, &node.in, &oc));
+        BM4_TIMED(ticks_direct, mc_direct_step(&direct, t, &node.in, &od));
+        BM4_TIMED(ticks_empty, (void)empty_step(&core, t, &node.in, &oe));
         if ((oc.states != od.states) || (oc.conditions != od.conditions) || (oc.lost != od.lost)) {
             mismatches++;
         }
@@ -174,6 +196,7 @@ static void run(const bench_run_t *br, pass_t pass)
     (void)landd_init(&pcore, &landd_spec, &landd_vehicle_mc);
     node_init(&node, &core, 0);
     node_init(&pnode, &pcore, 0);
+    landd_inputs_clear(&direct_in);
     mc_direct_init(&direct, core.param);
     node_t *n = ((pass == PASS_NODE) || (pass == PASS_NODE_STACK)) ? &pnode : &node;
     const uint64_t t0 = bench_frames[br->first].t_us;
@@ -198,10 +221,16 @@ static void run(const bench_run_t *br, pass_t pass)
         if (pass == PASS_STACK) {
             PROBE(stack_rx, trigger = node_handle_frame(n, &nf));
         } else if (pass == PASS_TIMED) {
-            TIMED(ticks_rx, trigger = node_handle_frame(n, &nf));
+            BM4_TIMED(ticks_rx, trigger = node_handle_frame(n, &nf));
+            bool good = false;
+            BM4_TIMED(ticks_rx_direct, good = direct_rx(n, &nf));
             bool none = false;
-            TIMED(ticks_rx_empty, none = empty_rx(n, &nf));
+            BM4_TIMED(ticks_rx_empty, none = empty_rx(n, &nf));
             (void)none;
+            (void)good;
+            if ((direct_last != n->last_rx) || !same_inputs(&n->in, &direct_in)) {
+                rx_mismatches++;
+            }
         } else {
             trigger = node_handle_frame(n, &nf);
         }
@@ -214,14 +243,6 @@ static void run(const bench_run_t *br, pass_t pass)
     }
 }
 
-static void put(const char *key, uint64_t v)
-{
-    char buf[24];
-    sh_write0(" ");
-    sh_write0(key);
-    sh_write0("=");
-    sh_write0(sh_utoa(v, buf));
-}
 
 #if defined(BENCH_PROFILE)
 /* The profile image (bench/m4/run, QEMU -d exec,in_asm): the first flight's step inputs
@@ -247,7 +268,7 @@ __attribute__((noinline)) static void prof_direct(void)
 __attribute__((noinline)) static void prof_end(void)
 {
     sh_write0("m4: profile");
-    put("steps", prof_n);
+    bm4_put("steps", prof_n);
     sh_write0("\n");
 }
 
@@ -264,30 +285,13 @@ int main(void)
 #else
 int main(void)
 {
-    SYST_RVR = TICK_MASK;
-    SYST_CVR = 0u;
-    SYST_CSR = 0x5u; /* enabled, processor clock, no interrupt */
-
-    uint32_t cal = 0;
-    {
-        const uint32_t a = SYST_CVR;
-        __asm volatile("   mov r0, %0\n"
-                       "1: subs r0, r0, #1\n"
-                       "   bne 1b\n" ::"r"(CAL_N)
-                       : "r0", "cc");
-        const uint32_t b = SYST_CVR;
-        cal = (a - b) & TICK_MASK;
-    }
-    sh_write0("m4: calibration");
-    put("loop_instr", 2u * CAL_N + 1u);
-    put("loop_ticks", cal);
-    sh_write0("\n");
+    bm4_systick_calibrate("m4");
 
     for (unsigned k = 0; k < bench_n_runs; k++) {
         const bench_run_t *br = &bench_runs[k];
-        ticks_core = ticks_direct = ticks_empty = ticks_node = ticks_rx = ticks_rx_empty = 0;
+        ticks_core = ticks_direct = ticks_empty = ticks_node = ticks_rx = ticks_rx_direct = ticks_rx_empty = 0;
         stack_core = stack_direct = stack_node = stack_rx = 0;
-        steps = backup_steps = frames = transitions = mismatches = node_steps = 0;
+        steps = backup_steps = frames = transitions = mismatches = node_steps = rx_mismatches = 0;
         stack_overflow = false;
         run(br, PASS_TIMED);
         run(br, PASS_STACK);
@@ -295,25 +299,27 @@ int main(void)
         run(br, PASS_NODE_STACK);
         sh_write0("m4: run=");
         sh_write0(br->name);
-        put("frames", frames);
-        put("steps", steps);
-        put("backup_steps", backup_steps);
-        put("transitions", transitions);
-        put("mismatches", mismatches);
-        put("ticks_core", ticks_core);
-        put("ticks_direct", ticks_direct);
-        put("ticks_empty", ticks_empty);
-        put("node_steps", node_steps);
-        put("ticks_node", ticks_node);
-        put("ticks_rx", ticks_rx);
-        put("ticks_rx_empty", ticks_rx_empty);
-        put("stack_core", stack_core);
-        put("stack_direct", stack_direct);
-        put("stack_node_step", stack_node);
-        put("stack_node_rx", stack_rx);
-        put("stack_overflow", stack_overflow ? 1u : 0u);
+        bm4_put("frames", frames);
+        bm4_put("steps", steps);
+        bm4_put("backup_steps", backup_steps);
+        bm4_put("transitions", transitions);
+        bm4_put("mismatches", mismatches);
+        bm4_put("ticks_core", ticks_core);
+        bm4_put("ticks_direct", ticks_direct);
+        bm4_put("ticks_empty", ticks_empty);
+        bm4_put("node_steps", node_steps);
+        bm4_put("ticks_node", ticks_node);
+        bm4_put("ticks_rx", ticks_rx);
+        bm4_put("ticks_rx_direct", ticks_rx_direct);
+        bm4_put("ticks_rx_empty", ticks_rx_empty);
+        bm4_put("rx_mismatches", rx_mismatches);
+        bm4_put("stack_core", stack_core);
+        bm4_put("stack_direct", stack_direct);
+        bm4_put("stack_node_step", stack_node);
+        bm4_put("stack_node_rx", stack_rx);
+        bm4_put("stack_overflow", stack_overflow ? 1u : 0u);
         sh_write0("\n");
-        if ((mismatches != 0u) || stack_overflow) {
+        if ((mismatches != 0u) || (rx_mismatches != 0u) || stack_overflow) {
             sh_exit(1);
         }
     }

@@ -11,55 +11,25 @@
 
 #include "secure_cases.h"
 #include "semihost.h"
-
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define TICK_MASK 0xFFFFFFu
-#define CAL_N 100000u
+#include "systick.h"
 
 __attribute__((noipa)) static bool empty_case(void)
 {
     return true;
 }
 
+/* One case timed (systick.h), its failure counted in ok. */
 #define TIMED(acc, ok, call)                                                                                           \
     do {                                                                                                               \
-        const uint32_t a_ = SYST_CVR;                                                                                  \
-        const bool r_ = call;                                                                                          \
-        const uint32_t b_ = SYST_CVR;                                                                                  \
-        (acc) += (uint64_t)((a_ - b_) & TICK_MASK);                                                                    \
+        bool r_ = false;                                                                                               \
+        BM4_TIMED(acc, r_ = call);                                                                                     \
         (ok) += r_ ? 0u : 1u;                                                                                          \
     } while (0)
 
-static void put(const char *key, uint64_t v)
-{
-    char buf[24];
-    sh_write0(" ");
-    sh_write0(key);
-    sh_write0("=");
-    sh_write0(sh_utoa(v, buf));
-}
 
 int main(void)
 {
-    SYST_RVR = TICK_MASK;
-    SYST_CVR = 0u;
-    SYST_CSR = 0x5u; /* enabled, processor clock, no interrupt */
-    uint32_t cal = 0;
-    {
-        const uint32_t a = SYST_CVR;
-        __asm volatile("   mov r0, %0\n"
-                       "1: subs r0, r0, #1\n"
-                       "   bne 1b\n" ::"r"(CAL_N)
-                       : "r0", "cc");
-        const uint32_t b = SYST_CVR;
-        cal = (a - b) & TICK_MASK;
-    }
-    sh_write0("m4: calibration");
-    put("loop_instr", 2u * CAL_N + 1u);
-    put("loop_ticks", cal);
-    sh_write0("\n");
+    bm4_systick_calibrate("m4");
 
     uint64_t t_verify = 0, t_sign = 0, t_replay = 0, t_cmac = 0, t_key = 0, t_empty = 0;
     unsigned failed = sb_init() ? 0u : 1u;
@@ -73,14 +43,14 @@ int main(void)
         TIMED(t_empty, failed, empty_case());
     }
     sh_write0("m4: secure");
-    put("calls", SB_SETS);
-    put("failed", failed);
-    put("ticks_sb_verify", t_verify);
-    put("ticks_sb_sign_reply", t_sign);
-    put("ticks_sb_replay", t_replay);
-    put("ticks_sb_cmac", t_cmac);
-    put("ticks_sb_key", t_key);
-    put("ticks_empty", t_empty);
+    bm4_put("calls", SB_SETS);
+    bm4_put("failed", failed);
+    bm4_put("ticks_sb_verify", t_verify);
+    bm4_put("ticks_sb_sign_reply", t_sign);
+    bm4_put("ticks_sb_replay", t_replay);
+    bm4_put("ticks_sb_cmac", t_cmac);
+    bm4_put("ticks_sb_key", t_key);
+    bm4_put("ticks_empty", t_empty);
     sh_write0("\n");
     sh_exit((failed == 0u) ? 0 : 1);
 }

@@ -9,7 +9,8 @@ REQUIRED = {
     "2": ["flash, core + mc tables (Cortex-M4", "flash, core + mc tables + frame codecs", "RAM per detector"],
     "5": ["generator wall time", "generator determinism"],
     "M4": ["mc instr/step, Cortex-M4", "flash, core + mc tables (landd_init", "whole node, one vehicle",
-           "per-frame intake", "DroneCAN flash", "DroneCAN RAM", "DroneCAN per-frame intake"],
+           "per-frame intake, node_handle_frame() instr/frame vs hand-written decode", "DroneCAN flash",
+           "DroneCAN RAM", "DroneCAN per-frame intake"],
     "7": ["CMAC per secured frame (one AES block), Cortex-M4", "CMAC per secured frame (one AES block), host",
           "a secured set on the node", "flash / RAM added by the secured sets", "bus load added at the default rates"],
 }
