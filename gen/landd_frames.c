@@ -295,14 +295,36 @@ static uint32_t node_value(const landd_node_counters_t *node, unsigned counter)
     }
 }
 
+/* A switch on the ID (the compiler's range tests or jump table) rather than a walk over
+ * landd_frames: this runs on every frame received. */
 int landd_frame_lookup(uint32_t can_id, bool extended)
 {
-    for (unsigned i = 0; i < LANDD_N_FRAMES; i++) {
-        if ((landd_frames[i].id == can_id) && (landd_frames[i].extended == extended)) {
-            return (int)i;
-        }
+    switch (can_id) {
+    case LANDD_FRAME_LOCAL_VELOCITY_ID:
+        return extended ? -1 : (int)LANDD_FRAME_LOCAL_VELOCITY;
+    case LANDD_FRAME_DISTANCE_ID:
+        return extended ? -1 : (int)LANDD_FRAME_DISTANCE;
+    case LANDD_FRAME_ANGULAR_RATE_ID:
+        return extended ? -1 : (int)LANDD_FRAME_ANGULAR_RATE;
+    case LANDD_FRAME_ACCELERATION_ID:
+        return extended ? -1 : (int)LANDD_FRAME_ACCELERATION;
+    case LANDD_FRAME_THRUST_STATUS_ID:
+        return extended ? -1 : (int)LANDD_FRAME_THRUST_STATUS;
+    case LANDD_FRAME_VEHICLE_STATUS_ID:
+        return extended ? -1 : (int)LANDD_FRAME_VEHICLE_STATUS;
+    case LANDD_FRAME_LAND_STATE_ID:
+        return extended ? -1 : (int)LANDD_FRAME_LAND_STATE;
+    case LANDD_FRAME_DISARM_ID:
+        return extended ? -1 : (int)LANDD_FRAME_DISARM;
+    case LANDD_FRAME_NODE_STATUS_ID:
+        return extended ? -1 : (int)LANDD_FRAME_NODE_STATUS;
+    case LANDD_FRAME_NODE_HEALTH_ID:
+        return extended ? -1 : (int)LANDD_FRAME_NODE_HEALTH;
+    case LANDD_FRAME_NODE_E2E_ID:
+        return extended ? -1 : (int)LANDD_FRAME_NODE_E2E;
+    default:
+        return -1;
     }
-    return -1;
 }
 
 landd_codec_status_t landd_frame_unpack(unsigned frame, const uint8_t *data, uint8_t len, float *values,

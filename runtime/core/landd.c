@@ -145,11 +145,12 @@ static bool value_acceptable(const landd_signal_info_t *s, float v)
 static uint64_t rejected_values(const landd_spec_t *spec, const landd_group_info_t *g, const float *values)
 {
     uint64_t bad = 0u;
+    uint64_t bit = LANDD_BIT(g->first);
     for (unsigned k = 0; k < g->count; k++) {
-        const unsigned i = (unsigned)g->first + k;
-        if (!value_acceptable(&spec->signals[i], values[k])) {
-            bad |= LANDD_BIT(i);
+        if (!value_acceptable(&spec->signals[(unsigned)g->first + k], values[k])) {
+            bad |= bit;
         }
+        bit <<= 1u;
     }
     return bad;
 }
@@ -159,25 +160,31 @@ static void commit_sample(landd_inputs_t *in, const landd_spec_t *spec, unsigned
                           const float *values, uint64_t bad)
 {
     const landd_group_info_t *g = &spec->groups[group];
+    /* The mask kept in a local and each signal's bit shifted along: a 64-bit shift by a
+     * variable count is several instructions on a 32-bit MCU, and this runs on every frame. */
+    uint64_t good = in->good;
+    uint64_t bit = LANDD_BIT(g->first);
     for (unsigned k = 0; k < g->count; k++) {
         const unsigned i = (unsigned)g->first + k;
-        const uint64_t bit = LANDD_BIT(i);
         if ((bad & bit) == 0u) {
             in->value[i] = values[k];
-            in->good |= bit;
+            good |= bit;
         } else {
-            in->good &= ~bit;
+            good &= ~bit;
         }
+        bit <<= 1u;
     }
     /* A signal whose validity flag is false (or rejected) is not good either;
      * the generator only allows flags of the same group, so they were just written. */
+    bit = LANDD_BIT(g->first);
     for (unsigned k = 0; k < g->count; k++) {
-        const unsigned i = (unsigned)g->first + k;
-        const int vb = (int)spec->signals[i].valid_by;
-        if ((vb >= 0) && (((in->good & LANDD_BIT((unsigned)vb)) == 0u) || (in->value[vb] == 0.0f))) {
-            in->good &= ~LANDD_BIT(i);
+        const int vb = (int)spec->signals[(unsigned)g->first + k].valid_by;
+        if ((vb >= 0) && (((good & LANDD_BIT((unsigned)vb)) == 0u) || (in->value[vb] == 0.0f))) {
+            good &= ~bit;
         }
+        bit <<= 1u;
     }
+    in->good = good;
     in->stamp_us[group] = now_us;
     in->received |= (uint32_t)1u << group;
 }

@@ -151,23 +151,71 @@ bool landd_put_saturated(uint8_t *data, size_t len, const landd_bits_t *b, uint6
 /* A physical field must fit the payload, decode to a float, and have a usable scale. */
 static bool field_usable(const landd_field_t *f, size_t len)
 {
-    return (f != NULL) && (f->bits.length <= LANDD_CODEC_MAX_VALUE_BITS) && landd_bits_fit(&f->bits, len) &&
-           codec_is_finite(f->scale) && (f->scale != 0.0f) && codec_is_finite(f->offset) && (f->raw_min <= f->raw_max);
-}
-
-static int64_t raw_value(const landd_field_t *f, uint64_t raw)
-{
-    /* Unsigned fields hold at most LANDD_CODEC_MAX_VALUE_BITS bits: the conversion is exact. */
-    return f->is_signed ? landd_sign_extend(raw, f->bits.length) : (int64_t)raw;
-}
-
-landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *data, size_t len, float *value)
-{
-    uint64_t raw = 0u;
-    if ((value == NULL) || !field_usable(f, len) || !landd_bits_get(data, len, &f->bits, &raw)) {
-        return LANDD_CODEC_ERR_ARG;
+    if ((f == NULL) || (f->bits.length > LANDD_CODEC_MAX_VALUE_BITS)) {
+        return false;
     }
-    const int64_t r = raw_value(f, raw);
+    /* landd_bits_fit's test, written out for a little-endian field (every frame of the
+     * shipped spec): it runs for every field of every frame received. */
+    const bool fits = (f->bits.order == (uint8_t)LANDD_LITTLE_ENDIAN)
+                          ? ((f->bits.length != 0u) && (len <= LANDD_CODEC_MAX_LEN) &&
+                             (((unsigned)f->bits.start + f->bits.length) <= ((unsigned)len * BITS_PER_BYTE)))
+                          : landd_bits_fit(&f->bits, len);
+    return fits && codec_is_finite(f->scale) && (f->scale != 0.0f) && codec_is_finite(f->offset) &&
+           (f->raw_min <= f->raw_max);
+}
+
+/* The raw bits of a field that field_usable accepted (at most LANDD_CODEC_MAX_VALUE_BITS,
+ * inside the payload), in 32-bit arithmetic: the per-frame decode's hot path, where the
+ * 64-bit walk of landd_bits_get costs several instructions per shift on a 32-bit MCU. */
+static uint32_t value_bits(const uint8_t *data, size_t len, const landd_bits_t *b)
+{
+    unsigned byte = (unsigned)b->start / BITS_PER_BYTE; /* little endian: start is the LSB */
+    unsigned bit = (unsigned)b->start % BITS_PER_BYTE;
+    bool upward = true;
+    if (b->order != (uint8_t)LANDD_LITTLE_ENDIAN) {
+        (void)locate_lsb(b, len, &byte, &bit, &upward); /* cannot fail: field_usable checked it */
+    }
+    uint32_t value = 0u;
+    unsigned done = 0u;
+    while (done < b->length) {
+        const unsigned room = BITS_PER_BYTE - bit;
+        const unsigned take = ((b->length - done) < room) ? (b->length - done) : room;
+        const uint32_t chunk = ((uint32_t)data[byte] >> bit) & ((1u << take) - 1u);
+        value |= chunk << done;
+        done += take;
+        bit = 0u;
+        if (upward) {
+            byte++;
+        } else {
+            byte--;
+        }
+    }
+    return value;
+}
+
+/* The field's raw integer: two's complement of its length when signed. Exact in int64_t. */
+static int64_t raw_value(const landd_field_t *f, uint32_t bits)
+{
+    if (!f->is_signed || (f->bits.length == 0u)) { /* field_usable refuses length 0 */
+        return (int64_t)bits;
+    }
+    const uint32_t sign = (uint32_t)1u << (f->bits.length - 1u);
+    const uint32_t flipped = bits ^ sign; /* bits holds no bit above the sign */
+    return (int64_t)flipped - (int64_t)sign;
+}
+
+/* The same conversion as (float)r, without the 64-bit integer helper: every raw value of a
+ * field of at most 32 bits is an int32_t or, unsigned, a uint32_t, and each conversion
+ * rounds the same integer to the same float. */
+static float raw_to_float(int64_t r)
+{
+    return ((r >= (int64_t)INT32_MIN) && (r <= (int64_t)INT32_MAX)) ? (float)(int32_t)r : (float)(uint32_t)r;
+}
+
+/* landd_field_decode of a field that field_usable accepted. */
+static landd_codec_status_t decode_usable(const landd_field_t *f, const uint8_t *data, size_t len, float *value)
+{
+    const int64_t r = raw_value(f, value_bits(data, len, &f->bits));
     if (f->has_invalid && (r == f->invalid_raw)) {
         *value = NAN;
         return LANDD_CODEC_NOT_AVAILABLE;
@@ -176,7 +224,7 @@ landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *d
         *value = NAN;
         return LANDD_CODEC_OUT_OF_RANGE;
     }
-    float v = ((float)r * f->scale) + f->offset;
+    float v = (raw_to_float(r) * f->scale) + f->offset;
     /* raw_min..raw_max decode inside [min, max] exactly; float rounding must not push a
      * legal extreme out, or the core would reject it. */
     if (v < f->min) {
@@ -187,6 +235,14 @@ landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *d
     }
     *value = v;
     return LANDD_CODEC_OK;
+}
+
+landd_codec_status_t landd_field_decode(const landd_field_t *f, const uint8_t *data, size_t len, float *value)
+{
+    if ((value == NULL) || (data == NULL) || !field_usable(f, len)) {
+        return LANDD_CODEC_ERR_ARG;
+    }
+    return decode_usable(f, data, len, value);
 }
 
 /* Nearest raw value of an in-range physical value, kept within raw_min..raw_max. */
@@ -256,15 +312,17 @@ landd_codec_status_t landd_fields_decode(const landd_field_t *fields, unsigned n
     if ((data == NULL) || (values == NULL) || !fields_usable(fields, n, len)) {
         return LANDD_CODEC_ERR_ARG;
     }
+    uint64_t bit = 1u; /* fields[k]'s, shifted along: no 64-bit shift by k per field */
     for (unsigned k = 0; k < n; k++) {
-        const landd_codec_status_t st = landd_field_decode(&fields[k], data, len, &values[k]);
+        const landd_codec_status_t st = decode_usable(&fields[k], data, len, &values[k]); /* checked above */
         if (st == LANDD_CODEC_NOT_AVAILABLE) {
-            why.not_available |= 1ULL << k;
+            why.not_available |= bit;
         } else if (st != LANDD_CODEC_OK) {
-            why.out_of_range |= 1ULL << k; /* fields_usable made ERR_ARG impossible */
+            why.out_of_range |= bit; /* fields_usable made ERR_ARG impossible */
         } else {
             /* a good value */
         }
+        bit <<= 1u;
     }
     if (faults != NULL) {
         *faults = why;

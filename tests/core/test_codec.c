@@ -188,6 +188,57 @@ static void test_decode_keeps_extremes_in_range(void **state)
     assert_float_equal(v, -0.9f, 1e-6f);
 }
 
+/* The decode's 32-bit path (landd_codec.c value_bits, raw_value, raw_to_float) against the
+ * 64-bit arithmetic it replaced: the widest value fields, signed and unsigned, across five
+ * bytes, in both byte orders, at the ends of their ranges; and the written-out fit test
+ * against landd_bits_fit at the payload's edge. */
+static void test_decode_widest_fields_as_64_bit_arithmetic(void **state)
+{
+    (void)state;
+    landd_field_t u = {"u", {4u, 32u, LANDD_LITTLE_ENDIAN}, false, false, false, 0, 0, 4294967295LL, 1.0f, 0.0f,
+                       0.0f, 4294967296.0f};
+    landd_field_t s = {"s", {4u, 32u, LANDD_LITTLE_ENDIAN}, true, false, false, 0, -2147483648LL, 2147483647LL, 1.0f,
+                       0.0f, -2147483648.0f, 2147483648.0f};
+    const uint32_t raws[] = {0u, 1u, 0x7FFFFFFFu, 0x80000000u, 0x80000001u, 0xFFFFFFF0u, 0xFFFFFFFFu, 0x12345678u};
+    for (unsigned i = 0; i < sizeof raws / sizeof raws[0]; i++) {
+        for (unsigned order = 0; order < 2u; order++) {
+            uint8_t d[5] = {0};
+            u.bits = (order == 0u) ? le(4u, 32u) : be(3u, 32u); /* big endian: MSB bit 3 of byte 0 */
+            s.bits = u.bits;
+            assert_true(landd_bits_put(d, sizeof d, &u.bits, raws[i]));
+            float v = 0.0f;
+            assert_int_equal(landd_field_decode(&u, d, sizeof d, &v), LANDD_CODEC_OK);
+            assert_true(v == (float)(int64_t)raws[i]);
+            assert_int_equal(landd_field_decode(&s, d, sizeof d, &v), LANDD_CODEC_OK);
+            assert_true(v == (float)landd_sign_extend(raws[i], 32u));
+        }
+    }
+    /* 13 signed bits, big endian, across two bytes: -4096 and 4095 */
+    const landd_field_t z = {"z", {7u, 13u, LANDD_BIG_ENDIAN}, true, false, false, 0, -4096, 4095, 0.5f, 1.0f,
+                             -2047.0f, 2048.5f};
+    uint8_t d2[2] = {0};
+    float v = 0.0f;
+    assert_true(landd_bits_put(d2, 2, &z.bits, 0x1000u));
+    assert_int_equal(landd_field_decode(&z, d2, 2, &v), LANDD_CODEC_OK);
+    assert_true(v == -2047.0f);
+    assert_true(landd_bits_put(d2, 2, &z.bits, 0x0FFFu));
+    assert_int_equal(landd_field_decode(&z, d2, 2, &v), LANDD_CODEC_OK);
+    assert_true(v == 2048.5f);
+    /* the fit test: a field ending on the payload's last bit fits, one bit further does not */
+    landd_field_t e = {"e", {60u, 4u, LANDD_LITTLE_ENDIAN}, false, false, false, 0, 0, 15, 1.0f, 0.0f, 0.0f, 15.0f};
+    uint8_t d8[8] = {0, 0, 0, 0, 0, 0, 0, 0xA0u};
+    assert_int_equal(landd_field_decode(&e, d8, 8, &v), LANDD_CODEC_OK);
+    assert_true(v == 10.0f);
+    e.bits.start = 61u;
+    assert_int_equal(landd_field_decode(&e, d8, 8, &v), LANDD_CODEC_ERR_ARG);
+    e.bits.start = 0u;
+    e.bits.length = 0u;
+    assert_int_equal(landd_field_decode(&e, d8, 8, &v), LANDD_CODEC_ERR_ARG);
+    e.bits.length = 4u;
+    assert_int_equal(landd_field_decode(&e, NULL, 8, &v), LANDD_CODEC_ERR_ARG);
+    assert_int_equal(landd_field_decode(&e, d8, LANDD_CODEC_MAX_LEN + 1u, &v), LANDD_CODEC_ERR_ARG);
+}
+
 static void test_encode_rejects(void **state)
 {
     (void)state;
@@ -425,6 +476,7 @@ int main(void)
         cmocka_unit_test(test_saturation),
         cmocka_unit_test(test_scale_offset),
         cmocka_unit_test(test_decode_keeps_extremes_in_range),
+        cmocka_unit_test(test_decode_widest_fields_as_64_bit_arithmetic),
         cmocka_unit_test(test_encode_rejects),
         cmocka_unit_test(test_decode_invalid_and_out_of_range_are_nan),
         cmocka_unit_test(test_unpack_says_why_each_field_is_unusable),
