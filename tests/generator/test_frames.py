@@ -494,3 +494,38 @@ def test_tool_rejects_bad_frames():
     assert lines[:6] == ["error dlc", "error dlc", "error unknown_frame nowhere", "error range", "ok ffff01",
                          "error not_finite"]
     assert lines[6] == "bad 0x1 dist_bottom=nan dist_bottom_valid=0 dist_sensor_fitted=0"
+
+
+def test_lookup_tells_standard_from_extended_of_one_number(tmp_path):
+    """The generated landd_frame_lookup (a switch on the ID) with two frames of one number, one
+    standard and one extended: each found by its own kind, a number no frame has found by none."""
+    spec, _ = broken_spec(tmp_path, [("id: 0x105\n", "id: 0x100\n    extended: true\n")])
+    out = tmp_path / "gen"
+    r = generate(spec, out)
+    assert r.returncode == 0, r.stderr
+    main = tmp_path / "lookup.c"
+    main.write_text("""#include <stdio.h>
+#include "landd_frames.h"
+int main(void)
+{
+    int bad = 0;
+    for (unsigned i = 0; i < LANDD_N_FRAMES; i++) {
+        bad += landd_frame_lookup(landd_frames[i].id, landd_frames[i].extended) != (int)i;
+        bad += landd_frame_lookup(landd_frames[i].id + 0x1000u, landd_frames[i].extended) != -1;
+    }
+    bad += landd_frame_lookup(0x100u, false) != LANDD_FRAME_LOCAL_VELOCITY;
+    bad += landd_frame_lookup(0x100u, true) != LANDD_FRAME_VEHICLE_STATUS;
+    bad += landd_frame_lookup(0x105u, false) != -1;
+    bad += landd_frame_lookup(0x101u, true) != -1;
+    printf("%d\\n", bad);
+    return bad != 0;
+}
+""")
+    exe = tmp_path / "lookup"
+    cmd = (["gcc"] + STRICT + ["-I", str(ROOT / "runtime" / "core"), "-I", str(out), str(main),
+                               str(out / "landd_frames.c"), str(ROOT / "runtime" / "core" / "landd_codec.c"), "-lm",
+                               "-o", str(exe)])
+    c = subprocess.run(cmd, capture_output=True, text=True)
+    assert c.returncode == 0, c.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert (run.returncode, run.stdout) == (0, "0\n"), run.stdout + run.stderr
