@@ -137,6 +137,7 @@ typedef struct {
 static landd_inputs_t prof_in[PROF_MAX];
 static uint64_t prof_t[PROF_MAX];
 static unsigned prof_n;
+static uint64_t prof_frames; /* the frames the collecting pass took in (node_handle_frame) */
 #endif
 
 static void step(run_t *r, uint64_t t)
@@ -237,6 +238,11 @@ static void run(const bench_run_t *br, pass_t pass)
         if (pass == PASS_TIMED) {
             frames++;
         }
+#if defined(BENCH_PROFILE)
+        if (pass == PASS_COLLECT) {
+            prof_frames++;
+        }
+#endif
         if (trigger) {
             step(&r, t);
         }
@@ -246,7 +252,7 @@ static void run(const bench_run_t *br, pass_t pass)
 
 #if defined(BENCH_PROFILE)
 /* The profile image (bench/m4/run, QEMU -d exec,in_asm): the first flight's step inputs
- * collected first, then every step of the core, then every step of the hand-written
+ * collected first (its frames through node_handle_frame: the intake's profile), then every step of the core, then every step of the hand-written
  * detector, each in a loop of its own, so that what runs between the first instruction of
  * prof_core and the first of prof_direct is the core's steps and nothing else. */
 __attribute__((noinline)) static void prof_core(void)
@@ -269,6 +275,7 @@ __attribute__((noinline)) static void prof_end(void)
 {
     sh_write0("m4: profile");
     bm4_put("steps", prof_n);
+    bm4_put("frames", prof_frames);
     sh_write0("\n");
 }
 
