@@ -11,6 +11,11 @@ extern uint8_t __flash_start[];
 extern uint8_t __flash_page_size[]; /* linker symbols: their addresses are the values */
 
 #define PAGE_SIZE ((size_t)(uintptr_t)__flash_page_size)
+/* The pages, in order: the parameter store's two, the key slot's two, the provisioning page. */
+#define PAGES 5u
+#define STORE_BASE 0u
+#define KEY_SLOT_BASE 2u
+#define PROVISION_PAGE 4u
 _Static_assert((FLASH_EMUL_PROGRAM_UNIT == 1u) || (FLASH_EMUL_PROGRAM_UNIT == 8u) || (FLASH_EMUL_PROGRAM_UNIT == 16u),
                "the program unit of an STM32F4, L4/G4 or H7 style flash");
 
@@ -23,7 +28,7 @@ static struct flash_erase {
 } er;
 /* Each unit's "programmed since its erase" mark (ECC flash takes each unit once). */
 #define UNITS_MAX (FLASH_EMUL_PAGE_MAX / FLASH_EMUL_PROGRAM_UNIT)
-static bool programmed[2][UNITS_MAX];
+static bool programmed[PAGES][UNITS_MAX];
 
 #if LANDD_FW_TEST_HOOKS
 /* A power cut on request (flash_emul_tear_after): the board resets in the middle of a save. */
@@ -52,20 +57,31 @@ static void byte_op(void)
 }
 #endif
 
+/* A device's ctx is its first page: the store's driver and the key slot's differ only in it. */
+static unsigned bases[3] = {STORE_BASE, KEY_SLOT_BASE, PROVISION_PAGE};
+
+/* Page p of the device whose ctx is c, or PAGES when p is not one of its two. */
+static unsigned phys(const void *c, unsigned p)
+{
+    const unsigned base = *(const unsigned *)c;
+    const unsigned n = (base == PROVISION_PAGE) ? 1u : 2u;
+    return (p < n) ? (base + p) : PAGES;
+}
+
 static const uint8_t *page(void *ctx, unsigned p)
 {
-    (void)ctx;
-    return &__flash_start[p * PAGE_SIZE];
+    const unsigned q = phys(ctx, p);
+    return &__flash_start[((q < PAGES) ? q : 0u) * PAGE_SIZE];
 }
 
 static int erase_start(void *ctx, unsigned p)
 {
-    (void)ctx;
-    if ((p > 1u) || er.running) {
+    const unsigned q = phys(ctx, p);
+    if ((q >= PAGES) || er.running) {
         return -1;
     }
     er.running = true;
-    er.page = p;
+    er.page = q;
     er.start_us = clock_now_us();
     er.done = 0u;
     return 0;
@@ -95,10 +111,10 @@ static int erase_poll(void *ctx)
     return FLASH_ERASE_DONE;
 }
 
-static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_t len)
+static int program(void *ctx, unsigned pg, size_t off, const uint8_t *data, size_t len)
 {
-    (void)ctx;
-    if ((p > 1u) || er.running || (off > PAGE_SIZE) || (len > (PAGE_SIZE - off)) ||
+    const unsigned p = phys(ctx, pg);
+    if ((p >= PAGES) || er.running || (off > PAGE_SIZE) || (len > (PAGE_SIZE - off)) ||
         ((off % FLASH_EMUL_PROGRAM_UNIT) != 0u) || ((len % FLASH_EMUL_PROGRAM_UNIT) != 0u)) {
         return -1;
     }
@@ -120,16 +136,35 @@ static int program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_
     return rc;
 }
 
+static void fill(flash_dev_t *dev, unsigned which, void (*wait)(void *ctx))
+{
+    dev->ctx = &bases[which];
+    dev->page_size = (PAGE_SIZE <= FLASH_EMUL_PAGE_MAX) ? PAGE_SIZE : 0u; /* 0: every save refused */
+    dev->prog_unit = FLASH_EMUL_PROGRAM_UNIT;
+    dev->page = page;
+    dev->erase_start = erase_start;
+    dev->erase_poll = erase_poll;
+    dev->wait = wait;
+    dev->program = program;
+}
+
 const flash_dev_t *flash_emul_dev(void (*wait)(void *ctx))
 {
     static flash_dev_t dev;
-    dev.ctx = NULL;
-    dev.page_size = (PAGE_SIZE <= FLASH_EMUL_PAGE_MAX) ? PAGE_SIZE : 0u; /* 0: every save refused */
-    dev.prog_unit = FLASH_EMUL_PROGRAM_UNIT;
-    dev.page = page;
-    dev.erase_start = erase_start;
-    dev.erase_poll = erase_poll;
-    dev.wait = wait;
-    dev.program = program;
+    fill(&dev, 0u, wait);
+    return &dev;
+}
+
+const flash_dev_t *flash_emul_key_dev(void (*wait)(void *ctx))
+{
+    static flash_dev_t dev;
+    fill(&dev, 1u, wait);
+    return &dev;
+}
+
+const flash_dev_t *flash_emul_provision_dev(void (*wait)(void *ctx))
+{
+    static flash_dev_t dev;
+    fill(&dev, 2u, wait);
     return &dev;
 }

@@ -1,5 +1,6 @@
 /*
- * The board's "flash": two pages of PSRAM at __flash_start (mps2_an386.ld), outside every
+ * The board's "flash": five pages of PSRAM (the parameter store's two, the key slot's two,
+ * the provisioning page: firmware/key_slot.h) at __flash_start (mps2_an386.ld), outside every
  * segment QEMU loads, so a system reset (the watchdog's, SYSRESETREQ, QEMU's
  * system_reset) leaves them as they were; only quitting QEMU loses them. Flash rules are
  * kept: erase sets a page to 0xFF, programming can only clear bits (a byte programmed
@@ -26,8 +27,12 @@
 /* The largest page the driver keeps unit marks for (the linker script's page is 2 KiB). */
 #define FLASH_EMUL_PAGE_MAX 2048u
 
-/* The driver for flash_store.c; wait is called between polls of an erase (the watchdog). */
+/* The drivers for flash_store.c; wait is called between polls of an erase (the watchdog).
+ * The parameter store's two pages, the key slot's two (key_slot.h), and the provisioning
+ * page (its page 0 only: a programmer writes a key store blob there, key_slot.h). */
 const flash_dev_t *flash_emul_dev(void (*wait)(void *ctx));
+const flash_dev_t *flash_emul_key_dev(void (*wait)(void *ctx));
+const flash_dev_t *flash_emul_provision_dev(void (*wait)(void *ctx));
 
 #if LANDD_FW_TEST_HOOKS
 /* A test's power cut: after ops more byte operations (erase or program) the board resets,

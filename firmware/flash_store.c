@@ -136,7 +136,7 @@ long flash_store_load(const flash_dev_t *dev, uint8_t *buf, size_t cap)
 }
 
 /* Erases page p, serving the port's watchdog while the erase runs. */
-static int erase(const flash_dev_t *dev, unsigned p)
+int flash_store_erase(const flash_dev_t *dev, unsigned p)
 {
     if (dev->erase_start(dev->ctx, p) != 0) {
         return -1;
@@ -189,7 +189,7 @@ int flash_store_save(const flash_dev_t *dev, const uint8_t *blob, size_t len)
     put32(&hdr[8], page_crc(hdr, blob, len));
     /* Blob, then the header's sequence, length and CRC, then the magic: a copy becomes
      * visible only with its last unit. */
-    if ((erase(dev, target) != 0) ||
+    if ((flash_store_erase(dev, target) != 0) ||
         ((len > 0u) && (program_padded(dev, target, flash_store_blob_offset(dev), blob, len) != 0)) ||
         (program_padded(dev, target, hdr_offset(dev), hdr, sizeof(hdr)) != 0) ||
         (program_padded(dev, target, 0u, magic, sizeof(magic)) != 0)) {

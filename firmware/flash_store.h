@@ -67,6 +67,9 @@ size_t flash_store_capacity(const flash_dev_t *dev);
  * does not fit in cap. */
 long flash_store_load(const flash_dev_t *dev, uint8_t *buf, size_t cap);
 
+/* Erases page p of dev (the port's watchdog served meanwhile, as in a save). 0 when done. */
+int flash_store_erase(const flash_dev_t *dev, unsigned p);
+
 /* Replaces the store by blob[0, len). 0 once it is programmed and read back; -1 when it
  * does not fit a page, the driver's unit is not supported, or the flash failed (the
  * previous copy is then still the newest). */

@@ -23,12 +23,14 @@
  * (tx_failed, and node_health's bus_errors), so a disarm stays pending in the node and goes
  * with a later step.
  *
- * Secured sets (param_secure.h, docs/security.md): the key and its counters in a key slot
- * apart from the store (key_slot_load below). A node without a key refuses every set
- * (no_key) and says so at boot ("!I sets refused"): the flight image until one is written
- * into its slot; the test image seeds the test key (tests/fixtures/secoc-test.key) into an
- * empty slot, so the suites can set parameters over SLCAN. The refusals by cause are on
- * the "!S" line (sec_*).
+ * Secured frames (param_secure.h, docs/security.md): the key and its counters (the set
+ * replies' and each secured output's freshness reserve) in a key slot of two flash pages
+ * apart from the store (key_slot.h). A node without a key refuses every set (no_key) and
+ * says so at boot ("!I sets refused"): the flight image until one is provisioned (a key
+ * store blob on the provisioning page, taken at boot); the test image seeds the test key
+ * (tests/fixtures/secoc-test.key) into an empty slot, so the suites can set parameters
+ * over SLCAN. The refusals by cause are on the "!S" line (sec_*), and the secured outputs
+ * signed and sent bare (out_signed, out_no_key, out_store).
  *
  * Test hooks (LANDD_FW_TEST_HOOKS, the test image landd-fw-test.elf only): "!X" reset, "!T"
  * power cut, "!H" hang, and replay mode ("!R", its "!V", "!B", "!A" and the '@' clock, the
@@ -45,6 +47,7 @@
 #include "clock_systick.h"
 #include "flash_emul.h"
 #include "flash_store.h"
+#include "key_slot.h"
 #include "landd_gen.h"
 #include "landd_param_proto.h"
 #include "node_dc_svc.h"
@@ -64,9 +67,9 @@
  * runs this many steps a pass, the watchdog kicked between passes, the input waiting. */
 #define CATCHUP_STEPS_PER_PASS 8u
 #define STAMP_LEN 18u           /* "@" + 16 hex + CR */
-/* "!S" at its longest: 31 counters of up to 10 digits with their names, the reset cause:
- * 536 characters (384 was short of the 25 counters before the sec_ ones at 10 digits each). */
-#define STATUS_MAX 576u
+/* "!S" at its longest: 34 counters of up to 10 digits with their names, the reset cause:
+ * 613 characters (384 was short of the 25 counters before the sec_ ones at 10 digits each). */
+#define STATUS_MAX 640u
 #define REPLY_MAX 96u
 /* Replay's output is never dropped: input is taken only while the transmit ring has room
  * for the most that one line or one catch-up pass can write (its steps' times and frames,
@@ -256,48 +259,65 @@ static int port_store_save(void *ctx, const uint8_t *blob, size_t len)
     return flash_store_save(flash_emul_dev(flash_wait), blob, len);
 }
 
-/* The key slot: param_secure.h's blob in PSRAM that survives resets (mps2_an386.ld), apart
- * from the parameter store and never sent on the bus. Written by a programmer as a flash
- * page would be (QEMU: -device loader at __key_slot_start), or, in the test image only,
- * seeded with the test key (tests/fixtures/secoc-test.key) when it holds none. */
+/* The key slot: param_secure.h's blob in two flash pages of its own (key_slot.h), apart
+ * from the parameter store and never sent on the bus. Provisioned by a programmer through
+ * the provisioning page (key_slot_provision at boot), or, in the test image only, seeded
+ * with the test key (tests/fixtures/secoc-test.key) when it holds none. */
 #if LANDD_PP_SECURED
-extern uint8_t __key_slot_start[];
-#define KEY_SLOT (__key_slot_start)
-
 #if LANDD_FW_TEST_HOOKS
 static const uint8_t test_key[LANDD_AES_KEY_LEN] = {0x6c, 0x61, 0x6e, 0x64, 0x64, 0x2d, 0x74, 0x65,
                                                     0x73, 0x74, 0x2d, 0x6b, 0x65, 0x79, 0x2d, 0x31};
-#endif
 
-static long key_slot_load(void *ctx, uint8_t *buf, size_t cap)
+/* An empty slot gets the test key, written as any slot write is (atomic, key_slot.h). */
+static void seed_test_key(void)
 {
-    (void)ctx;
-    param_secure_slot_t slot;
-    if (cap < PARAM_SECURE_BLOB_LEN) {
-        return -1;
-    }
-#if LANDD_FW_TEST_HOOKS
-    if (!param_secure_decode(KEY_SLOT, PARAM_SECURE_BLOB_LEN, &slot)) {
+    uint8_t blob[PARAM_SECURE_BLOB_MAX];
+    if (key_slot_load(flash_emul_key_dev(flash_wait), blob, sizeof(blob)) == 0) {
+        param_secure_slot_t slot;
         (void)memset(&slot, 0, sizeof(slot));
         slot.have_key = true;
         slot.key_id = (uint8_t)LANDD_PP_SECURE_SET_REQUEST_KEY_ID;
         (void)memcpy(slot.key, test_key, sizeof(test_key));
-        param_secure_encode(&slot, KEY_SLOT);
+        param_secure_encode(&slot, blob);
+        (void)key_slot_save(flash_emul_key_dev(flash_wait), blob, param_secure_blob_len(&slot));
+        (void)memset(&slot, 0, sizeof(slot));
     }
+    (void)memset(blob, 0, sizeof(blob));
+}
 #endif
-    (void)memset(&slot, 0, sizeof(slot));
-    (void)memcpy(buf, KEY_SLOT, PARAM_SECURE_BLOB_LEN);
-    return (long)PARAM_SECURE_BLOB_LEN;
+
+/* A key store blob on the provisioning page into the slot, and the boot line that says what
+ * became of it (never the key). */
+static void provision_key(void)
+{
+    static const char *const said[] = {"", "!I key provisioned: key ID ", "!I key provisioned already: key ID ",
+                                       "!I key provisioning refused (another key under that ID; rotate to a new key ID): key ID ",
+                                       "!I key provisioning failed (flash), kept for the next boot"};
+    uint8_t id = 0u;
+    const key_slot_prov_t r = key_slot_provision(flash_emul_key_dev(flash_wait), flash_emul_provision_dev(flash_wait), &id);
+    if (r == KEY_SLOT_PROV_NONE) {
+        return;
+    }
+    char buf[112];
+    size_t p = 0;
+    put_str(buf, &p, said[r]);
+    if (r != KEY_SLOT_PROV_FAILED) {
+        put_dec(buf, &p, id);
+    }
+    put_str(buf, &p, "\r");
+    (void)uart_write(buf, p);
 }
 
-static int key_slot_save(void *ctx, const uint8_t *blob, size_t len)
+static long port_key_load(void *ctx, uint8_t *buf, size_t cap)
 {
     (void)ctx;
-    if (len != PARAM_SECURE_BLOB_LEN) {
-        return -1;
-    }
-    (void)memcpy(KEY_SLOT, blob, len);
-    return (memcmp(KEY_SLOT, blob, len) == 0) ? 0 : -1;
+    return key_slot_load(flash_emul_key_dev(flash_wait), buf, cap);
+}
+
+static int port_key_save(void *ctx, const uint8_t *blob, size_t len)
+{
+    (void)ctx;
+    return key_slot_save(flash_emul_key_dev(flash_wait), blob, len);
 }
 #endif
 
@@ -463,7 +483,10 @@ static void status_line(void)
                              {"freshness", secure.refused[PARAM_SECURE_REFUSED_FRESHNESS]},
                              {"no_key", secure.refused[PARAM_SECURE_REFUSED_NO_KEY]},
                              {"layout", secure.refused[PARAM_SECURE_REFUSED_LAYOUT]},
-                             {"store", secure.refused[PARAM_SECURE_REFUSED_STORE]}};
+                             {"store", secure.refused[PARAM_SECURE_REFUSED_STORE]},
+                             {"out_signed", secure.out_signed},
+                             {"out_no_key", secure.out_unsigned[PARAM_SECURE_REFUSED_NO_KEY]},
+                             {"out_store", secure.out_unsigned[PARAM_SECURE_REFUSED_STORE]}};
 #endif
     char buf[STATUS_MAX];
     size_t p = 0;
@@ -789,7 +812,7 @@ int main(void)
 {
     static const node_port_t live_port = {NULL, port_send, port_now_us, port_store_load, port_store_save};
 #if LANDD_PP_SECURED
-    static const param_secure_port_t secure_port = {NULL, key_slot_load, key_slot_save};
+    static const param_secure_port_t secure_port = {NULL, port_key_load, port_key_save};
 #endif
     s.reset = wdog_reset_reason();
     clock_init();
@@ -810,6 +833,10 @@ int main(void)
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
 #if LANDD_PP_SECURED
+    provision_key();
+#if LANDD_FW_TEST_HOOKS
+    seed_test_key();
+#endif
     if (!param_secure_init(&secure, &param_secure_spec_config, &secure_port, NULL)) {
         (void)uart_puts("!I sets refused: no key provisioned (secured sets, docs/security.md)\r");
     }

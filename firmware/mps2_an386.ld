@@ -16,14 +16,13 @@ MEMORY
     RAM  (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
 }
 
-/* Two 2 KiB flash pages for the parameter store (flash_emul.c) and one no-init block (main.c). */
+/* Five 2 KiB flash pages (flash_emul.c): the parameter store's two, the key slot's two, and
+ * the provisioning page at 0x21002000, where a programmer writes a key store blob
+ * (firmware/key_slot.h); then one no-init block (main.c). */
 __flash_start = 0x21000000;
 __flash_page_size = 2048;
-__flash_pages = 2;
+__flash_pages = 5;
 __noinit_start = 0x21010000;
-/* The key slot of secured sets (main.c, param_secure.h's 36-byte blob): apart from the
- * parameter store, surviving resets as the flash does. */
-__key_slot_start = 0x21010100;
 /* Where build/firmware/replay puts a replay's SLCAN stream (QEMU -device loader), 15 MB at most. */
 __replay_start = 0x21100000;
 __replay_size = 0x00F00000;

@@ -116,7 +116,15 @@ $(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c runtime/nod
 	@mkdir -p $(dir $@)
 	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c runtime/node/landd_hex.c -lcmocka -o $@
 
-test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN and flash store (cmocka)
+# The key slot's test runs param_secure over it: the node's code, with its headers from gen/.
+$(BUILD)/tests/firmware/test_key_slot: tests/firmware/test_key_slot.c firmware/key_slot.c firmware/flash_store.c \
+                                       $(BUILD)/runtime/node/param_secure.o $(BUILD)/runtime/node/param_blob.o \
+                                       $(BUILD)/liblandd.a $(FW_HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -Ifirmware $< firmware/key_slot.c firmware/flash_store.c $(BUILD)/runtime/node/param_secure.o \
+	    $(BUILD)/runtime/node/param_blob.o $(BUILD)/liblandd.a $(LDLIBS_ALL) -lcmocka -o $@
+
+test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN, flash store and key slot (cmocka)
 	@tests/run-binaries $(FW_HOST_TESTS)
 
 test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU

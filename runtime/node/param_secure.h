@@ -67,7 +67,12 @@ extern "C" {
 #endif
 
 #define PARAM_SECURE_PAIR_US 100000u /* a set's authentication frame follows within 100 ms */
-#define PARAM_SECURE_TX_BLOCK 64u    /* reply freshness values reserved per store write */
+/* Freshness values reserved per secure store write (replies, each secured output). A port
+ * may set its own (a flash port trades values skipped at a reset against erase cycles); it
+ * must stay within the receivers' windows, as a reset skips up to a block. */
+#ifndef PARAM_SECURE_TX_BLOCK
+#define PARAM_SECURE_TX_BLOCK 64u
+#endif
 #define PARAM_SECURE_VERSION 1u
 #define PARAM_SECURE_BLOB_LEN 36u
 #define PARAM_SECURE_MAC_MSG_LEN 15u

@@ -10,10 +10,19 @@ ELF = os.path.join(BUILD, "firmware", "landd-fw-test.elf")  # the test hooks (fi
 FLIGHT_ELF = os.path.join(BUILD, "firmware", "landd-fw.elf")
 LOGS = os.environ.get("LOGS", os.path.join(ROOT, "..", "shared", "logs"))
 
-# The test image's key (firmware/main.c seeds it into an empty key slot), and where the
-# key slot lies (firmware/mps2_an386.ld __key_slot_start).
+# The test image's key (firmware/main.c seeds it into an empty key slot), and the
+# provisioning page, where a programmer writes a key store blob for the firmware to take
+# into its key slot at boot (firmware/key_slot.h, firmware/mps2_an386.ld).
 TEST_KEY = os.path.join(ROOT, "tests", "fixtures", "secoc-test.key")
-KEY_SLOT_ADDR = 0x21010100
+KEY_PROVISION_ADDR = 0x21002000
+# The key slot's two flash pages (never written by a test: only the firmware writes them).
+KEY_SLOT_PAGES = (0x21001000, 0x21001800)
+
+
+def provision_args(blob_path):
+    """QEMU arguments that write a key store blob (what landd --provision-key and landtools
+    key provision write) onto the provisioning page, as a programmer would."""
+    return ["-device", f"loader,file={blob_path},addr=0x{KEY_PROVISION_ADDR:08X},force-raw=on"]
 
 
 def fw_key(fw):

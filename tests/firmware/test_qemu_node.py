@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from fwpaths import ELF, FLIGHT_ELF, KEY_SLOT_ADDR, PREP, fw_key
+from fwpaths import ELF, FLIGHT_ELF, PREP, fw_key, provision_args
 
 from landtools.fwqemu import Firmware, loader_args
 
@@ -370,8 +370,9 @@ def test_secured_sets_on_the_firmware(tmp_path):
         assert fw.status()["sec_no_key"] == "1"
     slot = tmp_path / "key.store"       # what landd --provision-key writes: the same blob
     slot.write_bytes(secure.encode_slot(secure.read_key(fw_key(fw)), 1))
-    with Firmware(elf=FLIGHT_ELF, extra=["-device", f"loader,file={slot},addr=0x{KEY_SLOT_ADDR:08X},force-raw=on"]) as fw:
-        assert not any("sets refused" in l for l in _boot_info(fw))
+    with Firmware(elf=FLIGHT_ELF, extra=provision_args(slot)) as fw:
+        info = _boot_info(fw)
+        assert "!I key provisioned: key ID 1" in info and not any("sets refused" in l for l in info), info
         with Slcan(fw) as c:
             assert c.set(PARAM, 3.0).ok
 
