@@ -30,6 +30,9 @@ FW_CFLAGS += -DLANDD_SECURE_SETS=$(FW_SECURE)
 # 1..127 makes every image a DroneCAN node with that ID (`make firmware FW_NODE_ID=42`).
 FW_NODE_ID ?= 0
 FW_CFLAGS += -DLANDD_FW_NODE_ID=$(FW_NODE_ID)u
+# More definitions for a variant's images (secout-fw below).
+FW_EXTRA_CFLAGS ?=
+FW_CFLAGS += $(FW_EXTRA_CFLAGS)
 FW_LDFLAGS = $(FW_ARCH) --specs=nano.specs -nostartfiles -Wl,--gc-sections -T firmware/mps2_an386.ld
 FW_NODE_SRC := $(sort $(wildcard runtime/node/*.c runtime/dronecan/*.c))
 # Test-only sources: in the test image only (and outside the MISRA gate: scripts/lint).
@@ -83,6 +86,17 @@ $(FW_BUILD)/obj-test-dc/firmware/main.o: firmware/main.c $(FW_HEADERS)
 $(FW_TEST_DC_ELF): $(FW_TEST_OBJ_NO_MAIN) $(FW_BUILD)/obj-test-dc/firmware/main.o firmware/mps2_an386.ld
 	$(FW_CROSS_CC) $(FW_LDFLAGS) -Wl,-Map=$(@:.elf=.map) $(filter %.o,$^) -lm -o $@
 
+# The test image built from the worked example's spec (land_state and disarm secured,
+# make secout-gen) for the QEMU test of the secured outputs' freshness across resets and
+# power cuts (tests/firmware/test_qemu_secure.py). Its freshness block is 4
+# (PARAM_SECURE_TX_BLOCK; every other image's is 64) so that the test sees reserves saved
+# ahead, and cuts one, within seconds of land_state's 1 Hz.
+FW_SECOUT_ELF = $(SECOUT_DIR)/build/firmware/landd-fw-test.elf
+.PHONY: secout-fw
+secout-fw: secout-gen ## the test firmware built from that spec (build/secout/build/firmware/landd-fw-test.elf)
+	$(MAKE) --no-print-directory GEN=$(SECOUT_DIR)/gen BUILD=$(SECOUT_DIR)/build \
+	    FW_EXTRA_CFLAGS=-DPARAM_SECURE_TX_BLOCK=4u $(FW_SECOUT_ELF)
+
 # The replay front end (Python, over landtools/fwqemu.py) and its host half: the
 # command line through cli_configure and the logs through tools/candump_file.c, the code
 # build/replay runs, into the SLCAN stream the firmware reads (firmware/host/replay_prep.c).
@@ -130,7 +144,7 @@ test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN, flas
 test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU
 	@scripts/install-deps firmware
 	$(MAKE) --no-print-directory test-firmware-host
-	$(MAKE) --no-print-directory firmware $(REPLAY_BIN)
+	$(MAKE) --no-print-directory firmware secout-fw $(REPLAY_BIN)
 	PYTHONPATH=$(CURDIR) BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware \
 	    --ignore=tests/firmware/test_live.py --ignore=tests/firmware/test_live_flights.py \
 	    --ignore=tests/firmware/test_live_dronecan.py

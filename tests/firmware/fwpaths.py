@@ -8,6 +8,9 @@ FW_REPLAY = os.path.join(BUILD, "firmware", "replay")
 PREP = os.path.join(BUILD, "firmware", "replay-prep")
 ELF = os.path.join(BUILD, "firmware", "landd-fw-test.elf")  # the test hooks (firmware/README.md)
 FLIGHT_ELF = os.path.join(BUILD, "firmware", "landd-fw.elf")
+# The test image of the worked example's spec, outputs secured (make secout-fw).
+SECOUT = os.path.join(BUILD, "secout")
+SECOUT_ELF = os.path.join(SECOUT, "build", "firmware", "landd-fw-test.elf")
 LOGS = os.environ.get("LOGS", os.path.join(ROOT, "..", "shared", "logs"))
 
 # The test image's key (firmware/main.c seeds it into an empty key slot), and the
