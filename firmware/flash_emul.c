@@ -57,15 +57,25 @@ static void byte_op(void)
 }
 #endif
 
-/* A device's ctx is its first page: the store's driver and the key slot's differ only in it. */
-static unsigned bases[3] = {STORE_BASE, KEY_SLOT_BASE, PROVISION_PAGE};
+/* A device's ctx points at its first page here: the store's driver and the key slot's differ
+ * only in it. */
+#define N_DEVS 3u
+static unsigned bases[N_DEVS] = {STORE_BASE, KEY_SLOT_BASE, PROVISION_PAGE};
 
-/* Page p of the device whose ctx is c, or PAGES when p is not one of its two. */
+/* Page p of the device whose ctx is c, or PAGES when p is not one of its pages. */
 static unsigned phys(const void *c, unsigned p)
 {
-    const unsigned base = *(const unsigned *)c;
-    const unsigned n = (base == PROVISION_PAGE) ? 1u : 2u;
-    return (p < n) ? (base + p) : PAGES;
+    unsigned q = PAGES;
+    for (unsigned i = 0u; i < N_DEVS; i++) {
+        if (c == (const void *)&bases[i]) {
+            unsigned n = 2u;
+            if (bases[i] == PROVISION_PAGE) {
+                n = 1u;
+            }
+            q = (p < n) ? (bases[i] + p) : PAGES;
+        }
+    }
+    return q;
 }
 
 static const uint8_t *page(void *ctx, unsigned p)

@@ -17,10 +17,7 @@ int key_slot_save(const flash_dev_t *slot, const uint8_t *blob, size_t len)
     param_secure_slot_t s;
     const bool ok = param_secure_decode(blob, len, &s);
     (void)memset(&s, 0, sizeof(s));
-    if (!ok) {
-        return -1; /* never a blob the node could not read back */
-    }
-    return flash_store_save(slot, blob, len);
+    return ok ? flash_store_save(slot, blob, len) : -1; /* never a blob the node could not read back */
 }
 
 /* The length of the key store blob at the start of page, by its version (0: none). */
@@ -28,9 +25,8 @@ static size_t provision_len(const uint8_t *page, size_t page_size)
 {
     size_t len = 0u;
     if (page_size < PARAM_SECURE_BLOB_MAX) {
-        return 0u;
-    }
-    if ((page[VERSION_AT] == (uint8_t)PARAM_SECURE_VERSION) && (page[VERSION_AT + 1u] == 0u)) {
+        len = 0u;
+    } else if ((page[VERSION_AT] == (uint8_t)PARAM_SECURE_VERSION) && (page[VERSION_AT + 1u] == 0u)) {
         len = PARAM_SECURE_BLOB_LEN;
     } else if ((page[VERSION_AT] == (uint8_t)PARAM_SECURE_VERSION_OUT) && (page[VERSION_AT + 1u] == 0u) &&
                (page[N_OUT_AT] >= 1u) && (page[N_OUT_AT] <= PARAM_SECURE_MAX_OUT)) {
@@ -103,12 +99,11 @@ key_slot_prov_t key_slot_provision(const flash_dev_t *slot, const flash_dev_t *p
     const size_t len = provision_len(page, prov->page_size);
     param_secure_slot_t nw;
     param_secure_slot_t next;
+    (void)memset(&nw, 0, sizeof(nw));
     (void)memset(&next, 0, sizeof(next));
-    if ((len == 0u) || !param_secure_decode(page, len, &nw)) {
-        return KEY_SLOT_PROV_NONE;
-    }
+    const bool found = (len != 0u) && param_secure_decode(page, len, &nw);
     key_slot_prov_t r = KEY_SLOT_PROV_NONE;
-    if (nw.have_key) {
+    if (found && nw.have_key) {
         *key_id = nw.key_id;
         r = judge(slot, &nw, &next);
     }
@@ -123,7 +118,7 @@ key_slot_prov_t key_slot_provision(const flash_dev_t *slot, const flash_dev_t *p
     (void)memset(&nw, 0, sizeof(nw));
     (void)memset(&next, 0, sizeof(next));
     /* The key now lives in the slot only (a blob without a key is consumed as well). */
-    if ((r != KEY_SLOT_PROV_FAILED) && (flash_store_erase(prov, 0u) != 0)) {
+    if (found && (r != KEY_SLOT_PROV_FAILED) && (flash_store_erase(prov, 0u) != 0)) {
         r = KEY_SLOT_PROV_FAILED;
     }
     return r;
