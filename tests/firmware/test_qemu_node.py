@@ -225,12 +225,14 @@ def test_parameter_set_survives_reset():
             assert c.get(PARAM).value == before + 3.0
 
 
-# A save of one parameter: erase a 2 KiB page, then program the 32-byte blob, the header's
-# 12 bytes and the 4-byte magic, each rounded up to whole program units (firmware/flash_store.h):
-# 2104 byte operations with the default 8-byte unit (FW_FLASH_UNIT). The erase takes 0.6 s,
-# beyond the watchdog's period: a save that did not serve the watchdog meanwhile would reset
-# the board. The images with the other units (landd-fw-test-unit1/16.elf, mk/firmware.mk)
-# are cut at the magic, where the unit matters.
+# A secured set saves twice: first the key slot (the request's freshness, before the set is
+# judged: docs/security.md), then the store; each erases a 2 KiB page, then programs its blob
+# (the key slot's 36 bytes, the store's 32), the header's 12 bytes and the 4-byte magic, each
+# rounded up to whole program units (firmware/flash_store.h): 2104 + 2104 byte operations
+# with the default 8-byte unit (FW_FLASH_UNIT). An erase takes 0.6 s, beyond the watchdog's
+# period: a save that did not serve the watchdog meanwhile would reset the board. The images
+# with the other units (landd-fw-test-unit1/16.elf, mk/firmware.mk) are cut at the store's
+# magic, where the unit matters.
 ERASE_OPS = 2048
 
 
@@ -238,20 +240,27 @@ def units(n, unit):
     return -(-n // unit) * unit
 
 
+def key_save_ops(unit):
+    return ERASE_OPS + units(36, unit) + units(12, unit) + units(4, unit)
+
+
 def save_ops(unit):
-    return ERASE_OPS + units(32, unit) + units(12, unit) + units(4, unit)
+    return key_save_ops(unit) + ERASE_OPS + units(32, unit) + units(12, unit) + units(4, unit)
 
 
 def magic_short(unit):
-    """The magic's last byte not in (its unit's padding is 0xFF already)."""
-    return ERASE_OPS + units(32, unit) + units(12, unit) + 3
+    """The store's magic's last byte not in (its unit's padding is 0xFF already)."""
+    return key_save_ops(unit) + ERASE_OPS + units(32, unit) + units(12, unit) + 3
 
 
 def unit_elf(unit):
     return ELF if unit == 8 else ELF.replace(".elf", f"-unit{unit}.elf")
 
 
-TORN = [(8, ERASE_OPS // 2), (8, ERASE_OPS + 16), (8, magic_short(8)), (8, save_ops(8))] + \
+# In the key slot's erase, in the store's erase and blob, one byte before the store's magic
+# is whole, and uncut.
+TORN = [(8, ERASE_OPS // 2), (8, key_save_ops(8) + ERASE_OPS // 2), (8, key_save_ops(8) + ERASE_OPS + 16),
+        (8, magic_short(8)), (8, save_ops(8))] + \
        [(u, c) for u in (1, 16) for c in (magic_short(u), save_ops(u))]
 
 
