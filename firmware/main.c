@@ -286,15 +286,12 @@ static void seed_test_key(void)
 }
 #endif
 
-/* A key store blob on the provisioning page into the slot, and the boot line that says what
- * became of it (never the key). */
-static void provision_key(void)
+/* The line that says what became of a key store blob on the provisioning page (never the key). */
+static void provision_said(key_slot_prov_t r, uint8_t id)
 {
     static const char *const said[] = {"", "!I key provisioned: key ID ", "!I key provisioned already: key ID ",
                                        "!I key provisioning refused (another key under that ID; rotate to a new key ID): key ID ",
                                        "!I key provisioning failed (flash), kept for the next boot"};
-    uint8_t id = 0u;
-    const key_slot_prov_t r = key_slot_provision(flash_emul_key_dev(flash_wait), flash_emul_provision_dev(flash_wait), &id);
     if (r == KEY_SLOT_PROV_NONE) {
         return;
     }
@@ -820,6 +817,16 @@ int main(void)
     slcan_rx_init(&rx);
     tx_queue_init(&txq);
     wdog_start(WDOG_TIMEOUT_US);
+#if LANDD_PP_SECURED
+    /* The key slot's writes (an erase each) before the boot line: a host that starts on the
+     * boot line finds the loop running, not stalled in an erase. */
+    uint8_t prov_id = 0u;
+    const key_slot_prov_t prov =
+        key_slot_provision(flash_emul_key_dev(flash_wait), flash_emul_provision_dev(flash_wait), &prov_id);
+#if LANDD_FW_TEST_HOOKS
+    seed_test_key();
+#endif
+#endif
 
     char boot[96];
     size_t p = 0;
@@ -833,10 +840,7 @@ int main(void)
     configure_default();
     node_loop_init(&loop, &live_port, &configured, on_event, NULL);
 #if LANDD_PP_SECURED
-    provision_key();
-#if LANDD_FW_TEST_HOOKS
-    seed_test_key();
-#endif
+    provision_said(prov, prov_id);
     if (!param_secure_init(&secure, &param_secure_spec_config, &secure_port, NULL)) {
         (void)uart_puts("!I sets refused: no key provisioned (secured sets, docs/security.md)\r");
     }
