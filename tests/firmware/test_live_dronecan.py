@@ -373,7 +373,7 @@ def test_parameters_get_set_save_and_restart(node):
         from landtools.paramclient import Client
         peer.pause()                                       # the client reads its replies from the same bus
         try:
-            res = Client(peer.bus, key_file=fw_key(fw)).set(name, 0.2)
+            res = Client(peer.bus, key_file=fw_key(fw), reply_timeout=3.0).set(name, 0.2)  # two erases
         finally:
             peer.resume()
         assert res.ok and res.value == pytest.approx(0.2), res

@@ -133,7 +133,8 @@ def test_parameter_set_then_reset_times_the_disarm(live, codec):
     live.bus.send(can.Message(arbitration_id=status.id, is_extended_id=False, data=status.data))  # disarmed
     live.pause_capture()  # the client reads its replies from the same bus
     try:
-        r = Client(live.bus, key_file=fw_key(live)).set("COM_DISARM_LAND", new)   # secured sets: the test key
+        # secured sets: the test key; the reply waits for two erases (the key slot, the store)
+        r = Client(live.bus, key_file=fw_key(live), reply_timeout=3.0).set("COM_DISARM_LAND", new)
     finally:
         live.resume_capture()
     assert r.ok and r.value == new, r
