@@ -19,6 +19,10 @@ from . import secure
 from .spec import Spec, load
 
 REPLY_TIMEOUT_S = 0.5
+# A node stores a set before it answers it: on flash, after an erase (the firmware with
+# secured sets erases twice, the key slot's freshness and the store: about 1.2 s in QEMU;
+# an STM32F4 sector takes seconds, docs/porting.md "Persistence").
+SET_REPLY_TIMEOUT_S = 3.0
 RETRIES = 3
 
 
@@ -44,9 +48,8 @@ def name_crc(name: str) -> int:
 
 
 class Client:
-    def __init__(self, bus, spec: Optional[Spec] = None, key_file=None, *, reply_timeout: float = REPLY_TIMEOUT_S):
-        # A node saves a set before it replies: on flash whose erase is long (seconds on an
-        # STM32F4 sector, docs/porting.md "Persistence") give it that long.
+    def __init__(self, bus, spec: Optional[Spec] = None, key_file=None, *, reply_timeout: Optional[float] = None):
+        # None: REPLY_TIMEOUT_S for a read, SET_REPLY_TIMEOUT_S for a set; else the one wait for both.
         self.reply_timeout = reply_timeout
         spec = spec or load()
         if spec.params_db is None:
@@ -90,7 +93,10 @@ class Client:
                 lay = self.layouts["set_request"]
                 auth = secure.auth_frame(self.sender.key, lay, self.req.frame_id, data, self.sender.next_request())
                 self.bus.send(can.Message(arbitration_id=lay.auth_id, is_extended_id=False, data=auth))
-            end = time.monotonic() + self.reply_timeout
+            wait = self.reply_timeout
+            if wait is None:
+                wait = SET_REPLY_TIMEOUT_S if int(fields["op"]) == self._op("set") else REPLY_TIMEOUT_S
+            end = time.monotonic() + wait
             held = None               # a reply awaiting its authentication frame
             while time.monotonic() < end:
                 m = self.bus.recv(timeout=max(0.0, end - time.monotonic()))

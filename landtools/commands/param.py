@@ -38,6 +38,10 @@ def main(argv=None):
                     "landd_params.dbc is read from beside it)")
     ap.add_argument("--spec", type=Path, help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
     ap.add_argument("--key-file", type=Path, help="sign sets with this key file (secured sets, docs/security.md)")
+    ap.add_argument("--timeout", type=float, metavar="S",
+                    help=f"seconds to wait for each reply (default {paramclient.REPLY_TIMEOUT_S:g}, a set "
+                         f"{paramclient.SET_REPLY_TIMEOUT_S:g}: a node stores a set before it answers, on flash "
+                         "after an erase)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="every parameter and its value")
     g = sub.add_parser("get", help="one parameter, by name or index")
@@ -50,6 +54,8 @@ def main(argv=None):
     ld = sub.add_parser("load", help="set the parameters of a QGroundControl .params file")
     ld.add_argument("file", type=Path)
     a = ap.parse_args(argv)
+    if a.timeout is not None and not a.timeout > 0:
+        ap.error(f"--timeout {a.timeout:g}: must be more than 0 s")
     if a.cmd == "set":
         try:
             value = float(a.value)
@@ -85,7 +91,7 @@ def main(argv=None):
         print(f"landparam: {canbus.describe(a)}: {e}", file=sys.stderr)
         return 3
     try:
-        c = paramclient.Client(bus, spec, a.key_file if a.cmd in ("set", "load") else None)
+        c = paramclient.Client(bus, spec, a.key_file if a.cmd in ("set", "load") else None, reply_timeout=a.timeout)
         if a.cmd == "list":
             for i in sorted(c.names):
                 r = c.get(str(i))
