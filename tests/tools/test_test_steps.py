@@ -46,7 +46,8 @@ def test_steps_pass_with_the_run_beside_and_then_steps_after_its_end(tmp_path):
     assert started["b"] >= done["bg-ok"], "a --then step started before the run beside ended"
     base = os.nice(0)
     nice = {k: int(v) - base for k, v in run.niceness.items()}
-    assert nice["a"] == 10 and nice["bg-ok"] == 0, f"beside the run the steps yield to it: {nice}"
+    beside = min(10, 19 - base)  # nice 10 more, where the caller (make test's own step) leaves room
+    assert nice["a"] == beside and nice["bg-ok"] == 0, f"beside the run the steps yield to it: {nice}"
     assert nice["prep"] == 0 and nice["b"] == 0, f"with no run beside the steps run at the caller's priority: {nice}"
 
 
