@@ -391,17 +391,24 @@ def _show(tr) -> str:
 
 
 # A flight that did not happen as scheduled is no evidence either way (a starved VM beside
-# make test's host steps): its player fell behind by more than half the shortest input
-# group timeout (spec/inputs.yaml), so the node saw inputs go stale that the flight never
-# let go stale; or a hook that interrupts the inputs (a restart, the link) ran so late that
-# the node could not have its settle time (flight.SETTLE_S) again before the landing. Such
-# a flight is void, reported and flown again, at most VOID_REFLIGHTS times; then the test fails.
-VOID_REFLIGHTS = 2
+# make test's host steps): its player fell so far behind that some input group may have
+# gone stale that the flight never let go stale (a lag past the group's timeout less its
+# frame's period, spec/inputs.yaml and spec/frames.yaml, less VOID_MARGIN_S); or a hook that
+# interrupts the inputs (a restart, the link) ran so late that the node could not have its
+# settle time (flight.SETTLE_S) again before the landing. Such a flight is void, reported
+# and flown again, at most VOID_REFLIGHTS times; then the test fails.
+VOID_REFLIGHTS = 3
+VOID_MARGIN_S = 0.05  # the kernel's and the node's own delays on top of the player's
 SETTLE_SLACK_S = 0.5  # the node's own reaction to the hook's end (a link poll, its start-up)
 
 
 def void_lag(codec) -> float:
-    return min(codec.spec.group_timeout.values()) / 2
+    import yaml
+    frames = yaml.safe_load((ROOT / "spec" / "frames.yaml").read_text())["frames"]
+    slack = [codec.spec.group_timeout[f["group"]] - float(f["period"]) for f in frames.values()
+             if f.get("group") in codec.spec.group_timeout and f.get("period")]
+    assert slack, "no input frame with a group and a period in spec/frames.yaml"
+    return min(slack) - VOID_MARGIN_S
 
 
 def void_reason(run: "Run", codec, settle_from: Optional[str]) -> Optional[str]:
