@@ -29,6 +29,7 @@ test set-up, not a reason to pass.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import signal
@@ -38,7 +39,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, ContextManager, Dict, List, Optional, Tuple
 
 import pytest
 
@@ -426,15 +427,18 @@ def void_reason(run: "Run", codec, settle_from: Optional[str]) -> Optional[str]:
 
 def fly(landd, codec, name: str, params: Tuple[str, ...] = (), hooks: Optional[Dict[str, Callable]] = None,
         extra: Optional[Callable[[], None]] = None, sched: Optional[flight.Schedule] = None,
-        options: Tuple[str, ...] = (), settle_from: Optional[str] = None) -> Run:
+        options: Tuple[str, ...] = (), settle_from: Optional[str] = None,
+        each: Optional[Callable[[], ContextManager]] = None) -> Run:
     """Starts a node, plays scenario `name` (or a schedule made from it, with faults put
     in), and collects everything. A hook runs (in its own thread, so the player keeps
     time) when its phase starts and gets the run being built, to restart the node or take
     the link down; settle_from names the mark after which the node must settle again
-    before the landing (see void_reason)."""
+    before the landing (see void_reason); each() gives a context entered around every
+    flight flown, void ones included (a recording of the bus: only the last one counts)."""
     reasons = []
     for _ in range(1 + VOID_REFLIGHTS):
-        run = _fly_once(landd, codec, name, params, hooks, extra, sched, options)
+        with (each() if each is not None else contextlib.nullcontext()):
+            run = _fly_once(landd, codec, name, params, hooks, extra, sched, options)
         why = void_reason(run, codec, settle_from)
         if why is None:
             return run
@@ -654,27 +658,36 @@ def normal_run(codec, tmp_path_factory):
     """The normal flight, recorded with `candump -l` while it plays (for the replay test).
     The recording keeps only the input IDs: replaying the node's own frames into the next
     node would mix two nodes' outputs on the bus."""
-    work = tmp_path_factory.mktemp("normal")
     inputs = sorted(codec.frame_id(n) for n in codec.spec.input_frames)
     filt = ",".join(f"{i:03X}:7FF" for i in inputs)
-    dump = subprocess.Popen(["candump", "-l", f"{IFACE},{filt}"], cwd=work, stdin=subprocess.DEVNULL,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 20
-    while not list(work.glob("candump-*.log")) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert list(work.glob("candump-*.log")), "candump -l created no log file"
-    started = []
-    holder = _Factory(work, started)
+    logs: List[Path] = []
+
+    @contextlib.contextmanager
+    def recording():
+        # One recording per flight flown: a void flight's frames must not be in the log.
+        work = tmp_path_factory.mktemp("normal")
+        dump = subprocess.Popen(["candump", "-l", f"{IFACE},{filt}"], cwd=work, stdin=subprocess.DEVNULL,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 20
+            while not list(work.glob("candump-*.log")) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert list(work.glob("candump-*.log")), "candump -l created no log file"
+            yield
+        finally:
+            dump.send_signal(signal.SIGINT)
+            dump.wait(timeout=20)
+        logs.append(next(work.glob("candump-*.log")))
+
+    started: List[Node] = []
+    holder = _Factory(tmp_path_factory.mktemp("normal-nodes"), started)
     try:
-        run = fly(holder, codec, "normal")
+        run = fly(holder, codec, "normal", each=recording)
     finally:
-        dump.send_signal(signal.SIGINT)
-        dump.wait(timeout=20)
         for n in started:
             if n.alive():
                 n.kill()
-    log = next(work.glob("candump-*.log"))
-    return run, log
+    return run, logs[-1]
 
 
 class _Factory:

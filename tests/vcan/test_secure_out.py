@@ -19,6 +19,7 @@ the C, judges every frame on vcan0 in the order the bus delivered them.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import secrets as pysecrets
@@ -96,6 +97,13 @@ def _keyed_node(tmp_path: Path, key: bytes = None) -> Path:
     return w
 
 
+@contextlib.contextmanager
+def _fresh(raw: "Raw"):
+    """Each flight flown (fly() flies a void one again) starts a recording of its own."""
+    raw.frames = []
+    yield
+
+
 def _sign_disarm(key: bytes, o, payload: bytes, fv: int) -> bytes:
     return payload + secure.auth_frame(key, o.lay, o.frame_id, payload, fv)
 
@@ -110,7 +118,7 @@ def test_a_consumer_accepts_landds_secured_frames_and_refuses_forged_replayed_an
         gen = running_nodes(tmp_path, _keyed_node(tmp_path, key))
         start = next(gen)
         try:
-            run = fly(start, vcodec, "normal")
+            run = fly(start, vcodec, "normal", each=lambda: _fresh(raw))
         finally:
             gen.close()
         node = run.nodes[0]
