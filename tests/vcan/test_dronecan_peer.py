@@ -36,8 +36,8 @@ from pathlib import Path
 from typing import Callable, Dict, List, Optional, Tuple
 
 import pytest
-from test_scenarios import (IFACE, LANDD, ROOT, VOID_REFLIGHTS, between, codec, group_bit, node_log,  # noqa: F401
-                            report, void_lag)
+from test_scenarios import (IFACE, LANDD, ROOT, between, codec, group_bit, lag_reason, node_log,  # noqa: F401
+                            report, until_valid)
 
 import dronecan_flight
 from expectations import DISARM_REQUEST_MATCH, EARLY, IMMEDIATE, LATE, NODE_CLOCK, PERIOD, TAKEOFF_RAMP, window
@@ -224,23 +224,19 @@ def test_scripted_flight_lands_and_disarms_decoded_by_the_dronecan_peer(peer, st
     stage, delay = sched.nominal["stage"], sched.nominal["disarm"]
     # A flight whose player fell behind its schedule is void and flown again, as
     # test_scenarios.fly's (every check below reads the peer's messages from the node's start).
-    lags = []
-    for k in range(1 + VOID_REFLIGHTS):
+    def attempt(k):
         node = start(tag=f"flight{k}")
         peer.spin_in_background()
         node.wait_ready(peer)
         # The flight goes out through the peer node's own CAN socket (flight.play writes
         # packed frames to a bus's `socket`: on time however slow Python is).
-        res = flight.play(sched, types.SimpleNamespace(socket=peer.node.can_driver.socket))
-        if res.max_lag <= void_lag(codec):
-            break
+        return node, flight.play(sched, types.SimpleNamespace(socket=peer.node.can_driver.socket))
+
+    def on_void(flown):
         peer.stop_background()
-        node.stop()
-        lags.append(res.max_lag)
-        report(t, f"void flight: the player fell {res.max_lag * 1000:.0f} ms behind its schedule; flown again")
-    else:
-        pytest.fail(f"{t}: the player fell behind its schedule in {len(lags)} flights ("
-                    + ", ".join(f"{x * 1000:.0f} ms" for x in lags) + "): this machine cannot run it in real time")
+        flown[0].stop()
+
+    node, res = until_valid(t, attempt, lambda flown: lag_reason(flown[1].max_lag, codec), on_void)
     assert res.send_errors == 0, f"{res.send_errors} frames could not be sent"
     ev = dict(res.events)
     after = res.events_after

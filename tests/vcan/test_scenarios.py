@@ -412,10 +412,34 @@ def void_lag(codec) -> float:
     return min(slack) - VOID_MARGIN_S
 
 
+def lag_reason(max_lag: float, codec) -> Optional[str]:
+    if max_lag > void_lag(codec):
+        return f"the player fell {max_lag * 1000:.0f} ms behind its schedule (void above {void_lag(codec) * 1000:.0f} ms)"
+    return None
+
+
+def until_valid(name: str, attempt: Callable[[int], object], why: Callable[[object], Optional[str]],
+                on_void: Optional[Callable[[object], None]] = None):
+    """attempt(k) flies flight k; the first that why() finds valid is returned, a void one is
+    reported (and handed to on_void) and flown again, at most VOID_REFLIGHTS times."""
+    reasons = []
+    for k in range(1 + VOID_REFLIGHTS):
+        got = attempt(k)
+        reason = why(got)
+        if reason is None:
+            return got
+        if on_void is not None:
+            on_void(got)
+        reasons.append(reason)
+        report(name, f"void flight: {reason}; flown again")
+    pytest.fail(f"{name}: {len(reasons)} flights did not happen as scheduled, this machine cannot run the flight in "
+                "real time: " + "; ".join(reasons))
+
+
 def void_reason(run: "Run", codec, settle_from: Optional[str]) -> Optional[str]:
-    if run.max_lag > void_lag(codec):
-        return (f"the player fell {run.max_lag * 1000:.0f} ms behind its schedule "
-                f"(void above {void_lag(codec) * 1000:.0f} ms)")
+    lag = lag_reason(run.max_lag, codec)
+    if lag is not None:
+        return lag
     if settle_from is not None and settle_from in run.marks:
         landed = run.ev("touchdown") + codec.spec.defaults["LNDMC_TRIG_TIME"]
         fresh = landed - run.marks[settle_from]
@@ -435,17 +459,11 @@ def fly(landd, codec, name: str, params: Tuple[str, ...] = (), hooks: Optional[D
     the link down; settle_from names the mark after which the node must settle again
     before the landing (see void_reason); each() gives a context entered around every
     flight flown, void ones included (a recording of the bus: only the last one counts)."""
-    reasons = []
-    for _ in range(1 + VOID_REFLIGHTS):
+    def attempt(_k: int) -> Run:
         with (each() if each is not None else contextlib.nullcontext()):
-            run = _fly_once(landd, codec, name, params, hooks, extra, sched, options)
-        why = void_reason(run, codec, settle_from)
-        if why is None:
-            return run
-        reasons.append(why)
-        report(name, f"void flight: {why}; flown again")
-    pytest.fail(f"{name}: {len(reasons)} flights did not happen as scheduled, this machine cannot run the flight in "
-                "real time: " + "; ".join(reasons))
+            return _fly_once(landd, codec, name, params, hooks, extra, sched, options)
+
+    return until_valid(name, attempt, lambda run: void_reason(run, codec, settle_from))
 
 
 def _fly_once(landd, codec, name: str, params: Tuple[str, ...], hooks: Optional[Dict[str, Callable]],
