@@ -52,7 +52,10 @@ def test_flood_of_invalid_frames_during_the_landing(landd, codec):
 
     def flood(run):
         run.marks["flood_start"] = time.time()
-        procs = [subprocess.Popen(["cangen", IFACE, "-g", "1", "-c", str(BURST), "-p", "10", "-n", str(FLOOD_N)] + a,
+        # At nice 19: the flood takes what CPU the node and the player leave, so that the
+        # player keeps its schedule (in the VM three cangens at nice 0 starved it by up to
+        # 2.8 s, voiding the flight) while every frame cangen makes still reaches the node.
+        procs = [subprocess.Popen(["nice", "-n", "19", "cangen", IFACE, "-g", "1", "-c", str(BURST), "-p", "10", "-n", str(FLOOD_N)] + a,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
                  for a in FLOODS.values()]
         run.marks["flood_rc"] = [p.wait(timeout=120) for p in procs]
