@@ -13,12 +13,10 @@ DRONECAN_HARNESS := $(BUILD)/tests/dronecan_harness
 # The node's DroneCAN outputs and services, frames in and out (tests/dronecan/test_services.py).
 DRONECAN_NODE_HARNESS := $(BUILD)/tests/dronecan_node_harness
 .PHONY: test-dronecan
-# Random messages per bound type and direction. dronecan's pure-Python packing and field
-# reads (0.2-0.5 ms a Fix2 or RawIMU on a free core) are most of the time now that the test
-# builds its message objects once: issue 22's full count, `make test-dronecan
-# DRONECAN_SAMPLES=100000`, is about 155 CPU-seconds (about 80 s on two free cores, 505 s
-# measured with the machine shared at load 10-12); make test takes what fitted ~120 s there.
-DRONECAN_SAMPLES ?= 25000
+# Random messages per bound type and direction: issue 22's 100 000. dronecan's pure-Python
+# packing and field reads (0.5 ms a RawIMU, 0.4 ms a Fix2, 0.1 ms or less the others, on a
+# free core) are most of the time, about 130 CPU-seconds in all, spread over every core.
+DRONECAN_SAMPLES ?= 100000
 
 $(BUILD)/runtime/dronecan/%.o: runtime/dronecan/%.c $(HEADERS) $(DRONECAN_HEADERS)
 	@mkdir -p $(dir $@)
