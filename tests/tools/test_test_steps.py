@@ -13,6 +13,7 @@ echo "$t $(date +%s.%N)" >> "$TRACE"
 echo "$t $(nice)" >> "$TRACE.nice"
 case $t in
   bg-ok) sleep 1; echo bg-ran;;
+  bg-two) echo bg-two-ran;;
   bg-fail) echo bg-failing; exit 3;;
   bg-slow) sleep 30; echo never;;
   fail) exit 1;;
@@ -65,3 +66,24 @@ def test_a_failed_step_stops_the_run_beside(tmp_path):
     time.sleep(0.5)
     assert subprocess.run(["pgrep", "-f", "sleep 30"], capture_output=True).returncode != 0, \
         "the run beside outlived the stop"
+
+
+def test_the_runs_beside_run_one_after_another(tmp_path):
+    r, events = run(tmp_path, "--beside", "prep:bg-ok,bg-two", "a", "--then", "b")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "bg-ran" in r.stdout and "bg-two-ran" in r.stdout and "all 5 steps passed" in r.stdout, r.stdout
+    started = {e[0]: float(e[1]) for e in events if len(e) == 2}
+    done = {e[1]: float(e[2]) for e in events if e[0] == "done"}
+    assert done["bg-ok"] <= started["bg-two"], "the second run beside started before the first ended"
+    assert started["b"] >= done["bg-two"], "a --then step started before the chain ended"
+    base = os.nice(0)
+    nice = {k: int(v) - base for k, v in run.niceness.items()}
+    assert nice["bg-ok"] == 0 and nice["bg-two"] == 0, nice
+
+
+def test_a_failed_run_beside_ends_the_chain_and_the_run(tmp_path):
+    r, events = run(tmp_path, "--beside", "prep:bg-fail,bg-two", "a", "b")
+    assert r.returncode == 1 and "bg-fail FAILED" in r.stdout and "bg-failing" in r.stdout, r.stdout
+    assert "bg-two" not in [e[0] for e in events], "the chain went on after a failed run"
+    r, _ = run(tmp_path, "--beside", "prep:bg-ok,bg-fail", "a")
+    assert r.returncode == 1 and "bg-fail FAILED" in r.stdout and "bg-ran" in r.stdout, r.stdout
