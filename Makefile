@@ -56,17 +56,20 @@ check: ## fast tier: gen/ fresh, generator, unit and tool tests, offline replay,
 
 check-suites: $(CHECK_SUITES)
 
-# Every test, in order of cost; the first failure stops it. The vcan part runs natively
-# or in one VM (scripts/with-vcan), never skipped: its binaries are built first, then it
-# runs beside the host-only steps (scripts/test-steps). Each step's time is printed after
-# it (and all of them at the end), so a CI log shows where its minutes went.
-# The firmware runs in QEMU against the host's clock, so its steps come after the VM's end
-# (`--then`), not beside it.
+# Every test; the first failure stops it. The vcan part runs natively or in one VM
+# (scripts/with-vcan), never skipped. What runs in real time has its binaries built first
+# (test-beside-bins), then runs in the background, one after another: the VM, then the
+# firmware's real-time tests (test-firmware-live-run: QEMU fed against the host's clock
+# must not share the CPU with the VM). The host-only steps run meanwhile at nice 10
+# (scripts/test-steps), the firmware's -icount tests among them. Each step's time is
+# printed after it (and all of them at the end), so a CI log shows where its minutes went.
 TEST_STEPS := check-gen test-generator test-unit test-dronecan test-secoc test-cxx cross test-bench test-cmake test-e2e \
     test-spec-edit test-tools test-installed test-replay test-replay-generations test-fleet test-hardening-host \
-    verify --then test-firmware test-firmware-live
+    verify test-firmware
+.PHONY: test-beside-bins
+test-beside-bins: test-bus-bins firmware-live-bins
 test: deps ## every test (what CI runs): make check, portable build, firmware (offline and live), E2E, spec edit, replay and fleet, sanitizers, fuzzing, vcan, spin
-	@BUILD=$(BUILD) MAKE=$(MAKE) scripts/test-steps --beside test-bus-bins:test-bus-run $(TEST_STEPS)
+	@BUILD=$(BUILD) MAKE=$(MAKE) scripts/test-steps --beside test-beside-bins:test-bus-run,test-firmware-live-run $(TEST_STEPS)
 
 demo: ## the node on vcan0, fed the built-in scripted flight (natively or in a VM)
 	@scripts/install-deps demo

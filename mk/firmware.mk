@@ -141,11 +141,14 @@ $(BUILD)/tests/firmware/test_key_slot: tests/firmware/test_key_slot.c firmware/k
 test-firmware-host: $(FW_HOST_TESTS) ## host tests of the firmware's SLCAN, flash store and key slot (cmocka)
 	@tests/run-binaries $(FW_HOST_TESTS)
 
-test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU
+# The QEMU tests here run with -icount (the guest's time is its instruction count), so a
+# loaded machine slows them and changes nothing they check: make test runs them beside the
+# VM. Those that run against the host's clock are marked realtime and run in
+# test-firmware-live.
+test-firmware: ## firmware: host tests, then equivalence, bad input, watchdog, persistence in QEMU (-icount)
 	@scripts/install-deps firmware
 	$(MAKE) --no-print-directory test-firmware-host
 	$(MAKE) --no-print-directory firmware secout-fw $(REPLAY_BIN)
 	PYTHONPATH=$(CURDIR) BUILD=$(abspath $(BUILD)) LOGS=$(abspath $(LOGS)) $(PYTHON) -m pytest -q -rs tests/firmware \
-	    --ignore=tests/firmware/test_live.py --ignore=tests/firmware/test_live_flights.py \
-	    --ignore=tests/firmware/test_live_dronecan.py
+	    -m "not realtime"
 # --- end of firmware ---

@@ -51,6 +51,8 @@ from landtools.codec import Codec
 # (tests/common, on pytest's path by pyproject.toml).
 from expectations import DISARM_REQUEST_MATCH, EARLY, IMMEDIATE, LATE, PERIOD, window  # noqa: F401
 
+pytestmark = pytest.mark.realtime
+
 ICOUNT = False  # see the docstring: real time, not instruction time
 # The schedule the live flights use: every input at most at 25 Hz (landtools.flight.build's
 # min_period), ~135 frames/s, ~3 KB/s of SLCAN, where the full rates (~460 frames/s,

@@ -39,6 +39,7 @@ from landtools.fwqemu import Firmware
 
 dronecan = pytest.importorskip("dronecan")
 can = pytest.importorskip("can")
+pytestmark = pytest.mark.realtime
 
 DC_ELF = os.path.join(BUILD, "firmware", "landd-fw-test-dc.elf")
 NODE = 42            # mk/firmware.mk FW_TEST_NODE_ID

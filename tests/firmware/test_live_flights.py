@@ -15,6 +15,8 @@ test_live.LAG_MAX.
 import os
 import time
 
+import pytest
+
 from fwpaths import fw_key
 
 from test_live import (EARLY, IMMEDIATE, LATE, MIN_PERIOD, ROOT, STEP, check_counters, check_in_air,  # noqa: F401
@@ -22,6 +24,8 @@ from test_live import (EARLY, IMMEDIATE, LATE, MIN_PERIOD, ROOT, STEP, check_cou
 from expectations import LOST_CLEARED, PERIOD, TAKEOFF_RAMP
 
 from landtools import flight
+
+pytestmark = pytest.mark.realtime
 
 
 def test_normal_landing_and_disarm(live, codec):

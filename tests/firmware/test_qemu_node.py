@@ -325,6 +325,7 @@ def drain_to_reply(fw, timeout=120.0):
     return term
 
 
+@pytest.mark.realtime
 def test_a_clock_far_ahead_does_not_starve_the_watchdog():
     """A replay clock an hour and more ahead means tens of thousands of backup steps: they
     run a few per loop pass, the watchdog served between. Without -icount the guest's time
