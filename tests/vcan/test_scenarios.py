@@ -100,6 +100,25 @@ class Out:
     data: bytes = b""  # the payload as received (E2E checks read it)
 
 
+@contextlib.contextmanager
+def _player_priority():
+    """The player stands for the vehicle's other devices, each with its own CPU on a real
+    bus: where it may (root, as in the VM), its thread runs at nice -10 for the flight, so
+    that neither the node under test nor a flood generator on the same CPUs delays its
+    schedule. Elsewhere it plays at its own priority, and a late flight is still void."""
+    tid = threading.get_native_id()
+    before = os.getpriority(os.PRIO_PROCESS, tid)
+    try:
+        os.setpriority(os.PRIO_PROCESS, tid, -10)
+    except OSError:
+        yield
+        return
+    try:
+        yield
+    finally:
+        os.setpriority(os.PRIO_PROCESS, tid, before)
+
+
 class Capture:
     """Every output frame of the node, decoded, from a python-can bus in a thread. Kernel
     filters keep the 460 input frames a second out of this process."""
@@ -485,7 +504,8 @@ def _fly_once(landd, codec, name: str, params: Tuple[str, ...], hooks: Optional[
 
         bus = can.Bus(interface="socketcan", channel=IFACE)
         try:
-            res = flight.play(sched, bus, on_event)
+            with _player_priority():
+                res = flight.play(sched, bus, on_event)
         finally:
             bus.shutdown()
         for th in threads:
