@@ -320,9 +320,10 @@ static int port_key_save(void *ctx, const uint8_t *blob, size_t len)
 
 /* ---- DroneCAN (docs/dronecan.md) ----------------------------------------------------- */
 
-/* The node's DroneCAN node ID, a build setting as --node-id is a command-line one on Linux
- * (firmware/README.md "DroneCAN"): 0 is the classic node (no DroneCAN at all), 1..127 joins
- * the bus as that node. Replay mode stays classic whatever it is, as build/replay. */
+/* The node's DroneCAN node ID when the store holds no CANNODE_NODE_ID (firmware/README.md
+ * "DroneCAN"): a build setting, the default a set over the bus replaces from the next start.
+ * 0 is the classic node (no DroneCAN at all), 1..127 joins the bus as that node. Replay mode
+ * stays classic whatever it is, as build/replay. */
 #ifndef LANDD_FW_NODE_ID
 #define LANDD_FW_NODE_ID 0u
 #endif
@@ -345,7 +346,7 @@ static void dc_unique_id(void *ctx, uint8_t id[16])
         id[i] = (uint8_t)(cpuid >> (8u * i));
     }
     (void)memcpy(&id[4], UID_TAG, UID_TAG_LEN);
-    id[UID_NODE_AT] = (uint8_t)LANDD_FW_NODE_ID;
+    id[UID_NODE_AT] = loop.dc.node_id; /* the running one */
 }
 
 /* A granted RestartNode: the loop resets the board once its response is on the wire. */
@@ -361,11 +362,13 @@ static void dc_start(void)
 {
     static const node_dc_port_t dc_hooks = {NULL, dc_unique_id, dc_restart};
     node_loop_dronecan_port(&loop, &dc_hooks);
-    if (node_loop_dronecan(&loop, (uint8_t)LANDD_FW_NODE_ID) && loop.dc.on) {
+    node_loop_node_id_default(&loop, (uint8_t)LANDD_FW_NODE_ID);
+    const uint8_t id = node_loop_node_id(&loop); /* the store's, else the build's */
+    if (node_loop_dronecan(&loop, id) && loop.dc.on) {
         char buf[40];
         size_t p = 0;
         put_str(buf, &p, "!I DroneCAN node ");
-        put_dec(buf, &p, (uint32_t)LANDD_FW_NODE_ID);
+        put_dec(buf, &p, (uint32_t)id);
         put_str(buf, &p, "\r");
         (void)uart_write(buf, p);
     }

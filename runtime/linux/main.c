@@ -346,11 +346,20 @@ static void on_event(void *ctx, const node_event_t *e)
         }
         break;
     case NODE_EV_PARAM_SET:
-        fprintf(stderr, "landd: [%12.6f] parameter %s = %g (over CAN, stored in %s)\n", t,
-                landd_spec.params[e->param].name, (double)landd_get_param(n->det, e->param), a->opt.param_store);
+        if (e->param == PARAM_BLOB_NODE_ID_INDEX) {
+            fprintf(stderr,
+                    "landd: [%12.6f] parameter " PARAM_BLOB_NODE_ID_NAME " = %u (over CAN, stored in %s): the node "
+                    "ID from the next start%s\n",
+                    t, (unsigned)node_loop_node_id(&a->loop), a->opt.param_store,
+                    (a->opt.node_id != 0u) ? " without --node-id" : "");
+        } else {
+            fprintf(stderr, "landd: [%12.6f] parameter %s = %g (over CAN, stored in %s)\n", t,
+                    landd_spec.params[e->param].name, (double)landd_get_param(n->det, e->param), a->opt.param_store);
+        }
         break;
     case NODE_EV_PARAM_STORE_FAILED:
-        fprintf(stderr, "landd: [%12.6f] parameter %s not set: store: %s\n", t, landd_spec.params[e->param].name,
+        fprintf(stderr, "landd: [%12.6f] parameter %s not set: store: %s\n", t,
+                (e->param == PARAM_BLOB_NODE_ID_INDEX) ? PARAM_BLOB_NODE_ID_NAME : landd_spec.params[e->param].name,
                 a->store_err);
         break;
     case NODE_EV_PARAM_REFUSED:
@@ -613,9 +622,26 @@ int main(int argc, char *argv[])
     node_loop_init(&app.loop, &app.port, &det, on_event, &app);
     static const node_dc_port_t dc_hooks = {&app, port_unique_id, port_restart};
     node_loop_dronecan_port(&app.loop, &dc_hooks);
+    /* --node-id for this run, over the stored CANNODE_NODE_ID (docs/dronecan.md "The node
+     * ID"); without it the stored one, 0 (the default here) staying classic. */
     if ((app.opt.node_id != 0u) && !node_loop_dronecan(&app.loop, (uint8_t)app.opt.node_id)) {
         fprintf(stderr, "landd: --node-id: this build's spec has no DroneCAN side (spec/dronecan.yaml)\n");
         return CLI_EXIT_USAGE;
+    }
+    const uint8_t stored_id = node_loop_node_id(&app.loop);
+    if ((app.opt.node_id == 0u) && (stored_id != 0u)) {
+        if (node_loop_dronecan(&app.loop, stored_id)) {
+            fprintf(stderr, "landd: DroneCAN node %u (" PARAM_BLOB_NODE_ID_NAME " in %s)\n", (unsigned)stored_id,
+                    app.opt.param_store);
+        } else {
+            fprintf(stderr, "landd: %s: " PARAM_BLOB_NODE_ID_NAME " %u ignored: this build's spec has no DroneCAN "
+                    "side (spec/dronecan.yaml)\n", app.opt.param_store, (unsigned)stored_id);
+        }
+    } else if ((app.opt.node_id != 0u) && (stored_id != 0u) && (stored_id != app.opt.node_id)) {
+        fprintf(stderr, "landd: DroneCAN node %u (--node-id, over " PARAM_BLOB_NODE_ID_NAME " %u in %s)\n",
+                app.opt.node_id, (unsigned)stored_id, app.opt.param_store);
+    } else {
+        /* --node-id alone, or the classic node */
     }
     if (app.opt.save_params != NULL) {
         static char text[PARAMS_STORE_TEXT_MAX];

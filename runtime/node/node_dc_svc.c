@@ -134,8 +134,9 @@ static size_t put_value(uint8_t *p, uint8_t type, float v)
 
 static int find_param_name(const uint8_t *name, size_t len)
 {
-    for (unsigned i = 0u; i < (unsigned)landd_spec.n_params; i++) {
-        const char *pn = landd_spec.params[i].name;
+    for (unsigned i = 0u; i <= (unsigned)landd_spec.n_params; i++) {
+        /* after the detector's parameters, the node's own setting (param_blob.h) */
+        const char *pn = (i < (unsigned)landd_spec.n_params) ? landd_spec.params[i].name : PARAM_BLOB_NODE_ID_NAME;
         if ((pn != NULL) && (strlen(pn) == len)) {
             size_t k = 0u;
             while ((k < len) && ((uint8_t)pn[k] == name[k])) {
@@ -189,7 +190,7 @@ static size_t get_set(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
     if (name_len > 0u) {
         found = find_param_name(&q[name_at], name_len);
     } else {
-        found = (index < (unsigned)landd_spec.n_params) ? (int)index : -1;
+        found = (index <= (unsigned)landd_spec.n_params) ? (int)index : -1; /* the last: CANNODE_NODE_ID */
     }
     if (found < 0) {
         return GET_SET_VALUES; /* value, default, max, min empty (tag 0); no name: not found */
@@ -199,8 +200,18 @@ static size_t get_set(node_loop_t *l, const dronecan_transfer_t *t, uint8_t *p)
         /* Refused or not, the answer is the value in effect after it. */
         (void)node_loop_param_set(l, i, value, t->time_us);
     }
-    const landd_param_info_t *pi = &landd_spec.params[i];
-    const float values[GET_SET_VALUES] = {landd_get_param(l->node.det, i), pi->def, pi->max, pi->min};
+    /* CANNODE_NODE_ID: the stored (pending) value, the platform's default, its range; the
+     * running node keeps the ID it started with (NodeStatus' source) until it restarts. */
+    static const landd_param_info_t node_id_info = {.name = PARAM_BLOB_NODE_ID_NAME,
+                                                    .unit = "",
+                                                    .def = 0.0f, /* the platform's: l->node_id_default */
+                                                    .min = (float)PARAM_BLOB_NODE_ID_MIN,
+                                                    .max = (float)PARAM_BLOB_NODE_ID_MAX,
+                                                    .type = (uint8_t)LANDD_PTYPE_INT};
+    const bool is_node = i == PARAM_BLOB_NODE_ID_INDEX;
+    const landd_param_info_t *pi = is_node ? &node_id_info : &landd_spec.params[i];
+    const float values[GET_SET_VALUES] = {is_node ? (float)node_loop_node_id(l) : landd_get_param(l->node.det, i),
+                                          is_node ? (float)l->node_id_default : pi->def, pi->max, pi->min};
     size_t n = 0u;
     for (unsigned v = 0u; v < GET_SET_VALUES; v++) {
         n += put_value(&p[n], pi->type, values[v]);

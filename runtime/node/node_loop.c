@@ -129,19 +129,31 @@ static void serve_param(node_loop_t *l, const uint8_t *data, uint8_t len, uint64
     param_proto_set_t set = {0};
     const bool disarmed = param_proto_disarmed(&n->in, t_us);
     const bool have_store = l->port->store_save != NULL;
-    if (param_proto_handle(n->det, disarmed, have_store, data, len, reply, &set) == PARAM_PROTO_SET) {
-        const uint32_t mask = l->store_mask | (1u << set.index);
-        /* The store gets the set before the detector does: encoded with the new value. */
-        const size_t blen = param_blob_encode_set(n->det, mask, set.index, set.value, l->blob, sizeof(l->blob));
+    const uint8_t node_id = node_loop_node_id(l);
+    if (param_proto_handle(n->det, node_id, disarmed, have_store, data, len, reply, &set) == PARAM_PROTO_SET) {
+        const bool is_node = set.index == PARAM_BLOB_NODE_ID_INDEX;
+        const uint32_t mask = is_node ? l->store_mask : (l->store_mask | (1u << set.index));
+        param_blob_node_t stored = l->stored;
+        if (is_node) {
+            stored.has_node_id = true;
+            stored.node_id = (uint8_t)set.value; /* whole, 0..127: param_blob_check_node_id */
+        }
+        /* The store gets the set before the detector does: encoded with the new value. A node
+         * setting goes only to the store: the running node keeps its ID until it restarts. */
+        const size_t blen = param_blob_encode_node(n->det, mask, &stored, is_node ? LANDD_MAX_PARAMS : set.index,
+                                                   set.value, l->blob, sizeof(l->blob));
         node_event_t e = event(NODE_EV_PARAM_SET, t_us);
         e.param = set.index;
         if ((blen == 0u) || (l->port->store_save(l->port->ctx, l->blob, blen) != 0)) {
-            param_proto_refuse(n->det, reply, LANDD_PP_REFUSED_STORE_FAILED);
+            param_proto_refuse(n->det, node_id, reply, LANDD_PP_REFUSED_STORE_FAILED);
             e.kind = NODE_EV_PARAM_STORE_FAILED;
             e.pp_status = LANDD_PP_REFUSED_STORE_FAILED;
         } else {
-            (void)param_proto_commit(n->det, &set);
+            if (!is_node) {
+                (void)param_proto_commit(n->det, &set);
+            }
             l->store_mask = mask;
+            l->stored = stored;
         }
         emit_event(l, &e);
     } else if (reply[3] != LANDD_PP_OK) {
@@ -156,7 +168,7 @@ static void serve_param(node_loop_t *l, const uint8_t *data, uint8_t len, uint64
 
 uint8_t node_loop_param_set(node_loop_t *l, unsigned index, float value, uint64_t t_us)
 {
-    if (index >= (unsigned)LANDD_N_PARAMS) {
+    if ((index >= (unsigned)LANDD_N_PARAMS) && (index != PARAM_BLOB_NODE_ID_INDEX)) {
         return LANDD_PP_REFUSED_UNKNOWN_INDEX;
     }
     if (l->secure != NULL) {
@@ -167,7 +179,7 @@ uint8_t node_loop_param_set(node_loop_t *l, unsigned index, float value, uint64_
     req[0] = LANDD_PP_OP_SET;
     req[1] = 0u;
     req[2] = (uint8_t)index;
-    req[3] = (uint8_t)(landd_pp_name_crc[index] & 0xFFu);
+    req[3] = (uint8_t)(param_proto_name_crc(index) & 0xFFu);
     for (unsigned i = 0u; i < 4u; i++) {
         req[4u + i] = (uint8_t)(u >> (8u * i));
     }
@@ -183,12 +195,26 @@ bool node_loop_store_save(node_loop_t *l, bool erase)
     }
     /* Erased: a valid store that holds no parameter, so a restart loads the configured ones. */
     const uint32_t mask = erase ? 0u : l->store_mask;
-    const size_t len = param_blob_encode(l->node.det, mask, l->blob, sizeof(l->blob));
+    const param_blob_node_t none = {false, 0u};
+    const param_blob_node_t stored = erase ? none : l->stored;
+    const size_t len =
+        param_blob_encode_node(l->node.det, mask, &stored, LANDD_MAX_PARAMS, 0.0f, l->blob, sizeof(l->blob));
     if ((len == 0u) || (l->port->store_save(l->port->ctx, l->blob, len) != 0)) {
         return false;
     }
     l->store_mask = mask;
+    l->stored = stored;
     return true;
+}
+
+uint8_t node_loop_node_id(const node_loop_t *l)
+{
+    return l->stored.has_node_id ? l->stored.node_id : l->node_id_default;
+}
+
+void node_loop_node_id_default(node_loop_t *l, uint8_t default_id)
+{
+    l->node_id_default = default_id;
 }
 
 /* A parameter request frame: served, the reply last. */
@@ -239,13 +265,14 @@ static void load_store(node_loop_t *l, landd_t *det, uint64_t now_us)
         e.why = "unreadable";
     } else {
         uint32_t mask = 0;
-        const param_blob_status_t st = param_blob_apply(l->blob, (size_t)got, det, &mask);
+        const param_blob_status_t st = param_blob_apply_node(l->blob, (size_t)got, det, &mask, &l->stored);
         if (st == PARAM_BLOB_OK) {
             l->store_mask = mask;
             e.kind = NODE_EV_STORE_LOADED;
             for (uint32_t m = mask; m != 0u; m &= m - 1u) {
                 e.count++;
             }
+            e.count += l->stored.has_node_id ? 1u : 0u;
         } else {
             e.why = param_blob_status_name(st);
         }

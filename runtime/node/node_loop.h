@@ -66,7 +66,8 @@ typedef enum {
     NODE_EV_SENT,              /* frame went out (a step's or a parameter reply) */
     NODE_EV_SEND_FAILED,       /* frame could not be sent: rc is the port's error */
     NODE_EV_RX,                /* frame was received and classified: rx */
-    NODE_EV_PARAM_SET,         /* parameter param was set over CAN and stored */
+    NODE_EV_PARAM_SET,         /* parameter param was set over CAN and stored (param
+                                  PARAM_BLOB_NODE_ID_INDEX: CANNODE_NODE_ID, node_loop_node_id) */
     NODE_EV_PARAM_STORE_FAILED, /* a set of param was refused: the store could not save it */
     NODE_EV_PARAM_REFUSED,     /* a request was refused with status pp_status */
     NODE_EV_STORE_LOADED,      /* start: count parameters came from the store */
@@ -100,6 +101,8 @@ typedef struct {
     uint32_t store_mask;    /* parameters set over CAN so far: what the store holds */
     bool passive;           /* the port's link only listens (node_loop_set_passive) */
     node_dc_t dc;           /* DroneCAN (node_dc.h): off until node_loop_dronecan() */
+    param_blob_node_t stored; /* the node-level settings the store holds (CANNODE_NODE_ID) */
+    uint8_t node_id_default;  /* CANNODE_NODE_ID when the store holds none */
     uint8_t blob[PARAM_BLOB_MAX];
     param_secure_t *secure; /* NULL: sets unsecured; else param_secure.h (node_loop_set_secure) */
 } node_loop_t;
@@ -128,18 +131,31 @@ void node_loop_set_passive(node_loop_t *l, bool passive);
  * an ID above 127 (DroneCAN stays off). */
 bool node_loop_dronecan(node_loop_t *l, uint8_t node_id);
 
+/* CANNODE_NODE_ID (param_blob.h), the DroneCAN node ID a node starts with: the store's
+ * value, or default_id (set by node_loop_node_id_default; 0 until then) when the store holds
+ * none. Set over CAN (either parameter protocol, index PARAM_BLOB_NODE_ID_INDEX) it changes
+ * the store, not the running node: the platform reads it at start and passes it to
+ * node_loop_dronecan() (0: stays classic), so a new ID takes effect at the next start. */
+uint8_t node_loop_node_id(const node_loop_t *l);
+
+/* The platform's CANNODE_NODE_ID when the store holds none (the firmware's build setting
+ * LANDD_FW_NODE_ID; 0 on Linux, where --node-id overrides both); GetSet reports it as the
+ * default. */
+void node_loop_node_id_default(node_loop_t *l, uint8_t default_id);
+
 /* The DroneCAN node's platform hooks (node_dc.h: unique ID, restart); NULL: none. */
 void node_loop_dronecan_port(node_loop_t *l, const node_dc_port_t *hooks);
 
 /* Sets parameter index to value the way a CAN parameter request does (param_proto.h: the
  * core's check, only while disarmed, stored first, applied second; events as for a
- * request). Returns its LANDD_PP_* status (LANDD_PP_OK: set, stored and in effect).
+ * request); index PARAM_BLOB_NODE_ID_INDEX is CANNODE_NODE_ID (stored, in effect at the next
+ * start). Returns its LANDD_PP_* status (LANDD_PP_OK: set, stored and in effect).
  * Refused (LANDD_PP_REFUSED_NO_KEY) while sets are secured: those come only through
  * param_secure. */
 uint8_t node_loop_param_set(node_loop_t *l, unsigned index, float value, uint64_t t_us);
 
-/* Writes the store now: every parameter set so far, or none (erase: a restart then loads
- * the configured values). False without a store or when saving failed. */
+/* Writes the store now: every parameter and node setting set so far, or none (erase: a
+ * restart then loads the configured values and the default node ID). False without a store or when saving failed. */
 bool node_loop_store_save(node_loop_t *l, bool erase);
 
 /* Secures parameter sets (param_secure.h) from now on, with s initialised by the caller

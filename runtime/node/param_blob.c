@@ -46,15 +46,46 @@ uint32_t param_blob_crc32_add(uint32_t crc32, const uint8_t *data, size_t len)
 
 uint32_t param_blob_crc32(const uint8_t *data, size_t len) { return param_blob_crc32_add(0u, data, len); }
 
+#define F32_EXP_MASK 0x7F800000u /* all ones: infinity or NaN */
+
+landd_status_t param_blob_check_node_id(float v)
+{
+    if ((landd_f32_bits(v) & F32_EXP_MASK) == F32_EXP_MASK) {
+        return LANDD_ERR_NOT_FINITE;
+    }
+    if ((v < (float)PARAM_BLOB_NODE_ID_MIN) || (v > (float)PARAM_BLOB_NODE_ID_MAX)) {
+        return LANDD_ERR_RANGE;
+    }
+    /* within 0..127: the conversion is exact, and a fraction does not survive it */
+    const uint8_t whole = (uint8_t)v;
+    return ((float)whole == v) ? LANDD_OK : LANDD_ERR_NOT_INTEGER;
+}
+
 size_t param_blob_encode(const landd_t *d, uint32_t mask, uint8_t *buf, size_t cap)
 {
-    return param_blob_encode_set(d, mask, LANDD_MAX_PARAMS, 0.0f, buf, cap);
+    return param_blob_encode_node(d, mask, NULL, LANDD_MAX_PARAMS, 0.0f, buf, cap);
 }
 
 size_t param_blob_encode_set(const landd_t *d, uint32_t mask, unsigned id, float value, uint8_t *buf, size_t cap)
 {
+    return param_blob_encode_node(d, mask, NULL, id, value, buf, cap);
+}
+
+/* One entry at buf[at]: the name NUL-padded (buf zeroed by the caller), the value's bits. */
+static void put_entry(uint8_t *buf, size_t at, const char *name, size_t n, float v)
+{
+    for (size_t c = 0u; c < n; c++) {
+        buf[at + c] = (uint8_t)name[c]; /* NUL-padded by the caller's memset, not terminated */
+    }
+    blob_put_u32(&buf[at + PARAM_BLOB_NAME_LEN], landd_f32_bits(v));
+}
+
+size_t param_blob_encode_node(const landd_t *d, uint32_t mask, const param_blob_node_t *node, unsigned id,
+                              float value, uint8_t *buf, size_t cap)
+{
     const landd_spec_t *spec = d->spec;
-    unsigned count = 0;
+    const bool node_id = (node != NULL) && node->has_node_id;
+    unsigned count = node_id ? 1u : 0u;
     for (unsigned i = 0; i < spec->n_params; i++) {
         if ((mask & (1u << i)) != 0u) {
             count++;
@@ -85,11 +116,11 @@ size_t param_blob_encode_set(const landd_t *d, uint32_t mask, unsigned id, float
         if (n > PARAM_BLOB_NAME_LEN) {
             return 0;
         }
-        for (size_t c = 0u; c < n; c++) {
-            buf[at + c] = (uint8_t)name[c]; /* NUL-padded by the memset above, not terminated */
-        }
-        const float v = (i == id) ? value : landd_get_param(d, i);
-        blob_put_u32(&buf[at + PARAM_BLOB_NAME_LEN], landd_f32_bits(v));
+        put_entry(buf, at, name, n, (i == id) ? value : landd_get_param(d, i));
+        at += PARAM_BLOB_ENTRY_LEN;
+    }
+    if (node_id) {
+        put_entry(buf, at, PARAM_BLOB_NODE_ID_NAME, sizeof(PARAM_BLOB_NODE_ID_NAME) - 1u, (float)node->node_id);
         at += PARAM_BLOB_ENTRY_LEN;
     }
     blob_put_u32(&buf[at], param_blob_crc32(buf, len - PARAM_BLOB_CRC_LEN));
@@ -108,10 +139,19 @@ static int find_name(const landd_spec_t *spec, const uint8_t *field)
             return -1;
         }
     }
+    if ((n == (sizeof(PARAM_BLOB_NODE_ID_NAME) - 1u)) && (memcmp(name, PARAM_BLOB_NODE_ID_NAME, n) == 0)) {
+        return (int)PARAM_BLOB_NODE_ID_INDEX; /* the node setting's index, after the detector's */
+    }
     return (n == 0u) ? -1 : landd_find_param(spec, name);
 }
 
 param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d, uint32_t *mask)
+{
+    return param_blob_apply_node(blob, len, d, mask, NULL);
+}
+
+param_blob_status_t param_blob_apply_node(const uint8_t *blob, size_t len, landd_t *d, uint32_t *mask,
+                                          param_blob_node_t *node)
 {
     if (len < (PARAM_BLOB_HEADER_LEN + PARAM_BLOB_CRC_LEN)) {
         return PARAM_BLOB_TRUNCATED;
@@ -130,30 +170,43 @@ param_blob_status_t param_blob_apply(const uint8_t *blob, size_t len, landd_t *d
         return PARAM_BLOB_CRC;
     }
     const landd_spec_t *spec = d->spec;
-    if (count > spec->n_params) {
+    if (count > ((size_t)spec->n_params + PARAM_BLOB_N_NODE)) {
         return PARAM_BLOB_NAME; /* more entries than names: some name is twice or unknown */
     }
     uint32_t seen = 0;
-    uint8_t ids[LANDD_MAX_PARAMS]; /* entry k sets parameter ids[k]; count <= n_params */
+    param_blob_node_t got = {false, 0u};
+    float values[LANDD_MAX_PARAMS];
+    (void)memset(values, 0, sizeof(values)); /* only the entries in seen are read */
     for (size_t k = 0; k < count; k++) {
-        const int id = find_name(spec, &blob[PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN)]);
+        const size_t at = PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN);
+        const int id = find_name(spec, &blob[at]);
+        const float v = landd_f32_from_bits(blob_get_u32(&blob[at + PARAM_BLOB_NAME_LEN]));
+        if (id == (int)PARAM_BLOB_NODE_ID_INDEX) {
+            if (got.has_node_id) {
+                return PARAM_BLOB_NAME;
+            }
+            /* Checked here, before anything is applied: a bad node ID refuses the whole blob. */
+            if (param_blob_check_node_id(v) != LANDD_OK) {
+                return PARAM_BLOB_NODE_SETTING;
+            }
+            got.has_node_id = true;
+            got.node_id = (uint8_t)v;
+            continue;
+        }
         if ((id < 0) || ((seen & (1u << (unsigned)id)) != 0u)) {
             return PARAM_BLOB_NAME;
         }
         seen |= 1u << (unsigned)id;
-        ids[k] = (uint8_t)id;
-    }
-    float values[LANDD_MAX_PARAMS];
-    (void)memset(values, 0, sizeof(values)); /* only the entries in seen are read */
-    for (size_t k = 0; k < count; k++) {
-        const uint32_t bits = blob_get_u32(&blob[PARAM_BLOB_HEADER_LEN + (k * PARAM_BLOB_ENTRY_LEN) + PARAM_BLOB_NAME_LEN]);
-        values[ids[k]] = landd_f32_from_bits(bits);
+        values[id] = v;
     }
     /* One set, checked whole by the core on the detector itself: nothing to copy or undo. */
     if (landd_set_params(d, values, seen, NULL) != LANDD_OK) {
         return PARAM_BLOB_REFUSED;
     }
     *mask = seen;
+    if (node != NULL) {
+        *node = got;
+    }
     return PARAM_BLOB_OK;
 }
 
@@ -176,6 +229,8 @@ const char *param_blob_status_name(param_blob_status_t st)
         return "a value this build refuses (range, whole number, or a rule)";
     case PARAM_BLOB_TOO_SMALL:
         return "buffer too small";
+    case PARAM_BLOB_NODE_SETTING:
+        return "CANNODE_NODE_ID out of range (a whole number 0..127)";
     default:
         return "?";
     }

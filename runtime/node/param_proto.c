@@ -31,11 +31,27 @@ bool param_proto_disarmed(const landd_inputs_t *in, uint64_t now_us)
     return fresh && landd_input_good(in, LANDD_SIG_ARMED, &armed) && (armed == 0.0f);
 }
 
-void param_proto_refuse(const landd_t *d, uint8_t reply[LANDD_PP_DLC], uint8_t status)
+float param_proto_value(const landd_t *d, uint8_t node_id, unsigned index)
+{
+    if (index == PARAM_BLOB_NODE_ID_INDEX) {
+        return (float)node_id;
+    }
+    return (index < (unsigned)LANDD_N_PARAMS) ? landd_get_param(d, index) : 0.0f;
+}
+
+uint32_t param_proto_name_crc(unsigned index)
+{
+    if (index == PARAM_BLOB_NODE_ID_INDEX) {
+        static const char name[] = PARAM_BLOB_NODE_ID_NAME;
+        return param_blob_crc32((const uint8_t *)name, sizeof(name) - 1u);
+    }
+    return (index < (unsigned)LANDD_N_PARAMS) ? landd_pp_name_crc[index] : 0u;
+}
+
+void param_proto_refuse(const landd_t *d, uint8_t node_id, uint8_t reply[LANDD_PP_DLC], uint8_t status)
 {
     reply[3] = status;
-    const unsigned index = reply[2];
-    pp_put_f32(&reply[4], (index < (unsigned)LANDD_N_PARAMS) ? landd_get_param(d, index) : 0.0f);
+    pp_put_f32(&reply[4], param_proto_value(d, node_id, reply[2]));
 }
 
 static uint8_t refusal(landd_status_t st, unsigned rule)
@@ -54,8 +70,12 @@ static uint8_t refusal(landd_status_t st, unsigned rule)
     }
 }
 
-param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool have_store, const uint8_t *data,
-                                        uint8_t len, uint8_t reply[LANDD_PP_DLC], param_proto_set_t *set)
+/* The detector's parameters, then the node-level settings (param_blob.h). */
+#define PP_N_INDEX ((unsigned)LANDD_N_PARAMS + PARAM_BLOB_N_NODE)
+
+param_proto_action_t param_proto_handle(const landd_t *d, uint8_t node_id, bool disarmed, bool have_store,
+                                        const uint8_t *data, uint8_t len, uint8_t reply[LANDD_PP_DLC],
+                                        param_proto_set_t *set)
 {
     (void)memset(reply, 0, LANDD_PP_DLC);
     if ((data == NULL) || (len != LANDD_PP_DLC)) {
@@ -68,13 +88,14 @@ param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool ha
     unsigned index = data[2];
     if (op == LANDD_PP_OP_GET_BY_NAME) {
         const uint32_t crc = pp_get_u32(&data[4]);
-        index = (unsigned)LANDD_N_PARAMS;
-        for (unsigned i = 0; i < (unsigned)LANDD_N_PARAMS; i++) {
-            if (landd_pp_name_crc[i] == crc) { /* distinct: the generator checks it */
+        index = PP_N_INDEX;
+        for (unsigned i = 0; i < PP_N_INDEX; i++) {
+            /* distinct: the generator checks the detector's; CANNODE_NODE_ID's is tested apart */
+            if (param_proto_name_crc(i) == crc) {
                 index = i;
             }
         }
-        if (index >= (unsigned)LANDD_N_PARAMS) {
+        if (index >= PP_N_INDEX) {
             reply[2] = data[2];
             reply[3] = LANDD_PP_REFUSED_UNKNOWN_NAME;
             return PARAM_PROTO_REPLY;
@@ -87,15 +108,15 @@ param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool ha
         /* a get or a set by index: index is data[2] */
     }
     reply[2] = (uint8_t)index;
-    if (index >= (unsigned)LANDD_N_PARAMS) {
+    if (index >= PP_N_INDEX) {
         reply[3] = LANDD_PP_REFUSED_UNKNOWN_INDEX;
         return PARAM_PROTO_REPLY;
     }
-    if ((op != LANDD_PP_OP_GET_BY_NAME) && (data[3] != (uint8_t)(landd_pp_name_crc[index] & 0xFFu))) {
+    if ((op != LANDD_PP_OP_GET_BY_NAME) && (data[3] != (uint8_t)(param_proto_name_crc(index) & 0xFFu))) {
         reply[3] = LANDD_PP_REFUSED_NAME_CHECK; /* a tool built from another spec: wrong parameter */
         return PARAM_PROTO_REPLY;
     }
-    pp_put_f32(&reply[4], landd_get_param(d, index));
+    pp_put_f32(&reply[4], param_proto_value(d, node_id, index));
     if (op != LANDD_PP_OP_SET) {
         reply[3] = LANDD_PP_OK;
         return PARAM_PROTO_REPLY;
@@ -103,7 +124,8 @@ param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool ha
     const float value = pp_get_f32(&data[4]);
     /* The value is judged before the vehicle state, so a tool learns a bad value at once. */
     unsigned rule = 0;
-    const landd_status_t st = landd_check_param(d, index, value, &rule);
+    const landd_status_t st =
+        (index == PARAM_BLOB_NODE_ID_INDEX) ? param_blob_check_node_id(value) : landd_check_param(d, index, value, &rule);
     if (st != LANDD_OK) {
         reply[3] = refusal(st, rule);
         return PARAM_PROTO_REPLY;
@@ -125,5 +147,5 @@ param_proto_action_t param_proto_handle(const landd_t *d, bool disarmed, bool ha
 
 bool param_proto_commit(landd_t *d, const param_proto_set_t *set)
 {
-    return landd_set_param(d, set->index, set->value, NULL) == LANDD_OK;
+    return (set->index < (unsigned)LANDD_N_PARAMS) && (landd_set_param(d, set->index, set->value, NULL) == LANDD_OK);
 }

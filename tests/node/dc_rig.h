@@ -213,7 +213,7 @@ RIG_UNUSED static long rig_response(unsigned from, uint8_t service, uint8_t to, 
         if (((f->flags & NODE_FRAME_EXT) == 0u) || !id.service || id.request || (id.type_id != service)) {
             continue;
         }
-        assert_int_equal(id.source, RIG_NODE_ID);
+        assert_int_equal(id.source, loop.dc.node_id); /* the running node ID */
         assert_int_equal(id.destination, to);
         const uint8_t tail = f->data[f->len - 1u];
         const bool start = (tail & DRONECAN_TAIL_START) != 0u;

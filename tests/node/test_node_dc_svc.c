@@ -12,10 +12,12 @@
 #define RESP_MAX 200u
 
 static uint8_t resp[RESP_MAX];
+static uint8_t target; /* the node ID requests go to: the rig's, until a test restarts it with another */
 
 static int setup(void **st)
 {
     (void)st;
+    target = RIG_NODE_ID;
     rig_start(RIG_NODE_ID, true);
     rig_set("armed", 0.0f);
     rig_run(1.0);
@@ -50,7 +52,7 @@ static long get_set(unsigned index, uint8_t tag, const uint8_t *value, size_t vl
         k += strlen(name);
     }
     const unsigned from = rig.n_sent;
-    rig_request(PEER, RIG_NODE_ID, NODE_DC_SRV_GET_SET, NODE_DC_GET_SET_CRC_SEED, 3u, q, k);
+    rig_request(PEER, target, NODE_DC_SRV_GET_SET, NODE_DC_GET_SET_CRC_SEED, 3u, q, k);
     return rig_response(from, NODE_DC_SRV_GET_SET, PEER, NODE_DC_GET_SET_CRC_SEED, resp, RESP_MAX);
 }
 
@@ -131,7 +133,7 @@ static void test_get_set_reads_by_index_and_by_name(void **st)
 static void test_get_set_unknown_is_empty(void **st)
 {
     (void)st;
-    assert_int_equal(get_set(LANDD_N_PARAMS, 0u, NULL, 0u, NULL), 4);
+    assert_int_equal(get_set(LANDD_N_PARAMS + 1u, 0u, NULL, 0u, NULL), 4); /* after CANNODE_NODE_ID */
     assert_memory_equal(resp, "\0\0\0\0", 4u);
     assert_int_equal(get_set(0u, 0u, NULL, 0u, "NO_SUCH_PARAM"), 4);
     assert_int_equal(get_set(0u, 0u, NULL, 0u, "LNDMC_Z_VEL_MA"), 4); /* a prefix is no match */
@@ -188,7 +190,7 @@ static long opcode(uint8_t op)
 {
     const uint8_t q[7] = {op, 0u, 0u, 0u, 0u, 0u, 0u};
     const unsigned from = rig.n_sent;
-    rig_request(PEER, RIG_NODE_ID, NODE_DC_SRV_EXECUTE_OPCODE, NODE_DC_EXECUTE_OPCODE_CRC_SEED, 1u, q, sizeof(q));
+    rig_request(PEER, target, NODE_DC_SRV_EXECUTE_OPCODE, NODE_DC_EXECUTE_OPCODE_CRC_SEED, 1u, q, sizeof(q));
     return rig_response(from, NODE_DC_SRV_EXECUTE_OPCODE, PEER, NODE_DC_EXECUTE_OPCODE_CRC_SEED, resp, RESP_MAX);
 }
 
@@ -227,7 +229,7 @@ static long restart(uint64_t magic)
         q[i] = (uint8_t)(magic >> (8u * i));
     }
     const unsigned from = rig.n_sent;
-    rig_request(PEER, RIG_NODE_ID, NODE_DC_SRV_RESTART_NODE, NODE_DC_RESTART_NODE_CRC_SEED, 2u, q, sizeof(q));
+    rig_request(PEER, target, NODE_DC_SRV_RESTART_NODE, NODE_DC_RESTART_NODE_CRC_SEED, 2u, q, sizeof(q));
     return rig_response(from, NODE_DC_SRV_RESTART_NODE, PEER, NODE_DC_RESTART_NODE_CRC_SEED, resp, RESP_MAX);
 }
 
@@ -311,6 +313,149 @@ static void test_malformed_get_set_is_counted(void **st)
     assert_int_equal(loop.dc.counters.bad_requests, 2u);
 }
 
+/* CANNODE_NODE_ID's response: integer value (the stored one), default, max 127, min 0, name. */
+static void check_node_id_response(long n, unsigned value, unsigned def)
+{
+    const size_t name_len = strlen(PARAM_BLOB_NODE_ID_NAME);
+    assert_int_equal(n, 4 * 9 + (long)name_len);
+    const unsigned expect[4] = {value, def, PARAM_BLOB_NODE_ID_MAX, PARAM_BLOB_NODE_ID_MIN};
+    for (unsigned k = 0; k < 4u; k++) {
+        assert_int_equal(resp[9u * k], 1u); /* integer_value */
+        assert_int_equal(resp[9u * k + 1u], expect[k]);
+        assert_memory_equal(&resp[9u * k + 2u], "\0\0\0\0\0\0\0", 7u);
+    }
+    assert_memory_equal(&resp[36], PARAM_BLOB_NODE_ID_NAME, name_len);
+}
+
+static long set_node_id(int64_t v, bool by_name)
+{
+    uint8_t iv[8];
+    for (unsigned i = 0; i < 8u; i++) {
+        iv[i] = (uint8_t)((uint64_t)v >> (8u * i));
+    }
+    return get_set(by_name ? 0u : PARAM_BLOB_NODE_ID_INDEX, 1u, iv, 8u, by_name ? PARAM_BLOB_NODE_ID_NAME : NULL);
+}
+
+/* The node started again from the rig's store, as a restart or power cycle does: the
+ * platform's default given, the node ID the store's or that default. */
+static void reboot(uint8_t default_id)
+{
+    rig.n_sent = 0;
+    assert_int_equal(landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")), LANDD_OK);
+    node_loop_init(&loop, &rig_port, &det, NULL, NULL);
+    node_loop_dronecan_port(&loop, &rig_hooks);
+    node_loop_node_id_default(&loop, default_id);
+    assert_true(node_loop_dronecan(&loop, node_loop_node_id(&loop)));
+    target = node_loop_node_id(&loop);
+    rig_set("armed", 0.0f);
+    rig_run(1.5);
+}
+
+/* The source node ID of every NodeStatus sent since frame from; -1 when none was. */
+static int status_source(unsigned from)
+{
+    int src = -1;
+    for (unsigned i = from; i < rig.n_sent; i++) {
+        if (is_dc_message(&rig.sent[i], NODE_DC_STATUS_TYPE_ID)) {
+            dronecan_id_t id;
+            dronecan_id_parse(rig.sent[i].id, &id);
+            assert_true((src < 0) || (src == (int)id.source));
+            src = (int)id.source;
+        }
+    }
+    return src;
+}
+
+/* CANNODE_NODE_ID through GetSet: read by index (right after the detector's parameters) and
+ * by name with its range and the platform's default; a set goes to the store only (the
+ * running node keeps its ID and says so in NodeStatus), a refused one is answered with the
+ * stored value unchanged, and the next start runs with the new ID. */
+static void test_get_set_node_id_by_index_and_name(void **st)
+{
+    (void)st;
+    node_loop_node_id_default(&loop, RIG_NODE_ID);
+    check_node_id_response(get_set(PARAM_BLOB_NODE_ID_INDEX, 0u, NULL, 0u, NULL), RIG_NODE_ID, RIG_NODE_ID);
+    check_node_id_response(get_set(3u, 0u, NULL, 0u, PARAM_BLOB_NODE_ID_NAME), RIG_NODE_ID, RIG_NODE_ID);
+    assert_int_equal(rig.saves, 0u);
+
+    check_node_id_response(set_node_id(77, true), 77u, RIG_NODE_ID);
+    assert_int_equal(rig.saves, 1u);
+    assert_int_equal(loop.dc.node_id, RIG_NODE_ID); /* running: until the next start */
+    unsigned from = rig.n_sent;
+    rig_run(1.5);
+    assert_int_equal(status_source(from), (int)RIG_NODE_ID);
+    /* refused: out of range, negative, armed; each answered with the stored 77, not saved */
+    check_node_id_response(set_node_id(128, false), 77u, RIG_NODE_ID);
+    check_node_id_response(set_node_id(-1, true), 77u, RIG_NODE_ID);
+    check_node_id_response(set_node_id((int64_t)1 << 40, false), 77u, RIG_NODE_ID);
+    uint8_t real[4];
+    const uint32_t half = landd_f32_bits(5.5f);
+    memcpy(real, &half, 4u);
+    check_node_id_response(get_set(PARAM_BLOB_NODE_ID_INDEX, 2u, real, 4u, NULL), 77u, RIG_NODE_ID);
+    rig_set("armed", 1.0f);
+    rig_run(0.5);
+    check_node_id_response(set_node_id(9, false), 77u, RIG_NODE_ID);
+    assert_int_equal(rig.saves, 1u);
+    /* a detector parameter set afterwards keeps the stored node ID beside it */
+    rig_set("armed", 0.0f);
+    rig_run(0.5);
+    const unsigned i = (unsigned)param("LNDMC_Z_VEL_MAX");
+    assert_int_equal(node_loop_param_set(&loop, i, 0.2f, rig.now), LANDD_PP_OK);
+
+    reboot(RIG_NODE_ID);
+    assert_int_equal(loop.dc.node_id, 77u);
+    from = rig.n_sent;
+    rig_run(1.5);
+    assert_int_equal(status_source(from), 77);
+    assert_true(landd_get_param(&det, i) == 0.2f);
+    check_node_id_response(get_set(PARAM_BLOB_NODE_ID_INDEX, 0u, NULL, 0u, NULL), 77u, RIG_NODE_ID);
+}
+
+/* SAVE keeps the stored node ID; ERASE drops it with the parameters: the next start is back
+ * on the platform's default. A store that cannot save refuses the set: nothing changes. */
+static void test_execute_opcode_saves_and_erases_the_node_id(void **st)
+{
+    (void)st;
+    node_loop_node_id_default(&loop, RIG_NODE_ID);
+    rig.save_rc = -1;
+    check_node_id_response(set_node_id(12, false), RIG_NODE_ID, RIG_NODE_ID);
+    assert_int_equal(node_loop_node_id(&loop), RIG_NODE_ID);
+    rig.save_rc = 0;
+    check_node_id_response(set_node_id(12, false), 12u, RIG_NODE_ID);
+    assert_int_equal(opcode(0u), 7);
+    assert_int_equal(resp[6], 0x80u);
+    reboot(RIG_NODE_ID);
+    assert_int_equal(loop.dc.node_id, 12u);
+    assert_int_equal(opcode(1u), 7); /* erase */
+    assert_int_equal(resp[6], 0x80u);
+    check_node_id_response(get_set(PARAM_BLOB_NODE_ID_INDEX, 0u, NULL, 0u, NULL), RIG_NODE_ID, RIG_NODE_ID);
+    assert_int_equal(loop.dc.node_id, 12u); /* running on until the restart */
+    reboot(RIG_NODE_ID);
+    assert_int_equal(loop.dc.node_id, RIG_NODE_ID);
+}
+
+/* A stored node ID out of range (a damaged or foreign store with a good CRC) is refused with
+ * the parameters beside it, reported with its reason; the default is used. */
+static void test_a_bad_stored_node_id_is_not_used(void **st)
+{
+    (void)st;
+    node_loop_node_id_default(&loop, RIG_NODE_ID);
+    check_node_id_response(set_node_id(100, false), 100u, RIG_NODE_ID);
+    /* the entry's value made 200, the CRC made good again */
+    const size_t at = rig.blob_len - PARAM_BLOB_CRC_LEN - 4u;
+    const uint32_t bits = landd_f32_bits(200.0f);
+    for (unsigned k = 0; k < 4u; k++) {
+        rig.blob[at + k] = (uint8_t)(bits >> (8u * k));
+    }
+    const uint32_t crc = param_blob_crc32(rig.blob, rig.blob_len - PARAM_BLOB_CRC_LEN);
+    for (unsigned k = 0; k < 4u; k++) {
+        rig.blob[rig.blob_len - PARAM_BLOB_CRC_LEN + k] = (uint8_t)(crc >> (8u * k));
+    }
+    reboot(RIG_NODE_ID);
+    assert_int_equal(loop.dc.node_id, RIG_NODE_ID);
+    assert_false(loop.stored.has_node_id);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -325,6 +470,9 @@ int main(void)
         cmocka_unit_test_setup(test_requests_for_others_and_responses_are_ignored, setup),
         cmocka_unit_test_setup(test_a_passive_node_answers_nothing, setup),
         cmocka_unit_test_setup(test_malformed_get_set_is_counted, setup),
+        cmocka_unit_test_setup(test_get_set_node_id_by_index_and_name, setup),
+        cmocka_unit_test_setup(test_execute_opcode_saves_and_erases_the_node_id, setup),
+        cmocka_unit_test_setup(test_a_bad_stored_node_id_is_not_used, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

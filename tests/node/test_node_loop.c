@@ -14,6 +14,7 @@
 #include "landd_gen.h"
 #include "landd_param_proto.h"
 #include "node_loop.h"
+#include "param_proto.h"
 
 #define MAX_SENT 64
 #define MAX_STEPS 64
@@ -34,6 +35,8 @@ typedef struct {
     uint64_t step_hash;          /* every step's time and kind, in order */
     node_event_kind_t last_store_event;
     unsigned loaded;
+    const char *why;             /* the last STORE_IGNORED's reason */
+    unsigned last_set;           /* the last PARAM_SET's index */
     unsigned unserved;
 } port_state_t;
 
@@ -89,6 +92,9 @@ static void on_event(void *ctx, const node_event_t *e)
     } else if ((e->kind == NODE_EV_STORE_LOADED) || (e->kind == NODE_EV_STORE_IGNORED)) {
         p->last_store_event = e->kind;
         p->loaded = e->count;
+        p->why = e->why;
+    } else if (e->kind == NODE_EV_PARAM_SET) {
+        p->last_set = e->param;
     } else {
         /* frames are seen through the port */
     }
@@ -147,7 +153,7 @@ static void request(uint8_t op, unsigned index, float value)
     f.data[0] = op;
     f.data[1] = 7; /* seq */
     f.data[2] = (uint8_t)index;
-    f.data[3] = (uint8_t)(landd_pp_name_crc[index] & 0xFFu);
+    f.data[3] = (uint8_t)(param_proto_name_crc(index) & 0xFFu);
     uint32_t bits;
     memcpy(&bits, &value, sizeof(bits));
     for (unsigned i = 0; i < 4u; i++) {
@@ -359,6 +365,63 @@ static void test_a_damaged_store_is_ignored_whole(void **st)
     assert_int_equal(ps.last_store_event, NODE_EV_STORE_IGNORED);
 }
 
+/* CANNODE_NODE_ID over the classic protocol: the set is stored, reported as a parameter set
+ * of its index, read back as the pending value; the running detector is untouched, and the
+ * next start has the new ID. Out of range: refused, nothing saved. Without a store: no_store. */
+static void test_the_node_id_over_the_classic_protocol(void **st)
+{
+    (void)st;
+    start(&no_store, 0u);
+    vehicle_status(false);
+    request(LANDD_PP_OP_SET, PARAM_BLOB_NODE_ID_INDEX, 5.0f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_NO_STORE);
+    start(&with_store, 0u);
+    node_loop_node_id_default(&loop, 3u);
+    request(LANDD_PP_OP_GET, PARAM_BLOB_NODE_ID_INDEX, 0.0f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_OK);
+    assert_int_equal(last_reply()->data[6], 0x40u); /* 3.0f = 0x40400000 */
+    vehicle_status(false);
+    static landd_t before;
+    before = configured;
+    request(LANDD_PP_OP_SET, PARAM_BLOB_NODE_ID_INDEX, 200.0f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_REFUSED_OUT_OF_RANGE);
+    assert_int_equal(ps.saves, 0);
+    request(LANDD_PP_OP_SET, PARAM_BLOB_NODE_ID_INDEX, 5.0f);
+    assert_int_equal(last_reply()->data[3], LANDD_PP_OK);
+    assert_int_equal(ps.saves, 1);
+    assert_int_equal(ps.last_set, PARAM_BLOB_NODE_ID_INDEX);
+    assert_int_equal(node_loop_node_id(&loop), 5u);
+    assert_int_equal(loop.store_mask, 0u);
+    assert_memory_equal(before.param, configured.param, sizeof(before.param));
+    request(LANDD_PP_OP_SET, LANDD_PARAM_COM_DISARM_LAND, 4.5f); /* a parameter beside it */
+    start(&with_store, 0u);
+    node_loop_node_id_default(&loop, 3u);
+    assert_int_equal(ps.last_store_event, NODE_EV_STORE_LOADED);
+    assert_int_equal(ps.loaded, 2u); /* COM_DISARM_LAND and CANNODE_NODE_ID */
+    assert_int_equal(node_loop_node_id(&loop), 5u);
+    assert_true(landd_get_param(loop.node.det, LANDD_PARAM_COM_DISARM_LAND) == 4.5f);
+}
+
+/* A stored CANNODE_NODE_ID out of range is a store ignored whole, with that reason. */
+static void test_a_bad_stored_node_id_is_reported(void **st)
+{
+    (void)st;
+    landd_t d;
+    assert_int_equal(landd_init(&d, &landd_spec, landd_spec.vehicles[0]), LANDD_OK);
+    const param_blob_node_t node = {true, 127u};
+    ps.store_len = (long)param_blob_encode_node(&d, 0u, &node, LANDD_MAX_PARAMS, 0.0f, ps.store, sizeof(ps.store));
+    ps.store[PARAM_BLOB_HEADER_LEN + PARAM_BLOB_NAME_LEN + 2u] = 0x01u; /* 127.0f (0x42FE0000) made 32.25f */
+    const uint32_t crc = param_blob_crc32(ps.store, (size_t)ps.store_len - PARAM_BLOB_CRC_LEN);
+    for (unsigned k = 0; k < 4u; k++) {
+        ps.store[(size_t)ps.store_len - PARAM_BLOB_CRC_LEN + k] = (uint8_t)(crc >> (8u * k));
+    }
+    start(&with_store, 0u);
+    node_loop_node_id_default(&loop, 3u);
+    assert_int_equal(ps.last_store_event, NODE_EV_STORE_IGNORED);
+    assert_string_equal(ps.why, "CANNODE_NODE_ID out of range (a whole number 0..127)");
+    assert_int_equal(node_loop_node_id(&loop), 3u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -369,6 +432,8 @@ int main(void)
         cmocka_unit_test_setup(test_a_store_that_fails_refuses_the_set, setup),
         cmocka_unit_test_setup(test_no_store_and_armed_are_refused_without_saving, setup),
         cmocka_unit_test_setup(test_a_damaged_store_is_ignored_whole, setup),
+        cmocka_unit_test_setup(test_the_node_id_over_the_classic_protocol, setup),
+        cmocka_unit_test_setup(test_a_bad_stored_node_id_is_reported, setup),
         cmocka_unit_test_setup(test_advance_in_slices_is_advance, setup),
         cmocka_unit_test_setup(test_a_passive_node_serves_no_request, setup),
     };

@@ -16,6 +16,7 @@
 #include "landd_param_proto.h"
 #include "node_loop.h"
 #include "param_secure.h"
+#include "param_proto.h"
 
 #define MAX_SENT 32
 #define AUTH_REQ 0x1A2u
@@ -144,7 +145,7 @@ static node_frame_t set_request(unsigned index, float value)
     f.data[0] = LANDD_PP_OP_SET;
     f.data[1] = 9;
     f.data[2] = (uint8_t)index;
-    f.data[3] = (uint8_t)(landd_pp_name_crc[index] & 0xFFu);
+    f.data[3] = (uint8_t)(param_proto_name_crc(index) & 0xFFu);
     uint32_t bits;
     memcpy(&bits, &value, sizeof(bits));
     for (unsigned i = 0; i < 4u; i++) {
@@ -413,6 +414,45 @@ static void test_reply_freshness_is_reserved_ahead_and_never_reused(void **st)
     assert_true(fv3 >= slot.tx_reserved);
 }
 
+/* CANNODE_NODE_ID under secured sets: a signed set through the classic protocol is stored
+ * (the next start has it) and answered signed; an unsigned one, or a forged one, changes
+ * nothing; node_loop_param_set (DroneCAN's GetSet, which carries no MAC) is refused. */
+static void test_the_node_id_is_set_only_through_the_secured_path(void **st)
+{
+    (void)st;
+    node_loop_node_id_default(&loop, 42u);
+    /* GetSet's way: refused while sets are secured */
+    assert_int_equal(node_loop_param_set(&loop, PARAM_BLOB_NODE_ID_INDEX, 9.0f, ps.now), LANDD_PP_REFUSED_NO_KEY);
+    assert_int_equal(ps.saves, 0);
+    /* unsigned, then forged: nothing */
+    const node_frame_t lone = set_request(PARAM_BLOB_NODE_ID_INDEX, 9.0f);
+    node_loop_frame(&loop, &lone);
+    const node_frame_t forged = sign(&lone, OTHER_KEY, 1u);
+    send_pair(&lone, &forged);
+    assert_int_equal(ps.saves, 0);
+    assert_int_equal(node_loop_node_id(&loop), 42u);
+    /* signed and out of range: answered signed with the stored value, nothing saved */
+    node_frame_t req = set_request(PARAM_BLOB_NODE_ID_INDEX, 128.0f);
+    node_frame_t auth = sign(&req, KEY, ++sender_fv);
+    unsigned from = ps.n_sent;
+    send_pair(&req, &auth);
+    assert_int_equal(ps.saves, 0);
+    assert_int_equal(ps.sent[from].id, LANDD_PP_REPLY_ID);
+    assert_int_equal(ps.sent[from].data[3], LANDD_PP_REFUSED_OUT_OF_RANGE);
+    /* signed and good */
+    req = set_request(PARAM_BLOB_NODE_ID_INDEX, 9.0f);
+    auth = sign(&req, KEY, ++sender_fv);
+    from = ps.n_sent;
+    send_pair(&req, &auth);
+    assert_int_equal(ps.saves, 1);
+    assert_int_equal(ps.sent[from].data[3], LANDD_PP_OK);
+    assert_int_equal(ps.sent[from + 1u].id, AUTH_REP);
+    assert_int_equal(node_loop_node_id(&loop), 9u);
+    assert_true(start());
+    node_loop_node_id_default(&loop, 42u);
+    assert_int_equal(node_loop_node_id(&loop), 9u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -426,6 +466,7 @@ int main(void)
         cmocka_unit_test_setup(test_no_key_says_so_and_refuses_every_set, setup),
         cmocka_unit_test_setup(test_no_key_counts_a_signed_set_once, setup),
         cmocka_unit_test_setup(test_reply_freshness_is_reserved_ahead_and_never_reused, setup),
+        cmocka_unit_test_setup(test_the_node_id_is_set_only_through_the_secured_path, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
