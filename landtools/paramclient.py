@@ -8,7 +8,11 @@ refuses rather than changing the wrong parameter.
 Where the spec secures sets (param_protocol.secure, docs/security.md), a set is followed by
 its authentication frame, signed with the key file's key (secure.py), and the node's reply
 counts only once its own authentication frame verifies: an unsigned or forged reply is
-ignored, as if it never came."""
+ignored, as if it never came.
+
+After the detector's parameters come the node's own settings (NODE_SETTINGS), kept in
+landd's store beside them but not part of the spec: CANNODE_NODE_ID, the DroneCAN node ID
+the node starts with (runtime/node/param_blob.h, docs/dronecan.md "The node ID")."""
 import itertools
 import time
 import zlib
@@ -43,6 +47,14 @@ class ProtocolError(Exception):
     pass
 
 
+# The node-level settings, in index order after the spec's parameters; the node owns their
+# range check (param_blob_check_node_id), these are for listing and for explaining a refusal.
+NODE_SETTINGS = {
+    "CANNODE_NODE_ID": {"type": "int", "unit": "", "default": 0, "min": 0, "max": 127,
+                        "description": "DroneCAN node ID from the next start (0: classic node, no DroneCAN)"},
+}
+
+
 def name_crc(name: str) -> int:
     return zlib.crc32(name.encode("ascii")) & 0xFFFFFFFF
 
@@ -60,8 +72,11 @@ class Client:
         self.rep = self.db.get_message_by_name("param_reply")
         index = self.req.get_signal_by_name("index")
         self.names = {int(k): str(v) for k, v in index.choices.items()}
+        self.detector = dict(self.names)         # the spec's parameters only (what a QGC file holds)
+        for name in NODE_SETTINGS:
+            self.names[len(self.names)] = name
         self.index = {v: k for k, v in self.names.items()}
-        self.params = spec.params
+        self.params = dict(spec.params, **NODE_SETTINGS)
         self.rules = spec.rules
         self._seq = itertools.count(1)
         self.layouts = secure.layouts(spec.param_protocol)

@@ -14,7 +14,9 @@ counter is kept in KEYFILE.fresh beside it.
 
 A set is checked by landd like any parameter change (range, whole numbers, the
 cross-parameter rules), only while the vehicle is disarmed, and kept in landd's
---param-store file, so it survives a restart. Exit status: 0 done, 1 refused, 2 usage,
+--param-store file, so it survives a restart. After the parameters, list shows the node's
+own setting CANNODE_NODE_ID (its DroneCAN node ID, 0: none), set like a parameter and in
+effect from landd's next start (docs/dronecan.md "The node ID"); save leaves it out. Exit status: 0 done, 1 refused, 2 usage,
 3 no reply. Any python-can interface: -i/--interface, -c/--channel (python-can's
 configuration otherwise).
 
@@ -102,7 +104,7 @@ def main(argv=None):
             return 0
         if a.cmd == "save":
             got = {}
-            for i in sorted(c.names):
+            for i in sorted(c.detector):         # the node's own settings are not a vehicle's parameters
                 r = c.get(str(i))
                 if not r.ok:
                     print(f"landparam: #{i} {c.names[i]}: {r.status}; {a.file} not written", file=sys.stderr)

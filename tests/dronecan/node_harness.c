@@ -3,11 +3,14 @@
  * tests/dronecan/test_services.py: frames in, every frame the node sends out, so that the
  * dronecan package packs the requests and decodes the responses (no bus).
  *
- *   harness NODE_ID          then one command a line:
+ *   harness NODE_ID          NODE_ID: the default node ID (as the firmware's LANDD_FW_NODE_ID),
+ *                            the store's CANNODE_NODE_ID over it; then one command a line:
  *     F T_US CAN_ID HEX      an extended frame received at T_US (CAN_ID, HEX in hex)
  *     D T_US ARMED           vehicle_status written at T_US with armed 0/1, the rest 0
  *     A T_US                 the backup steps due up to T_US (node_loop_advance)
- *   out: "S T_US CAN_ID HEX" for each extended frame sent; at the end "R RESTARTS SAVES".
+ *   out: "B NODE_ID" at each start (a granted RestartNode starts the node again from the
+ *   store it saved, as a reset does), "S T_US CAN_ID HEX" for each extended frame sent; at
+ *   the end "R RESTARTS SAVES".
  */
 #define _POSIX_C_SOURCE 200809L
 #include <inttypes.h>
@@ -26,6 +29,7 @@ typedef struct {
     size_t blob_len;
     unsigned restarts;
     unsigned saves;
+    bool restart_pending;
 } harness_t;
 
 static harness_t h;
@@ -73,6 +77,30 @@ static void h_uid(void *ctx, uint8_t id[16])
 static int h_restart(void *ctx)
 {
     ((harness_t *)ctx)->restarts++;
+    ((harness_t *)ctx)->restart_pending = true;
+    return 0;
+}
+
+static const node_port_t port = {&h, h_send, h_now, h_load, h_save};
+static const node_dc_port_t hooks = {&h, h_uid, h_restart};
+static node_loop_t loop;
+static landd_t det;
+
+/* A start: the detector configured afresh, the store loaded, the node ID the store's or
+ * default_id. */
+static int start(uint8_t default_id)
+{
+    if (landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")) != LANDD_OK) {
+        return 1;
+    }
+    node_loop_init(&loop, &port, &det, NULL, NULL);
+    node_loop_dronecan_port(&loop, &hooks);
+    node_loop_node_id_default(&loop, default_id);
+    if (!node_loop_dronecan(&loop, node_loop_node_id(&loop))) {
+        fprintf(stderr, "node_harness: bad node ID\n");
+        return 2;
+    }
+    printf("B %u\n", (unsigned)loop.dc.node_id);
     return 0;
 }
 
@@ -82,18 +110,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: node_harness NODE_ID\n");
         return 2;
     }
-    static const node_port_t port = {&h, h_send, h_now, h_load, h_save};
-    static const node_dc_port_t hooks = {&h, h_uid, h_restart};
-    static node_loop_t loop;
-    static landd_t det;
-    if (landd_init(&det, &landd_spec, landd_find_vehicle(&landd_spec, "mc")) != LANDD_OK) {
-        return 1;
-    }
-    node_loop_init(&loop, &port, &det, NULL, NULL);
-    node_loop_dronecan_port(&loop, &hooks);
-    if (!node_loop_dronecan(&loop, (uint8_t)strtoul(argv[1], NULL, 10))) {
+    const unsigned long default_id = strtoul(argv[1], NULL, 10);
+    if (default_id > 127u) {
         fprintf(stderr, "node_harness: bad node ID\n");
         return 2;
+    }
+    const int rc = start((uint8_t)default_id);
+    if (rc != 0) {
+        return rc;
     }
     char line[LINE_MAX_CHARS];
     while (fgets(line, sizeof line, stdin) != NULL) {
@@ -130,6 +154,13 @@ int main(int argc, char **argv)
         } else {
             fprintf(stderr, "node_harness: unknown command %s\n", cmd);
             return 1;
+        }
+        if (h.restart_pending) {
+            h.restart_pending = false;
+            const int rs = start((uint8_t)default_id);
+            if (rs != 0) {
+                return rs;
+            }
         }
     }
     printf("R %u %u\n", h.restarts, h.saves);

@@ -48,14 +48,18 @@ def _request_lines(req, tid, t_us=T0 + 500_000, dest=NODE):
     return [f"F {t_us} {f.message_id:08X} {bytes(f.bytes).hex()}" for f in tr.to_frames()]
 
 
-def _run(lines, disarmed=True):
+def _run(lines, disarmed=True, boots=None):
+    """The harness fed lines: the frames it sent ("S" lines) and (restarts, saves); boots, a
+    list, gets the node ID of each start ("B" lines: the first, and one per granted restart)."""
     assert os.access(HARNESS, os.X_OK), f"{HARNESS} missing: make test-dronecan builds it"
     head = [f"D {T0} {0 if disarmed else 1}"]
     r = subprocess.run([HARNESS, str(NODE)], input="\n".join(head + lines) + "\n", capture_output=True, text=True,
                        check=True)
     out = r.stdout.splitlines()
     assert out[-1].startswith("R ")
-    return out[:-1], tuple(int(x) for x in out[-1].split()[1:])
+    if boots is not None:
+        boots.extend(int(x.split()[1]) for x in out if x.startswith("B "))
+    return [x for x in out[:-1] if x.startswith("S ")], tuple(int(x) for x in out[-1].split()[1:])
 
 
 def _transfers(sent):
@@ -162,7 +166,7 @@ def test_get_set_reads_every_parameter_by_index_and_by_name():
 
 
 def test_get_set_unknown_is_empty():
-    for r, _ in (_get_set(index=len(_params())), _get_set(name="NO_SUCH")):
+    for r, _ in (_get_set(index=len(_params()) + 1), _get_set(name="NO_SUCH")):   # past CANNODE_NODE_ID
         assert bytes(r.payload.name) == b""
         assert _value(r.payload.value) is None
 
@@ -198,6 +202,69 @@ def test_execute_opcode_and_restart():
                                               4), disarmed=False)
     (rs,) = _responses(sent, "uavcan.protocol.RestartNode")
     assert not rs.payload.ok and restarts == 0
+
+
+NODE_ID_NAME = "CANNODE_NODE_ID"
+
+
+def test_node_id_reads_after_the_parameters_by_index_and_by_name():
+    """CANNODE_NODE_ID, the node's own setting: right after the detector's parameters, an
+    integer with its range 0..127 and the default (the harness's, as the firmware's build
+    setting), decoded by dronecan."""
+    for r, _ in (_get_set(index=len(_params())), _get_set(index=3, name=NODE_ID_NAME)):
+        p = r.payload
+        assert bytes(p.name).decode() == NODE_ID_NAME
+        assert dronecan.get_active_union_field(p.value) == "integer_value"
+        assert (_value(p.value), _value(p.default_value), _value(p.min_value), _value(p.max_value)) == \
+            (NODE, NODE, 0, 127)
+
+
+def _node_status_sources(sent):
+    dtid = _dc().TYPENAMES["uavcan.protocol.NodeStatus"].default_dtid
+    return [t.source_node_id for t in _transfers(sent) if not t.service_not_message and t.data_type_id == dtid]
+
+
+def test_node_id_set_save_restart_runs_with_the_new_id():
+    """Set by name (refused ones answered with the stored value), SAVE, RestartNode: the node
+    answers as the old ID until it restarts, then starts as the new one; its NodeStatus and its
+    responses come from it; ERASE and a restart bring the default back."""
+    dc = _dc()
+    P = dc.uavcan.protocol
+    magic = P.RestartNode.Request().MAGIC_NUMBER
+    gs = P.param.GetSet.Request
+    new = 77
+
+    def set_req(v, kind="integer_value"):
+        req = gs(name=NODE_ID_NAME.encode())
+        setattr(req.value, kind, v)
+        return req
+    lines = (_request_lines(set_req(128), 1, T0 + 100_000) + _request_lines(set_req(-3), 2, T0 + 110_000) +
+             _request_lines(set_req(5.5, "real_value"), 3, T0 + 120_000) +
+             _request_lines(set_req(new), 4, T0 + 130_000) +
+             _request_lines(P.param.ExecuteOpcode.Request(opcode=0), 5, T0 + 140_000) +
+             ["A 2200000", f"D {T0 + 1_250_000} 0"] +         # NodeStatus as the running ID; disarmed
+             _request_lines(P.RestartNode.Request(magic_number=magic), 6, T0 + 1_300_000) +
+             [f"D {T0 + 1_400_000} 0", "A 3500000"] +          # the new start's NodeStatus
+             _request_lines(gs(name=NODE_ID_NAME.encode()), 7, T0 + 2_600_000, dest=new))
+    boots = []
+    sent, (restarts, saves) = _run(lines, boots=boots)
+    assert boots == [NODE, new] and restarts == 1 and saves == 2
+    rs = _responses(sent, "uavcan.protocol.param.GetSet")
+    assert [_value(r.payload.value) for r in rs] == [NODE, NODE, NODE, new, new]
+    assert [r.source_node_id for r in rs] == [NODE] * 4 + [new]
+    (op,) = _responses(sent, "uavcan.protocol.param.ExecuteOpcode")
+    assert op.payload.ok
+    src = _node_status_sources(sent)
+    assert NODE in src and new in src and src.index(new) > len(src) - 1 - src[::-1].index(NODE), src
+    assert set(src) == {NODE, new}
+
+    # ERASE, restart: the default again
+    lines += (_request_lines(P.param.ExecuteOpcode.Request(opcode=1), 8, T0 + 2_700_000, dest=new) +
+              [f"D {T0 + 2_750_000} 0"] +
+              _request_lines(P.RestartNode.Request(magic_number=magic), 9, T0 + 2_800_000, dest=new))
+    boots = []
+    sent, (restarts, saves) = _run(lines, boots=boots)
+    assert boots == [NODE, new, NODE] and restarts == 2 and saves == 3
 
 
 def test_requests_for_another_node_get_no_answer():
