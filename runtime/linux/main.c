@@ -628,6 +628,18 @@ int main(int argc, char *argv[])
         fprintf(stderr, "landd: --node-id: this build's spec has no DroneCAN side (spec/dronecan.yaml)\n");
         return CLI_EXIT_USAGE;
     }
+    if (app.opt.save_params != NULL) {
+        static char text[PARAMS_STORE_TEXT_MAX];
+        const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);
+        const size_t n = params_store_format(&landd_spec, app.loop.node.det, all,
+                                             app.loop.node.det->vehicle->name, text, sizeof(text));
+        if ((n == 0u) || (params_store_write(app.opt.save_params, text, n, err, sizeof(err)) != 0)) {
+            fprintf(stderr, "landd: --save-params %s\n", (n == 0u) ? "failed: text too long" : err);
+            return 1;
+        }
+        fprintf(stderr, "landd: %u parameters written to %s\n", (unsigned)landd_spec.n_params, app.opt.save_params);
+        return 0;
+    }
     const uint8_t stored_id = node_loop_node_id(&app.loop);
     if ((app.opt.node_id == 0u) && (stored_id != 0u)) {
         if (node_loop_dronecan(&app.loop, stored_id)) {
@@ -642,18 +654,6 @@ int main(int argc, char *argv[])
                 app.opt.node_id, (unsigned)stored_id, app.opt.param_store);
     } else {
         /* --node-id alone, or the classic node */
-    }
-    if (app.opt.save_params != NULL) {
-        static char text[PARAMS_STORE_TEXT_MAX];
-        const uint32_t all = (uint32_t)((1ULL << landd_spec.n_params) - 1u);
-        const size_t n = params_store_format(&landd_spec, app.loop.node.det, all,
-                                             app.loop.node.det->vehicle->name, text, sizeof(text));
-        if ((n == 0u) || (params_store_write(app.opt.save_params, text, n, err, sizeof(err)) != 0)) {
-            fprintf(stderr, "landd: --save-params %s\n", (n == 0u) ? "failed: text too long" : err);
-            return 1;
-        }
-        fprintf(stderr, "landd: %u parameters written to %s\n", (unsigned)landd_spec.n_params, app.opt.save_params);
-        return 0;
     }
     app.ep = -1;
     setup_secure(&app);
