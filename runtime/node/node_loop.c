@@ -140,7 +140,7 @@ static void serve_param(node_loop_t *l, const uint8_t *data, uint8_t len, uint64
         }
         /* The store gets the set before the detector does: encoded with the new value. A node
          * setting goes only to the store: the running node keeps its ID until it restarts. */
-        const size_t blen = param_blob_encode_node(n->det, mask, &stored, is_node ? LANDD_MAX_PARAMS : set.index,
+        const size_t blen = param_blob_encode_node(n->det, mask, &stored, is_node ? (unsigned)LANDD_MAX_PARAMS : set.index,
                                                    set.value, l->blob, sizeof(l->blob));
         node_event_t e = event(NODE_EV_PARAM_SET, t_us);
         e.param = set.index;

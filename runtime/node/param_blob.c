@@ -85,7 +85,10 @@ size_t param_blob_encode_node(const landd_t *d, uint32_t mask, const param_blob_
 {
     const landd_spec_t *spec = d->spec;
     const bool node_id = (node != NULL) && node->has_node_id;
-    unsigned count = node_id ? 1u : 0u;
+    unsigned count = 0u;
+    if (node_id) {
+        count = 1u;
+    }
     for (unsigned i = 0; i < spec->n_params; i++) {
         if ((mask & (1u << i)) != 0u) {
             count++;
@@ -139,7 +142,7 @@ static int find_name(const landd_spec_t *spec, const uint8_t *field)
             return -1;
         }
     }
-    if ((n == (sizeof(PARAM_BLOB_NODE_ID_NAME) - 1u)) && (memcmp(name, PARAM_BLOB_NODE_ID_NAME, n) == 0)) {
+    if (strcmp(name, PARAM_BLOB_NODE_ID_NAME) == 0) {
         return (int)PARAM_BLOB_NODE_ID_INDEX; /* the node setting's index, after the detector's */
     }
     return (n == 0u) ? -1 : landd_find_param(spec, name);
