@@ -116,6 +116,7 @@ static struct fw_state {
     uint32_t tx;
     uint32_t tx_failed;
     uint32_t param_unserved;
+    uint32_t store_ignored; /* loads of the store refused whole ("!I store ignored: why") */
     uint32_t overruns_seen;
     wdog_reset_t reset;
     bool restart_pending;   /* a DroneCAN RestartNode was granted (dc_restart) */
@@ -426,6 +427,7 @@ static void on_event(void *ctx, const node_event_t *e)
         (void)uart_write(buf, p);
         break;
     case NODE_EV_STORE_IGNORED:
+        s.store_ignored++;
         /* An information line, not an error reply: no command caused it. */
         put_str(buf, &p, "!I store ignored: ");
         put_str(buf, &p, (e->why != NULL) ? e->why : "?");
@@ -476,7 +478,8 @@ static void status_line(void)
     const counter_t link[] = {{"rx_bytes", u.rx_bytes},       {"uart_overruns", u.overruns},
                               {"tx", s.tx},                 {"tx_failed", s.tx_failed},
                               {"tx_replaced", txq.replaced}, {"tx_dropped", u.tx_dropped},
-                              {"param_unserved", s.param_unserved}, {"boots", wdog_boot_count()}};
+                              {"param_unserved", s.param_unserved}, {"store_ignored", s.store_ignored},
+                              {"boots", wdog_boot_count()}};
 #if LANDD_PP_SECURED
     const counter_t sec[] = {{"accepted", secure.accepted},
                              {"mac", secure.refused[PARAM_SECURE_REFUSED_MAC]},

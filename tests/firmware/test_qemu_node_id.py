@@ -159,7 +159,7 @@ def test_node_id_set_saved_restarted_and_whole_after_a_cut_save():
             with pytest.raises(ProtocolError):
                 c.set(NAME, NEW + 1)
         st = fw.status()
-        assert (st["reset"], st["boots"]) == ("reset", "3"), st
+        assert (st["reset"], st["boots"], st["store_ignored"]) == ("reset", "3", "0"), st
         fw.send(b"!X\r")                                          # the boot's lines again, to read them
         _, info = boot_lines(fw)
         assert f"!I DroneCAN node {NEW}" in info and not any("store ignored" in i for i in info), info
