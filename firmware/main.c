@@ -116,6 +116,7 @@ static struct fw_state {
     uint32_t tx;
     uint32_t tx_failed;
     uint32_t param_unserved;
+    uint32_t store_ignored; /* loads of the store refused whole ("!I store ignored: why") */
     uint32_t overruns_seen;
     wdog_reset_t reset;
     bool restart_pending;   /* a DroneCAN RestartNode was granted (dc_restart) */
@@ -320,9 +321,10 @@ static int port_key_save(void *ctx, const uint8_t *blob, size_t len)
 
 /* ---- DroneCAN (docs/dronecan.md) ----------------------------------------------------- */
 
-/* The node's DroneCAN node ID, a build setting as --node-id is a command-line one on Linux
- * (firmware/README.md "DroneCAN"): 0 is the classic node (no DroneCAN at all), 1..127 joins
- * the bus as that node. Replay mode stays classic whatever it is, as build/replay. */
+/* The node's DroneCAN node ID when the store holds no CANNODE_NODE_ID (firmware/README.md
+ * "DroneCAN"): a build setting, the default a set over the bus replaces from the next start.
+ * 0 is the classic node (no DroneCAN at all), 1..127 joins the bus as that node. Replay mode
+ * stays classic whatever it is, as build/replay. */
 #ifndef LANDD_FW_NODE_ID
 #define LANDD_FW_NODE_ID 0u
 #endif
@@ -345,7 +347,7 @@ static void dc_unique_id(void *ctx, uint8_t id[16])
         id[i] = (uint8_t)(cpuid >> (8u * i));
     }
     (void)memcpy(&id[4], UID_TAG, UID_TAG_LEN);
-    id[UID_NODE_AT] = (uint8_t)LANDD_FW_NODE_ID;
+    id[UID_NODE_AT] = loop.dc.node_id; /* the running one */
 }
 
 /* A granted RestartNode: the loop resets the board once its response is on the wire. */
@@ -361,11 +363,13 @@ static void dc_start(void)
 {
     static const node_dc_port_t dc_hooks = {NULL, dc_unique_id, dc_restart};
     node_loop_dronecan_port(&loop, &dc_hooks);
-    if (node_loop_dronecan(&loop, (uint8_t)LANDD_FW_NODE_ID) && loop.dc.on) {
+    node_loop_node_id_default(&loop, (uint8_t)LANDD_FW_NODE_ID);
+    const uint8_t id = node_loop_node_id(&loop); /* the store's, else the build's */
+    if (node_loop_dronecan(&loop, id) && loop.dc.on) {
         char buf[40];
         size_t p = 0;
         put_str(buf, &p, "!I DroneCAN node ");
-        put_dec(buf, &p, (uint32_t)LANDD_FW_NODE_ID);
+        put_dec(buf, &p, (uint32_t)id);
         put_str(buf, &p, "\r");
         (void)uart_write(buf, p);
     }
@@ -423,6 +427,7 @@ static void on_event(void *ctx, const node_event_t *e)
         (void)uart_write(buf, p);
         break;
     case NODE_EV_STORE_IGNORED:
+        s.store_ignored++;
         /* An information line, not an error reply: no command caused it. */
         put_str(buf, &p, "!I store ignored: ");
         put_str(buf, &p, (e->why != NULL) ? e->why : "?");
@@ -473,7 +478,8 @@ static void status_line(void)
     const counter_t link[] = {{"rx_bytes", u.rx_bytes},       {"uart_overruns", u.overruns},
                               {"tx", s.tx},                 {"tx_failed", s.tx_failed},
                               {"tx_replaced", txq.replaced}, {"tx_dropped", u.tx_dropped},
-                              {"param_unserved", s.param_unserved}, {"boots", wdog_boot_count()}};
+                              {"param_unserved", s.param_unserved}, {"store_ignored", s.store_ignored},
+                              {"boots", wdog_boot_count()}};
 #if LANDD_PP_SECURED
     const counter_t sec[] = {{"accepted", secure.accepted},
                              {"mac", secure.refused[PARAM_SECURE_REFUSED_MAC]},
