@@ -49,6 +49,9 @@ NODE_STATUS_HZ = 1.0
 # F9P and others: 8-10 Hz). A log that kept fewer samples gets Fix2 at this rate.
 GNSS_MIN_HZ = 5.0
 FRAME_US = 130
+# A motor's PWM takes many levels in a flight; fewer distinct values than this and the
+# channel only switches (disarmed / armed trim) or rests: not a motor.
+MOTOR_MIN_LEVELS = 8
 # PX4's ESC command range (UAVCAN_EC_MIN / UAVCAN_EC_MAX defaults); 0 while disarmed.
 EC_MIN, EC_MAX = 1, 8191
 # Priorities (0 highest) as the publishers set them: PX4's RawCommand NumericallyMin, Fix2
@@ -257,10 +260,7 @@ def _motors(log, notes):
             if not ao.has(f):
                 break
             v = np.asarray(ao.need(f), dtype=np.float64)
-            # a motor channel: PWM, at or below its minimum at some point (disarmed, idle) and
-            # throttled up at another; a servo rests at its trim, an unused channel at 0
-            if np.nanmin(v) > 500 and np.nanmin(v) <= lo + 0.02 * (hi - lo) and \
-                    lo + 0.1 * (hi - lo) < np.nanmax(v) < hi + 200:
+            if _is_motor_pwm(v, lo, hi):
                 out.append(Series.of(ao.t, np.clip((v - lo) / (hi - lo), 0.0, 1.0), f"actuator_outputs.{f}"))
         if out:
             for s in out:
@@ -268,8 +268,23 @@ def _motors(log, notes):
             notes.append(f"ESC commands from actuator_outputs' PWM ({len(out)} motor channels, "
                          f"{lo:g}..{hi:g} us): actuator_motors not in the log")
             return out, f"(actuator_outputs.output[i] - {lo:g}) / {hi - lo:g}, {len(out)} motors"
+        notes.append(f"no motor channel in actuator_outputs (none throttled up through {lo:g}..{hi:g} us) and no "
+                     "actuator_motors: no RawCommand on the bus (thrust lost)")
+        return [], ""
     notes.append("no actuator_motors / actuator_outputs in the log: no RawCommand on the bus (thrust lost)")
     return [], ""
+
+
+def _is_motor_pwm(v, lo, hi):
+    """A motor channel of actuator_outputs: PWM, at or below its minimum at some point
+    (disarmed, idle) and throttled up at another, through many values as its controller moves
+    it. A servo rests at its trim, an unused channel at 0, and a channel a mixer does not drive
+    only switches between two levels (SITL's 900 disarmed, 1500 armed); 0 samples are the
+    output not yet driven (a SITL log's first) and say nothing."""
+    on = v[np.isfinite(v) & (v > 0.0)]
+    if on.size == 0 or len(np.unique(on)) < MOTOR_MIN_LEVELS:
+        return False
+    return 500.0 < on.min() <= lo + 0.02 * (hi - lo) and lo + 0.1 * (hi - lo) < on.max() < hi + 200.0
 
 
 def _fix2(b, gps, t0, t1, notes):

@@ -131,9 +131,10 @@ def test_a_rangefinder_without_signal_and_a_log_without_gnss(tmp_path):
     assert m.reading_type == m.READING_TYPE_UNDEFINED     # uavcannode: signal quality 0
 
 
-def test_pwm_outputs_stand_in_for_actuator_motors(tmp_path):
-    """A log without actuator_motors: the PWM outputs of a quad (PWM_MAIN_MIN..MAX) and a servo
-    held still; the motors' commands as fractions of the PWM range."""
+def _pwm_log(tmp_path, others, first_zero=False):
+    """A log without actuator_motors: a quad's PWM outputs (PWM_MAIN_MIN..MAX), then the
+    channels `others(armed)` gives; with first_zero the first sample is 0 on every channel (the
+    outputs not yet driven, as a SITL log starts)."""
     from landtools.px4log.ulogwriter import ULogWriter
     tl = synth.Timeline()
     ao = [("actuator_outputs", [("uint64_t", "timestamp"), ("uint32_t", "noutputs"), ("float", 16, "output")])]
@@ -146,9 +147,13 @@ def test_pwm_outputs_stand_in_for_actuator_motors(tmp_path):
     for k in range(0, 160):
         s = k * 0.1
         th = synth._thrust(s, tl)
-        pwm = 1100.0 + 900.0 * th if tl.arm <= s < tl.disarm else 900.0
-        w.data("actuator_outputs", {"timestamp": 10_000_000 + int(s * 1e6), "noutputs": 5,
-                                    "output": [pwm] * 4 + [1500.0] + [0.0] * 11})
+        armed = tl.arm <= s < tl.disarm
+        pwm = 1100.0 + 900.0 * th if armed else 900.0
+        out = [pwm] * 4 + others(armed)
+        if first_zero and k == 0:
+            out = [0.0] * len(out)
+        w.data("actuator_outputs", {"timestamp": 10_000_000 + int(s * 1e6), "noutputs": len(out),
+                                    "output": out + [0.0] * (16 - len(out))})
         w.data("actuator_armed", {"timestamp": 10_000_000 + int(s * 1e6), "armed": tl.arm <= s < tl.disarm})
     q = w.save(str(tmp_path / "ao.ulg"))
     L = convert.Log(q)
@@ -156,7 +161,19 @@ def test_pwm_outputs_stand_in_for_actuator_motors(tmp_path):
     arm = L.topic("actuator_armed")
     bus = dronecan_bus.build(L, 10_000_000, 10_000_000 + int(15.9e6), armed=Series.of(arm.t, arm.need("armed")))
     cmds = [(t, m) for t, _, _, _, m in _transfers(bus.frames) if m._type.full_name.endswith("RawCommand")]
-    assert cmds and all(len(m.cmd) == 4 for _, m in cmds)       # the servo channel is not a motor
+    return tl, bus, cmds
+
+
+@pytest.mark.parametrize("others, first_zero", [
+    (lambda armed: [1500.0], False),                                   # a servo held at its trim
+    (lambda armed: [1500.0 if armed else 900.0] * 2, True),            # SITL: undriven channels
+], ids=["servo", "sitl"])
+def test_pwm_outputs_stand_in_for_actuator_motors(tmp_path, others, first_zero):
+    """The motors' commands as fractions of the PWM range; a channel held at its trim, or one
+    that only switches from its disarmed level to 1500 when armed, is not a motor, nor does a
+    first sample of 0 (outputs not yet driven) hide the quad's four."""
+    tl, bus, cmds = _pwm_log(tmp_path, others, first_zero)
+    assert cmds and all(len(m.cmd) == 4 for _, m in cmds)
     hover = [m for t, m in cmds if tl.hover + 0.2 < (t - 10_000_000) / 1e6 < tl.touchdown - 0.2]
     assert hover and all((np.mean(list(m.cmd)) - 1) / 8190 == pytest.approx(0.55, abs=0.06) for m in hover)
     assert any("actuator_outputs" in n for n in bus.notes)
