@@ -64,7 +64,7 @@ check-suites: $(CHECK_SUITES)
 # (scripts/test-steps), the firmware's -icount tests among them. Each step's time is
 # printed after it (and all of them at the end), so a CI log shows where its minutes went.
 TEST_STEPS := check-gen test-generator test-unit test-dronecan test-secoc test-cxx cross test-bench test-cmake test-e2e \
-    test-spec-edit test-tools test-installed test-replay test-replay-generations test-fleet test-hardening-host \
+    test-spec-edit test-tools test-installed test-replay test-replay-generations test-replay-dronecan test-fleet test-hardening-host \
     verify test-firmware
 .PHONY: test-beside-bins
 test-beside-bins: test-bus-bins firmware-live-bins

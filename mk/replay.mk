@@ -18,7 +18,7 @@ TRANSPORT ?= classic
 REPLAY_OUT ?= $(BUILD)/replay-results
 FLEET_ARGS = --jobs $(or $(JOBS),0) $(if $(AGAINST),--against $(AGAINST)) \
 	$(if $(HTML),--html $(HTML)) $(if $(DASK),--dask $(DASK)) $(if $(TIMEOUT),--timeout $(TIMEOUT))
-.PHONY: replay test-replay test-replay-generations test-fleet
+.PHONY: replay test-replay test-replay-generations test-replay-dronecan test-fleet
 
 $(REPLAY_BIN): tools/replay.c tools/candump_line.c tools/candump_line.h tools/candump_file.c tools/candump_file.h tools/out_file.c tools/out_file.h $(NODE_TEST_OBJ) $(BUILD)/liblandd.a $(HEADERS) $(NODE_HEADERS)
 	@mkdir -p $(dir $@)
@@ -61,3 +61,15 @@ test-replay-generations: $(REPLAY_BIN) ## ../shared/logs-generations offline aga
 	@if $(call need_logs,$(LOGS_GEN)/README.md,test-replay-generations); then timeout 300 $(PYTHON) -m landtools \
 	    replay --check --targets $(LOGS_GEN)/README.md --floors $(REPLAY_FLOORS) --out $(REPLAY_OUT)/generations $(LOGS_GEN) && \
 	    timeout 300 $(PYTHON) tests/tools/derived_logs.py $(LOGS_GEN) $(REPLAY_OUT)/derived; fi
+
+# Issue 22's proof on real logs: every log of LOGS and LOGS_GEN as the stock DroneCAN bus
+# (ulog2can --transport dronecan, packed by the dronecan package), through the node's own
+# DroneCAN intake offline; a multicopter log needs landed >= 99 %, every PX4 landed transition
+# matched within 0.5 s and none extra, or is held to the floor REPLAY_FLOORS_DC documents (its
+# measured figure, why, the timeline PNG the run writes). Fixed wing and VTOL are reported.
+# About 50 s.
+REPLAY_FLOORS_DC ?= tools/replay-floors-dronecan.yaml
+test-replay-dronecan: $(REPLAY_BIN) ## LOGS and LOGS_GEN on the stock DroneCAN bus, offline, against issue 22's target or each log's floor
+	@if $(call need_logs,$(LOGS),test-replay-dronecan) && $(call need_logs,$(LOGS_GEN),test-replay-dronecan); then \
+	    timeout 600 $(PYTHON) -m landtools replay --check --transport dronecan --floors $(REPLAY_FLOORS_DC) \
+	    --replay $(REPLAY_BIN) --out $(REPLAY_OUT)/dronecan $(LOGS) $(LOGS_GEN); fi

@@ -41,6 +41,10 @@ TARGET_MAYBE = 0.998
 TARGET_GC = 0.993
 TARGET_MEDIAN_MS = 20.0
 TARGET_P90_MS = 40.0
+# Issue 22's target on the stock DroneCAN bus (--transport dronecan --check), multicopter logs:
+# landed agreement at least this, every PX4 landed transition matched (agreement.WINDOW_US,
+# 0.5 s), none extra. Other vehicles are reported: the stock-bus profile is the multicopter's.
+STOCK_LANDED_MIN = 99.0
 
 
 def find_logs(args):
@@ -98,8 +102,9 @@ def main(argv=None):
     ap.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     ap.add_argument("--targets", help="a logs folder's README whose table gives each log's targets (the "
                     "'model' landed agreement, the PX4 landed transitions): checked instead of the fixed targets")
-    ap.add_argument("--floors", help="with --targets: a YAML file of logs held to a documented floor below their "
-                    "target (tools/replay-floors.yaml: the measured figure, the reason, the plot)")
+    ap.add_argument("--floors", help="with --targets, or --check on --transport dronecan: a YAML file of logs held "
+                    "to a documented floor below their target (tools/replay-floors.yaml, "
+                    "tools/replay-floors-dronecan.yaml: the measured figure, the reason, the plot)")
     ap.add_argument("--json", help="write all results here")
     ap.add_argument("--dbc", help="landd DBC (default: gen/landd.dbc of the landd clone, else the package's copy)")
     ap.add_argument("--spec", help="the spec folder (default: spec/ of the landd clone, else the package's copy)")
@@ -119,6 +124,14 @@ def main(argv=None):
         # the bus path maps the node's frames to log time by the classic trigger frame
         print("landtools replay: --bus plays the classic transport only; --transport dronecan is offline "
               "(and the fleet path)", file=sys.stderr)
+        return 2
+    if a.targets and a.transport != "classic":
+        print("landtools replay: --targets are a README's figures for landd's own frames; on --transport dronecan "
+              "--check holds each log to the stock bus's target (and --floors)", file=sys.stderr)
+        return 2
+    if a.floors and not (a.targets or (a.check and a.transport == "dronecan")):
+        print("landtools replay: --floors goes with --targets, or with --check on --transport dronecan",
+              file=sys.stderr)
         return 2
     if a.dask:
         cli.need("distributed", "dask", "--dask")
@@ -292,6 +305,10 @@ def main(argv=None):
     if a.targets:
         ok = check_targets(results, read_targets(a.targets), sys.stdout, skipped,
                            read_floors(a.floors) if a.floors else None, a.out)
+    elif a.transport == "dronecan" and a.check:
+        ok = check_targets(results, stock_bus_targets(results, skipped), sys.stdout, skipped,
+                           read_floors(a.floors) if a.floors else None, a.out, title=STOCK_TITLE,
+                           label="stock DroneCAN bus targets")
     if a.json:
         with outfile.replaced(a.json) as f:
             json.dump({n: {"meta": r["conv"].meta(), "offline": r["offline"].as_dict(),
@@ -425,6 +442,23 @@ def read_targets(path):
     return out
 
 
+STOCK_TITLE = (f"stock DroneCAN bus targets: on a multicopter log landed >= {STOCK_LANDED_MIN:.1f} %, every PX4 "
+               f"landed transition matched within {agreement.WINDOW_US / 1e6:g} s, none extra")
+
+
+def stock_bus_targets(results, skipped=None):
+    """check_targets' targets for --transport dronecan: STOCK_LANDED_MIN on a multicopter log;
+    a fixed-wing or VTOL log reported only. A log that could not be replayed is a miss."""
+    out = {name: {"vehicle": "?", "model": None, "transitions": None, "landed_min": STOCK_LANDED_MIN}
+           for name in (skipped or {})}
+    for name, r in results.items():
+        v = r["conv"].meta()["vehicle"]
+        mc = v.startswith("mc")
+        out[name] = {"vehicle": v, "model": None, "transitions": None,
+                     "landed_min": STOCK_LANDED_MIN if mc else None, "reported_only": not mc}
+    return out
+
+
 def read_floors(path):
     """{log name: {"landed": min %, "missed": max unmatched PX4 landed transitions, "extra":
     max extra ones, "reason": why, "plot": the PNG the run writes}} (tools/replay-floors.yaml)."""
@@ -440,19 +474,24 @@ def read_floors(path):
     return out
 
 
-def check_targets(results, targets, out, skipped=None, floors=None, results_dir=None):
-    """Each log with a model figure: landed agreement >= model - MODEL_MARGIN points and every
-    PX4 landed transition matched, none extra. Logs without a model figure (fixed wing, VTOL):
-    every PX4 landed transition matched, none extra, their agreement reported. A log in
-    `floors` is held to its documented floor instead where that is lower (a miss explained,
-    not fixed: a regression below the floor still fails); its plot must have been written.
-    Returns whether every checked target is met."""
+README_TITLE = (f"targets from the README: landed >= model - {MODEL_MARGIN} points, every PX4 landed transition "
+                "matched, none extra")
+
+
+def check_targets(results, targets, out, skipped=None, floors=None, results_dir=None, title=README_TITLE,
+                  label="README targets"):
+    """Each log with a model figure: landed agreement >= model - MODEL_MARGIN points (or the
+    target's landed_min, stock_bus_targets) and every PX4 landed transition matched, none
+    extra. Logs without either figure (fixed wing, VTOL): every PX4 landed transition
+    matched, none extra, their agreement reported; a reported_only target is never a miss.
+    A log in `floors` is held to its documented floor instead where that is lower (a miss
+    explained, not fixed: a regression below the floor still fails); its plot must have been
+    written. Returns whether every checked target is met."""
     ok = True
     floors = floors or {}
-    print(f"targets from the README: landed >= model - {MODEL_MARGIN} points, every PX4 landed transition "
-          f"matched, none extra", file=out)
+    print(title, file=out)
     for name in sorted(set(floors) - set(targets)):
-        print(f"  {names.shown(name)[:40]:40s} NOT MET: a floor for a log the README does not list", file=out)
+        print(f"  {names.shown(name)[:40]:40s} NOT MET: a floor for a log the targets do not list", file=out)
         ok = False
     for name in sorted(targets):
         t = targets[name]
@@ -464,16 +503,22 @@ def check_targets(results, targets, out, skipped=None, floors=None, results_dir=
             continue
         ld = results[name]["offline"].states["landed"]
         got = 100 * ld.agree
+        if t.get("reported_only"):
+            print(f"  {names.shown(name)[:40]:40s} reported ({t['vehicle']}: not a target): landed {got:.2f} %, "
+                  f"transitions {len(ld.pairs)}/{len(ld.px4)} matched, {len(ld.extra)} extra", file=out)
+            continue
         fl = floors.get(name)
         why, held = [], []
+        need = t.get("landed_min")
+        need_txt = f"{need:.2f}" if need is not None else ""
         if t["model"] is not None:
-            need = t["model"][0] - MODEL_MARGIN
+            need, need_txt = t["model"][0] - MODEL_MARGIN, f"{t['model'][0]:.2f} - {MODEL_MARGIN}"
+        if need is not None:
             if got < need - 1e-9:
                 if fl is not None and got >= fl["landed"] - 1e-9:
-                    held.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}, held to its floor "
-                                f"{fl['landed']:.2f} %")
+                    held.append(f"landed {got:.2f} % < {need_txt}, held to its floor {fl['landed']:.2f} %")
                 else:
-                    why.append(f"landed {got:.2f} % < {t['model'][0]:.2f} - {MODEL_MARGIN}" +
+                    why.append(f"landed {got:.2f} % < {need_txt}" +
                                (f" and below its floor {fl['landed']:.2f} %" if fl else ""))
         elif fl is not None and got < fl["landed"] - 1e-9:
             why.append(f"landed {got:.2f} % below its floor {fl['landed']:.2f} %")
@@ -492,10 +537,11 @@ def check_targets(results, targets, out, skipped=None, floors=None, results_dir=
             elif held:
                 held.append(f"why: {fl['reason']}; plot {plot}")
         ok = ok and not why
-        model = f"model {t['model'][0]:.2f}" if t["model"] is not None else f"{t['vehicle']}: no model figure"
+        model = (f"model {t['model'][0]:.2f}" if t["model"] is not None else
+                 f"target {need:.2f}" if need is not None else f"{t['vehicle']}: no model figure")
         verdict = "NOT MET" if why else ("met at its floor" if held else "met")
         print(f"  {names.shown(name)[:40]:40s} {verdict}: landed {got:.2f} % ({model}), transitions "
               f"{len(ld.pairs)}/{len(ld.px4)} matched, {len(ld.extra)} extra"
               f"{'; ' + '; '.join(why + held) if why or held else ''}", file=out)
-    print(f"README targets: {'met' if ok else 'NOT met'}", file=out)
+    print(f"{label}: {'met' if ok else 'NOT met'}", file=out)
     return ok

@@ -398,3 +398,43 @@ def test_an_input_the_log_lacks_is_a_warning_in_the_table_and_inputs_json(tmp_pa
     meta = json.loads((out / "logs" / "no_thrust" / "inputs.json").read_text())
     assert any(w.startswith("thrust (thrust_status) missing for 100 %") for w in meta["warnings"])
     assert json.loads((out / "logs" / "whole" / "inputs.json").read_text())["warnings"] == []
+
+
+def test_stock_bus_targets_judge_multicopters_and_report_the_rest(tmp_path):
+    """--transport dronecan --check: a multicopter log needs landed >= 99 % and every PX4
+    landed transition; a fixed-wing log is reported, never a miss; a log not replayed is one;
+    a floor holds an explained miss and still fails a regression."""
+    from landtools.commands import replay
+    import io
+    tr = [(1, 0), (2, 1)]
+
+    class Conv:
+        def __init__(self, vehicle):
+            self.vehicle = vehicle
+
+        def meta(self):
+            return {"vehicle": self.vehicle}
+
+    def result(vehicle, agree, pairs, missed=()):
+        (tmp_path / "timeline.png").write_bytes(b"png")
+        ld = agreement.StateResult("landed", agree, list(tr), [], list(pairs), list(missed), [])
+        return {"offline": agreement.Result("x", 0, 1, {"landed": ld}), "conv": Conv(vehicle), "dir": str(tmp_path)}
+
+    both = [(1, 1, 0), (2, 2, 1)]
+
+    def check(results, skipped=None, floors=None):
+        out = io.StringIO()
+        ok = replay.check_targets(results, replay.stock_bus_targets(results, skipped), out, skipped, floors,
+                                  str(tmp_path), title=replay.STOCK_TITLE, label="stock")
+        return ok, out.getvalue()
+
+    ok, text = check({"a": result("mc_px4v1_11", 0.9901, both), "f": result("fw", 0.5, [], missed=tr)})
+    assert ok and "reported (fw: not a target)" in text, text
+    assert not check({"a": result("mc", 0.9899, both)})[0]
+    assert not check({"a": result("mc", 0.9990, both[:1], missed=tr[1:])})[0]
+    assert not check({}, skipped={"a": "no vehicle_local_position"})[0]
+    fl = {"a": {"landed": 98.50, "missed": 1, "extra": 0, "reason": "1 Hz GNSS", "plot": "timeline.png"}}
+    ok, text = check({"a": result("mc", 0.9860, both[:1], missed=tr[1:])}, floors=fl)
+    assert ok and "met at its floor" in text and "1 Hz GNSS" in text, text
+    assert not check({"a": result("mc", 0.9840, both[:1], missed=tr[1:])}, floors=fl)[0]
+    assert not check({"b": result("mc", 0.9990, both)}, floors=fl)[0]     # a floor for a log not replayed
