@@ -389,8 +389,13 @@ def test_get_node_info_and_get_set_on_the_shipped_node(peer, start, codec):
             for field, key in (("value", "default"), ("default_value", "default"), ("min_value", "min"),
                                ("max_value", "max")):
                 assert _value(getattr(r, field)) == pytest.approx(float(p[key]), rel=1e-6), f"{name} {field}"
+    # Then the node's own setting (docs/dronecan.md "The node ID"): nothing stored, so its
+    # default (0 on Linux, where --node-id gives the running ID); then nothing.
     r = _get(peer, index=len(params))
-    assert bytes(r.name) == b"" and _value(r.value) is None, "an index beyond the parameters was found"
+    assert bytes(r.name) == b"CANNODE_NODE_ID" and dronecan.get_active_union_field(r.value) == "integer_value"
+    assert [_value(getattr(r, f)) for f in ("value", "default_value", "min_value", "max_value")] == [0, 0, 0, 127]
+    r = _get(peer, index=len(params) + 1)
+    assert bytes(r.name) == b"" and _value(r.value) is None, "an index beyond CANNODE_NODE_ID was found"
     # The shipped spec secures sets: a set over DroneCAN (no MAC) is refused, the value unchanged.
     _disarmed_feed(peer, codec)
     p = params[TEST_PARAM]
