@@ -14,11 +14,10 @@ import time
 
 import pytest
 
-from fwpaths import BUILD, fw_key
+from fwpaths import BUILD
+from test_qemu_node import Slcan, _boot_info, vehicle_status_disarmed
 
-from landtools import flight
-from landtools.codec import Codec
-from landtools.fwqemu import Firmware, FirmwareError
+from landtools.fwqemu import Firmware
 
 dronecan = pytest.importorskip("dronecan")
 can = pytest.importorskip("can")
@@ -35,38 +34,6 @@ NODE_STATUS = 341
 ERASE_OPS = 2048
 KEY_SAVE_OPS = ERASE_OPS + 40 + 16 + 8
 CUT_IN_STORE_ERASE = KEY_SAVE_OPS + ERASE_OPS // 2
-
-
-def vehicle_status_disarmed():
-    """The first vehicle_status frame of the scripted flight: on the pad, disarmed."""
-    sched = flight.build("normal", 1.0, Codec())
-    f = next(f for tick in sched.ticks for f in tick.frames if f.id == 0x105)
-    return can.Message(arbitration_id=0x105, is_extended_id=False, data=bytes(f.data))
-
-
-class Slcan:
-    """python-can's slcan interface on the firmware's port with landparam's client (the
-    test key), vehicle_status sent before each set; the port handed back to fw after."""
-
-    def __init__(self, fw):
-        self.fw = fw
-
-    def __enter__(self):
-        from landtools.paramclient import Client
-        self.fw.release()
-        self.bus = can.Bus(interface="slcan", channel=self.fw.url, bitrate=500000, sleep_after_open=0)
-        client = Client(self.bus, reply_timeout=3.0, key_file=fw_key(self.fw))
-        bus, plain_set = self.bus, client.set
-
-        def set_disarmed(*args, **kw):
-            bus.send(vehicle_status_disarmed())
-            return plain_set(*args, **kw)
-        client.set = set_disarmed
-        return client
-
-    def __exit__(self, *exc):
-        self.bus.shutdown()
-        self.fw.reconnect()
 
 
 def open_channel(fw):
@@ -101,15 +68,7 @@ def boot_lines(fw, timeout=30.0):
         if tok.startswith(b"!BOOT"):
             break
         before.append(tok)
-    info = []
-    try:
-        while True:
-            tok, _ = fw.read_token(2.0)
-            if tok.startswith(b"!I"):
-                info.append(tok.decode())
-    except FirmwareError:
-        pass
-    return before, info
+    return before, _boot_info(fw)
 
 
 def node_status_sources(fw, n=3, timeout=30.0):
@@ -130,7 +89,7 @@ def test_node_id_set_saved_restarted_and_whole_after_a_cut_save():
     from landtools.paramclient import ProtocolError
     P = dronecan.uavcan.protocol
     with Firmware(elf=DC_ELF) as fw:
-        _, info = boot_lines_after_start(fw)
+        info = _boot_info(fw)
         assert f"!I DroneCAN node {DEFAULT}" in info, info
         with Slcan(fw) as c:
             r = c.get(NAME)
@@ -167,16 +126,3 @@ def test_node_id_set_saved_restarted_and_whole_after_a_cut_save():
         assert set(node_status_sources(fw, 2)) == {NEW}
         with Slcan(fw) as c:
             assert c.get(NAME).value == NEW
-
-
-def boot_lines_after_start(fw):
-    """The information lines after the boot line Firmware.start() already read."""
-    info = []
-    try:
-        while True:
-            tok, _ = fw.read_token(2.0)
-            if tok.startswith(b"!I"):
-                info.append(tok.decode())
-    except FirmwareError:
-        pass
-    return [], info
