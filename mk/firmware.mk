@@ -130,6 +130,9 @@ $(BUILD)/tests/firmware/test_%: tests/firmware/test_%.c firmware/%.c runtime/nod
 	@mkdir -p $(dir $@)
 	$(CC) $(STRICT) $(OPT) -Iruntime/node -Ifirmware $< firmware/$*.c runtime/node/landd_hex.c -lcmocka -o $@
 
+# Both stores' tests run on the one fake flash.
+$(BUILD)/tests/firmware/test_flash_store $(BUILD)/tests/firmware/test_key_slot: tests/firmware/fake_flash.h
+
 # The key slot's test runs param_secure over it: the node's code, with its headers from gen/.
 $(BUILD)/tests/firmware/test_key_slot: tests/firmware/test_key_slot.c firmware/key_slot.c firmware/flash_store.c \
                                        $(BUILD)/runtime/node/param_secure.o $(BUILD)/runtime/node/param_blob.o \

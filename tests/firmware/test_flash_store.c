@@ -21,112 +21,23 @@
 #define ERASE_PER_POLL 100u
 #define ERASE_POLLS_MIN ((PAGE + ERASE_PER_POLL - 1u) / ERASE_PER_POLL)
 
-typedef struct {
-    uint8_t mem[2][PAGE];
-    bool programmed[2][PAGE]; /* per unit (its first byte): programmed since its erase */
-    long budget; /* byte operations left before the power goes; < 0: no limit */
-    long ops;    /* byte operations done */
-    int erasing; /* the page being erased, -1: none */
-    size_t erased;
-    unsigned waits; /* wait hook calls: where the port kicks its watchdog */
-} fake_t;
+#define FAKE_PAGE PAGE
+#define FAKE_PAGES 2u
+#define FAKE_ERASE_PER_POLL ERASE_PER_POLL
+#include "fake_flash.h"
 
 /* The program granularity of this group's run (main runs the tests at each). */
 static size_t unit;
 
-static bool spend(fake_t *f)
-{
-    if (f->budget == 0) {
-        return false;
-    }
-    if (f->budget > 0) {
-        f->budget--;
-    }
-    f->ops++;
-    return true;
-}
-
-static const uint8_t *fk_page(void *ctx, unsigned p)
-{
-    return ((fake_t *)ctx)->mem[p];
-}
-
-static int fk_erase_start(void *ctx, unsigned p)
-{
-    fake_t *f = ctx;
-    assert_int_equal(f->erasing, -1);
-    f->erasing = (int)p;
-    f->erased = 0;
-    return 0;
-}
-
-/* Erases byte by byte, a part per poll, so a cut erase leaves a page partly erased. */
-static int fk_erase_poll(void *ctx)
-{
-    fake_t *f = ctx;
-    assert_int_not_equal(f->erasing, -1);
-    const unsigned p = (unsigned)f->erasing;
-    for (size_t k = 0; (k < ERASE_PER_POLL) && (f->erased < PAGE); k++) {
-        if (!spend(f)) {
-            f->erasing = -1;
-            return -1;
-        }
-        f->mem[p][f->erased] = 0xFF;
-        f->programmed[p][f->erased] = false;
-        f->erased++;
-    }
-    if (f->erased < PAGE) {
-        return FLASH_ERASE_BUSY;
-    }
-    f->erasing = -1;
-    return FLASH_ERASE_DONE;
-}
-
-static void fk_wait(void *ctx)
-{
-    ((fake_t *)ctx)->waits++;
-}
-
-/* The rules of flash with a program unit: whole aligned units, each once after its erase
- * (ECC flash refuses a second write), nothing while an erase runs. */
-static int fk_program(void *ctx, unsigned p, size_t off, const uint8_t *data, size_t len)
-{
-    fake_t *f = ctx;
-    assert_int_equal(f->erasing, -1);
-    assert_true(off + len <= PAGE);
-    assert_int_equal(off % unit, 0);
-    assert_int_equal(len % unit, 0);
-    for (size_t u = off; u < off + len; u += unit) {
-        assert_false(f->programmed[p][u]);
-        f->programmed[p][u] = true;
-    }
-    for (size_t i = 0; i < len; i++) {
-        if (!spend(f)) {
-            return -1;
-        }
-        f->mem[p][off + i] &= data[i];
-    }
-    return 0;
-}
-
 static fake_t fake;
+static fake_part_t part = {&fake, 0u, 2u, 1u};
 static flash_dev_t dev;
 
 static int setup(void **state)
 {
     (void)state;
-    memset(&fake, 0, sizeof(fake));
-    memset(fake.mem, 0xFF, sizeof(fake.mem));
-    fake.budget = -1;
-    fake.erasing = -1;
-    dev.ctx = &fake;
-    dev.page_size = PAGE;
-    dev.prog_unit = unit;
-    dev.page = fk_page;
-    dev.erase_start = fk_erase_start;
-    dev.erase_poll = fk_erase_poll;
-    dev.wait = fk_wait;
-    dev.program = fk_program;
+    fake_reset(&fake);
+    fake_dev_init(&dev, &part, unit, true);
     return 0;
 }
 
@@ -283,7 +194,7 @@ static void test_torn_save_same_length(void **state)
 }
 
 /* A long erase is polled, the wait hook (the port's watchdog kick) called between polls,
- * and nothing is programmed before it is done (fk_program checks). */
+ * and nothing is programmed before it is done (fake_program checks). */
 static void test_long_erase_serves_the_wait_hook(void **state)
 {
     (void)state;

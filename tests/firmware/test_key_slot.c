@@ -24,116 +24,21 @@
 #include "param_secure.h"
 
 #define PAGE 256u
-#define ERASE_PER_POLL 64u
 #define N_PAGES 3u /* the slot's two, the provisioning page */
 #define PROV 2u
 #define SENT_MAX 4096u
 
-typedef struct {
-    uint8_t mem[N_PAGES][PAGE];
-    bool programmed[N_PAGES][PAGE];
-    long budget; /* byte operations left before the power goes; < 0: no limit */
-    long ops;
-    int erasing;
-    size_t erased;
-} fake_t;
-
-typedef struct {
-    fake_t *f;
-    unsigned base;
-    unsigned n;
-} part_t;
+#define FAKE_PAGE PAGE
+#define FAKE_PAGES N_PAGES
+#define FAKE_ERASE_PER_POLL 64u
+#include "fake_flash.h"
 
 static size_t unit;
 static fake_t fake;
-static part_t slot_part = {&fake, 0u, 2u};
-static part_t prov_part = {&fake, PROV, 1u};
+static fake_part_t slot_part = {&fake, 0u, 2u, 1u};
+static fake_part_t prov_part = {&fake, PROV, 1u, 1u};
 static flash_dev_t slot_dev;
 static flash_dev_t prov_dev;
-
-static bool spend(fake_t *f)
-{
-    if (f->budget == 0) {
-        return false;
-    }
-    if (f->budget > 0) {
-        f->budget--;
-    }
-    f->ops++;
-    return true;
-}
-
-static unsigned phys(void *ctx, unsigned p)
-{
-    const part_t *pt = ctx;
-    assert_true(p < pt->n);
-    return pt->base + p;
-}
-
-static const uint8_t *fk_page(void *ctx, unsigned p)
-{
-    return fake.mem[phys(ctx, p)];
-}
-
-static int fk_erase_start(void *ctx, unsigned p)
-{
-    assert_int_equal(fake.erasing, -1);
-    fake.erasing = (int)phys(ctx, p);
-    fake.erased = 0;
-    return 0;
-}
-
-static int fk_erase_poll(void *ctx)
-{
-    (void)ctx;
-    const unsigned p = (unsigned)fake.erasing;
-    for (size_t k = 0; (k < ERASE_PER_POLL) && (fake.erased < PAGE); k++) {
-        if (!spend(&fake)) {
-            fake.erasing = -1;
-            return -1;
-        }
-        fake.mem[p][fake.erased] = 0xFF;
-        fake.programmed[p][fake.erased] = false;
-        fake.erased++;
-    }
-    if (fake.erased < PAGE) {
-        return FLASH_ERASE_BUSY;
-    }
-    fake.erasing = -1;
-    return FLASH_ERASE_DONE;
-}
-
-static int fk_program(void *ctx, unsigned pg, size_t off, const uint8_t *data, size_t len)
-{
-    const unsigned p = phys(ctx, pg);
-    assert_int_equal(fake.erasing, -1);
-    assert_true(off + len <= PAGE);
-    assert_int_equal(off % unit, 0);
-    assert_int_equal(len % unit, 0);
-    for (size_t u = off; u < off + len; u += unit) {
-        assert_false(fake.programmed[p][u]);
-        fake.programmed[p][u] = true;
-    }
-    for (size_t i = 0; i < len; i++) {
-        if (!spend(&fake)) {
-            return -1;
-        }
-        fake.mem[p][off + i] &= data[i];
-    }
-    return 0;
-}
-
-static void dev_init(flash_dev_t *d, part_t *pt)
-{
-    d->ctx = pt;
-    d->page_size = PAGE;
-    d->prog_unit = unit;
-    d->page = fk_page;
-    d->erase_start = fk_erase_start;
-    d->erase_poll = fk_erase_poll;
-    d->wait = NULL;
-    d->program = fk_program;
-}
 
 /* Power back on: what a reset keeps is the flash; an erase in progress is gone. */
 static void reboot(void)
@@ -146,12 +51,10 @@ static void reboot(void)
 static int setup(void **state)
 {
     (void)state;
-    memset(&fake, 0, sizeof(fake));
+    fake_reset(&fake);
     memset(fake.mem, 0, sizeof(fake.mem)); /* QEMU's PSRAM at start */
-    fake.budget = -1;
-    fake.erasing = -1;
-    dev_init(&slot_dev, &slot_part);
-    dev_init(&prov_dev, &prov_part);
+    fake_dev_init(&slot_dev, &slot_part, unit, false);
+    fake_dev_init(&prov_dev, &prov_part, unit, false);
     return 0;
 }
 
