@@ -438,3 +438,16 @@ def test_stock_bus_targets_judge_multicopters_and_report_the_rest(tmp_path):
     assert ok and "met at its floor" in text and "1 Hz GNSS" in text, text
     assert not check({"a": result("mc", 0.9840, both[:1], missed=tr[1:])}, floors=fl)[0]
     assert not check({"b": result("mc", 0.9990, both)}, floors=fl)[0]     # a floor for a log not replayed
+
+
+@pytest.mark.parametrize("args, said", [
+    (["--transport", "dronecan", "--targets", "README.md"], "--targets are a README's figures"),
+    (["--floors", "floors.yaml"], "--floors goes with --targets"),
+    (["--check", "--floors", "floors.yaml"], "--floors goes with --targets"),   # classic: no stock target
+])
+def test_targets_and_floors_refused_where_they_would_judge_nothing(tmp_path, args, said):
+    """The README's targets are figures for landd's own frames, and a floor lowers a target:
+    without one to lower it would be read and silently ignored. Refused before any log is read."""
+    r = subprocess.run([sys.executable, "-m", "landtools", "replay", "--no-png", "--out", str(tmp_path / "o"),
+                        *args, str(tmp_path / "none.ulg")], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and said in r.stderr, r.stdout + r.stderr
