@@ -32,6 +32,16 @@ def make_target(under_build):
     return str(BUILD / under_build) if EDITED else f"build/{under_build}"
 
 
+def built(under_build):
+    """BUILD/under_build as a str, made by make first (from this tree's sources, never a
+    binary an earlier run left); a failed build fails the calling test with make's errors."""
+    import subprocess
+    r = subprocess.run(["make", "-s", "-C", str(ROOT), *make_vars(), make_target(under_build)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return str(BUILD / under_build)
+
+
 def px4_logs(folder):
     """The .ulg files in folder, for a test that checks landd against real PX4 logs. Without
     them the test fails, saying so (CI has ../shared beside the clone): it is skipped only

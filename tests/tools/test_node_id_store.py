@@ -2,21 +2,20 @@
 CANNODE_NODE_ID of --param-store (0 or none: the classic node), --node-id over it for that
 run, a stored value out of range refused with the store, said. The start-up lines come
 before the bus is opened, so no CAN interface is needed (nosuch0 fails after them)."""
-import os
 import struct
 import subprocess
 import zlib
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-LANDD = os.path.join(ROOT, "build", "landd")
+import paths  # tests/common
+
+LANDD = str(paths.BUILD / "landd")
 
 
 @pytest.fixture(scope="module", autouse=True)
 def node():
-    r = subprocess.run(["make", "-s", "-C", ROOT, "build/landd"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    paths.built("landd")
 
 
 def blob(entries):

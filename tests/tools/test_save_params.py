@@ -5,14 +5,14 @@ import subprocess
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-LANDD = os.path.join(ROOT, "build", "landd")
+import paths  # tests/common
+
+LANDD = str(paths.BUILD / "landd")
 
 
 @pytest.fixture(scope="module", autouse=True)
 def node():
-    r = subprocess.run(["make", "-s", "-C", ROOT, "build/landd"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    paths.built("landd")
 
 
 def landd(*args):
