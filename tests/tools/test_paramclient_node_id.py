@@ -4,6 +4,8 @@ name's CRC as the node checks it, explained with its range when refused; list sh
 save leaves it out of the vehicle's file. A fake node answers from the spec's layout."""
 import zlib
 
+from param_replies import reply_to, request_of  # tests/common
+
 from landtools import paramclient
 from landtools.commands import param as param_command
 
@@ -16,17 +18,13 @@ class Node:
 
     def send(self, m):
         import can
-        if m.arbitration_id != self.client.req.frame_id:
+        v = request_of(self.client, m)
+        if v is None:
             return
-        v = self.client.req.decode(bytes(m.data), decode_choices=False)
         self.requests.append(v)
-        rep = self.client.rep
         status = "ok" if int(v["op"]) != self.client._op("set") else self.status
-        code = next(k for k, n in rep.get_signal_by_name("status").choices.items() if str(n) == status)
-        fields = {s.name: 0 for s in rep.signals}
-        fields.update(op=int(v["op"]), seq=int(v["seq"]), index=int(v["index"]), status=int(code), value=42.0)
-        self.pending.append(can.Message(arbitration_id=rep.frame_id, is_extended_id=False,
-                                        data=rep.encode(fields, strict=False)))
+        self.pending.append(can.Message(arbitration_id=self.client.rep.frame_id, is_extended_id=False,
+                                        data=reply_to(self.client, v, status, 42.0)))
 
     def recv(self, timeout=None):
         return self.pending.pop(0) if self.pending else None

@@ -5,6 +5,7 @@ each request after a delay, from the spec's own reply layout."""
 import time
 
 import pytest
+from param_replies import reply_to, request_of  # tests/common
 
 from landtools import paramclient, secure
 from landtools.commands import param as param_command
@@ -19,15 +20,12 @@ class SlowNode:
         self.fv = 0
 
     def send(self, m):
-        if m.arbitration_id != self.client.req.frame_id:
+        v = request_of(self.client, m)
+        if v is None:
             return
-        v = self.client.req.decode(bytes(m.data), decode_choices=False)
         self.requests.append(v)
         rep = self.client.rep
-        fields = {s.name: 0 for s in rep.signals}
-        ok = next(k for k, n in rep.get_signal_by_name("status").choices.items() if str(n) == "ok")
-        fields.update(op=int(v["op"]), seq=int(v["seq"]), index=int(v["index"]), status=int(ok), value=1.5)
-        data = rep.encode(fields, strict=False)
+        data = reply_to(self.client, v, "ok", 1.5)
         due = time.monotonic() + self.delay
         self.pending.append((due, rep.frame_id, data))
         if self.key is not None and int(v["op"]) == self.client._op("set"):
