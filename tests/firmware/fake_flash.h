@@ -42,6 +42,37 @@ typedef struct {
     size_t unit;
 } fake_part_t;
 
+/* The program granularity of this run of the tests (FAKE_RUN_EACH_UNIT sets it). */
+static size_t unit;
+
+static int fake_group_unit_1(void **state)
+{
+    (void)state;
+    unit = 1u;
+    return 0;
+}
+
+static int fake_group_unit_8(void **state)
+{
+    (void)state;
+    unit = 8u;
+    return 0;
+}
+
+static int fake_group_unit_16(void **state)
+{
+    (void)state;
+    unit = 16u;
+    return 0;
+}
+
+/* The tests once at each program granularity a port's flash may have: STM32F4 style (a
+ * byte), L4/G4 (a double word), H7 (a flash word); the number that failed. */
+#define FAKE_RUN_EACH_UNIT(tests)                                                      \
+    (cmocka_run_group_tests_name("unit 1", (tests), fake_group_unit_1, NULL) +          \
+     cmocka_run_group_tests_name("unit 8", (tests), fake_group_unit_8, NULL) +          \
+     cmocka_run_group_tests_name("unit 16", (tests), fake_group_unit_16, NULL))
+
 /* Everything erased, no cut, no erase running. */
 static void fake_reset(fake_t *f)
 {

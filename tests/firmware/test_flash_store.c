@@ -26,9 +26,6 @@
 #define FAKE_ERASE_PER_POLL ERASE_PER_POLL
 #include "fake_flash.h"
 
-/* The program granularity of this group's run (main runs the tests at each). */
-static size_t unit;
-
 static fake_t fake;
 static fake_part_t part = {&fake, 0u, 2u, 1u};
 static flash_dev_t dev;
@@ -228,27 +225,6 @@ static void test_unsupported_unit_refused(void **state)
     }
 }
 
-static int group_unit_1(void **state)
-{
-    (void)state;
-    unit = 1u;
-    return 0;
-}
-
-static int group_unit_8(void **state)
-{
-    (void)state;
-    unit = 8u;
-    return 0;
-}
-
-static int group_unit_16(void **state)
-{
-    (void)state;
-    unit = 16u;
-    return 0;
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -265,9 +241,5 @@ int main(void)
         cmocka_unit_test_setup(test_layout_follows_the_unit, setup),
         cmocka_unit_test_setup(test_unsupported_unit_refused, setup),
     };
-    /* STM32F4 (byte), L4/G4 (double word), H7 (flash word) style program granularity. */
-    int failed = cmocka_run_group_tests_name("unit 1", tests, group_unit_1, NULL);
-    failed += cmocka_run_group_tests_name("unit 8", tests, group_unit_8, NULL);
-    failed += cmocka_run_group_tests_name("unit 16", tests, group_unit_16, NULL);
-    return failed;
+    return FAKE_RUN_EACH_UNIT(tests);
 }

@@ -33,7 +33,6 @@
 #define FAKE_ERASE_PER_POLL 64u
 #include "fake_flash.h"
 
-static size_t unit;
 static fake_t fake;
 static fake_part_t slot_part = {&fake, 0u, 2u, 1u};
 static fake_part_t prov_part = {&fake, PROV, 1u, 1u};
@@ -368,27 +367,6 @@ static void test_torn_reserve_never_reuses_a_freshness_value(void **state)
     assert_true(cuts_done > (long)PAGE); /* the cuts went through the erase and the programming */
 }
 
-static int group_unit_1(void **state)
-{
-    (void)state;
-    unit = 1u;
-    return 0;
-}
-
-static int group_unit_8(void **state)
-{
-    (void)state;
-    unit = 8u;
-    return 0;
-}
-
-static int group_unit_16(void **state)
-{
-    (void)state;
-    unit = 16u;
-    return 0;
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -400,8 +378,5 @@ int main(void)
         cmocka_unit_test_setup(test_torn_rotation_over_two_copies, setup),
         cmocka_unit_test_setup(test_torn_reserve_never_reuses_a_freshness_value, setup),
     };
-    int failed = cmocka_run_group_tests_name("unit 1", tests, group_unit_1, NULL);
-    failed += cmocka_run_group_tests_name("unit 8", tests, group_unit_8, NULL);
-    failed += cmocka_run_group_tests_name("unit 16", tests, group_unit_16, NULL);
-    return failed;
+    return FAKE_RUN_EACH_UNIT(tests);
 }
